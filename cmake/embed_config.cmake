@@ -1,0 +1,13 @@
+# Writes OUT: a header with SCENARIO and each of COURSES as raw string literals.
+file(READ ${SCENARIO} scenario)
+set(body "// Generated from config/ by cmake/embed_config.cmake. Do not edit.\n#pragma once\n\nnamespace shoal::config::embedded {\n\n")
+string(APPEND body "inline constexpr const char* kDemoScenario = R\"shoal_cfg(${scenario})shoal_cfg\";\n\n")
+string(APPEND body "struct Course { const char* name; const char* text; };\ninline constexpr Course kCourses[] = {\n")
+foreach(c ${COURSES})
+  get_filename_component(name ${c} NAME_WE)
+  file(READ ${c} text)
+  string(APPEND body "  {\"${name}\", R\"shoal_cfg(${text})shoal_cfg\"},\n")
+endforeach()
+string(APPEND body "};\n\n}  // namespace shoal::config::embedded\n")
+file(WRITE ${OUT}.tmp "${body}")
+file(RENAME ${OUT}.tmp ${OUT})

@@ -1,0 +1,8 @@
+add_subdirectory(base)
+add_subdirectory(nn)
+add_subdirectory(ga)
+add_subdirectory(sim)
+add_subdirectory(control)
+add_subdirectory(config)
+add_subdirectory(train)
+add_subdirectory(formation)

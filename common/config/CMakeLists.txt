@@ -1,0 +1,7 @@
+shoal_cc_library(NAME config
+  SRCS config.cc
+  DEPS shoal::proto shoal::sim shoal::train shoal::formation shoal::embedded_config)
+
+shoal_cc_test(NAME config_test
+  SRCS test/config_test.cc
+  DEPS shoal::config)

@@ -1,0 +1,257 @@
+#include "common/config/config.h"
+
+#include <google/protobuf/descriptor.h>
+#include <google/protobuf/io/tokenizer.h>
+#include <google/protobuf/text_format.h>
+
+#include <cctype>
+#include <filesystem>
+
+#include "common/base/atomic_file.h"
+#include "config/embedded_config.h"
+
+namespace shoal::config {
+
+using google::protobuf::FieldDescriptor;
+using google::protobuf::Message;
+using google::protobuf::TextFormat;
+using Tree = TextFormat::ParseInfoTree;
+
+namespace {
+
+const Tree* AsTree(const void* p) { return static_cast<const Tree*>(p); }
+
+// Depth-first search for `name` among the fields set in `m`.
+bool FindLocation(const Message& m, const Tree* tree, const std::string& name, int* line, int* col) {
+  if (!tree) return false;
+  std::vector<const FieldDescriptor*> fields;
+  m.GetReflection()->ListFields(m, &fields);
+  for (const FieldDescriptor* f : fields) {
+    if (f->name() == name) {
+      const auto loc = tree->GetLocation(f, f->is_repeated() ? 0 : -1);
+      if (loc.line >= 0) {
+        *line = loc.line;
+        *col = loc.column;
+        return true;
+      }
+    }
+  }
+  for (const FieldDescriptor* f : fields) {
+    if (f->cpp_type() != FieldDescriptor::CPPTYPE_MESSAGE) continue;
+    const auto* r = m.GetReflection();
+    const int count = f->is_repeated() ? r->FieldSize(m, f) : 1;
+    for (int i = 0; i < count; ++i) {
+      const Message& sub = f->is_repeated() ? r->GetRepeatedMessage(m, f, i) : r->GetMessage(m, f);
+      if (FindLocation(sub, tree->GetTreeForNested(f, f->is_repeated() ? i : -1), name, line, col)) return true;
+    }
+  }
+  return false;
+}
+
+struct FirstError : google::protobuf::io::ErrorCollector {
+  std::string first;
+  void AddError(int line, int col, const std::string& msg) override {
+    if (first.empty()) first = std::to_string(line + 1) + ":" + std::to_string(col + 1) + ": " + msg;
+  }
+};
+
+}  // namespace
+
+Source::Source(std::string path, std::shared_ptr<const void> owner, const void* tree)
+    : path_(std::move(path)), owner_(std::move(owner)), tree_(tree) {}
+
+Source Source::Nested(const Message& parent, const std::string& field) const {
+  const FieldDescriptor* f = parent.GetDescriptor()->FindFieldByName(field);
+  const Tree* sub = (tree_ && f) ? AsTree(tree_)->GetTreeForNested(f, -1) : nullptr;
+  return Source(path_, owner_, sub);
+}
+
+std::string Source::Where(const Message& m, const std::string& field) const {
+  int line = -1, col = -1;
+  if (FindLocation(m, AsTree(tree_), field, &line, &col))
+    return path_ + ":" + std::to_string(line + 1) + ":" + std::to_string(col + 1);
+  return path_;
+}
+
+void Source::Fail(const Message& m, const std::string& field, const std::string& what) const {
+  throw ConfigError(Where(m, field) + ": " + what);
+}
+
+void Source::Rethrow(const Message& m, const std::string& what) const {
+  // The libraries' messages start with the field they are about ("population = 1: ...",
+  // "min_steps/max_steps: ..."): look up the first of the names.
+  size_t end = 0;
+  while (end < what.size() && (std::isalnum(static_cast<unsigned char>(what[end])) || what[end] == '_')) ++end;
+  throw ConfigError(Where(m, what.substr(0, end)) + ": " + what);
+}
+
+std::string Source::dir() const {
+  const auto parent = std::filesystem::path(path_).parent_path();
+  return parent.empty() ? "." : parent.string();
+}
+
+Source ParseText(const std::string& text, const std::string& path, Message* msg) {
+  auto tree = std::make_shared<Tree>();
+  TextFormat::Parser parser;
+  FirstError errors;
+  parser.RecordErrorsTo(&errors);
+  parser.WriteLocationsTo(tree.get());
+  if (!parser.ParseFromString(text, msg)) throw ConfigError(path + ":" + errors.first);
+  const void* raw = tree.get();
+  return Source(path, std::shared_ptr<const void>(tree, raw), raw);
+}
+
+Source LoadText(const std::string& path, Message* msg) {
+  std::string text;
+  try {
+    text = ReadFile(path);
+  } catch (const std::runtime_error& e) {
+    throw ConfigError(e.what());
+  }
+  return ParseText(text, path, msg);
+}
+
+const std::string& EmbeddedDemoScenario() {
+  static const std::string s(embedded::kDemoScenario);
+  return s;
+}
+
+bool EmbeddedCourse(const std::string& name, std::string* text) {
+  for (const auto& c : embedded::kCourses) {
+    if (name == c.name) {
+      *text = c.text;
+      return true;
+    }
+  }
+  return false;
+}
+
+sim::SimParams ToSimParams(const proto::SimConfig& c, bool collisions_default, const Source& src) {
+  sim::SimParams p;
+  p.dt = c.dt_s();
+  p.top_speed = c.top_speed_mps();
+  p.max_turn_rate = c.max_turn_rate_dps() * M_PI / 180.0;
+  p.sensor_offset = c.sensor_offset_m();
+  p.sensor_angle = c.sensor_angle_deg() * M_PI / 180.0;
+  p.left_gain = c.left_gain();
+  p.right_gain = c.right_gain();
+  p.ambient_volume = c.ambient_volume();
+  p.speed_volume_gain = c.speed_volume_gain();
+  p.near_field = c.near_field_m();
+  p.sensor_noise = c.sensor_noise();
+  p.collisions = c.has_collisions() ? c.collisions() : collisions_default;
+  p.collision_radius = c.collision_radius_m();
+  src.Checked(c, [&] { p.Validate(); });
+  return p;
+}
+
+sim::RandomAutopilotParams ToRandomAutopilot(const proto::RandomAutopilotConfig& c, const Source& src) {
+  sim::RandomAutopilotParams p;
+  p.min_speed_fraction = c.min_speed_fraction();
+  p.max_speed_fraction = c.max_speed_fraction();
+  p.min_hold = c.min_hold_s();
+  p.max_hold = c.max_hold_s();
+  p.max_heading_change = c.max_heading_change_deg() * M_PI / 180.0;
+  src.Checked(c, [&] { p.Validate(); });
+  return p;
+}
+
+ga::EliteGaParams ToGaParams(const proto::GaConfig& c, uint64_t seed, const Source& src) {
+  ga::EliteGaParams p;
+  p.population = c.population();
+  p.elite_fraction = c.elite_fraction();
+  p.mutation_rate = c.mutation_rate();
+  p.mutation_magnitude = c.mutation_magnitude();
+  p.generations = c.generations();
+  p.stall_generations = c.stall_generations();
+  p.crossover = c.crossover() == proto::UNIFORM ? ga::Crossover::kUniform : ga::Crossover::kOnePoint;
+  p.seed = seed;
+  src.Checked(c, [&] { p.Validate(); });
+  if (c.threads() < 0) src.Fail(c, "threads", "threads = " + std::to_string(c.threads()) + ": expected >= 0 (0 = all cores)");
+  return p;
+}
+
+train::TrainParams ToTrainParams(const proto::TrainConfig& c, const Source& src) {
+  train::TrainParams p;
+  auto& t = p.task;
+  t.task = c.task() == proto::SEEK ? train::Task::kSeek : train::Task::kFollow;
+  t.sim = ToSimParams(c.sim(), /*collisions_default=*/false, src.Nested(c, "sim"));
+  t.leader = ToRandomAutopilot(c.leader(), src.Nested(c, "leader"));
+  t.min_steps = c.min_steps();
+  t.max_steps = c.max_steps();
+  t.start_distance = c.start_distance_m();
+  t.start_heading_jitter = c.start_heading_jitter_deg() * M_PI / 180.0;
+  t.tests = c.tests_per_evaluation();
+  t.seek_min_distance = c.seek_min_distance_m();
+  t.seek_max_distance = c.seek_max_distance_m();
+  t.seek_area_weight = c.seek_area_weight();
+  src.Checked(c, [&] { t.Validate(); });
+  if (c.sessions() < 1) src.Fail(c, "sessions", "sessions = " + std::to_string(c.sessions()) + ": expected >= 1");
+  p.ga = ToGaParams(c.ga(), c.seed(), src.Nested(c, "ga"));
+  p.shape.inputs = 2;
+  p.shape.outputs = 2;
+  p.shape.hidden = c.network().hidden();
+  p.shape.input_max = c.network().input_max();
+  const Source net_src = src.Nested(c, "network");
+  if (c.network().hidden() < 1 || c.network().hidden() > 64)
+    net_src.Fail(c.network(), "hidden", "hidden = " + std::to_string(c.network().hidden()) + ": expected 1..64");
+  if (!(c.network().input_max() > 0))
+    net_src.Fail(c.network(), "input_max", "input_max: expected > 0");
+  return p;
+}
+
+control::ClassicLogicParams ToClassicLogic(const proto::ClassicLogicConfig& c, const Source& src) {
+  control::ClassicLogicParams p;
+  p.on_center = c.on_center();
+  p.stop_intensity = c.stop_intensity();
+  src.Checked(c, [&] { p.Validate(); });
+  return p;
+}
+
+formation::FormationParams ToFormationParams(const proto::FormationConfig& c, const Source& src) {
+  formation::FormationParams p;
+  p.kind = c.kind() == proto::TREE ? formation::Kind::kTree : formation::Kind::kLine;
+  p.robots = c.robots();
+  if (!(c.minutes() > 0)) src.Fail(c, "minutes", "minutes = " + std::to_string(c.minutes()) + ": expected > 0");
+  p.duration = c.minutes() * 60.0;
+  p.sim = ToSimParams(c.sim(), /*collisions_default=*/true, src.Nested(c, "sim"));
+  p.start_spacing = c.start_spacing_m();
+  p.start_heading_jitter = c.start_heading_jitter_deg() * M_PI / 180.0;
+  p.lost_leader_distance = c.lost_leader_distance_m();
+  if (c.settle_s() < 0) src.Fail(c, "settle_s", "settle_s = " + std::to_string(c.settle_s()) + ": expected >= 0");
+  p.settle_time = c.settle_s();
+  p.sample_period = c.sample_period_s();
+  p.repel.distance = c.repel().distance_m();
+  p.repel.gain = c.repel().gain();
+  p.seed = c.seed();
+  src.Checked(c, [&] { p.Validate(); });
+  return p;
+}
+
+sim::Course ToCourse(const proto::Course& c, const Source& src) {
+  sim::Course k;
+  k.name = c.name();
+  for (const auto& w : c.waypoint()) k.waypoints.push_back({w.x(), w.y()});
+  k.closed = c.closed();
+  k.laps = c.laps();
+  k.speed = c.speed_mps();
+  k.arrive_radius = c.arrive_radius_m();
+  k.run_out = c.run_out_m();
+  src.Checked(c, [&] { k.Validate(); });
+  return k;
+}
+
+sim::Course LoadCourse(const std::string& ref, const std::string& relative_to) {
+  proto::Course c;
+  std::string text;
+  if (ref.find('/') == std::string::npos && ref.find('.') == std::string::npos && EmbeddedCourse(ref, &text)) {
+    const Source src = ParseText(text, "built-in course " + ref, &c);
+    return ToCourse(c, src);
+  }
+  const std::filesystem::path p(ref);
+  const std::string path = p.is_absolute() ? ref : (std::filesystem::path(relative_to) / p).string();
+  const Source src = LoadText(path, &c);
+  return ToCourse(c, src);
+}
+
+}  // namespace shoal::config

@@ -1,0 +1,79 @@
+// Loading shoal's configuration (Protobuf text format, proto/shoal/config.proto)
+// into the plain parameter structs of the algorithm libraries.
+//
+// Every failure is a ConfigError whose message is one line a user can act on:
+// "FILE:LINE:COLUMN: field = value: what was expected". Unknown or misspelled
+// fields and type errors come from the text-format parser; range errors come
+// from the libraries' own Validate() (one source of truth for every range) and
+// are pointed at the line of the field they name.
+#pragma once
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "common/control/classic_logic.h"
+#include "common/formation/formation.h"
+#include "common/sim/autopilot.h"
+#include "common/train/sim_task.h"
+#include "proto/shoal/config.pb.h"
+#include <google/protobuf/message.h>
+
+namespace shoal::config {
+
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Where a parsed message came from; keeps the parser's field locations.
+class Source {
+ public:
+  Source(std::string path, std::shared_ptr<const void> tree_owner, const void* tree);
+  const std::string& path() const { return path_; }
+  // The source of a sub-message `field` of `parent` (its locations, if any).
+  Source Nested(const google::protobuf::Message& parent, const std::string& field) const;
+  // "PATH:LINE:COL" of `field` in `m` (searched depth-first), or "PATH".
+  std::string Where(const google::protobuf::Message& m, const std::string& field) const;
+  [[noreturn]] void Fail(const google::protobuf::Message& m, const std::string& field, const std::string& what) const;
+  // Runs `fn`; an std::invalid_argument it throws becomes a ConfigError
+  // located at the field named by the message's first word.
+  template <class F>
+  auto Checked(const google::protobuf::Message& m, F&& fn) const -> decltype(fn()) {
+    try {
+      return fn();
+    } catch (const std::invalid_argument& e) {
+      Rethrow(m, e.what());
+    }
+  }
+  // Folder of the file, for resolving relative references.
+  std::string dir() const;
+
+ private:
+  [[noreturn]] void Rethrow(const google::protobuf::Message& m, const std::string& what) const;
+  std::string path_;
+  std::shared_ptr<const void> owner_;
+  const void* tree_;  // google::protobuf::TextFormat::ParseInfoTree, or null
+};
+
+// Parses text format into `msg`. `path` names the text in messages.
+Source ParseText(const std::string& text, const std::string& path, google::protobuf::Message* msg);
+Source LoadText(const std::string& path, google::protobuf::Message* msg);
+
+// The scenario `shoal demo` runs, compiled into the binary (config/scenarios/demo.txtpb).
+const std::string& EmbeddedDemoScenario();
+// Built-in courses by name ("two_lap"), compiled in from config/courses/.
+bool EmbeddedCourse(const std::string& name, std::string* text);
+
+sim::SimParams ToSimParams(const proto::SimConfig& c, bool collisions_default, const Source& src);
+sim::RandomAutopilotParams ToRandomAutopilot(const proto::RandomAutopilotConfig& c, const Source& src);
+ga::EliteGaParams ToGaParams(const proto::GaConfig& c, uint64_t seed, const Source& src);
+train::TrainParams ToTrainParams(const proto::TrainConfig& c, const Source& src);
+formation::FormationParams ToFormationParams(const proto::FormationConfig& c, const Source& src);
+control::ClassicLogicParams ToClassicLogic(const proto::ClassicLogicConfig& c, const Source& src);
+
+// A course from a file path, or a built-in one by name.
+sim::Course LoadCourse(const std::string& ref, const std::string& relative_to);
+sim::Course ToCourse(const proto::Course& c, const Source& src);
+
+}  // namespace shoal::config

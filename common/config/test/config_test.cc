@@ -1,0 +1,101 @@
+#include "common/config/config.h"
+
+#include <gtest/gtest.h>
+
+namespace shoal::config {
+namespace {
+
+std::string TrainError(const std::string& text) {
+  proto::Scenario s;
+  try {
+    const Source src = ParseText(text, "s.txtpb", &s);
+    ToTrainParams(s.train(), src.Nested(s, "train"));
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string FormationError(const std::string& text) {
+  proto::Scenario s;
+  try {
+    const Source src = ParseText(text, "s.txtpb", &s);
+    const Source f = src.Nested(s, "formation");
+    ToFormationParams(s.formation(), f);
+    if (s.formation().has_course()) LoadCourse(s.formation().course(), ".");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ConfigTest, EmbeddedDemoScenarioLoads) {
+  proto::Scenario s;
+  const Source src = ParseText(EmbeddedDemoScenario(), "demo", &s);
+  const train::TrainParams t = ToTrainParams(s.train(), src.Nested(s, "train"));
+  EXPECT_EQ(t.ga.population, 30);
+  EXPECT_FALSE(t.task.sim.collisions) << "two-robot training defaults to no collisions";
+  const formation::FormationParams f = ToFormationParams(s.formation(), src.Nested(s, "formation"));
+  EXPECT_TRUE(f.sim.collisions) << "formations default to collisions on";
+  EXPECT_EQ(f.robots, 10);
+  const sim::Course c = LoadCourse(s.formation().course(), ".");
+  EXPECT_EQ(c.waypoints.size(), 4u);
+}
+
+TEST(ConfigTest, SeedDefaultsWhenFieldsAreLeftOut) {
+  proto::Scenario s;
+  const Source src = ParseText("train { }", "s", &s);
+  const train::TrainParams t = ToTrainParams(s.train(), src.Nested(s, "train"));
+  EXPECT_EQ(t.ga.generations, 200);
+  EXPECT_DOUBLE_EQ(t.ga.mutation_rate, 0.3);
+  EXPECT_EQ(t.task.min_steps, 180);
+  EXPECT_EQ(t.task.max_steps, 360);
+  EXPECT_DOUBLE_EQ(t.task.sim.top_speed, 1.8);
+  EXPECT_DOUBLE_EQ(t.task.sim.dt, 0.02);
+  EXPECT_DOUBLE_EQ(t.task.start_distance, 1.0);
+}
+
+TEST(ConfigTest, UnknownFieldNamesLineAndField) {
+  const std::string e = TrainError("train {\n  ga { populaton: 30 }\n}\n");
+  EXPECT_NE(e.find("s.txtpb:2:"), std::string::npos) << e;
+  EXPECT_NE(e.find("populaton"), std::string::npos) << e;
+}
+
+TEST(ConfigTest, OutOfRangeValuesNameLineAndField) {
+  std::string e = TrainError("train {\n  ga {\n    population: 1\n  }\n}\n");
+  EXPECT_NE(e.find("s.txtpb:3:5: population = 1: expected >= 2"), std::string::npos) << e;
+  e = TrainError("train { ga {\n elite_fraction: 1.5 } }");
+  EXPECT_NE(e.find("s.txtpb:2:2: elite_fraction"), std::string::npos) << e;
+  e = TrainError("train {\n sim {\n  sensor_offset_m: 7 } }");
+  EXPECT_NE(e.find("s.txtpb:3:3: sensor_offset_m"), std::string::npos) << e;
+  EXPECT_NE(e.find("0.25..5"), std::string::npos) << e;
+  e = FormationError("formation {\n  minutes: -2\n}");
+  EXPECT_NE(e.find("s.txtpb:2:3: minutes"), std::string::npos) << e;
+  e = TrainError("train {\n min_steps: 400\n max_steps: 300 }");
+  EXPECT_NE(e.find("s.txtpb:2:2: min_steps"), std::string::npos) << e;
+}
+
+TEST(ConfigTest, TypeErrorsComeFromTheParser) {
+  const std::string e = TrainError("train { ga { population: \"many\" } }");
+  EXPECT_NE(e.find("s.txtpb:1:"), std::string::npos) << e;
+}
+
+TEST(ConfigTest, CourseWithOneWaypointIsRefusedWithItsLine) {
+  proto::Course c;
+  try {
+    const Source src = ParseText("name: \"short\"\nwaypoint { x: 0 y: 0 }\n", "c.txtpb", &c);
+    ToCourse(c, src);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("c.txtpb:2:1: waypoint"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("expected at least 2"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ConfigTest, MissingCourseFileIsNamed) {
+  const std::string e = FormationError("formation { course: \"no/such/course.txtpb\" }");
+  EXPECT_NE(e.find("no/such/course.txtpb"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace shoal::config

@@ -1,0 +1,41 @@
+#include "common/control/network_controller.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/base/check.h"
+
+namespace shoal::control {
+
+NetworkController::NetworkController(std::shared_ptr<const nn::Network> net, const BodyLimits& body,
+                                     const NetworkControllerParams& p)
+    : net_(std::move(net)), body_(body), p_(p), window_(2, net_ ? net_->shape().history : 1) {
+  SHOAL_THROW_UNLESS(net_ != nullptr, "network controller needs a network");
+  const auto& s = net_->shape();
+  SHOAL_THROW_UNLESS(s.reading_size() == 2, "network reads " + std::to_string(s.reading_size()) +
+                                                " value(s) per reading; this controller gives 2 (left, right ear)");
+  if (s.output_kind == nn::OutputKind::kContinuous) {
+    SHOAL_THROW_UNLESS(s.outputs == 2, "continuous network has " + std::to_string(s.outputs) +
+                                           " outputs; expected 2 (heading, speed adjustment)");
+  } else {
+    SHOAL_THROW_UNLESS(s.outputs == 3, "winner-take-all network has " + std::to_string(s.outputs) +
+                                           " outputs; expected 3 (left, straight, right)");
+  }
+}
+
+sim::Action NetworkController::Act(const sim::SensorReading& r) {
+  const double reading[2] = {r.left, r.right};
+  window_.Push(reading);
+  if (net_->shape().output_kind == nn::OutputKind::kWinnerTakeAll) {
+    const int choice = net_->Decide(window_.inputs());
+    const double turn = p_.degrees_per_turn * M_PI / 180.0;
+    return {choice == 0 ? turn : choice == 2 ? -turn : 0.0, p_.cruise_fraction * body_.top_speed};
+  }
+  double y[2];
+  net_->Forward(window_.inputs(), y);
+  const double span = net_->shape().output_max - net_->shape().output_min;
+  const double speed01 = (y[1] - net_->shape().output_min) / span;
+  return {std::clamp(y[0], -1.0, 1.0) * body_.max_turn_per_step, speed01 * body_.top_speed};
+}
+
+}  // namespace shoal::control

@@ -1,0 +1,80 @@
+#include "common/formation/formation.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "common/control/classic_logic.h"
+
+namespace shoal::formation {
+namespace {
+
+TEST(AssignmentTest, LineFollowsThePrevious) {
+  const Assignment a = Assignment::Line(4);
+  EXPECT_EQ(a.leader_of, (std::vector<int>{-1, 0, 1, 2}));
+}
+
+TEST(AssignmentTest, TreeFollowsHalfAndEverySiblingRepels) {
+  const Assignment a = Assignment::Tree(8);
+  EXPECT_EQ(a.leader_of, (std::vector<int>{-1, 0, 1, 1, 2, 2, 3, 3}));
+  // Level {4..7}: 5 and 6 are in different sub-trees but on one level (the seed missed this pair).
+  EXPECT_NE(std::find(a.repel[5].begin(), a.repel[5].end(), 6), a.repel[5].end());
+  EXPECT_NE(std::find(a.repel[6].begin(), a.repel[6].end(), 5), a.repel[6].end());
+  EXPECT_EQ(a.repel[4].size(), 3u);
+  EXPECT_EQ(a.repel[2], (std::vector<int>{3}));
+  EXPECT_TRUE(a.repel[1].empty());
+}
+
+FormationResult RunClassic(const FormationParams& p) {
+  sim::Course c;
+  c.waypoints = {{0, 30}, {60, 30}, {60, 0}, {0, 0}};
+  sim::CourseAutopilot pilot(c, true);
+  const auto body = control::BodyLimits::From(p.sim);
+  control::ClassicLogicParams cl;
+  cl.stop_intensity = 0.8;
+  return RunFormation(p, pilot, c.start_heading(), c.waypoints[0],
+                      [&](int) { return std::make_unique<control::ClassicLogicController>(cl, body); });
+}
+
+TEST(FormationTest, AlignedClassicLineHoldsAndIsDeterministic) {
+  FormationParams p;
+  p.robots = 5;
+  p.duration = 300;
+  p.start_heading_jitter = 0;
+  const FormationResult a = RunClassic(p);
+  const FormationResult b = RunClassic(p);
+  EXPECT_EQ(a.lost_leader_events, 0);
+  EXPECT_LT(a.max_distance, 10.0);
+  ASSERT_EQ(a.trajectory.size(), 5u);
+  EXPECT_EQ(a.trajectory[4].back().x, b.trajectory[4].back().x);
+  EXPECT_EQ(a.mean_distance, b.mean_distance);
+  EXPECT_EQ(a.time.size(), a.distance[0].size());
+}
+
+TEST(FormationTest, AFollowerThatCannotHearIsLost) {
+  FormationParams p;
+  p.robots = 3;
+  p.duration = 60;
+  p.settle_time = 0;
+  sim::RandomAutopilot pilot(sim::RandomAutopilotParams{});
+  struct Deaf final : control::Controller {
+    sim::Action Act(const sim::SensorReading&) override { return {0, 0}; }
+    std::string name() const override { return "deaf"; }
+  };
+  const FormationResult r =
+      RunFormation(p, pilot, 0, {0, 0}, [](int) { return std::make_unique<Deaf>(); });
+  EXPECT_GE(r.lost_leader_events, 1);
+  EXPECT_EQ(r.followers_ever_lost, 1);  // only robot 1 (robot 2's leader, 1, stays put)
+}
+
+TEST(FormationTest, RejectsBadParameters) {
+  FormationParams p;
+  p.robots = 1;
+  EXPECT_THROW(p.Validate(), std::invalid_argument);
+  p.robots = 3;
+  p.duration = -1;
+  EXPECT_THROW(p.Validate(), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace shoal::formation

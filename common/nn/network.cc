@@ -1,0 +1,130 @@
+#include "common/nn/network.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "common/base/check.h"
+
+namespace shoal::nn {
+
+void NetworkShape::Validate() const {
+  SHOAL_THROW_UNLESS(inputs >= 1 && inputs <= 4096, "network inputs " + std::to_string(inputs) + ": expected 1..4096");
+  SHOAL_THROW_UNLESS(hidden >= 1 && hidden <= 4096, "network hidden " + std::to_string(hidden) + ": expected 1..4096");
+  SHOAL_THROW_UNLESS(outputs >= 1 && outputs <= 64, "network outputs " + std::to_string(outputs) + ": expected 1..64");
+  SHOAL_THROW_UNLESS(history >= 1 && inputs % history == 0,
+                     "network history " + std::to_string(history) + ": expected >= 1 and dividing inputs (" +
+                         std::to_string(inputs) + ")");
+  SHOAL_THROW_UNLESS(output_kind != OutputKind::kWinnerTakeAll || outputs >= 2,
+                     "winner-take-all network needs >= 2 outputs");
+  SHOAL_THROW_UNLESS(std::isfinite(input_min) && std::isfinite(input_max) && input_min < input_max,
+                     "network input range: expected finite min < max");
+  SHOAL_THROW_UNLESS(std::isfinite(output_min) && std::isfinite(output_max) && output_min < output_max,
+                     "network output range: expected finite min < max");
+}
+
+Network::Network(const NetworkShape& shape, std::vector<double> weights,
+                 std::vector<TransferFunction> transfer)
+    : shape_(shape), weights_(std::move(weights)), transfer_(std::move(transfer)) {
+  shape_.Validate();
+  SHOAL_THROW_UNLESS(static_cast<int>(weights_.size()) == shape_.weight_count(),
+                     "network has " + std::to_string(weights_.size()) + " weights, shape " +
+                         std::to_string(shape_.inputs) + "x" + std::to_string(shape_.hidden) + "x" +
+                         std::to_string(shape_.outputs) + " needs " + std::to_string(shape_.weight_count()));
+  SHOAL_THROW_UNLESS(static_cast<int>(transfer_.size()) == shape_.hidden,
+                     "network has " + std::to_string(transfer_.size()) + " transfer functions, expected " +
+                         std::to_string(shape_.hidden) + " (one per hidden node)");
+  for (size_t i = 0; i < weights_.size(); ++i)
+    SHOAL_THROW_UNLESS(std::isfinite(weights_[i]), "network weight " + std::to_string(i) + " is not finite");
+  for (auto t : transfer_)
+    SHOAL_THROW_UNLESS(static_cast<int>(t) < kTransferFunctionCount,
+                       "transfer function " + std::to_string(static_cast<int>(t)) + ": expected 0, 1 or 2");
+}
+
+Network& Network::operator=(const Network& o) {
+  if (this != &o) {
+    shape_ = o.shape_;
+    weights_ = o.weights_;
+    transfer_ = o.transfer_;
+  }
+  return *this;
+}
+
+Network Network::Random(const NetworkShape& shape, Rng& rng) {
+  shape.Validate();
+  std::vector<double> w(shape.weight_count());
+  for (auto& x : w) x = rng.Uniform(-1.0, 1.0);
+  std::vector<TransferFunction> t(shape.hidden);
+  for (auto& x : t) x = static_cast<TransferFunction>(rng.UniformInt(kTransferFunctionCount));
+  return Network(shape, std::move(w), std::move(t));
+}
+
+void Network::Forward(std::span<const double> x, std::span<double> y) const {
+  SHOAL_DEMAND(static_cast<int>(x.size()) == shape_.inputs && static_cast<int>(y.size()) == shape_.outputs);
+  const int ni = shape_.inputs, nh = shape_.hidden, no = shape_.outputs;
+  // Small fixed-size stack buffers keep the hot path allocation-free.
+  constexpr int kStack = 64;
+  double xin_stack[kStack], h_stack[kStack];
+  std::vector<double> xin_heap, h_heap;
+  double* xin = xin_stack;
+  double* h = h_stack;
+  if (ni > kStack) { xin_heap.resize(ni); xin = xin_heap.data(); }
+  if (nh > kStack) { h_heap.resize(nh); h = h_heap.data(); }
+  for (int i = 0; i < ni; ++i) xin[i] = std::clamp(x[i], shape_.input_min, shape_.input_max);
+
+  Eigen::Map<const RowMatrix> w1(weights_.data(), nh, ni);
+  Eigen::Map<const RowMatrix> w2(weights_.data() + static_cast<ptrdiff_t>(ni) * nh, no, nh);
+  Eigen::Map<const Eigen::VectorXd> xv(xin, ni);
+  Eigen::Map<Eigen::VectorXd> hv(h, nh);
+  hv.noalias() = w1 * xv;
+  for (int j = 0; j < nh; ++j) {
+    switch (transfer_[j]) {
+      case TransferFunction::kDiscrete: h[j] = h[j] > 0.0 ? 1.0 : -1.0; break;
+      case TransferFunction::kLinear: break;
+      case TransferFunction::kSigmoid: h[j] = 1.0 / (1.0 + std::exp(-h[j])); break;
+    }
+  }
+  Eigen::Map<Eigen::VectorXd> yv(y.data(), no);
+  yv.noalias() = w2 * hv;
+  for (int o = 0; o < no; ++o) y[o] = std::clamp(y[o], shape_.output_min, shape_.output_max);
+}
+
+int Network::Decide(std::span<const double> x) const {
+  constexpr int kStack = 64;
+  double y_stack[kStack];
+  std::vector<double> heap;
+  double* y = y_stack;
+  if (shape_.outputs > kStack) { heap.resize(shape_.outputs); y = heap.data(); }
+  Forward(x, std::span<double>(y, shape_.outputs));
+  int best = 0;
+  for (int o = 1; o < shape_.outputs; ++o)
+    if (y[o] > y[best]) best = o;
+  return best;
+}
+
+InputWindow::InputWindow(int reading_size, int history)
+    : reading_size_(reading_size), history_(history), inputs_(static_cast<size_t>(reading_size) * history) {
+  SHOAL_THROW_UNLESS(reading_size >= 1 && history >= 1, "input window needs reading size and history >= 1");
+}
+
+void InputWindow::Push(std::span<const double> reading) {
+  SHOAL_DEMAND(static_cast<int>(reading.size()) == reading_size_);
+  if (count_ == 0) {
+    for (int k = 0; k < history_; ++k) std::copy(reading.begin(), reading.end(), inputs_.begin() + k * reading_size_);
+  } else {
+    std::copy(inputs_.begin() + reading_size_, inputs_.end(), inputs_.begin());
+    std::copy(reading.begin(), reading.end(), inputs_.end() - reading_size_);
+  }
+  ++count_;
+}
+
+const char* TransferFunctionName(TransferFunction t) {
+  switch (t) {
+    case TransferFunction::kDiscrete: return "discrete";
+    case TransferFunction::kLinear: return "linear";
+    case TransferFunction::kSigmoid: return "sigmoid";
+  }
+  return "?";
+}
+
+}  // namespace shoal::nn

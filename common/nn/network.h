@@ -1,0 +1,117 @@
+// The seed's controller network (§3.4, SPEC §6): fully connected, one hidden
+// layer, a transfer function chosen per hidden node, inputs and outputs clamped
+// to fixed ranges, no bias terms (a discrete node fed by positive inputs acts as
+// one). Outputs are either continuous (heading and speed adjustment) or three
+// nodes read winner-take-all (left / straight / right, fig 4.13).
+//
+// Weights are stored flat in the seed's file order: input->hidden weights of
+// hidden node 0, of node 1, ...; then hidden->output weights of output node 0,
+// of node 1, .... The GA's weights chromosome is exactly this vector.
+//
+// A Network is immutable after construction and safe to share across threads.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "common/base/rng.h"
+
+namespace shoal::nn {
+
+enum class TransferFunction : uint8_t { kDiscrete = 0, kLinear = 1, kSigmoid = 2 };
+inline constexpr int kTransferFunctionCount = 3;
+
+enum class OutputKind : uint8_t { kContinuous = 0, kWinnerTakeAll = 1 };
+
+struct NetworkShape {
+  int inputs = 2;   // values per forward pass: reading_size * history
+  int hidden = 4;
+  int outputs = 2;
+  int history = 1;  // readings in the input window (1 = reactive)
+  OutputKind output_kind = OutputKind::kContinuous;
+  double input_min = 0.0;
+  double input_max = 4.0;
+  double output_min = -1.0;
+  double output_max = 1.0;
+
+  int reading_size() const { return inputs / history; }
+  int weight_count() const { return inputs * hidden + hidden * outputs; }
+  // Throws std::invalid_argument naming the first bad field.
+  void Validate() const;
+  bool SameInterface(const NetworkShape& o) const {
+    return inputs == o.inputs && outputs == o.outputs && history == o.history &&
+           output_kind == o.output_kind;
+  }
+};
+
+// Who made a network and how; carried by the Protobuf format.
+struct Provenance {
+  std::string learner;     // e.g. "sim-ga-follow", "principle-parts"
+  std::string parameters;  // the learner's parameters, as text
+  uint64_t seed = 0;
+  double fitness = 0.0;
+  std::string fitness_kind;  // what `fitness` measures, e.g. "mean distance m"
+  uint64_t version = 0;
+  std::string created_utc;
+};
+
+class Network {
+ public:
+  using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+  // Throws std::invalid_argument if the sizes do not match the shape, a weight
+  // is not finite, or a transfer gene is out of range.
+  Network(const NetworkShape& shape, std::vector<double> weights,
+          std::vector<TransferFunction> transfer);
+  Network(const Network& o) : Network(o.shape_, o.weights_, o.transfer_) {}
+  Network& operator=(const Network& o);
+  Network(Network&&) = default;
+  Network& operator=(Network&&) = default;
+
+  // Weights uniform in [-1, 1], transfer functions uniform over the three.
+  static Network Random(const NetworkShape& shape, Rng& rng);
+
+  const NetworkShape& shape() const { return shape_; }
+  const std::vector<double>& weights() const { return weights_; }
+  const std::vector<TransferFunction>& transfer() const { return transfer_; }
+
+  // y = clamp_out(W2 * f(W1 * clamp_in(x))). x.size() == inputs,
+  // y.size() == outputs. Allocation-free.
+  void Forward(std::span<const double> x, std::span<double> y) const;
+  // Index of the largest output (ties: lowest index). For winner-take-all nets.
+  int Decide(std::span<const double> x) const;
+
+  bool operator==(const Network& o) const {
+    return shape_.inputs == o.shape_.inputs && shape_.hidden == o.shape_.hidden &&
+           shape_.outputs == o.shape_.outputs && weights_ == o.weights_ && transfer_ == o.transfer_;
+  }
+
+ private:
+  NetworkShape shape_;
+  std::vector<double> weights_;
+  std::vector<TransferFunction> transfer_;
+};
+
+// The last `history` readings of a non-reactive network, oldest first. Until
+// enough readings arrived, the earliest one fills the older slots.
+class InputWindow {
+ public:
+  InputWindow(int reading_size, int history);
+  void Push(std::span<const double> reading);
+  void Reset() { count_ = 0; }
+  // Concatenated window, oldest reading first; valid after one Push.
+  std::span<const double> inputs() const { return inputs_; }
+  int history() const { return history_; }
+
+ private:
+  int reading_size_, history_;
+  int count_ = 0;
+  std::vector<double> inputs_;
+};
+
+const char* TransferFunctionName(TransferFunction t);
+
+}  // namespace shoal::nn

@@ -1,0 +1,132 @@
+#include "common/nn/network.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace shoal::nn {
+namespace {
+
+// The seed's appendix network: 2-4-2, all hidden nodes discrete.
+Network AppendixNetwork() {
+  NetworkShape s;
+  s.input_max = 10;
+  return Network(s,
+                 {-0.804, 0.343, -0.279, 0.497, 0.965, -0.719, 0.511, 0.321,  // input -> hidden
+                  0.640, -0.010, -0.908, 0.852, -0.396, -0.555, 0.440, 0.247},  // hidden -> output
+                 {TransferFunction::kDiscrete, TransferFunction::kDiscrete, TransferFunction::kDiscrete,
+                  TransferFunction::kDiscrete});
+}
+
+TEST(NetworkTest, ForwardMatchesHandComputation) {
+  const Network dut = AppendixNetwork();
+  // x = (1, 2): hidden pre-activations -0.118, 0.715, -0.473, 1.153 -> (-1, 1, -1, 1).
+  const double x[2] = {1.0, 2.0};
+  double y[2];
+  dut.Forward(x, y);
+  EXPECT_NEAR(y[0], std::clamp(-0.640 - 0.010 + 0.908 + 0.852, -1.0, 1.0), 1e-12);  // 1.11 clamps to 1
+  EXPECT_NEAR(y[1], 0.396 - 0.555 - 0.440 + 0.247, 1e-12);
+}
+
+TEST(NetworkTest, TransferFunctionsPerNode) {
+  NetworkShape s;
+  s.inputs = 1;
+  s.hidden = 3;
+  s.outputs = 3;
+  s.output_min = -10;
+  s.output_max = 10;
+  s.input_min = -10;
+  s.input_max = 10;
+  // Output o reads hidden node o only.
+  const Network dut(s, {1, 1, 1, 1, 0, 0, 0, 1, 0, 0, 0, 1},
+                    {TransferFunction::kDiscrete, TransferFunction::kLinear, TransferFunction::kSigmoid});
+  const double x[1] = {-0.5};
+  double y[3];
+  dut.Forward(x, y);
+  EXPECT_EQ(y[0], -1.0);
+  EXPECT_DOUBLE_EQ(y[1], -0.5);
+  EXPECT_DOUBLE_EQ(y[2], 1.0 / (1.0 + std::exp(0.5)));
+  const double zero[1] = {0.0};
+  dut.Forward(zero, y);
+  EXPECT_EQ(y[0], -1.0) << "discrete: x > 0 -> 1, otherwise -1";
+}
+
+TEST(NetworkTest, InputsAndOutputsAreClamped) {
+  NetworkShape s;
+  s.inputs = 1;
+  s.hidden = 1;
+  s.outputs = 1;
+  s.input_min = 0;
+  s.input_max = 2;
+  s.output_min = -0.5;
+  s.output_max = 0.5;
+  const Network dut(s, {1.0, 1.0}, {TransferFunction::kLinear});
+  double y[1];
+  const double big[1] = {100.0}, neg[1] = {-3.0}, mid[1] = {0.25};
+  dut.Forward(big, y);
+  EXPECT_EQ(y[0], 0.5);
+  dut.Forward(neg, y);
+  EXPECT_EQ(y[0], 0.0) << "input clamped to 0 first";
+  dut.Forward(mid, y);
+  EXPECT_EQ(y[0], 0.25);
+}
+
+TEST(NetworkTest, WinnerTakeAllPicksLargest) {
+  NetworkShape s;
+  s.inputs = 2;
+  s.hidden = 2;
+  s.outputs = 3;
+  s.output_kind = OutputKind::kWinnerTakeAll;
+  // hidden = (L, R) linear; outputs: left = L - R, straight = 0.1, right = R - L.
+  const Network dut(s, {1, 0, 0, 1, 1, -1, 0, 0, -1, 1},
+                    {TransferFunction::kLinear, TransferFunction::kLinear});
+  (void)dut;
+  NetworkShape s2 = s;
+  s2.hidden = 3;
+  // third hidden node discrete on L+R > 0 gives a constant 1 for the straight output.
+  const Network wta(s2, {1, 0, 0, 1, 1, 1, 1, -1, 0, 0, 0, 0.1, -1, 1, 0},
+                    {TransferFunction::kLinear, TransferFunction::kLinear, TransferFunction::kDiscrete});
+  const double left_louder[2] = {1.0, 0.2}, even[2] = {0.5, 0.5}, right_louder[2] = {0.2, 1.0};
+  EXPECT_EQ(wta.Decide(left_louder), 0);
+  EXPECT_EQ(wta.Decide(even), 1);
+  EXPECT_EQ(wta.Decide(right_louder), 2);
+}
+
+TEST(NetworkTest, RejectsBadShapesAndValues) {
+  NetworkShape s;
+  EXPECT_THROW(Network(s, std::vector<double>(15, 0.0), std::vector<TransferFunction>(4)), std::invalid_argument);
+  EXPECT_THROW(Network(s, std::vector<double>(16, 0.0), std::vector<TransferFunction>(3)), std::invalid_argument);
+  std::vector<double> w(16, 0.0);
+  w[3] = NAN;
+  EXPECT_THROW(Network(s, w, std::vector<TransferFunction>(4)), std::invalid_argument);
+  s.history = 3;  // 2 inputs cannot hold 3 readings
+  EXPECT_THROW(s.Validate(), std::invalid_argument);
+}
+
+TEST(NetworkTest, RandomIsDeterministicAndInRange) {
+  Rng a(5), b(5);
+  const Network x = Network::Random(NetworkShape{}, a);
+  const Network y = Network::Random(NetworkShape{}, b);
+  EXPECT_TRUE(x == y);
+  for (double w : x.weights()) {
+    EXPECT_GE(w, -1.0);
+    EXPECT_LE(w, 1.0);
+  }
+}
+
+TEST(InputWindowTest, KeepsLastKReadingsOldestFirst) {
+  InputWindow dut(2, 3);
+  const double r1[2] = {1, 2}, r2[2] = {3, 4}, r3[2] = {5, 6}, r4[2] = {7, 8};
+  dut.Push(r1);
+  EXPECT_EQ(std::vector<double>(dut.inputs().begin(), dut.inputs().end()), (std::vector<double>{1, 2, 1, 2, 1, 2}));
+  dut.Push(r2);
+  dut.Push(r3);
+  dut.Push(r4);
+  EXPECT_EQ(std::vector<double>(dut.inputs().begin(), dut.inputs().end()), (std::vector<double>{3, 4, 5, 6, 7, 8}));
+  dut.Reset();
+  dut.Push(r1);
+  EXPECT_EQ(dut.inputs()[4], 1);
+}
+
+}  // namespace
+}  // namespace shoal::nn

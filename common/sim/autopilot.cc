@@ -1,0 +1,97 @@
+#include "common/sim/autopilot.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/base/check.h"
+
+namespace shoal::sim {
+
+void RandomAutopilotParams::Validate() const {
+  SHOAL_THROW_UNLESS(min_speed_fraction >= 0 && min_speed_fraction <= max_speed_fraction && max_speed_fraction <= 1,
+                     "min_speed_fraction/max_speed_fraction: expected 0 <= min <= max <= 1");
+  SHOAL_THROW_UNLESS(min_hold > 0 && min_hold <= max_hold, "min_hold_s/max_hold_s: expected 0 < min <= max");
+  SHOAL_THROW_UNLESS(max_heading_change >= 0 && max_heading_change <= M_PI,
+                     "max_heading_change_deg: expected 0..180");
+}
+
+void Course::Validate() const {
+  SHOAL_THROW_UNLESS(waypoints.size() >= 2,
+                     "waypoint: course '" + name + "' has " + std::to_string(waypoints.size()) + " waypoint(s), expected at least 2");
+  const size_t n = waypoints.size();
+  const size_t segments = closed ? n : n - 1;
+  for (size_t i = 0; i < segments; ++i) {
+    const Vec2 a = waypoints[i], b = waypoints[(i + 1) % n];
+    SHOAL_THROW_UNLESS(std::isfinite(a.x) && std::isfinite(a.y), "waypoint " + std::to_string(i) + " of course '" + name + "' is not finite");
+    SHOAL_THROW_UNLESS(Distance(a, b) > 1e-9, "waypoint " + std::to_string(i) + " of course '" + name + "' starts a zero-length segment");
+  }
+  SHOAL_THROW_UNLESS(laps >= 1, "laps = " + std::to_string(laps) + ": expected >= 1");
+  SHOAL_THROW_UNLESS(speed > 0, "speed_mps: expected > 0");
+  SHOAL_THROW_UNLESS(arrive_radius > 0, "arrive_radius_m: expected > 0");
+  SHOAL_THROW_UNLESS(run_out >= 0, "run_out_m: expected >= 0");
+}
+
+double Course::start_heading() const {
+  const Vec2 d = waypoints[1] - waypoints[0];
+  return std::atan2(d.y, d.x);
+}
+
+double Course::lap_length() const {
+  double len = 0;
+  const size_t n = waypoints.size();
+  for (size_t i = 0; i + 1 < n; ++i) len += Distance(waypoints[i], waypoints[i + 1]);
+  if (closed) len += Distance(waypoints[n - 1], waypoints[0]);
+  return len;
+}
+
+double SteerToward(double heading, double desired, const SimParams& sim) {
+  const double m = sim.max_turn_per_step();
+  return std::clamp(WrapAngle(desired - heading), -m, m);
+}
+
+RandomAutopilot::RandomAutopilot(const RandomAutopilotParams& p) : p_(p) { p_.Validate(); }
+
+Action RandomAutopilot::Next(const RobotState& self, const SimParams& sim, Rng& rng) {
+  if (steps_left_ <= 0) {
+    target_speed_ = sim.top_speed * rng.Uniform(p_.min_speed_fraction, p_.max_speed_fraction);
+    target_heading_ = WrapAngle(self.heading + rng.Uniform(-p_.max_heading_change, p_.max_heading_change));
+    steps_left_ = std::max(1, static_cast<int>(std::lround(rng.Uniform(p_.min_hold, p_.max_hold) / sim.dt)));
+  }
+  --steps_left_;
+  return {SteerToward(self.heading, target_heading_, sim), target_speed_};
+}
+
+CourseAutopilot::CourseAutopilot(const Course& course, bool loop) : course_(course), loop_(loop) {
+  course_.Validate();
+}
+
+int CourseAutopilot::laps_done() const {
+  return rounded_ / static_cast<int>(course_.waypoints.size());
+}
+
+Action CourseAutopilot::Next(const RobotState& self, const SimParams& sim, Rng& /*rng*/) {
+  if (finished_) return {0.0, 0.0};
+  const size_t n = course_.waypoints.size();
+  if (running_out_) {
+    if (Distance(self.pos, run_out_from_) >= course_.run_out) {
+      finished_ = true;
+      return {0.0, 0.0};
+    }
+  } else if (Distance(self.pos, course_.waypoints[target_]) <= course_.arrive_radius) {
+    ++rounded_;
+    const bool at_end = !course_.closed && target_ + 1 == n;
+    if (!loop_ && course_.closed && target_ == 0 && laps_done() >= course_.laps) {
+      running_out_ = true;
+      run_out_from_ = self.pos;
+    }
+    if (!loop_ && at_end) {
+      finished_ = true;
+      return {0.0, 0.0};
+    }
+    target_ = at_end ? 0 : (target_ + 1) % n;
+  }
+  const Vec2 d = course_.waypoints[target_] - self.pos;
+  return {SteerToward(self.heading, std::atan2(d.y, d.x), sim), course_.speed};
+}
+
+}  // namespace shoal::sim

@@ -1,0 +1,82 @@
+// Leader autopilots: what drives robot 0 when no operator does (SPEC §3).
+//  - RandomAutopilot: random speed and heading changes held for random times
+//    (the seed's training leader, §3.5).
+//  - CourseAutopilot: follows a waypoint course such as the two-lap test
+//    rectangle of §5.6; courses are data (config/courses/).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "common/base/rng.h"
+#include "common/sim/world.h"
+
+namespace shoal::sim {
+
+struct RandomAutopilotParams {
+  double min_speed_fraction = 0.2;  // of top speed
+  double max_speed_fraction = 0.8;
+  double min_hold = 0.5;  // s a choice is kept
+  double max_hold = 2.0;
+  double max_heading_change = M_PI / 2;  // rad per choice
+  void Validate() const;
+};
+
+struct Course {
+  std::string name;
+  std::vector<Vec2> waypoints;  // the leader starts at waypoints[0] heading to waypoints[1]
+  bool closed = true;           // the last waypoint connects back to the first
+  int laps = 2;
+  double speed = 1.2;           // m/s
+  double arrive_radius = 1.0;   // m; a waypoint is rounded when the leader is this close
+  double run_out = 5.0;         // m driven toward the next waypoint after the last one
+  // Throws std::invalid_argument: fewer than two waypoints, a zero-length
+  // segment, non-positive speed/radius, laps < 1.
+  void Validate() const;
+  // Heading from waypoints[0] to waypoints[1].
+  double start_heading() const;
+  double lap_length() const;
+};
+
+class LeaderPilot {
+ public:
+  virtual ~LeaderPilot() = default;
+  virtual Action Next(const RobotState& self, const SimParams& sim, Rng& rng) = 0;
+  // True once a finite task (a course with laps) is complete.
+  virtual bool finished() const { return false; }
+};
+
+class RandomAutopilot final : public LeaderPilot {
+ public:
+  explicit RandomAutopilot(const RandomAutopilotParams& p);
+  Action Next(const RobotState& self, const SimParams& sim, Rng& rng) override;
+
+ private:
+  RandomAutopilotParams p_;
+  double target_heading_ = 0, target_speed_ = 0;
+  int steps_left_ = 0;
+};
+
+class CourseAutopilot final : public LeaderPilot {
+ public:
+  // loop: ignore the lap count and drive the course until stopped.
+  CourseAutopilot(const Course& course, bool loop);
+  Action Next(const RobotState& self, const SimParams& sim, Rng& rng) override;
+  bool finished() const override { return finished_; }
+  int waypoints_rounded() const { return rounded_; }
+  int laps_done() const;
+
+ private:
+  Course course_;
+  bool loop_;
+  size_t target_ = 1;
+  int rounded_ = 0;
+  bool running_out_ = false;
+  Vec2 run_out_from_;
+  bool finished_ = false;
+};
+
+// Turn toward `desired` heading, no more than the body allows this step.
+double SteerToward(double heading, double desired, const SimParams& sim);
+
+}  // namespace shoal::sim

@@ -1,0 +1,83 @@
+#include "common/sim/autopilot.h"
+
+#include <gtest/gtest.h>
+
+namespace shoal::sim {
+namespace {
+
+Course Rectangle() {
+  Course c;
+  c.name = "rect";
+  c.waypoints = {{0, 30}, {60, 30}, {60, 0}, {0, 0}};
+  return c;
+}
+
+TEST(CourseAutopilotTest, TwoLapsRoundEightCornersAndEndPastTheStart) {
+  SimParams p;
+  p.collisions = false;
+  const Course course = Rectangle();
+  World w(p, {RobotState{course.waypoints[0], course.start_heading(), 0}});
+  CourseAutopilot dut(course, /*loop=*/false);
+  Rng rng(1);
+  int steps = 0;
+  while (!dut.finished() && steps < 100000) {
+    const Action a = dut.Next(w.robot(0), p, rng);
+    w.Step(std::span<const Action>(&a, 1));
+    ++steps;
+  }
+  ASSERT_TRUE(dut.finished());
+  EXPECT_EQ(dut.waypoints_rounded(), 8);
+  EXPECT_EQ(dut.laps_done(), 2);
+  // Finished heading from the upper-left corner toward the upper-right one.
+  EXPECT_NEAR(w.robot(0).pos.y, 30, 1.5);
+  EXPECT_GT(w.robot(0).pos.x, 3);
+  EXPECT_LT(w.robot(0).pos.x, 10);
+  const double expected_time = 2 * course.lap_length() / course.speed;
+  EXPECT_NEAR(steps * p.dt, expected_time, 0.05 * expected_time);
+}
+
+TEST(CourseAutopilotTest, LoopNeverFinishes) {
+  SimParams p;
+  const Course course = Rectangle();
+  World w(p, {RobotState{course.waypoints[0], course.start_heading(), 0}});
+  CourseAutopilot dut(course, /*loop=*/true);
+  Rng rng(1);
+  for (int i = 0; i < 30000; ++i) {
+    const Action a = dut.Next(w.robot(0), p, rng);
+    w.Step(std::span<const Action>(&a, 1));
+  }
+  EXPECT_FALSE(dut.finished());
+  EXPECT_GE(dut.laps_done(), 2);
+}
+
+TEST(CourseTest, RejectsTooFewWaypointsAndZeroLengthSegments) {
+  Course c;
+  c.waypoints = {{0, 0}};
+  EXPECT_THROW(c.Validate(), std::invalid_argument);
+  c.waypoints = {{0, 0}, {0, 0}};
+  EXPECT_THROW(c.Validate(), std::invalid_argument);
+  c.waypoints = {{0, 0}, {1, 0}};
+  c.laps = 0;
+  EXPECT_THROW(c.Validate(), std::invalid_argument);
+}
+
+TEST(RandomAutopilotTest, DeterministicAndWithinLimits) {
+  SimParams p;
+  RandomAutopilotParams rp;
+  RandomAutopilot a(rp), b(rp);
+  Rng ra(3), rb(3);
+  RobotState s;
+  for (int i = 0; i < 1000; ++i) {
+    const Action x = a.Next(s, p, ra);
+    const Action y = b.Next(s, p, rb);
+    EXPECT_EQ(x.turn, y.turn);
+    EXPECT_EQ(x.speed, y.speed);
+    EXPECT_LE(std::abs(x.turn), p.max_turn_per_step() + 1e-15);
+    EXPECT_GE(x.speed, rp.min_speed_fraction * p.top_speed);
+    EXPECT_LE(x.speed, rp.max_speed_fraction * p.top_speed);
+    s.heading = WrapAngle(s.heading + x.turn);
+  }
+}
+
+}  // namespace
+}  // namespace shoal::sim

@@ -1,0 +1,65 @@
+// Growing a controller in the simulator by physical-style trials (§3.4-3.5):
+// the fitness functions that score a network by letting it drive a follower
+// behind a computer-led leader, and the GA session that grows one.
+//
+//  - follow: the follower starts `start_distance` behind a leader that makes
+//    random speed and heading changes; score = mean centre-to-centre distance
+//    over a random 180-360 steps (lower is better). A new random path per test.
+//  - seek: the follower starts 5-15 m away in a random direction; score = mean
+//    distance minus `seek_area_weight` x the fraction of the reachable 1-m
+//    cells it covered (proximity + area covered, lower is better).
+//
+// The seed's two-robot training cannot have had collisions on (its followers
+// reach 0.5 m at 1 m collision radius), so collisions are off here unless the
+// caller turns them on.
+#pragma once
+
+#include <functional>
+
+#include "common/control/controller.h"
+#include "common/ga/elite_ga.h"
+#include "common/nn/network.h"
+#include "common/sim/autopilot.h"
+
+namespace shoal::train {
+
+enum class Task { kFollow, kSeek };
+
+struct TaskParams {
+  Task task = Task::kFollow;
+  sim::SimParams sim;  // collisions: set false by default below
+  sim::RandomAutopilotParams leader;
+  int min_steps = 180;
+  int max_steps = 360;
+  double start_distance = 1.0;               // m
+  double start_heading_jitter = M_PI / 4;    // rad, follower heading vs the bearing to the leader
+  int tests = 1;                             // random tests averaged per evaluation
+  double seek_min_distance = 5.0, seek_max_distance = 15.0;  // m
+  double seek_area_weight = 2.0;             // m per unit coverage fraction
+  TaskParams() { sim.collisions = false; }
+  void Validate() const;
+};
+
+// One evaluation (mean over params.tests random tests); lower is better.
+double EvaluateController(control::Controller& follower, const TaskParams& params, Rng& rng);
+double EvaluateNetwork(const nn::Network& net, const TaskParams& params, Rng& rng);
+
+nn::Network GenomeToNetwork(const ga::Genome& g, const nn::NetworkShape& shape);
+ga::Genome NetworkToGenome(const nn::Network& net);
+
+struct TrainParams {
+  TaskParams task;
+  ga::EliteGaParams ga;
+  nn::NetworkShape shape;  // 2 inputs (ears), continuous 2 outputs
+};
+
+struct TrainResult {
+  nn::Network best;
+  ga::GaResult ga;
+};
+
+TrainResult GrowController(const TrainParams& params, ThreadPool& pool,
+                           const std::optional<nn::Network>& seed_network = {},
+                           const ga::ProgressFn& progress = {});
+
+}  // namespace shoal::train

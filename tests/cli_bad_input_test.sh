@@ -1,0 +1,87 @@
+#!/usr/bin/env bash
+# Bad input to the shoal tool: each case must exit non-zero with one line on
+# stderr naming the file, line and field (or value) and what was expected, and
+# must leave no output file behind (nor replace one that was there).
+set -u
+SHOAL=$1
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fails=0; passes=0
+
+# expect_error NAME PATTERN -- command...
+expect_error() {
+  local name=$1 pattern=$2; shift 3
+  "$@" >"$T/out" 2>"$T/err"
+  local rc=$?
+  local lines; lines=$(wc -l <"$T/err")
+  if [ $rc -eq 0 ]; then
+    echo "FAIL $name: exit 0"; fails=$((fails+1))
+  elif [ "$lines" -ne 1 ]; then
+    echo "FAIL $name: expected one line on stderr, got $lines:"; cat "$T/err"; fails=$((fails+1))
+  elif ! grep -qE -- "$pattern" "$T/err"; then
+    echo "FAIL $name: stderr does not match /$pattern/:"; cat "$T/err"; fails=$((fails+1))
+  else
+    echo "ok   $name: $(cat "$T/err")"; passes=$((passes+1))
+  fi
+}
+
+printf 'train {\n  ga {\n    populaton: 30\n  }\n}\n' >"$T/typo.txtpb"
+expect_error "misspelled field" "typo.txtpb:3:.*populaton" -- "$SHOAL" train-sim --config "$T/typo.txtpb" -o "$T/o1" --no-plot
+printf 'train {\n  ga { population: 1 }\n}\n' >"$T/pop.txtpb"
+expect_error "population < 2 in file" "pop.txtpb:2:.*population = 1: expected >= 2" -- "$SHOAL" train-sim --config "$T/pop.txtpb" -o "$T/o2" --no-plot
+expect_error "population < 2 on the command line" "command line.*population = 1" -- "$SHOAL" train-sim --population 1 -o "$T/o3" --no-plot
+printf 'train {\n  ga {\n    elite_fraction: 1.2\n  }\n}\n' >"$T/elite.txtpb"
+expect_error "elite fraction outside (0, 1)" "elite.txtpb:3:.*elite_fraction" -- "$SHOAL" train-sim --config "$T/elite.txtpb" -o "$T/o4" --no-plot
+printf 'formation {\n  sim { sensor_offset_m: 9 }\n}\n' >"$T/offset.txtpb"
+expect_error "sensor offset outside 0.25-5 m" "offset.txtpb:2:.*sensor_offset_m.*0.25..5" -- "$SHOAL" formation --config "$T/offset.txtpb" --controller classic -o "$T/o5" --no-plot
+printf 'formation {\n  robots: 5\n  minutes: -3\n}\n' >"$T/neg.txtpb"
+expect_error "negative time" "neg.txtpb:3:.*minutes" -- "$SHOAL" formation --config "$T/neg.txtpb" --controller classic -o "$T/o6" --no-plot
+printf 'name: "stub"\nwaypoint { x: 0 y: 0 }\n' >"$T/one.txtpb"
+expect_error "course with one waypoint" "one.txtpb:2:.*at least 2" -- "$SHOAL" formation --course "$T/one.txtpb" --controller classic -o "$T/o7" --no-plot
+printf 'name: "dup"\nwaypoint { x: 0 y: 0 }\nwaypoint { x: 0 y: 0 }\nwaypoint { x: 5 y: 0 }\n' >"$T/zero.txtpb"
+expect_error "course with a zero-length segment" "zero.txtpb:2:.*zero-length" -- "$SHOAL" formation --course "$T/zero.txtpb" --controller classic -o "$T/o7b" --no-plot
+
+# Networks: grow a tiny one to damage.
+"$SHOAL" train-sim --generations 2 --population 4 -o "$T/net" --no-plot >/dev/null 2>&1 || { echo "FAIL setup: train-sim"; exit 1; }
+head -n 17 "$T/net/network.txt" >"$T/truncated.txt"
+expect_error "truncated network file" "truncated.txt:17: file ends early" -- "$SHOAL" formation --network "$T/truncated.txt" --minutes 1 -o "$T/o8" --no-plot
+sed 's/^\(-\?[0-9.]*\) /\1x /' "$T/net/network.txt" | sed -n '1,40p' >"$T/malformed.txt"
+expect_error "malformed network file" "malformed.txt:13:.*not a finite number" -- "$SHOAL" formation --network "$T/malformed.txt" --minutes 1 -o "$T/o9" --no-plot
+head -c 40 "$T/net/network.pb" >"$T/cut.pb"
+expect_error "truncated binary network" "cut.pb: .*truncated" -- "$SHOAL" formation --network "$T/cut.pb" --minutes 1 -o "$T/o10" --no-plot
+cat >"$T/three.txt" <<'NET'
+Feed-forward network weights.
+Network id
+1
+Transfer function (0-discrete, 1-linear, 2-discrete)
+0
+Number inputs
+3
+Hidden layer size
+1
+Number outputs
+2
+Weights from input layer to hidden layer node 0
+0.1 0.2 0.3
+Weights from hidden layer to output layer node 0
+0.5
+Weights from hidden layer to output layer node 1
+0.5
+Transfer functions.
+1
+End of network, good-bye
+NET
+expect_error "network input count does not match the ears" "three.txt: network reads 3 value.*gives 2" -- "$SHOAL" formation --network "$T/three.txt" --minutes 1 -o "$T/o11" --no-plot
+
+# Nothing half-written: failed runs created no report folders...
+for d in o1 o2 o3 o4 o5 o6 o7 o7b o8 o9 o10 o11; do
+  if [ -e "$T/$d" ]; then echo "FAIL output left behind by a failed run: $d"; fails=$((fails+1)); fi
+done
+# ...and a failing run does not replace an existing network.
+cp "$T/net/network.pb" "$T/keep.pb"
+"$SHOAL" train-sim --config "$T/pop.txtpb" --network-out "$T/keep.pb" -o "$T/o12" --no-plot >/dev/null 2>&1
+if cmp -s "$T/keep.pb" "$T/net/network.pb"; then echo "ok   existing network kept after a failed run"; passes=$((passes+1));
+else echo "FAIL existing network changed by a failed run"; fails=$((fails+1)); fi
+
+echo "$passes passed, $fails failed"
+[ $fails -eq 0 ]

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# The tool end to end: train-sim writes a network, a table and a report;
+# results depend on the seed only (not the thread count); formation runs the
+# grown network and the classic baseline side by side.
+set -u
+SHOAL=$1
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fails=0; passes=0
+check() { if eval "$2"; then echo "ok   $1"; passes=$((passes+1)); else echo "FAIL $1"; fails=$((fails+1)); fi; }
+PY=/usr/bin/python3; [ -x $PY ] || PY=python3
+
+"$SHOAL" train-sim --sessions 2 --generations 15 --threads 1 -o "$T/a" --no-plot >"$T/a.log" 2>&1
+check "train-sim exits 0" "[ $? -eq 0 ]"
+check "network, seed-format copy, table and report written" "[ -s $T/a/network.pb ] && [ -s $T/a/network.txt ] && [ -s $T/a/train.csv ] && [ -s $T/a/train.json ]"
+check "report has one history per session and a mean curve" \
+  "$PY -c \"import json,sys; j=json.load(open('$T/a/train.json')); sys.exit(0 if len(j['sessions'])==2 and len(j['mean_curve'])==15 else 1)\""
+"$SHOAL" train-sim --sessions 2 --generations 15 --threads 2 -o "$T/b" --no-plot >/dev/null 2>&1
+check "same seed, 1 vs 2 threads: identical network" "cmp -s $T/a/network.txt $T/b/network.txt"
+"$SHOAL" train-sim --sessions 2 --generations 15 --seed 5 -o "$T/c" --no-plot >/dev/null 2>&1
+check "another seed: another network" "! cmp -s $T/a/network.txt $T/c/network.txt"
+
+"$SHOAL" formation --robots 6 --minutes 2 --network "$T/a/network.pb" --controller network,classic -o "$T/f" --no-plot --json >"$T/f.json" 2>"$T/f.err"
+check "formation exits 0" "[ $? -eq 0 ]"
+check "formation reports both controllers with per-pair statistics" \
+  "$PY -c \"import json,sys; j=json.load(open('$T/f.json')); r=j['runs']; sys.exit(0 if [x['controller'] for x in r]==['network','classic'] and len(r[0]['pairs'])==5 else 1)\""
+"$SHOAL" formation --robots 6 --minutes 2 --network "$T/a/network.txt" --controller network -o "$T/g" --no-plot --json >"$T/g.json" 2>&1
+check "the seed-format network drives the same formation as the .pb" \
+  "$PY -c \"import json,sys; a=json.load(open('$T/f.json'))['runs'][0]; b=json.load(open('$T/g.json'))['runs'][0]; sys.exit(0 if a['mean_distance']==b['mean_distance'] and a['collisions']==b['collisions'] else 1)\""
+"$SHOAL" formation --kind tree --robots 7 --minutes 1 --controller classic -o "$T/t" --no-plot --json >"$T/t.json" 2>&1
+check "tree formation reports sibling separation" \
+  "$PY -c \"import json,sys; r=json.load(open('$T/t.json'))['runs'][0]; sys.exit(0 if 'sibling_min_separation' in r else 1)\""
+for c in train-sim formation demo bench; do
+  "$SHOAL" $c --help >/dev/null 2>&1
+  check "$c --help" "[ $? -eq 0 ]"
+done
+echo "$passes passed, $fails failed"
+[ $fails -eq 0 ]

@@ -1,0 +1,178 @@
+// shoal bench: prints tables a reader compares; never fails on timing.
+//  ga   the seed's setup (population 50 x 200 generations x 200 steps, ~20 s
+//       in 2005) single-threaded and on all cores, and the same GA and
+//       fitness written with DEAP (tools/bench/deap_peer.py) run beside it;
+//  sim  robot-steps per second of line formations with collisions on.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <thread>
+
+#include "common/control/classic_logic.h"
+#include "common/control/network_controller.h"
+#include "tools/shoal/commands.h"
+#include "tools/shoal/report.h"
+
+namespace shoal::cli {
+namespace {
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+train::TrainParams SeedSetup(int population, int generations, int steps) {
+  train::TrainParams p;
+  p.ga.population = population;
+  p.ga.generations = generations;
+  p.task.min_steps = p.task.max_steps = steps;
+  return p;
+}
+
+struct PeerResult {
+  bool ok = false;
+  double wall = 0;
+  double final_best = 0;
+  std::string why;
+};
+
+PeerResult RunDeapPeer(int population, int generations, int steps, uint64_t seed) {
+  PeerResult r;
+  const std::string script = std::string(SHOAL_SOURCE_DIR) + "/tools/bench/deap_peer.py";
+  const std::string cmd = "/usr/bin/python3 '" + script + "' --population " + std::to_string(population) +
+                          " --generations " + std::to_string(generations) + " --steps " + std::to_string(steps) +
+                          " --seed " + std::to_string(seed) + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) {
+    r.why = "cannot start /usr/bin/python3";
+    return r;
+  }
+  std::string output;
+  char buf[512];
+  while (fgets(buf, sizeof buf, p)) output += buf;
+  const int status = pclose(p);
+  const auto brace = output.rfind('{');
+  if (status != 0 || brace == std::string::npos) {
+    r.why = "peer failed: " + output.substr(0, 300);
+    return r;
+  }
+  try {
+    const auto j = nlohmann::json::parse(output.substr(brace));
+    r.wall = j.at("wall_seconds").get<double>();
+    r.final_best = j.at("final_best").get<double>();
+    r.ok = true;
+  } catch (const std::exception& e) {
+    r.why = std::string("peer output not understood: ") + e.what();
+  }
+  return r;
+}
+
+int BenchGa(int repeats, bool peer, int population, int generations, int steps) {
+  const train::TrainParams p = SeedSetup(population, generations, steps);
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::cout << "GA benchmark: population " << population << " x " << generations << " generations x " << steps
+            << " steps (the seed's setup took ~20 s in 2005); " << cores << " core(s); median of " << repeats << "\n";
+  std::vector<std::vector<std::string>> rows = {{"implementation", "threads", "wall [s] (median)", "follower-steps/s",
+                                                 "final best [m]", "vs shoal 1 thread"}};
+  const double steps_total = static_cast<double>(population) * generations * steps;
+  double single = 0;
+  std::vector<int> thread_counts = {1};
+  if (cores > 1) thread_counts.push_back(cores);
+  for (int threads : thread_counts) {
+    ThreadPool pool(threads);
+    std::vector<double> walls;
+    double best = 0;
+    for (int r = 0; r < repeats; ++r) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto res = train::GrowController(p, pool);
+      walls.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      best = res.ga.best_score;
+    }
+    const double w = Median(walls);
+    if (threads == 1) single = w;
+    rows.push_back({"shoal (C++)", std::to_string(threads), Fixed(w, 4), Fixed(steps_total / w / 1e6, 1) + " M",
+                    Fixed(best, 3), Fixed(single / w, 2) + "x"});
+  }
+  if (peer) {
+    const PeerResult pr = RunDeapPeer(population, generations, steps, p.ga.seed);
+    if (pr.ok) {
+      rows.push_back({"DEAP peer (Python+NumPy)", "1", Fixed(pr.wall, 3), Fixed(steps_total / pr.wall / 1e6, 3) + " M",
+                      Fixed(pr.final_best, 3), Fixed(single / pr.wall, 4) + "x"});
+    } else {
+      std::cout << "DEAP peer not run: " << pr.why << "\n";
+    }
+  }
+  PrintTable(rows);
+  if (peer && rows.size() > 3) {
+    const double peer_wall = std::stod(rows.back()[2]);
+    std::cout << "shoal single-threaded is " << Fixed(peer_wall / single, 0) << "x faster than the DEAP peer\n";
+  }
+  return 0;
+}
+
+int BenchSim(const std::vector<int>& sizes, double robot_steps_target) {
+  std::cout << "Simulator throughput: line formations, classic-logic followers, collisions on, one thread\n";
+  std::vector<std::vector<std::string>> rows = {{"robots", "steps", "wall [s]", "robot-steps/s", "ns per robot-step",
+                                                 "x real time", "collisions"}};
+  double prev_ns = 0;
+  for (int n : sizes) {
+    formation::FormationParams fp;
+    fp.robots = n;
+    fp.record = false;
+    fp.settle_time = 0;
+    const int steps = std::max(100, static_cast<int>(robot_steps_target / n));
+    fp.duration = steps * fp.sim.dt;
+    sim::RandomAutopilotParams rp;
+    sim::RandomAutopilot pilot(rp);
+    const auto body = control::BodyLimits::From(fp.sim);
+    const control::ClassicLogicParams cl;
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto r = formation::RunFormation(fp, pilot, 0.0, {0, 0}, [&](int) {
+      return std::make_unique<control::ClassicLogicController>(cl, body);
+    });
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double rs = static_cast<double>(n) * static_cast<double>(r.steps);
+    const double ns = wall / rs * 1e9;
+    rows.push_back({std::to_string(n), std::to_string(r.steps), Fixed(wall, 3), Fixed(rs / wall / 1e6, 2) + " M",
+                    Fixed(ns, 1) + (prev_ns > 0 ? " (" + Fixed(ns / prev_ns, 2) + "x)" : ""),
+                    Fixed(static_cast<double>(r.steps) * fp.sim.dt / wall, 1), std::to_string(r.collisions)});
+    prev_ns = ns;
+  }
+  PrintTable(rows);
+  std::cout << "(ns per robot-step flat in N = linear cost; the spatial hash keeps collisions O(N))\n";
+  return 0;
+}
+
+}  // namespace
+
+void AddBench(CLI::App& app, RunFn* run) {
+  auto* cmd = app.add_subcommand("bench", "Benchmarks (print tables; no pass/fail): ga, sim");
+  struct Opts {
+    std::string what = "all";
+    int repeats = 3, population = 50, generations = 200, steps = 200;
+    bool no_peer = false;
+    std::vector<int> robots = {10, 100, 1000, 10000};
+    double robot_steps = 2e7;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("what", o->what, "ga, sim or all")->check(CLI::IsMember({"ga", "sim", "all"}));
+  cmd->add_option("--repeats", o->repeats, "Repetitions per GA measurement (median reported)");
+  cmd->add_option("--population", o->population);
+  cmd->add_option("--generations", o->generations);
+  cmd->add_option("--steps", o->steps, "Steps per fitness test");
+  cmd->add_flag("--no-peer", o->no_peer, "Skip the DEAP peer");
+  cmd->add_option("--robots", o->robots, "Formation sizes for the sim benchmark");
+  cmd->add_option("--robot-steps", o->robot_steps, "Robot-steps per sim measurement");
+  cmd->callback([o, run] {
+    *run = [o] {
+      if (o->what == "ga" || o->what == "all") BenchGa(std::max(1, o->repeats), !o->no_peer, o->population, o->generations, o->steps);
+      if (o->what == "sim" || o->what == "all") BenchSim(o->robots, o->robot_steps);
+      return 0;
+    };
+  });
+}
+
+}  // namespace shoal::cli

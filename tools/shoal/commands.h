@@ -1,0 +1,47 @@
+// The subcommands of `shoal`. Each Add* registers its options on the app and
+// sets `*run` to the function the subcommand runs; that function returns the
+// process exit code and reports failures by throwing (main prints one line).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "common/config/config.h"
+#include "common/nn/network.h"
+#include "common/train/sim_task.h"
+
+namespace shoal::cli {
+
+using RunFn = std::function<int()>;
+
+void AddTrainSim(CLI::App& app, RunFn* run);
+void AddFormation(CLI::App& app, RunFn* run);
+void AddDemo(CLI::App& app, RunFn* run);
+void AddBench(CLI::App& app, RunFn* run);
+
+// Loads a scenario file, or the embedded demo scenario when `path` is empty.
+struct LoadedScenario {
+  proto::Scenario msg;
+  std::optional<config::Source> source;
+};
+LoadedScenario LoadScenario(const std::string& path);
+// Parses `overrides` (text format of a Scenario) as "command line", checks its
+// values on their own, then merges them into `s`.
+void ApplyOverrides(const std::string& overrides, LoadedScenario* s);
+
+// Grows `sessions` networks and returns the one that scores best on a fresh
+// validation set, writing the network, the table and the plot into `out_dir`.
+struct TrainOutcome {
+  nn::Network network;
+  double validation = 0;        // mean distance (follow) over the validation tests
+  std::string network_path;
+  std::string report_path;
+  std::vector<double> final_best;  // per session
+  double wall_seconds = 0;
+};
+TrainOutcome RunTrainSessions(const proto::TrainConfig& cfg, const config::Source& src, const std::string& out_dir,
+                              const std::string& network_path, int threads, bool plot, bool quiet);
+
+}  // namespace shoal::cli

@@ -1,0 +1,245 @@
+// shoal formation: N robots in a line or tree for T simulated minutes under a
+// network or the classic-logic baseline (§3.5, figs 3.9-3.15); shoal demo.
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "common/control/classic_logic.h"
+#include "common/control/network_controller.h"
+#include "common/nn/network_file.h"
+#include "tools/shoal/commands.h"
+#include "tools/shoal/report.h"
+
+namespace shoal::cli {
+namespace {
+
+struct RunSpec {
+  std::string controller;  // "classic" or "network"
+  std::shared_ptr<const nn::Network> network;
+  std::string network_path;
+};
+
+struct RunOutcome {
+  RunSpec spec;
+  formation::FormationResult result;
+  double wall = 0;
+};
+
+std::vector<RunOutcome> RunFormations(const proto::FormationConfig& cfg, const config::Source& src,
+                                      const std::vector<RunSpec>& specs) {
+  const formation::FormationParams params = config::ToFormationParams(cfg, src);
+  const control::ClassicLogicParams classic = config::ToClassicLogic(cfg.classic(), src.Nested(cfg, "classic"));
+  std::optional<sim::Course> course;
+  if (cfg.leader_case() == proto::FormationConfig::kCourse) {
+    try {
+      course = config::LoadCourse(cfg.course(), src.dir());
+    } catch (const config::ConfigError&) {
+      throw;
+    } catch (const std::exception& e) {
+      src.Fail(cfg, "course", e.what());
+    }
+  }
+  const auto random = config::ToRandomAutopilot(cfg.random_leader(), src.Nested(cfg, "random_leader"));
+  std::vector<RunOutcome> out;
+  for (const auto& spec : specs) {
+    std::unique_ptr<sim::LeaderPilot> pilot;
+    double heading = 0;
+    sim::Vec2 start{0, 0};
+    if (course) {
+      pilot = std::make_unique<sim::CourseAutopilot>(*course, cfg.loop_course());
+      heading = course->start_heading();
+      start = course->waypoints[0];
+    } else {
+      pilot = std::make_unique<sim::RandomAutopilot>(random);
+    }
+    const auto body = control::BodyLimits::From(params.sim);
+    formation::ControllerFactory factory = [&](int) -> std::unique_ptr<control::Controller> {
+      if (spec.controller == "classic") return std::make_unique<control::ClassicLogicController>(classic, body);
+      return std::make_unique<control::NetworkController>(spec.network, body);
+    };
+    const auto t0 = std::chrono::steady_clock::now();
+    RunOutcome r{spec, formation::RunFormation(params, *pilot, heading, start, factory), 0};
+    r.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+std::shared_ptr<const nn::Network> LoadFollower(const std::string& path) {
+  nn::NetworkRecord rec = nn::LoadNetwork(path);
+  auto net = std::make_shared<const nn::Network>(std::move(rec.network));
+  try {
+    // Construct once to check the network fits the follower's two ears and outputs.
+    control::NetworkController check(net, {});
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(path + ": " + e.what());
+  }
+  return net;
+}
+
+std::vector<RunSpec> ParseControllers(const std::string& list, const std::string& network_path,
+                                      std::shared_ptr<const nn::Network> network) {
+  std::vector<RunSpec> specs;
+  std::stringstream ss(list);
+  std::string name;
+  while (std::getline(ss, name, ',')) {
+    if (name == "classic") {
+      specs.push_back({"classic", nullptr, ""});
+    } else if (name == "network") {
+      if (!network) {
+        if (network_path.empty()) throw std::runtime_error("--controller network needs --network FILE");
+        network = LoadFollower(network_path);
+      }
+      specs.push_back({"network", network, network_path});
+    } else {
+      throw std::runtime_error("--controller " + name + ": expected classic or network (comma-separated)");
+    }
+  }
+  if (specs.empty()) throw std::runtime_error("--controller: expected at least one of classic, network");
+  return specs;
+}
+
+// Writes formation.json (+ PNGs) and prints the side-by-side table.
+std::string Report(const proto::FormationConfig& cfg, const std::vector<RunOutcome>& runs, const std::string& out_dir,
+                   bool plot, bool json_out, double dt) {
+  using nlohmann::json;
+  json jr = json::array();
+  for (const auto& r : runs) {
+    json j = FormationToJson(r.result, true);
+    j["controller"] = r.spec.controller;
+    if (!r.spec.network_path.empty()) j["network"] = r.spec.network_path;
+    j["wall_seconds"] = r.wall;
+    j["simulated_seconds"] = static_cast<double>(r.result.steps) * dt;
+    jr.push_back(j);
+  }
+  const bool tree = cfg.kind() == proto::TREE;
+  json report = {{"kind", "formation"},
+                 {"formation", tree ? "tree" : "line"},
+                 {"robots", cfg.robots()},
+                 {"minutes", cfg.minutes()},
+                 {"leader", cfg.leader_case() == proto::FormationConfig::kCourse ? "course " + cfg.course() : "random autopilot"},
+                 {"lost_leader_distance_m", cfg.lost_leader_distance_m()},
+                 {"settle_s", cfg.settle_s()},
+                 {"collisions", !cfg.sim().has_collisions() || cfg.sim().collisions()},
+                 {"seed", cfg.seed()},
+                 {"runs", jr}};
+  const std::string path = (std::filesystem::path(out_dir) / "formation.json").string();
+  WriteJson(path, report);
+  if (plot) Plot("plot_formation.py", path, (std::filesystem::path(out_dir) / "formation").string());
+  if (json_out) {
+    json summary = report;
+    for (auto& r : summary["runs"]) {
+      r.erase("time");
+      r.erase("distance");
+      r.erase("trajectory");
+    }
+    summary["report"] = path;
+    std::cout << summary.dump(1) << "\n";
+    return path;
+  }
+  std::vector<std::vector<std::string>> rows = {{"controller", "mean d [m]", "max d [m]", "worst pair mean [m]",
+                                                 "lost-leader events", "collisions", "sim time [s]", "wall [s]"}};
+  if (tree) rows[0].push_back("min sibling sep [m]");
+  for (const auto& r : runs) {
+    double worst = 0;
+    for (const auto& p : r.result.pairs) worst = std::max(worst, p.mean);
+    rows.push_back({r.spec.controller, Fixed(r.result.mean_distance, 2), Fixed(r.result.max_distance, 2), Fixed(worst, 2),
+                    std::to_string(r.result.lost_leader_events), std::to_string(r.result.collisions),
+                    Fixed(static_cast<double>(r.result.steps) * dt, 0), Fixed(r.wall, 2)});
+    if (tree) rows.back().push_back(Fixed(r.result.sibling_min_separation, 2));
+  }
+  std::cout << (tree ? "tree" : "line") << " of " << cfg.robots() << " robots, " << cfg.minutes() << " min, leader: "
+            << report["leader"].get<std::string>() << " (statistics after the first " << cfg.settle_s() << " s)\n";
+  PrintTable(rows);
+  std::cout << "report: " << path << " (+ formation_distance.png, formation_paths.png)\n";
+  return path;
+}
+
+}  // namespace
+
+void AddFormation(CLI::App& app, RunFn* run) {
+  auto* cmd = app.add_subcommand("formation", "Run a line or tree formation of N robots (figs 3.9-3.15)");
+  struct Opts {
+    std::string config, out = "reports/formation", kind, course, controller = "network", network;
+    int robots = 0;
+    double minutes = 0;
+    int64_t seed = -1;
+    bool random_leader = false, json = false, no_plot = false;
+    std::string collisions;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("--config", o->config, "Scenario file (its formation { } section); default: the built-in demo scenario");
+  cmd->add_option("--kind", o->kind, "line or tree")->check(CLI::IsMember({"line", "tree"}));
+  cmd->add_option("--robots", o->robots, "Robots including the leader");
+  cmd->add_option("--minutes", o->minutes, "Simulated minutes");
+  cmd->add_option("--course", o->course, "Leader course: a built-in name (two_lap) or a course file");
+  cmd->add_flag("--random-leader", o->random_leader, "Leader on the random autopilot instead of a course");
+  cmd->add_option("--controller", o->controller, "classic, network, or both comma-separated for a side-by-side run");
+  cmd->add_option("--network", o->network, "Follower network (.pb, .txtpb or the seed's text format)");
+  cmd->add_option("--collisions", o->collisions, "on or off (default on)")->check(CLI::IsMember({"on", "off"}));
+  cmd->add_option("--seed", o->seed, "Seed of the start headings and the random autopilot");
+  cmd->add_option("-o,--out", o->out, "Report folder");
+  cmd->add_flag("--json", o->json, "Print the summary as JSON");
+  cmd->add_flag("--no-plot", o->no_plot, "Skip the PNG plots");
+  cmd->callback([o, run] {
+    *run = [o] {
+      LoadedScenario s = LoadScenario(o->config);
+      std::string f;
+      if (!o->kind.empty()) f += std::string(" kind: ") + (o->kind == "tree" ? "TREE" : "LINE");
+      if (o->robots) f += " robots: " + std::to_string(o->robots);
+      if (o->minutes != 0) f += " minutes: " + std::to_string(o->minutes);
+      if (o->seed >= 0) f += " seed: " + std::to_string(o->seed);
+      if (!o->course.empty()) f += " course: \"" + o->course + "\"";
+      if (o->random_leader) f += " random_leader { }";
+      if (!o->collisions.empty()) f += std::string(" sim { collisions: ") + (o->collisions == "on" ? "true" : "false") + " }";
+      if (!f.empty()) ApplyOverrides("formation {" + f + " }", &s);
+      // A course given on the command line is relative to the working folder.
+      config::Source src = s.source->Nested(s.msg, "formation");
+      if (!o->course.empty()) src = config::Source("command line", nullptr, nullptr);
+      const auto specs = ParseControllers(o->controller, o->network, nullptr);
+      const auto runs = RunFormations(s.msg.formation(), src, specs);
+      Report(s.msg.formation(), runs, o->out, !o->no_plot, o->json, s.msg.formation().sim().dt_s());
+      return 0;
+    };
+  });
+}
+
+void AddDemo(CLI::App& app, RunFn* run) {
+  auto* cmd = app.add_subcommand("demo", "The main job on the built-in scenario: grow a follower, then lead a 10-robot line with it");
+  struct Opts {
+    std::string out = "reports/demo", config;
+    bool no_plot = false;
+    int threads = -1;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("-o,--out", o->out, "Report folder");
+  cmd->add_option("--config", o->config, "Scenario file instead of the built-in one");
+  cmd->add_option("--threads", o->threads, "Fitness threads (0 = all cores)");
+  cmd->add_flag("--no-plot", o->no_plot, "Skip the PNG plots");
+  cmd->callback([o, run] {
+    *run = [o] {
+      LoadedScenario s = LoadScenario(o->config);
+      const std::string name = s.msg.name().empty() ? "scenario" : s.msg.name();
+      std::cout << "shoal demo: scenario '" << name << "' (" << s.source->path() << ")\n"
+                << "1/2 growing a follower network with the elite GA (population " << s.msg.train().ga().population()
+                << ", " << s.msg.train().ga().generations() << " generations)...\n";
+      TrainOutcome t = RunTrainSessions(s.msg.train(), s.source->Nested(s.msg, "train"), o->out, "", o->threads,
+                                        !o->no_plot, false);
+      std::cout << "    done in " << Fixed(t.wall_seconds, 2) << " s: best follower keeps " << Fixed(t.validation, 2)
+                << " m from a randomly driven leader (mean over 50 fresh tests)\n";
+      const auto& f = s.msg.formation();
+      std::cout << "2/2 " << (f.kind() == proto::TREE ? "tree" : "line") << " of " << f.robots() << " robots for "
+                << f.minutes() << " simulated minutes, grown network vs classic logic...\n";
+      auto net = std::make_shared<const nn::Network>(t.network);
+      const auto runs = RunFormations(f, s.source->Nested(s.msg, "formation"),
+                                      {{"network", net, t.network_path}, {"classic", nullptr, ""}});
+      Report(f, runs, o->out, !o->no_plot, false, f.sim().dt_s());
+      std::cout << "reports in " << o->out << "/: train.json train.png network.pb network.txt formation.json "
+                << "formation_distance.png formation_paths.png\n";
+      return runs[0].result.lost_leader_events == 0 ? 0 : 1;
+    };
+  });
+}
+
+}  // namespace shoal::cli

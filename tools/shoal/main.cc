@@ -1,0 +1,28 @@
+// shoal: the command-line tool. `shoal --help` lists the subcommands.
+#include <google/protobuf/stubs/common.h>
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "tools/shoal/commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"shoal: robots that learn to hold a formation by ear (McDowell 2005, chapter 3 and on)"};
+  app.require_subcommand(1);
+  shoal::cli::RunFn run;
+  shoal::cli::AddTrainSim(app, &run);
+  shoal::cli::AddFormation(app, &run);
+  shoal::cli::AddDemo(app, &run);
+  shoal::cli::AddBench(app, &run);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    return run();
+  } catch (const std::exception& e) {
+    std::cerr << "shoal: " << e.what() << "\n";
+    return 2;
+  }
+}

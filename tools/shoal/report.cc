@@ -1,0 +1,122 @@
+#include "tools/shoal/report.h"
+
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <iostream>
+
+#include "common/base/atomic_file.h"
+
+namespace shoal::cli {
+
+std::string NowUtc() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+void WriteJson(const std::string& path, const nlohmann::json& j) { WriteFileAtomic(path, j.dump(1) + "\n"); }
+
+static std::string ShellQuote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+bool Plot(const std::string& script, const std::string& json_path, const std::string& out_prefix) {
+  // Debian's python3 sees Debian's matplotlib; a python3 earlier on PATH may not.
+  const char* python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  const std::string path = std::string(SHOAL_SOURCE_DIR) + "/tools/plot/" + script;
+  const std::string cmd = std::string(python) + " " + ShellQuote(path) + " " + ShellQuote(json_path) + " " +
+                          ShellQuote(out_prefix) + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) {
+    std::cerr << "shoal: warning: cannot run " << path << "; no plot made\n";
+    return false;
+  }
+  std::string output;
+  char buf[512];
+  while (fgets(buf, sizeof buf, p)) output += buf;
+  const int status = pclose(p);
+  if (status != 0) {
+    std::cerr << "shoal: warning: plotting failed (" << script << "); the JSON report is complete\n" << output;
+    return false;
+  }
+  return true;
+}
+
+nlohmann::json HistoryToJson(const std::vector<ga::GenerationStats>& h) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& s : h) a.push_back({{"generation", s.generation}, {"best", s.best}, {"mean", s.mean}, {"worst", s.worst}});
+  return a;
+}
+
+nlohmann::json FormationToJson(const formation::FormationResult& r, bool series) {
+  using nlohmann::json;
+  json pairs = json::array();
+  for (const auto& p : r.pairs)
+    pairs.push_back({{"follower", p.follower}, {"leader", p.leader}, {"mean", p.mean}, {"sd", p.sd}, {"min", p.min},
+                     {"max", p.max}, {"final", p.final}, {"lost_events", p.lost_events}});
+  json j = {{"mean_distance", r.mean_distance},
+            {"max_distance", r.max_distance},
+            {"lost_leader_events", r.lost_leader_events},
+            {"followers_ever_lost", r.followers_ever_lost},
+            {"collisions", r.collisions},
+            {"steps", r.steps},
+            {"leader_finished", r.leader_finished},
+            {"pairs", pairs}};
+  if (std::isfinite(r.sibling_min_separation)) {
+    j["sibling_min_separation"] = r.sibling_min_separation;
+    j["sibling_contacts"] = r.sibling_contacts;
+  }
+  if (series) {
+    j["time"] = r.time;
+    json d = json::array();
+    for (const auto& s : r.distance) d.push_back(s);
+    j["distance"] = d;
+    json t = json::array();
+    for (const auto& traj : r.trajectory) {
+      json xs = json::array(), ys = json::array();
+      for (const auto& v : traj) {
+        xs.push_back(std::round(v.x * 1000) / 1000);
+        ys.push_back(std::round(v.y * 1000) / 1000);
+      }
+      t.push_back({{"x", xs}, {"y", ys}});
+    }
+    j["trajectory"] = t;
+  }
+  return j;
+}
+
+void PrintTable(const std::vector<std::vector<std::string>>& rows) {
+  std::vector<size_t> width;
+  for (const auto& r : rows)
+    for (size_t c = 0; c < r.size(); ++c) {
+      if (width.size() <= c) width.push_back(0);
+      width[c] = std::max(width[c], r[c].size());
+    }
+  for (const auto& r : rows) {
+    std::string line;
+    for (size_t c = 0; c < r.size(); ++c) {
+      std::string cell = r[c];
+      cell.resize(width[c], ' ');
+      line += (c ? "  " : "") + cell;
+    }
+    while (!line.empty() && line.back() == ' ') line.pop_back();
+    std::cout << line << "\n";
+  }
+}
+
+std::string Fixed(double v, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+}  // namespace shoal::cli
