@@ -72,11 +72,21 @@ void Network::Forward(std::span<const double> x, std::span<double> y) const {
   if (nh > kStack) { h_heap.resize(nh); h = h_heap.data(); }
   for (int i = 0; i < ni; ++i) xin[i] = std::clamp(x[i], shape_.input_min, shape_.input_max);
 
-  Eigen::Map<const RowMatrix> w1(weights_.data(), nh, ni);
-  Eigen::Map<const RowMatrix> w2(weights_.data() + static_cast<ptrdiff_t>(ni) * nh, no, nh);
-  Eigen::Map<const Eigen::VectorXd> xv(xin, ni);
-  Eigen::Map<Eigen::VectorXd> hv(h, nh);
-  hv.noalias() = w1 * xv;
+  const double* w = weights_.data();
+  // The seed's nets are tiny (2-4-2 .. 18-8-3): Eigen's general matrix-vector
+  // kernel costs more in set-up than the arithmetic there, so small layers
+  // use plain loops and only large ones go through Eigen.
+  const bool small = ni * nh <= 256 && nh * no <= 256;
+  if (small) {
+    for (int j = 0; j < nh; ++j) {
+      double a = 0;
+      for (int i = 0; i < ni; ++i) a += w[j * ni + i] * xin[i];
+      h[j] = a;
+    }
+  } else {
+    Eigen::Map<const RowMatrix> w1(w, nh, ni);
+    Eigen::Map<Eigen::VectorXd>(h, nh).noalias() = w1 * Eigen::Map<const Eigen::VectorXd>(xin, ni);
+  }
   for (int j = 0; j < nh; ++j) {
     switch (transfer_[j]) {
       case TransferFunction::kDiscrete: h[j] = h[j] > 0.0 ? 1.0 : -1.0; break;
@@ -84,8 +94,17 @@ void Network::Forward(std::span<const double> x, std::span<double> y) const {
       case TransferFunction::kSigmoid: h[j] = 1.0 / (1.0 + std::exp(-h[j])); break;
     }
   }
-  Eigen::Map<Eigen::VectorXd> yv(y.data(), no);
-  yv.noalias() = w2 * hv;
+  const double* w2 = w + static_cast<ptrdiff_t>(ni) * nh;
+  if (small) {
+    for (int o = 0; o < no; ++o) {
+      double a = 0;
+      for (int j = 0; j < nh; ++j) a += w2[o * nh + j] * h[j];
+      y[o] = a;
+    }
+  } else {
+    Eigen::Map<const RowMatrix> w2m(w2, no, nh);
+    Eigen::Map<Eigen::VectorXd>(y.data(), no).noalias() = w2m * Eigen::Map<const Eigen::VectorXd>(h, nh);
+  }
   for (int o = 0; o < no; ++o) y[o] = std::clamp(y[o], shape_.output_min, shape_.output_max);
 }
 

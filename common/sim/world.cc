@@ -8,6 +8,10 @@
 namespace shoal::sim {
 
 double WrapAngle(double a) {
+  // Headings move by at most a few degrees a step: one add is the usual case.
+  if (a > M_PI && a <= 3 * M_PI) return a - 2.0 * M_PI;
+  if (a <= -M_PI && a > -3 * M_PI) return a + 2.0 * M_PI;
+  if (a > -M_PI && a <= M_PI) return a;
   a = std::remainder(a, 2.0 * M_PI);
   if (a <= -M_PI) a += 2.0 * M_PI;
   return a;
@@ -85,8 +89,7 @@ void World::Step(std::span<const Action> actions) {
     r.speed = std::clamp(actions[i].speed, 0.0, params_.top_speed);
     if (turn != 0.0) {
       r.heading = WrapAngle(r.heading + turn);
-      cos_h_[i] = std::cos(r.heading);
-      sin_h_[i] = std::sin(r.heading);
+      ::sincos(r.heading, &sin_h_[i], &cos_h_[i]);
     }
     r.pos.x += r.speed * dt * cos_h_[i];
     r.pos.y += r.speed * dt * sin_h_[i];

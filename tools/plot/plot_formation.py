@@ -307,15 +307,17 @@ def plot_paths(np, plt, r, out_path):
     robots = r["robots"]
     tree = r["formation"] == "tree"
 
-    # Same limits in every panel: the runs share the leader's course.
-    xs = np.concatenate([p[0] for run in runs for p in run["paths"]] + [np.array([np.nan])])
-    ys = np.concatenate([p[1] for run in runs for p in run["paths"]] + [np.array([np.nan])])
+    # Same limits in every panel, framed on the leaders' paths: a follower that
+    # lost its leader and drove off would otherwise shrink the formation to a dot.
+    # Such followers are counted in the panel title instead.
+    xs = np.concatenate([run["paths"][0][0] for run in runs] + [np.array([np.nan])])
+    ys = np.concatenate([run["paths"][0][1] for run in runs] + [np.array([np.nan])])
     if not (np.isfinite(xs).any() and np.isfinite(ys).any()):
         raise PlotError("no finite trajectory points to plot")
     x0, x1 = float(np.nanmin(xs)), float(np.nanmax(xs))
     y0, y1 = float(np.nanmin(ys)), float(np.nanmax(ys))
     span = max(x1 - x0, y1 - y0, 1.0)
-    margin = 0.05 * span
+    margin = max(0.05 * span, float(r.get("lost_leader_distance_m", 10.0)))
     step = nice_grid_step(span + 2 * margin)
 
     # Size the figure to the data's aspect so equal axes do not leave wide gaps.
@@ -344,8 +346,15 @@ def plot_paths(np, plt, r, out_path):
             else:
                 ax.plot(*end, marker="o", markersize=5, color=follower_color(i), markeredgecolor="black",
                         markeredgewidth=0.5, zorder=5, linestyle="none")
-        ax.set_title(f"{run['controller']}: mean {run['mean']:.2f} m, "
-                     f"{run['collisions']} collisions", fontsize=10)
+        gone = 0
+        for i in range(1, robots):
+            end = last_finite(np, *run["paths"][i])
+            if end is not None and not (x0 - margin <= end[0] <= x1 + margin and y0 - margin <= end[1] <= y1 + margin):
+                gone += 1
+        title = f"{run['controller']}: mean {run['mean']:.2f} m, {run['collisions']} collisions"
+        if gone:
+            title += f"\n{gone} follower(s) drove out of view"
+        ax.set_title(title, fontsize=10)
         ax.set_aspect("equal", adjustable="box")
         ax.xaxis.set_major_locator(MultipleLocator(step))
         ax.yaxis.set_major_locator(MultipleLocator(step))

@@ -163,7 +163,7 @@ void AddFormation(CLI::App& app, RunFn* run) {
   struct Opts {
     std::string config, out = "reports/formation", kind, course, controller = "network", network;
     int robots = 0;
-    double minutes = 0;
+    double minutes = 0, jitter = -1;
     int64_t seed = -1;
     bool random_leader = false, json = false, no_plot = false;
     std::string collisions;
@@ -179,6 +179,8 @@ void AddFormation(CLI::App& app, RunFn* run) {
   cmd->add_option("--network", o->network, "Follower network (.pb, .txtpb or the seed's text format)");
   cmd->add_option("--collisions", o->collisions, "on or off (default on)")->check(CLI::IsMember({"on", "off"}));
   cmd->add_option("--seed", o->seed, "Seed of the start headings and the random autopilot");
+  cmd->add_option("--start-heading-jitter", o->jitter,
+                  "Followers start facing the leader's heading +/- this many degrees (default 180: random, as the seed)");
   cmd->add_option("-o,--out", o->out, "Report folder");
   cmd->add_flag("--json", o->json, "Print the summary as JSON");
   cmd->add_flag("--no-plot", o->no_plot, "Skip the PNG plots");
@@ -190,6 +192,7 @@ void AddFormation(CLI::App& app, RunFn* run) {
       if (o->robots) f += " robots: " + std::to_string(o->robots);
       if (o->minutes != 0) f += " minutes: " + std::to_string(o->minutes);
       if (o->seed >= 0) f += " seed: " + std::to_string(o->seed);
+      if (o->jitter >= 0) f += " start_heading_jitter_deg: " + std::to_string(o->jitter);
       if (!o->course.empty()) f += " course: \"" + o->course + "\"";
       if (o->random_leader) f += " random_leader { }";
       if (!o->collisions.empty()) f += std::string(" sim { collisions: ") + (o->collisions == "on" ? "true" : "false") + " }";
