@@ -193,13 +193,15 @@ void AddFormation(CLI::App& app, RunFn* run) {
       if (o->minutes != 0) f += " minutes: " + std::to_string(o->minutes);
       if (o->seed >= 0) f += " seed: " + std::to_string(o->seed);
       if (o->jitter >= 0) f += " start_heading_jitter_deg: " + std::to_string(o->jitter);
-      if (!o->course.empty()) f += " course: \"" + o->course + "\"";
+      if (!o->course.empty()) {
+        // A course file named on the command line is relative to the working folder.
+        const bool is_path = o->course.find('/') != std::string::npos || o->course.find('.') != std::string::npos;
+        f += " course: \"" + (is_path ? std::filesystem::absolute(o->course).string() : o->course) + "\"";
+      }
       if (o->random_leader) f += " random_leader { }";
       if (!o->collisions.empty()) f += std::string(" sim { collisions: ") + (o->collisions == "on" ? "true" : "false") + " }";
       if (!f.empty()) ApplyOverrides("formation {" + f + " }", &s);
-      // A course given on the command line is relative to the working folder.
-      config::Source src = s.source->Nested(s.msg, "formation");
-      if (!o->course.empty()) src = config::Source("command line", nullptr, nullptr);
+      const config::Source src = s.source->Nested(s.msg, "formation");
       const auto specs = ParseControllers(o->controller, o->network, nullptr);
       const auto runs = RunFormations(s.msg.formation(), src, specs);
       Report(s.msg.formation(), runs, o->out, !o->no_plot, o->json, s.msg.formation().sim().dt_s());
@@ -240,7 +242,12 @@ void AddDemo(CLI::App& app, RunFn* run) {
       Report(f, runs, o->out, !o->no_plot, false, f.sim().dt_s());
       std::cout << "reports in " << o->out << "/: train.json train.png network.pb network.txt formation.json "
                 << "formation_distance.png formation_paths.png\n";
-      return runs[0].result.lost_leader_events == 0 ? 0 : 1;
+      if (runs[0].result.lost_leader_events != 0) {
+        std::cout << "demo: the grown network lost its leader " << runs[0].result.lost_leader_events
+                  << " time(s); exit status 1\n";
+        return 1;
+      }
+      return 0;
     };
   });
 }
