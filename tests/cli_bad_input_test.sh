@@ -36,7 +36,7 @@ printf 'formation {\n  sim { sensor_offset_m: 9 }\n}\n' >"$T/offset.txtpb"
 expect_error "sensor offset outside 0.25-5 m" "offset.txtpb:2:.*sensor_offset_m.*0.25..5" -- "$SHOAL" formation --config "$T/offset.txtpb" --controller classic -o "$T/o5" --no-plot
 printf 'formation {\n  robots: 5\n  minutes: -3\n}\n' >"$T/neg.txtpb"
 expect_error "negative time" "neg.txtpb:3:.*minutes" -- "$SHOAL" formation --config "$T/neg.txtpb" --controller classic -o "$T/o6" --no-plot
-printf 'name: "stub"\nwaypoint { x: 0 y: 0 }\n' >"$T/one.txtpb"
+printf 'name: "short"\nwaypoint { x: 0 y: 0 }\n' >"$T/one.txtpb"
 expect_error "course with one waypoint" "one.txtpb:2:.*at least 2" -- "$SHOAL" formation --course "$T/one.txtpb" --controller classic -o "$T/o7" --no-plot
 printf 'name: "dup"\nwaypoint { x: 0 y: 0 }\nwaypoint { x: 0 y: 0 }\nwaypoint { x: 5 y: 0 }\n' >"$T/zero.txtpb"
 expect_error "course with a zero-length segment" "zero.txtpb:2:.*zero-length" -- "$SHOAL" formation --course "$T/zero.txtpb" --controller classic -o "$T/o7b" --no-plot

@@ -41,6 +41,26 @@ Network::Network(const NetworkShape& shape, std::vector<double> weights,
                        "transfer function " + std::to_string(static_cast<int>(t)) + ": expected 0, 1 or 2");
 }
 
+namespace {
+
+// y = W x for a row-major rows x cols W. The seed's nets are tiny (2-4-2 ..
+// 18-8-3): Eigen's general matrix-vector kernel costs more in set-up than the
+// arithmetic there, so small layers use plain loops and large ones Eigen.
+void MatVec(const double* w, int rows, int cols, const double* x, double* y) {
+  if (rows * cols <= 256) {
+    for (int r = 0; r < rows; ++r) {
+      double a = 0;
+      for (int c = 0; c < cols; ++c) a += w[r * cols + c] * x[c];
+      y[r] = a;
+    }
+    return;
+  }
+  Eigen::Map<const Network::RowMatrix> m(w, rows, cols);
+  Eigen::Map<Eigen::VectorXd>(y, rows).noalias() = m * Eigen::Map<const Eigen::VectorXd>(x, cols);
+}
+
+}  // namespace
+
 Network& Network::operator=(const Network& o) {
   if (this != &o) {
     shape_ = o.shape_;
@@ -73,20 +93,7 @@ void Network::Forward(std::span<const double> x, std::span<double> y) const {
   for (int i = 0; i < ni; ++i) xin[i] = std::clamp(x[i], shape_.input_min, shape_.input_max);
 
   const double* w = weights_.data();
-  // The seed's nets are tiny (2-4-2 .. 18-8-3): Eigen's general matrix-vector
-  // kernel costs more in set-up than the arithmetic there, so small layers
-  // use plain loops and only large ones go through Eigen.
-  const bool small = ni * nh <= 256 && nh * no <= 256;
-  if (small) {
-    for (int j = 0; j < nh; ++j) {
-      double a = 0;
-      for (int i = 0; i < ni; ++i) a += w[j * ni + i] * xin[i];
-      h[j] = a;
-    }
-  } else {
-    Eigen::Map<const RowMatrix> w1(w, nh, ni);
-    Eigen::Map<Eigen::VectorXd>(h, nh).noalias() = w1 * Eigen::Map<const Eigen::VectorXd>(xin, ni);
-  }
+  MatVec(w, nh, ni, xin, h);
   for (int j = 0; j < nh; ++j) {
     switch (transfer_[j]) {
       case TransferFunction::kDiscrete: h[j] = h[j] > 0.0 ? 1.0 : -1.0; break;
@@ -94,17 +101,7 @@ void Network::Forward(std::span<const double> x, std::span<double> y) const {
       case TransferFunction::kSigmoid: h[j] = 1.0 / (1.0 + std::exp(-h[j])); break;
     }
   }
-  const double* w2 = w + static_cast<ptrdiff_t>(ni) * nh;
-  if (small) {
-    for (int o = 0; o < no; ++o) {
-      double a = 0;
-      for (int j = 0; j < nh; ++j) a += w2[o * nh + j] * h[j];
-      y[o] = a;
-    }
-  } else {
-    Eigen::Map<const RowMatrix> w2m(w2, no, nh);
-    Eigen::Map<Eigen::VectorXd>(y.data(), no).noalias() = w2m * Eigen::Map<const Eigen::VectorXd>(h, nh);
-  }
+  MatVec(w + static_cast<ptrdiff_t>(ni) * nh, no, nh, h, y.data());
   for (int o = 0; o < no; ++o) y[o] = std::clamp(y[o], shape_.output_min, shape_.output_max);
 }
 
