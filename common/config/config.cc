@@ -241,10 +241,14 @@ sim::Course ToCourse(const proto::Course& c, const Source& src) {
   return k;
 }
 
+bool IsCourseName(const std::string& ref) {
+  return ref.find('/') == std::string::npos && ref.find('.') == std::string::npos;
+}
+
 sim::Course LoadCourse(const std::string& ref, const std::string& relative_to) {
   proto::Course c;
   std::string text;
-  if (ref.find('/') == std::string::npos && ref.find('.') == std::string::npos && EmbeddedCourse(ref, &text)) {
+  if (IsCourseName(ref) && EmbeddedCourse(ref, &text)) {
     const Source src = ParseText(text, "built-in course " + ref, &c);
     return ToCourse(c, src);
   }

@@ -72,6 +72,8 @@ train::TrainParams ToTrainParams(const proto::TrainConfig& c, const Source& src)
 formation::FormationParams ToFormationParams(const proto::FormationConfig& c, const Source& src);
 control::ClassicLogicParams ToClassicLogic(const proto::ClassicLogicConfig& c, const Source& src);
 
+// True if `ref` names a built-in course rather than a file: no '/' and no '.'.
+bool IsCourseName(const std::string& ref);
 // A course from a file path, or a built-in one by name.
 sim::Course LoadCourse(const std::string& ref, const std::string& relative_to);
 sim::Course ToCourse(const proto::Course& c, const Source& src);

@@ -195,7 +195,7 @@ void AddFormation(CLI::App& app, RunFn* run) {
       if (o->jitter >= 0) f += " start_heading_jitter_deg: " + std::to_string(o->jitter);
       if (!o->course.empty()) {
         // A course file named on the command line is relative to the working folder.
-        const bool is_path = o->course.find('/') != std::string::npos || o->course.find('.') != std::string::npos;
+        const bool is_path = !config::IsCourseName(o->course);
         f += " course: \"" + (is_path ? std::filesystem::absolute(o->course).string() : o->course) + "\"";
       }
       if (o->random_leader) f += " random_leader { }";
