@@ -1,0 +1,214 @@
+// Cyclone DDS 0.10 backend over its C API (Debian ships no C++ binding).
+// Types come from idlc (idl/shoal.idl); samples are converted to and from
+// the msg:: mapping by expanding wire.h's field lists. Writes borrow the
+// msg:: sample's strings and scalar sequences: dds_write serialises before it
+// returns, so nothing is copied twice.
+#include <dds/dds.h>
+
+#include <map>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <type_traits>
+
+#include "common/transport/transport.h"
+
+extern "C" {
+#include "idl/cyclonedds/shoal.h"
+}
+
+namespace shoal::transport {
+namespace {
+
+[[noreturn]] void Fail(const std::string& what, dds_return_t rc) {
+  throw std::runtime_error("cyclonedds: " + what + ": " + dds_strretcode(rc));
+}
+
+// Buffers that must live until the write returns (nested struct sequences).
+using Keep = std::vector<std::shared_ptr<void>>;
+
+#define TO_V(type, name) d.name = static_cast<decltype(d.name)>(s.name);
+#define TO_S(name) d.name = const_cast<char*>(s.name.c_str());
+#define TO_Q(elem, name)                                                     \
+  static_assert(std::is_same_v<std::remove_pointer_t<decltype(d.name._buffer)>, elem>); \
+  d.name._maximum = d.name._length = static_cast<uint32_t>(s.name.size());  \
+  d.name._buffer = const_cast<elem*>(s.name.data());                         \
+  d.name._release = false;
+#define TO_N(elem, name)                                                        \
+  {                                                                             \
+    using CElem = std::remove_pointer_t<decltype(d.name._buffer)>;              \
+    auto buf = std::make_shared<std::vector<CElem>>(s.name.size());             \
+    for (size_t i = 0; i < s.name.size(); ++i) ToC(s.name[i], (*buf)[i], keep); \
+    d.name._maximum = d.name._length = static_cast<uint32_t>(s.name.size());    \
+    d.name._buffer = buf->data();                                               \
+    d.name._release = false;                                                    \
+    keep.push_back(buf);                                                        \
+  }
+#define FROM_V(type, name) d.name = static_cast<decltype(d.name)>(s.name);
+#define FROM_S(name) d.name = s.name != nullptr ? s.name : "";
+#define FROM_Q(elem, name) d.name.assign(s.name._buffer, s.name._buffer + s.name._length);
+#define FROM_N(elem, name)                                                   \
+  d.name.resize(s.name._length);                                             \
+  for (uint32_t i = 0; i < s.name._length; ++i) FromC(s.name._buffer[i], d.name[i]);
+#define CONVERT(T)                                                                                      \
+  [[maybe_unused]] void ToC(const msg::T& s, shoal_wire_##T& d, [[maybe_unused]] Keep& keep) {          \
+    SHOAL_WIRE_##T(TO_V, TO_S, TO_Q, TO_N)                                                              \
+  }                                                                                                     \
+  [[maybe_unused]] void FromC(const shoal_wire_##T& s, msg::T& d) { SHOAL_WIRE_##T(FROM_V, FROM_S, FROM_Q, FROM_N) }
+SHOAL_WIRE_NESTED_TYPES(CONVERT)
+SHOAL_WIRE_TOPIC_TYPES(CONVERT)
+#undef CONVERT
+
+template <class T>
+struct CType;
+#define CTYPE(T)                                                        \
+  template <>                                                           \
+  struct CType<msg::T> {                                                \
+    using Type = shoal_wire_##T;                                        \
+    static const dds_topic_descriptor_t* desc() { return &shoal_wire_##T##_desc; } \
+  };
+SHOAL_WIRE_TOPIC_TYPES(CTYPE)
+#undef CTYPE
+
+struct Core {
+  dds_entity_t participant = 0;
+  std::mutex mu;
+  std::map<std::string, dds_entity_t> topics;
+  ~Core() {
+    if (participant > 0) dds_delete(participant);
+  }
+  template <class T>
+  dds_entity_t TopicFor(const char* name) {
+    std::lock_guard lock(mu);
+    if (auto it = topics.find(name); it != topics.end()) return it->second;
+    const dds_entity_t t = dds_create_topic(participant, CType<T>::desc(), name, nullptr, nullptr);
+    if (t < 0) Fail(std::string("create topic ") + name, t);
+    topics[name] = t;
+    return t;
+  }
+};
+
+struct QosHolder {
+  dds_qos_t* q;
+  explicit QosHolder(const Qos& qos) : q(dds_create_qos()) {
+    dds_qset_reliability(q, qos.reliability == Reliability::kReliable ? DDS_RELIABILITY_RELIABLE
+                                                                       : DDS_RELIABILITY_BEST_EFFORT,
+                         DDS_SECS(1));
+    dds_qset_durability(q, qos.durability == Durability::kTransientLocal ? DDS_DURABILITY_TRANSIENT_LOCAL
+                                                                          : DDS_DURABILITY_VOLATILE);
+    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, qos.depth);
+  }
+  ~QosHolder() { dds_delete_qos(q); }
+  QosHolder(const QosHolder&) = delete;
+  QosHolder& operator=(const QosHolder&) = delete;
+};
+
+template <class T>
+class CycloneWriter final : public RawWriter {
+ public:
+  CycloneWriter(std::shared_ptr<Core> core, const char* topic, const Qos& qos) : core_(std::move(core)) {
+    QosHolder q(qos);
+    writer_ = dds_create_writer(core_->participant, core_->TopicFor<T>(topic), q.q, nullptr);
+    if (writer_ < 0) Fail(std::string("create writer on ") + topic, writer_);
+  }
+  ~CycloneWriter() override { dds_delete(writer_); }
+  bool Write(const void* sample) override {
+    typename CType<T>::Type c{};
+    Keep keep;
+    ToC(*static_cast<const T*>(sample), c, keep);
+    return dds_write(writer_, &c) == DDS_RETCODE_OK;
+  }
+  int matched() const override {
+    dds_publication_matched_status_t st{};
+    dds_get_publication_matched_status(writer_, &st);
+    return static_cast<int>(st.current_count);
+  }
+
+ private:
+  std::shared_ptr<Core> core_;
+  dds_entity_t writer_ = 0;
+};
+
+void OnData(dds_entity_t, void* arg) { static_cast<Signal*>(arg)->Notify(); }
+
+template <class T>
+class CycloneReader final : public RawReader {
+ public:
+  CycloneReader(std::shared_ptr<Core> core, const char* topic, const Qos& qos, std::shared_ptr<Signal> signal)
+      : core_(std::move(core)), signal_(std::move(signal)) {
+    QosHolder q(qos);
+    dds_listener_t* listener = nullptr;
+    if (signal_) {
+      listener = dds_create_listener(signal_.get());
+      dds_lset_data_available(listener, OnData);
+    }
+    reader_ = dds_create_reader(core_->participant, core_->TopicFor<T>(topic), q.q, listener);
+    if (listener != nullptr) dds_delete_listener(listener);
+    if (reader_ < 0) Fail(std::string("create reader on ") + topic, reader_);
+  }
+  ~CycloneReader() override { dds_delete(reader_); }
+  size_t Take(size_t max, const std::function<void(const void*)>& sink) override {
+    constexpr size_t kBatch = 64;
+    size_t n = 0;
+    while (n < max) {
+      void* samples[kBatch] = {nullptr};
+      dds_sample_info_t infos[kBatch];
+      const size_t want = std::min(kBatch, max - n);
+      const dds_return_t got = dds_take(reader_, samples, infos, want, static_cast<uint32_t>(want));
+      if (got <= 0) break;
+      for (dds_return_t i = 0; i < got; ++i) {
+        if (!infos[i].valid_data) continue;
+        FromC(*static_cast<const typename CType<T>::Type*>(samples[i]), out_);
+        sink(&out_);
+        ++n;
+      }
+      dds_return_loan(reader_, samples, got);
+      if (static_cast<size_t>(got) < want) break;
+    }
+    return n;
+  }
+  int matched() const override {
+    dds_subscription_matched_status_t st{};
+    dds_get_subscription_matched_status(reader_, &st);
+    return static_cast<int>(st.current_count);
+  }
+
+ private:
+  std::shared_ptr<Core> core_;
+  std::shared_ptr<Signal> signal_;  // the listener points at it
+  dds_entity_t reader_ = 0;
+  T out_;
+};
+
+class CycloneParticipant final : public Participant {
+ public:
+  explicit CycloneParticipant(const ParticipantOptions& o) : core_(std::make_shared<Core>()) {
+    core_->participant = dds_create_participant(static_cast<dds_domainid_t>(o.domain), nullptr, nullptr);
+    if (core_->participant < 0) Fail("create participant on domain " + std::to_string(o.domain), core_->participant);
+  }
+  Backend backend() const override { return Backend::kCycloneDds; }
+
+ protected:
+  std::unique_ptr<RawWriter> MakeWriter(msg::TypeId type, const char* topic, const Qos& qos) override {
+    return DispatchType(type, [&]<class T>(T*) -> std::unique_ptr<RawWriter> {
+      return std::make_unique<CycloneWriter<T>>(core_, topic, qos);
+    });
+  }
+  std::unique_ptr<RawReader> MakeReader(msg::TypeId type, const char* topic, const Qos& qos,
+                                        std::shared_ptr<Signal> signal) override {
+    return DispatchType(type, [&]<class T>(T*) -> std::unique_ptr<RawReader> {
+      return std::make_unique<CycloneReader<T>>(core_, topic, qos, std::move(signal));
+    });
+  }
+
+ private:
+  std::shared_ptr<Core> core_;
+};
+
+}  // namespace
+
+std::unique_ptr<Participant> CreateCycloneParticipant(const ParticipantOptions& options) {
+  return std::make_unique<CycloneParticipant>(options);
+}
+
+}  // namespace shoal::transport

@@ -1,0 +1,158 @@
+// Each backend against the semantics the services rely on. The DDS backends
+// run two participants in this process, which talk over the real middleware.
+#include "common/transport/transport.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
+
+namespace shoal::transport {
+namespace {
+
+using namespace std::chrono_literals;
+
+// Concurrent tests must not hear each other.
+int TestDomain() { return 50 + static_cast<int>(getpid() % 150); }
+
+template <class Cond>
+bool WaitUntil(Cond cond, std::chrono::milliseconds limit = 5000ms) {
+  const auto end = std::chrono::steady_clock::now() + limit;
+  while (!cond()) {
+    if (std::chrono::steady_clock::now() > end) return false;
+    std::this_thread::sleep_for(2ms);
+  }
+  return true;
+}
+
+msg::Controller SampleController(uint32_t robot, uint64_t version) {
+  msg::Controller c;
+  c.robot_id = robot;
+  c.version = version;
+  c.inputs = 2;
+  c.hidden = 3;
+  c.outputs = 2;
+  c.history = 1;
+  c.output_kind = 1;
+  c.input_min = 0;
+  c.input_max = 4;
+  c.output_min = -1;
+  c.output_max = 1;
+  for (int i = 0; i < 12; ++i) c.weights.push_back(0.1 * i - 0.55);
+  c.transfer = {0, 1, 2};
+  c.learner = "sim-ga-follow";
+  c.parameters = "population 30";
+  c.seed = 42;
+  c.fitness = 0.5;
+  c.fitness_kind = "mean distance m";
+  return c;
+}
+
+class TransportTest : public ::testing::TestWithParam<std::pair<Backend, Backend>> {
+ protected:
+  void SetUp() override {
+    auto [a, b] = GetParam();
+    if (!BackendAvailable(a) || !BackendAvailable(b)) GTEST_SKIP() << "backend not built";
+    pub_ = Participant::Create({a, TestDomain(), "pub"});
+    sub_ = Participant::Create({b, TestDomain(), "sub"});
+  }
+  std::unique_ptr<Participant> pub_, sub_;
+};
+
+TEST_P(TransportTest, EveryFieldArrives) {
+  auto signal = std::make_shared<Signal>();
+  auto reader = sub_->CreateReader(topics::kController, signal);
+  auto writer = pub_->CreateWriter(topics::kController);
+  ASSERT_TRUE(WaitUntil([&] { return writer.matched() > 0 && reader.matched() > 0; }));
+  const msg::Controller sent = SampleController(7, 3);
+  ASSERT_TRUE(writer.Write(sent));
+  std::vector<msg::Controller> got;
+  ASSERT_TRUE(WaitUntil([&] { return reader.Take(got) > 0 || !got.empty(); }));
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0], sent);
+}
+
+TEST_P(TransportTest, NestedSequencesArrive) {
+  auto reader = sub_->CreateReader(topics::kMemory);
+  auto writer = pub_->CreateWriter(topics::kMemory);
+  ASSERT_TRUE(WaitUntil([&] { return writer.matched() > 0 && reader.matched() > 0; }));
+  msg::RecentMemory m;
+  m.robot_id = 3;
+  m.memory_id = 9;
+  m.controller_version = 2;
+  for (int i = 0; i < 1000; ++i)
+    m.pairs.push_back({0.1 * i, 0.5, 1.0 - 0.001 * i, static_cast<int8_t>(i % 3 - 1), 0.01, 1.2, uint64_t(i)});
+  ASSERT_TRUE(writer.Write(m));
+  std::vector<msg::RecentMemory> got;
+  ASSERT_TRUE(WaitUntil([&] { return reader.Take(got) > 0 || !got.empty(); }));
+  EXPECT_EQ(got.at(0), m);
+}
+
+TEST_P(TransportTest, LateReaderGetsTheLatestSamplePerKey) {
+  auto writer = pub_->CreateWriter(topics::kController);
+  for (uint64_t v = 1; v <= 3; ++v) {
+    writer.Write(SampleController(1, v));
+    writer.Write(SampleController(2, 10 + v));
+  }
+  auto reader = sub_->CreateReader(topics::kController);
+  std::vector<msg::Controller> got;
+  ASSERT_TRUE(WaitUntil([&] {
+    reader.Take(got);
+    return got.size() >= 2;
+  }));
+  std::this_thread::sleep_for(100ms);
+  reader.Take(got);
+  ASSERT_EQ(got.size(), 2u);
+  std::map<uint32_t, uint64_t> version;
+  for (auto& c : got) version[c.robot_id] = c.version;
+  EXPECT_EQ(version[1], 3u);
+  EXPECT_EQ(version[2], 13u);
+}
+
+TEST_P(TransportTest, SignalWakesAWaiter) {
+  auto signal = std::make_shared<Signal>();
+  auto reader = sub_->CreateReader(topics::kRobotStatus, signal);
+  auto writer = pub_->CreateWriter(topics::kRobotStatus);
+  ASSERT_TRUE(WaitUntil([&] { return writer.matched() > 0 && reader.matched() > 0; }));
+  std::thread t([&] {
+    std::this_thread::sleep_for(20ms);
+    msg::RobotStatus s;
+    s.robot_id = 4;
+    s.instance = "host:1:2";
+    writer.Write(s);
+  });
+  bool woke = false;
+  for (int i = 0; i < 50 && !woke; ++i) woke = signal->WaitFor(100ms) && reader.matched() > 0;
+  t.join();
+  EXPECT_TRUE(woke);
+  std::vector<msg::RobotStatus> got;
+  ASSERT_TRUE(WaitUntil([&] { return reader.Take(got) > 0 || !got.empty(); }));
+  EXPECT_EQ(got.at(0).instance, "host:1:2");
+}
+
+std::string PairName(const ::testing::TestParamInfo<std::pair<Backend, Backend>>& info) {
+  return std::string(BackendName(info.param.first)) + "_to_" + BackendName(info.param.second);
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, TransportTest,
+                         ::testing::Values(std::pair{Backend::kInMemory, Backend::kInMemory},
+                                           std::pair{Backend::kFastDds, Backend::kFastDds},
+                                           std::pair{Backend::kCycloneDds, Backend::kCycloneDds},
+                                           std::pair{Backend::kFastDds, Backend::kCycloneDds},
+                                           std::pair{Backend::kCycloneDds, Backend::kFastDds}),
+                         PairName);
+
+TEST(Backend, NamesRoundTripAndBadNamesAreRefused) {
+  for (Backend b : {Backend::kFastDds, Backend::kCycloneDds, Backend::kInMemory})
+    EXPECT_EQ(ParseBackend(BackendName(b)), b);
+  try {
+    ParseBackend("opendds");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "dds = 'opendds': expected fastdds, cyclonedds or memory");
+  }
+}
+
+}  // namespace
+}  // namespace shoal::transport

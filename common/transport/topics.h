@@ -1,0 +1,47 @@
+// Every topic's name and QoS, defined once (SPEC §2). Readers and writers of a
+// topic always use the same QoS, so a mismatch that DDS would silently refuse
+// (a volatile writer and a transient-local reader never match) cannot happen.
+#pragma once
+
+#include "common/transport/wire.h"
+
+namespace shoal::transport {
+
+enum class Reliability { kBestEffort, kReliable };
+enum class Durability { kVolatile, kTransientLocal };
+
+struct Qos {
+  Reliability reliability = Reliability::kBestEffort;
+  Durability durability = Durability::kVolatile;
+  int depth = 1;  // keep last, per key
+};
+
+template <class T>
+struct Topic {
+  using Type = T;
+  const char* name;
+  Qos qos;
+};
+
+namespace topics {
+using R = Reliability;
+using D = Durability;
+
+// Sensor and action: the 50 Hz loop. Losing one is cheaper than waiting for
+// it; the world and the robot both recover (see services/world).
+inline constexpr Topic<msg::SensorReading> kSensor{"shoal/sensor", {R::kBestEffort, D::kVolatile, 2}};
+inline constexpr Topic<msg::ActionCommand> kAction{"shoal/action", {R::kBestEffort, D::kVolatile, 4}};
+inline constexpr Topic<msg::Pose> kPose{"shoal/pose", {R::kBestEffort, D::kVolatile, 2}};
+inline constexpr Topic<msg::LeaderCommand> kLeaderCommand{"shoal/leader_command", {R::kReliable, D::kVolatile, 4}};
+inline constexpr Topic<msg::WorldClock> kWorldClock{"shoal/world_clock", {R::kBestEffort, D::kVolatile, 1}};
+// Late joiners (a restarted robot) get the latest sample per robot.
+inline constexpr Topic<msg::FormationAssignment> kFormation{"shoal/formation",
+                                                            {R::kReliable, D::kTransientLocal, 1}};
+inline constexpr Topic<msg::Controller> kController{"shoal/controller", {R::kReliable, D::kTransientLocal, 1}};
+inline constexpr Topic<msg::RobotStatus> kRobotStatus{"shoal/robot_status", {R::kReliable, D::kVolatile, 2}};
+inline constexpr Topic<msg::RecentMemory> kMemory{"shoal/memory", {R::kReliable, D::kVolatile, 4}};
+inline constexpr Topic<msg::LearnRequest> kLearnRequest{"shoal/learn_request", {R::kReliable, D::kVolatile, 8}};
+inline constexpr Topic<msg::LearnStatus> kLearnStatus{"shoal/learn_status", {R::kReliable, D::kVolatile, 8}};
+}  // namespace topics
+
+}  // namespace shoal::transport

@@ -1,0 +1,71 @@
+#include "common/transport/transport.h"
+
+#include <cstdlib>
+#include <stdexcept>
+
+namespace shoal::transport {
+
+const char* BackendName(Backend b) {
+  switch (b) {
+    case Backend::kFastDds: return "fastdds";
+    case Backend::kCycloneDds: return "cyclonedds";
+    case Backend::kInMemory: return "memory";
+  }
+  return "?";
+}
+
+Backend ParseBackend(std::string_view name) {
+  if (name == "fastdds") return Backend::kFastDds;
+  if (name == "cyclonedds") return Backend::kCycloneDds;
+  if (name == "memory") return Backend::kInMemory;
+  throw std::invalid_argument("dds = '" + std::string(name) + "': expected fastdds, cyclonedds or memory");
+}
+
+Backend DefaultBackend() {
+  if (const char* env = std::getenv("SHOAL_DDS"); env != nullptr && *env != '\0') {
+    try {
+      return ParseBackend(env);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("SHOAL_DDS: ") + e.what());
+    }
+  }
+  return ParseBackend(SHOAL_DEFAULT_DDS);
+}
+
+bool BackendAvailable(Backend b) {
+  switch (b) {
+    case Backend::kFastDds: return SHOAL_HAVE_FASTDDS != 0;
+    case Backend::kCycloneDds: return SHOAL_HAVE_CYCLONEDDS != 0;
+    case Backend::kInMemory: return true;
+  }
+  return false;
+}
+
+FastTransport ParseFastTransport(std::string_view name) {
+  if (name == "default") return FastTransport::kDefault;
+  if (name == "udp") return FastTransport::kUdp;
+  if (name == "shm") return FastTransport::kShm;
+  throw std::invalid_argument("fastdds transport = '" + std::string(name) + "': expected default, udp or shm");
+}
+
+std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& options) {
+  switch (options.backend) {
+    case Backend::kFastDds: return CreateFastDdsParticipant(options);
+    case Backend::kCycloneDds: return CreateCycloneParticipant(options);
+    case Backend::kInMemory: return CreateMemoryParticipant(options);
+  }
+  throw std::invalid_argument("unknown DDS backend");
+}
+
+#if !SHOAL_HAVE_FASTDDS
+std::unique_ptr<Participant> CreateFastDdsParticipant(const ParticipantOptions&) {
+  throw std::runtime_error("this build has no Fast DDS backend (configure with Fast DDS installed)");
+}
+#endif
+#if !SHOAL_HAVE_CYCLONEDDS
+std::unique_ptr<Participant> CreateCycloneParticipant(const ParticipantOptions&) {
+  throw std::runtime_error("this build has no Cyclone DDS backend (configure with Cyclone DDS installed)");
+}
+#endif
+
+}  // namespace shoal::transport

@@ -1,0 +1,172 @@
+// The publish/subscribe interface every shoal process talks through. The only
+// code that includes DDS headers lives behind it, in one backend per vendor:
+//
+//   fastdds     eProsima Fast DDS 2.9 (the default)
+//   cyclonedds  Eclipse Cyclone DDS 0.10, over its C API
+//   memory      a bus inside one process, for unit tests
+//
+// Fast DDS and Cyclone DDS participants interoperate on the wire: both are
+// generated from idl/shoal.idl and register the same type and topic names.
+//
+// Entities are RAII objects. A Writer or Reader keeps what it needs of its
+// participant alive, so the order in which they are destroyed does not matter.
+// A Writer or Reader is used by one thread at a time; a Signal may be shared
+// by several readers and waited on by one thread (a wait set).
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "common/transport/topics.h"
+#include "common/transport/wire.h"
+
+namespace shoal::transport {
+
+enum class Backend { kFastDds, kCycloneDds, kInMemory };
+const char* BackendName(Backend b);
+// Throws std::invalid_argument "dds = X: expected fastdds, cyclonedds or memory".
+Backend ParseBackend(std::string_view name);
+// $SHOAL_DDS if set, else the build's default (CMake option SHOAL_DDS).
+Backend DefaultBackend();
+bool BackendAvailable(Backend b);
+
+// Which Fast DDS transports a participant uses; other backends ignore it.
+enum class FastTransport { kDefault, kUdp, kShm };
+// Throws std::invalid_argument naming the value and what was expected.
+FastTransport ParseFastTransport(std::string_view name);
+
+struct ParticipantOptions {
+  Backend backend = Backend::kFastDds;
+  int domain = 0;
+  std::string name = "shoal";
+  FastTransport fast_transport = FastTransport::kDefault;
+};
+
+// Set when data arrives at any reader it is attached to; Wait() sleeps until
+// then (or a timeout) and clears it. Readers must be drained after a wake-up.
+class Signal {
+ public:
+  void Notify() {
+    {
+      std::lock_guard lock(mu_);
+      pending_ = true;
+    }
+    cv_.notify_one();
+  }
+  // True if woken by data, false on timeout.
+  bool WaitFor(std::chrono::nanoseconds timeout) {
+    std::unique_lock lock(mu_);
+    const bool woke = cv_.wait_for(lock, timeout, [&] { return pending_; });
+    pending_ = false;
+    return woke;
+  }
+
+ private:
+  std::mutex mu_;
+  std::condition_variable cv_;
+  bool pending_ = false;
+};
+
+// Type-erased endpoints; samples are the msg:: type the endpoint was made for.
+class RawWriter {
+ public:
+  virtual ~RawWriter() = default;
+  virtual bool Write(const void* sample) = 0;
+  virtual int matched() const = 0;
+};
+class RawReader {
+ public:
+  virtual ~RawReader() = default;
+  // Calls sink(sample) for up to `max` received samples, oldest first.
+  virtual size_t Take(size_t max, const std::function<void(const void*)>& sink) = 0;
+  virtual int matched() const = 0;
+};
+
+template <class T>
+class Writer {
+ public:
+  Writer() = default;
+  explicit Writer(std::unique_ptr<RawWriter> raw) : raw_(std::move(raw)) {}
+  // False if the middleware refused the sample (it logs why).
+  bool Write(const T& sample) { return raw_->Write(&sample); }
+  // Readers currently matched (discovered, compatible QoS).
+  int matched() const { return raw_->matched(); }
+  explicit operator bool() const { return raw_ != nullptr; }
+
+ private:
+  std::unique_ptr<RawWriter> raw_;
+};
+
+template <class T>
+class Reader {
+ public:
+  Reader() = default;
+  explicit Reader(std::unique_ptr<RawReader> raw) : raw_(std::move(raw)) {}
+  // Appends up to `max` samples to `out`; returns how many.
+  size_t Take(std::vector<T>& out, size_t max = SIZE_MAX) {
+    return raw_->Take(max, [&](const void* s) { out.push_back(*static_cast<const T*>(s)); });
+  }
+  // Calls f(const T&) for each taken sample, without copying.
+  template <class F>
+  size_t ForEach(F&& f, size_t max = SIZE_MAX) {
+    return raw_->Take(max, [&](const void* s) { f(*static_cast<const T*>(s)); });
+  }
+  int matched() const { return raw_->matched(); }
+  explicit operator bool() const { return raw_ != nullptr; }
+
+ private:
+  std::unique_ptr<RawReader> raw_;
+};
+
+class Participant {
+ public:
+  // Throws std::runtime_error with the middleware's reason if it cannot start.
+  static std::unique_ptr<Participant> Create(const ParticipantOptions& options);
+  virtual ~Participant() = default;
+
+  template <class T>
+  Writer<T> CreateWriter(const Topic<T>& topic) {
+    return Writer<T>(MakeWriter(msg::TypeOf<T>::id, topic.name, topic.qos));
+  }
+  // `signal`, if given, is notified whenever data arrives.
+  template <class T>
+  Reader<T> CreateReader(const Topic<T>& topic, std::shared_ptr<Signal> signal = nullptr) {
+    return Reader<T>(MakeReader(msg::TypeOf<T>::id, topic.name, topic.qos, std::move(signal)));
+  }
+  virtual Backend backend() const = 0;
+
+ protected:
+  // Throw std::runtime_error naming the topic when the middleware refuses.
+  virtual std::unique_ptr<RawWriter> MakeWriter(msg::TypeId type, const char* topic, const Qos& qos) = 0;
+  virtual std::unique_ptr<RawReader> MakeReader(msg::TypeId type, const char* topic, const Qos& qos,
+                                                std::shared_ptr<Signal> signal) = 0;
+};
+
+// Calls f(static_cast<T*>(nullptr)) with the msg:: type named by `id`, so a
+// backend can instantiate its templates from a run-time type id.
+template <class F>
+decltype(auto) DispatchType(msg::TypeId id, F&& f) {
+  switch (id) {
+#define SHOAL_DISPATCH(T) \
+  case msg::TypeId::k##T: \
+    return f(static_cast<msg::T*>(nullptr));
+    SHOAL_WIRE_TOPIC_TYPES(SHOAL_DISPATCH)
+#undef SHOAL_DISPATCH
+  }
+  return f(static_cast<msg::SensorReading*>(nullptr));  // unreachable: every id is listed
+}
+
+// Backend factories (each defined in its own file; absent ones throw).
+std::unique_ptr<Participant> CreateFastDdsParticipant(const ParticipantOptions& options);
+std::unique_ptr<Participant> CreateCycloneParticipant(const ParticipantOptions& options);
+std::unique_ptr<Participant> CreateMemoryParticipant(const ParticipantOptions& options);
+
+}  // namespace shoal::transport

@@ -1,0 +1,225 @@
+// The C++ mapping of idl/shoal.idl that services and tools program against.
+// Vendor-generated types (fastddsgen classes, idlc C structs) stay inside the
+// transport backends; this header includes no DDS header, so a service that
+// uses it compiles the same whichever vendor carries the samples.
+//
+// Every struct is described once by a field list (the SHOAL_WIRE_* macros):
+// the struct itself and each backend's conversions are expanded from it, and
+// wire_test checks the lists against the IDL, member by member, so the three
+// cannot drift apart.
+//
+// Field-list entries:
+//   V(type, name)        a scalar or an enum
+//   S(name)              a string
+//   Q(elem, name)        a sequence of scalars (std::vector<elem>)
+//   N(elem, name)        a sequence of structs that have their own field list
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace shoal::msg {
+
+enum class SensorSource : uint32_t { kSim, kHardware };
+enum class ActionKind : uint32_t { kContinuous, kDiscrete, kStop };
+enum class ClockMode : uint32_t { kRealTime, kLockstep };
+enum class WorldState : uint32_t { kWaiting, kRunning, kFinished };
+enum class FormationKind : uint32_t { kLine, kTree };
+enum class ObserverState : uint32_t { kIdle, kWatching, kExploring, kWaiting };
+enum class LearnState : uint32_t { kQueued, kRunning, kDone, kFailed };
+
+#define SHOAL_WIRE_BandReading(V, S, Q, N) \
+  V(uint32_t, source_id)                   \
+  V(double, left)                          \
+  V(double, right)
+
+#define SHOAL_WIRE_SensorReading(V, S, Q, N) \
+  V(uint32_t, robot_id)                      \
+  V(uint64_t, tick)                          \
+  V(int64_t, stamp_ns)                       \
+  V(double, left)                            \
+  V(double, right)                           \
+  V(double, intensity)                       \
+  V(SensorSource, source)                    \
+  N(BandReading, neighbours)
+
+#define SHOAL_WIRE_ActionCommand(V, S, Q, N) \
+  V(uint32_t, robot_id)                      \
+  V(uint64_t, tick)                          \
+  V(int64_t, sensor_stamp_ns)                \
+  V(ActionKind, kind)                        \
+  V(int8_t, discrete)                        \
+  V(double, turn)                            \
+  V(double, speed)                           \
+  V(uint64_t, controller_version)
+
+#define SHOAL_WIRE_Pose(V, S, Q, N) \
+  V(uint32_t, robot_id)             \
+  V(uint64_t, tick)                 \
+  V(double, x)                      \
+  V(double, y)                      \
+  V(double, heading)                \
+  V(double, speed)
+
+#define SHOAL_WIRE_LeaderCommand(V, S, Q, N) \
+  V(uint32_t, robot_id)                      \
+  V(uint64_t, tick)                          \
+  V(double, turn)                            \
+  V(double, speed)                           \
+  V(bool, finished)
+
+#define SHOAL_WIRE_WorldClock(V, S, Q, N) \
+  V(uint32_t, world_id)                   \
+  V(uint64_t, tick)                       \
+  V(double, sim_time)                     \
+  V(ClockMode, mode)                      \
+  V(WorldState, state)                    \
+  V(uint32_t, robots)                     \
+  V(uint64_t, late_actions)               \
+  V(uint64_t, missing_actions)            \
+  V(uint64_t, refused_actions)
+
+#define SHOAL_WIRE_FormationAssignment(V, S, Q, N) \
+  V(uint32_t, robot_id)                            \
+  V(int32_t, leader_id)                            \
+  V(FormationKind, kind)                           \
+  Q(uint32_t, repel_ids)                           \
+  V(double, band_low_hz)                           \
+  V(double, band_high_hz)                          \
+  V(double, repel_distance)                        \
+  V(double, repel_gain)                            \
+  V(uint64_t, version)
+
+#define SHOAL_WIRE_Controller(V, S, Q, N) \
+  V(uint32_t, robot_id)                   \
+  V(uint64_t, version)                    \
+  V(uint32_t, inputs)                     \
+  V(uint32_t, hidden)                     \
+  V(uint32_t, outputs)                    \
+  V(uint32_t, history)                    \
+  V(uint8_t, output_kind)                 \
+  V(double, input_min)                    \
+  V(double, input_max)                    \
+  V(double, output_min)                   \
+  V(double, output_max)                   \
+  Q(double, weights)                      \
+  Q(uint8_t, transfer)                    \
+  S(learner)                              \
+  S(parameters)                           \
+  V(uint64_t, seed)                       \
+  V(double, fitness)                      \
+  S(fitness_kind)
+
+#define SHOAL_WIRE_RobotStatus(V, S, Q, N) \
+  V(uint32_t, robot_id)                    \
+  S(instance)                              \
+  V(uint64_t, tick)                        \
+  S(controller)                            \
+  V(uint64_t, controller_version)          \
+  V(bool, has_assignment)                  \
+  V(int32_t, leader_id)                    \
+  V(double, goal_metric)                   \
+  V(ObserverState, observer)               \
+  V(uint64_t, refused_controllers)         \
+  V(uint64_t, refused_readings)            \
+  V(uint32_t, memory_size)                 \
+  S(message)
+
+#define SHOAL_WIRE_SensorActionPair(V, S, Q, N) \
+  V(double, left)                               \
+  V(double, intensity)                          \
+  V(double, right)                              \
+  V(int8_t, action)                             \
+  V(double, turn)                               \
+  V(double, speed)                              \
+  V(uint64_t, tick)
+
+#define SHOAL_WIRE_RecentMemory(V, S, Q, N) \
+  V(uint32_t, robot_id)                     \
+  V(uint64_t, memory_id)                    \
+  V(uint64_t, controller_version)           \
+  N(SensorActionPair, pairs)
+
+#define SHOAL_WIRE_LearnRequest(V, S, Q, N) \
+  V(uint64_t, request_id)                   \
+  V(uint32_t, robot_id)                     \
+  V(uint64_t, memory_id)                    \
+  S(algorithm)                              \
+  S(parameters)                             \
+  V(uint64_t, seed)
+
+#define SHOAL_WIRE_LearnStatus(V, S, Q, N) \
+  V(uint64_t, request_id)                  \
+  V(uint32_t, robot_id)                    \
+  V(LearnState, state)                     \
+  V(uint32_t, generation)                  \
+  V(double, best_fitness)                  \
+  V(uint64_t, controller_version)          \
+  S(worker)                                \
+  S(message)
+
+// Every top-level (topic) type, then the nested ones: X(Name).
+#define SHOAL_WIRE_TOPIC_TYPES(X) \
+  X(SensorReading)                \
+  X(ActionCommand)                \
+  X(Pose)                         \
+  X(LeaderCommand)                \
+  X(WorldClock)                   \
+  X(FormationAssignment)          \
+  X(Controller)                   \
+  X(RobotStatus)                  \
+  X(RecentMemory)                 \
+  X(LearnRequest)                 \
+  X(LearnStatus)
+#define SHOAL_WIRE_NESTED_TYPES(X) \
+  X(BandReading)                   \
+  X(SensorActionPair)
+
+#define SHOAL_WIRE_DECL_V(type, name) type name{};
+#define SHOAL_WIRE_DECL_S(name) std::string name;
+#define SHOAL_WIRE_DECL_Q(elem, name) std::vector<elem> name;
+#define SHOAL_WIRE_DECL_N(elem, name) std::vector<elem> name;
+#define SHOAL_WIRE_DECL_STRUCT(T)                                                                    \
+  struct T {                                                                                        \
+    SHOAL_WIRE_##T(SHOAL_WIRE_DECL_V, SHOAL_WIRE_DECL_S, SHOAL_WIRE_DECL_Q, SHOAL_WIRE_DECL_N)      \
+    bool operator==(const T&) const = default;                                                      \
+  };
+
+SHOAL_WIRE_NESTED_TYPES(SHOAL_WIRE_DECL_STRUCT)
+SHOAL_WIRE_TOPIC_TYPES(SHOAL_WIRE_DECL_STRUCT)
+
+// Identifies a topic type at run time (the backends' type tables).
+enum class TypeId : int {
+#define SHOAL_WIRE_ENUM(T) k##T,
+  SHOAL_WIRE_TOPIC_TYPES(SHOAL_WIRE_ENUM)
+#undef SHOAL_WIRE_ENUM
+};
+
+template <class T>
+struct TypeOf;
+#define SHOAL_WIRE_TYPEOF(T)                                 \
+  template <>                                               \
+  struct TypeOf<T> {                                        \
+    static constexpr TypeId id = TypeId::k##T;              \
+    static constexpr const char* name = "shoal::wire::" #T; \
+  };
+SHOAL_WIRE_TOPIC_TYPES(SHOAL_WIRE_TYPEOF)
+#undef SHOAL_WIRE_TYPEOF
+
+// The key of a sample, as one integer (robot id, or request id; RecentMemory
+// combines robot and memory id). The in-memory transport keeps the last
+// sample per key with it.
+inline uint64_t KeyOf(const SensorReading& s) { return s.robot_id; }
+inline uint64_t KeyOf(const ActionCommand& s) { return s.robot_id; }
+inline uint64_t KeyOf(const Pose& s) { return s.robot_id; }
+inline uint64_t KeyOf(const LeaderCommand& s) { return s.robot_id; }
+inline uint64_t KeyOf(const WorldClock& s) { return s.world_id; }
+inline uint64_t KeyOf(const FormationAssignment& s) { return s.robot_id; }
+inline uint64_t KeyOf(const Controller& s) { return s.robot_id; }
+inline uint64_t KeyOf(const RobotStatus& s) { return s.robot_id; }
+inline uint64_t KeyOf(const RecentMemory& s) { return (uint64_t{s.robot_id} << 40) ^ s.memory_id; }
+inline uint64_t KeyOf(const LearnRequest& s) { return s.request_id; }
+inline uint64_t KeyOf(const LearnStatus& s) { return s.request_id; }
+
+}  // namespace shoal::msg
