@@ -1,0 +1,26 @@
+# The DDS participants. Each is a thin adapter: the logic is in a
+# *_service library (testable on the in-memory transport), main.cc parses flags.
+shoal_cc_library(NAME service_common
+  SRCS common/service.cc
+  DEPS shoal::transport shoal::nn CLI11::CLI11)
+
+shoal_cc_library(NAME world_service
+  SRCS world/world_service.cc
+  DEPS shoal::service_common shoal::formation shoal::config nlohmann_json::nlohmann_json)
+shoal_cc_library(NAME robot_service
+  SRCS robot/robot_service.cc
+  DEPS shoal::service_common shoal::control shoal::formation shoal::memory)
+shoal_cc_library(NAME console_service
+  SRCS console/console_service.cc
+  DEPS shoal::service_common shoal::formation shoal::config)
+
+foreach(svc world robot console)
+  add_executable(shoal-${svc} ${svc}/main.cc)
+  target_compile_options(shoal-${svc} PRIVATE ${SHOAL_WARNINGS})
+  target_link_libraries(shoal-${svc} PRIVATE shoal::${svc}_service shoal::config)
+  set_target_properties(shoal-${svc} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+endforeach()
+
+shoal_cc_test(NAME services_test
+  SRCS test/services_test.cc
+  DEPS shoal::world_service shoal::robot_service shoal::console_service)

@@ -258,4 +258,52 @@ sim::Course LoadCourse(const std::string& ref, const std::string& relative_to) {
   return ToCourse(c, src);
 }
 
+LoadedScenario LoadScenario(const std::string& path) {
+  LoadedScenario s;
+  if (path.empty()) {
+    s.source = ParseText(EmbeddedDemoScenario(), "built-in demo scenario", &s.msg);
+  } else {
+    s.source = LoadText(path, &s.msg);
+  }
+  return s;
+}
+
+void ApplyOverrides(const std::string& overrides, LoadedScenario* s) {
+  if (overrides.empty()) return;
+  proto::Scenario o;
+  const Source src = ParseText(overrides, "command line", &o);
+  // Flag values are checked on their own first, so that an error names the flag's value
+  // rather than a line of the file it replaces.
+  if (o.has_train()) (void)ToTrainParams(o.train(), src.Nested(o, "train"));
+  if (o.has_formation()) {
+    proto::FormationConfig f = o.formation();
+    if (f.leader_case() == proto::FormationConfig::kCourse) f.clear_course();
+    (void)ToFormationParams(f, src.Nested(o, "formation"));
+  }
+  s->msg.MergeFrom(o);
+}
+
+LeaderPlan ToLeaderPlan(const proto::FormationConfig& cfg, const Source& src) {
+  LeaderPlan plan;
+  plan.loop = cfg.loop_course();
+  if (cfg.leader_case() == proto::FormationConfig::kCourse) {
+    try {
+      plan.course = LoadCourse(cfg.course(), src.dir());
+    } catch (const ConfigError&) {
+      throw;
+    } catch (const std::exception& e) {
+      src.Fail(cfg, "course", e.what());
+    }
+    plan.start_heading = plan.course->start_heading();
+    plan.start = plan.course->waypoints[0];
+  }
+  plan.random = ToRandomAutopilot(cfg.random_leader(), src.Nested(cfg, "random_leader"));
+  return plan;
+}
+
+std::unique_ptr<sim::LeaderPilot> LeaderPlan::MakePilot() const {
+  if (course) return std::make_unique<sim::CourseAutopilot>(*course, loop);
+  return std::make_unique<sim::RandomAutopilot>(random);
+}
+
 }  // namespace shoal::config

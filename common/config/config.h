@@ -9,6 +9,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -77,5 +78,26 @@ bool IsCourseName(const std::string& ref);
 // A course from a file path, or a built-in one by name.
 sim::Course LoadCourse(const std::string& ref, const std::string& relative_to);
 sim::Course ToCourse(const proto::Course& c, const Source& src);
+
+// A scenario file, or the embedded demo scenario when `path` is empty.
+struct LoadedScenario {
+  proto::Scenario msg;
+  std::optional<Source> source;
+};
+LoadedScenario LoadScenario(const std::string& path);
+// Parses `overrides` (text format of a Scenario) as "command line", checks its
+// values on their own, then merges them into `s`.
+void ApplyOverrides(const std::string& overrides, LoadedScenario* s);
+
+// Who drives the formation leader and from where it starts.
+struct LeaderPlan {
+  std::optional<sim::Course> course;  // else the random autopilot
+  sim::RandomAutopilotParams random;
+  bool loop = true;
+  double start_heading = 0;
+  sim::Vec2 start{0, 0};
+  std::unique_ptr<sim::LeaderPilot> MakePilot() const;
+};
+LeaderPlan ToLeaderPlan(const proto::FormationConfig& c, const Source& src);
 
 }  // namespace shoal::config

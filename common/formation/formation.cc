@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "common/base/check.h"
@@ -46,127 +47,178 @@ void FormationParams::Validate() const {
   SHOAL_THROW_UNLESS(repel.distance > 0 && repel.gain >= 0, "distance_m/gain: tree repulsion expects distance > 0, gain >= 0");
 }
 
-FormationResult RunFormation(const FormationParams& p, sim::LeaderPilot& pilot, double leader_start_heading,
-                             sim::Vec2 leader_start, const ControllerFactory& make_controller) {
-  p.Validate();
-  const int n = p.robots;
-  const Assignment assign = Assignment::For(p.kind, n);
+std::vector<sim::RobotState> StartPoses(const FormationParams& p, double leader_start_heading,
+                                        sim::Vec2 leader_start) {
   Rng rng = Rng::Derive(p.seed, 0x666f726dULL);  // "form"
-  std::vector<sim::RobotState> start(n);
+  std::vector<sim::RobotState> start(p.robots);
   const sim::Vec2 back{-std::cos(leader_start_heading), -std::sin(leader_start_heading)};
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i < p.robots; ++i) {
     start[i].pos = leader_start + (i * p.start_spacing) * back;
     start[i].heading = i == 0 ? leader_start_heading
                               : leader_start_heading + rng.Uniform(-p.start_heading_jitter, p.start_heading_jitter);
   }
-  sim::World world(p.sim, std::move(start));
+  return start;
+}
+
+Rng PilotRng(uint64_t seed) { return Rng::Derive(seed, 0x70696c6fULL); }  // "pilo"
+Rng EarRng(uint64_t seed) { return Rng::Derive(seed, 0x65617273ULL); }    // "ears"
+
+double RepelLevel(const FormationParams& p) {
+  return p.sim.ambient_volume / (p.repel.distance * p.repel.distance);
+}
+
+double RepelTurn(std::span<const sim::SensorReading> siblings, double level, double gain, double max_turn) {
+  if (gain <= 0) return 0;
+  double push = 0;
+  for (const sim::SensorReading& s : siblings) {
+    const double heard = 0.5 * (s.left + s.right);
+    if (heard <= level) continue;
+    const double strength = std::min(1.0, heard / level - 1.0);
+    push += (s.left > s.right ? -1.0 : 1.0) * strength;  // toward the quieter ear
+  }
+  return std::clamp(push, -1.0, 1.0) * gain * max_turn;
+}
+
+FormationObserver::FormationObserver(const FormationParams& p, Assignment a)
+    : p_(p),
+      a_(std::move(a)),
+      sample_every_(std::max<uint64_t>(1, static_cast<uint64_t>(std::llround(p.sample_period / p.sim.dt)))),
+      settle_steps_(static_cast<uint64_t>(std::llround(p.settle_time / p.sim.dt))) {
+  const int n = p.robots;
+  if (p.record) {
+    out_.distance.resize(n - 1);
+    out_.trajectory.resize(n);
+  }
+  sum_.assign(n, 0);
+  sum2_.assign(n, 0);
+  mn_.assign(n, HUGE_VAL);
+  mx_.assign(n, 0);
+  count_.assign(n, 0);
+  lost_.assign(n, 0);
+  ever_lost_.assign(n, 0);
+  lost_events_.assign(n, 0);
+}
+
+void FormationObserver::Observe(const sim::World& world, uint64_t k) {
+  const int n = p_.robots;
+  const bool tree = p_.kind == Kind::kTree;
+  const auto total_steps = static_cast<uint64_t>(std::llround(p_.duration / p_.sim.dt));
+  if (tree) {
+    for (auto [i, j] : world.last_contacts())
+      if (i > 0 && std::find(a_.repel[i].begin(), a_.repel[i].end(), j) != a_.repel[i].end())
+        ++out_.sibling_contacts;
+  }
+  const bool settled = k >= settle_steps_;
+  for (int i = 1; i < n; ++i) {
+    const double d = sim::Distance(world.robot(i).pos, world.robot(a_.leader_of[i]).pos);
+    if (settled) {
+      sum_[i] += d;
+      sum2_[i] += d * d;
+      mn_[i] = std::min(mn_[i], d);
+      mx_[i] = std::max(mx_[i], d);
+      ++count_[i];
+    }
+    const bool now_lost = d > p_.lost_leader_distance;
+    if (now_lost && !lost_[i]) {
+      ++lost_events_[i];
+      ever_lost_[i] = 1;
+    }
+    lost_[i] = now_lost;
+  }
+  if (tree && settled) {
+    for (int i = 1; i < n; ++i)
+      for (int j : a_.repel[i])
+        if (j > i) sibling_min_ = std::min(sibling_min_, sim::Distance(world.robot(i).pos, world.robot(j).pos));
+  }
+  if (p_.record && (k % sample_every_ == 0 || k + 1 == total_steps)) {
+    out_.time.push_back(world.time());
+    for (int i = 1; i < n; ++i)
+      out_.distance[i - 1].push_back(
+          static_cast<float>(sim::Distance(world.robot(i).pos, world.robot(a_.leader_of[i]).pos)));
+    for (int i = 0; i < n; ++i) out_.trajectory[i].push_back(world.robot(i).pos);
+  }
+  steps_ = k + 1;
+}
+
+FormationResult FormationObserver::Finish(const sim::World& world, bool leader_finished) {
+  FormationResult out = out_;
+  out.steps = steps_;
+  out.leader_finished = leader_finished;
+  double total = 0;
+  uint64_t total_count = 0;
+  for (int i = 1; i < p_.robots; ++i) {
+    PairStats ps;
+    ps.follower = i;
+    ps.leader = a_.leader_of[i];
+    if (count_[i] > 0) {
+      ps.mean = sum_[i] / static_cast<double>(count_[i]);
+      ps.sd = std::sqrt(std::max(0.0, sum2_[i] / static_cast<double>(count_[i]) - ps.mean * ps.mean));
+      ps.min = mn_[i];
+      ps.max = mx_[i];
+    }
+    ps.final = sim::Distance(world.robot(i).pos, world.robot(ps.leader).pos);
+    ps.lost_events = lost_events_[i];
+    out.pairs.push_back(ps);
+    total += sum_[i];
+    total_count += count_[i];
+    out.max_distance = std::max(out.max_distance, ps.max);
+    out.lost_leader_events += lost_events_[i];
+    out.followers_ever_lost += ever_lost_[i];
+  }
+  out.mean_distance = total_count ? total / static_cast<double>(total_count) : 0.0;
+  out.collisions = world.collisions();
+  out.sibling_min_separation = sibling_min_;
+  return out;
+}
+
+void AppendTrace(const sim::World& world, std::string* out) {
+  char line[160];
+  for (int i = 0; i < world.size(); ++i) {
+    const sim::RobotState& r = world.robot(i);
+    const int len = std::snprintf(line, sizeof line, "%llu %d %.17g %.17g %.17g %.17g\n",
+                                  static_cast<unsigned long long>(world.tick()), i, r.pos.x, r.pos.y, r.heading, r.speed);
+    out->append(line, static_cast<size_t>(len));
+  }
+}
+
+FormationResult RunFormation(const FormationParams& p, sim::LeaderPilot& pilot, double leader_start_heading,
+                             sim::Vec2 leader_start, const ControllerFactory& make_controller,
+                             const StepHook& after_step) {
+  p.Validate();
+  const int n = p.robots;
+  const Assignment assign = Assignment::For(p.kind, n);
+  sim::World world(p.sim, StartPoses(p, leader_start_heading, leader_start));
+  Rng pilot_rng = PilotRng(p.seed);
+  Rng ear_rng = EarRng(p.seed);
   std::vector<std::unique_ptr<control::Controller>> controllers(n);
   for (int i = 1; i < n; ++i) controllers[i] = make_controller(i);
 
   const auto steps = static_cast<uint64_t>(std::llround(p.duration / p.sim.dt));
-  const auto sample_every = std::max<uint64_t>(1, static_cast<uint64_t>(std::llround(p.sample_period / p.sim.dt)));
-  const auto settle_steps = static_cast<uint64_t>(std::llround(p.settle_time / p.sim.dt));
-  const double repel_threshold = p.sim.ambient_volume / (p.repel.distance * p.repel.distance);
+  const double repel_level = RepelLevel(p);
   const bool noisy = p.sim.sensor_noise > 0;
   const bool tree = p.kind == Kind::kTree;
-
-  FormationResult out;
-  if (p.record) {
-    out.distance.resize(n - 1);
-    out.trajectory.resize(n);
-  }
-  std::vector<double> sum(n, 0), sum2(n, 0), mn(n, HUGE_VAL), mx(n, 0);
-  std::vector<uint64_t> count(n, 0);
-  std::vector<char> lost(n, 0), ever_lost(n, 0);
-  std::vector<int> lost_events(n, 0);
+  FormationObserver observer(p, assign);
   std::vector<sim::Action> actions(n);
-  double sibling_min = HUGE_VAL;
+  std::vector<sim::SensorReading> siblings;
+  bool finished = false;
 
-  for (uint64_t k = 0; k < steps; ++k) {
-    actions[0] = pilot.Next(world.robot(0), p.sim, rng);
+  for (uint64_t k = 0; k < steps && !finished; ++k) {
+    actions[0] = pilot.Next(world.robot(0), p.sim, pilot_rng);
     for (int i = 1; i < n; ++i) {
-      sim::Action a = controllers[i]->Act(world.Hear(i, assign.leader_of[i], noisy ? &rng : nullptr));
-      if (tree && p.repel.gain > 0) {
-        double push = 0;
-        for (int j : assign.repel[i]) {
-          const sim::SensorReading s = world.Hear(i, j);
-          const double level = 0.5 * (s.left + s.right);
-          if (level <= repel_threshold) continue;
-          const double strength = std::min(1.0, level / repel_threshold - 1.0);
-          push += (s.left > s.right ? -1.0 : 1.0) * strength;  // toward the quieter ear
-        }
-        a.turn += std::clamp(push, -1.0, 1.0) * p.repel.gain * p.sim.max_turn_per_step();
+      sim::Action a = controllers[i]->Act(world.Hear(i, assign.leader_of[i], noisy ? &ear_rng : nullptr));
+      if (tree) {
+        siblings.clear();
+        for (int j : assign.repel[i]) siblings.push_back(world.Hear(i, j));
+        a.turn += RepelTurn(siblings, repel_level, p.repel.gain, p.sim.max_turn_per_step());
       }
       actions[i] = a;
     }
     world.Step(actions);
-    if (tree) {
-      for (auto [i, j] : world.last_contacts())
-        if (i > 0 && std::find(assign.repel[i].begin(), assign.repel[i].end(), j) != assign.repel[i].end())
-          ++out.sibling_contacts;
-    }
-    const bool settled = k >= settle_steps;
-    for (int i = 1; i < n; ++i) {
-      const double d = sim::Distance(world.robot(i).pos, world.robot(assign.leader_of[i]).pos);
-      if (settled) {
-        sum[i] += d;
-        sum2[i] += d * d;
-        mn[i] = std::min(mn[i], d);
-        mx[i] = std::max(mx[i], d);
-        ++count[i];
-      }
-      const bool now_lost = d > p.lost_leader_distance;
-      if (now_lost && !lost[i]) {
-        ++lost_events[i];
-        ever_lost[i] = 1;
-      }
-      lost[i] = now_lost;
-    }
-    if (tree && settled) {
-      for (int i = 1; i < n; ++i)
-        for (int j : assign.repel[i])
-          if (j > i) sibling_min = std::min(sibling_min, sim::Distance(world.robot(i).pos, world.robot(j).pos));
-    }
-    if (p.record && (k % sample_every == 0 || k + 1 == steps)) {
-      out.time.push_back(world.time());
-      for (int i = 1; i < n; ++i)
-        out.distance[i - 1].push_back(
-            static_cast<float>(sim::Distance(world.robot(i).pos, world.robot(assign.leader_of[i]).pos)));
-      for (int i = 0; i < n; ++i) out.trajectory[i].push_back(world.robot(i).pos);
-    }
-    if (pilot.finished()) {
-      out.leader_finished = true;
-      out.steps = k + 1;
-      break;
-    }
-    out.steps = k + 1;
+    observer.Observe(world, k);
+    if (after_step) after_step(world);
+    finished = pilot.finished();
   }
-
-  double total = 0;
-  uint64_t total_count = 0;
-  for (int i = 1; i < n; ++i) {
-    PairStats ps;
-    ps.follower = i;
-    ps.leader = assign.leader_of[i];
-    if (count[i] > 0) {
-      ps.mean = sum[i] / static_cast<double>(count[i]);
-      ps.sd = std::sqrt(std::max(0.0, sum2[i] / static_cast<double>(count[i]) - ps.mean * ps.mean));
-      ps.min = mn[i];
-      ps.max = mx[i];
-    }
-    ps.final = sim::Distance(world.robot(i).pos, world.robot(ps.leader).pos);
-    ps.lost_events = lost_events[i];
-    out.pairs.push_back(ps);
-    total += sum[i];
-    total_count += count[i];
-    out.max_distance = std::max(out.max_distance, ps.max);
-    out.lost_leader_events += lost_events[i];
-    out.followers_ever_lost += ever_lost[i];
-  }
-  out.mean_distance = total_count ? total / static_cast<double>(total_count) : 0.0;
-  out.collisions = world.collisions();
-  out.sibling_min_separation = sibling_min;
-  return out;
+  return observer.Finish(world, finished);
 }
 
 }  // namespace shoal::formation

@@ -15,7 +15,9 @@
 #pragma once
 
 #include <functional>
+#include <cmath>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -83,10 +85,50 @@ struct FormationResult {
 };
 
 using ControllerFactory = std::function<std::unique_ptr<control::Controller>(int robot)>;
+using StepHook = std::function<void(const sim::World& world)>;
 
-// Runs the formation. Deterministic for params.seed.
+// The pieces of a run that a distributed run (services/world, services/robot,
+// services/console) shares with RunFormation, so that both give the same
+// poses tick for tick. Each random consumer has its own stream of the seed.
+std::vector<sim::RobotState> StartPoses(const FormationParams& params, double leader_start_heading,
+                                        sim::Vec2 leader_start);
+Rng PilotRng(uint64_t seed);  // the leader's autopilot
+Rng EarRng(uint64_t seed);    // sensor noise, drawn robot by robot in id order
+// Intensity above which a sibling is too close: what a robot at rest sounds
+// like from params.repel.distance.
+double RepelLevel(const FormationParams& params);
+// Extra turn (rad) away from siblings heard louder than `level`; `gain` is the
+// fraction of `max_turn` at full strength.
+double RepelTurn(std::span<const sim::SensorReading> siblings, double level, double gain, double max_turn);
+
+// Formation statistics, fed the world after every step.
+class FormationObserver {
+ public:
+  FormationObserver(const FormationParams& params, Assignment assignment);
+  // After step k (0-based) of the world.
+  void Observe(const sim::World& world, uint64_t k);
+  FormationResult Finish(const sim::World& world, bool leader_finished);
+
+ private:
+  FormationParams p_;
+  Assignment a_;
+  uint64_t sample_every_, settle_steps_, steps_ = 0;
+  FormationResult out_;
+  std::vector<double> sum_, sum2_, mn_, mx_;
+  std::vector<uint64_t> count_;
+  std::vector<char> lost_, ever_lost_;
+  std::vector<int> lost_events_;
+  double sibling_min_ = HUGE_VAL;
+};
+
+// One line per robot per tick: "tick id x y heading speed", full precision.
+// In-process and distributed runs write the same trace for the same seed.
+void AppendTrace(const sim::World& world, std::string* out);
+
+// Runs the formation. Deterministic for params.seed. `after_step`, if set, is
+// called after every world step.
 FormationResult RunFormation(const FormationParams& params, sim::LeaderPilot& pilot,
                              double leader_start_heading, sim::Vec2 leader_start,
-                             const ControllerFactory& make_controller);
+                             const ControllerFactory& make_controller, const StepHook& after_step = {});
 
 }  // namespace shoal::formation

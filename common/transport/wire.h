@@ -87,7 +87,7 @@ enum class LearnState : uint32_t { kQueued, kRunning, kDone, kFailed };
   Q(uint32_t, repel_ids)                           \
   V(double, band_low_hz)                           \
   V(double, band_high_hz)                          \
-  V(double, repel_distance)                        \
+  V(double, repel_level)                           \
   V(double, repel_gain)                            \
   V(uint64_t, version)
 

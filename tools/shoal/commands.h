@@ -21,15 +21,9 @@ void AddFormation(CLI::App& app, RunFn* run);
 void AddDemo(CLI::App& app, RunFn* run);
 void AddBench(CLI::App& app, RunFn* run);
 
-// Loads a scenario file, or the embedded demo scenario when `path` is empty.
-struct LoadedScenario {
-  proto::Scenario msg;
-  std::optional<config::Source> source;
-};
-LoadedScenario LoadScenario(const std::string& path);
-// Parses `overrides` (text format of a Scenario) as "command line", checks its
-// values on their own, then merges them into `s`.
-void ApplyOverrides(const std::string& overrides, LoadedScenario* s);
+using config::LoadedScenario;
+using config::LoadScenario;
+using config::ApplyOverrides;
 
 // Grows `sessions` networks and returns the one that scores best on a fresh
 // validation set, writing the network, the table and the plot into `out_dir`.

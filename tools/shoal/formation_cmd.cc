@@ -5,6 +5,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "common/base/atomic_file.h"
 #include "common/control/classic_logic.h"
 #include "common/control/network_controller.h"
 #include "common/nn/network_file.h"
@@ -26,40 +27,26 @@ struct RunOutcome {
   double wall = 0;
 };
 
+// `trace_path`: write every tick's poses there (one controller only).
 std::vector<RunOutcome> RunFormations(const proto::FormationConfig& cfg, const config::Source& src,
-                                      const std::vector<RunSpec>& specs) {
+                                      const std::vector<RunSpec>& specs, const std::string& trace_path = "") {
   const formation::FormationParams params = config::ToFormationParams(cfg, src);
   const control::ClassicLogicParams classic = config::ToClassicLogic(cfg.classic(), src.Nested(cfg, "classic"));
-  std::optional<sim::Course> course;
-  if (cfg.leader_case() == proto::FormationConfig::kCourse) {
-    try {
-      course = config::LoadCourse(cfg.course(), src.dir());
-    } catch (const config::ConfigError&) {
-      throw;
-    } catch (const std::exception& e) {
-      src.Fail(cfg, "course", e.what());
-    }
-  }
-  const auto random = config::ToRandomAutopilot(cfg.random_leader(), src.Nested(cfg, "random_leader"));
+  const config::LeaderPlan plan = config::ToLeaderPlan(cfg, src);
   std::vector<RunOutcome> out;
   for (const auto& spec : specs) {
-    std::unique_ptr<sim::LeaderPilot> pilot;
-    double heading = 0;
-    sim::Vec2 start{0, 0};
-    if (course) {
-      pilot = std::make_unique<sim::CourseAutopilot>(*course, cfg.loop_course());
-      heading = course->start_heading();
-      start = course->waypoints[0];
-    } else {
-      pilot = std::make_unique<sim::RandomAutopilot>(random);
-    }
+    std::unique_ptr<sim::LeaderPilot> pilot = plan.MakePilot();
     const auto body = control::BodyLimits::From(params.sim);
     formation::ControllerFactory factory = [&](int) -> std::unique_ptr<control::Controller> {
       if (spec.controller == "classic") return std::make_unique<control::ClassicLogicController>(classic, body);
       return std::make_unique<control::NetworkController>(spec.network, body);
     };
     const auto t0 = std::chrono::steady_clock::now();
-    RunOutcome r{spec, formation::RunFormation(params, *pilot, heading, start, factory), 0};
+    std::string trace;
+    formation::StepHook hook;
+    if (!trace_path.empty()) hook = [&](const sim::World& w) { formation::AppendTrace(w, &trace); };
+    RunOutcome r{spec, formation::RunFormation(params, *pilot, plan.start_heading, plan.start, factory, hook), 0};
+    if (!trace_path.empty()) WriteFileAtomic(trace_path, trace);
     r.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     out.push_back(std::move(r));
   }
@@ -166,7 +153,7 @@ void AddFormation(CLI::App& app, RunFn* run) {
     double minutes = 0, jitter = -1;
     int64_t seed = -1;
     bool random_leader = false, json = false, no_plot = false;
-    std::string collisions;
+    std::string collisions, trace;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--config", o->config, "Scenario file (its formation { } section); default: the built-in demo scenario");
@@ -181,6 +168,9 @@ void AddFormation(CLI::App& app, RunFn* run) {
   cmd->add_option("--seed", o->seed, "Seed of the start headings and the random autopilot");
   cmd->add_option("--start-heading-jitter", o->jitter,
                   "Followers start facing the leader's heading +/- this many degrees (default 180: random, as the seed)");
+  cmd->add_option("--trace", o->trace,
+                  "Write every robot's pose after every tick to this file (one controller only); "
+                  "a lockstep distributed run writes the same file");
   cmd->add_option("-o,--out", o->out, "Report folder");
   cmd->add_flag("--json", o->json, "Print the summary as JSON");
   cmd->add_flag("--no-plot", o->no_plot, "Skip the PNG plots");
@@ -203,7 +193,8 @@ void AddFormation(CLI::App& app, RunFn* run) {
       if (!f.empty()) ApplyOverrides("formation {" + f + " }", &s);
       const config::Source src = s.source->Nested(s.msg, "formation");
       const auto specs = ParseControllers(o->controller, o->network, nullptr);
-      const auto runs = RunFormations(s.msg.formation(), src, specs);
+      if (!o->trace.empty() && specs.size() != 1) throw std::runtime_error("--trace: give one --controller");
+      const auto runs = RunFormations(s.msg.formation(), src, specs, o->trace);
       Report(s.msg.formation(), runs, o->out, !o->no_plot, o->json, s.msg.formation().sim().dt_s());
       return 0;
     };

@@ -17,31 +17,6 @@
 
 namespace shoal::cli {
 
-LoadedScenario LoadScenario(const std::string& path) {
-  LoadedScenario s;
-  if (path.empty()) {
-    s.source = config::ParseText(config::EmbeddedDemoScenario(), "built-in demo scenario", &s.msg);
-  } else {
-    s.source = config::LoadText(path, &s.msg);
-  }
-  return s;
-}
-
-void ApplyOverrides(const std::string& overrides, LoadedScenario* s) {
-  if (overrides.empty()) return;
-  proto::Scenario o;
-  const config::Source src = config::ParseText(overrides, "command line", &o);
-  // Flag values are checked on their own first, so that an error names the flag's value
-  // rather than a line of the file it replaces.
-  if (o.has_train()) (void)config::ToTrainParams(o.train(), src.Nested(o, "train"));
-  if (o.has_formation()) {
-    proto::FormationConfig f = o.formation();
-    if (f.leader_case() == proto::FormationConfig::kCourse) f.clear_course();
-    (void)config::ToFormationParams(f, src.Nested(o, "formation"));
-  }
-  s->msg.MergeFrom(o);
-}
-
 namespace {
 
 std::string Join(const std::vector<std::string>& parts) {

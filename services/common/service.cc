@@ -1,0 +1,153 @@
+#include "services/common/service.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+#include <stdexcept>
+
+namespace shoal::service {
+
+void AddDdsOptions(CLI::App& app, DdsOptions* o) {
+  app.add_option("--dds", o->dds, "DDS implementation: fastdds or cyclonedds (default: $SHOAL_DDS, else the build's)");
+  app.add_option("--domain", o->domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--fastdds-transport", o->fast_transport, "Fast DDS transports: default (shared memory + UDP), udp, shm");
+}
+
+std::unique_ptr<transport::Participant> MakeParticipant(const DdsOptions& o, const std::string& name) {
+  transport::ParticipantOptions p;
+  p.backend = o.dds.empty() ? transport::DefaultBackend() : transport::ParseBackend(o.dds);
+  p.domain = o.domain;
+  p.name = name;
+  p.fast_transport = transport::ParseFastTransport(o.fast_transport);
+  return transport::Participant::Create(p);
+}
+
+namespace {
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop.store(true); }
+}  // namespace
+
+void InstallStopHandlers() {
+  struct sigaction sa {};
+  sa.sa_handler = OnSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+bool StopRequested() { return g_stop.load(std::memory_order_relaxed); }
+
+int64_t NowNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return int64_t{ts.tv_sec} * 1'000'000'000 + ts.tv_nsec;
+}
+
+int64_t MonotonicNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return int64_t{ts.tv_sec} * 1'000'000'000 + ts.tv_nsec;
+}
+
+std::string InstanceId() {
+  char host[256] = "host";
+  gethostname(host, sizeof host - 1);
+  static const int64_t start = NowNs();
+  return std::string(host) + ":" + std::to_string(getpid()) + ":" + std::to_string(start);
+}
+
+void Log(const std::string& who, const std::string& message) {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  tm t{};
+  localtime_r(&ts.tv_sec, &t);
+  std::fprintf(stderr, "%02d:%02d:%02d.%03ld [%s] %s\n", t.tm_hour, t.tm_min, t.tm_sec, ts.tv_nsec / 1'000'000,
+               who.c_str(), message.c_str());
+}
+
+std::vector<uint32_t> ParseIds(const std::string& text) {
+  auto bad = [&](const std::string& why) {
+    return std::invalid_argument("ids = '" + text + "': " + why);
+  };
+  std::vector<uint32_t> ids;
+  size_t pos = 0;
+  auto number = [&](size_t& p) -> uint32_t {
+    size_t end = p;
+    while (end < text.size() && std::isdigit(static_cast<unsigned char>(text[end]))) ++end;
+    if (end == p || end - p > 9) throw bad("expected ids like 3, 1-99 or 1-4,7");
+    const auto v = static_cast<uint32_t>(std::stoul(text.substr(p, end - p)));
+    p = end;
+    return v;
+  };
+  while (pos < text.size()) {
+    const uint32_t lo = number(pos);
+    uint32_t hi = lo;
+    if (pos < text.size() && text[pos] == '-') {
+      ++pos;
+      hi = number(pos);
+      if (hi < lo) throw bad("range " + std::to_string(lo) + "-" + std::to_string(hi) + " is reversed");
+    }
+    for (uint32_t i = lo; i <= hi; ++i) ids.push_back(i);
+    if (pos < text.size()) {
+      if (text[pos] != ',') throw bad("expected ids like 3, 1-99 or 1-4,7");
+      ++pos;
+      if (pos == text.size()) throw bad("trailing comma");
+    }
+  }
+  if (ids.empty()) throw bad("expected at least one id");
+  std::vector<uint32_t> sorted = ids;
+  std::sort(sorted.begin(), sorted.end());
+  if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) throw bad("an id is listed twice");
+  return ids;
+}
+
+msg::Controller ToWire(const nn::Network& net, const nn::Provenance& prov, uint32_t robot_id, uint64_t version) {
+  const nn::NetworkShape& s = net.shape();
+  msg::Controller c;
+  c.robot_id = robot_id;
+  c.version = version;
+  c.inputs = static_cast<uint32_t>(s.inputs);
+  c.hidden = static_cast<uint32_t>(s.hidden);
+  c.outputs = static_cast<uint32_t>(s.outputs);
+  c.history = static_cast<uint32_t>(s.history);
+  c.output_kind = s.output_kind == nn::OutputKind::kWinnerTakeAll ? 1 : 0;
+  c.input_min = s.input_min;
+  c.input_max = s.input_max;
+  c.output_min = s.output_min;
+  c.output_max = s.output_max;
+  c.weights = net.weights();
+  for (auto t : net.transfer()) c.transfer.push_back(static_cast<uint8_t>(t));
+  c.learner = prov.learner;
+  c.parameters = prov.parameters;
+  c.seed = prov.seed;
+  c.fitness = prov.fitness;
+  c.fitness_kind = prov.fitness_kind;
+  return c;
+}
+
+nn::Network FromWire(const msg::Controller& c) {
+  if (c.output_kind > 1)
+    throw std::invalid_argument("output_kind = " + std::to_string(c.output_kind) + ": expected 0 or 1");
+  nn::NetworkShape s;
+  s.inputs = static_cast<int>(c.inputs);
+  s.hidden = static_cast<int>(c.hidden);
+  s.outputs = static_cast<int>(c.outputs);
+  s.history = static_cast<int>(c.history);
+  s.output_kind = c.output_kind == 1 ? nn::OutputKind::kWinnerTakeAll : nn::OutputKind::kContinuous;
+  s.input_min = c.input_min;
+  s.input_max = c.input_max;
+  s.output_min = c.output_min;
+  s.output_max = c.output_max;
+  s.Validate();
+  std::vector<nn::TransferFunction> transfer;
+  for (uint8_t t : c.transfer) {
+    if (t > 2) throw std::invalid_argument("transfer = " + std::to_string(t) + ": expected 0, 1 or 2");
+    transfer.push_back(static_cast<nn::TransferFunction>(t));
+  }
+  return nn::Network(s, c.weights, std::move(transfer));
+}
+
+}  // namespace shoal::service

@@ -1,0 +1,49 @@
+// What every shoal service process shares: DDS selection flags, stop on
+// SIGINT/SIGTERM, one-line logs, robot id lists, and the one conversion
+// between stored networks (common/nn) and the wire's Controller.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/nn/network.h"
+#include "common/transport/transport.h"
+#include "common/transport/wire.h"
+
+namespace shoal::service {
+
+struct DdsOptions {
+  std::string dds;                 // empty: $SHOAL_DDS or the build default
+  int domain = 0;
+  std::string fast_transport = "default";
+};
+void AddDdsOptions(CLI::App& app, DdsOptions* o);
+// Throws std::invalid_argument / std::runtime_error with a one-line reason.
+std::unique_ptr<transport::Participant> MakeParticipant(const DdsOptions& o, const std::string& name);
+
+// SIGINT and SIGTERM set a flag instead of killing the process, so that
+// services leave DDS cleanly (no shared-memory segments left behind).
+void InstallStopHandlers();
+bool StopRequested();
+
+int64_t NowNs();         // CLOCK_REALTIME, ns (stamps on the wire)
+int64_t MonotonicNs();   // CLOCK_MONOTONIC, ns (intervals)
+// "host:pid:start" — tells two processes claiming one robot id apart.
+std::string InstanceId();
+
+// Logs one line to stderr: "[who] message".
+void Log(const std::string& who, const std::string& message);
+
+// "3", "1-99", "1-4,7,9-10" -> ids in order. Throws std::invalid_argument
+// "ids = 'x': expected ..." on anything else, a reversed range or repeats.
+std::vector<uint32_t> ParseIds(const std::string& text);
+
+msg::Controller ToWire(const nn::Network& net, const nn::Provenance& prov, uint32_t robot_id, uint64_t version);
+// Throws std::invalid_argument naming what is wrong with the sample.
+nn::Network FromWire(const msg::Controller& c);
+
+}  // namespace shoal::service

@@ -1,0 +1,257 @@
+#include "services/console/console_service.h"
+
+#include <termios.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+#include "common/sim/autopilot.h"
+#include "services/common/service.h"
+
+namespace shoal::console {
+namespace {
+
+using service::Log;
+using service::MonotonicNs;
+
+// Raw, non-blocking keyboard for the terminal UI; restores the terminal.
+class RawTerminal {
+ public:
+  RawTerminal() {
+    if (tcgetattr(STDIN_FILENO, &saved_) != 0) return;
+    termios raw = saved_;
+    raw.c_lflag &= ~static_cast<tcflag_t>(ICANON | ECHO);
+    raw.c_cc[VMIN] = 0;
+    raw.c_cc[VTIME] = 0;
+    ok_ = tcsetattr(STDIN_FILENO, TCSANOW, &raw) == 0;
+    std::fputs("\x1b[?25l", stdout);  // hide the cursor
+  }
+  ~RawTerminal() {
+    if (ok_) tcsetattr(STDIN_FILENO, TCSANOW, &saved_);
+    std::fputs("\x1b[?25h\n", stdout);
+  }
+  // 0 if no key; arrows come back as 'U', 'D', 'L', 'R'.
+  int Key() {
+    unsigned char c[3];
+    const ssize_t n = read(STDIN_FILENO, c, sizeof c);
+    if (n <= 0) return 0;
+    if (n == 3 && c[0] == 0x1b && c[1] == '[') return std::string("ABDC").find(static_cast<char>(c[2])) != std::string::npos
+                                                         ? "UDLR"[std::string("ABDC").find(static_cast<char>(c[2]))]
+                                                         : 0;
+    return c[0];
+  }
+
+ private:
+  termios saved_{};
+  bool ok_ = false;
+};
+
+struct Seen {
+  msg::RobotStatus status;
+  int64_t at = 0;
+};
+
+class Console {
+ public:
+  Console(const ConsoleOptions& o, transport::Participant& dds)
+      : o_(o),
+        n_(o.params.robots),
+        assignment_(formation::Assignment::For(o.params.kind, n_)),
+        pilot_(o.leader.MakePilot()),
+        pilot_rng_(formation::PilotRng(o.params.seed)),
+        signal_(std::make_shared<transport::Signal>()),
+        pose_r_(dds.CreateReader(transport::topics::kPose, signal_)),
+        status_r_(dds.CreateReader(transport::topics::kRobotStatus, signal_)),
+        clock_r_(dds.CreateReader(transport::topics::kWorldClock, signal_)),
+        leader_w_(dds.CreateWriter(transport::topics::kLeaderCommand)),
+        formation_w_(dds.CreateWriter(transport::topics::kFormation)),
+        controller_w_(dds.CreateWriter(transport::topics::kController)),
+        poses_(static_cast<size_t>(n_)) {}
+
+  int Run() {
+    PublishAssignments();
+    if (o_.network) PublishControllers();
+    std::unique_ptr<RawTerminal> term;
+    if (o_.keyboard) term = std::make_unique<RawTerminal>();
+    int64_t last_report = MonotonicNs(), last_draw = 0;
+    while (!service::StopRequested()) {
+      signal_->WaitFor(std::chrono::milliseconds(20));
+      const int64_t now = MonotonicNs();
+      pose_r_.ForEach([&](const msg::Pose& p) { OnPose(p); });
+      status_r_.ForEach([&](const msg::RobotStatus& s) {
+        if (s.robot_id < static_cast<uint32_t>(n_)) status_[s.robot_id] = {s, now};
+      });
+      clock_r_.ForEach([&](const msg::WorldClock& c) {
+        clock_ = c;
+        if (c.state == msg::WorldState::kFinished && !finished_) {
+          finished_ = true;
+          if (!o_.quiet && !o_.keyboard) Log("console", "the world finished at tick " + std::to_string(c.tick));
+        }
+      });
+      if (finished_ && o_.exit_when_finished) break;
+      if (term) {
+        if (!HandleKeys(*term)) break;
+        if (now - last_draw > 200'000'000) {
+          Draw(now);
+          last_draw = now;
+        }
+      } else if (!o_.quiet && now - last_report > static_cast<int64_t>(o_.status_period_s * 1e9)) {
+        Log("console", Summary(now));
+        last_report = now;
+      }
+    }
+    return 0;
+  }
+
+ private:
+  void PublishAssignments() {
+    const double level = formation::RepelLevel(o_.params);
+    for (int i = 1; i < n_; ++i) {
+      msg::FormationAssignment a;
+      a.robot_id = static_cast<uint32_t>(i);
+      a.leader_id = assignment_.leader_of[i];
+      a.kind = o_.params.kind == formation::Kind::kTree ? msg::FormationKind::kTree : msg::FormationKind::kLine;
+      for (int j : assignment_.repel[i]) a.repel_ids.push_back(static_cast<uint32_t>(j));
+      a.repel_level = level;
+      a.repel_gain = o_.params.kind == formation::Kind::kTree ? o_.params.repel.gain : 0.0;
+      a.version = 1;
+      formation_w_.Write(a);
+    }
+    if (!o_.quiet && !o_.keyboard)
+      Log("console", std::string(formation::KindName(o_.params.kind)) + " assignments published for robots 1-" +
+                         std::to_string(n_ - 1));
+  }
+
+  void PublishControllers() {
+    for (int i = 1; i < n_; ++i)
+      controller_w_.Write(service::ToWire(o_.network->network, o_.network->provenance, static_cast<uint32_t>(i), 1));
+    if (!o_.quiet && !o_.keyboard) Log("console", "network v1 published for robots 1-" + std::to_string(n_ - 1));
+  }
+
+  void OnPose(const msg::Pose& p) {
+    if (p.robot_id >= static_cast<uint32_t>(n_)) return;
+    poses_[p.robot_id] = p;
+    if (p.robot_id != 0) return;
+    if (answered_ && p.tick == last_.tick) {
+      leader_w_.Write(last_);  // the world asks again
+      return;
+    }
+    if (answered_ && p.tick < last_.tick) return;
+    const sim::RobotState self{{p.x, p.y}, p.heading, p.speed};
+    sim::Action a;
+    if (o_.keyboard) {
+      a.turn = sim::SteerToward(p.heading, desired_heading_, o_.params.sim);
+      a.speed = desired_speed_;
+    } else {
+      a = pilot_->Next(self, o_.params.sim, pilot_rng_);
+    }
+    last_ = {0, p.tick, a.turn, a.speed, !o_.keyboard && pilot_->finished()};
+    answered_ = true;
+    leader_w_.Write(last_);
+    if (!o_.keyboard && !desired_set_) {
+      desired_heading_ = p.heading;
+      desired_set_ = true;
+    }
+  }
+
+  bool HandleKeys(RawTerminal& term) {
+    if (!desired_set_ && answered_) {
+      desired_heading_ = poses_[0].heading;
+      desired_set_ = true;
+    }
+    for (int k = term.Key(); k != 0; k = term.Key()) {
+      if (k == 'q') return false;
+      if (k == 'L') desired_heading_ = sim::WrapAngle(desired_heading_ + M_PI / 12);
+      if (k == 'R') desired_heading_ = sim::WrapAngle(desired_heading_ - M_PI / 12);
+      if (k == 'U') desired_speed_ = std::min(o_.params.sim.top_speed, desired_speed_ + 0.2);
+      if (k == 'D') desired_speed_ = std::max(0.0, desired_speed_ - 0.2);
+      if (k == ' ') desired_speed_ = 0;
+    }
+    return true;
+  }
+
+  std::string Summary(int64_t now) const {
+    int ready = 0, live = 0;
+    uint64_t refused = 0;
+    std::map<uint64_t, int> versions;
+    for (const auto& [id, s] : status_) {
+      if (now - s.at > 2'000'000'000) continue;
+      ++live;
+      if (s.status.has_assignment && s.status.controller != "none") ++ready;
+      versions[s.status.controller_version]++;
+      refused += s.status.refused_controllers + s.status.refused_readings;
+    }
+    std::string v;
+    for (auto [ver, count] : versions) v += (v.empty() ? "" : ", ") + std::to_string(count) + "x v" + std::to_string(ver);
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "tick %llu: %d/%d robots reporting, %d ready, controllers %s, refused %llu",
+                  static_cast<unsigned long long>(clock_.tick), live, n_ - 1, ready, v.empty() ? "-" : v.c_str(),
+                  static_cast<unsigned long long>(refused));
+    return buf;
+  }
+
+  void Draw(int64_t now) {
+    constexpr int kW = 72, kH = 22;
+    double x0 = HUGE_VAL, x1 = -HUGE_VAL, y0 = HUGE_VAL, y1 = -HUGE_VAL;
+    for (const auto& p : poses_) {
+      x0 = std::min(x0, p.x);
+      x1 = std::max(x1, p.x);
+      y0 = std::min(y0, p.y);
+      y1 = std::max(y1, p.y);
+    }
+    const double span = std::max({x1 - x0, (y1 - y0) * 2, 20.0});
+    const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
+    std::vector<std::string> grid(kH, std::string(kW, ' '));
+    for (int i = n_ - 1; i >= 0; --i) {
+      const auto& p = poses_[i];
+      const int gx = static_cast<int>(std::lround((p.x - cx) / span * (kW - 2) + kW / 2.0));
+      const int gy = static_cast<int>(std::lround(-(p.y - cy) / span * 2 * (kH - 2) / 2 + kH / 2.0));
+      if (gx >= 0 && gx < kW && gy >= 0 && gy < kH) grid[gy][gx] = i == 0 ? 'L' : static_cast<char>('0' + i % 10);
+    }
+    std::string out = "\x1b[H\x1b[2J shoal console  |  arrows: steer / speed, space: stop, q: quit\n";
+    out += "+" + std::string(kW, '-') + "+\n";
+    for (const auto& row : grid) out += "|" + row + "|\n";
+    out += "+" + std::string(kW, '-') + "+\n";
+    char buf[200];
+    std::snprintf(buf, sizeof buf, " leader: heading %.0f deg (wanted %.0f), speed %.1f m/s (wanted %.1f), %.0f m across\n",
+                  poses_[0].heading * 180 / M_PI, desired_heading_ * 180 / M_PI, poses_[0].speed, desired_speed_, span);
+    out += buf;
+    out += " " + Summary(now) + "\n";
+    for (const auto& [id, s] : status_)
+      if (now - s.at < 2'000'000'000 && !s.status.message.empty())
+        out += "  robot " + std::to_string(id) + ": " + s.status.message + "\n";
+    std::fputs(out.c_str(), stdout);
+    std::fflush(stdout);
+  }
+
+  const ConsoleOptions& o_;
+  const int n_;
+  formation::Assignment assignment_;
+  std::unique_ptr<sim::LeaderPilot> pilot_;
+  Rng pilot_rng_;
+  std::shared_ptr<transport::Signal> signal_;
+  transport::Reader<msg::Pose> pose_r_;
+  transport::Reader<msg::RobotStatus> status_r_;
+  transport::Reader<msg::WorldClock> clock_r_;
+  transport::Writer<msg::LeaderCommand> leader_w_;
+  transport::Writer<msg::FormationAssignment> formation_w_;
+  transport::Writer<msg::Controller> controller_w_;
+  std::vector<msg::Pose> poses_;
+  std::map<uint32_t, Seen> status_;
+  msg::WorldClock clock_;
+  msg::LeaderCommand last_;
+  bool answered_ = false, finished_ = false, desired_set_ = false;
+  double desired_heading_ = 0, desired_speed_ = 1.0;
+};
+
+}  // namespace
+
+int RunConsole(const ConsoleOptions& options, transport::Participant& dds) {
+  Console c(options, dds);
+  return c.Run();
+}
+
+}  // namespace shoal::console

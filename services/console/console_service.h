@@ -1,0 +1,34 @@
+// The leader console (SPEC §2): pilots the formation leader (robot 0), hands
+// every follower its formation assignment and, if given one, its first
+// network, and shows what the robots report.
+//  - scripted: --autopilot drives the leader along the scenario's course (or
+//    the random autopilot), answering each tick's pose of robot 0;
+//  - keyboard: a terminal UI with a live map; arrows steer and set the speed.
+// Assignments and controllers go out on transient-local topics, so a robot
+// that starts (or restarts) later still gets them.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "common/config/config.h"
+#include "common/formation/formation.h"
+#include "common/nn/network_file.h"
+#include "common/transport/transport.h"
+
+namespace shoal::console {
+
+struct ConsoleOptions {
+  formation::FormationParams params;
+  config::LeaderPlan leader;
+  bool keyboard = false;          // else the autopilot
+  std::shared_ptr<const nn::NetworkRecord> network;  // pushed to every follower, version 1
+  double status_period_s = 5.0;   // headless: a status line this often
+  bool exit_when_finished = false;
+  bool quiet = false;
+};
+
+// Exit status 0 on SIGINT/SIGTERM (or when the world finished, if asked).
+int RunConsole(const ConsoleOptions& options, transport::Participant& dds);
+
+}  // namespace shoal::console

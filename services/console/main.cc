@@ -1,0 +1,39 @@
+// shoal-console: the leader console. See console_service.h.
+#include <unistd.h>
+
+#include "common/config/config.h"
+#include "services/common/main_util.h"
+#include "services/common/service.h"
+#include "services/console/console_service.h"
+
+int main(int argc, char** argv) {
+  using namespace shoal;
+  CLI::App app("The leader console: pilots robot 0, assigns the formation, pushes a first network, shows status",
+               "shoal-console");
+  std::string scenario, network;
+  bool autopilot = false, exit_when_finished = false, quiet = false;
+  service::DdsOptions dds;
+  app.add_option("--scenario", scenario, "Scenario file (its formation { } section); default: the built-in demo");
+  app.add_flag("--autopilot", autopilot, "Drive the leader along the scenario's course (or random autopilot), headless");
+  app.add_option("--network", network, "Push this network (.pb, .txtpb or the seed's format) to every follower as v1");
+  app.add_flag("--exit-when-finished", exit_when_finished, "Exit when the world says the scenario is over");
+  app.add_flag("--quiet", quiet, "Log only errors");
+  service::AddDdsOptions(app, &dds);
+  return service::ServiceMain(app, argc, argv, [&] {
+    config::LoadedScenario s = config::LoadScenario(scenario);
+    const config::Source src = s.source->Nested(s.msg, "formation");
+    console::ConsoleOptions o;
+    o.params = config::ToFormationParams(s.msg.formation(), src);
+    o.leader = config::ToLeaderPlan(s.msg.formation(), src);
+    o.keyboard = !autopilot;
+    if (o.keyboard && !isatty(STDIN_FILENO))
+      throw std::invalid_argument("no terminal for the keyboard console: run it in a terminal or pass --autopilot");
+    if (!network.empty()) o.network = std::make_shared<const nn::NetworkRecord>(nn::LoadNetwork(network));
+    o.exit_when_finished = exit_when_finished;
+    o.quiet = quiet;
+    if (dds.domain == 0) dds.domain = s.msg.distributed().domain();
+    service::InstallStopHandlers();
+    auto participant = service::MakeParticipant(dds, "shoal-console");
+    return console::RunConsole(o, *participant);
+  });
+}

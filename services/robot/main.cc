@@ -1,0 +1,69 @@
+// shoal-robot: one robot (or several) as a DDS participant. See robot_service.h.
+#include <cmath>
+
+#include "common/config/config.h"
+#include "services/common/main_util.h"
+#include "services/common/service.h"
+#include "services/robot/robot_service.h"
+
+int main(int argc, char** argv) {
+  using namespace shoal;
+  CLI::App app("A robot: hears its sensor topic, acts through its controller, takes pushed networks", "shoal-robot");
+  std::string ids, scenario, controller = "none", outputs;
+  int id = -1, history = -1;
+  double top_speed = -1, turn_rate = -1, dt = -1, world_timeout = -1;
+  int64_t memory_length = -1;
+  bool quiet = false;
+  service::DdsOptions dds;
+  auto* id_opt = app.add_option("--id", id, "This robot's id (1 and up; 0 is the leader, piloted by the console)")
+                     ->check(CLI::Range(1, 1 << 30));
+  app.add_option("--ids", ids, "Host several robots in this process: 1-99, 1-4,7")->excludes(id_opt);
+  app.add_option("--scenario", scenario, "Take the body (formation.sim) and memory settings from this scenario");
+  app.add_option("--controller", controller, "Controller until a network arrives: none (stand still) or classic")
+      ->check(CLI::IsMember({"none", "classic"}));
+  app.add_option("--history", history, "Accept only networks with this input history (default: the first one's)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--outputs", outputs, "Accept only networks with these outputs: continuous or wta")
+      ->check(CLI::IsMember({"continuous", "wta"}));
+  app.add_option("--top-speed", top_speed, "m/s (default 1.8, or the scenario's)");
+  app.add_option("--max-turn-rate-deg", turn_rate, "deg/s (default 180, or the scenario's)");
+  app.add_option("--dt", dt, "s per world tick (default 0.02, or the scenario's)");
+  app.add_option("--memory-length", memory_length, "Sensor/action pairs kept (default 3000)");
+  app.add_option("--world-timeout", world_timeout, "Stop when no reading arrives for this many s (default 1)");
+  app.add_flag("--quiet", quiet, "Log only errors and refusals");
+  service::AddDdsOptions(app, &dds);
+  return service::ServiceMain(app, argc, argv, [&] {
+    robot::RobotOptions o;
+    if (id < 0 && ids.empty()) throw std::invalid_argument("give --id N or --ids LIST");
+    o.ids = id >= 0 ? std::vector<uint32_t>{static_cast<uint32_t>(id)} : service::ParseIds(ids);
+    for (uint32_t i : o.ids)
+      if (i == 0) throw std::invalid_argument("ids = '" + ids + "': robot 0 is the leader, piloted by the console");
+    sim::SimParams body;
+    if (!scenario.empty()) {
+      config::LoadedScenario s = config::LoadScenario(scenario);
+      const auto f = config::ToFormationParams(s.msg.formation(), s.source->Nested(s.msg, "formation"));
+      body = f.sim;
+      o.memory_length = s.msg.distributed().memory_length();
+      o.world_timeout_s = s.msg.distributed().world_timeout_s();
+      o.classic = config::ToClassicLogic(s.msg.formation().classic(),
+                                         s.source->Nested(s.msg, "formation").Nested(s.msg.formation(), "classic"));
+      if (dds.domain == 0) dds.domain = s.msg.distributed().domain();
+    }
+    if (top_speed > 0) body.top_speed = top_speed;
+    if (turn_rate > 0) body.max_turn_rate = turn_rate * M_PI / 180;
+    if (dt > 0) body.dt = dt;
+    if (memory_length >= 0) o.memory_length = static_cast<size_t>(memory_length);
+    if (world_timeout > 0) o.world_timeout_s = world_timeout;
+    body.Validate();
+    if (o.memory_length == 0) throw std::invalid_argument("--memory-length 0: expected at least 1 pair");
+    o.body = control::BodyLimits::From(body);
+    o.initial = controller;
+    o.history = history;
+    o.output_kind = outputs;
+    o.quiet = quiet;
+    service::InstallStopHandlers();
+    const std::string name = "shoal-robot-" + std::to_string(o.ids.front());
+    auto participant = service::MakeParticipant(dds, name);
+    return robot::RunRobots(o, *participant);
+  });
+}

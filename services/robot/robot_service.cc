@@ -1,0 +1,298 @@
+#include "services/robot/robot_service.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <unordered_map>
+
+#include "common/control/network_controller.h"
+#include "common/formation/formation.h"
+#include "common/memory/recent_memory.h"
+#include "services/common/service.h"
+
+namespace shoal::robot {
+namespace {
+
+using service::Log;
+using service::MonotonicNs;
+
+struct Robot {
+  uint32_t id = 0;
+  std::string who;  // "robot 3"
+  // control layer
+  std::unique_ptr<control::Controller> controller;
+  std::string controller_kind = "none";
+  uint64_t controller_version = 0;
+  bool have_interface = false;
+  nn::NetworkShape interface;  // of the active network
+  // assignment
+  bool assigned = false;
+  int leader = -1;
+  double repel_level = 0, repel_gain = 0;
+  // loop state
+  bool answered = false;
+  uint64_t answered_tick = 0;
+  msg::ActionCommand last_action;
+  int64_t last_reading = 0;
+  bool world_lost = false;
+  // deliberator
+  double goal_metric = 0;
+  uint64_t refused_controllers = 0, refused_readings = 0;
+  std::string message = "starting";
+  memory::RecentMemory memory;
+  explicit Robot(size_t memory_length) : memory(memory_length) {}
+};
+
+class RobotHost {
+ public:
+  RobotHost(const RobotOptions& o, transport::Participant& dds)
+      : o_(o),
+        instance_(service::InstanceId()),
+        signal_(std::make_shared<transport::Signal>()),
+        status_r_(dds.CreateReader(transport::topics::kRobotStatus, signal_)),
+        sensor_r_(dds.CreateReader(transport::topics::kSensor, signal_)),
+        controller_r_(dds.CreateReader(transport::topics::kController, signal_)),
+        formation_r_(dds.CreateReader(transport::topics::kFormation, signal_)),
+        clock_r_(dds.CreateReader(transport::topics::kWorldClock, signal_)),
+        action_w_(dds.CreateWriter(transport::topics::kAction)),
+        status_w_(dds.CreateWriter(transport::topics::kRobotStatus)) {
+    for (uint32_t id : o.ids) {
+      auto r = std::make_unique<Robot>(o.memory_length);
+      r->id = id;
+      r->who = "robot " + std::to_string(id);
+      if (o.initial == "classic") {
+        r->controller = std::make_unique<control::ClassicLogicController>(o.classic, o.body);
+        r->controller_kind = "classic";
+      }
+      index_[id] = robots_.size();
+      robots_.push_back(std::move(r));
+    }
+  }
+
+  int Run() {
+    if (const std::string other = FindClaimant(); !other.empty()) {
+      Log(Who(), "error: " + other);
+      return 2;
+    }
+    if (!o_.quiet) Log(Who(), "up (" + instance_ + "), waiting for a formation assignment and a controller");
+    int64_t last_status = 0;
+    while (!service::StopRequested()) {
+      signal_->WaitFor(std::chrono::milliseconds(20));
+      const int64_t now = MonotonicNs();
+      controller_r_.ForEach([&](const msg::Controller& c) { OnController(c); });
+      formation_r_.ForEach([&](const msg::FormationAssignment& a) { OnAssignment(a); });
+      sensor_r_.ForEach([&](const msg::SensorReading& s) { OnReading(s, now); });
+      clock_r_.ForEach([&](const msg::WorldClock& c) {
+        if (c.state == msg::WorldState::kFinished && !world_finished_) {
+          world_finished_ = true;
+          if (!o_.quiet) Log(Who(), "the world finished at tick " + std::to_string(c.tick));
+        }
+      });
+      status_r_.ForEach([&](const msg::RobotStatus&) {});  // only read at start-up
+      CheckWorld(now);
+      if (now - last_status > static_cast<int64_t>(o_.status_period_s * 1e9)) {
+        for (auto& r : robots_) PublishStatus(*r);
+        last_status = now;
+      }
+    }
+    for (auto& r : robots_) {
+      r->message = "shut down";
+      PublishStatus(*r);
+    }
+    return 0;
+  }
+
+ private:
+  std::string Who() const {
+    if (robots_.size() == 1) return robots_[0]->who;
+    return "robots " + std::to_string(o_.ids.front()) + ".." + std::to_string(o_.ids.back());
+  }
+
+  Robot* Find(uint32_t id) {
+    auto it = index_.find(id);
+    return it == index_.end() ? nullptr : robots_[it->second].get();
+  }
+
+  // Two processes must not drive one robot: listen for another's heartbeat first.
+  std::string FindClaimant() {
+    const int64_t end = MonotonicNs() + static_cast<int64_t>(o_.claim_wait_s * 1e9);
+    std::string found;
+    while (found.empty() && MonotonicNs() < end && !service::StopRequested()) {
+      signal_->WaitFor(std::chrono::milliseconds(20));
+      status_r_.ForEach([&](const msg::RobotStatus& s) {
+        if (found.empty() && Find(s.robot_id) != nullptr && s.instance != instance_ && s.message != "shut down")
+          found = "robot " + std::to_string(s.robot_id) + " is already running as " + s.instance +
+                  " (its status is on the robot_status topic); refusing to start a second one";
+      });
+    }
+    // What arrived meanwhile is still wanted (transient-local assignment and controller).
+    return found;
+  }
+
+  void OnController(const msg::Controller& c) {
+    Robot* r = Find(c.robot_id);
+    if (r == nullptr) return;
+    if (c.version == r->controller_version && r->controller_kind == "network") return;  // already active
+    auto refuse = [&](const std::string& why) {
+      ++r->refused_controllers;
+      r->message = "refused controller v" + std::to_string(c.version) + ": " + why + "; keeping " +
+                   r->controller_kind + " v" + std::to_string(r->controller_version);
+      Log(r->who, r->message);
+    };
+    if (c.version < r->controller_version) return refuse("older than the active one");
+    std::shared_ptr<const nn::Network> net;
+    try {
+      net = std::make_shared<const nn::Network>(service::FromWire(c));
+    } catch (const std::exception& e) {
+      return refuse(e.what());
+    }
+    const nn::NetworkShape& s = net->shape();
+    if (o_.history > 0 && s.history != o_.history)
+      return refuse("history " + std::to_string(s.history) + ", this robot reads " + std::to_string(o_.history));
+    if (!o_.output_kind.empty()) {
+      const bool wta = s.output_kind == nn::OutputKind::kWinnerTakeAll;
+      if (wta != (o_.output_kind == "wta"))
+        return refuse(std::string("outputs are ") + (wta ? "winner-take-all" : "continuous") + ", this robot expects " +
+                      (o_.output_kind == "wta" ? "winner-take-all" : "continuous"));
+    }
+    if (r->have_interface && !r->interface.SameInterface(s))
+      return refuse("shape " + std::to_string(s.inputs) + " in/" + std::to_string(s.history) + " history/" +
+                    std::to_string(s.outputs) + " out does not match the active " + std::to_string(r->interface.inputs) +
+                    "/" + std::to_string(r->interface.history) + "/" + std::to_string(r->interface.outputs));
+    std::unique_ptr<control::Controller> next;
+    try {
+      next = std::make_unique<control::NetworkController>(net, o_.body);
+    } catch (const std::exception& e) {
+      return refuse(e.what());
+    }
+    r->controller = std::move(next);  // the swap happens between two readings
+    r->controller_kind = "network";
+    r->controller_version = c.version;
+    r->interface = s;
+    r->have_interface = true;
+    r->message = "controller v" + std::to_string(c.version) + " (" + (c.learner.empty() ? "?" : c.learner) + ") active";
+    if (!o_.quiet) Log(r->who, r->message);
+  }
+
+  void OnAssignment(const msg::FormationAssignment& a) {
+    Robot* r = Find(a.robot_id);
+    if (r == nullptr) return;
+    r->assigned = true;
+    r->leader = a.leader_id;
+    r->repel_level = a.repel_level;
+    r->repel_gain = a.repel_gain;
+    if (!o_.quiet) Log(r->who, "follows robot " + std::to_string(a.leader_id));
+  }
+
+  void OnReading(const msg::SensorReading& s, int64_t now) {
+    Robot* r = Find(s.robot_id);
+    if (r == nullptr) return;
+    if (r->answered && s.tick == r->answered_tick) {
+      action_w_.Write(r->last_action);  // the world did not hear us: same answer again
+      return;
+    }
+    if (r->answered && s.tick < r->answered_tick) return;  // stale
+    r->last_reading = now;
+    if (r->world_lost) {
+      r->world_lost = false;
+      r->message = "world back at tick " + std::to_string(s.tick);
+      Log(r->who, r->message);
+    }
+    msg::ActionCommand a;
+    a.robot_id = r->id;
+    a.tick = s.tick;
+    a.sensor_stamp_ns = s.stamp_ns;
+    a.controller_version = r->controller_version;
+    bool finite = std::isfinite(s.left) && std::isfinite(s.right);
+    for (const auto& n : s.neighbours) finite = finite && std::isfinite(n.left) && std::isfinite(n.right);
+    if (!finite || !r->controller || !r->assigned) {
+      if (!finite) {
+        ++r->refused_readings;
+        r->message = "refused a non-finite reading at tick " + std::to_string(s.tick);
+      }
+      // Hold still (no controller) or keep doing the last thing (bad reading).
+      a.kind = r->controller && r->answered ? r->last_action.kind : msg::ActionKind::kStop;
+      a.turn = r->controller && r->answered ? r->last_action.turn : 0;
+      a.speed = r->controller && r->answered ? r->last_action.speed : 0;
+    } else {
+      sim::Action act = r->controller->Act({s.left, s.right});
+      if (!s.neighbours.empty() && r->repel_gain > 0) {
+        siblings_.clear();
+        for (const auto& n : s.neighbours) siblings_.push_back({n.left, n.right});
+        act.turn += formation::RepelTurn(siblings_, r->repel_level, r->repel_gain, o_.body.max_turn_per_step);
+      }
+      a.kind = msg::ActionKind::kContinuous;
+      a.turn = act.turn;
+      a.speed = act.speed;
+      a.discrete = memory::DiscreteAction(act.turn, 1e-9);
+      const double peak = std::max(s.left, s.right);
+      r->memory.Record({peak > 0 ? s.left / peak : 0, 0.5 * (s.left + s.right), peak > 0 ? s.right / peak : 0,
+                        a.discrete, act.turn, act.speed, s.tick});
+      r->goal_metric += 0.01 * (0.5 * (s.left + s.right) - r->goal_metric);
+    }
+    action_w_.Write(a);
+    r->last_action = a;
+    r->answered = true;
+    r->answered_tick = s.tick;
+  }
+
+  void CheckWorld(int64_t now) {
+    for (auto& r : robots_) {
+      if (r->last_reading == 0 || r->world_lost) continue;
+      if (now - r->last_reading > static_cast<int64_t>(o_.world_timeout_s * 1e9)) {
+        r->world_lost = true;
+        msg::ActionCommand stop = r->last_action;
+        stop.kind = msg::ActionKind::kStop;
+        stop.turn = stop.speed = 0;
+        action_w_.Write(stop);
+        r->message = world_finished_ ? "the world finished; stopped"
+                                     : "world lost: no sensor reading for " + std::to_string(o_.world_timeout_s) +
+                                           " s; stopped";
+        Log(r->who, r->message);
+      }
+    }
+  }
+
+  void PublishStatus(const Robot& r) {
+    msg::RobotStatus s;
+    s.robot_id = r.id;
+    s.instance = instance_;
+    s.tick = r.answered_tick;
+    s.controller = r.controller ? r.controller_kind : "none";
+    s.controller_version = r.controller_version;
+    s.has_assignment = r.assigned;
+    s.leader_id = r.leader;
+    s.goal_metric = r.goal_metric;
+    s.observer = r.world_lost || !r.controller ? msg::ObserverState::kWaiting : msg::ObserverState::kWatching;
+    s.refused_controllers = r.refused_controllers;
+    s.refused_readings = r.refused_readings;
+    s.memory_size = static_cast<uint32_t>(r.memory.size());
+    s.message = r.message;
+    status_w_.Write(s);
+  }
+
+  const RobotOptions& o_;
+  std::string instance_;
+  std::shared_ptr<transport::Signal> signal_;
+  transport::Reader<msg::RobotStatus> status_r_;
+  transport::Reader<msg::SensorReading> sensor_r_;
+  transport::Reader<msg::Controller> controller_r_;
+  transport::Reader<msg::FormationAssignment> formation_r_;
+  transport::Reader<msg::WorldClock> clock_r_;
+  transport::Writer<msg::ActionCommand> action_w_;
+  transport::Writer<msg::RobotStatus> status_w_;
+  std::vector<std::unique_ptr<Robot>> robots_;
+  std::unordered_map<uint32_t, size_t> index_;
+  std::vector<sim::SensorReading> siblings_;
+  bool world_finished_ = false;
+};
+
+}  // namespace
+
+int RunRobots(const RobotOptions& options, transport::Participant& dds) {
+  RobotHost host(options, dds);
+  return host.Run();
+}
+
+}  // namespace shoal::robot

@@ -1,0 +1,44 @@
+// One robot (or several, for scale runs) as a DDS participant, in the
+// three-layer shape of SPEC §2:
+//  - control layer: the active controller turns each sensor reading into an
+//    action (plus the tree's sibling repulsion);
+//  - sequencer: swaps in a controller received on the controller topic when
+//    it fits the robot, refuses it with a logged reason when it does not;
+//  - deliberator: for now only observes (goal metric, what happened) and
+//    reports it in the robot's status; it does not learn.
+// A robot knows nothing but its sensor topic: the world's simulated readings
+// and the audio driver's real ones look the same to it. It records a recent
+// memory of what it sensed and did.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/control/classic_logic.h"
+#include "common/control/controller.h"
+#include "common/transport/transport.h"
+
+namespace shoal::robot {
+
+struct RobotOptions {
+  std::vector<uint32_t> ids;
+  control::BodyLimits body{1.8, 3.14159265358979323846 * 0.02};
+  std::string initial = "none";  // controller before a network arrives: none (stand still) or classic
+  control::ClassicLogicParams classic;
+  // Pin the interface a network must have; unset (-1 / empty): the first
+  // accepted network sets it and later ones must match.
+  int history = -1;
+  std::string output_kind;  // "continuous" or "wta"
+  size_t memory_length = 3000;
+  double world_timeout_s = 1.0;
+  double claim_wait_s = 1.0;  // listen this long for another process with the same id
+  double status_period_s = 0.25;
+  bool quiet = false;
+};
+
+// Exit status: 0 on SIGINT/SIGTERM, 2 if another process already runs one
+// of the ids.
+int RunRobots(const RobotOptions& options, transport::Participant& dds);
+
+}  // namespace shoal::robot

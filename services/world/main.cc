@@ -1,0 +1,44 @@
+// shoal-world: the simulator service. See world_service.h.
+#include "common/config/config.h"
+#include "services/common/main_util.h"
+#include "services/common/service.h"
+#include "services/world/world_service.h"
+
+int main(int argc, char** argv) {
+  using namespace shoal;
+  CLI::App app("The simulated world as a DDS participant: publishes sensor readings and poses, applies actions",
+               "shoal-world");
+  std::string scenario, clock, trace, report;
+  bool quiet = false;
+  service::DdsOptions dds;
+  app.add_option("--scenario", scenario, "Scenario file (formation { } and distributed { }); default: the built-in demo");
+  app.add_option("--clock", clock, "lockstep or real-time (default: the scenario's)")
+      ->check(CLI::IsMember({"lockstep", "real-time"}));
+  app.add_option("--trace", trace, "Write every robot's pose after every tick here (compare with shoal formation --trace)");
+  app.add_option("--report", report, "Write the run's JSON summary here");
+  app.add_flag("--quiet", quiet, "Log only errors");
+  service::AddDdsOptions(app, &dds);
+  return service::ServiceMain(app, argc, argv, [&] {
+    config::LoadedScenario s = config::LoadScenario(scenario);
+    const config::Source src = s.source->Nested(s.msg, "formation");
+    const config::Source dsrc = s.source->Nested(s.msg, "distributed");
+    const auto& d = s.msg.distributed();
+    world::WorldOptions o;
+    o.params = config::ToFormationParams(s.msg.formation(), src);
+    o.leader = config::ToLeaderPlan(s.msg.formation(), src);
+    o.lockstep = clock.empty() ? d.clock() == proto::LOCKSTEP : clock == "lockstep";
+    o.robot_timeout_s = d.robot_timeout_s();
+    o.resend_s = d.resend_s();
+    o.start_timeout_s = d.start_timeout_s();
+    if (o.robot_timeout_s <= 0) dsrc.Fail(d, "robot_timeout_s", "robot_timeout_s: expected > 0");
+    if (o.resend_s <= 0) dsrc.Fail(d, "resend_s", "resend_s: expected > 0");
+    if (o.start_timeout_s <= 0) dsrc.Fail(d, "start_timeout_s", "start_timeout_s: expected > 0");
+    if (dds.domain == 0) dds.domain = d.domain();
+    o.trace_path = trace;
+    o.report_path = report;
+    o.quiet = quiet;
+    service::InstallStopHandlers();
+    auto participant = service::MakeParticipant(dds, "shoal-world");
+    return world::RunWorld(o, *participant);
+  });
+}

@@ -1,0 +1,414 @@
+#include "services/world/world_service.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <thread>
+
+#include "common/base/atomic_file.h"
+#include "common/sim/world.h"
+#include "services/common/service.h"
+
+namespace shoal::world {
+namespace {
+
+using service::Log;
+using service::MonotonicNs;
+
+struct Follower {
+  bool assigned = false;
+  int leader = -1;
+  std::vector<int> repel;
+  bool ready = false;          // status says it has an assignment and a controller
+  int64_t last_seen = 0;       // monotonic ns of its last status or action
+  std::string instance;
+  sim::Action action;          // what it does until it says otherwise
+  uint64_t answered_tick = UINT64_MAX;
+  uint64_t action_tick = UINT64_MAX;  // tick of the action in `action`
+  bool gone_logged = false;
+};
+
+double Percentile(std::vector<float> v, double q) {
+  if (v.empty()) return 0;
+  const size_t i = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5));
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(i), v.end());
+  return v[i];
+}
+
+class WorldRunner {
+ public:
+  WorldRunner(const WorldOptions& o, transport::Participant& dds)
+      : o_(o),
+        n_(o.params.robots),
+        world_(o.params.sim, formation::StartPoses(o.params, o.leader.start_heading, o.leader.start)),
+        ear_rng_(formation::EarRng(o.params.seed)),
+        signal_(std::make_shared<transport::Signal>()),
+        sensor_w_(dds.CreateWriter(transport::topics::kSensor)),
+        pose_w_(dds.CreateWriter(transport::topics::kPose)),
+        clock_w_(dds.CreateWriter(transport::topics::kWorldClock)),
+        action_r_(dds.CreateReader(transport::topics::kAction, signal_)),
+        leader_r_(dds.CreateReader(transport::topics::kLeaderCommand, signal_)),
+        status_r_(dds.CreateReader(transport::topics::kRobotStatus, signal_)),
+        formation_r_(dds.CreateReader(transport::topics::kFormation, signal_)),
+        followers_(static_cast<size_t>(n_)),
+        readings_(static_cast<size_t>(n_)),
+        actions_(static_cast<size_t>(n_)),
+        observer_(o.params, formation::Assignment::For(o.params.kind, n_)) {
+    steps_ = static_cast<uint64_t>(std::llround(o.params.duration / o.params.sim.dt));
+    repel_level_ = formation::RepelLevel(o.params);
+  }
+
+  int Run() {
+    if (!WaitForRobots()) return service::StopRequested() ? 3 : 2;
+    start_ns_ = MonotonicNs();
+    bool finished = false;
+    uint64_t k = 0;
+    for (; k < steps_ && !finished; ++k) {
+      if (service::StopRequested()) break;
+      PrepareTick(k);
+      if (o_.lockstep) {
+        if (!LockstepWait(k)) break;
+      } else {
+        RealTimeWait(k);
+      }
+      Step(k);
+      finished = leader_finished_;
+      if (k % 10 == 0) PublishClock(msg::WorldState::kRunning);
+    }
+    const bool complete = finished || k == steps_;
+    Finish(complete, finished);
+    return complete ? 0 : 3;
+  }
+
+ private:
+  // ---- intake ---------------------------------------------------------------
+  void Drain(uint64_t tick) {
+    const int64_t now = MonotonicNs();
+    status_r_.ForEach([&](const msg::RobotStatus& s) {
+      if (s.robot_id == 0 || s.robot_id >= static_cast<uint32_t>(n_)) return;
+      Follower& f = followers_[s.robot_id];
+      const bool ready = s.has_assignment && s.controller != "none";
+      if (ready && !f.ready && started_) Log("world", "robot " + std::to_string(s.robot_id) + " (re)joined at tick " + std::to_string(tick));
+      f.ready = ready;
+      f.last_seen = now;
+      f.instance = s.instance;
+      f.gone_logged = false;
+    });
+    formation_r_.ForEach([&](const msg::FormationAssignment& a) {
+      if (a.robot_id == 0 || a.robot_id >= static_cast<uint32_t>(n_)) return;
+      if (a.leader_id < 0 || a.leader_id >= n_ || a.leader_id == static_cast<int>(a.robot_id)) return;
+      Follower& f = followers_[a.robot_id];
+      f.assigned = true;
+      f.leader = a.leader_id;
+      f.repel.clear();
+      for (uint32_t j : a.repel_ids)
+        if (j < static_cast<uint32_t>(n_) && j != a.robot_id) f.repel.push_back(static_cast<int>(j));
+    });
+    action_r_.ForEach([&](const msg::ActionCommand& a) {
+      if (a.robot_id == 0 || a.robot_id >= static_cast<uint32_t>(n_) || !std::isfinite(a.turn) ||
+          !std::isfinite(a.speed)) {
+        ++refused_;
+        return;
+      }
+      Follower& f = followers_[a.robot_id];
+      f.last_seen = now;
+      if (!started_ || a.tick > tick) return;
+      const sim::Action act = a.kind == msg::ActionKind::kStop ? sim::Action{0, 0} : sim::Action{a.turn, a.speed};
+      const bool fresh = f.action_tick == UINT64_MAX || a.tick > f.action_tick;
+      if (!fresh) return;  // a re-sent answer
+      if (tick - a.tick < kPublishRing)
+        latency_us_.push_back(static_cast<float>(static_cast<double>(now - published_ns_[a.tick % kPublishRing]) / 1e3));
+      if (a.tick == tick) {
+        f.answered_tick = tick;
+      } else if (o_.lockstep) {
+        return;  // lockstep applies an action only to its own tick
+      } else {
+        ++late_arrivals_;  // real time: too late for its tick, still the robot's latest wish
+      }
+      f.action = act;
+      f.action_tick = a.tick;
+    });
+    leader_r_.ForEach([&](const msg::LeaderCommand& c) {
+      if (c.robot_id != 0 || !std::isfinite(c.turn) || !std::isfinite(c.speed)) {
+        ++refused_;
+        return;
+      }
+      console_seen_ = now;
+      if (!started_ || c.tick > tick) return;
+      if (c.tick == tick) {
+        leader_tick_ = tick;
+      } else if (o_.lockstep || (leader_cmd_tick_ != UINT64_MAX && c.tick <= leader_cmd_tick_)) {
+        return;
+      }
+      leader_cmd_tick_ = c.tick;
+      leader_action_ = {c.turn, c.speed};
+      leader_finished_cmd_ = c.finished;
+    });
+  }
+
+  bool Live(const Follower& f, int64_t now) const {
+    return f.ready && now - f.last_seen < static_cast<int64_t>(o_.robot_timeout_s * 1e9);
+  }
+
+  bool WaitForRobots() {
+    const int64_t t0 = MonotonicNs();
+    int64_t last_clock = 0;
+    if (!o_.quiet)
+      Log("world", std::string(o_.lockstep ? "lockstep" : "real-time") + ", " + std::to_string(n_) +
+                       " robots, waiting for followers 1-" + std::to_string(n_ - 1));
+    while (!service::StopRequested()) {
+      Drain(0);
+      const int64_t now = MonotonicNs();
+      std::string missing;
+      for (int i = 1; i < n_; ++i)
+        if (!followers_[i].assigned || !Live(followers_[i], now)) missing += (missing.empty() ? "" : ",") + std::to_string(i);
+      if (now - console_seen_ > static_cast<int64_t>(o_.robot_timeout_s * 1e9))
+        missing += std::string(missing.empty() ? "" : ",") + "console";
+      if (missing.empty()) {
+        started_ = true;
+        if (!o_.quiet) Log("world", "all robots ready after " + Fixed(static_cast<double>(now - t0) / 1e9) + " s; running");
+        return true;
+      }
+      if (now - t0 > static_cast<int64_t>(o_.start_timeout_s * 1e9)) {
+        Log("world", "error: " + missing + " not ready after " + Fixed(o_.start_timeout_s) +
+                         " s (a robot needs a formation assignment and a controller and must publish its status; the console must pilot the leader)");
+        return false;
+      }
+      if (now - last_clock > 250'000'000) {
+        PublishClock(msg::WorldState::kWaiting);
+        PublishPose(0, 0);  // lets the console answer, and so show it is there
+        last_clock = now;
+      }
+      signal_->WaitFor(std::chrono::milliseconds(20));
+    }
+    return false;
+  }
+
+  // ---- one tick ---------------------------------------------------------------
+  void PrepareTick(uint64_t k) {
+    const bool noisy = o_.params.sim.sensor_noise > 0;
+    for (int i = 1; i < n_; ++i) {
+      Follower& f = followers_[i];
+      msg::SensorReading& r = readings_[i];
+      const sim::SensorReading s = world_.Hear(i, f.leader, noisy ? &ear_rng_ : nullptr);
+      r.robot_id = static_cast<uint32_t>(i);
+      r.tick = k;
+      r.left = s.left;
+      r.right = s.right;
+      r.intensity = 0.5 * (s.left + s.right);
+      r.source = msg::SensorSource::kSim;
+      r.neighbours.clear();
+      for (int j : f.repel) {
+        const sim::SensorReading n = world_.Hear(i, j);
+        r.neighbours.push_back({static_cast<uint32_t>(j), n.left, n.right});
+      }
+    }
+    PublishAll(k);
+  }
+
+  void PublishAll(uint64_t k) {
+    published_ns_[k % kPublishRing] = MonotonicNs();
+    const int64_t stamp = service::NowNs();
+    for (int i = 0; i < n_; ++i) PublishPose(i, k);
+    for (int i = 1; i < n_; ++i) {
+      readings_[i].stamp_ns = stamp;
+      sensor_w_.Write(readings_[i]);
+    }
+  }
+
+  void PublishPose(int i, uint64_t k) {
+    const sim::RobotState& s = world_.robot(i);
+    pose_w_.Write({static_cast<uint32_t>(i), k, s.pos.x, s.pos.y, s.heading, s.speed});
+  }
+
+  bool LockstepWait(uint64_t k) {
+    int64_t last_send = MonotonicNs();
+    const auto resend = static_cast<int64_t>(o_.resend_s * 1e9);
+    const auto timeout = static_cast<int64_t>(o_.robot_timeout_s * 1e9);
+    while (!service::StopRequested()) {
+      Drain(k);
+      const int64_t now = MonotonicNs();
+      bool all = true;
+      for (int i = 1; i < n_; ++i) {
+        Follower& f = followers_[i];
+        if (f.answered_tick == k) continue;
+        if (!Live(f, now)) {
+          if (!f.gone_logged) {
+            Log("world", "robot " + std::to_string(i) + " is gone (no status for " + Fixed(o_.robot_timeout_s) +
+                             " s); it stands still until it rejoins");
+            f.gone_logged = true;
+          }
+          continue;
+        }
+        all = false;
+      }
+      const bool console_live = now - console_seen_ < timeout;
+      if (leader_tick_ != k && console_live) all = false;
+      if (all) return true;
+      if (now - last_send > resend) {
+        for (int i = 1; i < n_; ++i)
+          if (followers_[i].answered_tick != k && Live(followers_[i], now)) {
+            sensor_w_.Write(readings_[i]);
+            ++resends_;
+          }
+        if (leader_tick_ != k) {
+          PublishPose(0, k);
+          ++resends_;
+        }
+        last_send = now;
+      }
+      signal_->WaitFor(std::chrono::milliseconds(5));
+    }
+    return false;
+  }
+
+  void RealTimeWait(uint64_t k) {
+    const int64_t dt = static_cast<int64_t>(o_.params.sim.dt * 1e9);
+    const int64_t deadline = start_ns_ + static_cast<int64_t>(k + 1) * dt;
+    while (!service::StopRequested()) {
+      Drain(k);
+      const int64_t now = MonotonicNs();
+      if (now >= deadline) break;
+      signal_->WaitFor(std::chrono::nanoseconds(std::min<int64_t>(deadline - now, 2'000'000)));
+    }
+    if (MonotonicNs() - deadline > dt) ++overruns_;  // the world itself fell behind
+  }
+
+  void Step(uint64_t k) {
+    const int64_t now = MonotonicNs();
+    const bool console_live = now - console_seen_ < static_cast<int64_t>(o_.robot_timeout_s * 1e9);
+    if (leader_tick_ != k) ++leader_missing_;
+    // Real time: the console's latest wish, even if late; a silent console (or
+    // lockstep without its answer) stops the leader.
+    const bool use = leader_tick_ == k || (!o_.lockstep && console_live && leader_cmd_tick_ != UINT64_MAX);
+    actions_[0] = use ? leader_action_ : sim::Action{0, 0};
+    for (int i = 1; i < n_; ++i) {
+      Follower& f = followers_[i];
+      if (f.answered_tick == k) {
+        actions_[i] = f.action;
+      } else if (Live(f, now)) {
+        ++late_;  // real time only: lockstep waited for every live robot
+        actions_[i] = f.action;
+      } else {
+        ++missing_;
+        f.action = {0, 0};
+        actions_[i] = f.action;
+      }
+    }
+    world_.Step(actions_);
+    observer_.Observe(world_, k);
+    if (!o_.trace_path.empty()) formation::AppendTrace(world_, &trace_);
+    if (leader_tick_ == k && leader_finished_cmd_) leader_finished_ = true;
+    ticks_ = k + 1;
+  }
+
+  // ---- output ---------------------------------------------------------------
+  void PublishClock(msg::WorldState state) {
+    msg::WorldClock c;
+    c.world_id = o_.world_id;
+    c.tick = ticks_;
+    c.sim_time = world_.time();
+    c.mode = o_.lockstep ? msg::ClockMode::kLockstep : msg::ClockMode::kRealTime;
+    c.state = state;
+    c.robots = static_cast<uint32_t>(n_);
+    c.late_actions = late_;
+    c.missing_actions = missing_;
+    c.refused_actions = refused_;
+    clock_w_.Write(c);
+  }
+
+  static std::string Fixed(double v, int digits = 1) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+    return buf;
+  }
+
+  void Finish(bool complete, bool leader_finished) {
+    const double wall = static_cast<double>(MonotonicNs() - start_ns_) / 1e9;
+    for (int rep = 0; rep < 5; ++rep) {
+      PublishClock(msg::WorldState::kFinished);
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    const formation::FormationResult r = observer_.Finish(world_, leader_finished);
+    nlohmann::json j = {
+        {"kind", "world"},
+        {"clock", o_.lockstep ? "lockstep" : "real_time"},
+        {"complete", complete},
+        {"robots", n_},
+        {"ticks", ticks_},
+        {"simulated_seconds", world_.time()},
+        {"wall_seconds", wall},
+        {"ticks_per_second", wall > 0 ? static_cast<double>(ticks_) / wall : 0.0},
+        {"leader_finished", leader_finished},
+        {"mean_distance_m", r.mean_distance},
+        {"max_distance_m", r.max_distance},
+        {"lost_leader_events", r.lost_leader_events},
+        {"collisions", r.collisions},
+        {"late_actions", late_},
+        {"late_arrivals", late_arrivals_},
+        {"missing_actions", missing_},
+        {"refused_actions", refused_},
+        {"leader_missing", leader_missing_},
+        {"resends", resends_},
+        {"world_overruns", overruns_},
+        {"latency_us", {{"samples", latency_us_.size()},
+                        {"p50", Percentile(latency_us_, 0.5)},
+                        {"p99", Percentile(latency_us_, 0.99)},
+                        {"max", latency_us_.empty() ? 0.0 : *std::max_element(latency_us_.begin(), latency_us_.end())}}},
+    };
+    nlohmann::json pairs = nlohmann::json::array();
+    for (const auto& p : r.pairs)
+      pairs.push_back({{"follower", p.follower}, {"leader", p.leader}, {"mean", p.mean}, {"max", p.max},
+                       {"lost_events", p.lost_events}});
+    j["pairs"] = pairs;
+    if (!o_.trace_path.empty()) WriteFileAtomic(o_.trace_path, trace_);
+    if (!o_.report_path.empty()) WriteFileAtomic(o_.report_path, j.dump(1) + "\n");
+    if (!o_.quiet)
+      Log("world", std::string(complete ? "finished" : "stopped") + " after " + std::to_string(ticks_) + " ticks (" +
+                       Fixed(world_.time()) + " s simulated, " + Fixed(wall, 2) + " s wall): mean distance " +
+                       Fixed(r.mean_distance, 2) + " m, max " + Fixed(r.max_distance, 2) + " m, lost-leader " +
+                       std::to_string(r.lost_leader_events) + ", late " + std::to_string(late_) + ", missing " +
+                       std::to_string(missing_) + ", refused " + std::to_string(refused_) + ", resends " +
+                       std::to_string(resends_));
+  }
+
+  const WorldOptions& o_;
+  const int n_;
+  sim::World world_;
+  Rng ear_rng_;
+  std::shared_ptr<transport::Signal> signal_;
+  transport::Writer<msg::SensorReading> sensor_w_;
+  transport::Writer<msg::Pose> pose_w_;
+  transport::Writer<msg::WorldClock> clock_w_;
+  transport::Reader<msg::ActionCommand> action_r_;
+  transport::Reader<msg::LeaderCommand> leader_r_;
+  transport::Reader<msg::RobotStatus> status_r_;
+  transport::Reader<msg::FormationAssignment> formation_r_;
+  std::vector<Follower> followers_;
+  std::vector<msg::SensorReading> readings_;
+  std::vector<sim::Action> actions_;
+  formation::FormationObserver observer_;
+  uint64_t steps_ = 0, ticks_ = 0;
+  double repel_level_ = 0;
+  bool started_ = false;
+  static constexpr uint64_t kPublishRing = 256;
+  int64_t start_ns_ = 0, console_seen_ = 0;
+  std::vector<int64_t> published_ns_ = std::vector<int64_t>(kPublishRing, 0);
+  uint64_t leader_tick_ = UINT64_MAX, leader_cmd_tick_ = UINT64_MAX;
+  sim::Action leader_action_;
+  bool leader_finished_cmd_ = false, leader_finished_ = false;
+  uint64_t late_ = 0, late_arrivals_ = 0, missing_ = 0, refused_ = 0, resends_ = 0, leader_missing_ = 0, overruns_ = 0;
+  std::vector<float> latency_us_;
+  std::string trace_;
+};
+
+}  // namespace
+
+int RunWorld(const WorldOptions& options, transport::Participant& dds) {
+  options.params.Validate();
+  WorldRunner runner(options, dds);
+  return runner.Run();
+}
+
+}  // namespace shoal::world

@@ -1,0 +1,44 @@
+// The simulator as a DDS participant (SPEC §2): owns a sim::World, publishes
+// every follower's sensor reading and every robot's pose each tick, applies
+// the actions robots send back and the console's leader commands.
+//
+// Clocks:
+//  - lockstep: tick k is stepped once every live robot has answered tick k's
+//    reading (and the console has piloted the leader for tick k). Readings
+//    are computed once per tick and re-sent, unchanged, to robots that have
+//    not answered after `resend_s`, so a lost best-effort sample costs time,
+//    never determinism. A lockstep run reproduces RunFormation's poses bit for
+//    bit for the same scenario and seed.
+//  - real time: a tick every dt of wall time; a robot whose action for tick k
+//    has not arrived by tick k+1 keeps its previous action (counted late).
+// A robot whose status heartbeat stops for `robot_timeout_s` is gone: it gets
+// a stop action (counted missing) until it reports ready again.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "common/config/config.h"
+#include "common/formation/formation.h"
+#include "common/transport/transport.h"
+
+namespace shoal::world {
+
+struct WorldOptions {
+  formation::FormationParams params;
+  config::LeaderPlan leader;   // only its start pose is used
+  bool lockstep = true;
+  double robot_timeout_s = 1.0;
+  double resend_s = 0.2;
+  double start_timeout_s = 60.0;
+  uint32_t world_id = 0;
+  std::string trace_path;      // poses after every tick (formation::AppendTrace)
+  std::string report_path;     // JSON summary
+  bool quiet = false;
+};
+
+// Returns the process exit status: 0 when the scenario ran to its end, 2 if
+// robots never became ready, 3 if stopped by a signal before the end.
+int RunWorld(const WorldOptions& options, transport::Participant& dds);
+
+}  // namespace shoal::world
