@@ -23,4 +23,4 @@ endforeach()
 
 shoal_cc_test(NAME services_test
   SRCS test/services_test.cc
-  DEPS shoal::world_service shoal::robot_service shoal::console_service)
+  DEPS shoal::world_service shoal::robot_service shoal::console_service nlohmann_json::nlohmann_json)

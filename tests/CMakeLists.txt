@@ -3,3 +3,19 @@ add_test(NAME cli_bad_input COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input_te
 set_tests_properties(cli_bad_input PROPERTIES LABELS "cli" TIMEOUT 120)
 add_test(NAME cli_train_and_formation COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_run_test.sh $<TARGET_FILE:shoal>)
 set_tests_properties(cli_train_and_formation PROPERTIES LABELS "cli" TIMEOUT 300)
+
+# Integration tests (label "integration"): the real service binaries as
+# separate processes over real DDS. Each test uses a DDS domain of its own.
+set(IT ${CMAKE_CURRENT_SOURCE_DIR}/integration)
+add_test(NAME integration_lockstep_fastdds COMMAND ${IT}/lockstep_match_test.sh ${PROJECT_BINARY_DIR} --dds fastdds)
+add_test(NAME integration_lockstep_cyclonedds COMMAND ${IT}/lockstep_match_test.sh ${PROJECT_BINARY_DIR} --dds cyclonedds)
+add_test(NAME integration_lockstep_robots_on_cyclonedds_world_on_fastdds
+  COMMAND ${IT}/lockstep_match_test.sh ${PROJECT_BINARY_DIR} --world-dds fastdds --console-dds fastdds --robot-dds cyclonedds)
+add_test(NAME integration_realtime_hold COMMAND ${IT}/realtime_hold_test.sh ${PROJECT_BINARY_DIR})
+add_test(NAME integration_robot_restart COMMAND ${IT}/robot_restart_test.sh ${PROJECT_BINARY_DIR})
+add_test(NAME integration_faults COMMAND ${IT}/faults_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(integration_lockstep_fastdds integration_lockstep_cyclonedds
+  integration_lockstep_robots_on_cyclonedds_world_on_fastdds integration_realtime_hold
+  integration_robot_restart integration_faults PROPERTIES LABELS "integration" TIMEOUT 300)
+# Real-time runs measure the machine as much as the code: give them the machine.
+set_tests_properties(integration_realtime_hold integration_robot_restart PROPERTIES RUN_SERIAL TRUE)

@@ -40,6 +40,8 @@ void InstallStopHandlers() {
 
 bool StopRequested() { return g_stop.load(std::memory_order_relaxed); }
 
+void RequestStop(bool stop) { g_stop.store(stop); }
+
 int64_t NowNs() {
   timespec ts{};
   clock_gettime(CLOCK_REALTIME, &ts);
@@ -55,7 +57,7 @@ int64_t MonotonicNs() {
 std::string InstanceId() {
   char host[256] = "host";
   gethostname(host, sizeof host - 1);
-  static const int64_t start = NowNs();
+  const int64_t start = NowNs();  // per call: two hosts in one process differ too
   return std::string(host) + ":" + std::to_string(getpid()) + ":" + std::to_string(start);
 }
 

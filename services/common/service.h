@@ -29,10 +29,12 @@ std::unique_ptr<transport::Participant> MakeParticipant(const DdsOptions& o, con
 // services leave DDS cleanly (no shared-memory segments left behind).
 void InstallStopHandlers();
 bool StopRequested();
+// What a signal does, for tests that run services in threads.
+void RequestStop(bool stop = true);
 
 int64_t NowNs();         // CLOCK_REALTIME, ns (stamps on the wire)
 int64_t MonotonicNs();   // CLOCK_MONOTONIC, ns (intervals)
-// "host:pid:start" — tells two processes claiming one robot id apart.
+// "host:pid:start" — tells two claimants of one robot id apart; call once per claimant.
 std::string InstanceId();
 
 // Logs one line to stderr: "[who] message".

@@ -1,2 +1,282 @@
+// The services' logic on the in-memory transport: each service runs in a
+// thread of this process and the test plays the other participants.
 #include <gtest/gtest.h>
-TEST(Placeholder, Builds) {}
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "common/base/rng.h"
+#include "common/nn/network.h"
+#include "services/common/service.h"
+#include "services/robot/robot_service.h"
+#include "services/world/world_service.h"
+
+namespace shoal {
+namespace {
+
+using namespace std::chrono_literals;
+namespace topics = transport::topics;
+
+std::unique_ptr<transport::Participant> Memory(int domain) {
+  return transport::Participant::Create({transport::Backend::kInMemory, domain, "test"});
+}
+
+template <class Cond>
+bool WaitUntil(Cond cond, std::chrono::milliseconds limit = 5000ms) {
+  const auto end = std::chrono::steady_clock::now() + limit;
+  while (!cond()) {
+    if (std::chrono::steady_clock::now() > end) return false;
+    std::this_thread::sleep_for(2ms);
+  }
+  return true;
+}
+
+msg::Controller Net(uint32_t robot, uint64_t version, nn::NetworkShape shape = {}) {
+  Rng rng(version);
+  return service::ToWire(nn::Network::Random(shape, rng), {"test", "", 0, 0, "", 0, ""}, robot, version);
+}
+
+msg::SensorReading Reading(uint32_t robot, uint64_t tick, double left = 0.2, double right = 0.3) {
+  msg::SensorReading s;
+  s.robot_id = robot;
+  s.tick = tick;
+  s.left = left;
+  s.right = right;
+  s.intensity = 0.5 * (left + right);
+  return s;
+}
+
+class RobotServiceTest : public ::testing::Test {
+ protected:
+  void SetUp() override { service::RequestStop(false); }
+  void TearDown() override {
+    service::RequestStop(true);
+    for (auto& t : threads_) t.join();
+    service::RequestStop(false);
+  }
+  void Start(robot::RobotOptions o, int domain, int* rc = nullptr) {
+    o.claim_wait_s = 0.1;
+    o.status_period_s = 0.02;
+    o.quiet = true;
+    threads_.emplace_back([o, domain, rc] {
+      auto p = Memory(domain);
+      const int r = robot::RunRobots(o, *p);
+      if (rc) *rc = r;
+    });
+  }
+  // The latest status of `robot` that satisfies `pred`.
+  template <class Pred>
+  bool StatusWhere(transport::Reader<msg::RobotStatus>& r, uint32_t robot, Pred pred, msg::RobotStatus* out) {
+    return WaitUntil([&] {
+      bool hit = false;
+      r.ForEach([&](const msg::RobotStatus& s) {
+        if (s.robot_id == robot && pred(s)) {
+          *out = s;
+          hit = true;
+        }
+      });
+      return hit;
+    });
+  }
+  std::vector<std::thread> threads_;
+};
+
+TEST_F(RobotServiceTest, RefusesControllersThatDoNotFitAndKeepsItsOwn) {
+  auto t = Memory(1);
+  auto formation = t->CreateWriter(topics::kFormation);
+  auto controllers = t->CreateWriter(topics::kController);
+  auto sensors = t->CreateWriter(topics::kSensor);
+  auto actions = t->CreateReader(topics::kAction);
+  auto status = t->CreateReader(topics::kRobotStatus);
+  robot::RobotOptions o;
+  o.ids = {3};
+  Start(o, 1);
+  msg::FormationAssignment a;
+  a.robot_id = 3;
+  a.leader_id = 2;
+  formation.Write(a);
+  controllers.Write(Net(3, 1));
+  msg::RobotStatus s;
+  ASSERT_TRUE(StatusWhere(status, 3, [](auto& s) { return s.controller_version == 1 && s.has_assignment; }, &s));
+
+  nn::NetworkShape history3;
+  history3.inputs = 6;
+  history3.history = 3;
+  controllers.Write(Net(3, 2, history3));
+  ASSERT_TRUE(StatusWhere(status, 3, [](auto& s) { return s.refused_controllers == 1; }, &s));
+  EXPECT_EQ(s.controller_version, 1u);
+  EXPECT_NE(s.message.find("refused controller v2: shape 6 in/3 history/2 out does not match"), std::string::npos)
+      << s.message;
+  EXPECT_NE(s.message.find("keeping network v1"), std::string::npos) << s.message;
+
+  msg::Controller nan = Net(3, 3);
+  nan.weights[2] = std::nan("");
+  controllers.Write(nan);
+  ASSERT_TRUE(StatusWhere(status, 3, [](auto& s) { return s.refused_controllers == 2; }, &s));
+  EXPECT_EQ(s.controller_version, 1u);
+
+  nn::NetworkShape wta;
+  wta.outputs = 3;
+  wta.output_kind = nn::OutputKind::kWinnerTakeAll;
+  controllers.Write(Net(3, 4, wta));
+  ASSERT_TRUE(StatusWhere(status, 3, [](auto& s) { return s.refused_controllers == 3; }, &s));
+  EXPECT_NE(s.message.find("refused controller v4"), std::string::npos) << s.message;
+
+  // Still driving with v1.
+  sensors.Write(Reading(3, 0));
+  std::vector<msg::ActionCommand> got;
+  ASSERT_TRUE(WaitUntil([&] { return actions.Take(got) > 0 || !got.empty(); }));
+  EXPECT_EQ(got[0].controller_version, 1u);
+  EXPECT_EQ(got[0].kind, msg::ActionKind::kContinuous);
+
+  controllers.Write(Net(3, 5));
+  ASSERT_TRUE(StatusWhere(status, 3, [](auto& s) { return s.controller_version == 5; }, &s));
+  EXPECT_EQ(s.refused_controllers, 3u);
+}
+
+TEST_F(RobotServiceTest, RefusesNonFiniteReadingsAndCountsThem) {
+  auto t = Memory(2);
+  auto formation = t->CreateWriter(topics::kFormation);
+  auto controllers = t->CreateWriter(topics::kController);
+  auto sensors = t->CreateWriter(topics::kSensor);
+  auto actions = t->CreateReader(topics::kAction);
+  auto status = t->CreateReader(topics::kRobotStatus);
+  robot::RobotOptions o;
+  o.ids = {1};
+  Start(o, 2);
+  msg::FormationAssignment a;
+  a.robot_id = 1;
+  a.leader_id = 0;
+  formation.Write(a);
+  controllers.Write(Net(1, 1));
+  msg::RobotStatus s;
+  ASSERT_TRUE(StatusWhere(status, 1, [](auto& s) { return s.controller_version == 1 && s.has_assignment; }, &s));
+  sensors.Write(Reading(1, 0));
+  std::vector<msg::ActionCommand> got;
+  ASSERT_TRUE(WaitUntil([&] { return actions.Take(got) > 0 || !got.empty(); }));
+  const msg::ActionCommand first = got[0];
+  sensors.Write(Reading(1, 1, std::nan(""), 0.3));
+  sensors.Write(Reading(1, 2, 0.1, INFINITY));
+  ASSERT_TRUE(WaitUntil([&] {
+    actions.Take(got);
+    return got.size() >= 3;
+  }));
+  for (size_t i = 1; i < 3; ++i) {  // the robot holds its last action, the network never sees the value
+    EXPECT_EQ(got[i].tick, i);
+    EXPECT_EQ(got[i].turn, first.turn);
+    EXPECT_EQ(got[i].speed, first.speed);
+  }
+  ASSERT_TRUE(StatusWhere(status, 1, [](auto& s) { return s.refused_readings == 2; }, &s));
+  EXPECT_EQ(s.memory_size, 1u);  // refused readings are not remembered
+}
+
+TEST_F(RobotServiceTest, OneProcessHostsSeveralRobots) {
+  auto t = Memory(3);
+  auto formation = t->CreateWriter(topics::kFormation);
+  auto controllers = t->CreateWriter(topics::kController);
+  auto sensors = t->CreateWriter(topics::kSensor);
+  auto actions = t->CreateReader(topics::kAction);
+  robot::RobotOptions o;
+  o.ids = {5, 6, 7};
+  Start(o, 3);
+  for (uint32_t id : o.ids) {
+    msg::FormationAssignment a;
+    a.robot_id = id;
+    a.leader_id = static_cast<int32_t>(id) - 1;
+    formation.Write(a);
+    controllers.Write(Net(id, 1));
+  }
+  std::set<uint32_t> answered;
+  ASSERT_TRUE(WaitUntil([&] {
+    for (uint32_t id : o.ids) sensors.Write(Reading(id, 0));
+    actions.ForEach([&](const msg::ActionCommand& a) {
+      if (a.controller_version == 1) answered.insert(a.robot_id);
+    });
+    return answered.size() == 3;
+  }));
+}
+
+TEST_F(RobotServiceTest, ASecondProcessForTheSameIdRefusesToStart) {
+  robot::RobotOptions o;
+  o.ids = {4};
+  int first = -1;
+  Start(o, 4, &first);
+  auto t = Memory(4);
+  auto status = t->CreateReader(topics::kRobotStatus);
+  msg::RobotStatus s;
+  ASSERT_TRUE(StatusWhere(status, 4, [](auto&) { return true; }, &s));
+  robot::RobotOptions twin = o;
+  twin.claim_wait_s = 0.5;
+  twin.quiet = true;
+  auto p = Memory(4);
+  EXPECT_EQ(robot::RunRobots(twin, *p), 2);
+}
+
+TEST(WorldServiceTest, IgnoresAndCountsActionsForUnknownRobotsAndNonFiniteOnes) {
+  service::RequestStop(false);
+  const std::string report = (std::filesystem::temp_directory_path() / ("world_test_" + std::to_string(getpid()) + ".json")).string();
+  world::WorldOptions o;
+  o.params.robots = 3;
+  o.params.duration = 0.1;  // 5 ticks
+  o.lockstep = true;
+  o.report_path = report;
+  o.quiet = true;
+  int rc = -1;
+  std::thread world([&] {
+    auto p = Memory(5);
+    rc = world::RunWorld(o, *p);
+  });
+  auto t = Memory(5);
+  auto formation = t->CreateWriter(topics::kFormation);
+  auto status = t->CreateWriter(topics::kRobotStatus);
+  auto actions = t->CreateWriter(topics::kAction);
+  auto leader = t->CreateWriter(topics::kLeaderCommand);
+  auto sensors = t->CreateReader(topics::kSensor);
+  auto poses = t->CreateReader(topics::kPose);
+  auto clock = t->CreateReader(topics::kWorldClock);
+  for (uint32_t id : {1u, 2u}) {
+    msg::FormationAssignment a;
+    a.robot_id = id;
+    a.leader_id = static_cast<int32_t>(id) - 1;
+    formation.Write(a);
+  }
+  bool finished = false, bad_sent = false;
+  const auto end = std::chrono::steady_clock::now() + 10s;
+  while (!finished && std::chrono::steady_clock::now() < end) {
+    for (uint32_t id : {1u, 2u}) {
+      msg::RobotStatus s;
+      s.robot_id = id;
+      s.instance = "test";
+      s.controller = "network";
+      s.has_assignment = true;
+      status.Write(s);
+    }
+    poses.ForEach([&](const msg::Pose& p) {
+      if (p.robot_id == 0) leader.Write({0, p.tick, 0.0, 1.0, false});
+    });
+    sensors.ForEach([&](const msg::SensorReading& r) {
+      if (!bad_sent) {
+        actions.Write({99, r.tick, 0, msg::ActionKind::kContinuous, 0, 0.0, 1.0, 1});
+        actions.Write({r.robot_id, r.tick, 0, msg::ActionKind::kContinuous, 0, std::nan(""), 1.0, 1});
+        bad_sent = true;
+      }
+      actions.Write({r.robot_id, r.tick, 0, msg::ActionKind::kContinuous, 0, 0.0, 1.0, 1});
+    });
+    clock.ForEach([&](const msg::WorldClock& c) { finished = finished || c.state == msg::WorldState::kFinished; });
+    std::this_thread::sleep_for(1ms);
+  }
+  world.join();
+  EXPECT_EQ(rc, 0);
+  std::ifstream in(report);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["ticks"], 5);
+  EXPECT_EQ(j["refused_actions"], 2);
+  EXPECT_EQ(j["missing_actions"], 0);
+  std::filesystem::remove(report);
+}
+
+}  // namespace
+}  // namespace shoal

@@ -89,11 +89,12 @@ class WorldRunner {
       if (s.robot_id == 0 || s.robot_id >= static_cast<uint32_t>(n_)) return;
       Follower& f = followers_[s.robot_id];
       const bool ready = s.has_assignment && s.controller != "none";
-      if (ready && !f.ready && started_) Log("world", "robot " + std::to_string(s.robot_id) + " (re)joined at tick " + std::to_string(tick));
+      if (ready && f.gone_logged && started_)
+        Log("world", "robot " + std::to_string(s.robot_id) + " (re)joined at tick " + std::to_string(tick));
+      if (ready) f.gone_logged = false;
       f.ready = ready;
       f.last_seen = now;
       f.instance = s.instance;
-      f.gone_logged = false;
     });
     formation_r_.ForEach([&](const msg::FormationAssignment& a) {
       if (a.robot_id == 0 || a.robot_id >= static_cast<uint32_t>(n_)) return;
@@ -145,6 +146,14 @@ class WorldRunner {
       leader_action_ = {c.turn, c.speed};
       leader_finished_cmd_ = c.finished;
     });
+  }
+
+  void LogGone(int i) {
+    Follower& f = followers_[i];
+    if (f.gone_logged) return;
+    Log("world", "robot " + std::to_string(i) + " is gone (no status for " + Fixed(o_.robot_timeout_s) +
+                     " s); it stands still until it rejoins");
+    f.gone_logged = true;
   }
 
   bool Live(const Follower& f, int64_t now) const {
@@ -234,11 +243,7 @@ class WorldRunner {
         Follower& f = followers_[i];
         if (f.answered_tick == k) continue;
         if (!Live(f, now)) {
-          if (!f.gone_logged) {
-            Log("world", "robot " + std::to_string(i) + " is gone (no status for " + Fixed(o_.robot_timeout_s) +
-                             " s); it stands still until it rejoins");
-            f.gone_logged = true;
-          }
+          LogGone(i);
           continue;
         }
         all = false;
@@ -294,6 +299,7 @@ class WorldRunner {
         ++missing_;
         f.action = {0, 0};
         actions_[i] = f.action;
+        LogGone(i);
       }
     }
     world_.Step(actions_);
@@ -359,7 +365,7 @@ class WorldRunner {
     };
     nlohmann::json pairs = nlohmann::json::array();
     for (const auto& p : r.pairs)
-      pairs.push_back({{"follower", p.follower}, {"leader", p.leader}, {"mean", p.mean}, {"max", p.max},
+      pairs.push_back({{"follower", p.follower}, {"leader", p.leader}, {"mean", p.mean}, {"max", p.max}, {"final", p.final},
                        {"lost_events", p.lost_events}});
     j["pairs"] = pairs;
     if (!o_.trace_path.empty()) WriteFileAtomic(o_.trace_path, trace_);

@@ -20,6 +20,7 @@ void AddTrainSim(CLI::App& app, RunFn* run);
 void AddFormation(CLI::App& app, RunFn* run);
 void AddDemo(CLI::App& app, RunFn* run);
 void AddBench(CLI::App& app, RunFn* run);
+void AddLaunch(CLI::App& app, RunFn* run);
 
 using config::LoadedScenario;
 using config::LoadScenario;

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   shoal::cli::AddFormation(app, &run);
   shoal::cli::AddDemo(app, &run);
   shoal::cli::AddBench(app, &run);
+  shoal::cli::AddLaunch(app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

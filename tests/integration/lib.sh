@@ -1,0 +1,70 @@
+# Shared by the integration tests: real binaries, separate processes, a DDS
+# domain of their own (concurrent tests must not hear each other), logs kept
+# in $WORK and shown on failure, every process stopped on exit.
+set -euo pipefail
+BUILD=$(cd "$1" && pwd)
+shift
+SRC=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+NET=$SRC/tests/data/follower.txtpb
+DOMAIN=$(( 100 + $$ % 120 ))
+WORK=$(mktemp -d /tmp/shoal-it.XXXXXX)
+PIDS=()
+export SHOAL_DDS=${SHOAL_DDS:-fastdds}
+
+cleanup() {
+  local p
+  for p in "${PIDS[@]:-}"; do [ -n "$p" ] && kill -INT "$p" 2>/dev/null || true; done
+  sleep 0.3
+  for p in "${PIDS[@]:-}"; do [ -n "$p" ] && kill -KILL "$p" 2>/dev/null || true; done
+  # Segments of SIGKILLed Fast DDS participants; live ones are left alone.
+  fastdds shm clean >/dev/null 2>&1 || true
+  if [ "${KEEP:-0}" = 1 ]; then echo "kept $WORK" >&2; else rm -rf "$WORK"; fi
+}
+trap cleanup EXIT
+
+fail() {
+  echo "FAIL: $*" >&2
+  local f
+  for f in "$WORK"/*.log "$WORK"/*/*.log; do
+    [ -f "$f" ] && { echo "--- $f (last 15 lines)"; tail -15 "$f"; } >&2
+  done
+  exit 1
+}
+
+# json FILE EXPR: evaluates a Python expression over the parsed file as d.
+json() { /usr/bin/python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))' "$1" "$2"; }
+
+# Waits up to $2 seconds for file $1 to contain the pattern $3.
+wait_for_log() {
+  local i
+  for ((i = 0; i < $2 * 10; i++)); do
+    grep -q -- "$3" "$1" 2>/dev/null && return 0
+    sleep 0.1
+  done
+  return 1
+}
+
+# Fast DDS shared-memory files (segments and their lock files) that no live
+# process maps or holds open. Port files, which Fast DDS keeps and reuses, are
+# not counted.
+orphan_segments() {
+  /usr/bin/python3 - <<'PY'
+import glob, os
+files = {f for f in glob.glob("/dev/shm/fastrtps_*") if "port" not in os.path.basename(f)}
+used = set()
+for proc in glob.glob("/proc/[0-9]*"):
+    try:
+        with open(proc + "/maps") as m:
+            for line in m:
+                if "/dev/shm/fastrtps_" in line:
+                    used.add(line.split()[-1])
+        for fd in os.listdir(proc + "/fd"):
+            try:
+                used.add(os.readlink(proc + "/fd/" + fd))
+            except OSError:
+                pass
+    except OSError:
+        pass
+print(len(files - used))
+PY
+}

@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# World + console (autopilot, two-lap course) + 4 robot processes in lockstep:
+# the poses of every robot at every tick must equal the in-process run's,
+# bit for bit. Extra arguments go to `shoal launch` (e.g. --robot-dds cyclonedds).
+. "$(dirname "$0")/lib.sh"
+S=$SRC/config/scenarios/distributed5.txtpb
+"$BUILD/shoal" formation --config "$S" --network "$NET" --controller network --trace "$WORK/inproc.trace" \
+  --no-plot -o "$WORK/inproc" > "$WORK/inproc.log" 2>&1 || fail "in-process run failed"
+"$BUILD/shoal" launch --scenario "$S" --network "$NET" --trace --domain "$DOMAIN" -o "$WORK/run" "$@" \
+  > "$WORK/launch.log" 2>&1 || fail "launch failed: $(tail -1 "$WORK/launch.log")"
+lines=$(wc -l < "$WORK/inproc.trace")
+[ "$lines" -gt 50000 ] || fail "in-process trace has only $lines lines"
+cmp "$WORK/inproc.trace" "$WORK/run/world.trace" || fail "distributed poses differ from the in-process run"
+[ "$(json "$WORK/run/world.json" 'd["leader_finished"]')" = True ] || fail "the leader did not finish the course"
+echo "ok: $lines pose lines identical ($(json "$WORK/run/world.json" 'd["ticks"]') ticks, $*)"

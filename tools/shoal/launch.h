@@ -1,0 +1,49 @@
+// Starts a distributed run from one scenario: the world, the console and the
+// robot processes (each a separate DDS participant), one log per process,
+// and shuts them all down when the world says the scenario is over, on
+// Ctrl-C, or when a process fails. Used by `shoal launch` and `shoal demo`.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+namespace shoal::cli {
+
+struct LaunchOptions {
+  std::string scenario;       // file; empty: the built-in demo scenario
+  std::string overrides;      // text format of a Scenario, merged over the file
+  std::string network;        // pushed by the console to every follower
+  std::string out_dir = "reports/launch";
+  std::string clock;          // "", "lockstep" or "real-time"
+  std::string dds;            // every process, unless one of the next three says otherwise
+  std::string world_dds, console_dds, robot_dds;
+  std::string fast_transport;
+  std::string robot_controller = "none";  // before a network arrives: none or classic
+  int robots_per_process = 0;  // 0: the scenario's
+  int domain = -1;             // -1: the scenario's
+  bool trace = false;          // the world writes OUT/world.trace
+  bool keyboard = false;       // the console runs in this terminal
+  bool quiet = false;
+};
+
+struct ProcessOutcome {
+  std::string name, log;
+  int pid = 0;
+  int status = 0;              // exit status, or 128 + signal
+  bool killed = false;         // had to be SIGKILLed at shutdown
+};
+
+struct LaunchResult {
+  int exit_code = 0;           // 0: every process ended well
+  std::string error;           // why not, one line
+  std::string report_path;     // OUT/world.json
+  nlohmann::json world;        // its content, if written
+  std::vector<ProcessOutcome> processes;
+  double wall_seconds = 0;
+};
+
+LaunchResult Launch(const LaunchOptions& options);
+
+}  // namespace shoal::cli

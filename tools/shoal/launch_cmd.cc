@@ -1,0 +1,66 @@
+// shoal launch: the formation as separate DDS processes (see launch.h).
+#include <iostream>
+
+#include "tools/shoal/commands.h"
+#include "tools/shoal/launch.h"
+#include "tools/shoal/report.h"
+
+namespace shoal::cli {
+
+void PrintLaunchSummary(const LaunchResult& r) {
+  const auto& w = r.world;
+  if (w.is_object()) {
+    const auto& lat = w["latency_us"];
+    std::vector<std::vector<std::string>> rows = {
+        {"clock", "ticks", "sim [s]", "wall [s]", "ticks/s", "mean d [m]", "max d [m]", "lost-leader", "late", "missing",
+         "refused", "resends", "latency p50/p99/max [us]"},
+        {w["clock"], std::to_string(w["ticks"].get<uint64_t>()), Fixed(w["simulated_seconds"], 1),
+         Fixed(w["wall_seconds"], 2), Fixed(w["ticks_per_second"], 0), Fixed(w["mean_distance_m"], 2),
+         Fixed(w["max_distance_m"], 2), std::to_string(w["lost_leader_events"].get<int>()),
+         std::to_string(w["late_actions"].get<uint64_t>()), std::to_string(w["missing_actions"].get<uint64_t>()),
+         std::to_string(w["refused_actions"].get<uint64_t>()), std::to_string(w["resends"].get<uint64_t>()),
+         Fixed(lat["p50"], 0) + "/" + Fixed(lat["p99"], 0) + "/" + Fixed(lat["max"], 0)}};
+    PrintTable(rows);
+  }
+  for (const auto& p : r.processes)
+    if (p.status != 0) std::cout << "  " << p.name << ": exit status " << p.status << (p.killed ? " (killed)" : "") << ", log " << p.log << "\n";
+  if (r.exit_code != 0) std::cout << "launch failed: " << r.error << "\n";
+}
+
+void AddLaunch(CLI::App& app, RunFn* run) {
+  auto* cmd = app.add_subcommand("launch", "Run the formation as separate DDS processes: world, console and robots");
+  auto o = std::make_shared<LaunchOptions>();
+  auto json = std::make_shared<bool>(false);
+  cmd->add_option("--config,--scenario", o->scenario, "Scenario file; default: the built-in demo scenario");
+  cmd->add_option("--network", o->network, "Follower network the console pushes to every robot (v1)");
+  cmd->add_option("--clock", o->clock, "lockstep or real-time (default: the scenario's distributed.clock)")
+      ->check(CLI::IsMember({"lockstep", "real-time"}));
+  cmd->add_option("--set", o->overrides, "Scenario fields to override, text format: 'formation { robots: 5 }'");
+  cmd->add_option("--dds", o->dds, "fastdds or cyclonedds for every process (default: $SHOAL_DDS, else the build's)");
+  cmd->add_option("--world-dds", o->world_dds, "DDS of the world process only");
+  cmd->add_option("--console-dds", o->console_dds, "DDS of the console process only");
+  cmd->add_option("--robot-dds", o->robot_dds, "DDS of the robot processes only");
+  cmd->add_option("--fastdds-transport", o->fast_transport, "default, udp or shm");
+  cmd->add_option("--robot-controller", o->robot_controller, "What robots run before a network arrives: none or classic")
+      ->check(CLI::IsMember({"none", "classic"}));
+  cmd->add_option("--robots-per-process", o->robots_per_process, "Robots hosted by each robot process");
+  cmd->add_option("--domain", o->domain, "DDS domain id (default: the scenario's)");
+  cmd->add_flag("--trace", o->trace, "The world writes every pose of every tick to OUT/world.trace");
+  cmd->add_flag("--keyboard", o->keyboard, "Pilot the leader from this terminal instead of the autopilot");
+  cmd->add_option("-o,--out", o->out_dir, "Folder for logs, the scenario used and world.json");
+  cmd->add_flag("--json", *json, "Print the world's JSON summary");
+  cmd->callback([o, json, run] {
+    *run = [o, json] {
+      const LaunchResult r = Launch(*o);
+      if (*json) {
+        std::cout << r.world.dump(1) << "\n";
+      } else {
+        PrintLaunchSummary(r);
+        std::cout << "report: " << r.report_path << "; logs: " << o->out_dir << "/*.log\n";
+      }
+      return r.exit_code;
+    };
+  });
+}
+
+}  // namespace shoal::cli
