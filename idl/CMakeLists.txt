@@ -4,7 +4,8 @@ set(SHOAL_IDL ${CMAKE_CURRENT_SOURCE_DIR}/shoal.idl)
 
 if(SHOAL_HAVE_FASTDDS)
   set(out ${PROJECT_BINARY_DIR}/idl/fastdds)
-  set(gen ${out}/shoal.cxx ${out}/shoal.h ${out}/shoalPubSubTypes.cxx ${out}/shoalPubSubTypes.h)
+  set(gen ${out}/shoal.cxx ${out}/shoal.h ${out}/shoalPubSubTypes.cxx ${out}/shoalPubSubTypes.h
+)
   add_custom_command(OUTPUT ${gen}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${out}
     COMMAND ${FASTDDSGEN} -cs -replace -d ${out} ${SHOAL_IDL} > ${out}/fastddsgen.log

@@ -134,19 +134,41 @@ void OnData(dds_entity_t, void* arg) { static_cast<Signal*>(arg)->Notify(); }
 template <class T>
 class CycloneReader final : public RawReader {
  public:
-  CycloneReader(std::shared_ptr<Core> core, const char* topic, const Qos& qos, std::shared_ptr<Signal> signal)
+  CycloneReader(std::shared_ptr<Core> core, const char* topic, const Qos& qos, std::shared_ptr<Signal> signal,
+                const RobotFilter* filter)
       : core_(std::move(core)), signal_(std::move(signal)) {
     QosHolder q(qos);
+    dds_entity_t t = core_->TopicFor<T>(topic);
+    if constexpr (HasRobotId<T>) {
+      if (filter != nullptr) {
+        // A topic entity of its own carries the filter (Cyclone filters per topic entity).
+        filter_ = std::make_unique<RobotFilter>(*filter);
+        own_topic_ = dds_create_topic(core_->participant, CType<T>::desc(), topic, nullptr, nullptr);
+        if (own_topic_ < 0) Fail(std::string("create topic ") + topic, own_topic_);
+        const dds_return_t rc = dds_set_topic_filter_and_arg(
+            own_topic_,
+            [](const void* sample, void* arg) {
+              return static_cast<const RobotFilter*>(arg)->Accepts(
+                  static_cast<const typename CType<T>::Type*>(sample)->robot_id);
+            },
+            filter_.get());
+        if (rc != DDS_RETCODE_OK) Fail(std::string("filter ") + topic, rc);
+        t = own_topic_;
+      }
+    }
     dds_listener_t* listener = nullptr;
     if (signal_) {
       listener = dds_create_listener(signal_.get());
       dds_lset_data_available(listener, OnData);
     }
-    reader_ = dds_create_reader(core_->participant, core_->TopicFor<T>(topic), q.q, listener);
+    reader_ = dds_create_reader(core_->participant, t, q.q, listener);
     if (listener != nullptr) dds_delete_listener(listener);
     if (reader_ < 0) Fail(std::string("create reader on ") + topic, reader_);
   }
-  ~CycloneReader() override { dds_delete(reader_); }
+  ~CycloneReader() override {
+    dds_delete(reader_);
+    if (own_topic_ > 0) dds_delete(own_topic_);
+  }
   size_t Take(size_t max, const std::function<void(const void*)>& sink) override {
     constexpr size_t kBatch = 64;
     size_t n = 0;
@@ -176,6 +198,8 @@ class CycloneReader final : public RawReader {
  private:
   std::shared_ptr<Core> core_;
   std::shared_ptr<Signal> signal_;  // the listener points at it
+  std::unique_ptr<RobotFilter> filter_;  // the topic filter points at it
+  dds_entity_t own_topic_ = 0;
   dds_entity_t reader_ = 0;
   T out_;
 };
@@ -195,9 +219,9 @@ class CycloneParticipant final : public Participant {
     });
   }
   std::unique_ptr<RawReader> MakeReader(msg::TypeId type, const char* topic, const Qos& qos,
-                                        std::shared_ptr<Signal> signal) override {
+                                        std::shared_ptr<Signal> signal, const RobotFilter* filter) override {
     return DispatchType(type, [&]<class T>(T*) -> std::unique_ptr<RawReader> {
-      return std::make_unique<CycloneReader<T>>(core_, topic, qos, std::move(signal));
+      return std::make_unique<CycloneReader<T>>(core_, topic, qos, std::move(signal), filter);
     });
   }
 

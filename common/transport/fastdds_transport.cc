@@ -12,6 +12,9 @@
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/ContentFilteredTopic.hpp>
+#include <fastdds/dds/topic/IContentFilter.hpp>
+#include <fastdds/dds/topic/IContentFilterFactory.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
@@ -52,6 +55,56 @@ SHOAL_WIRE_NESTED_TYPES(CONVERT)
 SHOAL_WIRE_TOPIC_TYPES(CONVERT)
 #undef CONVERT
 
+// ---- robot-id content filter ---------------------------------------------
+// Fast DDS's DDS-SQL filter builds a DynamicData per sample and throws inside
+// (measured: 60 % of the world's CPU at 20 robots). This one reads robot_id,
+// the first member of every robot-keyed type (wire_test checks), straight from
+// the CDR payload. Registered in every participant, so that writers filter
+// on their side and a robot process is sent only its own readings.
+constexpr char kRobotFilterClass[] = "SHOAL_ROBOT_IDS";
+
+class RobotIdFilter final : public dds::IContentFilter {
+ public:
+  explicit RobotIdFilter(RobotFilter f) : f_(std::move(f)) {}
+  bool evaluate(const SerializedPayload& payload, const FilterSampleInfo&, const GUID_t&) const override {
+    if (payload.length < 8) return true;
+    const uint8_t* d = payload.data;
+    const bool little = (d[1] & 1) != 0;  // encapsulation 0x0001 = CDR little endian
+    const uint32_t id = little ? uint32_t{d[4]} | uint32_t{d[5]} << 8 | uint32_t{d[6]} << 16 | uint32_t{d[7]} << 24
+                               : uint32_t{d[7]} | uint32_t{d[6]} << 8 | uint32_t{d[5]} << 16 | uint32_t{d[4]} << 24;
+    return f_.Accepts(id);
+  }
+
+ private:
+  RobotFilter f_;
+};
+
+class RobotIdFilterFactory final : public dds::IContentFilterFactory {
+ public:
+  ReturnCode_t create_content_filter(const char*, const char*, const eprosima::fastdds::dds::TopicDataType*,
+                                     const char* expression, const ParameterSeq&,
+                                     dds::IContentFilter*& instance) override {
+    if (expression == nullptr) return ReturnCode_t::RETCODE_OK;  // parameters only: keep the instance
+    try {
+      auto* f = new RobotIdFilter(RobotFilter::Parse(expression));
+      delete static_cast<RobotIdFilter*>(instance);  // every instance is ours; the base has no virtual destructor
+      instance = f;
+      return ReturnCode_t::RETCODE_OK;
+    } catch (const std::exception&) {
+      return ReturnCode_t::RETCODE_BAD_PARAMETER;
+    }
+  }
+  ReturnCode_t delete_content_filter(const char*, dds::IContentFilter* instance) override {
+    delete static_cast<RobotIdFilter*>(instance);
+    return ReturnCode_t::RETCODE_OK;
+  }
+};
+
+RobotIdFilterFactory& FilterFactory() {
+  static RobotIdFilterFactory* f = new RobotIdFilterFactory;  // outlives every participant
+  return *f;
+}
+
 template <class T>
 struct Gen;
 #define GEN(T)                           \
@@ -70,6 +123,7 @@ struct Core {
   dds::Subscriber* subscriber = nullptr;
   std::mutex mu;
   std::map<std::string, dds::Topic*> topics;
+  int filters = 0;
 
   ~Core() {
     if (participant == nullptr) return;
@@ -104,6 +158,12 @@ void ApplyQos(const Qos& qos, Q& q) {
                                                                       : dds::VOLATILE_DURABILITY_QOS;
   q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
   q.history().depth = qos.depth;
+  // Fast DDS keeps only 10 instances (robots) per endpoint by default: the
+  // 11th robot would never get its transient-local sample. No limit here;
+  // keep-last bounds memory per robot.
+  q.resource_limits().max_instances = 0;
+  q.resource_limits().max_samples = 0;
+  q.resource_limits().max_samples_per_instance = qos.depth;
 }
 
 template <class T>
@@ -112,6 +172,8 @@ class FastWriter final : public RawWriter {
   FastWriter(std::shared_ptr<Core> core, const char* topic, const Qos& qos) : core_(std::move(core)) {
     dds::DataWriterQos wq = core_->publisher->get_default_datawriter_qos();
     ApplyQos(qos, wq);
+    // Writer-side filtering for up to this many filtered readers (robot processes).
+    wq.writer_resource_limits().reader_filters_allocation = eprosima::fastrtps::ResourceLimitedContainerConfig(0, 256, 1);
     writer_ = core_->publisher->create_datawriter(core_->TopicFor<T>(topic), wq);
     if (writer_ == nullptr) throw std::runtime_error(std::string("fastdds: cannot create a writer on ") + topic);
   }
@@ -146,12 +208,25 @@ class Notifier final : public dds::DataReaderListener {
 template <class T>
 class FastReader final : public RawReader {
  public:
-  FastReader(std::shared_ptr<Core> core, const char* topic, const Qos& qos, std::shared_ptr<Signal> signal)
+  FastReader(std::shared_ptr<Core> core, const char* topic, const Qos& qos, std::shared_ptr<Signal> signal,
+             const RobotFilter* filter)
       : core_(std::move(core)) {
     dds::DataReaderQos rq = core_->subscriber->get_default_datareader_qos();
     ApplyQos(qos, rq);
     if (signal) listener_ = std::make_unique<Notifier>(std::move(signal));
-    reader_ = core_->subscriber->create_datareader(core_->TopicFor<T>(topic), rq, listener_.get(),
+    dds::TopicDescription* description = core_->TopicFor<T>(topic);
+    if constexpr (HasRobotId<T>) {
+      if (filter != nullptr) {
+        std::lock_guard lock(core_->mu);
+        const std::string name = std::string(topic) + "/filtered/" + std::to_string(core_->filters++);
+        filtered_ = core_->participant->create_contentfilteredtopic(name, core_->topics.at(topic), filter->Text(), {},
+                                                                    kRobotFilterClass);
+        if (filtered_ == nullptr)
+          throw std::runtime_error(std::string("fastdds: cannot filter ") + topic + " by robots " + filter->Text());
+        description = filtered_;
+      }
+    }
+    reader_ = core_->subscriber->create_datareader(description, rq, listener_.get(),
                                                    listener_ ? dds::StatusMask::data_available()
                                                              : dds::StatusMask::none());
     if (reader_ == nullptr) throw std::runtime_error(std::string("fastdds: cannot create a reader on ") + topic);
@@ -159,6 +234,7 @@ class FastReader final : public RawReader {
   ~FastReader() override {
     reader_->set_listener(nullptr);
     core_->subscriber->delete_datareader(reader_);
+    if (filtered_ != nullptr) core_->participant->delete_contentfilteredtopic(filtered_);
   }
   size_t Take(size_t max, const std::function<void(const void*)>& sink) override {
     size_t n = 0;
@@ -180,6 +256,7 @@ class FastReader final : public RawReader {
  private:
   std::shared_ptr<Core> core_;
   std::unique_ptr<Notifier> listener_;
+  dds::ContentFilteredTopic* filtered_ = nullptr;
   dds::DataReader* reader_ = nullptr;
   typename Gen<T>::Type scratch_;
   T out_;
@@ -214,6 +291,9 @@ class FastParticipant final : public Participant {
     core_->participant = factory->create_participant(static_cast<dds::DomainId_t>(o.domain), pq);
     if (core_->participant == nullptr)
       throw std::runtime_error("fastdds: cannot create a participant on domain " + std::to_string(o.domain));
+    if (core_->participant->register_content_filter_factory(kRobotFilterClass, &FilterFactory()) !=
+        eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
+      throw std::runtime_error("fastdds: cannot register the robot-id content filter");
     core_->publisher = core_->participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
     core_->subscriber = core_->participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
     if (core_->publisher == nullptr || core_->subscriber == nullptr)
@@ -228,9 +308,9 @@ class FastParticipant final : public Participant {
     });
   }
   std::unique_ptr<RawReader> MakeReader(msg::TypeId type, const char* topic, const Qos& qos,
-                                        std::shared_ptr<Signal> signal) override {
+                                        std::shared_ptr<Signal> signal, const RobotFilter* filter) override {
     return DispatchType(type, [&]<class T>(T*) -> std::unique_ptr<RawReader> {
-      return std::make_unique<FastReader<T>>(core_, topic, qos, std::move(signal));
+      return std::make_unique<FastReader<T>>(core_, topic, qos, std::move(signal), filter);
     });
   }
 

@@ -6,6 +6,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 
 #include "common/transport/transport.h"
@@ -44,20 +45,28 @@ Bus& TheBus() {
 
 class MemReaderBase : public RawReader {
  public:
-  virtual void Deliver(uint64_t key, const std::shared_ptr<const void>& sample) = 0;  // bus lock held
+  // Bus lock held; returns the signal to notify once it is released.
+  virtual Signal* Deliver(uint64_t key, const std::shared_ptr<const void>& sample) = 0;
 };
 
 template <class T>
 class MemReader final : public MemReaderBase {
  public:
-  MemReader(int domain, std::string topic, const Qos& qos, std::shared_ptr<Signal> signal)
+  MemReader(int domain, std::string topic, const Qos& qos, std::shared_ptr<Signal> signal, const RobotFilter* filter)
       : domain_(domain), topic_(std::move(topic)), qos_(qos), signal_(std::move(signal)) {
-    Bus& bus = TheBus();
-    std::lock_guard lock(bus.mu);
-    TopicState& t = bus.Get(domain_, topic_, msg::TypeOf<T>::id);
-    t.readers.push_back(this);
-    if (qos_.durability == Durability::kTransientLocal)
-      for (auto& [key, entry] : t.retained) Deliver(key, entry.second);
+    if (filter != nullptr) filter_ = *filter;
+    bool any = false;
+    {
+      Bus& bus = TheBus();
+      std::lock_guard lock(bus.mu);
+      TopicState& t = bus.Get(domain_, topic_, msg::TypeOf<T>::id);
+      t.readers.push_back(this);
+      if (qos_.durability == Durability::kTransientLocal)
+        for (auto& [key, entry] : t.retained) any = Deliver(key, entry.second) != nullptr || any;
+    }
+    // A handler cannot run yet (its owner does not hold this reader yet); a
+    // plain signal is set so the owner's first wait returns at once.
+    if (any && !signal_->has_handler()) signal_->Notify();
   }
   ~MemReader() override {
     Bus& bus = TheBus();
@@ -65,14 +74,17 @@ class MemReader final : public MemReaderBase {
     auto& readers = bus.topics.at({domain_, topic_}).readers;
     readers.erase(std::remove(readers.begin(), readers.end(), this), readers.end());
   }
-  void Deliver(uint64_t key, const std::shared_ptr<const void>& sample) override {
+  Signal* Deliver(uint64_t key, const std::shared_ptr<const void>& sample) override {
+    if constexpr (HasRobotId<T>) {
+      if (filter_ && !filter_->Accepts(static_cast<const T*>(sample.get())->robot_id)) return nullptr;
+    }
     const auto same_key = std::count_if(queue_.begin(), queue_.end(), [&](auto& e) { return e.first == key; });
     if (same_key >= qos_.depth) {
       auto oldest = std::find_if(queue_.begin(), queue_.end(), [&](auto& e) { return e.first == key; });
       queue_.erase(oldest);
     }
     queue_.emplace_back(key, *static_cast<const T*>(sample.get()));
-    if (signal_) signal_->Notify();
+    return signal_.get();
   }
   size_t Take(size_t max, const std::function<void(const void*)>& sink) override {
     std::deque<std::pair<uint64_t, T>> taken;
@@ -96,6 +108,7 @@ class MemReader final : public MemReaderBase {
   std::string topic_;
   Qos qos_;
   std::shared_ptr<Signal> signal_;
+  std::optional<RobotFilter> filter_;
   std::deque<std::pair<uint64_t, T>> queue_;
 };
 
@@ -115,10 +128,17 @@ class MemWriter final : public RawWriter {
   bool Write(const void* sample) override {
     auto copy = std::make_shared<const T>(*static_cast<const T*>(sample));
     const uint64_t key = msg::KeyOf(*copy);
-    std::lock_guard lock(TheBus().mu);
-    TopicState& t = TheBus().topics.at({domain_, topic_});
-    if (qos_.durability == Durability::kTransientLocal) t.retained[key] = {this, copy};
-    for (MemReaderBase* r : t.readers) r->Deliver(key, copy);
+    std::vector<Signal*> notify;
+    {
+      std::lock_guard lock(TheBus().mu);
+      TopicState& t = TheBus().topics.at({domain_, topic_});
+      if (qos_.durability == Durability::kTransientLocal) t.retained[key] = {this, copy};
+      for (MemReaderBase* r : t.readers)
+        if (Signal* s = r->Deliver(key, copy)) notify.push_back(s);
+    }
+    // A reader destroyed meanwhile would leave a dangling signal; tests keep
+    // readers alive while writers write.
+    for (Signal* s : notify) s->Notify();
     return true;
   }
   int matched() const override {
@@ -144,9 +164,9 @@ class MemParticipant final : public Participant {
     });
   }
   std::unique_ptr<RawReader> MakeReader(msg::TypeId type, const char* topic, const Qos& qos,
-                                        std::shared_ptr<Signal> signal) override {
+                                        std::shared_ptr<Signal> signal, const RobotFilter* filter) override {
     return DispatchType(type, [&]<class T>(T*) -> std::unique_ptr<RawReader> {
-      return std::make_unique<MemReader<T>>(domain_, topic, qos, std::move(signal));
+      return std::make_unique<MemReader<T>>(domain_, topic, qos, std::move(signal), filter);
     });
   }
 

@@ -1,5 +1,7 @@
 #include "common/transport/transport.h"
 
+#include <algorithm>
+#include <cstdint>
 #include <cstdlib>
 #include <stdexcept>
 
@@ -46,6 +48,55 @@ FastTransport ParseFastTransport(std::string_view name) {
   if (name == "udp") return FastTransport::kUdp;
   if (name == "shm") return FastTransport::kShm;
   throw std::invalid_argument("fastdds transport = '" + std::string(name) + "': expected default, udp or shm");
+}
+
+RobotFilter RobotFilter::Of(std::vector<uint32_t> ids) {
+  std::sort(ids.begin(), ids.end());
+  RobotFilter f;
+  for (uint32_t id : ids) {
+    if (!f.ranges.empty() && f.ranges.back().second + 1 >= id) {
+      f.ranges.back().second = std::max(f.ranges.back().second, id);
+    } else {
+      f.ranges.emplace_back(id, id);
+    }
+  }
+  return f;
+}
+
+std::string RobotFilter::Text() const {
+  std::string out;
+  for (auto [lo, hi] : ranges) {
+    if (!out.empty()) out += ",";
+    out += std::to_string(lo);
+    if (hi != lo) out += "-" + std::to_string(hi);
+  }
+  return out;
+}
+
+RobotFilter RobotFilter::Parse(std::string_view text) {
+  RobotFilter f;
+  auto bad = [&] { return std::invalid_argument("robot filter '" + std::string(text) + "': expected ids like 1-4,7"); };
+  size_t i = 0;
+  auto number = [&] {
+    size_t j = i;
+    uint64_t v = 0;
+    while (j < text.size() && text[j] >= '0' && text[j] <= '9' && j - i < 10) v = v * 10 + static_cast<uint64_t>(text[j++] - '0');
+    if (j == i || v > UINT32_MAX) throw bad();
+    i = j;
+    return static_cast<uint32_t>(v);
+  };
+  while (i < text.size()) {
+    const uint32_t lo = number();
+    uint32_t hi = lo;
+    if (i < text.size() && text[i] == '-') {
+      ++i;
+      hi = number();
+    }
+    if (hi < lo) throw bad();
+    f.ranges.emplace_back(lo, hi);
+    if (i < text.size() && text[i++] != ',') throw bad();
+  }
+  return f;
 }
 
 std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& options) {

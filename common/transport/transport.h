@@ -50,17 +50,28 @@ struct ParticipantOptions {
   FastTransport fast_transport = FastTransport::kDefault;
 };
 
-// Set when data arrives at any reader it is attached to; Wait() sleeps until
-// then (or a timeout) and clears it. Readers must be drained after a wake-up.
+// Set when data arrives at any reader it is attached to; WaitFor() sleeps
+// until then (or a timeout) and clears it. Readers must be drained after a
+// wake-up. A signal made with a handler instead calls it on the middleware's
+// thread as data arrives, saving a thread wake-up per sample (the robot's
+// sensor -> action path); the handler must not block.
 class Signal {
  public:
+  Signal() = default;
+  explicit Signal(std::function<void()> handler) : handler_(std::move(handler)) {}
   void Notify() {
+    if (handler_) {
+      std::lock_guard lock(handler_mu_);  // one call at a time, whatever thread delivers
+      handler_();
+      return;
+    }
     {
       std::lock_guard lock(mu_);
       pending_ = true;
     }
     cv_.notify_one();
   }
+  bool has_handler() const { return static_cast<bool>(handler_); }
   // True if woken by data, false on timeout.
   bool WaitFor(std::chrono::nanoseconds timeout) {
     std::unique_lock lock(mu_);
@@ -70,10 +81,32 @@ class Signal {
   }
 
  private:
+  std::function<void()> handler_;
+  std::mutex handler_mu_;
   std::mutex mu_;
   std::condition_variable cv_;
   bool pending_ = false;
 };
+
+// Keeps a reader to the samples of some robots (the robot_id field). Robot
+// processes read only their own sensor readings this way: Fast DDS filters on
+// the writer's side (the samples are never sent), Cyclone DDS before they
+// reach the reader's cache.
+struct RobotFilter {
+  std::vector<std::pair<uint32_t, uint32_t>> ranges;  // inclusive
+  static RobotFilter Of(std::vector<uint32_t> ids);
+  bool Accepts(uint32_t id) const {
+    for (auto [lo, hi] : ranges)
+      if (id >= lo && id <= hi) return true;
+    return false;
+  }
+  std::string Text() const;  // "1-4,7"
+  // Throws std::invalid_argument unless `text` is like Text()'s output.
+  static RobotFilter Parse(std::string_view text);
+};
+
+template <class T>
+concept HasRobotId = requires(const T& t) { t.robot_id; };
 
 // Type-erased endpoints; samples are the msg:: type the endpoint was made for.
 class RawWriter {
@@ -136,18 +169,21 @@ class Participant {
   Writer<T> CreateWriter(const Topic<T>& topic) {
     return Writer<T>(MakeWriter(msg::TypeOf<T>::id, topic.name, topic.qos));
   }
-  // `signal`, if given, is notified whenever data arrives.
+  // `signal`, if given, is notified whenever data arrives; `filter`, if
+  // given, keeps only the samples of those robots.
   template <class T>
-  Reader<T> CreateReader(const Topic<T>& topic, std::shared_ptr<Signal> signal = nullptr) {
-    return Reader<T>(MakeReader(msg::TypeOf<T>::id, topic.name, topic.qos, std::move(signal)));
+  Reader<T> CreateReader(const Topic<T>& topic, std::shared_ptr<Signal> signal = nullptr,
+                         const RobotFilter* filter = nullptr) {
+    return Reader<T>(MakeReader(msg::TypeOf<T>::id, topic.name, topic.qos, std::move(signal), filter));
   }
   virtual Backend backend() const = 0;
 
  protected:
   // Throw std::runtime_error naming the topic when the middleware refuses.
   virtual std::unique_ptr<RawWriter> MakeWriter(msg::TypeId type, const char* topic, const Qos& qos) = 0;
+  // `filter` may be null; types without a robot_id ignore it.
   virtual std::unique_ptr<RawReader> MakeReader(msg::TypeId type, const char* topic, const Qos& qos,
-                                                std::shared_ptr<Signal> signal) = 0;
+                                                std::shared_ptr<Signal> signal, const RobotFilter* filter) = 0;
 };
 
 // Calls f(static_cast<T*>(nullptr)) with the msg:: type named by `id`, so a

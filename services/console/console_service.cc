@@ -63,7 +63,9 @@ class Console {
         pilot_(o.leader.MakePilot()),
         pilot_rng_(formation::PilotRng(o.params.seed)),
         signal_(std::make_shared<transport::Signal>()),
-        pose_r_(dds.CreateReader(transport::topics::kPose, signal_)),
+        leader_only_(transport::RobotFilter::Of({0})),
+        // Headless, only the leader's pose is needed; the map shows them all.
+        pose_r_(dds.CreateReader(transport::topics::kPose, signal_, o.keyboard ? nullptr : &leader_only_)),
         status_r_(dds.CreateReader(transport::topics::kRobotStatus, signal_)),
         clock_r_(dds.CreateReader(transport::topics::kWorldClock, signal_)),
         leader_w_(dds.CreateWriter(transport::topics::kLeaderCommand)),
@@ -233,6 +235,7 @@ class Console {
   std::unique_ptr<sim::LeaderPilot> pilot_;
   Rng pilot_rng_;
   std::shared_ptr<transport::Signal> signal_;
+  transport::RobotFilter leader_only_;
   transport::Reader<msg::Pose> pose_r_;
   transport::Reader<msg::RobotStatus> status_r_;
   transport::Reader<msg::WorldClock> clock_r_;

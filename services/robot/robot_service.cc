@@ -1,6 +1,8 @@
 #include "services/robot/robot_service.h"
 
 #include <algorithm>
+#include <atomic>
+#include <mutex>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -50,11 +52,7 @@ class RobotHost {
       : o_(o),
         instance_(service::InstanceId()),
         signal_(std::make_shared<transport::Signal>()),
-        status_r_(dds.CreateReader(transport::topics::kRobotStatus, signal_)),
-        sensor_r_(dds.CreateReader(transport::topics::kSensor, signal_)),
-        controller_r_(dds.CreateReader(transport::topics::kController, signal_)),
-        formation_r_(dds.CreateReader(transport::topics::kFormation, signal_)),
-        clock_r_(dds.CreateReader(transport::topics::kWorldClock, signal_)),
+        mine_(transport::RobotFilter::Of(o.ids)),
         action_w_(dds.CreateWriter(transport::topics::kAction)),
         status_w_(dds.CreateWriter(transport::topics::kRobotStatus)) {
     for (uint32_t id : o.ids) {
@@ -68,7 +66,17 @@ class RobotHost {
       index_[id] = robots_.size();
       robots_.push_back(std::move(r));
     }
+    // Readings are answered on the middleware's thread as they arrive (one
+    // thread wake-up less per tick); everything else on the main loop.
+    sensor_r_ = dds.CreateReader(transport::topics::kSensor,
+                                 std::make_shared<transport::Signal>([this] { OnSensorData(); }), &mine_);
+    status_r_ = dds.CreateReader(transport::topics::kRobotStatus, signal_, &mine_);
+    controller_r_ = dds.CreateReader(transport::topics::kController, signal_, &mine_);
+    formation_r_ = dds.CreateReader(transport::topics::kFormation, signal_, &mine_);
+    clock_r_ = dds.CreateReader(transport::topics::kWorldClock, signal_);
   }
+
+  ~RobotHost() { sensor_r_ = {}; }  // no handler may run into a half-destroyed host
 
   int Run() {
     if (const std::string other = FindClaimant(); !other.empty()) {
@@ -76,13 +84,14 @@ class RobotHost {
       return 2;
     }
     if (!o_.quiet) Log(Who(), "up (" + instance_ + "), waiting for a formation assignment and a controller");
+    acting_ = true;
     int64_t last_status = 0;
     while (!service::StopRequested()) {
       signal_->WaitFor(std::chrono::milliseconds(20));
+      std::lock_guard lock(mu_);
       const int64_t now = MonotonicNs();
       controller_r_.ForEach([&](const msg::Controller& c) { OnController(c); });
       formation_r_.ForEach([&](const msg::FormationAssignment& a) { OnAssignment(a); });
-      sensor_r_.ForEach([&](const msg::SensorReading& s) { OnReading(s, now); });
       clock_r_.ForEach([&](const msg::WorldClock& c) {
         if (c.state == msg::WorldState::kFinished && !world_finished_) {
           world_finished_ = true;
@@ -96,11 +105,20 @@ class RobotHost {
         last_status = now;
       }
     }
+    acting_ = false;
+    std::lock_guard lock(mu_);
     for (auto& r : robots_) {
       r->message = "shut down";
       PublishStatus(*r);
     }
     return 0;
+  }
+
+  void OnSensorData() {
+    if (!acting_) return;  // still checking for a twin, or shutting down: the main loop drains later
+    std::lock_guard lock(mu_);
+    const int64_t now = MonotonicNs();
+    sensor_r_.ForEach([&](const msg::SensorReading& s) { OnReading(s, now); });
   }
 
  private:
@@ -114,12 +132,21 @@ class RobotHost {
     return it == index_.end() ? nullptr : robots_[it->second].get();
   }
 
-  // Two processes must not drive one robot: listen for another's heartbeat first.
+  // Two processes must not drive one robot: listen for another's heartbeat
+  // first. Discovery takes time on a loaded machine, so once any status
+  // writer has matched, listen for a few more of its heartbeat periods.
   std::string FindClaimant() {
-    const int64_t end = MonotonicNs() + static_cast<int64_t>(o_.claim_wait_s * 1e9);
+    const int64_t start = MonotonicNs();
+    int64_t end = start + static_cast<int64_t>(o_.claim_wait_s * 1e9);
+    const int64_t after_match = static_cast<int64_t>(4 * o_.status_period_s * 1e9) + 500'000'000;
+    int matched = 0;
     std::string found;
     while (found.empty() && MonotonicNs() < end && !service::StopRequested()) {
       signal_->WaitFor(std::chrono::milliseconds(20));
+      if (const int m = status_r_.matched(); m > matched) {
+        matched = m;
+        end = std::max(end, MonotonicNs() + after_match);
+      }
       status_r_.ForEach([&](const msg::RobotStatus& s) {
         if (found.empty() && Find(s.robot_id) != nullptr && s.instance != instance_ && s.message != "shut down")
           found = "robot " + std::to_string(s.robot_id) + " is already running as " + s.instance +
@@ -275,13 +302,16 @@ class RobotHost {
   const RobotOptions& o_;
   std::string instance_;
   std::shared_ptr<transport::Signal> signal_;
-  transport::Reader<msg::RobotStatus> status_r_;
+  transport::RobotFilter mine_;  // this process reads only its robots' samples
+  transport::Writer<msg::ActionCommand> action_w_;
+  transport::Writer<msg::RobotStatus> status_w_;
+  std::mutex mu_;                // robots_ and the readers' draining
+  std::atomic<bool> acting_{false};
   transport::Reader<msg::SensorReading> sensor_r_;
+  transport::Reader<msg::RobotStatus> status_r_;
   transport::Reader<msg::Controller> controller_r_;
   transport::Reader<msg::FormationAssignment> formation_r_;
   transport::Reader<msg::WorldClock> clock_r_;
-  transport::Writer<msg::ActionCommand> action_w_;
-  transport::Writer<msg::RobotStatus> status_w_;
   std::vector<std::unique_ptr<Robot>> robots_;
   std::unordered_map<uint32_t, size_t> index_;
   std::vector<sim::SensorReading> siblings_;

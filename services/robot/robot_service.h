@@ -32,7 +32,7 @@ struct RobotOptions {
   std::string output_kind;  // "continuous" or "wta"
   size_t memory_length = 3000;
   double world_timeout_s = 1.0;
-  double claim_wait_s = 1.0;  // listen this long for another process with the same id
+  double claim_wait_s = 1.5;  // listen this long for another process with the same id
   double status_period_s = 0.25;
   bool quiet = false;
 };

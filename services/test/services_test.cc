@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <thread>
 
 #include "common/base/rng.h"
@@ -190,8 +191,10 @@ TEST_F(RobotServiceTest, OneProcessHostsSeveralRobots) {
     controllers.Write(Net(id, 1));
   }
   std::set<uint32_t> answered;
+  uint64_t tick = 0;
   ASSERT_TRUE(WaitUntil([&] {
-    for (uint32_t id : o.ids) sensors.Write(Reading(id, 0));
+    ++tick;  // a robot answers a repeated tick with its cached answer
+    for (uint32_t id : o.ids) sensors.Write(Reading(id, tick));
     actions.ForEach([&](const msg::ActionCommand& a) {
       if (a.controller_version == 1) answered.insert(a.robot_id);
     });

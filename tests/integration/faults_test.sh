@@ -14,7 +14,7 @@ common=(--scenario "$S" --domain "$DOMAIN")
 wait_for_log "$WORK/robot1.log" 10 "up (" || fail "robot 1 did not start"
 sleep 0.5
 set +e
-"$BUILD/shoal-robot" --id 1 "${common[@]}" > "$WORK/robot1-twin.log" 2>&1
+timeout 30 "$BUILD/shoal-robot" --id 1 "${common[@]}" > "$WORK/robot1-twin.log" 2>&1
 rc=$?
 set -e
 [ $rc = 2 ] || fail "the second robot 1 exited $rc, expected 2"
@@ -32,6 +32,8 @@ wait "$W" 2>/dev/null || true
 wait_for_log "$WORK/robot2.log" 5 "world lost: no sensor reading for" || fail "robot 2 did not notice the world was gone"
 kill -0 "$R2" || fail "robot 2 died with the world"
 kill -INT "$R2"
+for ((i = 0; i < 50; i++)); do kill -0 "$R2" 2>/dev/null || break; sleep 0.1; done
+kill -0 "$R2" 2>/dev/null && fail "robot 2 did not stop within 5 s of SIGINT"
 wait "$R2" || fail "robot 2 did not shut down cleanly after SIGINT"
 
 # 3. A malformed scenario: one line naming the file and place, non-zero exit.

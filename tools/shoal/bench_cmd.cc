@@ -12,6 +12,7 @@
 
 #include "common/control/classic_logic.h"
 #include "common/control/network_controller.h"
+#include "tools/shoal/bench_dds.h"
 #include "tools/shoal/commands.h"
 #include "tools/shoal/report.h"
 
@@ -149,16 +150,24 @@ int BenchSim(const std::vector<int>& sizes, double robot_steps_target) {
 }  // namespace
 
 void AddBench(CLI::App& app, RunFn* run) {
-  auto* cmd = app.add_subcommand("bench", "Benchmarks (print tables; no pass/fail): ga, sim");
+  auto* cmd = app.add_subcommand("bench", "Benchmarks (print tables; no pass/fail): ga, sim, dds");
   struct Opts {
     std::string what = "all";
     int repeats = 3, population = 50, generations = 200, steps = 200;
     bool no_peer = false;
     std::vector<int> robots = {10, 100, 1000, 10000};
     double robot_steps = 2e7;
+    BenchDdsOptions dds;
   };
   auto o = std::make_shared<Opts>();
-  cmd->add_option("what", o->what, "ga, sim or all")->check(CLI::IsMember({"ga", "sim", "all"}));
+  cmd->add_option("what", o->what, "ga, sim, all (= ga + sim) or dds (the distributed system; minutes)")
+      ->check(CLI::IsMember({"ga", "sim", "all", "dds"}));
+  cmd->add_option("--dds-robots", o->dds.robots, "dds: follower processes in the real-time runs");
+  cmd->add_option("--dds-seconds", o->dds.seconds, "dds: length of each real-time run");
+  cmd->add_option("--dds-lockstep-procs", o->dds.lockstep_procs, "dds: robot process counts for the lockstep table");
+  cmd->add_option("--dds-hosted", o->dds.hosted, "dds: robots hosted in one process (0 skips)");
+  cmd->add_option("--dds-network", o->dds.network, "dds: follower network (default tests/data/follower.txtpb)");
+  cmd->add_option("--dds-out", o->dds.out_dir, "dds: folder for the runs' logs");
   cmd->add_option("--repeats", o->repeats, "Repetitions per GA measurement (median reported)");
   cmd->add_option("--population", o->population);
   cmd->add_option("--generations", o->generations);
@@ -170,6 +179,10 @@ void AddBench(CLI::App& app, RunFn* run) {
     *run = [o] {
       if (o->what == "ga" || o->what == "all") BenchGa(std::max(1, o->repeats), !o->no_peer, o->population, o->generations, o->steps);
       if (o->what == "sim" || o->what == "all") BenchSim(o->robots, o->robot_steps);
+      if (o->what == "dds") {
+        if (o->dds.network.empty()) o->dds.network = std::string(SHOAL_SOURCE_DIR) + "/tests/data/follower.txtpb";
+        BenchDds(o->dds);
+      }
       return 0;
     };
   });

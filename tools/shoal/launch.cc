@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -154,12 +155,16 @@ LaunchResult Launch(const LaunchOptions& o) {
   auto stop_deadline = std::chrono::steady_clock::time_point::max();
   while (true) {
     int status = 0;
-    const pid_t pid = waitpid(-1, &status, WNOHANG);
+    struct rusage ru {};
+    const pid_t pid = wait4(-1, &status, WNOHANG, &ru);
     if (pid > 0) {
       for (auto& c : children) {
         if (c.out.pid != pid) continue;
         c.running = false;
         c.out.status = Decode(status);
+        c.out.cpu_seconds = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                            static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) / 1e6;
+        c.out.max_rss_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;
         if (!stopping) {
           if (c.out.name != "world" || c.out.status != 0) {
             res.exit_code = 1;
@@ -204,7 +209,14 @@ LaunchResult Launch(const LaunchOptions& o) {
   sigaction(SIGINT, &old_int, nullptr);
   sigaction(SIGTERM, &old_term, nullptr);
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  for (auto& c : children) res.processes.push_back(c.out);
+  bool signalled = false;
+  for (auto& c : children) {
+    res.processes.push_back(c.out);
+    signalled = signalled || c.out.status >= 128;
+  }
+  // A participant that died by a signal leaves Fast DDS shared memory behind.
+  if (signalled && std::system("fastdds shm clean > /dev/null 2>&1") != 0 && !o.quiet)
+    std::cerr << "launch: 'fastdds shm clean' failed; leftover /dev/shm/fastrtps_* files may remain\n";
   if (std::ifstream in(res.report_path); in) {
     try {
       in >> res.world;

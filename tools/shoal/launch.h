@@ -33,6 +33,8 @@ struct ProcessOutcome {
   int pid = 0;
   int status = 0;              // exit status, or 128 + signal
   bool killed = false;         // had to be SIGKILLed at shutdown
+  double cpu_seconds = 0;      // user + system
+  double max_rss_mb = 0;       // peak resident memory
 };
 
 struct LaunchResult {

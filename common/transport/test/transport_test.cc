@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <set>
 #include <thread>
 
 namespace shoal::transport {
@@ -89,25 +90,52 @@ TEST_P(TransportTest, NestedSequencesArrive) {
   EXPECT_EQ(got.at(0), m);
 }
 
+// Many more robots than Fast DDS's default instance limit (10).
 TEST_P(TransportTest, LateReaderGetsTheLatestSamplePerKey) {
+  constexpr uint32_t kRobots = 40;
   auto writer = pub_->CreateWriter(topics::kController);
-  for (uint64_t v = 1; v <= 3; ++v) {
-    writer.Write(SampleController(1, v));
-    writer.Write(SampleController(2, 10 + v));
-  }
+  for (uint64_t v = 1; v <= 3; ++v)
+    for (uint32_t r = 1; r <= kRobots; ++r) ASSERT_TRUE(writer.Write(SampleController(r, 10 * r + v)));
   auto reader = sub_->CreateReader(topics::kController);
   std::vector<msg::Controller> got;
   ASSERT_TRUE(WaitUntil([&] {
     reader.Take(got);
-    return got.size() >= 2;
+    return got.size() >= kRobots;
   }));
   std::this_thread::sleep_for(100ms);
   reader.Take(got);
-  ASSERT_EQ(got.size(), 2u);
+  ASSERT_EQ(got.size(), kRobots);
   std::map<uint32_t, uint64_t> version;
   for (auto& c : got) version[c.robot_id] = c.version;
-  EXPECT_EQ(version[1], 3u);
-  EXPECT_EQ(version[2], 13u);
+  ASSERT_EQ(version.size(), kRobots);
+  for (uint32_t r = 1; r <= kRobots; ++r) EXPECT_EQ(version[r], 10 * r + 3) << r;
+}
+
+TEST_P(TransportTest, AFilteredReaderGetsOnlyItsRobots) {
+  const RobotFilter mine = RobotFilter::Of({3, 4, 5, 9});
+  EXPECT_EQ(mine.Text(), "3-5,9");
+  EXPECT_EQ(RobotFilter::Parse("3-5,9").ranges, mine.ranges);
+  EXPECT_THROW(RobotFilter::Parse("5-3"), std::invalid_argument);
+  EXPECT_THROW(RobotFilter::Parse("1,x"), std::invalid_argument);
+  auto reader = sub_->CreateReader(topics::kSensor, nullptr, &mine);
+  auto all = sub_->CreateReader(topics::kSensor);
+  auto writer = pub_->CreateWriter(topics::kSensor);
+  ASSERT_TRUE(WaitUntil([&] { return writer.matched() >= 2 && reader.matched() > 0 && all.matched() > 0; }));
+  std::vector<msg::SensorReading> got, every;
+  ASSERT_TRUE(WaitUntil([&] {
+    for (uint32_t r = 0; r < 12; ++r) {
+      msg::SensorReading s;
+      s.robot_id = r;
+      writer.Write(s);
+    }
+    std::this_thread::sleep_for(20ms);
+    reader.Take(got);
+    all.Take(every);
+    std::set<uint32_t> ids;
+    for (auto& s : got) ids.insert(s.robot_id);
+    return ids.size() == 4 && every.size() >= 12;
+  }));
+  for (auto& s : got) EXPECT_TRUE(mine.Accepts(s.robot_id)) << s.robot_id;
 }
 
 TEST_P(TransportTest, SignalWakesAWaiter) {

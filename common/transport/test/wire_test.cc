@@ -2,6 +2,7 @@
 // the backends convert by name and a drift would corrupt samples silently.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <map>
 #include <regex>
@@ -45,6 +46,16 @@ TEST(Wire, FieldListsMatchTheIdl) {
   for (const auto& [name, fields] : mapped) {
     ASSERT_TRUE(idl.contains(name)) << name << " is not in idl/shoal.idl";
     EXPECT_EQ(idl.at(name), fields) << name;
+  }
+}
+
+// The Fast DDS robot filter reads robot_id from the first four payload bytes.
+TEST(Wire, RobotIdComesFirstWhereverItIsTheKey) {
+  for (const auto& [name, fields] : IdlStructs(SHOAL_IDL_FILE)) {
+    const bool has = std::find(fields.begin(), fields.end(), "robot_id") != fields.end();
+    if (has && name != "LearnRequest" && name != "LearnStatus") {
+      EXPECT_EQ(fields.front(), "robot_id") << name;
+    }
   }
 }
 

@@ -1,0 +1,187 @@
+// shoal bench dds: the distributed system's figures, side by side in one run.
+//  (a/b) sensor -> action -> world latency in real time at 50 Hz with N robot
+//        processes, on Fast DDS shared memory, Fast DDS UDP and Cyclone DDS,
+//        beside a raw UDP loopback ping-pong between two processes (the floor);
+//  (c)   lockstep ticks per second with 1, 5 and 20 robot processes, and with
+//        many robots hosted in one process;
+//  (d)   CPU and peak memory per robot process (from wait4).
+// Prints tables; never fails on timing.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+
+#include "tools/shoal/bench_dds.h"
+#include "tools/shoal/launch.h"
+#include "tools/shoal/report.h"
+
+namespace shoal::cli {
+namespace {
+
+struct Lat {
+  double p50 = 0, p99 = 0, max = 0;
+};
+
+Lat Percentiles(std::vector<double> v) {
+  Lat l;
+  if (v.empty()) return l;
+  std::sort(v.begin(), v.end());
+  auto at = [&](double q) { return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5))]; };
+  l.p50 = at(0.5);
+  l.p99 = at(0.99);
+  l.max = v.back();
+  return l;
+}
+
+// Round trips of a 64-byte datagram to an echoing child process over loopback.
+Lat UdpPingPong(int trips) {
+  const int srv = socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  bind(srv, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
+  socklen_t len = sizeof addr;
+  getsockname(srv, reinterpret_cast<sockaddr*>(&addr), &len);
+  const pid_t child = fork();
+  if (child == 0) {
+    char buf[64];
+    sockaddr_in from{};
+    for (int i = 0; i < trips; ++i) {
+      socklen_t fl = sizeof from;
+      const ssize_t n = recvfrom(srv, buf, sizeof buf, 0, reinterpret_cast<sockaddr*>(&from), &fl);
+      if (n > 0) sendto(srv, buf, static_cast<size_t>(n), 0, reinterpret_cast<sockaddr*>(&from), fl);
+    }
+    _exit(0);
+  }
+  const int cli = socket(AF_INET, SOCK_DGRAM, 0);
+  char buf[64] = {};
+  std::vector<double> us;
+  for (int i = 0; i < trips; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    sendto(cli, buf, sizeof buf, 0, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
+    if (recv(cli, buf, sizeof buf, 0) <= 0) break;
+    us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+  }
+  waitpid(child, nullptr, 0);
+  close(cli);
+  close(srv);
+  return Percentiles(us);
+}
+
+struct Row {
+  std::string name;
+  LaunchResult r;
+};
+
+LaunchResult RunOnce(const BenchDdsOptions& o, const std::string& name, int robots, int per_process,
+                     const std::string& clock, double seconds, const std::string& dds, const std::string& transport) {
+  LaunchOptions l;
+  l.network = o.network;
+  l.out_dir = (std::filesystem::path(o.out_dir) / name).string();
+  l.clock = clock;
+  l.dds = dds;
+  l.fast_transport = transport;
+  l.robots_per_process = per_process;
+  l.domain = o.domain;
+  l.quiet = true;
+  char over[256];
+  std::snprintf(over, sizeof over,
+                "formation { kind: LINE robots: %d minutes: %.6f course: \"two_lap\" loop_course: true seed: 1 }",
+                robots, seconds / 60.0);
+  l.overrides = over;
+  std::cerr << "bench dds: " << name << " (" << robots - 1 << " followers, " << clock << ", " << seconds
+            << " s simulated)...\n";
+  return Launch(l);
+}
+
+// CPU and memory of the robot processes of a run.
+std::pair<double, double> RobotCost(const LaunchResult& r) {
+  double cpu = 0, rss = 0;
+  int n = 0;
+  for (const auto& p : r.processes)
+    if (p.name.rfind("robot", 0) == 0) {
+      cpu += p.cpu_seconds;
+      rss += p.max_rss_mb;
+      ++n;
+    }
+  return n ? std::pair{cpu / n, rss / n} : std::pair{0.0, 0.0};
+}
+
+double ProcessCpu(const LaunchResult& r, const std::string& name) {
+  for (const auto& p : r.processes)
+    if (p.name == name) return p.cpu_seconds;
+  return 0;
+}
+
+}  // namespace
+
+void BenchDds(const BenchDdsOptions& o) {
+  std::cout << "machine: " << std::thread::hardware_concurrency() << " cores; real time at 50 Hz; latency = world "
+            << "publishes a reading -> the robot's action for it is back in the world\n\n";
+  // (a) + (b) + (d)
+  std::vector<std::vector<std::string>> rows = {{"transport", "robot procs", "ticks", "missed ticks (late)", "late arrivals",
+                                                 "missing", "p50 [us]", "p99 [us]", "max [us]", "robot CPU [% core]",
+                                                 "robot RSS [MB]", "world CPU [% core]"}};
+  struct Cfg {
+    std::string name, dds, transport;
+  };
+  const std::vector<Cfg> cfgs = {{"fastdds-shm", "fastdds", "shm"}, {"fastdds-udp", "fastdds", "udp"},
+                                 {"cyclonedds", "cyclonedds", ""}};
+  for (const auto& c : cfgs) {
+    const LaunchResult r = RunOnce(o, "rt-" + c.name, o.robots + 1, 1, "real-time", o.seconds, c.dds, c.transport);
+    if (!r.world.is_object()) {
+      rows.push_back({c.name, "failed: " + r.error});
+      continue;
+    }
+    const auto& w = r.world;
+    const auto [cpu, rss] = RobotCost(r);
+    const double wall = w["wall_seconds"].get<double>();
+    rows.push_back({c.name, std::to_string(o.robots), std::to_string(w["ticks"].get<uint64_t>()),
+                    std::to_string(w["late_actions"].get<uint64_t>()), std::to_string(w["late_arrivals"].get<uint64_t>()),
+                    std::to_string(w["missing_actions"].get<uint64_t>()), Fixed(w["latency_us"]["p50"], 0),
+                    Fixed(w["latency_us"]["p99"], 0), Fixed(w["latency_us"]["max"], 0), Fixed(100 * cpu / wall, 1),
+                    Fixed(rss, 1), Fixed(100 * ProcessCpu(r, "world") / wall, 1)});
+  }
+  const Lat udp = UdpPingPong(20000);
+  rows.push_back({"raw UDP ping-pong (floor)", "1", "20000 trips", "-", "-", "-", Fixed(udp.p50, 0), Fixed(udp.p99, 0),
+                  Fixed(udp.max, 0), "-", "-", "-"});
+  PrintTable(rows);
+  std::cout << "(missed ticks: robot-ticks stepped with the previous action because the new one was late; "
+               "robot CPU is per robot process, over the whole run)\n\n";
+
+  // (c)
+  std::vector<std::vector<std::string>> lock = {{"setup", "robots", "robot procs", "ticks", "ticks/s", "robot-ticks/s",
+                                                 "p50 [us]", "p99 [us]", "robot CPU [s/proc]", "robot RSS [MB/proc]"}};
+  for (int procs : o.lockstep_procs) {
+    const LaunchResult r = RunOnce(o, "lock-" + std::to_string(procs), procs + 1, 1, "lockstep", o.lockstep_seconds,
+                                   "fastdds", "");
+    if (!r.world.is_object()) continue;
+    const auto& w = r.world;
+    const auto [cpu, rss] = RobotCost(r);
+    const double tps = w["ticks_per_second"].get<double>();
+    lock.push_back({"1 robot per process", std::to_string(procs), std::to_string(procs), std::to_string(w["ticks"].get<uint64_t>()),
+                    Fixed(tps, 0), Fixed(tps * procs, 0), Fixed(w["latency_us"]["p50"], 0), Fixed(w["latency_us"]["p99"], 0),
+                    Fixed(cpu, 2), Fixed(rss, 1)});
+  }
+  if (o.hosted > 0) {
+    const LaunchResult r = RunOnce(o, "lock-hosted", o.hosted + 1, o.hosted, "lockstep", o.hosted_seconds, "fastdds", "");
+    if (r.world.is_object()) {
+      const auto& w = r.world;
+      const auto [cpu, rss] = RobotCost(r);
+      const double tps = w["ticks_per_second"].get<double>();
+      lock.push_back({"hosted in one process", std::to_string(o.hosted), "1", std::to_string(w["ticks"].get<uint64_t>()),
+                      Fixed(tps, 1), Fixed(tps * o.hosted, 0), Fixed(w["latency_us"]["p50"], 0),
+                      Fixed(w["latency_us"]["p99"], 0), Fixed(cpu, 2), Fixed(rss, 1)});
+    }
+  }
+  PrintTable(lock);
+  std::cout << "(lockstep on Fast DDS, default transports; latency here is the same round trip, measured per robot)\n";
+}
+
+}  // namespace shoal::cli

@@ -1,0 +1,22 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace shoal::cli {
+
+struct BenchDdsOptions {
+  std::string network;
+  std::string out_dir = "reports/bench-dds";
+  int robots = 20;               // followers, one process each, for the real-time table
+  double seconds = 300;          // real-time run length
+  std::vector<int> lockstep_procs = {1, 5, 20};
+  double lockstep_seconds = 60;  // simulated
+  int hosted = 1000;             // robots in one process (0: skip)
+  double hosted_seconds = 10;    // simulated
+  int domain = 60;
+};
+
+void BenchDds(const BenchDdsOptions& o);
+
+}  // namespace shoal::cli
