@@ -10,6 +10,7 @@
 #include "common/control/network_controller.h"
 #include "common/nn/network_file.h"
 #include "tools/shoal/commands.h"
+#include "tools/shoal/launch.h"
 #include "tools/shoal/report.h"
 
 namespace shoal::cli {
@@ -202,9 +203,10 @@ void AddFormation(CLI::App& app, RunFn* run) {
 }
 
 void AddDemo(CLI::App& app, RunFn* run) {
-  auto* cmd = app.add_subcommand("demo", "The main job on the built-in scenario: grow a follower, then lead a 10-robot line with it");
+  auto* cmd = app.add_subcommand(
+      "demo", "The main job on the built-in scenario: grow a follower, then lead a line with it as separate DDS processes");
   struct Opts {
-    std::string out = "reports/demo", config;
+    std::string out = "reports/demo", config, dds;
     bool no_plot = false;
     int threads = -1;
   };
@@ -212,33 +214,58 @@ void AddDemo(CLI::App& app, RunFn* run) {
   cmd->add_option("-o,--out", o->out, "Report folder");
   cmd->add_option("--config", o->config, "Scenario file instead of the built-in one");
   cmd->add_option("--threads", o->threads, "Fitness threads (0 = all cores)");
+  cmd->add_option("--dds", o->dds, "fastdds or cyclonedds for the distributed run (default: $SHOAL_DDS, else the build's)");
   cmd->add_flag("--no-plot", o->no_plot, "Skip the PNG plots");
   cmd->callback([o, run] {
     *run = [o] {
       LoadedScenario s = LoadScenario(o->config);
       const std::string name = s.msg.name().empty() ? "scenario" : s.msg.name();
       std::cout << "shoal demo: scenario '" << name << "' (" << s.source->path() << ")\n"
-                << "1/2 growing a follower network with the elite GA (population " << s.msg.train().ga().population()
+                << "1/3 growing a follower network with the elite GA (population " << s.msg.train().ga().population()
                 << ", " << s.msg.train().ga().generations() << " generations)...\n";
       TrainOutcome t = RunTrainSessions(s.msg.train(), s.source->Nested(s.msg, "train"), o->out, "", o->threads,
                                         !o->no_plot, false);
       std::cout << "    done in " << Fixed(t.wall_seconds, 2) << " s: best follower keeps " << Fixed(t.validation, 2)
                 << " m from a randomly driven leader (mean over 50 fresh tests)\n";
       const auto& f = s.msg.formation();
-      std::cout << "2/2 " << (f.kind() == proto::TREE ? "tree" : "line") << " of " << f.robots() << " robots for "
-                << f.minutes() << " simulated minutes, grown network vs classic logic...\n";
+      const bool lockstep = s.msg.distributed().clock() == proto::LOCKSTEP;
+      std::cout << "2/3 " << (f.kind() == proto::TREE ? "tree" : "line") << " of " << f.robots() << " robots for "
+                << f.minutes() << " simulated minutes as separate processes: world, console (autopilot, pushes the "
+                << "network) and " << f.robots() - 1 << " robots, " << (lockstep ? "lockstep" : "real time") << "...\n";
+      LaunchOptions l;
+      l.scenario = o->config;
+      l.network = t.network_path;
+      l.out_dir = (std::filesystem::path(o->out) / "distributed").string();
+      l.dds = o->dds;
+      l.quiet = true;
+      const LaunchResult dist = Launch(l);
+      PrintLaunchSummary(dist);
+      std::cout << "3/3 the same formation in one process, grown network vs classic logic...\n";
       auto net = std::make_shared<const nn::Network>(t.network);
       const auto runs = RunFormations(f, s.source->Nested(s.msg, "formation"),
                                       {{"network", net, t.network_path}, {"classic", nullptr, ""}});
       Report(f, runs, o->out, !o->no_plot, false, f.sim().dt_s());
-      std::cout << "reports in " << o->out << "/: train.json train.png network.pb network.txt formation.json "
-                << "formation_distance.png formation_paths.png\n";
-      if (runs[0].result.lost_leader_events != 0) {
-        std::cout << "demo: the grown network lost its leader " << runs[0].result.lost_leader_events
-                  << " time(s); exit status 1\n";
+      int status = 0;
+      if (dist.exit_code != 0 || !dist.world.is_object()) {
+        std::cout << "demo: the distributed run failed: " << dist.error << "; exit status 1\n";
         return 1;
       }
-      return 0;
+      const double dmean = dist.world["mean_distance_m"].get<double>();
+      if (lockstep) {
+        const bool same = dmean == runs[0].result.mean_distance &&
+                          dist.world["lost_leader_events"].get<int>() == runs[0].result.lost_leader_events;
+        std::cout << "distributed lockstep run " << (same ? "reproduces" : "DIFFERS FROM") << " the in-process run (mean "
+                  << Fixed(dmean, 6) << " vs " << Fixed(runs[0].result.mean_distance, 6) << " m)\n";
+        if (!same) status = 1;
+      }
+      std::cout << "reports in " << o->out << "/: train.json train.png network.pb formation.json formation_*.png "
+                << "distributed/{world.json,scenario.txtpb,*.log}\n";
+      if (dist.world["lost_leader_events"].get<int>() != 0) {
+        std::cout << "demo: the grown network lost its leader " << dist.world["lost_leader_events"].get<int>()
+                  << " time(s) in the distributed run; exit status 1\n";
+        status = 1;
+      }
+      return status;
     };
   });
 }

@@ -47,5 +47,7 @@ struct LaunchResult {
 };
 
 LaunchResult Launch(const LaunchOptions& options);
+// The world's figures as a table, and which processes failed.
+void PrintLaunchSummary(const LaunchResult& r);
 
 }  // namespace shoal::cli
