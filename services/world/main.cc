@@ -33,6 +33,8 @@ int main(int argc, char** argv) {
     if (o.robot_timeout_s <= 0) dsrc.Fail(d, "robot_timeout_s", "robot_timeout_s: expected > 0");
     if (o.resend_s <= 0) dsrc.Fail(d, "resend_s", "resend_s: expected > 0");
     if (o.start_timeout_s <= 0) dsrc.Fail(d, "start_timeout_s", "start_timeout_s: expected > 0");
+    if (d.pose_every_ticks() == 0) dsrc.Fail(d, "pose_every_ticks", "pose_every_ticks = 0: expected >= 1");
+    o.pose_every_ticks = d.pose_every_ticks();
     if (dds.domain == 0) dds.domain = d.domain();
     o.trace_path = trace;
     o.report_path = report;

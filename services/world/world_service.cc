@@ -219,7 +219,9 @@ class WorldRunner {
   void PublishAll(uint64_t k) {
     published_ns_[k % kPublishRing] = MonotonicNs();
     const int64_t stamp = service::NowNs();
-    for (int i = 0; i < n_; ++i) PublishPose(i, k);
+    PublishPose(0, k);
+    if (k % o_.pose_every_ticks == 0)
+      for (int i = 1; i < n_; ++i) PublishPose(i, k);
     for (int i = 1; i < n_; ++i) {
       readings_[i].stamp_ns = stamp;
       sensor_w_.Write(readings_[i]);

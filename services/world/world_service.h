@@ -32,6 +32,7 @@ struct WorldOptions {
   double resend_s = 0.2;
   double start_timeout_s = 60.0;
   uint32_t world_id = 0;
+  uint32_t pose_every_ticks = 5;  // followers' poses; the console pilots from the leader's, sent every tick
   std::string trace_path;      // poses after every tick (formation::AppendTrace)
   std::string report_path;     // JSON summary
   bool quiet = false;
