@@ -1,6 +1,10 @@
 #include "services/common/service.h"
 
+#include <sched.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <atomic>
 #include <csignal>
@@ -14,9 +18,20 @@ void AddDdsOptions(CLI::App& app, DdsOptions* o) {
   app.add_option("--dds", o->dds, "DDS implementation: fastdds or cyclonedds (default: $SHOAL_DDS, else the build's)");
   app.add_option("--domain", o->domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--fastdds-transport", o->fast_transport, "Fast DDS transports: default (shared memory + UDP), udp, shm");
+  app.add_option("--rt-priority", o->rt_priority,
+                 "Run under SCHED_FIFO at this priority (1-99; needs root or CAP_SYS_NICE), the middleware's threads too")
+      ->check(CLI::Range(0, 99));
 }
 
 std::unique_ptr<transport::Participant> MakeParticipant(const DdsOptions& o, const std::string& name) {
+  if (o.rt_priority > 0) {
+    // Before the participant exists, so that every thread it starts inherits the policy.
+    sched_param sp{};
+    sp.sched_priority = o.rt_priority;
+    if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0)
+      throw std::runtime_error("--rt-priority " + std::to_string(o.rt_priority) + ": " + std::strerror(errno) +
+                               " (SCHED_FIFO needs root or CAP_SYS_NICE)");
+  }
   transport::ParticipantOptions p;
   p.backend = o.dds.empty() ? transport::DefaultBackend() : transport::ParseBackend(o.dds);
   p.domain = o.domain;

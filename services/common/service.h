@@ -20,6 +20,7 @@ struct DdsOptions {
   std::string dds;                 // empty: $SHOAL_DDS or the build default
   int domain = 0;
   std::string fast_transport = "default";
+  int rt_priority = 0;             // > 0: SCHED_FIFO at this priority (needs CAP_SYS_NICE)
 };
 void AddDdsOptions(CLI::App& app, DdsOptions* o);
 // Throws std::invalid_argument / std::runtime_error with a one-line reason.

@@ -219,13 +219,14 @@ class WorldRunner {
   void PublishAll(uint64_t k) {
     published_ns_[k % kPublishRing] = MonotonicNs();
     const int64_t stamp = service::NowNs();
-    PublishPose(0, k);
-    if (k % o_.pose_every_ticks == 0)
-      for (int i = 1; i < n_; ++i) PublishPose(i, k);
+    // Readings first: they start the robots' work; poses are for watchers.
     for (int i = 1; i < n_; ++i) {
       readings_[i].stamp_ns = stamp;
       sensor_w_.Write(readings_[i]);
     }
+    PublishPose(0, k);
+    if (k % o_.pose_every_ticks == 0)
+      for (int i = 1; i < n_; ++i) PublishPose(i, k);
   }
 
   void PublishPose(int i, uint64_t k) {

@@ -168,6 +168,8 @@ void AddBench(CLI::App& app, RunFn* run) {
   cmd->add_option("--dds-hosted", o->dds.hosted, "dds: robots hosted in one process (0 skips)");
   cmd->add_option("--dds-network", o->dds.network, "dds: follower network (default tests/data/follower.txtpb)");
   cmd->add_option("--dds-out", o->dds.out_dir, "dds: folder for the runs' logs");
+  cmd->add_option("--dds-rt-priority", o->dds.rt_priority,
+                  "dds: also run the real-time table under SCHED_FIFO at this priority (needs root)");
   cmd->add_option("--repeats", o->repeats, "Repetitions per GA measurement (median reported)");
   cmd->add_option("--population", o->population);
   cmd->add_option("--generations", o->generations);

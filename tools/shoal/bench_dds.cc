@@ -16,6 +16,7 @@
 #include <chrono>
 #include <filesystem>
 #include <iostream>
+#include <thread>
 
 #include "tools/shoal/bench_dds.h"
 #include "tools/shoal/launch.h"
@@ -74,14 +75,31 @@ Lat UdpPingPong(int trips) {
   return Percentiles(us);
 }
 
+// How late a bare loop wakes for 20 ms deadlines on this machine: the floor
+// under any real-time tick, whatever the middleware.
+std::pair<Lat, int> TimerFloor(int ticks) {
+  using namespace std::chrono;
+  std::vector<double> late;
+  const auto t0 = steady_clock::now();
+  for (int k = 1; k <= ticks; ++k) {
+    const auto deadline = t0 + milliseconds(20 * k);
+    std::this_thread::sleep_until(deadline);
+    late.push_back(duration<double, std::micro>(steady_clock::now() - deadline).count());
+  }
+  const int missed = static_cast<int>(std::count_if(late.begin(), late.end(), [](double us) { return us > 20000; }));
+  return {Percentiles(late), missed};
+}
+
 struct Row {
   std::string name;
   LaunchResult r;
 };
 
 LaunchResult RunOnce(const BenchDdsOptions& o, const std::string& name, int robots, int per_process,
-                     const std::string& clock, double seconds, const std::string& dds, const std::string& transport) {
+                     const std::string& clock, double seconds, const std::string& dds, const std::string& transport,
+                     int rt_priority = 0) {
   LaunchOptions l;
+  l.rt_priority = rt_priority;
   l.network = o.network;
   l.out_dir = (std::filesystem::path(o.out_dir) / name).string();
   l.clock = clock;
@@ -130,11 +148,18 @@ void BenchDds(const BenchDdsOptions& o) {
                                                  "robot RSS [MB]", "world CPU [% core]"}};
   struct Cfg {
     std::string name, dds, transport;
+    int rt = 0;
   };
-  const std::vector<Cfg> cfgs = {{"fastdds-shm", "fastdds", "shm"}, {"fastdds-udp", "fastdds", "udp"},
-                                 {"cyclonedds", "cyclonedds", ""}};
+  std::vector<Cfg> cfgs = {{"fastdds-shm", "fastdds", "shm"}, {"fastdds-udp", "fastdds", "udp"},
+                           {"cyclonedds", "cyclonedds", ""}};
+  if (o.rt_priority > 0) {
+    cfgs.push_back({"fastdds-shm SCHED_FIFO", "fastdds", "shm", o.rt_priority});
+    cfgs.push_back({"cyclonedds SCHED_FIFO", "cyclonedds", "", o.rt_priority});
+  }
   for (const auto& c : cfgs) {
-    const LaunchResult r = RunOnce(o, "rt-" + c.name, o.robots + 1, 1, "real-time", o.seconds, c.dds, c.transport);
+    std::string dir = "rt-" + c.name;
+    std::replace(dir.begin(), dir.end(), ' ', '-');
+    const LaunchResult r = RunOnce(o, dir, o.robots + 1, 1, "real-time", o.seconds, c.dds, c.transport, c.rt);
     if (!r.world.is_object()) {
       rows.push_back({c.name, "failed: " + r.error});
       continue;
@@ -148,6 +173,9 @@ void BenchDds(const BenchDdsOptions& o) {
                     Fixed(w["latency_us"]["p99"], 0), Fixed(w["latency_us"]["max"], 0), Fixed(100 * cpu / wall, 1),
                     Fixed(rss, 1), Fixed(100 * ProcessCpu(r, "world") / wall, 1)});
   }
+  const auto [timer, timer_missed] = TimerFloor(1500);
+  rows.push_back({"bare 20 ms sleep loop (wake-up lateness)", "0", "1500", std::to_string(timer_missed) + " (>20 ms late)",
+                  "-", "-", Fixed(timer.p50, 0), Fixed(timer.p99, 0), Fixed(timer.max, 0), "-", "-", "-"});
   const Lat udp = UdpPingPong(20000);
   rows.push_back({"raw UDP ping-pong (floor)", "1", "20000 trips", "-", "-", "-", Fixed(udp.p50, 0), Fixed(udp.p99, 0),
                   Fixed(udp.max, 0), "-", "-", "-"});

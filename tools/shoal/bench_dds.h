@@ -15,6 +15,7 @@ struct BenchDdsOptions {
   int hosted = 1000;             // robots in one process (0: skip)
   double hosted_seconds = 10;    // simulated
   int domain = 60;
+  int rt_priority = 0;           // > 0: also measure the real-time runs under SCHED_FIFO
 };
 
 void BenchDds(const BenchDdsOptions& o);

@@ -107,6 +107,7 @@ LaunchResult Launch(const LaunchOptions& o) {
     if (!d.empty()) a.insert(a.end(), {"--dds", d});
     if (!o.fast_transport.empty()) a.insert(a.end(), {"--fastdds-transport", o.fast_transport});
     a.insert(a.end(), {"--domain", std::to_string(s.msg.distributed().domain())});
+    if (o.rt_priority > 0) a.insert(a.end(), {"--rt-priority", std::to_string(o.rt_priority)});
     return a;
   };
   auto log = [&](const std::string& name) { return (fs::path(o.out_dir) / (name + ".log")).string(); };

@@ -23,6 +23,7 @@ struct LaunchOptions {
   std::string robot_controller = "none";  // before a network arrives: none or classic
   int robots_per_process = 0;  // 0: the scenario's
   int domain = -1;             // -1: the scenario's
+  int rt_priority = 0;         // > 0: every process under SCHED_FIFO
   bool trace = false;          // the world writes OUT/world.trace
   bool keyboard = false;       // the console runs in this terminal
   bool quiet = false;

@@ -45,6 +45,7 @@ void AddLaunch(CLI::App& app, RunFn* run) {
       ->check(CLI::IsMember({"none", "classic"}));
   cmd->add_option("--robots-per-process", o->robots_per_process, "Robots hosted by each robot process");
   cmd->add_option("--domain", o->domain, "DDS domain id (default: the scenario's)");
+  cmd->add_option("--rt-priority", o->rt_priority, "Every process under SCHED_FIFO at this priority (needs root)");
   cmd->add_flag("--trace", o->trace, "The world writes every pose of every tick to OUT/world.trace");
   cmd->add_flag("--keyboard", o->keyboard, "Pilot the leader from this terminal instead of the autopilot");
   cmd->add_option("-o,--out", o->out_dir, "Folder for logs, the scenario used and world.json");
