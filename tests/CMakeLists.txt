@@ -14,6 +14,8 @@ add_test(NAME integration_lockstep_robots_on_cyclonedds_world_on_fastdds
 add_test(NAME integration_realtime_hold COMMAND ${IT}/realtime_hold_test.sh ${PROJECT_BINARY_DIR})
 add_test(NAME integration_robot_restart COMMAND ${IT}/robot_restart_test.sh ${PROJECT_BINARY_DIR})
 add_test(NAME integration_faults COMMAND ${IT}/faults_test.sh ${PROJECT_BINARY_DIR})
+add_test(NAME integration_console_keyboard COMMAND ${IT}/console_keyboard_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(integration_console_keyboard PROPERTIES SKIP_RETURN_CODE 77 LABELS "integration" TIMEOUT 120)
 add_test(NAME integration_several_hosts_netns COMMAND ${IT}/netns_test.sh ${PROJECT_BINARY_DIR})
 # Exit 77: not root, so no network namespaces; ctest reports it as skipped.
 set_tests_properties(integration_several_hosts_netns PROPERTIES SKIP_RETURN_CODE 77 LABELS "integration"
