@@ -62,7 +62,12 @@ class Signal {
   void Notify() {
     if (handler_) {
       std::lock_guard lock(handler_mu_);  // one call at a time, whatever thread delivers
-      handler_();
+      try {
+        handler_();
+      } catch (...) {
+        // The middleware's thread must not unwind (Cyclone's are C frames);
+        // handlers report their own errors, this only keeps the process up.
+      }
       return;
     }
     {

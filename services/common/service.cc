@@ -107,6 +107,8 @@ std::vector<uint32_t> ParseIds(const std::string& text) {
       hi = number(pos);
       if (hi < lo) throw bad("range " + std::to_string(lo) + "-" + std::to_string(hi) + " is reversed");
     }
+    if (hi - lo >= 100000 || ids.size() + (hi - lo) >= 100000)
+      throw bad("more than 100000 robots in one process");
     for (uint32_t i = lo; i <= hi; ++i) ids.push_back(i);
     if (pos < text.size()) {
       if (text[pos] != ',') throw bad("expected ids like 3, 1-99 or 1-4,7");

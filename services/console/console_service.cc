@@ -141,6 +141,10 @@ class Console {
       leader_w_.Write(last_);  // the world asks again
       return;
     }
+    if (answered_ && p.tick + 50 < last_.tick) {  // a new world started from tick 0
+      answered_ = false;
+      if (!o_.quiet && !o_.keyboard) Log("console", "a new world started; piloting from tick " + std::to_string(p.tick));
+    }
     if (answered_ && p.tick < last_.tick) return;
     const sim::RobotState self{{p.x, p.y}, p.heading, p.speed};
     sim::Action a;

@@ -46,6 +46,9 @@ struct Robot {
   explicit Robot(size_t memory_length) : memory(memory_length) {}
 };
 
+// A reading this many ticks behind the last one answered comes from a new world.
+constexpr uint64_t kNewWorldTicks = 50;
+
 class RobotHost {
  public:
   RobotHost(const RobotOptions& o, transport::Participant& dds)
@@ -105,8 +108,8 @@ class RobotHost {
         last_status = now;
       }
     }
-    acting_ = false;
     std::lock_guard lock(mu_);
+    acting_ = false;
     for (auto& r : robots_) {
       r->message = "shut down";
       PublishStatus(*r);
@@ -115,10 +118,15 @@ class RobotHost {
   }
 
   void OnSensorData() {
-    if (!acting_) return;  // still checking for a twin, or shutting down: the main loop drains later
     std::lock_guard lock(mu_);
+    if (!acting_) return;  // still checking for a twin, or shut down (checked under the lock: see Run)
     const int64_t now = MonotonicNs();
-    sensor_r_.ForEach([&](const msg::SensorReading& s) { OnReading(s, now); });
+    try {
+      sensor_r_.ForEach([&](const msg::SensorReading& s) { OnReading(s, now); });
+    } catch (const std::exception& e) {
+      // This runs on the middleware's thread: an escaping exception would end the process.
+      Log(Who(), std::string("error answering a reading: ") + e.what());
+    }
   }
 
  private:
@@ -219,7 +227,15 @@ class RobotHost {
       action_w_.Write(r->last_action);  // the world did not hear us: same answer again
       return;
     }
-    if (r->answered && s.tick < r->answered_tick) return;  // stale
+    // Far behind what we answered: a new world started from tick 0. Otherwise stale.
+    if (r->answered && s.tick + kNewWorldTicks < r->answered_tick) {
+      r->answered = false;
+      r->message = "a new world started (tick " + std::to_string(s.tick) + " after " +
+                   std::to_string(r->answered_tick) + ")";
+      Log(r->who, r->message);
+      if (r->controller) r->controller->Reset();
+    }
+    if (r->answered && s.tick < r->answered_tick) return;
     r->last_reading = now;
     if (r->world_lost) {
       r->world_lost = false;

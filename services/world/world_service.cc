@@ -151,8 +151,9 @@ class WorldRunner {
   void LogGone(int i) {
     Follower& f = followers_[i];
     if (f.gone_logged) return;
-    Log("world", "robot " + std::to_string(i) + " is gone (no status for " + Fixed(o_.robot_timeout_s) +
-                     " s); it stands still until it rejoins");
+    const std::string why = f.ready ? "no status for " + Fixed(o_.robot_timeout_s) + " s"
+                                    : "it reports no controller or no assignment";
+    Log("world", "robot " + std::to_string(i) + " is gone (" + why + "); it stands still until it rejoins");
     f.gone_logged = true;
   }
 

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Process-level faults: a second process claiming a running robot's id, the
-# world disappearing under running robots, a malformed scenario file.
+# world disappearing under running robots (and a new one taking over), a
+# malformed scenario file.
 . "$(dirname "$0")/lib.sh"
 S=$WORK/two.txtpb
 cat > "$S" <<'SCEN'
@@ -31,6 +32,13 @@ kill -KILL "$W"
 wait "$W" 2>/dev/null || true
 wait_for_log "$WORK/robot2.log" 5 "world lost: no sensor reading for" || fail "robot 2 did not notice the world was gone"
 kill -0 "$R2" || fail "robot 2 died with the world"
+# A new world starts from tick 0: the running robot and console take it up.
+"$BUILD/shoal-world" "${common[@]}" > "$WORK/world2.log" 2>&1 & PIDS+=($!); W2=$!
+wait_for_log "$WORK/world2.log" 20 "running" || fail "the second world never started"
+wait_for_log "$WORK/robot2.log" 10 "a new world started" || fail "robot 2 did not take up the new world"
+wait_for_log "$WORK/robot2.log" 10 "world back at tick" || fail "robot 2 did not answer the new world"
+kill -INT "$W2"
+wait "$W2" 2>/dev/null || true
 kill -INT "$R2"
 for ((i = 0; i < 50; i++)); do kill -0 "$R2" 2>/dev/null || break; sleep 0.1; done
 kill -0 "$R2" 2>/dev/null && fail "robot 2 did not stop within 5 s of SIGINT"
@@ -53,4 +61,4 @@ done
 printf 'formation { robots: 3 \n' > "$WORK/broken.txtpb"
 set +e; "$BUILD/shoal-world" --scenario "$WORK/broken.txtpb" > "$WORK/broken.out" 2>&1; rc=$?; set -e
 [ $rc -ne 0 ] && grep -q "broken.txtpb:2" "$WORK/broken.out" || fail "truncated scenario: $(cat "$WORK/broken.out")"
-echo "ok: duplicate id refused; world loss stops robots; malformed scenarios refused ($(cat "$WORK/bad-shoal-world.out"))"
+echo "ok: duplicate id refused; world loss stops robots, a new world is taken up; malformed scenarios refused ($(cat "$WORK/bad-shoal-world.out"))"

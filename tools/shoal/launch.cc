@@ -167,7 +167,9 @@ LaunchResult Launch(const LaunchOptions& o) {
                             static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) / 1e6;
         c.out.max_rss_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;
         if (!stopping) {
-          if (c.out.name != "world" || c.out.status != 0) {
+          // Quitting the keyboard console ('q') ends the run; it is not a failure.
+          const bool console_quit = o.keyboard && c.out.name == "console" && c.out.status == 0;
+          if (!console_quit && (c.out.name != "world" || c.out.status != 0)) {
             res.exit_code = 1;
             res.error = c.out.name + " (pid " + std::to_string(pid) + ") exited with status " +
                         std::to_string(c.out.status) + " before the run ended; see " +
