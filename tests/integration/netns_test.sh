@@ -25,6 +25,8 @@ netns_cleanup() {
   cleanup
 }
 trap netns_cleanup EXIT
+ip netns add "probe$TAG" 2>/dev/null || skip "cannot create network namespaces here (ip netns add failed)"
+ip netns del "probe$TAG"
 ip link add "$BR" type bridge 2>/dev/null || skip "cannot create a bridge (no permission for network devices here)"
 ip link set "$BR" up
 HOSTS=(world console robot1 robot2 robot3 ds)
