@@ -271,7 +271,9 @@ class FastParticipant final : public Participant {
     if (const char* file = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE"); file != nullptr && *file != '\0') {
       if (!std::filesystem::exists(file))
         throw std::runtime_error(std::string("FASTRTPS_DEFAULT_PROFILES_FILE = ") + file + ": no such file");
-      if (factory->load_profiles() != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
+      // load_profiles() reports success even when the automatic load of this
+      // file failed to parse; loading it by name returns the parser's verdict.
+      if (factory->load_XML_profiles_file(file) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
         throw std::runtime_error(std::string("FASTRTPS_DEFAULT_PROFILES_FILE = ") + file +
                                  ": not a valid Fast DDS profile file");
     }

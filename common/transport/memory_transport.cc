@@ -14,10 +14,6 @@
 namespace shoal::transport {
 namespace {
 
-struct Endpoint {
-  virtual ~Endpoint() = default;
-};
-
 struct TopicState {
   msg::TypeId type;
   std::vector<class MemReaderBase*> readers;

@@ -50,6 +50,30 @@ msg::SensorReading Reading(uint32_t robot, uint64_t tick, double left = 0.2, dou
   return s;
 }
 
+// The test's side of a robot process: what the console and the world publish
+// to it, and what they read back.
+struct Peer {
+  explicit Peer(int domain)
+      : p(Memory(domain)),
+        formation(p->CreateWriter(topics::kFormation)),
+        controllers(p->CreateWriter(topics::kController)),
+        sensors(p->CreateWriter(topics::kSensor)),
+        actions(p->CreateReader(topics::kAction)),
+        status(p->CreateReader(topics::kRobotStatus)) {}
+  void Assign(uint32_t robot, int32_t leader) {
+    msg::FormationAssignment a;
+    a.robot_id = robot;
+    a.leader_id = leader;
+    formation.Write(a);
+  }
+  std::unique_ptr<transport::Participant> p;
+  transport::Writer<msg::FormationAssignment> formation;
+  transport::Writer<msg::Controller> controllers;
+  transport::Writer<msg::SensorReading> sensors;
+  transport::Reader<msg::ActionCommand> actions;
+  transport::Reader<msg::RobotStatus> status;
+};
+
 class RobotServiceTest : public ::testing::Test {
  protected:
   void SetUp() override { service::RequestStop(false); }
@@ -86,28 +110,20 @@ class RobotServiceTest : public ::testing::Test {
 };
 
 TEST_F(RobotServiceTest, RefusesControllersThatDoNotFitAndKeepsItsOwn) {
-  auto t = Memory(1);
-  auto formation = t->CreateWriter(topics::kFormation);
-  auto controllers = t->CreateWriter(topics::kController);
-  auto sensors = t->CreateWriter(topics::kSensor);
-  auto actions = t->CreateReader(topics::kAction);
-  auto status = t->CreateReader(topics::kRobotStatus);
+  Peer t(1);
   robot::RobotOptions o;
   o.ids = {3};
   Start(o, 1);
-  msg::FormationAssignment a;
-  a.robot_id = 3;
-  a.leader_id = 2;
-  formation.Write(a);
-  controllers.Write(Net(3, 1));
+  t.Assign(3, 2);
+  t.controllers.Write(Net(3, 1));
   msg::RobotStatus s;
-  ASSERT_TRUE(StatusWhere(status, 3, [](auto& s) { return s.controller_version == 1 && s.has_assignment; }, &s));
+  ASSERT_TRUE(StatusWhere(t.status, 3, [](auto& s) { return s.controller_version == 1 && s.has_assignment; }, &s));
 
   nn::NetworkShape history3;
   history3.inputs = 6;
   history3.history = 3;
-  controllers.Write(Net(3, 2, history3));
-  ASSERT_TRUE(StatusWhere(status, 3, [](auto& s) { return s.refused_controllers == 1; }, &s));
+  t.controllers.Write(Net(3, 2, history3));
+  ASSERT_TRUE(StatusWhere(t.status, 3, [](auto& s) { return s.refused_controllers == 1; }, &s));
   EXPECT_EQ(s.controller_version, 1u);
   EXPECT_NE(s.message.find("refused controller v2: shape 6 in/3 history/2 out does not match"), std::string::npos)
       << s.message;
@@ -115,54 +131,46 @@ TEST_F(RobotServiceTest, RefusesControllersThatDoNotFitAndKeepsItsOwn) {
 
   msg::Controller nan = Net(3, 3);
   nan.weights[2] = std::nan("");
-  controllers.Write(nan);
-  ASSERT_TRUE(StatusWhere(status, 3, [](auto& s) { return s.refused_controllers == 2; }, &s));
+  t.controllers.Write(nan);
+  ASSERT_TRUE(StatusWhere(t.status, 3, [](auto& s) { return s.refused_controllers == 2; }, &s));
   EXPECT_EQ(s.controller_version, 1u);
 
   nn::NetworkShape wta;
   wta.outputs = 3;
   wta.output_kind = nn::OutputKind::kWinnerTakeAll;
-  controllers.Write(Net(3, 4, wta));
-  ASSERT_TRUE(StatusWhere(status, 3, [](auto& s) { return s.refused_controllers == 3; }, &s));
+  t.controllers.Write(Net(3, 4, wta));
+  ASSERT_TRUE(StatusWhere(t.status, 3, [](auto& s) { return s.refused_controllers == 3; }, &s));
   EXPECT_NE(s.message.find("refused controller v4"), std::string::npos) << s.message;
 
   // Still driving with v1.
-  sensors.Write(Reading(3, 0));
+  t.sensors.Write(Reading(3, 0));
   std::vector<msg::ActionCommand> got;
-  ASSERT_TRUE(WaitUntil([&] { return actions.Take(got) > 0 || !got.empty(); }));
+  ASSERT_TRUE(WaitUntil([&] { return t.actions.Take(got) > 0 || !got.empty(); }));
   EXPECT_EQ(got[0].controller_version, 1u);
   EXPECT_EQ(got[0].kind, msg::ActionKind::kContinuous);
 
-  controllers.Write(Net(3, 5));
-  ASSERT_TRUE(StatusWhere(status, 3, [](auto& s) { return s.controller_version == 5; }, &s));
+  t.controllers.Write(Net(3, 5));
+  ASSERT_TRUE(StatusWhere(t.status, 3, [](auto& s) { return s.controller_version == 5; }, &s));
   EXPECT_EQ(s.refused_controllers, 3u);
 }
 
 TEST_F(RobotServiceTest, RefusesNonFiniteReadingsAndCountsThem) {
-  auto t = Memory(2);
-  auto formation = t->CreateWriter(topics::kFormation);
-  auto controllers = t->CreateWriter(topics::kController);
-  auto sensors = t->CreateWriter(topics::kSensor);
-  auto actions = t->CreateReader(topics::kAction);
-  auto status = t->CreateReader(topics::kRobotStatus);
+  Peer t(2);
   robot::RobotOptions o;
   o.ids = {1};
   Start(o, 2);
-  msg::FormationAssignment a;
-  a.robot_id = 1;
-  a.leader_id = 0;
-  formation.Write(a);
-  controllers.Write(Net(1, 1));
+  t.Assign(1, 0);
+  t.controllers.Write(Net(1, 1));
   msg::RobotStatus s;
-  ASSERT_TRUE(StatusWhere(status, 1, [](auto& s) { return s.controller_version == 1 && s.has_assignment; }, &s));
-  sensors.Write(Reading(1, 0));
+  ASSERT_TRUE(StatusWhere(t.status, 1, [](auto& s) { return s.controller_version == 1 && s.has_assignment; }, &s));
+  t.sensors.Write(Reading(1, 0));
   std::vector<msg::ActionCommand> got;
-  ASSERT_TRUE(WaitUntil([&] { return actions.Take(got) > 0 || !got.empty(); }));
+  ASSERT_TRUE(WaitUntil([&] { return t.actions.Take(got) > 0 || !got.empty(); }));
   const msg::ActionCommand first = got[0];
-  sensors.Write(Reading(1, 1, std::nan(""), 0.3));
-  sensors.Write(Reading(1, 2, 0.1, INFINITY));
+  t.sensors.Write(Reading(1, 1, std::nan(""), 0.3));
+  t.sensors.Write(Reading(1, 2, 0.1, INFINITY));
   ASSERT_TRUE(WaitUntil([&] {
-    actions.Take(got);
+    t.actions.Take(got);
     return got.size() >= 3;
   }));
   for (size_t i = 1; i < 3; ++i) {  // the robot holds its last action, the network never sees the value
@@ -170,32 +178,25 @@ TEST_F(RobotServiceTest, RefusesNonFiniteReadingsAndCountsThem) {
     EXPECT_EQ(got[i].turn, first.turn);
     EXPECT_EQ(got[i].speed, first.speed);
   }
-  ASSERT_TRUE(StatusWhere(status, 1, [](auto& s) { return s.refused_readings == 2; }, &s));
+  ASSERT_TRUE(StatusWhere(t.status, 1, [](auto& s) { return s.refused_readings == 2; }, &s));
   EXPECT_EQ(s.memory_size, 1u);  // refused readings are not remembered
 }
 
 TEST_F(RobotServiceTest, OneProcessHostsSeveralRobots) {
-  auto t = Memory(3);
-  auto formation = t->CreateWriter(topics::kFormation);
-  auto controllers = t->CreateWriter(topics::kController);
-  auto sensors = t->CreateWriter(topics::kSensor);
-  auto actions = t->CreateReader(topics::kAction);
+  Peer t(3);
   robot::RobotOptions o;
   o.ids = {5, 6, 7};
   Start(o, 3);
   for (uint32_t id : o.ids) {
-    msg::FormationAssignment a;
-    a.robot_id = id;
-    a.leader_id = static_cast<int32_t>(id) - 1;
-    formation.Write(a);
-    controllers.Write(Net(id, 1));
+    t.Assign(id, static_cast<int32_t>(id) - 1);
+    t.controllers.Write(Net(id, 1));
   }
   std::set<uint32_t> answered;
   uint64_t tick = 0;
   ASSERT_TRUE(WaitUntil([&] {
     ++tick;  // a robot answers a repeated tick with its cached answer
-    for (uint32_t id : o.ids) sensors.Write(Reading(id, tick));
-    actions.ForEach([&](const msg::ActionCommand& a) {
+    for (uint32_t id : o.ids) t.sensors.Write(Reading(id, tick));
+    t.actions.ForEach([&](const msg::ActionCommand& a) {
       if (a.controller_version == 1) answered.insert(a.robot_id);
     });
     return answered.size() == 3;
@@ -207,10 +208,9 @@ TEST_F(RobotServiceTest, ASecondProcessForTheSameIdRefusesToStart) {
   o.ids = {4};
   int first = -1;
   Start(o, 4, &first);
-  auto t = Memory(4);
-  auto status = t->CreateReader(topics::kRobotStatus);
+  Peer t(4);
   msg::RobotStatus s;
-  ASSERT_TRUE(StatusWhere(status, 4, [](auto&) { return true; }, &s));
+  ASSERT_TRUE(StatusWhere(t.status, 4, [](auto&) { return true; }, &s));
   robot::RobotOptions twin = o;
   twin.claim_wait_s = 0.5;
   twin.quiet = true;

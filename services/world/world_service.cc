@@ -56,7 +56,6 @@ class WorldRunner {
         actions_(static_cast<size_t>(n_)),
         observer_(o.params, formation::Assignment::For(o.params.kind, n_)) {
     steps_ = static_cast<uint64_t>(std::llround(o.params.duration / o.params.sim.dt));
-    repel_level_ = formation::RepelLevel(o.params);
   }
 
   int Run() {
@@ -400,7 +399,6 @@ class WorldRunner {
   std::vector<sim::Action> actions_;
   formation::FormationObserver observer_;
   uint64_t steps_ = 0, ticks_ = 0;
-  double repel_level_ = 0;
   bool started_ = false;
   static constexpr uint64_t kPublishRing = 256;
   int64_t start_ns_ = 0, console_seen_ = 0;

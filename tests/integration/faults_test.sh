@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Process-level faults: a second process claiming a running robot's id, the
 # world disappearing under running robots (and a new one taking over), a
-# malformed scenario file.
+# malformed scenario file, a bad Fast DDS profile file.
 . "$(dirname "$0")/lib.sh"
 S=$WORK/two.txtpb
 cat > "$S" <<'SCEN'
@@ -61,4 +61,14 @@ done
 printf 'formation { robots: 3 \n' > "$WORK/broken.txtpb"
 set +e; "$BUILD/shoal-world" --scenario "$WORK/broken.txtpb" > "$WORK/broken.out" 2>&1; rc=$?; set -e
 [ $rc -ne 0 ] && grep -q "broken.txtpb:2" "$WORK/broken.out" || fail "truncated scenario: $(cat "$WORK/broken.out")"
+# 4. A Fast DDS profile file that is missing or does not parse is an error, not a silent fallback.
+echo "<not xml" > "$WORK/bad-profiles.xml"
+for f in "$WORK/bad-profiles.xml" "$WORK/missing.xml"; do
+  set +e
+  FASTRTPS_DEFAULT_PROFILES_FILE=$f timeout 20 "$BUILD/shoal-world" "${common[@]}" --dds fastdds > "$WORK/profile.out" 2>&1
+  rc=$?
+  set -e
+  [ $rc = 1 ] || fail "profile file $f: exit $rc, expected 1"
+  grep -q "FASTRTPS_DEFAULT_PROFILES_FILE = $f: " "$WORK/profile.out" || fail "profile file $f: $(tail -1 "$WORK/profile.out")"
+done
 echo "ok: duplicate id refused; world loss stops robots, a new world is taken up; malformed scenarios refused ($(cat "$WORK/bad-shoal-world.out"))"

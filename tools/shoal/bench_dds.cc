@@ -90,11 +90,6 @@ std::pair<Lat, int> TimerFloor(int ticks) {
   return {Percentiles(late), missed};
 }
 
-struct Row {
-  std::string name;
-  LaunchResult r;
-};
-
 LaunchResult RunOnce(const BenchDdsOptions& o, const std::string& name, int robots, int per_process,
                      const std::string& clock, double seconds, const std::string& dds, const std::string& transport,
                      int rt_priority = 0) {
