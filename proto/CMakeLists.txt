@@ -1,5 +1,5 @@
 # At-rest formats (networks, configs, reports). Wire types for DDS live in idl/.
-add_library(shoal_proto shoal/network.proto shoal/config.proto)
+add_library(shoal_proto shoal/network.proto shoal/config.proto shoal/memory.proto)
 add_library(shoal::proto ALIAS shoal_proto)
 protobuf_generate(TARGET shoal_proto LANGUAGE cpp
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}

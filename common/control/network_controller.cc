@@ -9,11 +9,16 @@ namespace shoal::control {
 
 NetworkController::NetworkController(std::shared_ptr<const nn::Network> net, const BodyLimits& body,
                                      const NetworkControllerParams& p)
-    : net_(std::move(net)), body_(body), p_(p), window_(2, net_ ? net_->shape().history : 1) {
+    : net_(std::move(net)),
+      body_(body),
+      p_(p),
+      window_(net_ ? std::max(1, net_->shape().reading_size()) : 2, net_ ? net_->shape().history : 1) {
   SHOAL_THROW_UNLESS(net_ != nullptr, "network controller needs a network");
   const auto& s = net_->shape();
-  SHOAL_THROW_UNLESS(s.reading_size() == 2, "network reads " + std::to_string(s.reading_size()) +
-                                                " value(s) per reading; this controller gives 2 (left, right ear)");
+  SHOAL_THROW_UNLESS(s.inputs % s.history == 0 && (s.reading_size() == 2 || s.reading_size() == 3),
+                     "network reads " + std::to_string(s.inputs) + " inputs over a history of " +
+                         std::to_string(s.history) +
+                         "; this controller gives 2 (left, right ear) or 3 (left, right, intensity) per reading");
   if (s.output_kind == nn::OutputKind::kContinuous) {
     SHOAL_THROW_UNLESS(s.outputs == 2, "continuous network has " + std::to_string(s.outputs) +
                                            " outputs; expected 2 (heading, speed adjustment)");
@@ -24,8 +29,13 @@ NetworkController::NetworkController(std::shared_ptr<const nn::Network> net, con
 }
 
 sim::Action NetworkController::Act(const sim::SensorReading& r) {
-  const double reading[2] = {r.left, r.right};
-  window_.Push(reading);
+  double reading[3] = {r.left, r.right, 0.5 * (r.left + r.right)};
+  if (p_.relative) {
+    const double big = std::max(r.left, r.right);
+    reading[0] = big > 0 ? r.left / big : 0;
+    reading[1] = big > 0 ? r.right / big : 0;
+  }
+  window_.Push(std::span<const double>(reading, static_cast<size_t>(net_->shape().reading_size())));
   if (net_->shape().output_kind == nn::OutputKind::kWinnerTakeAll) {
     const int choice = net_->Decide(window_.inputs());
     const double turn = p_.degrees_per_turn * M_PI / 180.0;

@@ -1,6 +1,6 @@
-// A robot's recent memory (SPEC §7): the last N sensor/action pairs it lived
-// through, oldest first, in a fixed-size ring that never allocates after
-// construction. Learners (the farm) are fed from it.
+// A robot's recent memory (SPEC §7, seed §5.2): the last N sensor/action pairs
+// it lived through, oldest first, in a fixed-size ring that never allocates
+// after construction. Learners (the farm) are fed from it.
 #pragma once
 
 #include <cstddef>
@@ -10,11 +10,18 @@
 namespace shoal::memory {
 
 // The seed's {L, I, R, A}, plus the continuous action and when it happened.
+// L and R are what the ears heard, unnormalised: normalisation (§4.3) is a
+// learner's choice, and the raw values keep the range information it removes.
+// I is the goal parameter, the mean of the two ears.
 struct SensorActionPair {
   double left = 0, intensity = 0, right = 0;
-  int8_t action = 0;  // -1 left, 0 straight, +1 right
-  double turn = 0, speed = 0;
+  int8_t action = 0;  // -1 left, 0 straight, +1 right (the seed's convention)
+  double turn = 0, speed = 0;  // what the body was asked for; turn > 0 is left
   uint64_t tick = 0;
+  double time = 0;  // s since the memory's clock started
+  // Ground truth, known only in the simulator: kept for plots, never learned from.
+  bool has_pose = false;
+  double x = 0, y = 0, heading = 0;
 };
 
 class RecentMemory {
@@ -37,7 +44,7 @@ class RecentMemory {
 };
 
 // The discrete action a continuous turn amounts to: a turn of more than
-// `straight_band` rad either way is a turn (positive = left).
+// `straight_band` rad either way is a turn (positive turn = left = -1).
 int8_t DiscreteAction(double turn, double straight_band);
 
 }  // namespace shoal::memory

@@ -279,7 +279,7 @@ class FastParticipant final : public Participant {
     }
     dds::DomainParticipantQos pq = factory->get_default_participant_qos();
     pq.name(o.name);
-    if (o.fast_transport != FastTransport::kDefault) {
+    if (o.fast_transport != FastTransport::kBuiltin) {
       pq.transport().use_builtin_transports = false;
       if (o.fast_transport == FastTransport::kUdp) {
         pq.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());

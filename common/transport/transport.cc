@@ -44,10 +44,10 @@ bool BackendAvailable(Backend b) {
 }
 
 FastTransport ParseFastTransport(std::string_view name) {
-  if (name == "default") return FastTransport::kDefault;
   if (name == "udp") return FastTransport::kUdp;
   if (name == "shm") return FastTransport::kShm;
-  throw std::invalid_argument("fastdds transport = '" + std::string(name) + "': expected default, udp or shm");
+  if (name == "builtin") return FastTransport::kBuiltin;
+  throw std::invalid_argument("fastdds transport = '" + std::string(name) + "': expected udp, shm or builtin");
 }
 
 RobotFilter RobotFilter::Of(std::vector<uint32_t> ids) {

@@ -39,7 +39,14 @@ Backend DefaultBackend();
 bool BackendAvailable(Backend b);
 
 // Which Fast DDS transports a participant uses; other backends ignore it.
-enum class FastTransport { kDefault, kUdp, kShm };
+//  - kUdp (shoal's default): UDPv4 only. Fast DDS 2.9's shared-memory
+//    transport can leave a restarted participant deaf after a process on the
+//    same host was SIGKILLed (a reused port the dead owner still "holds"); the
+//    restart tests caught it, and UDP on loopback measured no slower here.
+//  - kShm: shared memory for user data, UDPv4 for discovery.
+//  - kBuiltin: whatever Fast DDS enables by default (shared memory + UDPv4),
+//    or what FASTRTPS_DEFAULT_PROFILES_FILE says.
+enum class FastTransport { kUdp, kShm, kBuiltin };
 // Throws std::invalid_argument naming the value and what was expected.
 FastTransport ParseFastTransport(std::string_view name);
 
@@ -47,7 +54,7 @@ struct ParticipantOptions {
   Backend backend = Backend::kFastDds;
   int domain = 0;
   std::string name = "shoal";
-  FastTransport fast_transport = FastTransport::kDefault;
+  FastTransport fast_transport = FastTransport::kUdp;
 };
 
 // Set when data arrives at any reader it is attached to; WaitFor() sleeps

@@ -17,7 +17,7 @@ namespace shoal::service {
 void AddDdsOptions(CLI::App& app, DdsOptions* o) {
   app.add_option("--dds", o->dds, "DDS implementation: fastdds or cyclonedds (default: $SHOAL_DDS, else the build's)");
   app.add_option("--domain", o->domain, "DDS domain id")->check(CLI::Range(0, 232));
-  app.add_option("--fastdds-transport", o->fast_transport, "Fast DDS transports: default (shared memory + UDP), udp, shm");
+  app.add_option("--fastdds-transport", o->fast_transport, "Fast DDS transports: udp (default), shm (shared memory, UDP discovery), builtin (Fast DDS's own default or the profile file)");
   app.add_option("--rt-priority", o->rt_priority,
                  "Run under SCHED_FIFO at this priority (1-99; needs root or CAP_SYS_NICE), the middleware's threads too")
       ->check(CLI::Range(0, 99));

@@ -19,7 +19,7 @@ namespace shoal::service {
 struct DdsOptions {
   std::string dds;                 // empty: $SHOAL_DDS or the build default
   int domain = 0;
-  std::string fast_transport = "default";
+  std::string fast_transport = "udp";
   int rt_priority = 0;             // > 0: SCHED_FIFO at this priority (needs CAP_SYS_NICE)
 };
 void AddDdsOptions(CLI::App& app, DdsOptions* o);

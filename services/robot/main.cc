@@ -57,6 +57,7 @@ int main(int argc, char** argv) {
     body.Validate();
     if (o.memory_length == 0) throw std::invalid_argument("--memory-length 0: expected at least 1 pair");
     o.body = control::BodyLimits::From(body);
+    o.dt = body.dt;
     o.initial = controller;
     o.history = history;
     o.output_kind = outputs;

@@ -269,9 +269,9 @@ class RobotHost {
       a.turn = act.turn;
       a.speed = act.speed;
       a.discrete = memory::DiscreteAction(act.turn, 1e-9);
-      const double peak = std::max(s.left, s.right);
-      r->memory.Record({peak > 0 ? s.left / peak : 0, 0.5 * (s.left + s.right), peak > 0 ? s.right / peak : 0,
-                        a.discrete, act.turn, act.speed, s.tick});
+      r->memory.Record({.left = s.left, .intensity = 0.5 * (s.left + s.right), .right = s.right,
+                        .action = a.discrete, .turn = act.turn, .speed = act.speed, .tick = s.tick,
+                        .time = static_cast<double>(s.tick) * o_.dt});
       r->goal_metric += 0.01 * (0.5 * (s.left + s.right) - r->goal_metric);
     }
     action_w_.Write(a);

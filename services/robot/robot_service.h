@@ -31,6 +31,7 @@ struct RobotOptions {
   int history = -1;
   std::string output_kind;  // "continuous" or "wta"
   size_t memory_length = 3000;
+  double dt = 0.02;  // s per tick, for the memory's clock
   double world_timeout_s = 1.0;
   double claim_wait_s = 1.5;  // listen this long for another process with the same id
   double status_period_s = 0.25;

@@ -204,7 +204,7 @@ void BenchDds(const BenchDdsOptions& o) {
     }
   }
   PrintTable(lock);
-  std::cout << "(lockstep on Fast DDS, default transports; latency here is the same round trip, measured per robot)\n";
+  std::cout << "(lockstep on Fast DDS over UDP, the default transport; latency here is the same round trip, measured per robot)\n";
 }
 
 }  // namespace shoal::cli

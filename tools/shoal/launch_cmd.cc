@@ -40,7 +40,7 @@ void AddLaunch(CLI::App& app, RunFn* run) {
   cmd->add_option("--world-dds", o->world_dds, "DDS of the world process only");
   cmd->add_option("--console-dds", o->console_dds, "DDS of the console process only");
   cmd->add_option("--robot-dds", o->robot_dds, "DDS of the robot processes only");
-  cmd->add_option("--fastdds-transport", o->fast_transport, "default, udp or shm");
+  cmd->add_option("--fastdds-transport", o->fast_transport, "udp (default), shm or builtin");
   cmd->add_option("--robot-controller", o->robot_controller, "What robots run before a network arrives: none or classic")
       ->check(CLI::IsMember({"none", "classic"}));
   cmd->add_option("--robots-per-process", o->robots_per_process, "Robots hosted by each robot process");

@@ -26,10 +26,14 @@ TEST(NetworkControllerTest, ContinuousOutputsBecomeTurnAndSpeed) {
 
 TEST(NetworkControllerTest, RefusesNetworksThatDoNotFit) {
   Rng rng(1);
-  nn::NetworkShape three_inputs;
-  three_inputs.inputs = 3;
-  EXPECT_THROW(NetworkController(std::make_shared<const nn::Network>(nn::Network::Random(three_inputs, rng)), kBody),
+  nn::NetworkShape four_inputs;  // neither (L, R) nor (L, R, I)
+  four_inputs.inputs = 4;
+  EXPECT_THROW(NetworkController(std::make_shared<const nn::Network>(nn::Network::Random(four_inputs, rng)), kBody),
                std::invalid_argument);
+  nn::NetworkShape with_intensity;
+  with_intensity.inputs = 3;
+  EXPECT_NO_THROW(
+      NetworkController(std::make_shared<const nn::Network>(nn::Network::Random(with_intensity, rng)), kBody));
   nn::NetworkShape one_output;
   one_output.outputs = 1;
   EXPECT_THROW(NetworkController(std::make_shared<const nn::Network>(nn::Network::Random(one_output, rng)), kBody),

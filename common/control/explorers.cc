@@ -1,0 +1,93 @@
+#include "common/control/explorers.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "common/base/check.h"
+
+namespace shoal::control {
+
+void ExplorerParams::Validate() const {
+  SHOAL_THROW_UNLESS(turn_fraction > 0 && turn_fraction <= 1, "explorer turn_fraction: expected (0, 1]");
+  SHOAL_THROW_UNLESS(cruise_fraction > 0 && cruise_fraction <= 1, "explorer cruise_fraction: expected (0, 1]");
+  SHOAL_THROW_UNLESS(random_min_hold > 0 && random_max_hold >= random_min_hold,
+                     "random_min_hold_s/random_max_hold_s: expected 0 < min <= max");
+  SHOAL_THROW_UNLESS(equal_margin >= 0 && equal_margin < 1, "equal_margin: expected [0, 1)");
+  SHOAL_THROW_UNLESS(decide_every >= 1, "decide_every: expected >= 1 tick");
+  ParsePattern(pattern);
+}
+
+std::vector<PatternStep> ParsePattern(const std::string& text) {
+  std::vector<PatternStep> out;
+  std::istringstream in(text);
+  std::string tok;
+  while (in >> tok) {
+    const char c = tok[0];
+    const int8_t a = c == 'L' ? -1 : c == 'S' ? 0 : c == 'R' ? 1 : 2;
+    char* end = nullptr;
+    const double s = tok.size() > 1 ? std::strtod(tok.c_str() + 1, &end) : 0;
+    if (a == 2 || end == nullptr || *end != '\0' || !(s > 0) || !std::isfinite(s))
+      throw std::invalid_argument("pattern step '" + tok + "': expected L, S or R and a positive number of seconds, e.g. S4");
+    out.push_back({a, s});
+  }
+  if (out.empty()) throw std::invalid_argument("pattern = '" + text + "': expected at least one step, e.g. \"S4 L1\"");
+  return out;
+}
+
+Explorer::Explorer(const ExplorerParams& p, const BodyLimits& body, Rng rng) : p_(p), body_(body), rng_(rng) {
+  p_.Validate();
+}
+
+sim::Action Explorer::Do(int8_t action) {
+  current_ = action;
+  const double turn = p_.turn_fraction * body_.max_turn_per_step;
+  return {action < 0 ? turn : action > 0 ? -turn : 0.0, p_.cruise_fraction * body_.top_speed};
+}
+
+RandomExplorer::RandomExplorer(const ExplorerParams& p, const BodyLimits& body, double dt, Rng rng)
+    : Explorer(p, body, rng), dt_(dt) {}
+
+sim::Action RandomExplorer::Act(const sim::SensorReading&) {
+  if (left_ <= 0) {
+    current_ = static_cast<int8_t>(static_cast<int>(rng_.UniformInt(3)) - 1);
+    left_ = std::max(1, static_cast<int>(std::lround(rng_.Uniform(p_.random_min_hold, p_.random_max_hold) / dt_)));
+  }
+  --left_;
+  return Do(current_);
+}
+
+PatternExplorer::PatternExplorer(const ExplorerParams& p, const BodyLimits& body, double dt, Rng rng)
+    : Explorer(p, body, rng), steps_(ParsePattern(p.pattern)), dt_(dt) {}
+
+sim::Action PatternExplorer::Act(const sim::SensorReading&) {
+  if (left_ < 0) left_ = std::max(1, static_cast<int>(std::lround(steps_[step_].seconds / dt_)));
+  const int8_t a = steps_[step_].action;
+  if (--left_ <= 0) {
+    step_ = (step_ + 1) % steps_.size();
+    left_ = -1;
+  }
+  return Do(a);
+}
+
+PurposefulRandomExplorer::PurposefulRandomExplorer(const ExplorerParams& p, const BodyLimits& body, Rng rng)
+    : Explorer(p, body, rng) {}
+
+sim::Action PurposefulRandomExplorer::Act(const sim::SensorReading& r) {
+  if (ticks_++ % static_cast<uint64_t>(p_.decide_every) != 0) return Do(current_);
+  const double l1 = r.left, r1 = r.right;
+  const double big = std::max(l1, r1), little = std::min(l1, r1);
+  int8_t next;
+  if (l1 > l0_ && r1 > r0_ && little * (1.0 + p_.equal_margin) >= big) {
+    next = 0;
+  } else if (r1 > r0_ || l1 > l0_) {
+    next = current_;
+  } else {
+    next = static_cast<int8_t>(static_cast<int>(rng_.UniformInt(3)) - 1);
+  }
+  l0_ = l1;
+  r0_ = r1;
+  return Do(next);
+}
+
+}  // namespace shoal::control

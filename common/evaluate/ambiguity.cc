@@ -1,0 +1,66 @@
+#include "common/evaluate/ambiguity.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/base/check.h"
+#include "common/base/rng.h"
+
+namespace shoal::evaluate {
+
+void AmbiguityParams::Validate() const {
+  sim.Validate();
+  SHOAL_THROW_UNLESS(!speeds.empty(), "speed_mps: expected at least one source speed");
+  for (double s : speeds)
+    SHOAL_THROW_UNLESS(s > 0 && s <= sim.top_speed, "speed_mps = " + std::to_string(s) +
+                                                        ": expected 0 < speed <= top_speed_mps");
+  SHOAL_THROW_UNLESS(start_distance > 0, "start_distance_m: expected > 0");
+  SHOAL_THROW_UNLESS(run_past > 0, "run_past_m: expected > 0");
+  SHOAL_THROW_UNLESS(follow_deg > 0 && follow_deg < 90, "follow_deg: expected 0 < deg < 90");
+}
+
+AmbiguityRun RunAmbiguityOnce(const AmbiguityParams& p0, double speed, control::Controller& c) {
+  p0.Validate();
+  AmbiguityParams p = p0;
+  p.sim.collisions = false;  // the source passes through the robot's middle
+  c.Reset();
+  std::vector<sim::RobotState> start(2);
+  start[0].pos = {p.start_distance, 0};
+  start[0].heading = M_PI;  // straight at the robot
+  start[1].pos = {0, 0};
+  start[1].heading = 0;
+  sim::World world(p.sim, start);
+  Rng ear_rng = Rng::Derive(p.seed, 0x65617273ULL);
+  const bool noisy = p.sim.sensor_noise > 0;
+  AmbiguityRun r;
+  r.speed = speed;
+  r.pass_time = p.start_distance / speed;
+  const auto steps = static_cast<uint64_t>(std::llround((p.start_distance + p.run_past) / speed / p.sim.dt));
+  std::vector<sim::Action> acts(2);
+  bool passed = false;
+  double facing = 0, facing_since = -1;
+  for (uint64_t k = 0; k < steps; ++k) {
+    acts[0] = {0, speed};
+    const sim::Action a = c.Act(world.Hear(1, 0, noisy ? &ear_rng : nullptr));
+    acts[1] = {a.turn, 0.0};  // it can turn but not move
+    world.Step(acts);
+    const sim::Vec2 to = world.robot(0).pos - world.robot(1).pos;
+    facing = std::abs(sim::WrapAngle(std::atan2(to.y, to.x) - world.robot(1).heading)) * 180 / M_PI;
+    if (!passed) {
+      passed = world.robot(0).pos.x < 0;
+      if (!passed)
+        r.turned_before_pass_deg =
+            std::max(r.turned_before_pass_deg, std::abs(sim::WrapAngle(world.robot(1).heading)) * 180 / M_PI);
+    } else if (facing < p.follow_deg) {
+      if (facing_since < 0) facing_since = world.time();
+    } else {
+      facing_since = -1;  // a search sweeping past the source is not following it
+    }
+  }
+  r.final_bearing_deg = facing;
+  r.followed = facing_since >= 0;
+  r.follow_delay = r.followed ? facing_since - r.pass_time : -1;
+  return r;
+}
+
+}  // namespace shoal::evaluate

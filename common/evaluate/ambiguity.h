@@ -1,0 +1,53 @@
+// The front/back ambiguity test of §5.6: a robot that can turn but not move,
+// and a source driven straight at the middle of its front, between its ears,
+// and on past it. Ears equidistant from the source hear the same, so a purely
+// reactive controller sees nothing to turn for, before or after the pass; a
+// controller that looks at the past can notice the sound falling once the
+// source has gone by, and turn round. Run fast and slow: the seed found its
+// principle-parts network reacts only if the source moves fast enough for a
+// gradient to show in its input history.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "common/control/controller.h"
+#include "common/sim/world.h"
+
+namespace shoal::evaluate {
+
+struct AmbiguityParams {
+  sim::SimParams sim;
+  std::vector<double> speeds = {0.2, 1.5};  // m/s of the source
+  double start_distance = 8;  // m in front of the robot
+  double run_past = 8;        // m the source drives on behind it
+  double follow_deg = 45;     // facing within this of the source at the end: it followed
+  uint64_t seed = 1;
+  void Validate() const;
+};
+
+struct AmbiguityRun {
+  double speed = 0;
+  double pass_time = 0;        // s: the source crossed the robot
+  bool followed = false;       // faced the source at the end, and had since follow_delay
+  double follow_delay = -1;    // s after the pass from which it kept facing the source; -1 never
+  double final_bearing_deg = 0;  // |source bearing - heading| at the end, 0 = facing it
+  double turned_before_pass_deg = 0;  // |heading change| before the pass (a fooled robot: 0)
+};
+
+// `make` gives a fresh controller for each speed.
+template <class Make>
+std::vector<AmbiguityRun> RunAmbiguity(const AmbiguityParams& p, Make&& make);
+AmbiguityRun RunAmbiguityOnce(const AmbiguityParams& p, double speed, control::Controller& c);
+
+template <class Make>
+std::vector<AmbiguityRun> RunAmbiguity(const AmbiguityParams& p, Make&& make) {
+  std::vector<AmbiguityRun> out;
+  for (double s : p.speeds) {
+    auto c = make();
+    out.push_back(RunAmbiguityOnce(p, s, *c));
+  }
+  return out;
+}
+
+}  // namespace shoal::evaluate

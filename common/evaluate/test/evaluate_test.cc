@@ -1,0 +1,173 @@
+#include "common/evaluate/evaluate.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "common/control/behavior.h"
+#include "common/control/classic_logic.h"
+#include "common/control/explorers.h"
+#include "common/evaluate/ambiguity.h"
+#include "common/evaluate/explore.h"
+#include "common/memory/memory_ops.h"
+
+namespace shoal::evaluate {
+namespace {
+
+sim::Course Rectangle() {
+  sim::Course c;
+  c.name = "rect";
+  c.waypoints = {{0, 30}, {60, 30}, {60, 0}, {0, 0}};
+  return c;
+}
+
+EvaluationParams TwoLap(uint64_t seed = 1, double noise = 0.0) {
+  EvaluationParams p;
+  p.course = Rectangle();
+  p.sim.sensor_noise = noise;
+  p.sim.collisions = false;
+  p.seed = seed;
+  return p;
+}
+
+TEST(Evaluate, ClassicLogicFollowsTheTwoLapCourseThroughEightTurns) {
+  sim::SimParams sp;
+  control::ClassicLogicController c({}, control::BodyLimits::From(sp));
+  const EvaluationResult r = Evaluate(TwoLap(), c);
+  EXPECT_TRUE(r.completed);
+  EXPECT_EQ(r.turns.size(), 8u);  // four corners a lap, two laps
+  EXPECT_LT(r.mean_distance, 4.0);
+  EXPECT_EQ(r.lost_events, 0);
+  EXPECT_EQ(r.turns_not_realigned, 0);
+  for (const auto& t : r.turns) EXPECT_GT(t.max_course_diff, 45.0);  // each corner is a 90-degree turn
+  // Two laps of 180 m at 1.2 m/s plus the run-out: about five minutes.
+  EXPECT_NEAR(r.duration, 2 * 180 / 1.2, 20.0);
+  EXPECT_EQ(r.time.size(), r.distance.size());
+}
+
+// Left, right, left... every tick: the worst oscillation there is.
+class Dither final : public control::Controller {
+ public:
+  sim::Action Act(const sim::SensorReading& r) override {
+    sim::Action a = inner_.Act(r);
+    a.turn += (flip_ = !flip_) ? 0.01 : -0.01;
+    return a;
+  }
+  void Reset() override { flip_ = false; }
+  std::string name() const override { return "dither"; }
+
+ private:
+  control::ClassicLogicController inner_{{}, control::BodyLimits{1.8, M_PI * 0.02}};
+  bool flip_ = false;
+};
+
+TEST(Evaluate, OscillationCountsReversalsNearZeroCourseDifference) {
+  sim::SimParams sp;
+  control::ClassicLogicController classic({}, control::BodyLimits::From(sp));
+  Dither dither;
+  const EvaluationResult smooth = Evaluate(TwoLap(), classic);
+  const EvaluationResult shaky = Evaluate(TwoLap(), dither);
+  EXPECT_GT(shaky.turn_reversals_per_min, 10 * std::max(1.0, smooth.turn_reversals_per_min));
+  EXPECT_GT(shaky.slope_reversals_per_min, 10 * std::max(1.0, smooth.slope_reversals_per_min));
+  // Reversals while far off course are not oscillation: counted only in the band.
+  EXPECT_LE(shaky.turn_reversals, static_cast<int>(shaky.in_band_fraction * shaky.duration / sp.dt) + 1);
+}
+
+TEST(Evaluate, SameSeedSameResultAndNoiseMakesSeedsDiffer) {
+  sim::SimParams sp;
+  auto run = [&](uint64_t seed) {
+    control::ClassicLogicController c({}, control::BodyLimits::From(sp));
+    return Evaluate(TwoLap(seed, 0.05), c);
+  };
+  const auto a = run(1), b = run(1), c = run(2);
+  EXPECT_EQ(a.mean_distance, b.mean_distance);
+  EXPECT_EQ(a.turn_reversals, b.turn_reversals);
+  EXPECT_NE(a.mean_distance, c.mean_distance);
+}
+
+TEST(Evaluate, BehaviorModesAreReported) {
+  sim::SimParams sp;
+  control::BehaviorController b({}, control::BodyLimits::From(sp), sp.dt);
+  const EvaluationResult r = Evaluate(TwoLap(), b);
+  EXPECT_TRUE(r.completed);
+  double total = 0;
+  for (const auto& [mode, f] : r.mode_fractions) total += f;
+  EXPECT_NEAR(total, 1.0, 1e-9);
+  EXPECT_GT(r.mode_fractions.at("follow"), 0.0);
+}
+
+TEST(Evaluate, BadParametersAreRefused) {
+  EvaluationParams p = TwoLap();
+  p.align_deg = 0;
+  sim::SimParams sp;
+  control::ClassicLogicController c({}, control::BodyLimits::From(sp));
+  EXPECT_THROW(Evaluate(p, c), std::invalid_argument);
+}
+
+// Figs 5.1-5.3: the purposeful explorer hovers round the source; the random
+// drive and the pattern wander off into the range where the ears hear the
+// same. Medians over seeds, since any one drive can be lucky.
+TEST(Explore, PurposefulButRandomStaysInTheInformationRichZone) {
+  sim::SimParams sp;
+  sp.collisions = false;
+  const control::BodyLimits body = control::BodyLimits::From(sp);
+  auto median_in_zone = [&](const std::string& kind) {
+    std::vector<double> f;
+    for (uint64_t seed = 1; seed <= 5; ++seed) {
+      ExploreParams p;
+      p.sim = sp;
+      p.seed = seed;
+      std::unique_ptr<control::Controller> c;
+      Rng rng = Rng::Derive(seed, 1);
+      if (kind == "random") c = std::make_unique<control::RandomExplorer>(control::ExplorerParams{}, body, sp.dt, rng);
+      if (kind == "pattern") c = std::make_unique<control::PatternExplorer>(control::ExplorerParams{}, body, sp.dt, rng);
+      if (kind == "purposeful") c = std::make_unique<control::PurposefulRandomExplorer>(control::ExplorerParams{}, body, rng);
+      const ExploreResult r = Explore(p, *c);
+      EXPECT_EQ(r.pairs.size(), 5000u);
+      f.push_back(r.in_zone_fraction);
+    }
+    std::sort(f.begin(), f.end());
+    return f[2];
+  };
+  const double purposeful = median_in_zone("purposeful");
+  EXPECT_GT(purposeful, 0.6);
+  EXPECT_GT(purposeful, 2 * median_in_zone("random"));
+  EXPECT_GT(purposeful, 2 * median_in_zone("pattern"));
+}
+
+TEST(Explore, RecordsEveryTicksPairWithItsPose) {
+  sim::SimParams sp;
+  ExploreParams p;
+  p.sim = sp;
+  p.seconds = 2;
+  control::PurposefulRandomExplorer e({}, control::BodyLimits::From(sp), Rng(1));
+  const ExploreResult r = Explore(p, e);
+  ASSERT_EQ(r.pairs.size(), 100u);
+  for (size_t i = 0; i < r.pairs.size(); ++i) {
+    EXPECT_EQ(r.pairs[i].tick, i);
+    EXPECT_TRUE(r.pairs[i].has_pose);
+    EXPECT_DOUBLE_EQ(r.pairs[i].intensity, 0.5 * (r.pairs[i].left + r.pairs[i].right));
+  }
+}
+
+TEST(Ambiguity, ClassicLogicIsFooledTheBehaviorControllerTurnsRound) {
+  AmbiguityParams p;
+  const control::BodyLimits body = control::BodyLimits::From(p.sim);
+  const auto classic = RunAmbiguity(p, [&] { return std::make_unique<control::ClassicLogicController>(control::ClassicLogicParams{}, body); });
+  const auto behavior = RunAmbiguity(p, [&] { return std::make_unique<control::BehaviorController>(control::BehaviorParams{}, body, p.sim.dt); });
+  ASSERT_EQ(classic.size(), 2u);
+  for (const auto& r : classic) {
+    EXPECT_FALSE(r.followed) << r.speed;
+    EXPECT_EQ(r.turned_before_pass_deg, 0.0);  // equal ears the whole way in
+    EXPECT_GT(r.final_bearing_deg, 170.0);     // still facing where the source came from
+  }
+  // Fast: the fall after the pass is steep enough to start a search, which
+  // finds the source behind. (Slow is reported by `shoal evaluate
+  // --ambiguity`, not asserted: whether it follows depends on search_drop.)
+  EXPECT_TRUE(behavior[1].followed);
+  EXPECT_GT(behavior[1].follow_delay, 0.0);
+  EXPECT_LT(behavior[1].final_bearing_deg, p.follow_deg);
+}
+
+}  // namespace
+}  // namespace shoal::evaluate
