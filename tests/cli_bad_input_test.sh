@@ -6,24 +6,7 @@ set -u
 SHOAL=$1
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
-fails=0; passes=0
-
-# expect_error NAME PATTERN -- command...
-expect_error() {
-  local name=$1 pattern=$2; shift 3
-  "$@" >"$T/out" 2>"$T/err"
-  local rc=$?
-  local lines; lines=$(wc -l <"$T/err")
-  if [ $rc -eq 0 ]; then
-    echo "FAIL $name: exit 0"; fails=$((fails+1))
-  elif [ "$lines" -ne 1 ]; then
-    echo "FAIL $name: expected one line on stderr, got $lines:"; cat "$T/err"; fails=$((fails+1))
-  elif ! grep -qE -- "$pattern" "$T/err"; then
-    echo "FAIL $name: stderr does not match /$pattern/:"; cat "$T/err"; fails=$((fails+1))
-  else
-    echo "ok   $name: $(cat "$T/err")"; passes=$((passes+1))
-  fi
-}
+. "$(dirname "$0")/cli_lib.sh"
 
 printf 'train {\n  ga {\n    populaton: 30\n  }\n}\n' >"$T/typo.txtpb"
 expect_error "misspelled field" "typo.txtpb:3:.*populaton" -- "$SHOAL" train-sim --config "$T/typo.txtpb" -o "$T/o1" --no-plot
@@ -49,29 +32,7 @@ sed 's/^\(-\?[0-9.]*\) /\1x /' "$T/net/network.txt" | sed -n '1,40p' >"$T/malfor
 expect_error "malformed network file" "malformed.txt:13:.*not a finite number" -- "$SHOAL" formation --network "$T/malformed.txt" --minutes 1 -o "$T/o9" --no-plot
 head -c 40 "$T/net/network.pb" >"$T/cut.pb"
 expect_error "truncated binary network" "cut.pb: .*truncated" -- "$SHOAL" formation --network "$T/cut.pb" --minutes 1 -o "$T/o10" --no-plot
-cat >"$T/three.txt" <<'NET'
-Feed-forward network weights.
-Network id
-1
-Transfer function (0-discrete, 1-linear, 2-discrete)
-0
-Number inputs
-3
-Hidden layer size
-1
-Number outputs
-2
-Weights from input layer to hidden layer node 0
-0.1 0.2 0.3
-Weights from hidden layer to output layer node 0
-0.5
-Weights from hidden layer to output layer node 1
-0.5
-Transfer functions.
-1
-End of network, good-bye
-NET
-expect_error "network input count does not match the ears" "three.txt: network reads 3 value.*gives 2" -- "$SHOAL" formation --network "$T/three.txt" --minutes 1 -o "$T/o11" --no-plot
+expect_error "network input count does not match the ears" "four_inputs.txt: network reads 4 inputs.*gives 2 .*or 3" -- "$SHOAL" formation --network "$(dirname "$0")/data/four_inputs.txt" --minutes 1 -o "$T/o11" --no-plot
 
 # Nothing half-written: failed runs created no report folders...
 for d in o1 o2 o3 o4 o5 o6 o7 o7b o8 o9 o10 o11; do

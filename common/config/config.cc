@@ -208,6 +208,96 @@ control::ClassicLogicParams ToClassicLogic(const proto::ClassicLogicConfig& c, c
   return p;
 }
 
+control::ControllerSettings ToControllerSettings(const proto::ControllerConfig& c, const Source& src) {
+  control::ControllerSettings s;
+  s.classic = ToClassicLogic(c.classic(), src.Nested(c, "classic"));
+  const proto::BehaviorConfig& b = c.behavior();
+  const Source bsrc = src.Nested(c, "behavior");
+  s.behavior.follow = ToClassicLogic(b.follow(), bsrc.Nested(b, "follow"));
+  s.behavior.follow_level = b.follow_level();
+  s.behavior.seek_on_center = b.seek_on_center();
+  s.behavior.seek_min_on_center = b.seek_min_on_center();
+  s.behavior.gradient_window = b.gradient_window_s();
+  s.behavior.seek_drop = b.seek_drop();
+  s.behavior.search_drop = b.search_drop();
+  s.behavior.fluctuation = b.fluctuation();
+  s.behavior.hold_off = b.hold_off_s();
+  bsrc.Checked(b, [&] { s.behavior.Validate(); });
+  const proto::ExplorerConfig& e = c.explorer();
+  s.explorer.turn_fraction = e.turn_fraction();
+  s.explorer.cruise_fraction = e.cruise_fraction();
+  s.explorer.random_min_hold = e.random_min_hold_s();
+  s.explorer.random_max_hold = e.random_max_hold_s();
+  s.explorer.equal_margin = e.equal_margin();
+  s.explorer.decide_every = e.decide_every();
+  s.explorer.pattern = e.pattern();
+  src.Nested(c, "explorer").Checked(e, [&] { s.explorer.Validate(); });
+  if (!(c.degrees_per_turn() > 0 && c.degrees_per_turn() <= 90))
+    src.Fail(c, "degrees_per_turn", "degrees_per_turn = " + std::to_string(c.degrees_per_turn()) + ": expected 0 < deg <= 90");
+  s.network.degrees_per_turn = c.degrees_per_turn();
+  s.network.relative = c.relative_inputs();
+  return s;
+}
+
+namespace {
+
+sim::Course CourseOf(const google::protobuf::Message& m, const std::string& field, const std::string& ref,
+                     const Source& src) {
+  try {
+    return LoadCourse(ref, src.dir());
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::exception& e) {
+    src.Fail(m, field, e.what());
+  }
+}
+
+}  // namespace
+
+evaluate::EvaluationParams ToEvaluationParams(const proto::EvaluateConfig& c, const Source& src) {
+  evaluate::EvaluationParams p;
+  p.sim = ToSimParams(c.sim(), /*collisions_default=*/true, src.Nested(c, "sim"));
+  p.course = CourseOf(c, "course", c.course(), src);
+  p.start_distance = c.start_distance_m();
+  p.align_deg = c.align_deg();
+  p.align_hold = c.align_hold_s();
+  p.oscillation_band_deg = c.oscillation_band_deg();
+  p.lost_distance = c.lost_leader_distance_m();
+  p.sample_period = c.sample_period_s();
+  p.max_duration = c.max_minutes() * 60.0;
+  p.run_on = c.run_on_s();
+  p.reversal_deadband = c.reversal_deadband();
+  p.seed = c.seed();
+  if (c.seeds() < 1) src.Fail(c, "seeds", "seeds = " + std::to_string(c.seeds()) + ": expected >= 1");
+  src.Checked(c, [&] { p.Validate(); });
+  return p;
+}
+
+evaluate::ExploreParams ToExploreParams(const proto::ExploreConfig& c, const Source& src) {
+  evaluate::ExploreParams p;
+  p.sim = ToSimParams(c.sim(), /*collisions_default=*/false, src.Nested(c, "sim"));
+  p.seconds = c.seconds();
+  p.moving_source = c.source() == proto::MOVING;
+  p.source_pilot = ToRandomAutopilot(c.source_pilot(), src.Nested(c, "source_pilot"));
+  p.start_distance = c.start_distance_m();
+  p.info_radius = c.info_radius_m();
+  p.seed = c.seed();
+  src.Checked(c, [&] { p.Validate(); });
+  return p;
+}
+
+evaluate::AmbiguityParams ToAmbiguityParams(const proto::AmbiguityConfig& c, const Source& src) {
+  evaluate::AmbiguityParams p;
+  p.sim = ToSimParams(c.sim(), /*collisions_default=*/false, src.Nested(c, "sim"));
+  if (c.speed_mps_size() > 0) p.speeds.assign(c.speed_mps().begin(), c.speed_mps().end());
+  p.start_distance = c.start_distance_m();
+  p.run_past = c.run_past_m();
+  p.follow_deg = c.follow_deg();
+  p.seed = c.seed();
+  src.Checked(c, [&] { p.Validate(); });
+  return p;
+}
+
 formation::FormationParams ToFormationParams(const proto::FormationConfig& c, const Source& src) {
   formation::FormationParams p;
   p.kind = c.kind() == proto::TREE ? formation::Kind::kTree : formation::Kind::kLine;

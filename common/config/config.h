@@ -14,6 +14,10 @@
 #include <string>
 
 #include "common/control/classic_logic.h"
+#include "common/control/make_controller.h"
+#include "common/evaluate/ambiguity.h"
+#include "common/evaluate/evaluate.h"
+#include "common/evaluate/explore.h"
 #include "common/formation/formation.h"
 #include "common/sim/autopilot.h"
 #include "common/train/sim_task.h"
@@ -72,6 +76,11 @@ ga::EliteGaParams ToGaParams(const proto::GaConfig& c, uint64_t seed, const Sour
 train::TrainParams ToTrainParams(const proto::TrainConfig& c, const Source& src);
 formation::FormationParams ToFormationParams(const proto::FormationConfig& c, const Source& src);
 control::ClassicLogicParams ToClassicLogic(const proto::ClassicLogicConfig& c, const Source& src);
+control::ControllerSettings ToControllerSettings(const proto::ControllerConfig& c, const Source& src);
+// Courses named in these are resolved against the scenario file's folder.
+evaluate::EvaluationParams ToEvaluationParams(const proto::EvaluateConfig& c, const Source& src);
+evaluate::ExploreParams ToExploreParams(const proto::ExploreConfig& c, const Source& src);
+evaluate::AmbiguityParams ToAmbiguityParams(const proto::AmbiguityConfig& c, const Source& src);
 
 // True if `ref` names a built-in course rather than a file: no '/' and no '.'.
 bool IsCourseName(const std::string& ref);

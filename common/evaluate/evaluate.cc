@@ -25,6 +25,7 @@ void EvaluationParams::Validate() const {
   SHOAL_THROW_UNLESS(sample_period > 0, "sample_period_s: expected > 0");
   SHOAL_THROW_UNLESS(max_duration > 0, "max_minutes: expected > 0");
   SHOAL_THROW_UNLESS(run_on >= 0, "run_on_s: expected >= 0");
+  SHOAL_THROW_UNLESS(reversal_deadband >= 0 && reversal_deadband < 1, "reversal_deadband: expected [0, 1)");
 }
 
 EvaluationResult Evaluate(const EvaluationParams& p, control::Controller& follower) {
@@ -55,6 +56,8 @@ EvaluationResult Evaluate(const EvaluationParams& p, control::Controller& follow
   uint64_t aligned_since = 0;
   bool aligned_run = false;
   std::vector<sim::Action> acts(2);
+  const double deadband = std::max(1e-12, p.reversal_deadband * p.sim.max_turn_per_step());
+  const double deadband_deg = deadband * kDeg;
 
   // The seed ends the test when the *pair* has rounded the start corner and
   // heads for the next: once the leader's course is done it drives straight
@@ -83,14 +86,14 @@ EvaluationResult Evaluate(const EvaluationParams& p, control::Controller& follow
     out.max_abs_course_diff = std::max(out.max_abs_course_diff, std::abs(cd));
     if (band) ++in_band;
 
-    const int turn_sign = acts[1].turn > 1e-12 ? 1 : acts[1].turn < -1e-12 ? -1 : 0;
+    const int turn_sign = acts[1].turn > deadband ? 1 : acts[1].turn < -deadband ? -1 : 0;
     if (turn_sign != 0) {
       if (last_turn_sign != 0 && turn_sign != last_turn_sign && band) ++out.turn_reversals;
       last_turn_sign = turn_sign;
     }
     if (k > 0) {
       const double slope = cd - last_cd;
-      const int slope_sign = slope > 1e-9 ? 1 : slope < -1e-9 ? -1 : 0;
+      const int slope_sign = slope > deadband_deg ? 1 : slope < -deadband_deg ? -1 : 0;
       if (slope_sign != 0) {
         if (last_slope_sign != 0 && slope_sign != last_slope_sign && band) ++out.slope_reversals;
         last_slope_sign = slope_sign;

@@ -37,6 +37,11 @@ struct EvaluationParams {
   double align_deg = 10;
   double align_hold = 1.0;       // s
   double oscillation_band_deg = 5;
+  // A turn command (or a course-difference change per step) smaller than this
+  // fraction of the body's max turn per step is "straight" when counting
+  // reversals: a continuous controller's micro-corrections are not the
+  // oscillation the seed saw. Discrete controllers turn by whole steps.
+  double reversal_deadband = 0.1;
   double lost_distance = 10;     // m
   double sample_period = 0.1;    // s between recorded samples
   double max_duration = 1800;    // s

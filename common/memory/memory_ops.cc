@@ -24,7 +24,16 @@ SensorActionPair Mirror(const SensorActionPair& p) {
 std::vector<SensorActionPair> WithMirrors(std::span<const SensorActionPair> pairs) {
   std::vector<SensorActionPair> out(pairs.begin(), pairs.end());
   out.reserve(2 * pairs.size());
-  for (const auto& p : pairs) out.push_back(Mirror(p));
+  if (pairs.empty()) return out;
+  const uint64_t tick_shift = pairs.back().tick - pairs.front().tick + 1;
+  const double step = pairs.size() > 1 ? (pairs.back().time - pairs.front().time) / static_cast<double>(pairs.size() - 1) : 0;
+  const double time_shift = pairs.back().time - pairs.front().time + step;
+  for (const auto& p : pairs) {
+    SensorActionPair m = Mirror(p);
+    m.tick += tick_shift;
+    m.time += time_shift;
+    out.push_back(m);
+  }
   return out;
 }
 

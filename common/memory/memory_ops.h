@@ -23,7 +23,11 @@ Relative RelativeNormalise(double left, double right);
 // straight; intensity, speed, tick and time are kept. A mirrored pair was
 // never lived, so it has no pose.
 SensorActionPair Mirror(const SensorActionPair& p);
-// The pairs followed by their mirror images (2n pairs).
+// The pairs followed by their mirror images (2n pairs). The mirrored copy is
+// a second episode after the first: its ticks and times continue from the
+// last pair (one step on), so the memory stays in time order; a learner that
+// looks at sequences must not join the last original pair to the first
+// mirrored one.
 std::vector<SensorActionPair> WithMirrors(std::span<const SensorActionPair> pairs);
 
 struct MemoryStatsParams {

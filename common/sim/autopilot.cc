@@ -25,6 +25,21 @@ void Course::Validate() const {
     SHOAL_THROW_UNLESS(std::isfinite(a.x) && std::isfinite(a.y), "waypoint " + std::to_string(i) + " of course '" + name + "' is not finite");
     SHOAL_THROW_UNLESS(Distance(a, b) > 1e-9, "waypoint " + std::to_string(i) + " of course '" + name + "' starts a zero-length segment");
   }
+  // A course that crosses itself has no inside and outside: the turns the
+  // evaluation counts and the side a follower falls to stop meaning anything.
+  auto cross = [](Vec2 o, Vec2 a, Vec2 b) { return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x); };
+  for (size_t i = 0; i < segments; ++i) {
+    for (size_t j = i + 1; j < segments; ++j) {
+      const bool adjacent = j == i + 1 || (closed && i == 0 && j == segments - 1);
+      if (adjacent) continue;
+      const Vec2 a = waypoints[i], b = waypoints[(i + 1) % n], c = waypoints[j], d = waypoints[(j + 1) % n];
+      const double d1 = cross(c, d, a), d2 = cross(c, d, b), d3 = cross(a, b, c), d4 = cross(a, b, d);
+      SHOAL_THROW_UNLESS(!(((d1 > 0) != (d2 > 0)) && ((d3 > 0) != (d4 > 0)) && d1 != 0 && d2 != 0 && d3 != 0 && d4 != 0),
+                         "waypoint: course '" + name + "' crosses itself (segment " + std::to_string(i) + "-" +
+                             std::to_string((i + 1) % n) + " crosses segment " + std::to_string(j) + "-" +
+                             std::to_string((j + 1) % n) + ")");
+    }
+  }
   SHOAL_THROW_UNLESS(laps >= 1, "laps = " + std::to_string(laps) + ": expected >= 1");
   SHOAL_THROW_UNLESS(speed > 0, "speed_mps: expected > 0");
   SHOAL_THROW_UNLESS(arrive_radius > 0, "arrive_radius_m: expected > 0");

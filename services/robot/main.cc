@@ -19,8 +19,9 @@ int main(int argc, char** argv) {
                      ->check(CLI::Range(1, 1 << 30));
   app.add_option("--ids", ids, "Host several robots in this process: 1-99, 1-4,7")->excludes(id_opt);
   app.add_option("--scenario", scenario, "Take the body (formation.sim) and memory settings from this scenario");
-  app.add_option("--controller", controller, "Controller until a network arrives: none (stand still) or classic")
-      ->check(CLI::IsMember({"none", "classic"}));
+  app.add_option("--controller", controller,
+                 "Controller until a network arrives: none (stand still), classic, behavior, random, pattern or purposeful")
+      ->check(CLI::IsMember({"none", "classic", "behavior", "random", "pattern", "purposeful"}));
   app.add_option("--history", history, "Accept only networks with this input history (default: the first one's)")
       ->check(CLI::PositiveNumber);
   app.add_option("--outputs", outputs, "Accept only networks with these outputs: continuous or wta")
@@ -45,8 +46,11 @@ int main(int argc, char** argv) {
       body = f.sim;
       o.memory_length = s.msg.distributed().memory_length();
       o.world_timeout_s = s.msg.distributed().world_timeout_s();
-      o.classic = config::ToClassicLogic(s.msg.formation().classic(),
-                                         s.source->Nested(s.msg, "formation").Nested(s.msg.formation(), "classic"));
+      const config::Source fsrc = s.source->Nested(s.msg, "formation");
+      o.settings = config::ToControllerSettings(s.msg.formation().controller(), fsrc.Nested(s.msg.formation(), "controller"));
+      if (s.msg.formation().has_classic())
+        o.settings.classic = config::ToClassicLogic(s.msg.formation().classic(), fsrc.Nested(s.msg.formation(), "classic"));
+      o.seed = s.msg.formation().seed();
       if (dds.domain == 0) dds.domain = s.msg.distributed().domain();
     }
     if (top_speed > 0) body.top_speed = top_speed;

@@ -1,5 +1,7 @@
 #include "services/robot/robot_service.h"
 
+#include "common/control/make_controller.h"
+
 #include <algorithm>
 #include <atomic>
 #include <mutex>
@@ -62,9 +64,12 @@ class RobotHost {
       auto r = std::make_unique<Robot>(o.memory_length);
       r->id = id;
       r->who = "robot " + std::to_string(id);
-      if (o.initial == "classic") {
-        r->controller = std::make_unique<control::ClassicLogicController>(o.classic, o.body);
-        r->controller_kind = "classic";
+      if (o.initial != "none") {
+        // Explorers draw from a stream of their own per robot, so hosting
+        // robots together or apart changes nothing.
+        r->controller = control::MakeController(control::ParseControllerSpec(o.initial), o.body, o.dt, o.settings,
+                                                Rng::Derive(o.seed, 0x6374726cULL, id));
+        r->controller_kind = o.initial;
       }
       index_[id] = robots_.size();
       robots_.push_back(std::move(r));

@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "common/control/classic_logic.h"
+#include "common/control/make_controller.h"
 #include "common/control/controller.h"
 #include "common/transport/transport.h"
 
@@ -24,8 +24,11 @@ namespace shoal::robot {
 struct RobotOptions {
   std::vector<uint32_t> ids;
   control::BodyLimits body{1.8, 3.14159265358979323846 * 0.02};
-  std::string initial = "none";  // controller before a network arrives: none (stand still) or classic
-  control::ClassicLogicParams classic;
+  // Controller before a network arrives: none (stand still), or classic,
+  // behavior, random, pattern, purposeful (control/make_controller.h).
+  std::string initial = "none";
+  control::ControllerSettings settings;
+  uint64_t seed = 1;  // explorers' random choices
   // Pin the interface a network must have; unset (-1 / empty): the first
   // accepted network sets it and later ones must match.
   int history = -1;

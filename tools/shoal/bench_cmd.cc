@@ -2,7 +2,8 @@
 //  ga   the seed's setup (population 50 x 200 generations x 200 steps, ~20 s
 //       in 2005) single-threaded and on all cores, and the same GA and
 //       fitness written with DEAP (tools/bench/deap_peer.py) run beside it;
-//  sim  robot-steps per second of line formations with collisions on.
+//  sim  robot-steps per second of line formations with collisions on;
+//  evaluate  two-lap evaluations per second per controller.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -11,13 +12,16 @@
 #include <thread>
 
 #include "common/control/classic_logic.h"
+#include "common/control/make_controller.h"
 #include "common/control/network_controller.h"
+#include "common/evaluate/evaluate.h"
 #include "tools/shoal/bench_dds.h"
 #include "tools/shoal/commands.h"
 #include "tools/shoal/report.h"
 
 namespace shoal::cli {
 namespace {
+
 
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -114,6 +118,42 @@ int BenchGa(int repeats, bool peer, int population, int generations, int steps) 
   return 0;
 }
 
+// Evaluations per second of the two-lap test, one thread, per controller: what
+// a learner's sweep over many seeds costs.
+int BenchEvaluate(int repeats, const std::string& network_path) {
+  LoadedScenario s = LoadScenario("");
+  const config::Source src = s.source->Nested(s.msg, "evaluate");
+  const evaluate::EvaluationParams base = config::ToEvaluationParams(s.msg.evaluate(), src);
+  const control::ControllerSettings settings = config::ToControllerSettings(s.msg.evaluate().controller(), src);
+  const auto body = control::BodyLimits::From(base.sim);
+  std::vector<std::vector<std::string>> rows = {
+      {"controller", "evaluations", "median per evaluation [ms]", "evaluations/s", "sim steps/s", "simulated s per evaluation"}};
+  for (const std::string& name : std::vector<std::string>{"classic", "behavior", "purposeful", "network:" + network_path}) {
+    const control::ControllerSpec spec = control::ParseControllerSpec(name);
+    std::vector<double> wall;
+    double steps = 0, simulated = 0;
+    const int n = std::max(3, repeats * 10);
+    for (int k = 0; k < n; ++k) {
+      evaluate::EvaluationParams p = base;
+      p.seed = base.seed + static_cast<uint64_t>(k);
+      p.record = false;
+      auto c = control::MakeController(spec, body, p.sim.dt, settings, Rng::Derive(p.seed, 1));
+      const auto t0 = std::chrono::steady_clock::now();
+      const evaluate::EvaluationResult r = evaluate::Evaluate(p, *c);
+      wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      simulated = r.duration;
+      steps += r.duration / p.sim.dt;
+    }
+    const double med = Median(wall);
+    rows.push_back({spec.label(), std::to_string(n), Fixed(1e3 * med, 3), Fixed(1.0 / med, 0),
+                    Fixed(simulated / base.sim.dt / med, 0), Fixed(simulated, 1)});
+  }
+  std::cout << "two-lap evaluations, one thread (course '" << base.course.name << "', sensor noise " << base.sim.sensor_noise
+            << "; followers that finish the course run about the same number of steps)\n";
+  PrintTable(rows);
+  return 0;
+}
+
 int BenchSim(const std::vector<int>& sizes, double robot_steps_target) {
   std::cout << "Simulator throughput: line formations, classic-logic followers, collisions on, one thread\n";
   std::vector<std::vector<std::string>> rows = {{"robots", "steps", "wall [s]", "robot-steps/s", "ns per robot-step",
@@ -150,7 +190,7 @@ int BenchSim(const std::vector<int>& sizes, double robot_steps_target) {
 }  // namespace
 
 void AddBench(CLI::App& app, RunFn* run) {
-  auto* cmd = app.add_subcommand("bench", "Benchmarks (print tables; no pass/fail): ga, sim, dds");
+  auto* cmd = app.add_subcommand("bench", "Benchmarks (print tables; no pass/fail): ga, sim, evaluate, dds");
   struct Opts {
     std::string what = "all";
     int repeats = 3, population = 50, generations = 200, steps = 200;
@@ -160,8 +200,8 @@ void AddBench(CLI::App& app, RunFn* run) {
     BenchDdsOptions dds;
   };
   auto o = std::make_shared<Opts>();
-  cmd->add_option("what", o->what, "ga, sim, all (= ga + sim) or dds (the distributed system; minutes)")
-      ->check(CLI::IsMember({"ga", "sim", "all", "dds"}));
+  cmd->add_option("what", o->what, "ga, sim, evaluate, all (= ga + sim + evaluate) or dds (the distributed system; minutes)")
+      ->check(CLI::IsMember({"ga", "sim", "evaluate", "all", "dds"}));
   cmd->add_option("--dds-robots", o->dds.robots, "dds: follower processes in the real-time runs");
   cmd->add_option("--dds-seconds", o->dds.seconds, "dds: length of each real-time run");
   cmd->add_option("--dds-lockstep-procs", o->dds.lockstep_procs, "dds: robot process counts for the lockstep table");
@@ -181,6 +221,8 @@ void AddBench(CLI::App& app, RunFn* run) {
     *run = [o] {
       if (o->what == "ga" || o->what == "all") BenchGa(std::max(1, o->repeats), !o->no_peer, o->population, o->generations, o->steps);
       if (o->what == "sim" || o->what == "all") BenchSim(o->robots, o->robot_steps);
+      if (o->what == "evaluate" || o->what == "all")
+        BenchEvaluate(std::max(1, o->repeats), std::string(SHOAL_SOURCE_DIR) + "/tests/data/follower.txtpb");
       if (o->what == "dds") {
         if (o->dds.network.empty()) o->dds.network = std::string(SHOAL_SOURCE_DIR) + "/tests/data/follower.txtpb";
         BenchDds(o->dds);

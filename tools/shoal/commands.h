@@ -21,6 +21,9 @@ void AddFormation(CLI::App& app, RunFn* run);
 void AddDemo(CLI::App& app, RunFn* run);
 void AddBench(CLI::App& app, RunFn* run);
 void AddLaunch(CLI::App& app, RunFn* run);
+void AddEvaluate(CLI::App& app, RunFn* run);
+void AddExplore(CLI::App& app, RunFn* run);
+void AddMemory(CLI::App& app, RunFn* run);
 
 using config::LoadedScenario;
 using config::LoadScenario;

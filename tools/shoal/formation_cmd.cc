@@ -7,6 +7,7 @@
 
 #include "common/base/atomic_file.h"
 #include "common/control/classic_logic.h"
+#include "common/control/make_controller.h"
 #include "common/control/network_controller.h"
 #include "common/nn/network_file.h"
 #include "tools/shoal/commands.h"
@@ -17,7 +18,7 @@ namespace shoal::cli {
 namespace {
 
 struct RunSpec {
-  std::string controller;  // "classic" or "network"
+  std::string controller;  // a controller kind (control/make_controller.h)
   std::shared_ptr<const nn::Network> network;
   std::string network_path;
 };
@@ -32,15 +33,16 @@ struct RunOutcome {
 std::vector<RunOutcome> RunFormations(const proto::FormationConfig& cfg, const config::Source& src,
                                       const std::vector<RunSpec>& specs, const std::string& trace_path = "") {
   const formation::FormationParams params = config::ToFormationParams(cfg, src);
-  const control::ClassicLogicParams classic = config::ToClassicLogic(cfg.classic(), src.Nested(cfg, "classic"));
+  control::ControllerSettings settings = config::ToControllerSettings(cfg.controller(), src.Nested(cfg, "controller"));
+  if (cfg.has_classic()) settings.classic = config::ToClassicLogic(cfg.classic(), src.Nested(cfg, "classic"));
   const config::LeaderPlan plan = config::ToLeaderPlan(cfg, src);
   std::vector<RunOutcome> out;
   for (const auto& spec : specs) {
     std::unique_ptr<sim::LeaderPilot> pilot = plan.MakePilot();
     const auto body = control::BodyLimits::From(params.sim);
-    formation::ControllerFactory factory = [&](int) -> std::unique_ptr<control::Controller> {
-      if (spec.controller == "classic") return std::make_unique<control::ClassicLogicController>(classic, body);
-      return std::make_unique<control::NetworkController>(spec.network, body);
+    const control::ControllerSpec cs{spec.controller, spec.network_path, spec.network};
+    formation::ControllerFactory factory = [&](int robot) -> std::unique_ptr<control::Controller> {
+      return control::MakeController(cs, body, params.sim.dt, settings, Rng::Derive(params.seed, 0x6374726cULL, robot));
     };
     const auto t0 = std::chrono::steady_clock::now();
     std::string trace;
@@ -72,8 +74,11 @@ std::vector<RunSpec> ParseControllers(const std::string& list, const std::string
   std::stringstream ss(list);
   std::string name;
   while (std::getline(ss, name, ',')) {
-    if (name == "classic") {
-      specs.push_back({"classic", nullptr, ""});
+    if (name == "classic" || name == "behavior" || name == "random" || name == "pattern" || name == "purposeful") {
+      specs.push_back({name, nullptr, ""});
+    } else if (name.rfind("network:", 0) == 0) {
+      const control::ControllerSpec cs = control::ParseControllerSpec(name);
+      specs.push_back({"network", cs.network, cs.network_path});
     } else if (name == "network") {
       if (!network) {
         if (network_path.empty()) throw std::runtime_error("--controller network needs --network FILE");
@@ -81,10 +86,11 @@ std::vector<RunSpec> ParseControllers(const std::string& list, const std::string
       }
       specs.push_back({"network", network, network_path});
     } else {
-      throw std::runtime_error("--controller " + name + ": expected classic or network (comma-separated)");
+      throw std::runtime_error("--controller " + name + ": expected network (with --network FILE) or " +
+                               control::ControllerKinds() + ", comma-separated");
     }
   }
-  if (specs.empty()) throw std::runtime_error("--controller: expected at least one of classic, network");
+  if (specs.empty()) throw std::runtime_error(std::string("--controller: expected at least one of network, ") + control::ControllerKinds());
   return specs;
 }
 
@@ -163,7 +169,7 @@ void AddFormation(CLI::App& app, RunFn* run) {
   cmd->add_option("--minutes", o->minutes, "Simulated minutes");
   cmd->add_option("--course", o->course, "Leader course: a built-in name (two_lap) or a course file");
   cmd->add_flag("--random-leader", o->random_leader, "Leader on the random autopilot instead of a course");
-  cmd->add_option("--controller", o->controller, "classic, network, or both comma-separated for a side-by-side run");
+  cmd->add_option("--controller", o->controller, "network (--network FILE), classic, behavior, random, pattern, purposeful or network:FILE; several comma-separated run side by side");
   cmd->add_option("--network", o->network, "Follower network (.pb, .txtpb or the seed's text format)");
   cmd->add_option("--collisions", o->collisions, "on or off (default on)")->check(CLI::IsMember({"on", "off"}));
   cmd->add_option("--seed", o->seed, "Seed of the start headings and the random autopilot");

@@ -15,6 +15,9 @@ int main(int argc, char** argv) {
   shoal::cli::AddDemo(app, &run);
   shoal::cli::AddBench(app, &run);
   shoal::cli::AddLaunch(app, &run);
+  shoal::cli::AddEvaluate(app, &run);
+  shoal::cli::AddExplore(app, &run);
+  shoal::cli::AddMemory(app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -61,6 +61,23 @@ TEST(CourseTest, RejectsTooFewWaypointsAndZeroLengthSegments) {
   EXPECT_THROW(c.Validate(), std::invalid_argument);
 }
 
+TEST(CourseTest, RejectsASelfCrossingCourse) {
+  Course c;
+  c.name = "bow";
+  c.waypoints = {{0, 0}, {10, 10}, {10, 0}, {0, 10}};  // a bow tie: 0-1 crosses 2-3
+  try {
+    c.Validate();
+    FAIL() << "a bow tie was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("crosses itself (segment 0-1 crosses segment 2-3)"), std::string::npos);
+  }
+  c.waypoints = {{0, 0}, {10, 0}, {10, 10}, {0, 10}};  // a plain square
+  EXPECT_NO_THROW(c.Validate());
+  c.closed = false;
+  c.waypoints = {{0, 0}, {10, 0}, {10, 10}, {5, -5}};  // open, the last leg crosses the first
+  EXPECT_THROW(c.Validate(), std::invalid_argument);
+}
+
 TEST(RandomAutopilotTest, DeterministicAndWithinLimits) {
   SimParams p;
   RandomAutopilotParams rp;

@@ -1,0 +1,101 @@
+#!/usr/bin/env bash
+# shoal explore / memory / evaluate from the command line: a memory is
+# recorded, inspected, mirrored and exported; damaged memory files, bad
+# courses and controllers that do not fit are refused with one line naming
+# the problem, non-zero exit, and nothing written or replaced.
+set -u
+SHOAL=$1
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+. "$(dirname "$0")/cli_lib.sh"
+
+check() {  # check NAME COMMAND...: passes if the command succeeds
+  local name=$1; shift
+  if "$@" >"$T/out" 2>"$T/err"; then echo "ok   $name"; passes=$((passes+1));
+  else echo "FAIL $name:"; cat "$T/out" "$T/err"; fails=$((fails+1)); fi
+}
+
+check "explore records a memory" "$SHOAL" explore --explorer purposeful --seconds 10 -o "$T/ex" --no-plot --csv
+M=$T/ex/memory-purposeful.pb
+check "the memory file is there" test -s "$M"
+check "memory inspect" "$SHOAL" memory inspect "$M"
+grep -q "500 sensor/action pairs" "$T/out" || { echo "FAIL inspect: pair count"; cat "$T/out"; fails=$((fails+1)); }
+"$SHOAL" memory csv "$M" -o "$T/m.csv"
+[ "$(($(wc -l <"$T/m.csv") - 1))" = 500 ] && cmp -s "$T/m.csv" "$T/ex/memory-purposeful.csv" \
+  && { echo "ok   csv export: 500 rows, same as explore --csv"; passes=$((passes+1)); } \
+  || { echo "FAIL csv export"; fails=$((fails+1)); }
+check "memory mirror" "$SHOAL" memory mirror "$M" -o "$T/mirrored.pb"
+/usr/bin/python3 - "$T/m.csv" "$T/mirrored.pb" "$SHOAL" <<'PY' && { echo "ok   mirrored memory: left and right counts swapped in"; passes=$((passes+1)); } || { echo "FAIL mirrored counts"; fails=$((fails+1)); }
+import csv, subprocess, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+left = sum(r["action"] == "-1" for r in rows); right = sum(r["action"] == "1" for r in rows)
+out = subprocess.run([sys.argv[3], "memory", "csv", sys.argv[2]], capture_output=True, text=True, check=True).stdout.splitlines()[1:]
+acts = [l.split(",")[5] for l in out]
+assert len(acts) == 1000, len(acts)
+assert acts.count("-1") == left + right and acts.count("1") == left + right, (left, right, acts.count("-1"), acts.count("1"))
+PY
+
+# Damaged copies of the memory.
+/usr/bin/python3 - "$M" "$T" <<'PY'
+import struct, sys, zlib
+src, out = sys.argv[1], sys.argv[2]
+b = open(src, "rb").read()
+open(out + "/truncated.pb", "wb").write(b[:len(b) - 100])
+flip = bytearray(b); flip[len(b) // 2] ^= 0x20; open(out + "/flipped.pb", "wb").write(flip)
+ver = bytearray(b); ver[8] = 9; open(out + "/version.pb", "wb").write(ver)
+open(out + "/notmemory.pb", "wb").write(b"P5\n" + b"\0" * 100)
+def varint(buf, i):
+    v = s = 0
+    while True:
+        c = buf[i]; i += 1; v |= (c & 0x7f) << s; s += 7
+        if c < 0x80: return v, i
+def field(payload, number):
+    i = 0
+    while i < len(payload):
+        tag, i = varint(payload, i); n, i = varint(payload, i)
+        if tag >> 3 == number: return i
+        i += n
+    raise SystemExit("field %d not found" % number)
+def rewrap(payload):
+    return b[:12] + struct.pack("<QI", len(payload), zlib.crc32(bytes(payload)) & 0xffffffff) + bytes(payload)
+p = bytearray(b[24:]); at = field(p, 2); p[at:at + 8] = struct.pack("<d", float("nan"))   # left[0]
+open(out + "/nan.pb", "wb").write(rewrap(p))
+p = bytearray(b[24:]); at = field(p, 5); p[at] = 4                                        # action[0] = 2
+open(out + "/action.pb", "wb").write(rewrap(p))
+PY
+expect_error "truncated memory" "truncated.pb: truncated: header says" -- "$SHOAL" memory inspect "$T/truncated.pb"
+expect_error "bad checksum" "flipped.pb: checksum mismatch" -- "$SHOAL" memory inspect "$T/flipped.pb"
+expect_error "wrong version" "version.pb: format version 9: this build reads version 1" -- "$SHOAL" memory inspect "$T/version.pb"
+expect_error "not a memory" "notmemory.pb: not a shoal memory file" -- "$SHOAL" memory inspect "$T/notmemory.pb"
+expect_error "NaN value" "nan.pb: left\[0\] = nan: expected a finite number" -- "$SHOAL" memory inspect "$T/nan.pb"
+expect_error "unknown action" "action.pb: action\[0\] = 2: expected -1 \(left\), 0 \(straight\) or 1 \(right\)" -- "$SHOAL" memory inspect "$T/action.pb"
+cp "$T/mirrored.pb" "$T/keep.pb"
+expect_error "mirror of a damaged memory" "flipped.pb: checksum" -- "$SHOAL" memory mirror "$T/flipped.pb" -o "$T/keep.pb"
+cmp -s "$T/keep.pb" "$T/mirrored.pb" && { echo "ok   existing memory kept after a failed mirror"; passes=$((passes+1)); } \
+  || { echo "FAIL a failed mirror replaced its output"; fails=$((fails+1)); }
+
+# Courses and controllers.
+printf 'name: "bow"\nwaypoint { x: 0 y: 0 }\nwaypoint { x: 10 y: 10 }\nwaypoint { x: 10 y: 0 }\nwaypoint { x: 0 y: 10 }\n' >"$T/bow.txtpb"
+expect_error "self-crossing course" "bow.txtpb:2:.*crosses itself \(segment 0-1 crosses segment 2-3\)" -- "$SHOAL" evaluate --course "$T/bow.txtpb" --controller classic -o "$T/e1" --no-plot
+printf 'name: "dup"\nwaypoint { x: 0 y: 0 }\nwaypoint { x: 0 y: 0 }\nwaypoint { x: 5 y: 0 }\n' >"$T/zero.txtpb"
+expect_error "zero-length segment" "zero.txtpb:2:.*zero-length" -- "$SHOAL" evaluate --course "$T/zero.txtpb" --controller classic -o "$T/e2" --no-plot
+expect_error "network that does not fit" "four_inputs.txt: network reads 4 inputs" -- "$SHOAL" evaluate --controller classic "network:$(dirname "$0")/data/four_inputs.txt" -o "$T/e3" --no-plot
+expect_error "unknown controller" "controller 'braitenberg': expected classic, behavior" -- "$SHOAL" evaluate --controller braitenberg -o "$T/e4" --no-plot
+expect_error "bad explorer pattern" "pattern step 'X1'" -- "$SHOAL" explore --explorer pattern --set 'explore { controller { explorer { pattern: "S1 X1" } } }' -o "$T/e5" --no-plot
+for d in e1 e2 e3 e4 e5; do
+  if [ -e "$T/$d" ]; then echo "FAIL output left behind by a failed run: $d"; fails=$((fails+1)); fi
+done
+
+# A two-lap comparison that works.
+check "evaluate two controllers" "$SHOAL" evaluate --compare classic behavior --seeds 2 -o "$T/ev" --no-plot
+/usr/bin/python3 - "$T/ev/evaluate.json" <<'PY' && { echo "ok   evaluate report: 2 runs x 2 seeds, 8 turns each"; passes=$((passes+1)); } || { echo "FAIL evaluate report"; fails=$((fails+1)); }
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert [r["controller"] for r in d["runs"]] == ["classic", "behavior"]
+for r in d["runs"]:
+    assert len(r["per_seed"]) == 2 and all(s["completed"] and len(s["turns"]) == 8 for s in r["per_seed"]), r["controller"]
+PY
+check "ambiguity test" "$SHOAL" evaluate --ambiguity --compare classic behavior -o "$T/amb"
+
+echo "$passes passed, $fails failed"
+[ $fails -eq 0 ]

@@ -1,0 +1,461 @@
+// shoal evaluate: the two-lap test of §5.6 for one controller or several side
+//   by side over many seeds (figs 5.12-5.20), or the front/back ambiguity
+//   test (--ambiguity).
+// shoal explore: record a recent memory with an explorer (§5.2, figs 5.1-5.3).
+// shoal memory inspect|mirror|csv: look at, extend and export memory files.
+//
+// Nothing is written until every run has succeeded, so a bad controller or
+// scenario leaves earlier reports and memories as they were.
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+
+#include "common/base/atomic_file.h"
+#include "common/control/make_controller.h"
+#include "common/evaluate/ambiguity.h"
+#include "common/evaluate/evaluate.h"
+#include "common/evaluate/explore.h"
+#include "common/memory/memory_file.h"
+#include "common/memory/memory_ops.h"
+#include "tools/shoal/commands.h"
+#include "tools/shoal/report.h"
+
+namespace shoal::cli {
+namespace {
+
+using nlohmann::json;
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+json Points(const std::vector<sim::Vec2>& v) {
+  json x = json::array(), y = json::array();
+  for (const auto& p : v) x.push_back(p.x), y.push_back(p.y);
+  return {{"x", x}, {"y", y}};
+}
+
+// The metrics of one run, flat, as the table and the JSON show them.
+json Metrics(const evaluate::EvaluationResult& r) {
+  json turns = json::array();
+  for (const auto& t : r.turns)
+    turns.push_back({{"start_s", t.start}, {"max_distance_m", t.max_distance}, {"max_course_diff_deg", t.max_course_diff},
+                     {"realign_s", t.realign < 0 ? json(nullptr) : json(t.realign)}});
+  json j = {{"completed", r.completed},
+            {"duration_s", r.duration},
+            {"mean_distance_m", r.mean_distance},
+            {"sd_distance_m", r.sd_distance},
+            {"max_distance_m", r.max_distance},
+            {"final_distance_m", r.final_distance},
+            {"mean_abs_course_diff_deg", r.mean_abs_course_diff},
+            {"max_abs_course_diff_deg", r.max_abs_course_diff},
+            {"turn_reversals", r.turn_reversals},
+            {"slope_reversals", r.slope_reversals},
+            {"turn_reversals_per_min", r.turn_reversals_per_min},
+            {"slope_reversals_per_min", r.slope_reversals_per_min},
+            {"in_band_fraction", r.in_band_fraction},
+            {"lost_leader_events", r.lost_events},
+            {"mean_realign_s", r.mean_realign},
+            {"turns_not_realigned", r.turns_not_realigned},
+            {"turns", turns}};
+  if (!r.mode_fractions.empty()) j["behavior_mode_fractions"] = r.mode_fractions;
+  return j;
+}
+
+const char* kMedianKeys[] = {"mean_distance_m",         "max_distance_m",   "mean_abs_course_diff_deg",
+                             "turn_reversals_per_min",  "slope_reversals_per_min", "mean_realign_s",
+                             "duration_s"};
+
+struct EvalOpts {
+  std::string scenario, out = "reports/evaluate", course, set;
+  std::vector<std::string> controllers;
+  int seeds = 0;
+  int64_t seed = -1;
+  double noise = -1, left_gain = -1, right_gain = -1, offset = -1;
+  bool ambiguity = false, json_out = false, no_plot = false;
+};
+
+std::string SimOverrides(const EvalOpts& o) {
+  std::string s;
+  if (o.noise >= 0) s += " sensor_noise: " + std::to_string(o.noise);
+  if (o.left_gain >= 0) s += " left_gain: " + std::to_string(o.left_gain);
+  if (o.right_gain >= 0) s += " right_gain: " + std::to_string(o.right_gain);
+  if (o.offset >= 0) s += " sensor_offset_m: " + std::to_string(o.offset);
+  return s.empty() ? "" : " sim {" + s + " }";
+}
+
+std::vector<control::ControllerSpec> Specs(const std::vector<std::string>& names) {
+  if (names.empty())
+    throw std::runtime_error(std::string("give --controller (or --compare) with one or more of ") +
+                             control::ControllerKinds());
+  std::vector<control::ControllerSpec> out;
+  for (const auto& n : names) out.push_back(control::ParseControllerSpec(n));
+  return out;
+}
+
+int RunEvaluate(const EvalOpts& o) {
+  LoadedScenario s = LoadScenario(o.scenario);
+  std::string f;
+  if (!o.course.empty())
+    f += " course: \"" + (config::IsCourseName(o.course) ? o.course : std::filesystem::absolute(o.course).string()) + "\"";
+  if (o.seeds > 0) f += " seeds: " + std::to_string(o.seeds);
+  if (o.seed >= 0) f += " seed: " + std::to_string(o.seed);
+  f += SimOverrides(o);
+  if (!f.empty()) ApplyOverrides("evaluate {" + f + " }", &s);
+  ApplyOverrides(o.set, &s);
+  const proto::EvaluateConfig& cfg = s.msg.evaluate();
+  const config::Source src = s.source->Nested(s.msg, "evaluate");
+  evaluate::EvaluationParams params = config::ToEvaluationParams(cfg, src);
+  const control::ControllerSettings settings = config::ToControllerSettings(cfg.controller(), src.Nested(cfg, "controller"));
+  const auto specs = Specs(o.controllers);
+  const auto body = control::BodyLimits::From(params.sim);
+
+  std::vector<std::vector<std::string>> rows = {{"controller", "seeds", "done", "mean dist [m]", "max dist [m]",
+                                                 "mean |course diff| [deg]", "turn reversals/min",
+                                                 "slope reversals/min", "re-align [s]", "not re-aligned", "lost"}};
+  json runs = json::array();
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const auto& spec : specs) {
+    json per_seed = json::array();
+    std::map<std::string, std::vector<double>> col;
+    int completed = 0, not_realigned = 0, lost = 0;
+    json first;
+    for (int k = 0; k < cfg.seeds(); ++k) {
+      evaluate::EvaluationParams p = params;
+      p.seed = cfg.seed() + static_cast<uint64_t>(k);
+      p.record = k == 0;
+      auto c = control::MakeController(spec, body, p.sim.dt, settings, Rng::Derive(p.seed, 0x6374726cULL, 1));
+      const evaluate::EvaluationResult r = evaluate::Evaluate(p, *c);
+      json m = Metrics(r);
+      m["seed"] = p.seed;
+      for (const char* key : kMedianKeys) col[key].push_back(m[key].get<double>());
+      completed += r.completed;
+      not_realigned += r.turns_not_realigned;
+      lost += r.lost_events;
+      if (k == 0) {
+        first = {{"seed", p.seed},
+                 {"time_s", r.time},
+                 {"distance_m", r.distance},
+                 {"course_diff_deg", r.course_diff},
+                 {"leader", Points(r.leader_path)},
+                 {"follower", Points(r.follower_path)},
+                 {"turn_starts_s", json::array()}};
+        for (const auto& t : r.turns) first["turn_starts_s"].push_back(t.start);
+      }
+      per_seed.push_back(m);
+    }
+    json median;
+    for (const auto& [key, v] : col) median[key] = Median(v);
+    median["completed"] = completed;
+    median["turns_not_realigned_total"] = not_realigned;
+    median["lost_leader_events_total"] = lost;
+    runs.push_back({{"controller", spec.label()}, {"kind", spec.kind}, {"network", spec.network_path},
+                    {"median", median}, {"per_seed", per_seed}, {"series", first}});
+    rows.push_back({spec.label(), std::to_string(cfg.seeds()), std::to_string(completed),
+                    Fixed(median["mean_distance_m"], 2), Fixed(median["max_distance_m"], 2),
+                    Fixed(median["mean_abs_course_diff_deg"], 2), Fixed(median["turn_reversals_per_min"], 1),
+                    Fixed(median["slope_reversals_per_min"], 1), Fixed(median["mean_realign_s"], 2),
+                    std::to_string(not_realigned), std::to_string(lost)});
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  json report = {{"kind", "evaluate"},
+                 {"course", params.course.name},
+                 {"laps", params.course.laps},
+                 {"seeds", cfg.seeds()},
+                 {"first_seed", cfg.seed()},
+                 {"sensor_noise", params.sim.sensor_noise},
+                 {"left_gain", params.sim.left_gain},
+                 {"right_gain", params.sim.right_gain},
+                 {"sensor_offset_m", params.sim.sensor_offset},
+                 {"oscillation_band_deg", params.oscillation_band_deg},
+                 {"align_deg", params.align_deg},
+                 {"wall_seconds", wall},
+                 {"created_utc", NowUtc()},
+                 {"runs", runs}};
+  const std::string path = (std::filesystem::path(o.out) / "evaluate.json").string();
+  WriteJson(path, report);
+  if (!o.no_plot) Plot("plot_evaluate.py", path, (std::filesystem::path(o.out) / "evaluate").string());
+  if (o.json_out) {
+    for (auto& r : report["runs"]) r.erase("series");
+    std::cout << report.dump(1) << "\n";
+  } else {
+    std::cout << "two-lap test on course '" << params.course.name << "', " << cfg.seeds() << " seed(s) from "
+              << cfg.seed() << ", sensor noise " << params.sim.sensor_noise << " (medians over seeds; "
+              << "reversals counted within " << params.oscillation_band_deg << " deg of zero course difference)\n";
+    PrintTable(rows);
+    std::cout << "report: " << path << (o.no_plot ? "" : " (+ evaluate_distance.png, evaluate_course.png, evaluate_paths.png)")
+              << "; " << Fixed(wall, 2) << " s for " << specs.size() * static_cast<size_t>(cfg.seeds()) << " evaluations\n";
+  }
+  return 0;
+}
+
+int RunAmbiguityCmd(const EvalOpts& o) {
+  LoadedScenario s = LoadScenario(o.scenario);
+  const std::string sim = SimOverrides(o);
+  if (!sim.empty()) ApplyOverrides("ambiguity {" + sim + " }", &s);
+  ApplyOverrides(o.set, &s);
+  const proto::AmbiguityConfig& cfg = s.msg.ambiguity();
+  const config::Source src = s.source->Nested(s.msg, "ambiguity");
+  const evaluate::AmbiguityParams params = config::ToAmbiguityParams(cfg, src);
+  const control::ControllerSettings settings = config::ToControllerSettings(cfg.controller(), src.Nested(cfg, "controller"));
+  const auto specs = Specs(o.controllers);
+  const auto body = control::BodyLimits::From(params.sim);
+  std::vector<std::vector<std::string>> rows = {
+      {"controller", "source speed [m/s]", "turned before the pass [deg]", "followed", "after the pass [s]", "facing off by at the end [deg]"}};
+  json runs = json::array();
+  for (const auto& spec : specs) {
+    const auto results = evaluate::RunAmbiguity(params, [&] {
+      return control::MakeController(spec, body, params.sim.dt, settings, Rng::Derive(params.seed, 0x6374726cULL, 1));
+    });
+    for (const auto& r : results) {
+      runs.push_back({{"controller", spec.label()}, {"speed_mps", r.speed}, {"pass_s", r.pass_time},
+                      {"turned_before_pass_deg", r.turned_before_pass_deg}, {"followed", r.followed},
+                      {"follow_delay_s", r.followed ? json(r.follow_delay) : json(nullptr)},
+                      {"final_bearing_deg", r.final_bearing_deg}});
+      rows.push_back({spec.label(), Fixed(r.speed, 2), Fixed(r.turned_before_pass_deg, 1), r.followed ? "yes" : "no",
+                      r.followed ? Fixed(r.follow_delay, 2) : "-", Fixed(r.final_bearing_deg, 1)});
+    }
+  }
+  json report = {{"kind", "ambiguity"}, {"start_distance_m", params.start_distance}, {"run_past_m", params.run_past},
+                 {"follow_deg", params.follow_deg}, {"created_utc", NowUtc()}, {"runs", runs}};
+  const std::string path = (std::filesystem::path(o.out) / "ambiguity.json").string();
+  WriteJson(path, report);
+  if (o.json_out) {
+    std::cout << report.dump(1) << "\n";
+  } else {
+    std::cout << "front/back ambiguity: the robot turns but cannot move; the source drives at the middle of its front "
+              << "from " << params.start_distance << " m and on " << params.run_past << " m past it\n";
+    PrintTable(rows);
+    std::cout << "report: " << path << "\n";
+  }
+  return 0;
+}
+
+struct ExploreOpts {
+  std::string scenario, out = "reports/explore", source, set;
+  std::vector<std::string> explorers = {"purposeful"};
+  double seconds = 0;
+  int64_t seed = -1;
+  int seeds = 1;
+  bool csv = false, no_plot = false, json_out = false;
+};
+
+int RunExploreCmd(const ExploreOpts& o) {
+  LoadedScenario s = LoadScenario(o.scenario);
+  std::string f;
+  if (o.seconds > 0) f += " seconds: " + std::to_string(o.seconds);
+  if (o.seed >= 0) f += " seed: " + std::to_string(o.seed);
+  if (!o.source.empty()) f += std::string(" source: ") + (o.source == "moving" ? "MOVING" : "STATIONARY");
+  if (!f.empty()) ApplyOverrides("explore {" + f + " }", &s);
+  ApplyOverrides(o.set, &s);
+  if (o.seeds < 1) throw std::runtime_error("--seeds " + std::to_string(o.seeds) + ": expected >= 1");
+  const proto::ExploreConfig& cfg = s.msg.explore();
+  const config::Source src = s.source->Nested(s.msg, "explore");
+  const evaluate::ExploreParams params = config::ToExploreParams(cfg, src);
+  const control::ControllerSettings settings = config::ToControllerSettings(cfg.controller(), src.Nested(cfg, "controller"));
+  const auto specs = Specs(o.explorers);
+  const auto body = control::BodyLimits::From(params.sim);
+
+  std::vector<std::vector<std::string>> rows = {{"explorer", "seeds", "in zone (median)", "usable L/R diff", "mean dist [m]",
+                                                 "left / straight / right", "rising / dropping", "memory"}};
+  json runs = json::array();
+  std::vector<std::pair<std::string, memory::MemoryFile>> files;
+  for (const auto& spec : specs) {
+    std::vector<double> zone, usable, dist;
+    json first;
+    memory::MemoryStats st0;
+    for (int k = 0; k < o.seeds; ++k) {
+      evaluate::ExploreParams p = params;
+      p.seed = params.seed + static_cast<uint64_t>(k);
+      auto c = control::MakeController(spec, body, p.sim.dt, settings, Rng::Derive(p.seed, 0x6578706cULL, 1));
+      evaluate::ExploreResult r = evaluate::Explore(p, *c);
+      const memory::MemoryStats st = memory::Summarise(r.pairs);
+      zone.push_back(r.in_zone_fraction);
+      usable.push_back(st.usable_fraction);
+      dist.push_back(r.mean_distance);
+      if (k == 0) {
+        st0 = st;
+        memory::MemoryFile m;
+        m.header = {cfg.robot(), spec.label(), std::string("explore ") + (p.moving_source ? "moving" : "stationary") +
+                                                   " source (" + s.source->path() + ")",
+                    p.seed, p.sim.dt, NowUtc(), "shoal explore"};
+        m.pairs = std::move(r.pairs);
+        // Every 5th tick is plenty for a plot of the path.
+        std::vector<sim::Vec2> robot, source;
+        json intensity = json::array();
+        for (size_t i = 0; i < m.pairs.size(); i += 5) {
+          robot.push_back({m.pairs[i].x, m.pairs[i].y});
+          source.push_back(r.source_path[i]);
+          intensity.push_back(m.pairs[i].intensity);
+        }
+        first = {{"seed", p.seed}, {"robot", Points(robot)}, {"source", Points(source)}, {"intensity", intensity}};
+        files.emplace_back(spec.label(), std::move(m));
+      }
+    }
+    const std::string file = "memory-" + spec.kind + ".pb";
+    runs.push_back({{"explorer", spec.label()},
+                    {"memory", file},
+                    {"in_zone_median", Median(zone)},
+                    {"in_zone", zone},
+                    {"usable_difference_median", Median(usable)},
+                    {"mean_distance_median_m", Median(dist)},
+                    {"actions_first_seed", {st0.actions[0], st0.actions[1], st0.actions[2]}},
+                    {"rising_first_seed", st0.rising},
+                    {"dropping_first_seed", st0.dropping},
+                    {"first", first}});
+    rows.push_back({spec.label(), std::to_string(o.seeds), Fixed(100 * Median(zone), 1) + " %",
+                    Fixed(100 * Median(usable), 1) + " %", Fixed(Median(dist), 2),
+                    std::to_string(st0.actions[0]) + " / " + std::to_string(st0.actions[1]) + " / " +
+                        std::to_string(st0.actions[2]),
+                    std::to_string(st0.rising) + " / " + std::to_string(st0.dropping), file});
+  }
+  // Everything ran: now write.
+  const std::filesystem::path dir(o.out);
+  for (size_t i = 0; i < files.size(); ++i) {
+    const std::string file = runs[i]["memory"];
+    memory::SaveMemory((dir / file).string(), files[i].second);
+    if (o.csv) WriteFileAtomic((dir / (file.substr(0, file.size() - 3) + ".csv")).string(), memory::MemoryCsv(files[i].second));
+  }
+  json report = {{"kind", "explore"},
+                 {"seconds", params.seconds},
+                 {"source", params.moving_source ? "moving" : "stationary"},
+                 {"info_radius_m", params.info_radius},
+                 {"start_distance_m", params.start_distance},
+                 {"first_seed", params.seed},
+                 {"seeds", o.seeds},
+                 {"created_utc", NowUtc()},
+                 {"runs", runs}};
+  const std::string path = (dir / "explore.json").string();
+  WriteJson(path, report);
+  if (!o.no_plot) {
+    // The paths come from the memories themselves (their ground-truth poses).
+    Plot("plot_explore.py", path, (dir / "explore").string());
+  }
+  if (o.json_out) {
+    for (auto& r : report["runs"]) r.erase("first");
+    std::cout << report.dump(1) << "\n";
+  } else {
+    std::cout << params.seconds << " s around a " << (params.moving_source ? "moving" : "stationary")
+              << " source; \"in zone\" = within " << params.info_radius << " m of it (fig 5.1)\n";
+    PrintTable(rows);
+    std::cout << "memories and report in " << o.out << "/ (explore.json" << (o.no_plot ? "" : ", explore_paths.png")
+              << ")\n";
+  }
+  return 0;
+}
+
+void PrintStats(const memory::MemoryFile& m, const std::string& path) {
+  const memory::MemoryStats st = memory::Summarise(m.pairs);
+  const auto& h = m.header;
+  std::cout << path << ": " << st.pairs << " sensor/action pairs over " << Fixed(st.seconds, 2) << " s (dt "
+            << h.dt << " s)\n"
+            << "  robot " << h.robot << ", recorded by " << (h.recorder.empty() ? "?" : h.recorder) << " under '"
+            << h.controller << "', " << h.scenario << ", seed " << h.seed << ", " << h.created_utc << "\n";
+  auto pct = [&](size_t k) { return st.pairs ? Fixed(100.0 * static_cast<double>(k) / static_cast<double>(st.pairs), 1) : "0"; };
+  std::cout << "  actions: left " << st.actions[0] << " (" << pct(st.actions[0]) << " %), straight " << st.actions[1]
+            << " (" << pct(st.actions[1]) << " %), right " << st.actions[2] << " (" << pct(st.actions[2]) << " %)\n"
+            << "  intensity: min " << st.intensity_min << ", mean " << st.intensity_mean << ", max "
+            << st.intensity_max << "\n"
+            << "  goal trend step to step: rising " << st.rising << ", dropping " << st.dropping << ", unchanged "
+            << st.stable << "\n"
+            << "  usable left/right difference (>= 5 %): " << Fixed(100 * st.usable_fraction, 1)
+            << " % of pairs\n"
+            << "  ground-truth poses: " << (st.with_pose == st.pairs && st.pairs ? "yes (simulator)" : "no") << "\n";
+}
+
+}  // namespace
+
+void AddEvaluate(CLI::App& app, RunFn* run) {
+  auto* cmd = app.add_subcommand("evaluate", "The two-lap test of §5.6 for one or several controllers (figs 5.12-5.20)");
+  auto o = std::make_shared<EvalOpts>();
+  cmd->add_option("--scenario", o->scenario, "Scenario file (its evaluate { } / ambiguity { } sections); default built in");
+  cmd->add_option("--controller,--compare", o->controllers,
+                  std::string("Controllers to judge side by side: ") + control::ControllerKinds())
+      ->expected(1, -1);
+  cmd->add_option("--course", o->course, "Course: a built-in name (two_lap) or a course file");
+  cmd->add_option("--seeds", o->seeds, "Seeds per controller (default 10)");
+  cmd->add_option("--seed", o->seed, "First seed");
+  cmd->add_option("--noise", o->noise, "Relative sensor noise (s.d.)");
+  cmd->add_option("--left-gain", o->left_gain, "Left microphone gain");
+  cmd->add_option("--right-gain", o->right_gain, "Right microphone gain");
+  cmd->add_option("--sensor-offset", o->offset, "Ears' distance from the robot's centre [m]");
+  cmd->add_option("--set", o->set, "Scenario overrides in text format, e.g. 'evaluate { align_deg: 5 }'");
+  cmd->add_flag("--ambiguity", o->ambiguity, "Run the front/back ambiguity test (§5.6) instead of the two laps");
+  cmd->add_option("-o,--out", o->out, "Report folder");
+  cmd->add_flag("--json", o->json_out, "Print the summary as JSON");
+  cmd->add_flag("--no-plot", o->no_plot, "Skip the PNG plots");
+  cmd->callback([o, run] { *run = [o] { return o->ambiguity ? RunAmbiguityCmd(*o) : RunEvaluate(*o); }; });
+}
+
+void AddExplore(CLI::App& app, RunFn* run) {
+  auto* cmd = app.add_subcommand("explore", "Record a recent memory with an explorer around a sound source (§5.2)");
+  auto o = std::make_shared<ExploreOpts>();
+  cmd->add_option("--scenario", o->scenario, "Scenario file (its explore { } section); default built in");
+  cmd->add_option("--explorer", o->explorers, std::string("One or several of ") + control::ControllerKinds())
+      ->expected(1, -1);
+  cmd->add_option("--seconds", o->seconds, "Length of the drive (default 100)");
+  cmd->add_option("--source", o->source, "stationary or moving")->check(CLI::IsMember({"stationary", "moving"}));
+  cmd->add_option("--seed", o->seed, "Seed (start bearing and heading, random choices, noise)");
+  cmd->add_option("--seeds", o->seeds, "Seeds per explorer for the table's medians (the memory is the first seed's)");
+  cmd->add_option("--set", o->set, "Scenario overrides in text format, e.g. 'explore { info_radius_m: 4 }'");
+  cmd->add_flag("--csv", o->csv, "Also write each memory as CSV");
+  cmd->add_option("-o,--out", o->out, "Folder for the memories and the report");
+  cmd->add_flag("--json", o->json_out, "Print the summary as JSON");
+  cmd->add_flag("--no-plot", o->no_plot, "Skip the PNG plot");
+  cmd->callback([o, run] { *run = [o] { return RunExploreCmd(*o); }; });
+}
+
+void AddMemory(CLI::App& app, RunFn* run) {
+  auto* cmd = app.add_subcommand("memory", "Recent-memory files: inspect, mirror, csv");
+  cmd->require_subcommand(1);
+  struct Opts {
+    std::string in, out, plot;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* inspect = cmd->add_subcommand("inspect", "Print a memory's header and statistics; plot its path (figs 5.2, 5.3, 5.8)");
+  inspect->add_option("file", o->in, "Memory file")->required();
+  inspect->add_option("--plot", o->plot, "Write PREFIX_path.png and PREFIX_intensity.png");
+  inspect->callback([o, run] {
+    *run = [o] {
+      const memory::MemoryFile m = memory::LoadMemory(o->in);
+      PrintStats(m, o->in);
+      if (!o->plot.empty()) {
+        const std::string csv = o->plot + "_memory.csv";
+        WriteFileAtomic(csv, memory::MemoryCsv(m));
+        if (Plot("plot_memory.py", csv, o->plot)) std::cout << "plots: " << o->plot << "_path.png, " << o->plot << "_intensity.png\n";
+        std::filesystem::remove(csv);
+      }
+      return 0;
+    };
+  });
+  auto* mirror = cmd->add_subcommand("mirror", "Append each pair's mirror image (§5.4): ears swapped, left <-> right");
+  mirror->add_option("file", o->in, "Memory file")->required();
+  mirror->add_option("-o,--out", o->out, "Output memory file")->required();
+  mirror->callback([o, run] {
+    *run = [o] {
+      memory::MemoryFile m = memory::LoadMemory(o->in);
+      m.pairs = memory::WithMirrors(m.pairs);
+      m.header.recorder += " + mirrored";
+      memory::SaveMemory(o->out, m);
+      PrintStats(m, o->out);
+      return 0;
+    };
+  });
+  auto* csv = cmd->add_subcommand("csv", "Write a memory as CSV (one row per pair)");
+  csv->add_option("file", o->in, "Memory file")->required();
+  csv->add_option("-o,--out", o->out, "CSV file (default: standard output)");
+  csv->callback([o, run] {
+    *run = [o] {
+      const memory::MemoryFile m = memory::LoadMemory(o->in);
+      if (o->out.empty()) std::cout << memory::MemoryCsv(m);
+      else WriteFileAtomic(o->out, memory::MemoryCsv(m));
+      return 0;
+    };
+  });
+}
+
+}  // namespace shoal::cli
