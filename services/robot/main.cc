@@ -32,6 +32,9 @@ int main(int argc, char** argv) {
   app.add_option("--memory-length", memory_length, "Sensor/action pairs kept (default 3000)");
   app.add_option("--world-timeout", world_timeout, "Stop when no reading arrives for this many s (default 1)");
   app.add_flag("--quiet", quiet, "Log only errors and refusals");
+  std::string memory_out;
+  app.add_option("--save-memory", memory_out,
+                 "On shutdown write each robot's recent memory to this file ({id} = the robot's id)");
   service::AddDdsOptions(app, &dds);
   return service::ServiceMain(app, argc, argv, [&] {
     robot::RobotOptions o;
@@ -66,6 +69,8 @@ int main(int argc, char** argv) {
     o.history = history;
     o.output_kind = outputs;
     o.quiet = quiet;
+    o.memory_out = memory_out;
+    o.scenario = scenario.empty() ? "(no scenario)" : scenario;
     service::InstallStopHandlers();
     const std::string name = "shoal-robot-" + std::to_string(o.ids.front());
     auto participant = service::MakeParticipant(dds, name);

@@ -1,6 +1,8 @@
 #include "services/robot/robot_service.h"
 
 #include "common/control/make_controller.h"
+#include "common/base/utc.h"
+#include "common/memory/memory_file.h"
 
 #include <algorithm>
 #include <atomic>
@@ -119,7 +121,39 @@ class RobotHost {
       r->message = "shut down";
       PublishStatus(*r);
     }
-    return 0;
+    return SaveMemories();
+  }
+
+  // On the way out, each robot's recent memory goes to a file (if asked):
+  // "{id}" in the path is the robot's id; several robots without it get
+  // "-ID" before the extension. A failure is reported and makes the exit
+  // status non-zero, but the other robots' files are still written.
+  int SaveMemories() {
+    if (o_.memory_out.empty()) return 0;
+    int status = 0;
+    for (auto& r : robots_) {
+      std::string path = o_.memory_out;
+      const std::string id = std::to_string(r->id);
+      if (const size_t at = path.find("{id}"); at != std::string::npos) {
+        path.replace(at, 4, id);
+      } else if (robots_.size() > 1) {
+        const size_t dot = path.rfind('.');
+        path = dot == std::string::npos || dot < path.rfind('/') + 1 ? path + "-" + id
+                                                                    : path.substr(0, dot) + "-" + id + path.substr(dot);
+      }
+      memory::MemoryFile m;
+      m.header = {r->id, r->controller_kind + (r->controller_version ? " v" + std::to_string(r->controller_version) : ""),
+                  o_.scenario, o_.seed, o_.dt, NowUtc(), "shoal-robot"};
+      m.pairs = r->memory.Snapshot();
+      try {
+        memory::SaveMemory(path, m);
+        if (!o_.quiet) Log(r->who, "recent memory (" + std::to_string(m.pairs.size()) + " pairs) saved to " + path);
+      } catch (const std::exception& e) {
+        Log(r->who, std::string("error: cannot save the recent memory: ") + e.what());
+        status = 1;
+      }
+    }
+    return status;
   }
 
   void OnSensorData() {

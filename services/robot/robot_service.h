@@ -29,6 +29,8 @@ struct RobotOptions {
   std::string initial = "none";
   control::ControllerSettings settings;
   uint64_t seed = 1;  // explorers' random choices
+  std::string memory_out;  // save each robot's recent memory here on shutdown ("{id}" = its id)
+  std::string scenario;    // named in saved memories
   // Pin the interface a network must have; unset (-1 / empty): the first
   // accepted network sets it and later ones must match.
   int history = -1;

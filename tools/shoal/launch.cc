@@ -138,6 +138,10 @@ LaunchResult Launch(const LaunchOptions& o) {
     const std::string ids = first == last ? std::to_string(first) : std::to_string(first) + "-" + std::to_string(last);
     std::vector<std::string> robot = {bin + "/shoal-robot", "--ids", ids, "--scenario", scenario_path,
                                       "--controller", o.robot_controller};
+    if (o.save_memories) {
+      robot.push_back("--save-memory");
+      robot.push_back((std::filesystem::path(o.out_dir) / "memory-robot{id}.pb").string());
+    }
     for (auto& a : dds_args(o.robot_dds)) robot.push_back(a);
     const std::string name = "robot-" + ids;
     children.push_back(Spawn(name, robot, log(name)));

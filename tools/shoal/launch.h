@@ -20,7 +20,8 @@ struct LaunchOptions {
   std::string dds;            // every process, unless one of the next three says otherwise
   std::string world_dds, console_dds, robot_dds;
   std::string fast_transport;
-  std::string robot_controller = "none";  // before a network arrives: none or classic
+  std::string robot_controller = "none";  // before a network arrives: none, classic, behavior, an explorer
+  bool save_memories = false;  // robots write OUT/memory-robot{id}.pb on shutdown
   int robots_per_process = 0;  // 0: the scenario's
   int domain = -1;             // -1: the scenario's
   int rt_priority = 0;         // > 0: every process under SCHED_FIFO

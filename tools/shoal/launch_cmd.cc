@@ -41,8 +41,10 @@ void AddLaunch(CLI::App& app, RunFn* run) {
   cmd->add_option("--console-dds", o->console_dds, "DDS of the console process only");
   cmd->add_option("--robot-dds", o->robot_dds, "DDS of the robot processes only");
   cmd->add_option("--fastdds-transport", o->fast_transport, "udp (default), shm or builtin");
-  cmd->add_option("--robot-controller", o->robot_controller, "What robots run before a network arrives: none or classic")
-      ->check(CLI::IsMember({"none", "classic"}));
+  cmd->add_option("--robot-controller", o->robot_controller,
+                  "What robots run before a network arrives: none, classic, behavior, random, pattern or purposeful")
+      ->check(CLI::IsMember({"none", "classic", "behavior", "random", "pattern", "purposeful"}));
+  cmd->add_flag("--save-memories", o->save_memories, "Robots write OUT/memory-robot{id}.pb (their recent memory) on shutdown");
   cmd->add_option("--robots-per-process", o->robots_per_process, "Robots hosted by each robot process");
   cmd->add_option("--domain", o->domain, "DDS domain id (default: the scenario's)");
   cmd->add_option("--rt-priority", o->rt_priority, "Every process under SCHED_FIFO at this priority (needs root)");

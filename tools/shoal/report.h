@@ -5,12 +5,13 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "common/base/utc.h"
 #include "common/formation/formation.h"
 #include "common/ga/elite_ga.h"
 
 namespace shoal::cli {
 
-std::string NowUtc();
+
 void WriteJson(const std::string& path, const nlohmann::json& j);
 // Runs tools/plot/SCRIPT on the JSON report; returns false (and says why on
 // stderr) if the plot could not be made. The report itself is never lost.
