@@ -86,6 +86,22 @@ for d in e1 e2 e3 e4 e5; do
   if [ -e "$T/$d" ]; then echo "FAIL output left behind by a failed run: $d"; fails=$((fails+1)); fi
 done
 
+# Learning from the memory (no candidate network is ever tried on a robot).
+check "learn reactive" "$SHOAL" learn --algorithm reactive "$M" -o "$T/reactive.pb" --quiet --generations 30
+check "learn principle parts" "$SHOAL" learn --algorithm principle-parts "$M" -o "$T/parts.pb" --quiet --generations 30
+check "a learned network is a controller" "$SHOAL" evaluate --controller "network:$T/parts.pb" --seeds 1 -o "$T/evl" --no-plot
+expect_error "threshold out of range" "threshold = 1.50*: expected 0 < threshold < 1" -- "$SHOAL" learn --algorithm reactive "$M" -o "$T/l1.pb" --threshold 1.5 --quiet
+"$SHOAL" explore --explorer purposeful --seconds 0.1 -o "$T/tiny" --no-plot >/dev/null 2>&1
+expect_error "memory shorter than a run" "principle parts needs at least 16" -- "$SHOAL" learn --algorithm principle-parts "$T/tiny/memory-purposeful.pb" -o "$T/l2.pb" --quiet
+expect_error "seed text format cannot hold the transform" "cannot record the input transform" -- "$SHOAL" learn --algorithm reactive "$M" -o "$T/l3.txt" --quiet
+"$SHOAL" explore --explorer pattern --seconds 20 -o "$T/pat" --no-plot >/dev/null 2>&1
+"$SHOAL" learn --algorithm principle-parts "$T/pat/memory-pattern.pb" -o "$T/l4.pb" --no-mirror --quiet --generations 5 >/dev/null 2>"$T/warn"
+grep -q "warning: memory has no usable right turns for this learner: enable mirroring or explore longer" "$T/warn" \
+  && { echo "ok   a memory without right turns is flagged"; passes=$((passes+1)); } || { echo "FAIL no warning:"; cat "$T/warn"; fails=$((fails+1)); }
+for f in l1.pb l2.pb l3.txt; do
+  if [ -e "$T/$f" ]; then echo "FAIL network written by a failed learn: $f"; fails=$((fails+1)); fi
+done
+
 # A two-lap comparison that works.
 check "evaluate two controllers" "$SHOAL" evaluate --compare classic behavior --seeds 2 -o "$T/ev" --no-plot
 /usr/bin/python3 - "$T/ev/evaluate.json" <<'PY' && { echo "ok   evaluate report: 2 runs x 2 seeds, 8 turns each"; passes=$((passes+1)); } || { echo "FAIL evaluate report"; fails=$((fails+1)); }

@@ -235,7 +235,9 @@ control::ControllerSettings ToControllerSettings(const proto::ControllerConfig& 
   if (!(c.degrees_per_turn() > 0 && c.degrees_per_turn() <= 90))
     src.Fail(c, "degrees_per_turn", "degrees_per_turn = " + std::to_string(c.degrees_per_turn()) + ": expected 0 < deg <= 90");
   s.network.degrees_per_turn = c.degrees_per_turn();
-  s.network.relative = c.relative_inputs();
+  if (!(c.stop_intensity() > 0))
+    src.Fail(c, "stop_intensity", "stop_intensity = " + std::to_string(c.stop_intensity()) + ": expected > 0");
+  s.network.stop_intensity = c.stop_intensity();
   return s;
 }
 

@@ -26,23 +26,22 @@ NetworkController::NetworkController(std::shared_ptr<const nn::Network> net, con
     SHOAL_THROW_UNLESS(s.outputs == 3, "winner-take-all network has " + std::to_string(s.outputs) +
                                            " outputs; expected 3 (left, straight, right)");
   }
+  inputs_.resize(static_cast<size_t>(s.inputs));
 }
 
 sim::Action NetworkController::Act(const sim::SensorReading& r) {
-  double reading[3] = {r.left, r.right, 0.5 * (r.left + r.right)};
-  if (p_.relative) {
-    const double big = std::max(r.left, r.right);
-    reading[0] = big > 0 ? r.left / big : 0;
-    reading[1] = big > 0 ? r.right / big : 0;
-  }
-  window_.Push(std::span<const double>(reading, static_cast<size_t>(net_->shape().reading_size())));
-  if (net_->shape().output_kind == nn::OutputKind::kWinnerTakeAll) {
-    const int choice = net_->Decide(window_.inputs());
+  const double reading[3] = {r.left, r.right, 0.5 * (r.left + r.right)};
+  const auto& shape = net_->shape();
+  window_.Push(std::span<const double>(reading, static_cast<size_t>(shape.reading_size())));
+  nn::TransformWindow(shape.input_transform, shape.reading_size(), window_.inputs(), inputs_);
+  if (shape.output_kind == nn::OutputKind::kWinnerTakeAll) {
+    const int choice = net_->Decide(inputs_);
     const double turn = p_.degrees_per_turn * M_PI / 180.0;
-    return {choice == 0 ? turn : choice == 2 ? -turn : 0.0, p_.cruise_fraction * body_.top_speed};
+    const bool stop = reading[2] > p_.stop_intensity;
+    return {choice == 0 ? turn : choice == 2 ? -turn : 0.0, stop ? 0.0 : p_.cruise_fraction * body_.top_speed};
   }
   double y[2];
-  net_->Forward(window_.inputs(), y);
+  net_->Forward(inputs_, y);
   const double span = net_->shape().output_max - net_->shape().output_min;
   const double speed01 = (y[1] - net_->shape().output_min) / span;
   return {std::clamp(y[0], -1.0, 1.0) * body_.max_turn_per_step, speed01 * body_.top_speed};

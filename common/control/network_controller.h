@@ -1,7 +1,8 @@
 // An FFNN as a controller (§3.4, §4.2.3, §5.5): the ears' intensities
-// (L, R, or L, R, I with I the mean of the two), optionally relative to the
-// louder ear (§4.3), through an input window of the last k readings when the
-// network is non-reactive, into the network; outputs become an action.
+// (L, R, or L, R, I with I the mean of the two), through an input window of
+// the last k readings when the network is non-reactive, transformed as the
+// network's shape says (raw, or relative as in §4.3), into the network;
+// outputs become an action.
 //  - continuous nets: output 0 in [-1, 1] scales the body's max turn per step
 //    (positive = left), output 1 in [-1, 1] maps to speed (out + 1) / 2 * top;
 //  - winner-take-all nets: output 0/1/2 = left / straight / right by
@@ -18,7 +19,8 @@ namespace shoal::control {
 struct NetworkControllerParams {
   double degrees_per_turn = 5.0;  // winner-take-all nets only
   double cruise_fraction = 1.0;   // winner-take-all nets only
-  bool relative = false;          // divide L and R by the louder one first (§4.3); I stays raw
+  double stop_intensity = 1.0;    // winner-take-all nets: stop when the mean ear is louder (§4.2.1's rule;
+                                  // the seed left speed to the operator)
 };
 
 class NetworkController final : public Controller {
@@ -37,6 +39,7 @@ class NetworkController final : public Controller {
   BodyLimits body_;
   NetworkControllerParams p_;
   nn::InputWindow window_;
+  std::vector<double> inputs_;  // the window after the network's input transform
 };
 
 }  // namespace shoal::control

@@ -123,6 +123,24 @@ InputWindow::InputWindow(int reading_size, int history)
   SHOAL_THROW_UNLESS(reading_size >= 1 && history >= 1, "input window needs reading size and history >= 1");
 }
 
+void TransformWindow(InputTransform t, int reading_size, std::span<const double> raw, std::span<double> out) {
+  SHOAL_DEMAND(raw.size() == out.size() && reading_size > 0 && raw.size() % static_cast<size_t>(reading_size) == 0);
+  if (t == InputTransform::kRaw) {
+    std::copy(raw.begin(), raw.end(), out.begin());
+    return;
+  }
+  const auto rs = static_cast<size_t>(reading_size);
+  double peak = 0;
+  for (size_t i = 0; i < raw.size(); i += rs) {
+    const double big = std::max(raw[i], raw[i + 1]);
+    out[i] = big > 0 ? raw[i] / big : 0;
+    out[i + 1] = big > 0 ? raw[i + 1] / big : 0;
+    if (rs > 2) peak = std::max(peak, raw[i + 2]);
+  }
+  if (rs > 2)
+    for (size_t i = 2; i < raw.size(); i += rs) out[i] = peak > 0 ? raw[i] / peak : 0;
+}
+
 void InputWindow::Push(std::span<const double> reading) {
   SHOAL_DEMAND(static_cast<int>(reading.size()) == reading_size_);
   if (count_ == 0) {

@@ -26,12 +26,19 @@ inline constexpr int kTransferFunctionCount = 3;
 
 enum class OutputKind : uint8_t { kContinuous = 0, kWinnerTakeAll = 1 };
 
+// What a controller does to the ears before the network sees them (§4.3):
+// raw values, or relative ones — L and R over the louder of the two, and (for
+// 3-value readings) I over the loudest I in the input window, so that a
+// non-reactive network sees the trend without the range.
+enum class InputTransform : uint8_t { kRaw = 0, kRelative = 1 };
+
 struct NetworkShape {
   int inputs = 2;   // values per forward pass: reading_size * history
   int hidden = 4;
   int outputs = 2;
   int history = 1;  // readings in the input window (1 = reactive)
   OutputKind output_kind = OutputKind::kContinuous;
+  InputTransform input_transform = InputTransform::kRaw;
   double input_min = 0.0;
   double input_max = 4.0;
   double output_min = -1.0;
@@ -43,7 +50,7 @@ struct NetworkShape {
   void Validate() const;
   bool SameInterface(const NetworkShape& o) const {
     return inputs == o.inputs && outputs == o.outputs && history == o.history &&
-           output_kind == o.output_kind;
+           output_kind == o.output_kind && input_transform == o.input_transform;
   }
 };
 
@@ -94,6 +101,11 @@ class Network {
   std::vector<double> weights_;
   std::vector<TransferFunction> transfer_;
 };
+
+// Applies `t` to a window of raw readings (oldest first, reading_size values
+// each: L, R[, I]) into `out` (same size). Learners and controllers both call
+// this, so that a network sees in use what it was trained on.
+void TransformWindow(InputTransform t, int reading_size, std::span<const double> raw, std::span<double> out);
 
 // The last `history` readings of a non-reactive network, oldest first. Until
 // enough readings arrived, the earliest one fills the older slots.

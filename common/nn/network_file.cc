@@ -203,6 +203,7 @@ proto::Network ToProto(const Network& net, const Provenance& prov) {
   ps->set_outputs(static_cast<uint32_t>(s.outputs));
   ps->set_history(static_cast<uint32_t>(s.history));
   ps->set_output_kind(s.output_kind == OutputKind::kWinnerTakeAll ? proto::WINNER_TAKE_ALL : proto::CONTINUOUS);
+  ps->set_input_transform(s.input_transform == InputTransform::kRelative ? proto::RELATIVE : proto::RAW);
   ps->set_input_min(s.input_min);
   ps->set_input_max(s.input_max);
   ps->set_output_min(s.output_min);
@@ -231,6 +232,7 @@ NetworkRecord FromProto(const proto::Network& m, const std::string& path) {
   s.outputs = static_cast<int>(ps.outputs());
   s.history = static_cast<int>(ps.history());
   s.output_kind = ps.output_kind() == proto::WINNER_TAKE_ALL ? OutputKind::kWinnerTakeAll : OutputKind::kContinuous;
+  s.input_transform = ps.input_transform() == proto::RELATIVE ? InputTransform::kRelative : InputTransform::kRaw;
   s.input_min = ps.input_min();
   s.input_max = ps.input_max();
   s.output_min = ps.output_min();
@@ -286,6 +288,10 @@ NetworkRecord LoadNetwork(const std::string& path, const NetworkShape& seed_defa
 void SaveNetwork(const std::string& path, const Network& net, const Provenance& prov, const SeedFileInfo& info) {
   switch (FormatForPath(path)) {
     case NetworkFormat::kSeedText:
+      // The seed's format has no field for it; a reader would feed raw ears
+      // to a network trained on relative ones.
+      if (net.shape().input_transform != InputTransform::kRaw)
+        throw std::runtime_error(path + ": the seed's text format cannot record a relative input transform; use .pb or .txtpb");
       WriteFileAtomic(path, FormatSeedNetwork(net, info));
       return;
     case NetworkFormat::kProtoBinary: {

@@ -99,6 +99,7 @@ enum class LearnState : uint32_t { kQueued, kRunning, kDone, kFailed };
   V(uint32_t, outputs)                    \
   V(uint32_t, history)                    \
   V(uint8_t, output_kind)                 \
+  V(uint8_t, input_transform)             \
   V(double, input_min)                    \
   V(double, input_max)                    \
   V(double, output_min)                   \

@@ -133,6 +133,7 @@ msg::Controller ToWire(const nn::Network& net, const nn::Provenance& prov, uint3
   c.outputs = static_cast<uint32_t>(s.outputs);
   c.history = static_cast<uint32_t>(s.history);
   c.output_kind = s.output_kind == nn::OutputKind::kWinnerTakeAll ? 1 : 0;
+  c.input_transform = static_cast<uint8_t>(s.input_transform);
   c.input_min = s.input_min;
   c.input_max = s.input_max;
   c.output_min = s.output_min;
@@ -156,6 +157,9 @@ nn::Network FromWire(const msg::Controller& c) {
   s.outputs = static_cast<int>(c.outputs);
   s.history = static_cast<int>(c.history);
   s.output_kind = c.output_kind == 1 ? nn::OutputKind::kWinnerTakeAll : nn::OutputKind::kContinuous;
+  if (c.input_transform > 1)
+    throw std::invalid_argument("input_transform = " + std::to_string(c.input_transform) + ": expected 0 or 1");
+  s.input_transform = static_cast<nn::InputTransform>(c.input_transform);
   s.input_min = c.input_min;
   s.input_max = c.input_max;
   s.output_min = c.output_min;

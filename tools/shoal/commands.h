@@ -24,6 +24,7 @@ void AddLaunch(CLI::App& app, RunFn* run);
 void AddEvaluate(CLI::App& app, RunFn* run);
 void AddExplore(CLI::App& app, RunFn* run);
 void AddMemory(CLI::App& app, RunFn* run);
+void AddLearn(CLI::App& app, RunFn* run);
 
 using config::LoadedScenario;
 using config::LoadScenario;

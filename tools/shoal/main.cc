@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   shoal::cli::AddEvaluate(app, &run);
   shoal::cli::AddExplore(app, &run);
   shoal::cli::AddMemory(app, &run);
+  shoal::cli::AddLearn(app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

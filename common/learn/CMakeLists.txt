@@ -1,0 +1,6 @@
+shoal_cc_library(NAME learn SRCS learn.cc reactive.cc principle_parts.cc
+  DEPS shoal::ga shoal::nn shoal::memory)
+
+shoal_cc_test(NAME learn_test
+  SRCS test/learn_test.cc
+  DEPS shoal::learn shoal::evaluate shoal::control)

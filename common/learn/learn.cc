@@ -1,0 +1,141 @@
+#include "common/learn/learn.h"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "common/base/check.h"
+
+namespace shoal::learn {
+namespace {
+
+const char* kActionName[3] = {"left", "straight", "right"};
+
+nn::Network ToNetwork(const ga::Genome& g, const nn::NetworkShape& shape) {
+  std::vector<nn::TransferFunction> t(g.genes.size());
+  for (size_t i = 0; i < t.size(); ++i) t[i] = static_cast<nn::TransferFunction>(g.genes[i]);
+  return nn::Network(shape, g.weights, std::move(t));
+}
+
+struct Scored {
+  double score;
+  std::array<double, 3> per_action;
+};
+
+// `inputs` holds the transformed windows back to back.
+Scored Score(const nn::Network& net, const std::vector<double>& inputs, const TrainingSet& set, Fitness f) {
+  const auto width = static_cast<size_t>(set.history * set.reading_size);
+  std::array<double, 3> right{}, count{};
+  double neg_right = 0, neg_count = 0;
+  for (size_t i = 0; i < set.examples.size(); ++i) {
+    const auto& e = set.examples[i];
+    const int choice = net.Decide(std::span<const double>(inputs.data() + i * width, width)) - 1;  // -1..1
+    if (e.negative) {
+      neg_count += 1;
+      neg_right += choice != e.action;
+    } else {
+      const auto a = static_cast<size_t>(e.action + 1);
+      count[a] += 1;
+      right[a] += choice == e.action;
+    }
+  }
+  Scored s{};
+  double classes = 0, sum = 0;
+  for (size_t a = 0; a < 3; ++a) {
+    s.per_action[a] = count[a] > 0 ? right[a] / count[a] : std::numeric_limits<double>::quiet_NaN();
+    if (count[a] > 0) sum += s.per_action[a], classes += 1;
+  }
+  if (f == Fitness::kPercentPerClass) {
+    if (neg_count > 0) sum += neg_right / neg_count, classes += 1;
+    s.score = classes > 0 ? sum / classes : 0;
+  } else {
+    const double all = count[0] + count[1] + count[2] + neg_count;
+    s.score = all > 0 ? (right[0] + right[1] + right[2] + neg_right) / all : 0;
+  }
+  return s;
+}
+
+}  // namespace
+
+std::array<size_t, 3> TrainingSet::per_action() const {
+  std::array<size_t, 3> n{};
+  for (const auto& e : examples)
+    if (!e.negative) ++n[static_cast<size_t>(e.action + 1)];
+  return n;
+}
+
+size_t TrainingSet::negatives() const {
+  size_t n = 0;
+  for (const auto& e : examples) n += e.negative;
+  return n;
+}
+
+GrowResult GrowNetwork(const TrainingSet& set, const GrowParams& p, ThreadPool& pool, const ga::ProgressFn& progress) {
+  SHOAL_THROW_UNLESS(!set.examples.empty(), "training set is empty: the memory held nothing this learner can use");
+  SHOAL_THROW_UNLESS(set.history >= 1 && (set.reading_size == 2 || set.reading_size == 3),
+                     "training set: history >= 1 and 2 or 3 values per reading expected");
+  SHOAL_THROW_UNLESS(p.hidden >= 1, "hidden: expected >= 1");
+  nn::NetworkShape shape;
+  shape.inputs = set.history * set.reading_size;
+  shape.hidden = p.hidden;
+  shape.outputs = 3;
+  shape.history = set.history;
+  shape.output_kind = nn::OutputKind::kWinnerTakeAll;
+  shape.input_transform = p.transform;
+  shape.input_min = 0;
+  shape.input_max = p.transform == nn::InputTransform::kRelative ? 1.0 : 4.0;
+  shape.Validate();
+  const auto width = static_cast<size_t>(shape.inputs);
+  std::vector<double> inputs(set.examples.size() * width);
+  for (size_t i = 0; i < set.examples.size(); ++i) {
+    SHOAL_THROW_UNLESS(set.examples[i].window.size() == width, "training example " + std::to_string(i) + " has " +
+                                                                   std::to_string(set.examples[i].window.size()) +
+                                                                   " values; expected " + std::to_string(width));
+    nn::TransformWindow(p.transform, set.reading_size, set.examples[i].window,
+                        std::span<double>(inputs.data() + i * width, width));
+  }
+  ga::EliteGaParams gp = p.ga;
+  gp.minimize = false;
+  ga::EliteGa ga(gp, shape.weight_count(), shape.hidden, nn::kTransferFunctionCount);
+  auto fitness = [&](const ga::Genome& g, Rng&) { return Score(ToNetwork(g, shape), inputs, set, p.fitness).score; };
+  ga::GaResult result = ga.Run(fitness, pool, std::nullopt, progress);
+  nn::Network net = ToNetwork(result.best, shape);
+  const Scored s = Score(net, inputs, set, p.fitness);
+  return GrowResult{std::move(net), std::move(result), s.score, s.per_action};
+}
+
+std::string TrainingSetCsv(const TrainingSet& set) {
+  std::string out = "set,action,negative,mirrored";
+  for (int k = 0; k < set.history; ++k)
+    for (const char* v : {"L", "R", "I"}) {
+      if (v[0] == 'I' && set.reading_size < 3) continue;
+      out += std::string(",") + v + "[t-" + std::to_string(set.history - 1 - k) + "]";
+    }
+  out += "\n";
+  char buf[40];
+  for (const auto& e : set.examples) {
+    out += e.set + "," + kActionName[e.action + 1] + "," + (e.negative ? "1" : "0") + "," + (e.mirrored ? "1" : "0");
+    for (double v : e.window) {
+      std::snprintf(buf, sizeof buf, ",%.9g", v);
+      out += buf;
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+std::vector<std::string> Completeness(const TrainingSet& set, bool mirrored) {
+  std::vector<std::string> w;
+  const auto n = set.per_action();
+  for (size_t a = 0; a < 3; ++a) {
+    if (n[a] > 0) continue;
+    std::string what = std::string("memory has no usable ") + kActionName[a] +
+                       (a == 1 ? " runs" : " turns") + " for this learner: ";
+    if (a != 1 && !mirrored) what += "enable mirroring or explore longer";
+    else what += "explore longer (the network will not learn to go " + std::string(kActionName[a]) + ")";
+    w.push_back(what);
+  }
+  return w;
+}
+
+}  // namespace shoal::learn

@@ -1,0 +1,71 @@
+// Learning a controller from a recent memory (SPEC §7, seed chapters 5-6):
+// a learner turns the memory into a training set, and the elite GA of §3.4
+// grows a winner-take-all network (left / straight / right) that scores well
+// on it. No candidate is ever tried on the robot: that is the point.
+//
+// A training set is one format for every learner: examples of a window of
+// readings (raw L, R[, I], oldest first) and the action wanted there — or, for
+// a negative example, an action *not* wanted. The network's input transform
+// (relative, §4.3) is applied to the windows once, the same function the
+// controller applies in use.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/base/parallel.h"
+#include "common/ga/elite_ga.h"
+#include "common/nn/network.h"
+
+namespace shoal::learn {
+
+struct TrainingExample {
+  std::vector<double> window;  // history * reading_size raw values, oldest reading first
+  int8_t action = 0;           // -1 left, 0 straight, +1 right
+  bool negative = false;       // the action taken made things worse: reward any other
+  std::string set;             // where it came from: "positive", "RC_left", "DC_straight->left", ...
+  bool mirrored = false;
+};
+
+struct TrainingSet {
+  int history = 1;
+  int reading_size = 2;  // 2: L, R; 3: L, R, I
+  std::vector<TrainingExample> examples;
+  // Examples per wanted action (left, straight, right), positives only.
+  std::array<size_t, 3> per_action() const;
+  size_t negatives() const;
+};
+
+enum class Fitness {
+  kFraction,        // share of all examples answered right (§5.3)
+  kPercentPerClass  // mean over actions of the share right for that action (§5.5.1)
+};
+
+struct GrowParams {
+  ga::EliteGaParams ga;  // minimize is ignored: fitness is a score
+  int hidden = 4;
+  Fitness fitness = Fitness::kPercentPerClass;
+  nn::InputTransform transform = nn::InputTransform::kRelative;
+};
+
+struct GrowResult {
+  nn::Network network;
+  ga::GaResult ga;
+  double score = 0;                  // of the returned network on the whole set, 0..1
+  std::array<double, 3> per_action{};  // share right per action (NaN: no examples)
+};
+
+// Throws std::invalid_argument if the set is empty or inconsistent.
+GrowResult GrowNetwork(const TrainingSet& set, const GrowParams& p, ThreadPool& pool,
+                       const ga::ProgressFn& progress = {});
+
+// The training set as CSV, one example per row: set,action,negative,mirrored,v0,v1,...
+std::string TrainingSetCsv(const TrainingSet& set);
+
+// Every learner's warnings about what its memory lacks (the seed's
+// assumption 3: the memory must hold a complete strategy).
+std::vector<std::string> Completeness(const TrainingSet& set, bool mirrored);
+
+}  // namespace shoal::learn

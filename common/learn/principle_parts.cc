@@ -1,0 +1,119 @@
+#include "common/learn/principle_parts.h"
+
+#include <algorithm>
+
+#include "common/base/check.h"
+
+namespace shoal::learn {
+
+const char* PartName(Part p) {
+  switch (p) {
+    case Part::kRising: return "rising";
+    case Part::kStable: return "stable";
+    case Part::kDropping: return "dropping";
+    case Part::kFluctuating: return "fluctuating";
+  }
+  return "?";
+}
+
+void PrincipleParams::Validate() const {
+  SHOAL_THROW_UNLESS(history >= 1 && history <= 64, "history = " + std::to_string(history) + ": expected 1..64 readings");
+  SHOAL_THROW_UNLESS(min_run >= 2, "min_run = " + std::to_string(min_run) + ": expected >= 2 pairs");
+  SHOAL_THROW_UNLESS(trend_window >= 1, "trend_window = " + std::to_string(trend_window) + ": expected >= 1");
+  SHOAL_THROW_UNLESS(stable_band >= 0 && stable_band < 1, "stable_band: expected [0, 1)");
+  SHOAL_THROW_UNLESS(borrow_gap >= 0, "borrow_gap: expected >= 0");
+  SHOAL_THROW_UNLESS(stride >= 1, "stride: expected >= 1");
+}
+
+std::vector<PartRun> Segment(std::span<const memory::SensorActionPair> m, const PrincipleParams& p) {
+  p.Validate();
+  const size_t n = m.size();
+  const auto w = static_cast<size_t>(p.trend_window);
+  // Trend at each position: I from here to w pairs on (the last w look back).
+  std::vector<Part> trend(n, Part::kStable);
+  for (size_t i = 0; i < n; ++i) {
+    const size_t a = i + w < n ? i : (n > w ? n - 1 - w : 0), b = std::min(n - 1, a + w);
+    const double i0 = m[a].intensity, i1 = m[b].intensity;
+    if (i1 > i0 * (1 + p.stable_band)) trend[i] = Part::kRising;
+    else if (i1 < i0 * (1 - p.stable_band)) trend[i] = Part::kDropping;
+  }
+  // Maximal stretches of one action and one trend; short ones are fluctuating
+  // and merge with fluctuating neighbours.
+  std::vector<PartRun> runs;
+  for (size_t i = 0; i < n;) {
+    size_t j = i + 1;
+    while (j < n && m[j].action == m[i].action && trend[j] == trend[i]) ++j;
+    PartRun r{i, j, m[i].action, trend[i], m[i].action, false};
+    if (j - i < static_cast<size_t>(p.min_run)) r.part = Part::kFluctuating;
+    if (!runs.empty() && runs.back().part == Part::kFluctuating && r.part == Part::kFluctuating) runs.back().end = j;
+    else runs.push_back(r);
+    i = j;
+  }
+  // Dropping runs borrow from a rising run that starts right after (or overlaps).
+  for (size_t k = 0; k < runs.size(); ++k) {
+    PartRun& r = runs[k];
+    if (r.part == Part::kRising || r.part == Part::kStable) {
+      r.used = true;
+    } else if (r.part == Part::kDropping) {
+      for (size_t q = k + 1; q < runs.size() && runs[q].begin <= r.end + static_cast<size_t>(p.borrow_gap); ++q) {
+        if (runs[q].part == Part::kRising) {
+          r.trained_as = runs[q].action;
+          r.used = true;
+          break;
+        }
+      }
+    }
+  }
+  return runs;
+}
+
+TrainingSet PrincipleSet(std::span<const memory::SensorActionPair> m, const PrincipleParams& p, std::vector<PartRun>* runs_out,
+                         PrincipleStats* stats) {
+  p.Validate();
+  SHOAL_THROW_UNLESS(m.size() >= static_cast<size_t>(std::max(p.history, p.min_run)),
+                     "memory has " + std::to_string(m.size()) + " pairs; principle parts needs at least " +
+                         std::to_string(std::max(p.history, p.min_run)) + " (history and min_run)");
+  const std::vector<PartRun> runs = Segment(m, p);
+  TrainingSet set;
+  set.history = p.history;
+  set.reading_size = 3;
+  PrincipleStats st;
+  const auto k = static_cast<size_t>(p.history);
+  for (const PartRun& r : runs) {
+    ++st.runs[static_cast<int>(r.part)];
+    if (r.part == Part::kDropping) (r.used ? st.dropping_borrowed : st.dropping_unused) += 1;
+    if (!r.used) continue;
+    const char* names[3] = {"left", "straight", "right"};
+    std::string label = std::string(r.part == Part::kRising ? "RC_" : r.part == Part::kStable ? "SC_" : "DC_") +
+                        names[r.action + 1];
+    if (r.part == Part::kDropping) label += std::string("->") + names[r.trained_as + 1];
+    for (size_t i = std::max(r.begin, k - 1); i < r.end; i += static_cast<size_t>(p.stride)) {
+      TrainingExample e;
+      e.window.reserve(3 * k);
+      for (size_t t = i + 1 - k; t <= i; ++t) {
+        e.window.push_back(m[t].left);
+        e.window.push_back(m[t].right);
+        e.window.push_back(m[t].intensity);
+      }
+      e.action = r.trained_as;
+      e.set = label;
+      set.examples.push_back(std::move(e));
+    }
+  }
+  if (p.mirror) {
+    const size_t n = set.examples.size();
+    for (size_t i = 0; i < n; ++i) {
+      TrainingExample e = set.examples[i];
+      for (size_t t = 0; t < e.window.size(); t += 3) std::swap(e.window[t], e.window[t + 1]);
+      e.action = static_cast<int8_t>(-e.action);
+      e.mirrored = true;
+      set.examples.push_back(std::move(e));
+      ++st.mirrored;
+    }
+  }
+  if (runs_out) *runs_out = runs;
+  if (stats) *stats = st;
+  return set;
+}
+
+}  // namespace shoal::learn

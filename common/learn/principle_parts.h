@@ -1,0 +1,58 @@
+// Non-reactive learning by principle parts (§5.5.1, figs 5.7-5.8, Tables
+// 5.9-5.10). The goal parameter (I, the mean of the ears) over the memory is
+// cut into runs where both the action and the trend of I stay the same:
+// rising (RC), stable (SC), dropping (DC); stretches that change trend faster
+// than `min_run` pairs are fluctuating and unused. Rising and stable runs
+// teach their own action. A dropping run borrows the action of the rising run
+// that follows it directly (or overlaps it) — the first action that made
+// things better; with none, it is unused. This is how the network learns to
+// turn round when heading away from the source (the front/back ambiguity).
+//
+// Each position of a used run gives one example: the last `history` readings
+// (L, R, I) up to it, and the run's action. Fitness: percentage per class.
+#pragma once
+
+#include <span>
+#include <string>
+#include <vector>
+
+#include "common/learn/learn.h"
+#include "common/memory/recent_memory.h"
+
+namespace shoal::learn {
+
+enum class Part { kRising, kStable, kDropping, kFluctuating };
+const char* PartName(Part p);
+
+struct PrincipleParams {
+  int history = 6;        // readings the network sees (§5.5.1: six)
+  int min_run = 16;       // pairs; shorter constant stretches are fluctuating
+  int trend_window = 5;   // pairs over which I's trend is judged at each position
+  double stable_band = 0.01;  // relative change over trend_window within which I is stable
+  int borrow_gap = 2;     // pairs a dropping run may end before the rising run it borrows from
+  bool mirror = true;
+  int stride = 1;         // use every stride-th position of a run (thins correlated examples)
+  void Validate() const;
+};
+
+struct PartRun {
+  size_t begin = 0, end = 0;  // [begin, end)
+  int8_t action = 0;
+  Part part = Part::kFluctuating;
+  int8_t trained_as = 0;      // the action taught (a dropping run's borrowed one)
+  bool used = false;
+};
+
+// The runs of the memory, in order, covering it.
+std::vector<PartRun> Segment(std::span<const memory::SensorActionPair> memory, const PrincipleParams& p);
+
+struct PrincipleStats {
+  size_t runs[4] = {0, 0, 0, 0};  // by part
+  size_t dropping_borrowed = 0, dropping_unused = 0;
+  size_t mirrored = 0;
+};
+
+TrainingSet PrincipleSet(std::span<const memory::SensorActionPair> memory, const PrincipleParams& p,
+                         std::vector<PartRun>* runs = nullptr, PrincipleStats* stats = nullptr);
+
+}  // namespace shoal::learn

@@ -1,0 +1,162 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/control/explorers.h"
+#include "common/control/network_controller.h"
+#include "common/evaluate/evaluate.h"
+#include "common/evaluate/explore.h"
+#include "common/learn/learn.h"
+#include "common/learn/principle_parts.h"
+#include "common/learn/reactive.h"
+
+namespace shoal::learn {
+namespace {
+
+memory::SensorActionPair Pair(double l, double r, int8_t a, uint64_t t) {
+  return {.left = l, .intensity = 0.5 * (l + r), .right = r, .action = a, .tick = t, .time = 0.02 * static_cast<double>(t)};
+}
+
+// Table 5.5 of the seed: energy at T+1 against T labels each row; row 1 is
+// the seed's example of a misleading negative (straight was right there).
+TEST(Reactive, LabelsTable5_5AsTheSeedDoes) {
+  const std::vector<memory::SensorActionPair> m = {Pair(10, 0, -1, 0), Pair(5, 6, 0, 1), Pair(5, 5, 0, 2),
+                                                   Pair(7, 7, 0, 3)};
+  ReactiveParams p;
+  p.threshold = 0.05;
+  p.step = 1;
+  p.mirror = false;
+  ReactiveStats st;
+  const TrainingSet s = ReactiveSet(m, p, &st);
+  ASSERT_EQ(s.examples.size(), 3u);
+  EXPECT_FALSE(s.examples[0].negative);  // 10 -> 11
+  EXPECT_EQ(s.examples[0].action, -1);
+  EXPECT_TRUE(s.examples[1].negative);   // 11 -> 10: the misleading one
+  EXPECT_EQ(s.examples[1].action, 0);
+  EXPECT_FALSE(s.examples[2].negative);  // 10 -> 14
+  EXPECT_EQ(st.positive, 2u);
+  EXPECT_EQ(st.negative, 1u);
+  p.positives_only = true;
+  EXPECT_EQ(ReactiveSet(m, p).examples.size(), 2u);
+  p.mirror = true;
+  const TrainingSet mirrored = ReactiveSet(m, p);
+  ASSERT_EQ(mirrored.examples.size(), 4u);
+  EXPECT_EQ(mirrored.examples[2].action, 1);  // the left turn, mirrored, is a right turn
+  EXPECT_EQ(mirrored.examples[2].window, (std::vector<double>{0, 10}));
+}
+
+TEST(Reactive, BadParametersAndShortMemoriesAreRefused) {
+  const std::vector<memory::SensorActionPair> m = {Pair(1, 1, 0, 0), Pair(1, 1, 0, 1)};
+  ReactiveParams p;
+  p.threshold = 1.5;
+  EXPECT_THROW(ReactiveSet(m, p), std::invalid_argument);
+  p.threshold = 0.2;
+  p.step = 5;
+  EXPECT_THROW(ReactiveSet(m, p), std::invalid_argument);  // 2 pairs, step 5
+}
+
+// Table 5.10: a dropping straight run followed at once by a rising left run
+// is trained as left — the action that made the intensity rise again.
+TEST(PrincipleParts, ADroppingRunBorrowsTheNextRisingRunsAction) {
+  const double intensity[] = {6, 5, 4, 3, 2, 1, 2, 3, 4, 5, 6};
+  std::vector<memory::SensorActionPair> m;
+  for (int t = 0; t < 11; ++t) m.push_back(Pair(intensity[t], intensity[t], static_cast<int8_t>(t < 6 ? 0 : -1), static_cast<uint64_t>(t)));
+  PrincipleParams p;
+  p.history = 2;
+  p.min_run = 5;  // the table is shorter than the seed's 16-pair runs
+  p.trend_window = 1;
+  p.mirror = false;
+  std::vector<PartRun> runs;
+  PrincipleStats st;
+  const TrainingSet s = PrincipleSet(m, p, &runs, &st);
+  ASSERT_GE(runs.size(), 2u);
+  EXPECT_EQ(runs.front().part, Part::kDropping);
+  EXPECT_EQ(runs.front().action, 0);
+  EXPECT_EQ(runs.front().trained_as, -1);
+  EXPECT_TRUE(runs.front().used);
+  EXPECT_EQ(runs.back().part, Part::kRising);
+  EXPECT_EQ(st.dropping_borrowed, 1u);
+  for (const auto& e : s.examples) EXPECT_EQ(e.action, -1);  // every example teaches left
+  EXPECT_EQ(s.examples.front().set, "DC_straight->left");
+  EXPECT_EQ(s.examples.front().window.size(), 6u);  // 2 readings of L, R, I
+}
+
+TEST(PrincipleParts, ADroppingRunWithNoRisingRunAfterItIsUnused) {
+  std::vector<memory::SensorActionPair> m;
+  for (int t = 0; t < 40; ++t) m.push_back(Pair(40.0 - t, 40.0 - t, 0, static_cast<uint64_t>(t)));
+  PrincipleParams p;
+  p.mirror = false;
+  PrincipleStats st;
+  const TrainingSet s = PrincipleSet(m, p, nullptr, &st);
+  EXPECT_TRUE(s.examples.empty());
+  EXPECT_EQ(st.dropping_unused, 1u);
+  p.history = 0;
+  EXPECT_THROW(PrincipleSet(m, p), std::invalid_argument);
+}
+
+TEST(Grow, LearnsASeparableSetAndScoresPerClass) {
+  TrainingSet s;
+  for (int i = 0; i < 60; ++i) {
+    const double d = 0.3 + 0.01 * i;
+    s.examples.push_back({{1.0, 1.0 - d}, -1, false, "positive", false});  // louder left: left
+    s.examples.push_back({{1.0 - d, 1.0}, 1, false, "positive", false});
+    s.examples.push_back({{1.0, 1.0}, 0, false, "positive", false});
+  }
+  GrowParams p;
+  p.ga.generations = 150;
+  p.ga.seed = 3;
+  ThreadPool pool(2);
+  const GrowResult r = GrowNetwork(s, p, pool);
+  EXPECT_GT(r.score, 0.95);
+  for (double v : r.per_action) EXPECT_GT(v, 0.9);
+  EXPECT_EQ(r.network.shape().output_kind, nn::OutputKind::kWinnerTakeAll);
+  EXPECT_EQ(r.network.shape().input_transform, nn::InputTransform::kRelative);
+  // The same seed on one thread gives the same network.
+  ThreadPool one(1);
+  EXPECT_EQ(GrowNetwork(s, p, one).network.weights(), r.network.weights());
+  EXPECT_THROW(GrowNetwork(TrainingSet{}, p, pool), std::invalid_argument);
+}
+
+TEST(Grow, WarnsWhenTheMemoryLacksAClass) {
+  TrainingSet s;
+  s.examples.push_back({{1.0, 0.5}, -1, false, "positive", false});
+  s.examples.push_back({{1.0, 1.0}, 0, false, "positive", false});
+  const auto w = Completeness(s, /*mirrored=*/false);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("no usable right turns"), std::string::npos);
+  EXPECT_NE(w[0].find("enable mirroring or explore longer"), std::string::npos);
+}
+
+// From 100 s of purposeful exploration to a follower that holds the two-lap
+// course, without a single trial run of a candidate network.
+TEST(EndToEnd, MemoryToFollowerCompletesTheTwoLapCourse) {
+  sim::SimParams sp;
+  sp.collisions = false;
+  evaluate::ExploreParams ep;
+  ep.sim = sp;
+  control::PurposefulRandomExplorer explorer({}, control::BodyLimits::From(sp), Rng(1));
+  const auto memory = evaluate::Explore(ep, explorer).pairs;
+  ThreadPool pool(2);
+  GrowParams gp;
+  gp.ga.stall_generations = 50;
+  for (int learner = 0; learner < 2; ++learner) {
+    const TrainingSet set = learner == 0 ? ReactiveSet(memory, {}) : PrincipleSet(memory, {});
+    gp.fitness = learner == 0 ? Fitness::kFraction : Fitness::kPercentPerClass;
+    const GrowResult r = GrowNetwork(set, gp, pool);
+    auto net = std::make_shared<const nn::Network>(r.network);
+    for (uint64_t seed = 1; seed <= 3; ++seed) {
+      evaluate::EvaluationParams p;
+      p.course.waypoints = {{0, 30}, {60, 30}, {60, 0}, {0, 0}};
+      p.sim.sensor_noise = 0.02;
+      p.seed = seed;
+      control::NetworkController c(net, control::BodyLimits::From(p.sim));
+      const auto e = evaluate::Evaluate(p, c);
+      EXPECT_TRUE(e.completed) << learner;
+      EXPECT_EQ(e.lost_events, 0) << learner;
+      EXPECT_LT(e.mean_distance, 3.0) << learner;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace shoal::learn

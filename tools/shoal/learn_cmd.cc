@@ -1,0 +1,148 @@
+// shoal learn --algorithm reactive|principle-parts MEMORY -o NET: a
+// controller from a recent memory (seed chapter 5), written with provenance.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "common/base/atomic_file.h"
+#include "common/learn/principle_parts.h"
+#include "common/learn/reactive.h"
+#include "common/memory/memory_file.h"
+#include "common/nn/network_file.h"
+#include "tools/shoal/commands.h"
+#include "tools/shoal/report.h"
+
+namespace shoal::cli {
+namespace {
+
+struct LearnOpts {
+  std::string algorithm, memory, out, training_set;
+  learn::ReactiveParams reactive;
+  learn::PrincipleParams parts;
+  bool no_mirror = false, quiet = false;
+  int population = 30, generations = 200, stall = 50, hidden = 4, threads = 0;
+  uint64_t seed = 1;
+};
+
+int RunLearn(const LearnOpts& o) {
+  if (std::filesystem::path(o.out).extension() == ".txt")
+    throw std::runtime_error("-o " + o.out + ": the seed's text format cannot record the input transform; use .pb or .txtpb");
+  const memory::MemoryFile mem = memory::LoadMemory(o.memory);
+  const bool mirror = !o.no_mirror;
+  learn::TrainingSet set;
+  std::ostringstream what, params;
+  learn::GrowParams gp;
+  gp.hidden = o.hidden;
+  gp.ga.population = o.population;
+  gp.ga.generations = o.generations;
+  gp.ga.stall_generations = o.stall;
+  gp.ga.seed = o.seed;
+  try {
+    gp.ga.Validate();
+    if (o.algorithm == "reactive") {
+      learn::ReactiveParams p = o.reactive;
+      p.mirror = mirror;
+      learn::ReactiveStats st;
+      set = learn::ReactiveSet(mem.pairs, p, &st);
+      gp.fitness = learn::Fitness::kFraction;
+      what << "intensity filter (energy change of " << 100 * p.threshold << " % over " << p.step << " pairs): "
+           << st.positive << " positive, " << st.negative << " negative, " << st.neutral << " neutral, "
+           << st.action_changed << " skipped (action changed within the step)"
+           << (mirror ? ", " + std::to_string(st.mirrored) + " mirrored" : "") << "\n";
+      params << "threshold=" << p.threshold << " step=" << p.step << " positives_only=" << p.positives_only;
+    } else {
+      learn::PrincipleParams p = o.parts;
+      p.mirror = mirror;
+      learn::PrincipleStats st;
+      std::vector<learn::PartRun> runs;
+      set = learn::PrincipleSet(mem.pairs, p, &runs, &st);
+      gp.fitness = learn::Fitness::kPercentPerClass;
+      what << "principle parts (runs of >= " << p.min_run << " pairs): rising " << st.runs[0] << ", stable "
+           << st.runs[1] << ", dropping " << st.runs[2] << " (" << st.dropping_borrowed << " borrowed an action, "
+           << st.dropping_unused << " unused), fluctuating " << st.runs[3]
+           << (mirror ? "; " + std::to_string(st.mirrored) + " mirrored examples" : "") << "\n";
+      params << "history=" << p.history << " min_run=" << p.min_run << " trend_window=" << p.trend_window
+             << " stable_band=" << p.stable_band << " borrow_gap=" << p.borrow_gap << " stride=" << p.stride;
+    }
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(o.memory + ": " + e.what());
+  }
+  params << " mirror=" << mirror << " population=" << o.population << " generations=" << o.generations
+         << " stall=" << o.stall << " hidden=" << o.hidden;
+  const auto n = set.per_action();
+  std::cout << o.memory << ": " << mem.pairs.size() << " pairs recorded under '" << mem.header.controller << "'\n"
+            << what.str() << "training set: " << set.examples.size() << " examples (left " << n[0] << ", straight "
+            << n[1] << ", right " << n[2] << ", negative " << set.negatives() << "; " << set.history
+            << " reading(s) of " << set.reading_size << " values each)\n";
+  for (const auto& w : learn::Completeness(set, mirror)) std::cerr << "shoal: warning: " << w << "\n";
+  if (set.examples.empty())
+    throw std::runtime_error(o.memory + ": no training examples: the memory holds nothing this learner can use; explore longer");
+
+  ThreadPool pool(o.threads);
+  const bool tty = !o.quiet && isatty(STDERR_FILENO);
+  const auto t0 = std::chrono::steady_clock::now();
+  auto progress = [&](const ga::GenerationStats& st) {
+    if (tty) {
+      const int width = 30, done = (st.generation + 1) * width / std::max(1, o.generations);
+      std::fprintf(stderr, "\r[%.*s%*s] generation %3d  best %.3f  mean %.3f ", done, "##############################",
+                   width - done, "", st.generation, st.best, st.mean);
+    }
+  };
+  const learn::GrowResult r = learn::GrowNetwork(set, gp, pool, progress);
+  if (tty) std::fprintf(stderr, "\n");
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  nn::Provenance prov;
+  prov.learner = o.algorithm;
+  prov.parameters = params.str();
+  prov.seed = o.seed;
+  prov.fitness = r.score;
+  prov.fitness_kind = gp.fitness == learn::Fitness::kFraction ? "share of examples right" : "mean share right per action";
+  prov.version = 1;
+  prov.created_utc = NowUtc();
+  if (!o.training_set.empty()) WriteFileAtomic(o.training_set, learn::TrainingSetCsv(set));
+  nn::SaveNetwork(o.out, r.network, prov);
+  auto pct = [](double v) { return std::isnan(v) ? std::string("-") : Fixed(100 * v, 1) + " %"; };
+  std::cout << "GA: " << r.ga.history.size() << " generations" << (r.ga.stalled ? " (stopped: no better for " + std::to_string(o.stall) + ")" : "")
+            << ", " << Fixed(wall, 2) << " s; the network gets " << pct(r.score) << " (left " << pct(r.per_action[0])
+            << ", straight " << pct(r.per_action[1]) << ", right " << pct(r.per_action[2]) << ")\n"
+            << "network: " << o.out << " (" << r.network.shape().inputs << "-" << r.network.shape().hidden
+            << "-3 winner-take-all, relative inputs)\n";
+  return 0;
+}
+
+}  // namespace
+
+void AddLearn(CLI::App& app, RunFn* run) {
+  auto* cmd = app.add_subcommand("learn", "Learn a follower from a recent memory (§5.3 reactive, §5.5.1 principle parts)");
+  auto o = std::make_shared<LearnOpts>();
+  cmd->add_option("--algorithm", o->algorithm, "reactive or principle-parts")
+      ->required()
+      ->check(CLI::IsMember({"reactive", "principle-parts"}));
+  cmd->add_option("memory", o->memory, "Memory file (shoal explore, shoal-robot --save-memory)")->required();
+  cmd->add_option("-o,--out", o->out, "Network file to write (.pb or .txtpb)")->required();
+  cmd->add_option("--threshold", o->reactive.threshold, "reactive: energy change that counts (default 0.2)");
+  cmd->add_option("--step", o->reactive.step, "reactive: pairs between T(0) and T(1) (default 10)");
+  cmd->add_flag("--positives-only", o->reactive.positives_only, "reactive: drop the negative set");
+  cmd->add_option("--history", o->parts.history, "principle parts: readings the network sees (default 6)");
+  cmd->add_option("--min-run", o->parts.min_run, "principle parts: shortest usable run (default 16)");
+  cmd->add_option("--trend-window", o->parts.trend_window, "principle parts: pairs over which the trend is judged (default 5)");
+  cmd->add_option("--stable-band", o->parts.stable_band, "principle parts: relative change counted as stable (default 0.01)");
+  cmd->add_option("--stride", o->parts.stride, "principle parts: use every n-th position of a run (default 1)");
+  cmd->add_option("--borrow-gap", o->parts.borrow_gap, "principle parts: pairs between a dropping run and the rising run it borrows from (default 2)");
+  cmd->add_flag("--no-mirror", o->no_mirror, "Do not add mirrored examples (§5.4)");
+  cmd->add_option("--population", o->population, "GA population (default 30)");
+  cmd->add_option("--generations", o->generations, "GA generations at most (default 200)");
+  cmd->add_option("--stall", o->stall, "Stop after this many generations without a better network (0: never; default 50)");
+  cmd->add_option("--hidden", o->hidden, "Hidden nodes (default 4)");
+  cmd->add_option("--seed", o->seed, "GA seed");
+  cmd->add_option("--threads", o->threads, "Fitness threads (0 = all cores; the result does not depend on it)");
+  cmd->add_option("--training-set", o->training_set, "Also write the training set as CSV");
+  cmd->add_flag("--quiet", o->quiet, "No progress bar");
+  cmd->callback([o, run] { *run = [o] { return RunLearn(*o); }; });
+}
+
+}  // namespace shoal::cli
