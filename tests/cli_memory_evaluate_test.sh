@@ -93,7 +93,7 @@ check "a learned network is a controller" "$SHOAL" evaluate --controller "networ
 expect_error "threshold out of range" "threshold = 1.50*: expected 0 < threshold < 1" -- "$SHOAL" learn --algorithm reactive "$M" -o "$T/l1.pb" --threshold 1.5 --quiet
 "$SHOAL" explore --explorer purposeful --seconds 0.1 -o "$T/tiny" --no-plot >/dev/null 2>&1
 expect_error "memory shorter than a run" "principle parts needs at least 16" -- "$SHOAL" learn --algorithm principle-parts "$T/tiny/memory-purposeful.pb" -o "$T/l2.pb" --quiet
-expect_error "seed text format cannot hold the transform" "cannot record the input transform" -- "$SHOAL" learn --algorithm reactive "$M" -o "$T/l3.txt" --quiet
+expect_error "seed text format cannot hold the transform" "expected a .pb or .txtpb file .*cannot record the input transform" -- "$SHOAL" learn --algorithm reactive "$M" -o "$T/l3.txt" --quiet
 "$SHOAL" explore --explorer pattern --seconds 20 -o "$T/pat" --no-plot >/dev/null 2>&1
 "$SHOAL" learn --algorithm principle-parts "$T/pat/memory-pattern.pb" -o "$T/l4.pb" --no-mirror --quiet --generations 5 >/dev/null 2>"$T/warn"
 grep -q "warning: memory has no usable right turns for this learner: enable mirroring or explore longer" "$T/warn" \

@@ -26,6 +26,8 @@ BehaviorController::BehaviorController(const BehaviorParams& p, const BodyLimits
     : p_(p), body_(body), dt_(dt) {
   p_.Validate();
   SHOAL_THROW_UNLESS(dt > 0, "behavior controller: dt must be > 0");
+  SHOAL_THROW_UNLESS(body.max_turn_per_step > 0 && body.top_speed > 0,
+                     "behavior controller: the body must be able to turn and move (max turn per step and top speed > 0)");
   window_ = std::max<size_t>(4, static_cast<size_t>(std::llround(p_.gradient_window / dt)));
   history_.assign(window_, 0.0);
   heard_.reserve(static_cast<size_t>(2 * M_PI / (p_.search_turn_fraction * body_.max_turn_per_step)) + 4);

@@ -37,6 +37,8 @@ std::vector<PatternStep> ParsePattern(const std::string& text) {
 
 Explorer::Explorer(const ExplorerParams& p, const BodyLimits& body, Rng rng) : p_(p), body_(body), rng_(rng) {
   p_.Validate();
+  SHOAL_THROW_UNLESS(body.max_turn_per_step > 0 && body.top_speed > 0,
+                     "explorer: the body must be able to turn and move (max turn per step and top speed > 0)");
 }
 
 sim::Action Explorer::Do(int8_t action) {
@@ -46,7 +48,9 @@ sim::Action Explorer::Do(int8_t action) {
 }
 
 RandomExplorer::RandomExplorer(const ExplorerParams& p, const BodyLimits& body, double dt, Rng rng)
-    : Explorer(p, body, rng), dt_(dt) {}
+    : Explorer(p, body, rng), dt_(dt) {
+  SHOAL_THROW_UNLESS(dt > 0, "random explorer: dt must be > 0");
+}
 
 sim::Action RandomExplorer::Act(const sim::SensorReading&) {
   if (left_ <= 0) {
@@ -58,7 +62,9 @@ sim::Action RandomExplorer::Act(const sim::SensorReading&) {
 }
 
 PatternExplorer::PatternExplorer(const ExplorerParams& p, const BodyLimits& body, double dt, Rng rng)
-    : Explorer(p, body, rng), steps_(ParsePattern(p.pattern)), dt_(dt) {}
+    : Explorer(p, body, rng), steps_(ParsePattern(p.pattern)), dt_(dt) {
+  SHOAL_THROW_UNLESS(dt > 0, "pattern explorer: dt must be > 0");
+}
 
 sim::Action PatternExplorer::Act(const sim::SensorReading&) {
   if (left_ < 0) left_ = std::max(1, static_cast<int>(std::lround(steps_[step_].seconds / dt_)));

@@ -117,7 +117,9 @@ EvaluationResult Evaluate(const EvaluationParams& p, control::Controller& follow
         // Aligned only once the leader has itself come out of the turn.
         if (std::abs(cd) < p.align_deg && std::abs(acts[0].turn) < 1e-9) {
           if (!aligned_run) aligned_run = true, aligned_since = k;
-          if (k - aligned_since >= hold_steps) turn.realign = static_cast<double>(aligned_since) * p.sim.dt - turn.start;
+          // Step k ends at (k + 1) dt; the hold counts steps aligned, this one included.
+          if (k + 1 - aligned_since >= hold_steps)
+            turn.realign = static_cast<double>(aligned_since + 1) * p.sim.dt - turn.start;
         } else {
           aligned_run = false;
         }

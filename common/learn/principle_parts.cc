@@ -29,10 +29,16 @@ std::vector<PartRun> Segment(std::span<const memory::SensorActionPair> m, const 
   p.Validate();
   const size_t n = m.size();
   const auto w = static_cast<size_t>(p.trend_window);
-  // Trend at each position: I from here to w pairs on (the last w look back).
+  // Trend at each position: I from here to w pairs on, or from w pairs back
+  // where looking on would leave the memory or cross a gap in the ticks.
+  auto contiguous = [&](size_t a, size_t b) { return b < n && m[b].tick - m[a].tick == b - a; };
   std::vector<Part> trend(n, Part::kStable);
   for (size_t i = 0; i < n; ++i) {
-    const size_t a = i + w < n ? i : (n > w ? n - 1 - w : 0), b = std::min(n - 1, a + w);
+    size_t a = i, b = i + w;
+    if (!contiguous(a, b)) {
+      if (i < w || !contiguous(i - w, i)) continue;  // too short a stretch to judge: stable
+      a = i - w, b = i;
+    }
     const double i0 = m[a].intensity, i1 = m[b].intensity;
     if (i1 > i0 * (1 + p.stable_band)) trend[i] = Part::kRising;
     else if (i1 < i0 * (1 - p.stable_band)) trend[i] = Part::kDropping;
@@ -42,10 +48,13 @@ std::vector<PartRun> Segment(std::span<const memory::SensorActionPair> m, const 
   std::vector<PartRun> runs;
   for (size_t i = 0; i < n;) {
     size_t j = i + 1;
-    while (j < n && m[j].action == m[i].action && trend[j] == trend[i]) ++j;
+    // A run never spans a gap in the ticks (a missed reading, an episode boundary).
+    while (j < n && m[j].action == m[i].action && trend[j] == trend[i] && m[j].tick == m[j - 1].tick + 1) ++j;
     PartRun r{i, j, m[i].action, trend[i], m[i].action, false};
     if (j - i < static_cast<size_t>(p.min_run)) r.part = Part::kFluctuating;
-    if (!runs.empty() && runs.back().part == Part::kFluctuating && r.part == Part::kFluctuating) runs.back().end = j;
+    if (!runs.empty() && runs.back().part == Part::kFluctuating && r.part == Part::kFluctuating &&
+        m[i].tick == m[i - 1].tick + 1)
+      runs.back().end = j;
     else runs.push_back(r);
     i = j;
   }
@@ -88,6 +97,7 @@ TrainingSet PrincipleSet(std::span<const memory::SensorActionPair> m, const Prin
                         names[r.action + 1];
     if (r.part == Part::kDropping) label += std::string("->") + names[r.trained_as + 1];
     for (size_t i = std::max(r.begin, k - 1); i < r.end; i += static_cast<size_t>(p.stride)) {
+      if (m[i].tick - m[i + 1 - k].tick != k - 1) continue;  // the window would span a gap
       TrainingExample e;
       e.window.reserve(3 * k);
       for (size_t t = i + 1 - k; t <= i; ++t) {

@@ -27,6 +27,10 @@ TrainingSet ReactiveSet(std::span<const memory::SensorActionPair> m, const React
       ++st.action_changed;
       continue;
     }
+    if (m[j + step].tick != m[j].tick + step) {
+      ++st.gaps;  // a missed reading or an episode boundary in between
+      continue;
+    }
     const double e0 = m[j].left + m[j].right, e1 = m[j + step].left + m[j + step].right;
     TrainingExample e{{m[j].left, m[j].right}, m[j].action, false, "positive", false};
     if (e1 > e0 * (1 + p.threshold)) {

@@ -25,7 +25,7 @@ struct ReactiveParams {
 };
 
 struct ReactiveStats {
-  size_t pairs = 0, positive = 0, negative = 0, neutral = 0, action_changed = 0, mirrored = 0;
+  size_t pairs = 0, positive = 0, negative = 0, neutral = 0, action_changed = 0, gaps = 0, mirrored = 0;
 };
 
 TrainingSet ReactiveSet(std::span<const memory::SensorActionPair> memory, const ReactiveParams& p,

@@ -25,9 +25,11 @@ std::vector<SensorActionPair> WithMirrors(std::span<const SensorActionPair> pair
   std::vector<SensorActionPair> out(pairs.begin(), pairs.end());
   out.reserve(2 * pairs.size());
   if (pairs.empty()) return out;
-  const uint64_t tick_shift = pairs.back().tick - pairs.front().tick + 1;
+  // One tick left out between the episodes, so that a learner that needs
+  // consecutive ticks never joins them.
+  const uint64_t tick_shift = pairs.back().tick - pairs.front().tick + 2;
   const double step = pairs.size() > 1 ? (pairs.back().time - pairs.front().time) / static_cast<double>(pairs.size() - 1) : 0;
-  const double time_shift = pairs.back().time - pairs.front().time + step;
+  const double time_shift = pairs.back().time - pairs.front().time + 2 * step;
   for (const auto& p : pairs) {
     SensorActionPair m = Mirror(p);
     m.tick += tick_shift;

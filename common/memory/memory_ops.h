@@ -25,9 +25,8 @@ Relative RelativeNormalise(double left, double right);
 SensorActionPair Mirror(const SensorActionPair& p);
 // The pairs followed by their mirror images (2n pairs). The mirrored copy is
 // a second episode after the first: its ticks and times continue from the
-// last pair (one step on), so the memory stays in time order; a learner that
-// looks at sequences must not join the last original pair to the first
-// mirrored one.
+// last pair, one tick left out, so the memory stays in time order and the
+// learners (which use only consecutive ticks) never join the two.
 std::vector<SensorActionPair> WithMirrors(std::span<const SensorActionPair> pairs);
 
 struct MemoryStatsParams {

@@ -19,6 +19,9 @@ void Course::Validate() const {
   SHOAL_THROW_UNLESS(waypoints.size() >= 2,
                      "waypoint: course '" + name + "' has " + std::to_string(waypoints.size()) + " waypoint(s), expected at least 2");
   const size_t n = waypoints.size();
+  for (size_t i = 0; i < n; ++i)
+    SHOAL_THROW_UNLESS(std::isfinite(waypoints[i].x) && std::isfinite(waypoints[i].y),
+                       "waypoint " + std::to_string(i) + " of course '" + name + "' is not finite");
   const size_t segments = closed ? n : n - 1;
   for (size_t i = 0; i < segments; ++i) {
     const Vec2 a = waypoints[i], b = waypoints[(i + 1) % n];

@@ -273,6 +273,9 @@ class RobotHost {
                    std::to_string(r->answered_tick) + ")";
       Log(r->who, r->message);
       if (r->controller) r->controller->Reset();
+      // What it lived in the old world is another episode: a memory keeps one,
+      // in time order.
+      r->memory.Clear();
     }
     if (r->answered && s.tick < r->answered_tick) return;
     r->last_reading = now;

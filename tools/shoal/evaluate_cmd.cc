@@ -7,6 +7,7 @@
 // Nothing is written until every run has succeeded, so a bad controller or
 // scenario leaves earlier reports and memories as they were.
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -244,6 +245,14 @@ struct ExploreOpts {
   bool csv = false, no_plot = false, json_out = false;
 };
 
+// memory-purposeful.pb, memory-network-net.pb, ...: one file per explorer.
+std::string MemoryFileName(const control::ControllerSpec& spec) {
+  std::string name = spec.label();
+  for (char& c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '-';
+  return "memory-" + name + ".pb";
+}
+
 int RunExploreCmd(const ExploreOpts& o) {
   LoadedScenario s = LoadScenario(o.scenario);
   std::string f;
@@ -259,6 +268,11 @@ int RunExploreCmd(const ExploreOpts& o) {
   const control::ControllerSettings settings = config::ToControllerSettings(cfg.controller(), src.Nested(cfg, "controller"));
   const auto specs = Specs(o.explorers);
   const auto body = control::BodyLimits::From(params.sim);
+  for (size_t i = 0; i < specs.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (MemoryFileName(specs[i]) == MemoryFileName(specs[j]))
+        throw std::runtime_error("--explorer " + o.explorers[i] + " is given twice (both would write " +
+                                 MemoryFileName(specs[i]) + ")");
 
   std::vector<std::vector<std::string>> rows = {{"explorer", "seeds", "in zone (median)", "usable L/R diff", "mean dist [m]",
                                                  "left / straight / right", "rising / dropping", "memory"}};
@@ -296,7 +310,7 @@ int RunExploreCmd(const ExploreOpts& o) {
         files.emplace_back(spec.label(), std::move(m));
       }
     }
-    const std::string file = "memory-" + spec.kind + ".pb";
+    const std::string file = MemoryFileName(spec);
     runs.push_back({{"explorer", spec.label()},
                     {"memory", file},
                     {"in_zone_median", Median(zone)},

@@ -29,8 +29,14 @@ struct LearnOpts {
 };
 
 int RunLearn(const LearnOpts& o) {
-  if (std::filesystem::path(o.out).extension() == ".txt")
-    throw std::runtime_error("-o " + o.out + ": the seed's text format cannot record the input transform; use .pb or .txtpb");
+  // Everything that can be checked without the memory is checked first, so
+  // that a bad option costs no GA run and names the option, not the file.
+  if (nn::FormatForPath(o.out) == nn::NetworkFormat::kSeedText)
+    throw std::runtime_error("-o " + o.out + ": expected a .pb or .txtpb file (other names mean the seed's text " +
+                             "format, which cannot record the input transform)");
+  if (o.algorithm == "reactive") o.reactive.Validate();
+  else o.parts.Validate();
+  if (o.hidden < 1) throw std::invalid_argument("--hidden " + std::to_string(o.hidden) + ": expected >= 1");
   const memory::MemoryFile mem = memory::LoadMemory(o.memory);
   const bool mirror = !o.no_mirror;
   learn::TrainingSet set;
@@ -41,8 +47,8 @@ int RunLearn(const LearnOpts& o) {
   gp.ga.generations = o.generations;
   gp.ga.stall_generations = o.stall;
   gp.ga.seed = o.seed;
+  gp.ga.Validate();
   try {
-    gp.ga.Validate();
     if (o.algorithm == "reactive") {
       learn::ReactiveParams p = o.reactive;
       p.mirror = mirror;
@@ -103,8 +109,8 @@ int RunLearn(const LearnOpts& o) {
   prov.fitness_kind = gp.fitness == learn::Fitness::kFraction ? "share of examples right" : "mean share right per action";
   prov.version = 1;
   prov.created_utc = NowUtc();
-  if (!o.training_set.empty()) WriteFileAtomic(o.training_set, learn::TrainingSetCsv(set));
   nn::SaveNetwork(o.out, r.network, prov);
+  if (!o.training_set.empty()) WriteFileAtomic(o.training_set, learn::TrainingSetCsv(set));
   auto pct = [](double v) { return std::isnan(v) ? std::string("-") : Fixed(100 * v, 1) + " %"; };
   std::cout << "GA: " << r.ga.history.size() << " generations" << (r.ga.stalled ? " (stopped: no better for " + std::to_string(o.stall) + ")" : "")
             << ", " << Fixed(wall, 2) << " s; the network gets " << pct(r.score) << " (left " << pct(r.per_action[0])

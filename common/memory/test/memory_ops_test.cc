@@ -42,7 +42,7 @@ TEST(Mirror, AMemoryOfLeftAndStraightTurnsGainsMatchingRightTurns) {
     EXPECT_EQ(m.action, -pairs[i].action);
     EXPECT_EQ(m.turn, -pairs[i].turn);
     EXPECT_EQ(m.intensity, pairs[i].intensity);
-    EXPECT_EQ(m.tick, pairs[i].tick + 6);  // a second episode after the first
+    EXPECT_EQ(m.tick, pairs[i].tick + 7);  // a second episode after the first, one tick apart
     EXPECT_FALSE(m.has_pose);
     EXPECT_EQ(Mirror(m).left, pairs[i].left);  // mirroring twice is the identity on what was heard
   }
