@@ -89,6 +89,10 @@ done
 # Learning from the memory (no candidate network is ever tried on a robot).
 check "learn reactive" "$SHOAL" learn --algorithm reactive "$M" -o "$T/reactive.pb" --quiet --generations 30
 check "learn principle parts" "$SHOAL" learn --algorithm principle-parts "$M" -o "$T/parts.pb" --quiet --generations 30
+check "learn cluster graph" "$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/graph.pb" --graph "$T/graph.json" --quiet --generations 30
+/usr/bin/python3 -c 'import json,sys; g=json.load(open(sys.argv[1])); assert g["nodes"] and g["edges"] and g["goals"]' "$T/graph.json" \
+  && { echo "ok   the cluster graph is saved with nodes, edges and its goal"; passes=$((passes+1)); } || { echo "FAIL graph JSON"; fails=$((fails+1)); }
+expect_error "goal cluster that does not exist" "goal cluster 99999 does not exist: the graph has [0-9]+ clusters" -- "$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/l5.pb" --goal-cluster 99999 --quiet
 check "a learned network is a controller" "$SHOAL" evaluate --controller "network:$T/parts.pb" --seeds 1 -o "$T/evl" --no-plot
 expect_error "threshold out of range" "threshold = 1.50*: expected 0 < threshold < 1" -- "$SHOAL" learn --algorithm reactive "$M" -o "$T/l1.pb" --threshold 1.5 --quiet
 "$SHOAL" explore --explorer purposeful --seconds 0.1 -o "$T/tiny" --no-plot >/dev/null 2>&1
@@ -98,7 +102,7 @@ expect_error "seed text format cannot hold the transform" "expected a .pb or .tx
 "$SHOAL" learn --algorithm principle-parts "$T/pat/memory-pattern.pb" -o "$T/l4.pb" --no-mirror --quiet --generations 5 >/dev/null 2>"$T/warn"
 grep -q "warning: memory has no usable right turns for this learner: enable mirroring or explore longer" "$T/warn" \
   && { echo "ok   a memory without right turns is flagged"; passes=$((passes+1)); } || { echo "FAIL no warning:"; cat "$T/warn"; fails=$((fails+1)); }
-for f in l1.pb l2.pb l3.txt; do
+for f in l1.pb l2.pb l3.txt l5.pb; do
   if [ -e "$T/$f" ]; then echo "FAIL network written by a failed learn: $f"; fails=$((fails+1)); fi
 done
 

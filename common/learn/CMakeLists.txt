@@ -1,4 +1,4 @@
-shoal_cc_library(NAME learn SRCS learn.cc reactive.cc principle_parts.cc
+shoal_cc_library(NAME learn SRCS learn.cc reactive.cc principle_parts.cc cluster_graph.cc
   DEPS shoal::ga shoal::nn shoal::memory)
 
 shoal_cc_test(NAME learn_test

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "common/base/atomic_file.h"
+#include "common/learn/cluster_graph.h"
 #include "common/learn/principle_parts.h"
 #include "common/learn/reactive.h"
 #include "common/memory/memory_file.h"
@@ -23,6 +24,8 @@ struct LearnOpts {
   std::string algorithm, memory, out, training_set;
   learn::ReactiveParams reactive;
   learn::PrincipleParams parts;
+  learn::ClusterGraphParams graph;
+  std::string graph_out;
   bool no_mirror = false, quiet = false;
   int population = 30, generations = 200, stall = 50, hidden = 4, threads = 0;
   uint64_t seed = 1;
@@ -35,12 +38,14 @@ int RunLearn(const LearnOpts& o) {
     throw std::runtime_error("-o " + o.out + ": expected a .pb or .txtpb file (other names mean the seed's text " +
                              "format, which cannot record the input transform)");
   if (o.algorithm == "reactive") o.reactive.Validate();
-  else o.parts.Validate();
+  else if (o.algorithm == "principle-parts") o.parts.Validate();
+  else o.graph.Validate();
   if (o.hidden < 1) throw std::invalid_argument("--hidden " + std::to_string(o.hidden) + ": expected >= 1");
   const memory::MemoryFile mem = memory::LoadMemory(o.memory);
   const bool mirror = !o.no_mirror;
   learn::TrainingSet set;
   std::ostringstream what, params;
+  std::string graph_json;
   learn::GrowParams gp;
   gp.hidden = o.hidden;
   gp.ga.population = o.population;
@@ -60,6 +65,25 @@ int RunLearn(const LearnOpts& o) {
            << st.action_changed << " skipped (action changed within the step)"
            << (mirror ? ", " + std::to_string(st.mirrored) + " mirrored" : "") << "\n";
       params << "threshold=" << p.threshold << " step=" << p.step << " positives_only=" << p.positives_only;
+    } else if (o.algorithm == "cluster-graph") {
+      learn::ClusterGraphParams p = o.graph;
+      p.mirror = mirror;
+      learn::ClusterGraphStats st;
+      learn::ClusterGraph g;
+      set = learn::ClusterGraphSet(mem.pairs, p, &g, &st);
+      gp.fitness = learn::Fitness::kPercentPerClass;
+      size_t on_path = 0;
+      for (const auto& n : g.nodes) on_path += n.on_path;
+      const auto& goal = g.nodes[static_cast<size_t>(g.goals.front())];
+      what << "cluster graph: " << st.situations << " situations of " << p.situation_length << " pairs -> "
+           << g.nodes.size() << " clusters (RBF " << p.rbf_threshold << "); goal cluster " << g.goals.front()
+           << " (L " << Fixed(goal.left, 2) << ", R " << Fixed(goal.right, 2) << ", I " << Fixed(goal.intensity, 3)
+           << ", straight); " << on_path << " clusters on shortest paths to it; " << st.windows << " windows: "
+           << st.windows_mixed_action << " changed action, " << st.windows_off_path << " off the paths"
+           << (mirror ? ", " + std::to_string(st.mirrored) + " mirrored" : "") << "\n";
+      params << "situation_length=" << p.situation_length << " rbf_threshold=" << p.rbf_threshold
+             << " goal_cluster=" << g.goals.front() << " goal_intensity=" << p.goal_intensity << " balance=" << p.balance;
+      if (!o.graph_out.empty()) graph_json = g.Json();
     } else {
       learn::PrincipleParams p = o.parts;
       p.mirror = mirror;
@@ -111,6 +135,7 @@ int RunLearn(const LearnOpts& o) {
   prov.created_utc = NowUtc();
   nn::SaveNetwork(o.out, r.network, prov);
   if (!o.training_set.empty()) WriteFileAtomic(o.training_set, learn::TrainingSetCsv(set));
+  if (!o.graph_out.empty()) WriteFileAtomic(o.graph_out, graph_json);
   auto pct = [](double v) { return std::isnan(v) ? std::string("-") : Fixed(100 * v, 1) + " %"; };
   std::cout << "GA: " << r.ga.history.size() << " generations" << (r.ga.stalled ? " (stopped: no better for " + std::to_string(o.stall) + ")" : "")
             << ", " << Fixed(wall, 2) << " s; the network gets " << pct(r.score) << " (left " << pct(r.per_action[0])
@@ -123,11 +148,17 @@ int RunLearn(const LearnOpts& o) {
 }  // namespace
 
 void AddLearn(CLI::App& app, RunFn* run) {
-  auto* cmd = app.add_subcommand("learn", "Learn a follower from a recent memory (§5.3 reactive, §5.5.1 principle parts)");
+  auto* cmd = app.add_subcommand(
+      "learn", "Learn a follower from a recent memory (§5.3 reactive, §5.5.1 principle parts, §6.3 cluster graph)");
   auto o = std::make_shared<LearnOpts>();
-  cmd->add_option("--algorithm", o->algorithm, "reactive or principle-parts")
+  cmd->add_option("--algorithm", o->algorithm, "reactive, principle-parts or cluster-graph")
       ->required()
-      ->check(CLI::IsMember({"reactive", "principle-parts"}));
+      ->check(CLI::IsMember({"reactive", "principle-parts", "cluster-graph"}));
+  cmd->add_option("--situation-length", o->graph.situation_length, "cluster graph: pairs per situation (default 4)");
+  cmd->add_option("--rbf-threshold", o->graph.rbf_threshold, "cluster graph: a new cluster below this RBF value (default 0.9)");
+  cmd->add_option("--goal-cluster", o->graph.goal_cluster, "cluster graph: the goal cluster (default: the seed's rule)");
+  cmd->add_option("--goal-intensity", o->graph.goal_intensity, "cluster graph: intensity the goal should have (default: the memory's mean)");
+  cmd->add_option("--graph", o->graph_out, "cluster graph: write the graph (nodes, edges, goal) as JSON");
   cmd->add_option("memory", o->memory, "Memory file (shoal explore, shoal-robot --save-memory)")->required();
   cmd->add_option("-o,--out", o->out, "Network file to write (.pb or .txtpb)")->required();
   cmd->add_option("--threshold", o->reactive.threshold, "reactive: energy change that counts (default 0.2)");

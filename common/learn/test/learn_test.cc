@@ -6,6 +6,7 @@
 #include "common/control/network_controller.h"
 #include "common/evaluate/evaluate.h"
 #include "common/evaluate/explore.h"
+#include "common/learn/cluster_graph.h"
 #include "common/learn/learn.h"
 #include "common/learn/principle_parts.h"
 #include "common/learn/reactive.h"
@@ -127,6 +128,52 @@ TEST(Grow, WarnsWhenTheMemoryLacksAClass) {
   EXPECT_NE(w[0].find("enable mirroring or explore longer"), std::string::npos);
 }
 
+// Table 6.5 and Floyd's algorithm of §6.3.2: the compressed memory
+// {0,1,2,4,3,0,1,4,3,0} gives this adjacency, these shortest path lengths
+// (no edge = unreachable, as the seed's initialisation must be read) and
+// these routes to cluster 0.
+TEST(ClusterGraph, Table6_5AdjacencyFloydAndPathsToTheGoal) {
+  const std::vector<int> idx = {0, 1, 2, 4, 3, 0, 1, 4, 3, 0};
+  const auto adj = Adjacency(idx, 5);
+  const std::vector<std::vector<int>> want_adj = {
+      {0, 2, 0, 0, 0}, {0, 0, 1, 0, 1}, {0, 0, 0, 0, 1}, {2, 0, 0, 0, 0}, {0, 0, 0, 2, 0}};
+  EXPECT_EQ(adj, want_adj);  // counts; the seed's 0/1 table is adj > 0
+  const ShortestPaths sp = FloydWarshall(adj);
+  const std::vector<std::vector<int>> want_len = {
+      {0, 1, 2, 3, 2}, {3, 0, 1, 2, 1}, {3, 4, 0, 2, 1}, {1, 2, 3, 0, 3}, {2, 3, 4, 1, 0}};
+  EXPECT_EQ(sp.length, want_len);
+  EXPECT_EQ(sp.Path(0, 0), (std::vector<int>{0}));
+  EXPECT_EQ(sp.Path(1, 0), (std::vector<int>{1, 4, 3, 0}));
+  EXPECT_EQ(sp.Path(2, 0), (std::vector<int>{2, 4, 3, 0}));
+  EXPECT_EQ(sp.Path(3, 0), (std::vector<int>{3, 0}));
+  EXPECT_EQ(sp.Path(4, 0), (std::vector<int>{4, 3, 0}));
+  const ShortestPaths cut = FloydWarshall({{0, 1}, {0, 0}});
+  EXPECT_EQ(cut.length[1][0], kNoPath);
+  EXPECT_TRUE(cut.Path(1, 0).empty());
+}
+
+TEST(ClusterGraph, AGoalClusterThatDoesNotExistIsRefused) {
+  std::vector<memory::SensorActionPair> m;
+  for (int t = 0; t < 40; ++t) m.push_back(Pair(1.0 + 0.01 * t, 1.0 + 0.01 * t, 0, static_cast<uint64_t>(t)));
+  ClusterGraphParams p;
+  p.goal_cluster = 99;
+  try {
+    ClusterGraphSet(m, p);
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("goal cluster 99 does not exist"), std::string::npos);
+  }
+  p.goal_cluster = -1;
+  p.rbf_threshold = 0;
+  EXPECT_THROW(ClusterGraphSet(m, p), std::invalid_argument);
+  p.rbf_threshold = 0.9;
+  ClusterGraph g;
+  const TrainingSet s = ClusterGraphSet(m, p, &g);  // straight and balanced all along: the goal is found
+  ASSERT_EQ(g.goals.size(), 1u);
+  EXPECT_TRUE(g.nodes[static_cast<size_t>(g.goals[0])].goal);
+  EXPECT_FALSE(s.examples.empty());
+}
+
 // From 100 s of purposeful exploration to a follower that holds the two-lap
 // course, without a single trial run of a candidate network.
 TEST(EndToEnd, MemoryToFollowerCompletesTheTwoLapCourse) {
@@ -139,8 +186,10 @@ TEST(EndToEnd, MemoryToFollowerCompletesTheTwoLapCourse) {
   ThreadPool pool(2);
   GrowParams gp;
   gp.ga.stall_generations = 50;
-  for (int learner = 0; learner < 2; ++learner) {
-    const TrainingSet set = learner == 0 ? ReactiveSet(memory, {}) : PrincipleSet(memory, {});
+  for (int learner = 0; learner < 3; ++learner) {
+    const TrainingSet set = learner == 0   ? ReactiveSet(memory, {})
+                            : learner == 1 ? PrincipleSet(memory, {})
+                                           : ClusterGraphSet(memory, {});
     gp.fitness = learner == 0 ? Fitness::kFraction : Fitness::kPercentPerClass;
     const GrowResult r = GrowNetwork(set, gp, pool);
     auto net = std::make_shared<const nn::Network>(r.network);

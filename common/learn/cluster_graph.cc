@@ -1,0 +1,245 @@
+#include "common/learn/cluster_graph.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "common/base/check.h"
+
+namespace shoal::learn {
+namespace {
+
+constexpr int kFeatures = 4;  // L, R, I, A per pair
+
+// The situation of pairs [at, at + len) as a vector.
+void Situation(std::span<const memory::SensorActionPair> m, size_t at, int len, double peak, std::vector<double>* v) {
+  v->clear();
+  for (size_t t = at; t < at + static_cast<size_t>(len); ++t) {
+    const double big = std::max(m[t].left, m[t].right);
+    v->push_back(big > 0 ? m[t].left / big : 0);
+    v->push_back(big > 0 ? m[t].right / big : 0);
+    v->push_back(peak > 0 ? m[t].intensity / peak : 0);
+    v->push_back(m[t].action);
+  }
+}
+
+double Distance2(const std::vector<double>& a, const std::vector<double>& b) {
+  double d = 0;
+  for (size_t i = 0; i < a.size(); ++i) d += (a[i] - b[i]) * (a[i] - b[i]);
+  return d;
+}
+
+int Nearest(const std::vector<std::vector<double>>& codebook, const std::vector<double>& v, double* d2 = nullptr) {
+  int best = -1;
+  double bd = HUGE_VAL;
+  for (size_t c = 0; c < codebook.size(); ++c) {
+    const double d = Distance2(codebook[c], v);
+    if (d < bd) bd = d, best = static_cast<int>(c);
+  }
+  if (d2) *d2 = bd;
+  return best;
+}
+
+}  // namespace
+
+void ClusterGraphParams::Validate() const {
+  SHOAL_THROW_UNLESS(situation_length >= 1 && situation_length <= 64,
+                     "situation_length = " + std::to_string(situation_length) + ": expected 1..64 pairs");
+  SHOAL_THROW_UNLESS(rbf_threshold > 0 && rbf_threshold < 1,
+                     "rbf_threshold = " + std::to_string(rbf_threshold) + ": expected 0 < threshold < 1");
+  SHOAL_THROW_UNLESS(balance >= 0 && balance < 1, "balance: expected [0, 1)");
+}
+
+std::vector<int> ShortestPaths::Path(int from, int to) const {
+  std::vector<int> p;
+  if (length[static_cast<size_t>(from)][static_cast<size_t>(to)] == kNoPath) return p;
+  p.push_back(from);
+  while (from != to) {
+    from = next[static_cast<size_t>(from)][static_cast<size_t>(to)];
+    p.push_back(from);
+  }
+  return p;
+}
+
+ShortestPaths FloydWarshall(const std::vector<std::vector<int>>& adj) {
+  const size_t n = adj.size();
+  ShortestPaths s;
+  s.length.assign(n, std::vector<int>(n, kNoPath));
+  s.next.assign(n, std::vector<int>(n, -1));
+  for (size_t i = 0; i < n; ++i) {
+    for (size_t j = 0; j < n; ++j) {
+      // No edge is infinitely far: the seed's m[i][j] = adj[i][j] only works read that way.
+      if (i == j) s.length[i][j] = 0, s.next[i][j] = static_cast<int>(j);
+      else if (adj[i][j] > 0) s.length[i][j] = 1, s.next[i][j] = static_cast<int>(j);
+    }
+  }
+  for (size_t k = 0; k < n; ++k)
+    for (size_t i = 0; i < n; ++i) {
+      if (s.length[i][k] == kNoPath) continue;
+      for (size_t j = 0; j < n; ++j) {
+        if (s.length[k][j] == kNoPath) continue;
+        const int via = s.length[i][k] + s.length[k][j];
+        if (via < s.length[i][j]) s.length[i][j] = via, s.next[i][j] = s.next[i][k];
+      }
+    }
+  return s;
+}
+
+std::vector<std::vector<int>> Adjacency(std::span<const int> idx, int clusters) {
+  std::vector<std::vector<int>> adj(static_cast<size_t>(clusters), std::vector<int>(static_cast<size_t>(clusters), 0));
+  for (size_t j = 1; j < idx.size(); ++j) ++adj[static_cast<size_t>(idx[j - 1])][static_cast<size_t>(idx[j])];
+  return adj;
+}
+
+TrainingSet ClusterGraphSet(std::span<const memory::SensorActionPair> m, const ClusterGraphParams& p, ClusterGraph* out,
+                            ClusterGraphStats* stats) {
+  p.Validate();
+  const auto len = static_cast<size_t>(p.situation_length);
+  SHOAL_THROW_UNLESS(m.size() >= 2 * len, "memory has " + std::to_string(m.size()) +
+                                              " pairs; the cluster graph needs at least two situations of " +
+                                              std::to_string(len));
+  double peak = 0, mean_i = 0;
+  for (const auto& q : m) peak = std::max(peak, q.intensity), mean_i += q.intensity;
+  mean_i /= static_cast<double>(m.size());
+  ClusterGraph g;
+  g.situation_length = p.situation_length;
+  // RBF clustering over consecutive, non-overlapping situations (§6.3.1).
+  std::vector<double> v;
+  const double new_cluster_d2 = -std::log(p.rbf_threshold);  // exp(-d^2) < threshold  <=>  d^2 > -ln threshold
+  for (size_t at = 0; at + len <= m.size(); at += len) {
+    Situation(m, at, p.situation_length, peak, &v);
+    double d2 = HUGE_VAL;
+    if (!g.codebook.empty()) Nearest(g.codebook, v, &d2);
+    if (g.codebook.empty() || d2 > new_cluster_d2) g.codebook.push_back(v);
+  }
+  // Compression: the memory as a sequence of cluster indices.
+  for (size_t at = 0; at + len <= m.size(); at += len) {
+    Situation(m, at, p.situation_length, peak, &v);
+    g.indices.push_back(Nearest(g.codebook, v));
+  }
+  const int n = static_cast<int>(g.codebook.size());
+  g.adjacency = Adjacency(g.indices, n);
+  g.nodes.resize(static_cast<size_t>(n));
+  for (size_t c = 0; c < g.nodes.size(); ++c) {
+    GraphNode& node = g.nodes[c];
+    const auto& code = g.codebook[c];
+    int votes[3] = {0, 0, 0};
+    for (size_t t = 0; t < len; ++t) {
+      node.left += code[t * kFeatures] / static_cast<double>(len);
+      node.right += code[t * kFeatures + 1] / static_cast<double>(len);
+      node.intensity += code[t * kFeatures + 2] * peak / static_cast<double>(len);
+      ++votes[static_cast<int>(code[t * kFeatures + 3]) + 1];
+    }
+    node.action = static_cast<int8_t>(std::max_element(votes, votes + 3) - votes - 1);
+    node.straight_only = votes[1] == static_cast<int>(len);
+  }
+  for (int idx : g.indices) ++g.nodes[static_cast<size_t>(idx)].members;
+  // The goal: the user's, or straight and balanced with the intensity nearest the target.
+  if (p.goal_cluster >= 0) {
+    SHOAL_THROW_UNLESS(p.goal_cluster < n, "goal cluster " + std::to_string(p.goal_cluster) + " does not exist: the graph has " +
+                                               std::to_string(n) + " clusters (0.." + std::to_string(n - 1) + ")");
+    g.goals.push_back(p.goal_cluster);
+  } else {
+    const double target = p.goal_intensity > 0 ? p.goal_intensity : mean_i;
+    // Straight throughout, as the seed asks; a memory at 50 Hz rarely holds
+    // one action for a whole situation near the goal, so failing that, mostly
+    // straight.
+    int best = -1;
+    for (int pass = 0; pass < 2 && best < 0; ++pass) {
+      double best_gap = HUGE_VAL;
+      for (int c = 0; c < n; ++c) {
+        const GraphNode& node = g.nodes[static_cast<size_t>(c)];
+        const double big = std::max(node.left, node.right);
+        const bool straight = pass == 0 ? node.straight_only : node.action == 0;
+        if (!straight || big <= 0 || std::abs(node.left - node.right) / big > p.balance) continue;
+        const double gap = std::abs(std::log(std::max(node.intensity, 1e-300) / target));
+        if (gap < best_gap) best_gap = gap, best = c;
+      }
+    }
+    SHOAL_THROW_UNLESS(best >= 0, "no goal cluster: the memory has no situation going straight with balanced ears; "
+                                  "explore longer or name one with --goal-cluster");
+    g.goals.push_back(best);
+  }
+  for (int goal : g.goals) g.nodes[static_cast<size_t>(goal)].goal = true;
+  g.paths = FloydWarshall(g.adjacency);
+  // Clusters on a shortest path to the goal from every situation quieter than it.
+  const double goal_i = g.nodes[static_cast<size_t>(g.goals.front())].intensity;
+  for (int c = 0; c < n; ++c) {
+    if (g.nodes[static_cast<size_t>(c)].intensity > goal_i && !g.nodes[static_cast<size_t>(c)].goal) continue;
+    for (int goal : g.goals)
+      for (int node : g.paths.Path(c, goal)) g.nodes[static_cast<size_t>(node)].on_path = true;
+  }
+  // The filter (§6.3.2): every window of one action whose nearest cluster is on a path.
+  TrainingSet set;
+  set.history = p.situation_length;
+  set.reading_size = 3;
+  ClusterGraphStats st;
+  st.situations = g.indices.size();
+  for (size_t at = 0; at + len <= m.size(); ++at) {
+    ++st.windows;
+    bool same = m[at + len - 1].tick - m[at].tick == len - 1;
+    for (size_t t = at + 1; t < at + len && same; ++t) same = m[t].action == m[at].action;
+    if (!same) {
+      ++st.windows_mixed_action;
+      continue;
+    }
+    Situation(m, at, p.situation_length, peak, &v);
+    if (!g.nodes[static_cast<size_t>(Nearest(g.codebook, v))].on_path) {
+      ++st.windows_off_path;
+      continue;
+    }
+    TrainingExample e;
+    for (size_t t = at; t < at + len; ++t) {
+      e.window.push_back(m[t].left);
+      e.window.push_back(m[t].right);
+      e.window.push_back(m[t].intensity);
+    }
+    e.action = m[at].action;
+    e.set = "path";
+    set.examples.push_back(std::move(e));
+  }
+  if (p.mirror) {
+    const size_t k = set.examples.size();
+    for (size_t i = 0; i < k; ++i) {
+      TrainingExample e = set.examples[i];
+      for (size_t t = 0; t < e.window.size(); t += 3) std::swap(e.window[t], e.window[t + 1]);
+      e.action = static_cast<int8_t>(-e.action);
+      e.mirrored = true;
+      set.examples.push_back(std::move(e));
+      ++st.mirrored;
+    }
+  }
+  if (out) *out = std::move(g);
+  if (stats) *stats = st;
+  return set;
+}
+
+std::string ClusterGraph::Json() const {
+  std::string s = "{\n \"situation_length\": " + std::to_string(situation_length) + ",\n \"goals\": [";
+  for (size_t i = 0; i < goals.size(); ++i) s += (i ? ", " : "") + std::to_string(goals[i]);
+  s += "],\n \"nodes\": [\n";
+  char buf[256];
+  for (size_t c = 0; c < nodes.size(); ++c) {
+    const GraphNode& n = nodes[c];
+    std::snprintf(buf, sizeof buf,
+                  "  {\"id\": %zu, \"left\": %.6g, \"right\": %.6g, \"intensity\": %.6g, \"action\": %d, "
+                  "\"members\": %zu, \"straight_only\": %s, \"on_path\": %s, \"goal\": %s}%s\n",
+                  c, n.left, n.right, n.intensity, n.action, n.members, n.straight_only ? "true" : "false", n.on_path ? "true" : "false",
+                  n.goal ? "true" : "false", c + 1 < nodes.size() ? "," : "");
+    s += buf;
+  }
+  s += " ],\n \"edges\": [\n";
+  bool first = true;
+  for (size_t a = 0; a < adjacency.size(); ++a)
+    for (size_t b = 0; b < adjacency[a].size(); ++b)
+      if (adjacency[a][b] > 0) {
+        std::snprintf(buf, sizeof buf, "%s  {\"from\": %zu, \"to\": %zu, \"count\": %d}", first ? "" : ",\n", a, b,
+                      adjacency[a][b]);
+        s += buf;
+        first = false;
+      }
+  s += "\n ]\n}\n";
+  return s;
+}
+
+}  // namespace shoal::learn

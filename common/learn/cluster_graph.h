@@ -1,0 +1,77 @@
+// Graph-based learning (§6.3): the recent memory as a walk through a graph of
+// situations. Situations are `situation_length` consecutive pairs, each as
+// (L, R relative to the louder ear; I over the memory's loudest; action);
+// RBF clustering (a new cluster whenever exp(-d^2) to every existing one is
+// below `rbf_threshold`, 0.9 in the seed) makes the codebook; compressing the
+// memory with it gives the order in which situations followed each other, and
+// so a directed graph. Floyd-Warshall finds the shortest path from every
+// situation to the goal — straight, balanced ears, intensity near the
+// memory's mean (the seed's rule) or a cluster the user names — and the
+// clusters on those paths filter the memory: windows whose action is constant
+// and whose nearest cluster lies on a path become the training set of a
+// non-reactive network. The graph is kept: an observer can use it later.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "common/learn/learn.h"
+#include "common/memory/recent_memory.h"
+
+namespace shoal::learn {
+
+struct ClusterGraphParams {
+  int situation_length = 4;    // §6.3: 4
+  double rbf_threshold = 0.9;  // §6.3.1
+  int goal_cluster = -1;       // >= 0: the user's goal; else the seed's rule
+  double goal_intensity = -1;  // > 0: the intensity the goal should have; else the memory's mean
+  double balance = 0.05;       // |L - R| / max within this: "about equal"
+  bool mirror = true;          // mirrored windows join the training set
+  void Validate() const;
+};
+
+inline constexpr int kNoPath = std::numeric_limits<int>::max();
+
+// All-pairs shortest path lengths (edges of length 1; kNoPath where none)
+// and the next hop on a shortest path (-1 where none).
+struct ShortestPaths {
+  std::vector<std::vector<int>> length;
+  std::vector<std::vector<int>> next;
+  std::vector<int> Path(int from, int to) const;  // empty if unreachable
+};
+ShortestPaths FloydWarshall(const std::vector<std::vector<int>>& adjacency);
+// adj[a][b] = times situation b directly followed situation a.
+std::vector<std::vector<int>> Adjacency(std::span<const int> cluster_indices, int clusters);
+
+struct GraphNode {
+  double left = 0, right = 0, intensity = 0;  // means over the cluster's pairs (relative L, R; I raw)
+  int8_t action = 0;                          // the majority action
+  bool straight_only = false;
+  size_t members = 0;                         // memory situations compressed to it
+  bool on_path = false, goal = false;
+};
+
+struct ClusterGraph {
+  int situation_length = 4;
+  std::vector<std::vector<double>> codebook;  // situation vectors
+  std::vector<GraphNode> nodes;
+  std::vector<int> indices;                   // the compressed memory
+  std::vector<std::vector<int>> adjacency;    // counts
+  std::vector<int> goals;
+  ShortestPaths paths;
+  std::string Json() const;                   // nodes and edges, for people and the observer
+};
+
+struct ClusterGraphStats {
+  size_t situations = 0, windows = 0, windows_mixed_action = 0, windows_off_path = 0, mirrored = 0;
+};
+
+// Throws std::invalid_argument naming what is missing (no goal cluster, a
+// goal cluster that does not exist, a memory shorter than a situation).
+TrainingSet ClusterGraphSet(std::span<const memory::SensorActionPair> memory, const ClusterGraphParams& p,
+                            ClusterGraph* graph = nullptr, ClusterGraphStats* stats = nullptr);
+
+}  // namespace shoal::learn
