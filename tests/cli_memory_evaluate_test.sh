@@ -82,7 +82,7 @@ expect_error "zero-length segment" "zero.txtpb:2:.*zero-length" -- "$SHOAL" eval
 expect_error "network that does not fit" "four_inputs.txt: network reads 4 inputs" -- "$SHOAL" evaluate --controller classic "network:$(dirname "$0")/data/four_inputs.txt" -o "$T/e3" --no-plot
 expect_error "unknown controller" "controller 'braitenberg': expected classic, behavior" -- "$SHOAL" evaluate --controller braitenberg -o "$T/e4" --no-plot
 expect_error "bad explorer pattern" "pattern step 'X1'" -- "$SHOAL" explore --explorer pattern --set 'explore { controller { explorer { pattern: "S1 X1" } } }' -o "$T/e5" --no-plot
-for d in e1 e2 e3 e4 e5; do
+for d in e1 e2 e3 e4 e5 e6; do
   if [ -e "$T/$d" ]; then echo "FAIL output left behind by a failed run: $d"; fails=$((fails+1)); fi
 done
 
@@ -105,6 +105,15 @@ grep -q "warning: memory has no usable right turns for this learner: enable mirr
 for f in l1.pb l2.pb l3.txt l5.pb; do
   if [ -e "$T/$f" ]; then echo "FAIL network written by a failed learn: $f"; fails=$((fails+1)); fi
 done
+
+# Q-learning online, its table as a controller; the sample-efficiency study.
+check "qlearn" "$SHOAL" qlearn --seconds 20 -o "$T/q.txt"
+check "a Q table is a controller" "$SHOAL" evaluate --controller "qtable:$T/q.txt" --seeds 1 -o "$T/evq" --no-plot
+head -c 60 "$T/q.txt" >"$T/qcut.txt"
+expect_error "truncated Q table" "qcut.txt:[0-9]+: " -- "$SHOAL" evaluate --controller "qtable:$T/qcut.txt" -o "$T/e6" --no-plot
+check "study" "$SHOAL" study --budgets 5 --q-budgets 20 --ga-generations 1 --seeds 1 -o "$T/study"
+/usr/bin/python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); names=[l["learner"] for l in d["learners"]]; assert len(names)==5 and "q-learning" in names, names' "$T/study/study.json" \
+  && { echo "ok   study report: five learners"; passes=$((passes+1)); } || { echo "FAIL study report"; fails=$((fails+1)); }
 
 # A two-lap comparison that works.
 check "evaluate two controllers" "$SHOAL" evaluate --compare classic behavior --seeds 2 -o "$T/ev" --no-plot

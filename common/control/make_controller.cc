@@ -10,8 +10,8 @@ namespace shoal::control {
 const char* ControllerKinds() { return "classic, behavior, random, pattern, purposeful or network:FILE"; }
 
 std::string ControllerSpec::label() const {
-  if (kind != "network") return kind;
-  return "network:" + std::filesystem::path(network_path).filename().string();
+  if (kind != "network" && kind != "qtable") return kind;
+  return kind + ":" + std::filesystem::path(network_path).filename().string();
 }
 
 ControllerSpec ParseControllerSpec(const std::string& text) {
@@ -42,6 +42,7 @@ ControllerSpec ParseControllerSpec(const std::string& text) {
 
 std::unique_ptr<Controller> MakeController(const ControllerSpec& spec, const BodyLimits& body, double dt,
                                            const ControllerSettings& st, Rng rng) {
+  if (spec.custom) return spec.custom(body);
   if (spec.kind == "classic") return std::make_unique<ClassicLogicController>(st.classic, body);
   if (spec.kind == "behavior") return std::make_unique<BehaviorController>(st.behavior, body, dt);
   if (spec.kind == "random") return std::make_unique<RandomExplorer>(st.explorer, body, dt, rng);

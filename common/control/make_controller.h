@@ -6,6 +6,7 @@
 // (a bare FILE with a '/' or a '.' in it is a network too).
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -30,6 +31,9 @@ struct ControllerSpec {
   std::string kind;  // classic, behavior, random, pattern, purposeful, network
   std::string network_path;
   std::shared_ptr<const nn::Network> network;
+  // Controllers made outside this library (kind "qtable": a Q-learning
+  // policy, common/learn) come with their own factory.
+  std::function<std::unique_ptr<Controller>(const BodyLimits&)> custom;
   // What a report calls it: the kind, or the network's file name.
   std::string label() const;
   bool is_explorer() const { return kind == "random" || kind == "pattern" || kind == "purposeful"; }

@@ -1,5 +1,5 @@
-shoal_cc_library(NAME learn SRCS learn.cc reactive.cc principle_parts.cc cluster_graph.cc
-  DEPS shoal::ga shoal::nn shoal::memory)
+shoal_cc_library(NAME learn SRCS learn.cc reactive.cc principle_parts.cc cluster_graph.cc qlearning.cc
+  DEPS shoal::ga shoal::nn shoal::memory shoal::control shoal::sim)
 
 shoal_cc_test(NAME learn_test
   SRCS test/learn_test.cc

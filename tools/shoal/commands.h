@@ -9,6 +9,7 @@
 #include <string>
 
 #include "common/config/config.h"
+#include "common/control/make_controller.h"
 #include "common/nn/network.h"
 #include "common/train/sim_task.h"
 
@@ -25,6 +26,10 @@ void AddEvaluate(CLI::App& app, RunFn* run);
 void AddExplore(CLI::App& app, RunFn* run);
 void AddMemory(CLI::App& app, RunFn* run);
 void AddLearn(CLI::App& app, RunFn* run);
+void AddQLearn(CLI::App& app, RunFn* run);
+void AddStudy(CLI::App& app, RunFn* run);
+// A controller by name, including qtable:FILE (a Q-learning policy).
+control::ControllerSpec ParseAnyController(const std::string& text);
 
 using config::LoadedScenario;
 using config::LoadScenario;

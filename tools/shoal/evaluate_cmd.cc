@@ -19,6 +19,7 @@
 #include "common/evaluate/explore.h"
 #include "common/memory/memory_file.h"
 #include "common/memory/memory_ops.h"
+#include "common/learn/qlearning.h"
 #include "tools/shoal/commands.h"
 #include "tools/shoal/report.h"
 
@@ -89,12 +90,36 @@ std::string SimOverrides(const EvalOpts& o) {
   return s.empty() ? "" : " sim {" + s + " }";
 }
 
+}  // namespace
+
+control::ControllerSpec ParseAnyController(const std::string& text) {
+  if (text.rfind("qtable:", 0) != 0) return control::ParseControllerSpec(text);
+  const std::string path = text.substr(7);
+  std::string body;
+  try {
+    body = ReadFile(path);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(std::string("controller ") + e.what());
+  }
+  learn::QLearnParams qp;
+  auto table = std::make_shared<const learn::QTable>(learn::ParseQTable(body, path, &qp));
+  control::ControllerSpec s;
+  s.kind = "qtable";
+  s.network_path = path;
+  s.custom = [table, qp](const control::BodyLimits& b) {
+    return std::make_unique<learn::QPolicyController>(*table, qp.states, qp, b);
+  };
+  return s;
+}
+
+namespace {
+
 std::vector<control::ControllerSpec> Specs(const std::vector<std::string>& names) {
   if (names.empty())
     throw std::runtime_error(std::string("give --controller (or --compare) with one or more of ") +
-                             control::ControllerKinds());
+                             control::ControllerKinds() + " or qtable:FILE");
   std::vector<control::ControllerSpec> out;
-  for (const auto& n : names) out.push_back(control::ParseControllerSpec(n));
+  for (const auto& n : names) out.push_back(ParseAnyController(n));
   return out;
 }
 

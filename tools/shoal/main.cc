@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
   shoal::cli::AddExplore(app, &run);
   shoal::cli::AddMemory(app, &run);
   shoal::cli::AddLearn(app, &run);
+  shoal::cli::AddQLearn(app, &run);
+  shoal::cli::AddStudy(app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

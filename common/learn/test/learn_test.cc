@@ -9,6 +9,7 @@
 #include "common/learn/cluster_graph.h"
 #include "common/learn/learn.h"
 #include "common/learn/principle_parts.h"
+#include "common/learn/qlearning.h"
 #include "common/learn/reactive.h"
 
 namespace shoal::learn {
@@ -172,6 +173,59 @@ TEST(ClusterGraph, AGoalClusterThatDoesNotExistIsRefused) {
   ASSERT_EQ(g.goals.size(), 1u);
   EXPECT_TRUE(g.nodes[static_cast<size_t>(g.goals[0])].goal);
   EXPECT_FALSE(s.examples.empty());
+}
+
+// Figs 2.5-2.6: the six-state world (two rows of three, goal G upper right,
+// reward 100 on entering it, discount 0.9). Deterministic moves and alpha = 1
+// give the seed's Q values exactly.
+TEST(QLearning, SixStateWorldReachesTheSeedsValues) {
+  enum { UL, UM, UR, LL, LM, LR };
+  enum { kLeft, kRight, kUp, kDown };
+  auto move = [](int s, int a) -> int {  // -1: no such move
+    const int row = s / 3, col = s % 3;
+    if (a == kLeft) return col > 0 ? s - 1 : -1;
+    if (a == kRight) return col < 2 ? s + 1 : -1;
+    if (a == kUp) return row == 1 ? s - 3 : -1;
+    return row == 0 ? s + 3 : -1;
+  };
+  QTable q(6, 4);
+  for (int sweep = 0; sweep < 20; ++sweep)
+    for (int s = 0; s < 6; ++s) {
+      if (s == UR) continue;  // absorbing: nothing is learned there
+      for (int a = 0; a < 4; ++a) {
+        const int next = move(s, a);
+        if (next < 0) continue;
+        q.Update(s, a, next == UR ? 100 : 0, next, 1.0, 0.9);
+      }
+    }
+  EXPECT_DOUBLE_EQ(q.at(UM, kRight), 100);
+  EXPECT_DOUBLE_EQ(q.at(UM, kDown), 81);
+  EXPECT_DOUBLE_EQ(q.at(UM, kLeft), 81);
+  EXPECT_DOUBLE_EQ(q.at(UL, kRight), 90);
+  EXPECT_DOUBLE_EQ(q.at(UL, kDown), 72.9);  // the seed prints 72 (0.9^3 * 100 = 72.9)
+  EXPECT_DOUBLE_EQ(q.at(LR, kUp), 100);
+  EXPECT_DOUBLE_EQ(q.at(LR, kLeft), 81);
+  EXPECT_DOUBLE_EQ(q.at(LM, kRight), 90);
+  EXPECT_DOUBLE_EQ(q.at(LM, kUp), 90);
+  EXPECT_DOUBLE_EQ(q.at(LM, kLeft), 72.9);
+  EXPECT_DOUBLE_EQ(q.at(LL, kRight), 81);
+  EXPECT_DOUBLE_EQ(q.at(LL, kUp), 81);
+}
+
+TEST(QLearning, OnlineLearningIsDeterministicAndItsTableRoundTrips) {
+  QLearnParams p;
+  p.seconds = 20;
+  const QLearnResult a = QLearnOnline(p), b = QLearnOnline(p);
+  EXPECT_EQ(a.steps, 1000u);
+  EXPECT_DOUBLE_EQ(a.experience_seconds, 20.0);
+  EXPECT_EQ(FormatQTable(a.table, p), FormatQTable(b.table, p));
+  QLearnParams back;
+  const QTable t = ParseQTable(FormatQTable(a.table, p), "q.txt", &back);
+  EXPECT_EQ(FormatQTable(t, back), FormatQTable(a.table, p));
+  EXPECT_THROW(ParseQTable("shoal-qtable 2\n", "q.txt", &back), std::runtime_error);
+  EXPECT_THROW(ParseQTable(FormatQTable(a.table, p).substr(0, 120), "q.txt", &back), std::runtime_error);
+  p.alpha = 0;
+  EXPECT_THROW(QLearnOnline(p), std::invalid_argument);
 }
 
 // From 100 s of purposeful exploration to a follower that holds the two-lap

@@ -1,0 +1,245 @@
+// shoal qlearn: the Q-learning comparator, learning online in the simulator.
+// shoal study: sample efficiency — robot-seconds of experience each way of
+//   learning needs before its follower holds the two-lap course as well as
+//   classic logic: within 10 % of its mean distance, no leader lost, course
+//   completed on every evaluation seed, and — because the stop-when-loud rule
+//   alone holds the distance of any follower that keeps up — re-aligned after
+//   every turn with a mean course difference within 1.5 x classic logic's.
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "common/base/atomic_file.h"
+#include "common/base/parallel.h"
+#include "common/control/explorers.h"
+#include "common/evaluate/evaluate.h"
+#include "common/evaluate/explore.h"
+#include "common/learn/cluster_graph.h"
+#include "common/learn/principle_parts.h"
+#include "common/learn/qlearning.h"
+#include "common/learn/reactive.h"
+#include "common/train/sim_task.h"
+#include "tools/shoal/commands.h"
+#include "tools/shoal/report.h"
+
+namespace shoal::cli {
+namespace {
+
+using nlohmann::json;
+
+struct Judged {
+  bool ok = false;
+  int completed = 0, lost = 0, not_realigned = 0;
+  double mean_distance = 0, course_diff = 0;  // medians over seeds
+};
+
+struct Reference {
+  double distance = 0, course_diff = 0;  // 0: no criterion (judging the reference itself)
+};
+
+// The two-lap test over `seeds` evaluation seeds.
+Judged Judge(const evaluate::EvaluationParams& base, int seeds,
+             const std::function<std::unique_ptr<control::Controller>()>& make, const Reference& ref) {
+  Judged j;
+  std::vector<double> d, cd;
+  for (int k = 0; k < seeds; ++k) {
+    evaluate::EvaluationParams p = base;
+    p.seed = base.seed + static_cast<uint64_t>(k);
+    p.record = false;
+    auto c = make();
+    const auto r = evaluate::Evaluate(p, *c);
+    j.completed += r.completed;
+    j.lost += r.lost_events;
+    j.not_realigned += r.turns_not_realigned;
+    d.push_back(r.mean_distance);
+    cd.push_back(r.mean_abs_course_diff);
+  }
+  std::sort(d.begin(), d.end());
+  std::sort(cd.begin(), cd.end());
+  j.mean_distance = d[d.size() / 2];
+  j.course_diff = cd[cd.size() / 2];
+  j.ok = j.completed == seeds && j.lost == 0 && j.not_realigned == 0 &&
+         (ref.distance <= 0 || (j.mean_distance <= 1.1 * ref.distance && j.course_diff <= 1.5 * ref.course_diff));
+  return j;
+}
+
+struct StudyOpts {
+  std::string out = "reports/study";
+  std::vector<double> budgets = {5, 10, 20, 40, 70, 100};
+  std::vector<double> q_budgets = {50, 100, 200, 400, 800, 1600};
+  std::vector<int> ga_generations = {1, 2, 5, 10, 25, 50, 100, 200};
+  int seeds = 5;
+  uint64_t seed = 1;
+  int threads = 0;
+};
+
+int RunStudy(const StudyOpts& o) {
+  LoadedScenario s = LoadScenario("");
+  const config::Source esrc = s.source->Nested(s.msg, "evaluate");
+  const evaluate::EvaluationParams eval = config::ToEvaluationParams(s.msg.evaluate(), esrc);
+  const control::ControllerSettings settings = config::ToControllerSettings(s.msg.evaluate().controller(), esrc);
+  const auto body = control::BodyLimits::From(eval.sim);
+  ThreadPool pool(o.threads);
+  const Judged classic = Judge(eval, o.seeds, [&] { return std::make_unique<control::ClassicLogicController>(settings.classic, body); }, {});
+  const Reference reference{classic.mean_distance, classic.course_diff};
+  std::cout << "reference: classic logic, median mean distance " << Fixed(reference.distance, 3) << " m, mean |course diff| "
+            << Fixed(reference.course_diff, 2) << " deg over " << o.seeds
+            << " seeds; a follower passes when it completes every seed without losing the leader, re-aligns after every "
+               "turn, within " << Fixed(1.1 * reference.distance, 3) << " m and " << Fixed(1.5 * reference.course_diff, 2) << " deg\n";
+  json rows = json::array();
+  std::vector<std::vector<std::string>> table = {{"learner", "robot-seconds tried", "passed at [robot-s]", "mean dist there [m]", "learning wall, all budgets [s]"}};
+  auto record = [&](const std::string& name, const std::vector<std::pair<double, Judged>>& curve, double wall) {
+    double first = -1, dist = 0;
+    json pts = json::array();
+    std::string tried;
+    for (const auto& [t, j] : curve) {
+      pts.push_back({{"robot_seconds", t}, {"passed", j.ok}, {"completed", j.completed}, {"lost", j.lost},
+                     {"turns_not_realigned", j.not_realigned}, {"mean_distance_m", j.mean_distance},
+                     {"mean_abs_course_diff_deg", j.course_diff}});
+      tried += (tried.empty() ? "" : " ") + Fixed(t, 0) + (j.ok ? "+" : "-");
+      if (j.ok && first < 0) first = t, dist = j.mean_distance;
+    }
+    rows.push_back({{"learner", name}, {"passed_at_robot_seconds", first < 0 ? json(nullptr) : json(first)}, {"curve", pts}, {"learning_wall_s", wall}});
+    table.push_back({name, tried, first < 0 ? "not within the budgets" : Fixed(first, 0), first < 0 ? "-" : Fixed(dist, 3), Fixed(wall, 2)});
+    return first;
+  };
+
+  // Memory learners: explore T s with purposeful-but-random, learn, judge.
+  std::map<std::string, std::vector<std::pair<double, Judged>>> curves;
+  std::map<std::string, double> walls;
+  for (double t : o.budgets) {
+    evaluate::ExploreParams ep;
+    ep.sim = eval.sim;
+    ep.sim.collisions = false;
+    ep.seconds = t;
+    ep.seed = o.seed;
+    control::PurposefulRandomExplorer explorer(settings.explorer, body, Rng::Derive(o.seed, 0x6578706cULL, 1));
+    const auto memory = evaluate::Explore(ep, explorer).pairs;
+    for (const std::string name : {"reactive", "principle-parts", "cluster-graph"}) {
+      learn::GrowParams gp;
+      gp.ga.seed = o.seed;
+      gp.ga.stall_generations = 50;
+      learn::TrainingSet set;
+      try {
+        if (name == "reactive") set = learn::ReactiveSet(memory, {}), gp.fitness = learn::Fitness::kFraction;
+        else if (name == "principle-parts") set = learn::PrincipleSet(memory, {});
+        else set = learn::ClusterGraphSet(memory, {});
+      } catch (const std::invalid_argument&) {
+        curves[name].push_back({t, Judged{}});  // too little memory for this learner
+        continue;
+      }
+      if (set.examples.empty()) {
+        curves[name].push_back({t, Judged{}});
+        continue;
+      }
+      const auto t0 = std::chrono::steady_clock::now();
+      auto net = std::make_shared<const nn::Network>(learn::GrowNetwork(set, gp, pool).network);
+      walls[name] += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      curves[name].push_back({t, Judge(eval, o.seeds, [&] { return std::make_unique<control::NetworkController>(net, body, settings.network); }, reference)});
+    }
+  }
+  for (const auto& [name, c] : curves) record(name, c, walls[name]);
+
+  // Q-learning: online, every step physical.
+  {
+    learn::QLearnParams qp;
+    qp.sim = eval.sim;
+    qp.sim.collisions = false;
+    qp.seconds = o.q_budgets.back();
+    qp.seed = o.seed;
+    std::vector<std::pair<double, Judged>> curve;
+    size_t next = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    double judge_wall = 0;
+    learn::QLearnOnline(qp, [&](const learn::QTable& table, double seconds) {
+      if (next >= o.q_budgets.size() || seconds + 1e-9 < o.q_budgets[next]) return;
+      ++next;
+      const auto j0 = std::chrono::steady_clock::now();
+      curve.push_back({seconds, Judge(eval, o.seeds, [&] { return std::make_unique<learn::QPolicyController>(table, qp.states, qp, body); }, reference)});
+      judge_wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - j0).count();
+    }, o.q_budgets.front() > 10 ? 10 : o.q_budgets.front());
+    record("q-learning", curve, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() - judge_wall);
+  }
+
+  // The chapter-3 GA: every fitness test is a trial run, counted as if physical.
+  {
+    const train::TrainParams base = config::ToTrainParams(s.msg.train(), s.source->Nested(s.msg, "train"));
+    std::vector<std::pair<double, Judged>> curve;
+    double wall = 0;
+    for (int g : o.ga_generations) {
+      train::TrainParams p = base;
+      p.ga.generations = g;
+      p.ga.stall_generations = 0;
+      p.ga.seed = o.seed;
+      const auto t0 = std::chrono::steady_clock::now();
+      const train::TrainResult r = train::GrowController(p, pool);
+      wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      // Expected steps per test: uniform in [min, max].
+      const double robot_s = static_cast<double>(r.ga.evaluations) * p.task.tests * 0.5 * (p.task.min_steps + p.task.max_steps) * p.task.sim.dt;
+      auto net = std::make_shared<const nn::Network>(r.best);
+      curve.push_back({robot_s, Judge(eval, o.seeds, [&] { return std::make_unique<control::NetworkController>(net, body, settings.network); }, reference)});
+    }
+    record("chapter-3 GA (trials)", curve, wall);
+  }
+  PrintTable(table);
+  std::cout << "(+ passed, - not; memory learners: seconds of purposeful exploration; Q-learning: seconds of online "
+               "experience; GA: evaluations x tests x expected steps, as if every trial ran on the robot)\n";
+  json report = {{"kind", "study"}, {"reference_mean_distance_m", reference.distance},
+                 {"reference_course_diff_deg", reference.course_diff}, {"seeds", o.seeds}, {"seed", o.seed},
+                 {"created_utc", NowUtc()}, {"learners", rows}};
+  const std::string path = (std::filesystem::path(o.out) / "study.json").string();
+  WriteJson(path, report);
+  std::cout << "report: " << path << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void AddQLearn(CLI::App& app, RunFn* run) {
+  auto* cmd = app.add_subcommand("qlearn", "Q-learning comparator: learn a follower online in the simulator (§2.3.5)");
+  struct Opts {
+    learn::QLearnParams p;
+    std::string out;
+    double noise = -1;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("--seconds", o->p.seconds, "Robot experience, s (default 100)");
+  cmd->add_option("--alpha", o->p.alpha, "Learning rate (default 0.2)");
+  cmd->add_option("--gamma", o->p.gamma, "Discount (default 0.9)");
+  cmd->add_option("--epsilon", o->p.epsilon, "Exploration probability (default 0.1)");
+  cmd->add_option("--decide-every", o->p.decide_every, "Ticks between decisions (default 5)");
+  cmd->add_option("--seed", o->p.seed, "Seed");
+  cmd->add_option("--noise", o->noise, "Relative sensor noise");
+  cmd->add_option("-o,--out", o->out, "Q table file (text)")->required();
+  cmd->callback([o, run] {
+    *run = [o] {
+      learn::QLearnParams p = o->p;
+      if (o->noise >= 0) p.sim.sensor_noise = o->noise;
+      const auto t0 = std::chrono::steady_clock::now();
+      const learn::QLearnResult r = learn::QLearnOnline(p);
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      WriteFileAtomic(o->out, learn::FormatQTable(r.table, p));
+      std::cout << "Q-learning: " << Fixed(r.experience_seconds, 1) << " s of robot experience (" << r.steps << " steps, "
+                << r.decisions << " decisions, " << r.restarts << " times carried back after losing the leader), "
+                << Fixed(wall, 2) << " s wall; " << p.states.size() << " states x 3 actions\n"
+                << "table: " << o->out << " (use as --controller qtable:" << o->out << ")\n";
+      return 0;
+    };
+  });
+}
+
+void AddStudy(CLI::App& app, RunFn* run) {
+  auto* cmd = app.add_subcommand("study", "Sample efficiency: robot-seconds each learner needs to match classic logic");
+  auto o = std::make_shared<StudyOpts>();
+  cmd->add_option("--budgets", o->budgets, "Exploration seconds tried for the memory learners");
+  cmd->add_option("--q-budgets", o->q_budgets, "Experience seconds at which Q-learning is judged");
+  cmd->add_option("--ga-generations", o->ga_generations, "Generations at which the chapter-3 GA is judged");
+  cmd->add_option("--seeds", o->seeds, "Evaluation seeds per judgement (default 5)");
+  cmd->add_option("--seed", o->seed, "Seed of exploration, learning and Q-learning");
+  cmd->add_option("--threads", o->threads, "GA threads (0 = all cores)");
+  cmd->add_option("-o,--out", o->out, "Report folder");
+  cmd->callback([o, run] { *run = [o] { return RunStudy(*o); }; });
+}
+
+}  // namespace shoal::cli
