@@ -89,6 +89,10 @@ done
 # Learning from the memory (no candidate network is ever tried on a robot).
 check "learn reactive" "$SHOAL" learn --algorithm reactive "$M" -o "$T/reactive.pb" --quiet --generations 30
 check "learn principle parts" "$SHOAL" learn --algorithm principle-parts "$M" -o "$T/parts.pb" --quiet --generations 30
+check "learn sensor prediction" "$SHOAL" learn --algorithm sensor-prediction "$M" -o "$T/sp.pb" --training-set "$T/sp.csv" --quiet --generations 30
+head -1 "$T/sp.csv" | grep -q "reward_left,reward_straight,reward_right" \
+  && { echo "ok   sensor prediction's training set carries its rewards"; passes=$((passes+1)); } || { echo "FAIL sensor prediction csv"; fails=$((fails+1)); }
+expect_error "codebook size 0" "codebook_size = 0: expected >= 1" -- "$SHOAL" learn --algorithm sensor-prediction "$M" -o "$T/l6.pb" --codebook-size 0 --quiet
 check "learn cluster graph" "$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/graph.pb" --graph "$T/graph.json" --quiet --generations 30
 /usr/bin/python3 -c 'import json,sys; g=json.load(open(sys.argv[1])); assert g["nodes"] and g["edges"] and g["goals"]' "$T/graph.json" \
   && { echo "ok   the cluster graph is saved with nodes, edges and its goal"; passes=$((passes+1)); } || { echo "FAIL graph JSON"; fails=$((fails+1)); }
@@ -102,8 +106,32 @@ expect_error "seed text format cannot hold the transform" "expected a .pb or .tx
 "$SHOAL" learn --algorithm principle-parts "$T/pat/memory-pattern.pb" -o "$T/l4.pb" --no-mirror --quiet --generations 5 >/dev/null 2>"$T/warn"
 grep -q "warning: memory has no usable right turns for this learner: enable mirroring or explore longer" "$T/warn" \
   && { echo "ok   a memory without right turns is flagged"; passes=$((passes+1)); } || { echo "FAIL no warning:"; cat "$T/warn"; fails=$((fails+1)); }
-for f in l1.pb l2.pb l3.txt l5.pb; do
+for f in l1.pb l2.pb l3.txt l5.pb l6.pb; do
   if [ -e "$T/$f" ]; then echo "FAIL network written by a failed learn: $f"; fails=$((fails+1)); fi
+done
+
+# Assumption 3 of the seed: a memory lacking right turns. With mirroring the
+# learners still turn right and hold the course; without it they lose the
+# leader, and learn warns.
+"$SHOAL" explore --explorer purposeful --seconds 100 -o "$T/full" --no-plot >/dev/null 2>&1
+check "memory drop right" "$SHOAL" memory drop "$T/full/memory-purposeful.pb" --action right -o "$T/noright.pb"
+grep -q "right 0 (0.0 %)" "$T/out" || { echo "FAIL drop: right turns left in"; cat "$T/out"; fails=$((fails+1)); }
+for alg in principle-parts sensor-prediction; do
+  for mode in mirror no-mirror; do
+    flag=""; [ "$mode" = no-mirror ] && flag="--no-mirror"
+    "$SHOAL" learn --algorithm "$alg" "$T/noright.pb" -o "$T/nr-$alg-$mode.pb" --quiet $flag >/dev/null 2>"$T/warn"
+    warned=0; grep -q "no usable right turns for this learner: enable mirroring" "$T/warn" && warned=1
+    "$SHOAL" evaluate --controller "network:$T/nr-$alg-$mode.pb" --seeds 3 -o "$T/ev-nr" --no-plot --json >"$T/nr.json" 2>/dev/null
+    /usr/bin/python3 - "$T/nr.json" "$mode" "$warned" <<'PY' && { echo "ok   $alg, memory without right turns, $mode: as the seed says"; passes=$((passes+1)); } || { echo "FAIL $alg $mode without right turns"; fails=$((fails+1)); }
+import json, sys
+m = json.load(open(sys.argv[1]))["runs"][0]["median"]
+mode, warned = sys.argv[2], sys.argv[3] == "1"
+if mode == "mirror":
+    assert not warned and m["lost_leader_events_total"] == 0 and m["mean_distance_m"] < 3, (warned, m)
+else:
+    assert warned and (m["lost_leader_events_total"] > 0 or m["mean_distance_m"] > 10), (warned, m)
+PY
+  done
 done
 
 # Q-learning online, its table as a controller; the sample-efficiency study.
@@ -112,8 +140,8 @@ check "a Q table is a controller" "$SHOAL" evaluate --controller "qtable:$T/q.tx
 head -c 60 "$T/q.txt" >"$T/qcut.txt"
 expect_error "truncated Q table" "qcut.txt:[0-9]+: " -- "$SHOAL" evaluate --controller "qtable:$T/qcut.txt" -o "$T/e6" --no-plot
 check "study" "$SHOAL" study --budgets 5 --q-budgets 20 --ga-generations 1 --seeds 1 -o "$T/study"
-/usr/bin/python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); names=[l["learner"] for l in d["learners"]]; assert len(names)==5 and "q-learning" in names, names' "$T/study/study.json" \
-  && { echo "ok   study report: five learners"; passes=$((passes+1)); } || { echo "FAIL study report"; fails=$((fails+1)); }
+/usr/bin/python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); names=[l["learner"] for l in d["learners"]]; assert len(names)==6 and "q-learning" in names and "sensor-prediction" in names, names' "$T/study/study.json" \
+  && { echo "ok   study report: six learners"; passes=$((passes+1)); } || { echo "FAIL study report"; fails=$((fails+1)); }
 
 # A two-lap comparison that works.
 check "evaluate two controllers" "$SHOAL" evaluate --compare classic behavior --seeds 2 -o "$T/ev" --no-plot

@@ -1,5 +1,6 @@
 #include "common/learn/learn.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -26,10 +27,15 @@ struct Scored {
 Scored Score(const nn::Network& net, const std::vector<double>& inputs, const TrainingSet& set, Fitness f) {
   const auto width = static_cast<size_t>(set.history * set.reading_size);
   std::array<double, 3> right{}, count{};
-  double neg_right = 0, neg_count = 0;
+  double neg_right = 0, neg_count = 0, earned = 0, best = 0, worst = 0;
   for (size_t i = 0; i < set.examples.size(); ++i) {
     const auto& e = set.examples[i];
     const int choice = net.Decide(std::span<const double>(inputs.data() + i * width, width)) - 1;  // -1..1
+    if (e.rewarded) {
+      earned += e.reward[static_cast<size_t>(choice + 1)];
+      best += std::max({e.reward[0], e.reward[1], e.reward[2]});
+      worst += std::min({e.reward[0], e.reward[1], e.reward[2]});
+    }
     if (e.negative) {
       neg_count += 1;
       neg_right += choice != e.action;
@@ -40,12 +46,17 @@ Scored Score(const nn::Network& net, const std::vector<double>& inputs, const Tr
     }
   }
   Scored s{};
+  if (f == Fitness::kReward) {
+    // Energy gains can be negative: 0 is the worst choice everywhere, 1 the best.
+    s.score = best > worst ? (earned - worst) / (best - worst) : 0;
+  }
   double classes = 0, sum = 0;
   for (size_t a = 0; a < 3; ++a) {
     s.per_action[a] = count[a] > 0 ? right[a] / count[a] : std::numeric_limits<double>::quiet_NaN();
     if (count[a] > 0) sum += s.per_action[a], classes += 1;
   }
-  if (f == Fitness::kPercentPerClass) {
+  if (f == Fitness::kReward) {
+  } else if (f == Fitness::kPercentPerClass) {
     if (neg_count > 0) sum += neg_right / neg_count, classes += 1;
     s.score = classes > 0 ? sum / classes : 0;
   } else {
@@ -75,6 +86,9 @@ GrowResult GrowNetwork(const TrainingSet& set, const GrowParams& p, ThreadPool& 
   SHOAL_THROW_UNLESS(set.history >= 1 && (set.reading_size == 2 || set.reading_size == 3),
                      "training set: history >= 1 and 2 or 3 values per reading expected");
   SHOAL_THROW_UNLESS(p.hidden >= 1, "hidden: expected >= 1");
+  for (const auto& e : set.examples)
+    SHOAL_THROW_UNLESS(e.rewarded == (p.fitness == Fitness::kReward),
+                       "training set: the reward fitness takes rewarded examples only, and only it does");
   nn::NetworkShape shape;
   shape.inputs = set.history * set.reading_size;
   shape.hidden = p.hidden;
@@ -111,6 +125,8 @@ std::string TrainingSetCsv(const TrainingSet& set) {
       if (v[0] == 'I' && set.reading_size < 3) continue;
       out += std::string(",") + v + "[t-" + std::to_string(set.history - 1 - k) + "]";
     }
+  const bool rewarded = !set.examples.empty() && set.examples[0].rewarded;
+  if (rewarded) out += ",reward_left,reward_straight,reward_right";
   out += "\n";
   char buf[40];
   for (const auto& e : set.examples) {
@@ -119,6 +135,11 @@ std::string TrainingSetCsv(const TrainingSet& set) {
       std::snprintf(buf, sizeof buf, ",%.9g", v);
       out += buf;
     }
+    if (rewarded)
+      for (double v : e.reward) {
+        std::snprintf(buf, sizeof buf, ",%.9g", v);
+        out += buf;
+      }
     out += "\n";
   }
   return out;

@@ -27,6 +27,10 @@ struct TrainingExample {
   bool negative = false;       // the action taken made things worse: reward any other
   std::string set;             // where it came from: "positive", "RC_left", "DC_straight->left", ...
   bool mirrored = false;
+  // Sensor prediction: no right action, a reward per action (left, straight,
+  // right) instead; set when `rewarded`.
+  bool rewarded = false;
+  std::array<double, 3> reward{};
 };
 
 struct TrainingSet {
@@ -40,7 +44,8 @@ struct TrainingSet {
 
 enum class Fitness {
   kFraction,        // share of all examples answered right (§5.3)
-  kPercentPerClass  // mean over actions of the share right for that action (§5.5.1)
+  kPercentPerClass, // mean over actions of the share right for that action (§5.5.1)
+  kReward           // rewarded examples: the reward earned over the most that could be (§6.2)
 };
 
 struct GrowParams {

@@ -71,4 +71,11 @@ MemoryStats Summarise(std::span<const SensorActionPair> pairs, const MemoryStats
 
 const char* ActionName(int8_t a) { return a < 0 ? "left" : a > 0 ? "right" : "straight"; }
 
+std::vector<SensorActionPair> WithoutAction(std::span<const SensorActionPair> pairs, int8_t action) {
+  std::vector<SensorActionPair> out;
+  for (const auto& p : pairs)
+    if (p.action != action) out.push_back(p);
+  return out;
+}
+
 }  // namespace shoal::memory

@@ -29,6 +29,11 @@ SensorActionPair Mirror(const SensorActionPair& p);
 // learners (which use only consecutive ticks) never join the two.
 std::vector<SensorActionPair> WithMirrors(std::span<const SensorActionPair> pairs);
 
+// The memory without the pairs of one action: an incomplete memory (the
+// seed's assumption 3) made on purpose. The ticks stay, so learners see the
+// holes as gaps and never join across them.
+std::vector<SensorActionPair> WithoutAction(std::span<const SensorActionPair> pairs, int8_t action);
+
 struct MemoryStatsParams {
   // A pair has a usable left/right difference when |L - R| / max(L, R) is at
   // least this; the seed's purposeful explorer treats 5 % as "about equal".

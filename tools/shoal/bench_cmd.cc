@@ -3,7 +3,10 @@
 //       in 2005) single-threaded and on all cores, and the same GA and
 //       fitness written with DEAP (tools/bench/deap_peer.py) run beside it;
 //  sim  robot-steps per second of line formations with collisions on;
-//  evaluate  two-lap evaluations per second per controller.
+//  evaluate  two-lap evaluations per second per controller;
+//  learn  each memory learner's wall time (training set + GA, one thread) on
+//       memories of growing length, and how the codebook and cluster counts
+//       drive the sensor-prediction and cluster-graph costs.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -15,6 +18,12 @@
 #include "common/control/make_controller.h"
 #include "common/control/network_controller.h"
 #include "common/evaluate/evaluate.h"
+#include "common/evaluate/explore.h"
+#include "common/control/explorers.h"
+#include "common/learn/cluster_graph.h"
+#include "common/learn/principle_parts.h"
+#include "common/learn/reactive.h"
+#include "common/learn/sensor_prediction.h"
 #include "tools/shoal/bench_dds.h"
 #include "tools/shoal/commands.h"
 #include "tools/shoal/report.h"
@@ -187,10 +196,137 @@ int BenchSim(const std::vector<int>& sizes, double robot_steps_target) {
   return 0;
 }
 
+using Clock = std::chrono::steady_clock;
+double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::vector<memory::SensorActionPair> PurposefulMemory(double seconds) {
+  evaluate::ExploreParams ep;
+  ep.sim.collisions = false;
+  ep.seconds = seconds;
+  control::PurposefulRandomExplorer explorer({}, control::BodyLimits::From(ep.sim), Rng(1));
+  return evaluate::Explore(ep, explorer).pairs;
+}
+
+// The training set of `learner` from `m`, and the fitness it is grown with.
+learn::TrainingSet LearnerSet(const std::string& learner, std::span<const memory::SensorActionPair> m,
+                              learn::Fitness* fitness, int codebook = 128, double rbf = 0.9, size_t* clusters = nullptr) {
+  *fitness = learn::Fitness::kPercentPerClass;
+  if (learner == "reactive") {
+    *fitness = learn::Fitness::kFraction;
+    return learn::ReactiveSet(m, {});
+  }
+  if (learner == "principle-parts") return learn::PrincipleSet(m, {});
+  if (learner == "sensor-prediction") {
+    *fitness = learn::Fitness::kReward;
+    learn::SensorPredictionParams p;
+    p.codebook_size = codebook;
+    return learn::SensorPredictionSet(m, p);
+  }
+  learn::ClusterGraphParams p;
+  p.rbf_threshold = rbf;
+  learn::ClusterGraph g;
+  auto set = learn::ClusterGraphSet(m, p, &g);
+  if (clusters) *clusters = g.nodes.size();
+  return set;
+}
+
+int BenchLearn(int repeats) {
+  ThreadPool one(1);
+  learn::GrowParams gp;
+  gp.ga.population = 30;
+  gp.ga.generations = 200;
+  gp.ga.stall_generations = 0;  // the same GA work whatever the set
+  std::cout << "Learning wall time, one thread: training set from a purposeful-but-random memory, then the GA "
+               "(population 30 x 200 generations, no early stop); medians of "
+            << repeats << "\n";
+  std::vector<std::vector<std::string>> rows = {{"learner", "pairs", "examples", "set [s]", "GA [s]", "total [s]", "x per 2x pairs"}};
+  const std::vector<double> seconds = {20, 40, 80, 160};  // 1000 .. 8000 pairs at 50 Hz
+  std::vector<std::vector<memory::SensorActionPair>> memories;
+  for (double t : seconds) memories.push_back(PurposefulMemory(t));
+  for (const std::string learner : {"reactive", "principle-parts", "sensor-prediction", "cluster-graph"}) {
+    double prev = 0;
+    for (const auto& m : memories) {
+      std::vector<double> set_s, ga_s;
+      size_t examples = 0;
+      for (int r = 0; r < repeats; ++r) {
+        learn::Fitness f;
+        auto t0 = Clock::now();
+        const learn::TrainingSet set = LearnerSet(learner, m, &f);
+        set_s.push_back(Since(t0));
+        examples = set.examples.size();
+        gp.fitness = f;
+        t0 = Clock::now();
+        learn::GrowNetwork(set, gp, one);
+        ga_s.push_back(Since(t0));
+      }
+      const double total = Median(set_s) + Median(ga_s);
+      rows.push_back({learner, std::to_string(m.size()), std::to_string(examples), Fixed(Median(set_s), 3),
+                      Fixed(Median(ga_s), 3), Fixed(total, 3), prev > 0 ? Fixed(total / prev, 2) : "-"});
+      prev = total;
+    }
+  }
+  PrintTable(rows);
+  const auto& m = memories[1];  // 2000 pairs
+  std::cout << "\nsensor prediction on " << m.size() << " pairs: the Kohonen map is O(situations x codebook x epochs), "
+            << "the prediction table O(codebook^2)\n";
+  std::vector<std::vector<std::string>> sp = {{"codebook", "set [s]", "x per 2x codebook"}};
+  double prev = 0;
+  for (int c : {32, 64, 128, 256, 512}) {
+    std::vector<double> t;
+    for (int r = 0; r < repeats; ++r) {
+      learn::Fitness f;
+      const auto t0 = Clock::now();
+      LearnerSet("sensor-prediction", m, &f, c);
+      t.push_back(Since(t0));
+    }
+    sp.push_back({std::to_string(c), Fixed(Median(t), 3), prev > 0 ? Fixed(Median(t) / prev, 2) : "-"});
+    prev = Median(t);
+  }
+  PrintTable(sp);
+  std::cout << "\ncluster graph on " << m.size() << " pairs: the RBF threshold sets the cluster count; Floyd-Warshall is "
+            << "cubic in it\n";
+  std::vector<std::vector<std::string>> cg = {{"rbf threshold", "clusters", "set [s]"}};
+  for (double rbf : {0.5, 0.7, 0.9, 0.95, 0.98}) {
+    std::vector<double> t;
+    size_t clusters = 0;
+    for (int r = 0; r < repeats; ++r) {
+      learn::Fitness f;
+      const auto t0 = Clock::now();
+      try {
+        LearnerSet("cluster-graph", m, &f, 128, rbf, &clusters);
+      } catch (const std::invalid_argument&) {
+      }
+      t.push_back(Since(t0));
+    }
+    cg.push_back({Fixed(rbf, 2), std::to_string(clusters), Fixed(Median(t), 3)});
+  }
+  PrintTable(cg);
+  std::cout << "\nFloyd-Warshall alone on a ring graph with chords (n clusters)\n";
+  std::vector<std::vector<std::string>> fw = {{"clusters", "wall [s]", "x per 2x clusters"}};
+  prev = 0;
+  for (int n : {125, 250, 500, 1000, 2000}) {
+    std::vector<std::vector<int>> adj(static_cast<size_t>(n), std::vector<int>(static_cast<size_t>(n), 0));
+    for (int i = 0; i < n; ++i) {
+      adj[static_cast<size_t>(i)][static_cast<size_t>((i + 1) % n)] = 1;
+      adj[static_cast<size_t>(i)][static_cast<size_t>((i * 7 + 3) % n)] = 1;
+    }
+    std::vector<double> t;
+    for (int r = 0; r < std::max(1, n >= 1000 ? 1 : repeats); ++r) {
+      const auto t0 = Clock::now();
+      learn::FloydWarshall(adj);
+      t.push_back(Since(t0));
+    }
+    fw.push_back({std::to_string(n), Fixed(Median(t), 4), prev > 0 ? Fixed(Median(t) / prev, 2) : "-"});
+    prev = Median(t);
+  }
+  PrintTable(fw);
+  return 0;
+}
+
 }  // namespace
 
 void AddBench(CLI::App& app, RunFn* run) {
-  auto* cmd = app.add_subcommand("bench", "Benchmarks (print tables; no pass/fail): ga, sim, evaluate, dds");
+  auto* cmd = app.add_subcommand("bench", "Benchmarks (print tables; no pass/fail): ga, sim, evaluate, learn, dds");
   struct Opts {
     std::string what = "all";
     int repeats = 3, population = 50, generations = 200, steps = 200;
@@ -200,8 +336,8 @@ void AddBench(CLI::App& app, RunFn* run) {
     BenchDdsOptions dds;
   };
   auto o = std::make_shared<Opts>();
-  cmd->add_option("what", o->what, "ga, sim, evaluate, all (= ga + sim + evaluate) or dds (the distributed system; minutes)")
-      ->check(CLI::IsMember({"ga", "sim", "evaluate", "all", "dds"}));
+  cmd->add_option("what", o->what, "ga, sim, evaluate, learn, all (= ga + sim + evaluate + learn) or dds (the distributed system; minutes)")
+      ->check(CLI::IsMember({"ga", "sim", "evaluate", "learn", "all", "dds"}));
   cmd->add_option("--dds-robots", o->dds.robots, "dds: follower processes in the real-time runs");
   cmd->add_option("--dds-seconds", o->dds.seconds, "dds: length of each real-time run");
   cmd->add_option("--dds-lockstep-procs", o->dds.lockstep_procs, "dds: robot process counts for the lockstep table");
@@ -223,6 +359,7 @@ void AddBench(CLI::App& app, RunFn* run) {
       if (o->what == "sim" || o->what == "all") BenchSim(o->robots, o->robot_steps);
       if (o->what == "evaluate" || o->what == "all")
         BenchEvaluate(std::max(1, o->repeats), std::string(SHOAL_SOURCE_DIR) + "/tests/data/follower.txtpb");
+      if (o->what == "learn" || o->what == "all") BenchLearn(std::max(1, o->repeats));
       if (o->what == "dds") {
         if (o->dds.network.empty()) o->dds.network = std::string(SHOAL_SOURCE_DIR) + "/tests/data/follower.txtpb";
         BenchDds(o->dds);

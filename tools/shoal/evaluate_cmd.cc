@@ -2,7 +2,7 @@
 //   by side over many seeds (figs 5.12-5.20), or the front/back ambiguity
 //   test (--ambiguity).
 // shoal explore: record a recent memory with an explorer (§5.2, figs 5.1-5.3).
-// shoal memory inspect|mirror|csv: look at, extend and export memory files.
+// shoal memory inspect|mirror|drop|csv: look at, extend, cut and export memory files.
 //
 // Nothing is written until every run has succeeded, so a bad controller or
 // scenario leaves earlier reports and memories as they were.
@@ -449,10 +449,10 @@ void AddExplore(CLI::App& app, RunFn* run) {
 }
 
 void AddMemory(CLI::App& app, RunFn* run) {
-  auto* cmd = app.add_subcommand("memory", "Recent-memory files: inspect, mirror, csv");
+  auto* cmd = app.add_subcommand("memory", "Recent-memory files: inspect, mirror, drop, csv");
   cmd->require_subcommand(1);
   struct Opts {
-    std::string in, out, plot;
+    std::string in, out, plot, action;
   };
   auto o = std::make_shared<Opts>();
   auto* inspect = cmd->add_subcommand("inspect", "Print a memory's header and statistics; plot its path (figs 5.2, 5.3, 5.8)");
@@ -479,6 +479,22 @@ void AddMemory(CLI::App& app, RunFn* run) {
       memory::MemoryFile m = memory::LoadMemory(o->in);
       m.pairs = memory::WithMirrors(m.pairs);
       m.header.recorder += " + mirrored";
+      memory::SaveMemory(o->out, m);
+      PrintStats(m, o->out);
+      return 0;
+    };
+  });
+  auto* drop = cmd->add_subcommand("drop", "Remove every pair of one action (a memory lacking, say, right turns)");
+  drop->add_option("file", o->in, "Memory file")->required();
+  drop->add_option("--action", o->action, "left, straight or right")->required()->check(CLI::IsMember({"left", "straight", "right"}));
+  drop->add_option("-o,--out", o->out, "Output memory file")->required();
+  drop->callback([o, run] {
+    *run = [o] {
+      memory::MemoryFile m = memory::LoadMemory(o->in);
+      const int8_t a = o->action == "left" ? -1 : o->action == "right" ? 1 : 0;
+      m.pairs = memory::WithoutAction(m.pairs, a);
+      if (m.pairs.empty()) throw std::runtime_error(o->in + ": every pair is " + o->action + "; nothing would be left");
+      m.header.recorder += " - " + o->action;
       memory::SaveMemory(o->out, m);
       PrintStats(m, o->out);
       return 0;

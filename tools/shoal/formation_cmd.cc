@@ -40,7 +40,7 @@ std::vector<RunOutcome> RunFormations(const proto::FormationConfig& cfg, const c
   for (const auto& spec : specs) {
     std::unique_ptr<sim::LeaderPilot> pilot = plan.MakePilot();
     const auto body = control::BodyLimits::From(params.sim);
-    const control::ControllerSpec cs{spec.controller, spec.network_path, spec.network};
+    const control::ControllerSpec cs{spec.controller, spec.network_path, spec.network, {}};
     formation::ControllerFactory factory = [&](int robot) -> std::unique_ptr<control::Controller> {
       return control::MakeController(cs, body, params.sim.dt, settings, Rng::Derive(params.seed, 0x6374726cULL, robot));
     };

@@ -1,5 +1,5 @@
-// shoal learn --algorithm reactive|principle-parts MEMORY -o NET: a
-// controller from a recent memory (seed chapter 5), written with provenance.
+// shoal learn --algorithm NAME MEMORY -o NET: a controller from a recent
+// memory (seed chapters 5-6), written with provenance.
 #include <unistd.h>
 
 #include <chrono>
@@ -12,6 +12,7 @@
 #include "common/learn/cluster_graph.h"
 #include "common/learn/principle_parts.h"
 #include "common/learn/reactive.h"
+#include "common/learn/sensor_prediction.h"
 #include "common/memory/memory_file.h"
 #include "common/nn/network_file.h"
 #include "tools/shoal/commands.h"
@@ -25,6 +26,7 @@ struct LearnOpts {
   learn::ReactiveParams reactive;
   learn::PrincipleParams parts;
   learn::ClusterGraphParams graph;
+  learn::SensorPredictionParams prediction;
   std::string graph_out;
   bool no_mirror = false, quiet = false;
   int population = 30, generations = 200, stall = 50, hidden = 4, threads = 0;
@@ -37,8 +39,13 @@ int RunLearn(const LearnOpts& o) {
   if (nn::FormatForPath(o.out) == nn::NetworkFormat::kSeedText)
     throw std::runtime_error("-o " + o.out + ": expected a .pb or .txtpb file (other names mean the seed's text " +
                              "format, which cannot record the input transform)");
+  // --situation-length means the same for every learner that has it.
+  learn::SensorPredictionParams prediction = o.prediction;
+  prediction.situation_length = o.graph.situation_length;
+  prediction.seed = o.seed;
   if (o.algorithm == "reactive") o.reactive.Validate();
   else if (o.algorithm == "principle-parts") o.parts.Validate();
+  else if (o.algorithm == "sensor-prediction") prediction.Validate();
   else o.graph.Validate();
   if (o.hidden < 1) throw std::invalid_argument("--hidden " + std::to_string(o.hidden) + ": expected >= 1");
   const memory::MemoryFile mem = memory::LoadMemory(o.memory);
@@ -65,6 +72,19 @@ int RunLearn(const LearnOpts& o) {
            << st.action_changed << " skipped (action changed within the step)"
            << (mirror ? ", " + std::to_string(st.mirrored) + " mirrored" : "") << "\n";
       params << "threshold=" << p.threshold << " step=" << p.step << " positives_only=" << p.positives_only;
+    } else if (o.algorithm == "sensor-prediction") {
+      learn::SensorPredictionParams p = prediction;
+      p.mirror = mirror;
+      learn::SensorPredictionStats st;
+      set = learn::SensorPredictionSet(mem.pairs, p, &st);
+      gp.fitness = learn::Fitness::kReward;
+      what << "sensor prediction: " << st.situations << " situations of " << p.situation_length << " pairs "
+           << p.step << " apart -> Kohonen codebook of " << p.codebook_size << " (mean quantisation error "
+           << Fixed(st.quantisation_error, 3) << ")" << (mirror ? " + " + std::to_string(st.mirrored) + " mirrored" : "")
+           << "; the largest predicted energy gain is left in " << st.best_action[0] << ", straight in "
+           << st.best_action[1] << ", right in " << st.best_action[2] << " elements\n";
+      params << "codebook_size=" << p.codebook_size << " situation_length=" << p.situation_length << " step=" << p.step
+             << " epochs=" << p.epochs << " learning_rate=" << p.learning_rate << " neighbourhood=" << p.neighbourhood;
     } else if (o.algorithm == "cluster-graph") {
       learn::ClusterGraphParams p = o.graph;
       p.mirror = mirror;
@@ -130,7 +150,9 @@ int RunLearn(const LearnOpts& o) {
   prov.parameters = params.str();
   prov.seed = o.seed;
   prov.fitness = r.score;
-  prov.fitness_kind = gp.fitness == learn::Fitness::kFraction ? "share of examples right" : "mean share right per action";
+  prov.fitness_kind = gp.fitness == learn::Fitness::kFraction ? "share of examples right"
+                      : gp.fitness == learn::Fitness::kReward ? "predicted energy gain, 0 worst .. 1 best"
+                                                              : "mean share right per action";
   prov.version = 1;
   prov.created_utc = NowUtc();
   nn::SaveNetwork(o.out, r.network, prov);
@@ -149,12 +171,18 @@ int RunLearn(const LearnOpts& o) {
 
 void AddLearn(CLI::App& app, RunFn* run) {
   auto* cmd = app.add_subcommand(
-      "learn", "Learn a follower from a recent memory (§5.3 reactive, §5.5.1 principle parts, §6.3 cluster graph)");
+      "learn", "Learn a follower from a recent memory (§5.3 reactive, §5.5.1 principle parts, §6.2 sensor prediction, "
+               "§6.3 cluster graph)");
   auto o = std::make_shared<LearnOpts>();
-  cmd->add_option("--algorithm", o->algorithm, "reactive, principle-parts or cluster-graph")
+  cmd->add_option("--algorithm", o->algorithm, "reactive, principle-parts, sensor-prediction or cluster-graph")
       ->required()
-      ->check(CLI::IsMember({"reactive", "principle-parts", "cluster-graph"}));
-  cmd->add_option("--situation-length", o->graph.situation_length, "cluster graph: pairs per situation (default 4)");
+      ->check(CLI::IsMember({"reactive", "principle-parts", "sensor-prediction", "cluster-graph"}));
+  cmd->add_option("--situation-length", o->graph.situation_length, "sensor prediction, cluster graph: pairs per situation (default 4)");
+  cmd->add_option("--situation-step", o->prediction.step, "sensor prediction: ticks between a situation's pairs (default 7)");
+  cmd->add_option("--codebook-size", o->prediction.codebook_size, "sensor prediction: Kohonen codebook elements (default 128)");
+  cmd->add_option("--epochs", o->prediction.epochs, "sensor prediction: Kohonen passes over the situations (default 20)");
+  cmd->add_option("--learning-rate", o->prediction.learning_rate, "sensor prediction: Kohonen rate at the start (default 0.5)");
+  cmd->add_option("--neighbourhood", o->prediction.neighbourhood, "sensor prediction: Kohonen radius at the start (default: codebook / 4)");
   cmd->add_option("--rbf-threshold", o->graph.rbf_threshold, "cluster graph: a new cluster below this RBF value (default 0.9)");
   cmd->add_option("--goal-cluster", o->graph.goal_cluster, "cluster graph: the goal cluster (default: the seed's rule)");
   cmd->add_option("--goal-intensity", o->graph.goal_intensity, "cluster graph: intensity the goal should have (default: the memory's mean)");

@@ -19,6 +19,7 @@
 #include "common/learn/principle_parts.h"
 #include "common/learn/qlearning.h"
 #include "common/learn/reactive.h"
+#include "common/learn/sensor_prediction.h"
 #include "common/train/sim_task.h"
 #include "tools/shoal/commands.h"
 #include "tools/shoal/report.h"
@@ -116,7 +117,7 @@ int RunStudy(const StudyOpts& o) {
     ep.seed = o.seed;
     control::PurposefulRandomExplorer explorer(settings.explorer, body, Rng::Derive(o.seed, 0x6578706cULL, 1));
     const auto memory = evaluate::Explore(ep, explorer).pairs;
-    for (const std::string name : {"reactive", "principle-parts", "cluster-graph"}) {
+    for (const std::string name : {"reactive", "principle-parts", "sensor-prediction", "cluster-graph"}) {
       learn::GrowParams gp;
       gp.ga.seed = o.seed;
       gp.ga.stall_generations = 50;
@@ -124,6 +125,7 @@ int RunStudy(const StudyOpts& o) {
       try {
         if (name == "reactive") set = learn::ReactiveSet(memory, {}), gp.fitness = learn::Fitness::kFraction;
         else if (name == "principle-parts") set = learn::PrincipleSet(memory, {});
+        else if (name == "sensor-prediction") set = learn::SensorPredictionSet(memory, {}), gp.fitness = learn::Fitness::kReward;
         else set = learn::ClusterGraphSet(memory, {});
       } catch (const std::invalid_argument&) {
         curves[name].push_back({t, Judged{}});  // too little memory for this learner

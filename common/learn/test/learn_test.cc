@@ -11,6 +11,7 @@
 #include "common/learn/principle_parts.h"
 #include "common/learn/qlearning.h"
 #include "common/learn/reactive.h"
+#include "common/learn/sensor_prediction.h"
 
 namespace shoal::learn {
 namespace {
@@ -228,6 +229,73 @@ TEST(QLearning, OnlineLearningIsDeterministicAndItsTableRoundTrips) {
   EXPECT_THROW(QLearnOnline(p), std::invalid_argument);
 }
 
+// Tables 6.1-6.3: the candle/hand memory (warmth, action), situations of 4
+// pairs; asked what follows (5, right) (6, right) (7, right), the codebook
+// answers 8, and symmetric questions get their answers too.
+TEST(SensorPrediction, TheCodebookAnswersTheCandleAndHandQuestion) {
+  const std::vector<std::pair<double, double>> memory = {
+      {5, 0}, {5, 0}, {5, 0}, {5, 0}, {5, -1}, {4, -1}, {3, -1}, {2, -1}, {2, 1}, {3, 1},
+      {4, 1}, {5, 1}, {5, 1}, {6, 1}, {7, 1}, {8, 1}, {8, 0}, {8, 0}, {8, 0}, {8, 0}};
+  std::vector<std::vector<double>> situations;
+  for (size_t at = 0; at + 4 <= memory.size(); ++at) {
+    std::vector<double> v;
+    for (size_t t = at; t < at + 4; ++t) v.insert(v.end(), {memory[t].first, memory[t].second});
+    situations.push_back(v);
+  }
+  Rng rng(7);
+  const Codebook c = Kohonen(situations, 16, 200, 0.5, 0, rng);
+  ASSERT_EQ(c.size(), 16u);
+  const std::vector<double> warming = {5, 1, 6, 1, 7, 1};
+  EXPECT_NEAR(Predict(c, warming, 2)[0], 8, 0.5);
+  const std::vector<double> cooling = {5, -1, 4, -1, 3, -1};
+  EXPECT_NEAR(Predict(c, cooling, 2)[0], 2, 0.5);
+  const std::vector<double> resting = {8, 0, 8, 0, 8, 0};
+  EXPECT_NEAR(Predict(c, resting, 2)[0], 8, 0.5);
+  const std::vector<double> too_long(8, 0);
+  EXPECT_THROW(Predict(c, too_long, 2), std::invalid_argument);
+}
+
+// A source off to the left, the robot turning in place: turning toward it
+// raises the intensity the memory predicts, away lowers it; the rewarded set
+// says so, mirrored elements say the opposite for the opposite side, and
+// bad parameters are refused.
+TEST(SensorPrediction, RewardsFollowTheEnergyTheMemoryPredicts) {
+  sim::SimParams sp;
+  sp.collisions = false;
+  evaluate::ExploreParams ep;
+  ep.sim = sp;
+  ep.seconds = 60;
+  control::PurposefulRandomExplorer explorer({}, control::BodyLimits::From(sp), Rng(3));
+  const auto memory = evaluate::Explore(ep, explorer).pairs;
+  SensorPredictionParams p;
+  SensorPredictionStats st;
+  Codebook code;
+  const TrainingSet set = SensorPredictionSet(memory, p, &st, &code);
+  ASSERT_EQ(set.examples.size(), 256u);
+  EXPECT_EQ(st.mirrored, 128u);
+  EXPECT_EQ(code.size(), 256u);
+  // Where one ear is clearly louder, turning toward it must win more often than turning away.
+  int toward = 0, away = 0;
+  for (const auto& e : set.examples) {
+    ASSERT_TRUE(e.rewarded);
+    const double l = e.window[0], r = e.window[1];
+    if (std::abs(l - r) < 0.2) continue;
+    const int toward_action = l > r ? -1 : 1;
+    toward += e.action == toward_action;
+    away += e.action == -toward_action;
+  }
+  EXPECT_GT(toward, away + away / 4) << toward << " toward, " << away << " away";
+  // Element j and its mirror j + 128: rewards swapped left for right.
+  for (size_t j = 0; j < 128; ++j) {
+    EXPECT_DOUBLE_EQ(set.examples[j].window[0], set.examples[j + 128].window[1]);
+    EXPECT_NEAR(set.examples[j].reward[1], set.examples[j + 128].reward[1], 1e-12);
+  }
+  p.codebook_size = 0;
+  EXPECT_THROW(SensorPredictionSet(memory, p), std::invalid_argument);
+  p.codebook_size = 128;
+  EXPECT_THROW(SensorPredictionSet(std::span(memory).first(10), p), std::invalid_argument);
+}
+
 // From 100 s of purposeful exploration to a follower that holds the two-lap
 // course, without a single trial run of a candidate network.
 TEST(EndToEnd, MemoryToFollowerCompletesTheTwoLapCourse) {
@@ -240,11 +308,12 @@ TEST(EndToEnd, MemoryToFollowerCompletesTheTwoLapCourse) {
   ThreadPool pool(2);
   GrowParams gp;
   gp.ga.stall_generations = 50;
-  for (int learner = 0; learner < 3; ++learner) {
+  for (int learner = 0; learner < 4; ++learner) {
     const TrainingSet set = learner == 0   ? ReactiveSet(memory, {})
                             : learner == 1 ? PrincipleSet(memory, {})
-                                           : ClusterGraphSet(memory, {});
-    gp.fitness = learner == 0 ? Fitness::kFraction : Fitness::kPercentPerClass;
+                            : learner == 2 ? ClusterGraphSet(memory, {})
+                                           : SensorPredictionSet(memory, {});
+    gp.fitness = learner == 0 ? Fitness::kFraction : learner == 3 ? Fitness::kReward : Fitness::kPercentPerClass;
     const GrowResult r = GrowNetwork(set, gp, pool);
     auto net = std::make_shared<const nn::Network>(r.network);
     for (uint64_t seed = 1; seed <= 3; ++seed) {
