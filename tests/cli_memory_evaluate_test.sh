@@ -110,6 +110,17 @@ for f in l1.pb l2.pb l3.txt l5.pb l6.pb; do
   if [ -e "$T/$f" ]; then echo "FAIL network written by a failed learn: $f"; fails=$((fails+1)); fi
 done
 
+# Onboard estimation: a teacher's samples, then a network that names the sector.
+check "explore --teach" "$SHOAL" explore --teach --positions 20 -o "$T/teach"
+grep -q "20 places in each sector" "$T/out" || { echo "FAIL teach summary"; cat "$T/out"; fails=$((fails+1)); }
+check "learn onboard estimation" "$SHOAL" learn --algorithm onboard-estimation "$T/teach/memory-teach.pb" -o "$T/onboard.pb" --quiet
+grep -q "samples labelled source left 100, front 100, right 100" "$T/out" || { echo "FAIL onboard counts"; cat "$T/out"; fails=$((fails+1)); }
+"$SHOAL" learn --algorithm onboard-estimation "$M" -o "$T/onboard2.pb" --quiet --generations 2 >/dev/null 2>"$T/warn"
+grep -q "not by a teacher (shoal explore --teach)" "$T/warn" \
+  && { echo "ok   a memory that is not a teacher's is flagged"; passes=$((passes+1)); } || { echo "FAIL no teacher warning"; cat "$T/warn"; fails=$((fails+1)); }
+expect_error "front sector too wide" "front_deg = 95.0*: expected 0 < front_deg < 90" -- "$SHOAL" explore --teach --front-deg 95 -o "$T/teach2"
+[ -e "$T/teach2/memory-teach.pb" ] && { echo "FAIL teach wrote a memory on bad input"; fails=$((fails+1)); }
+
 # Assumption 3 of the seed: a memory lacking right turns. With mirroring the
 # learners still turn right and hold the course; without it they lose the
 # leader, and learn warns.

@@ -198,17 +198,7 @@ TrainingSet ClusterGraphSet(std::span<const memory::SensorActionPair> m, const C
     e.set = "path";
     set.examples.push_back(std::move(e));
   }
-  if (p.mirror) {
-    const size_t k = set.examples.size();
-    for (size_t i = 0; i < k; ++i) {
-      TrainingExample e = set.examples[i];
-      for (size_t t = 0; t < e.window.size(); t += 3) std::swap(e.window[t], e.window[t + 1]);
-      e.action = static_cast<int8_t>(-e.action);
-      e.mirrored = true;
-      set.examples.push_back(std::move(e));
-      ++st.mirrored;
-    }
-  }
+  if (p.mirror) st.mirrored = AppendMirrors(set);
   if (out) *out = std::move(g);
   if (stats) *stats = st;
   return set;

@@ -118,6 +118,19 @@ GrowResult GrowNetwork(const TrainingSet& set, const GrowParams& p, ThreadPool& 
   return GrowResult{std::move(net), std::move(result), s.score, s.per_action};
 }
 
+size_t AppendMirrors(TrainingSet& set) {
+  const size_t n = set.examples.size(), width = static_cast<size_t>(set.reading_size);
+  for (size_t i = 0; i < n; ++i) {
+    TrainingExample e = set.examples[i];
+    for (size_t t = 0; t + 1 < e.window.size(); t += width) std::swap(e.window[t], e.window[t + 1]);
+    e.action = static_cast<int8_t>(-e.action);
+    std::swap(e.reward[0], e.reward[2]);
+    e.mirrored = true;
+    set.examples.push_back(std::move(e));
+  }
+  return n;
+}
+
 std::string TrainingSetCsv(const TrainingSet& set) {
   std::string out = "set,action,negative,mirrored";
   for (int k = 0; k < set.history; ++k)

@@ -66,6 +66,10 @@ struct GrowResult {
 GrowResult GrowNetwork(const TrainingSet& set, const GrowParams& p, ThreadPool& pool,
                        const ga::ProgressFn& progress = {});
 
+// Appends every example's mirror image (§5.4): ears swapped in each reading,
+// the action turned the other way, the reward too. Returns how many.
+size_t AppendMirrors(TrainingSet& set);
+
 // The training set as CSV, one example per row: set,action,negative,mirrored,v0,v1,...
 std::string TrainingSetCsv(const TrainingSet& set);
 

@@ -110,17 +110,7 @@ TrainingSet PrincipleSet(std::span<const memory::SensorActionPair> m, const Prin
       set.examples.push_back(std::move(e));
     }
   }
-  if (p.mirror) {
-    const size_t n = set.examples.size();
-    for (size_t i = 0; i < n; ++i) {
-      TrainingExample e = set.examples[i];
-      for (size_t t = 0; t < e.window.size(); t += 3) std::swap(e.window[t], e.window[t + 1]);
-      e.action = static_cast<int8_t>(-e.action);
-      e.mirrored = true;
-      set.examples.push_back(std::move(e));
-      ++st.mirrored;
-    }
-  }
+  if (p.mirror) st.mirrored = AppendMirrors(set);
   if (runs_out) *runs_out = runs;
   if (stats) *stats = st;
   return set;

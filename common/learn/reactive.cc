@@ -45,17 +45,7 @@ TrainingSet ReactiveSet(std::span<const memory::SensorActionPair> m, const React
     }
     set.examples.push_back(std::move(e));
   }
-  if (p.mirror) {
-    const size_t n = set.examples.size();
-    for (size_t i = 0; i < n; ++i) {
-      TrainingExample e = set.examples[i];
-      std::swap(e.window[0], e.window[1]);
-      e.action = static_cast<int8_t>(-e.action);
-      e.mirrored = true;
-      set.examples.push_back(std::move(e));
-      ++st.mirrored;
-    }
-  }
+  if (p.mirror) st.mirrored = AppendMirrors(set);
   if (stats) *stats = st;
   return set;
 }

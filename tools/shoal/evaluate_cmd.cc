@@ -17,6 +17,7 @@
 #include "common/evaluate/ambiguity.h"
 #include "common/evaluate/evaluate.h"
 #include "common/evaluate/explore.h"
+#include "common/evaluate/teach.h"
 #include "common/memory/memory_file.h"
 #include "common/memory/memory_ops.h"
 #include "common/learn/qlearning.h"
@@ -268,7 +269,42 @@ struct ExploreOpts {
   int64_t seed = -1;
   int seeds = 1;
   bool csv = false, no_plot = false, json_out = false;
+  bool teach = false;
+  evaluate::TeachParams teacher;
 };
+
+// explore --teach: the teacher's sector-labelled samples (§4.2.3).
+int RunTeachCmd(const ExploreOpts& o, const evaluate::ExploreParams& explore, uint32_t robot, const std::string& scenario) {
+  evaluate::TeachParams p = o.teacher;
+  p.sim = explore.sim;
+  p.seed = explore.seed;
+  const evaluate::TeachResult r = evaluate::Teach(p);
+  memory::MemoryFile m;
+  m.header = {robot, "teach",
+              "teacher: " + std::to_string(p.positions) + " positions x " + std::to_string(p.samples) +
+                  " samples per sector, front +/-" + Fixed(p.front_deg, 1) + " deg, " + Fixed(p.min_distance, 2) + "-" +
+                  Fixed(p.max_distance, 2) + " m (" + scenario + ")",
+              p.seed, p.sim.dt, NowUtc(), "shoal explore --teach"};
+  m.pairs = r.pairs;
+  const std::filesystem::path dir(o.out);
+  const std::string file = (dir / "memory-teach.pb").string();
+  memory::SaveMemory(file, m);
+  if (o.csv) WriteFileAtomic((dir / "memory-teach.csv").string(), memory::MemoryCsv(m));
+  json report = {{"kind", "teach"}, {"memory", file}, {"seed", p.seed}, {"front_deg", p.front_deg},
+                 {"positions_per_sector", p.positions}, {"samples_per_position", p.samples},
+                 {"samples", {{"left", r.per_sector[0]}, {"front", r.per_sector[1]}, {"right", r.per_sector[2]}}}};
+  WriteJson((dir / "teach.json").string(), report);
+  if (o.json_out) {
+    std::cout << report.dump(1) << "\n";
+  } else {
+    std::cout << "teacher moved the source to " << p.positions << " places in each sector (left, front +/-"
+              << Fixed(p.front_deg, 1) << " deg, right; " << Fixed(p.min_distance, 2) << "-" << Fixed(p.max_distance, 2)
+              << " m), " << p.samples << " readings at each: " << r.per_sector[0] << " / " << r.per_sector[1] << " / "
+              << r.per_sector[2] << " samples\nmemory: " << file << " (learn from it with shoal learn --algorithm "
+              << "onboard-estimation)\n";
+  }
+  return 0;
+}
 
 // memory-purposeful.pb, memory-network-net.pb, ...: one file per explorer.
 std::string MemoryFileName(const control::ControllerSpec& spec) {
@@ -291,6 +327,7 @@ int RunExploreCmd(const ExploreOpts& o) {
   const config::Source src = s.source->Nested(s.msg, "explore");
   const evaluate::ExploreParams params = config::ToExploreParams(cfg, src);
   const control::ControllerSettings settings = config::ToControllerSettings(cfg.controller(), src.Nested(cfg, "controller"));
+  if (o.teach) return RunTeachCmd(o, params, cfg.robot(), s.source->path());
   const auto specs = Specs(o.explorers);
   const auto body = control::BodyLimits::From(params.sim);
   for (size_t i = 0; i < specs.size(); ++i)
@@ -445,6 +482,12 @@ void AddExplore(CLI::App& app, RunFn* run) {
   cmd->add_option("-o,--out", o->out, "Folder for the memories and the report");
   cmd->add_flag("--json", o->json_out, "Print the summary as JSON");
   cmd->add_flag("--no-plot", o->no_plot, "Skip the PNG plot");
+  cmd->add_flag("--teach", o->teach, "Record a teacher's sector-labelled samples instead (§4.2.3, onboard estimation)");
+  cmd->add_option("--positions", o->teacher.positions, "teach: source positions per sector (default 40)");
+  cmd->add_option("--samples", o->teacher.samples, "teach: readings at each position (default 5)");
+  cmd->add_option("--front-deg", o->teacher.front_deg, "teach: half-width of the front sector (default 15)");
+  cmd->add_option("--min-distance", o->teacher.min_distance, "teach: nearest the source is put [m] (default 0.5)");
+  cmd->add_option("--max-distance", o->teacher.max_distance, "teach: farthest the source is put [m] (default 5)");
   cmd->callback([o, run] { *run = [o] { return RunExploreCmd(*o); }; });
 }
 

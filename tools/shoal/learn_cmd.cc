@@ -10,6 +10,7 @@
 
 #include "common/base/atomic_file.h"
 #include "common/learn/cluster_graph.h"
+#include "common/learn/onboard.h"
 #include "common/learn/principle_parts.h"
 #include "common/learn/reactive.h"
 #include "common/learn/sensor_prediction.h"
@@ -46,7 +47,7 @@ int RunLearn(const LearnOpts& o) {
   if (o.algorithm == "reactive") o.reactive.Validate();
   else if (o.algorithm == "principle-parts") o.parts.Validate();
   else if (o.algorithm == "sensor-prediction") prediction.Validate();
-  else o.graph.Validate();
+  else if (o.algorithm == "cluster-graph") o.graph.Validate();
   if (o.hidden < 1) throw std::invalid_argument("--hidden " + std::to_string(o.hidden) + ": expected >= 1");
   const memory::MemoryFile mem = memory::LoadMemory(o.memory);
   const bool mirror = !o.no_mirror;
@@ -72,6 +73,16 @@ int RunLearn(const LearnOpts& o) {
            << st.action_changed << " skipped (action changed within the step)"
            << (mirror ? ", " + std::to_string(st.mirrored) + " mirrored" : "") << "\n";
       params << "threshold=" << p.threshold << " step=" << p.step << " positives_only=" << p.positives_only;
+    } else if (o.algorithm == "onboard-estimation") {
+      if (mem.header.controller != "teach")
+        std::cerr << "shoal: warning: " << o.memory << " was recorded under '" << mem.header.controller
+                  << "', not by a teacher (shoal explore --teach): its actions are what the robot did, not sector labels\n";
+      learn::OnboardStats st;
+      set = learn::OnboardSet(mem.pairs, {mirror}, &st);
+      gp.fitness = learn::Fitness::kPercentPerClass;
+      what << "onboard estimation: samples labelled source left " << st.per_sector[0] << ", front " << st.per_sector[1]
+           << ", right " << st.per_sector[2] << (mirror ? "; " + std::to_string(st.mirrored) + " mirrored" : "") << "\n";
+      params << "teacher=" << mem.header.scenario;
     } else if (o.algorithm == "sensor-prediction") {
       learn::SensorPredictionParams p = prediction;
       p.mirror = mirror;
@@ -171,12 +182,14 @@ int RunLearn(const LearnOpts& o) {
 
 void AddLearn(CLI::App& app, RunFn* run) {
   auto* cmd = app.add_subcommand(
-      "learn", "Learn a follower from a recent memory (§5.3 reactive, §5.5.1 principle parts, §6.2 sensor prediction, "
-               "§6.3 cluster graph)");
+      "learn", "Learn a follower from a recent memory (§4.2.3 onboard estimation, §5.3 reactive, §5.5.1 principle parts, "
+               "§6.2 sensor prediction, §6.3 cluster graph)");
   auto o = std::make_shared<LearnOpts>();
-  cmd->add_option("--algorithm", o->algorithm, "reactive, principle-parts, sensor-prediction or cluster-graph")
+  cmd->add_option("--algorithm", o->algorithm,
+                  "onboard-estimation (samples from shoal explore --teach), reactive, principle-parts, sensor-prediction or "
+                  "cluster-graph")
       ->required()
-      ->check(CLI::IsMember({"reactive", "principle-parts", "sensor-prediction", "cluster-graph"}));
+      ->check(CLI::IsMember({"onboard-estimation", "reactive", "principle-parts", "sensor-prediction", "cluster-graph"}));
   cmd->add_option("--situation-length", o->graph.situation_length, "sensor prediction, cluster graph: pairs per situation (default 4)");
   cmd->add_option("--situation-step", o->prediction.step, "sensor prediction: ticks between a situation's pairs (default 7)");
   cmd->add_option("--codebook-size", o->prediction.codebook_size, "sensor prediction: Kohonen codebook elements (default 128)");

@@ -8,6 +8,8 @@
 #include "common/evaluate/explore.h"
 #include "common/learn/cluster_graph.h"
 #include "common/learn/learn.h"
+#include "common/learn/onboard.h"
+#include "common/evaluate/teach.h"
 #include "common/learn/principle_parts.h"
 #include "common/learn/qlearning.h"
 #include "common/learn/reactive.h"
@@ -296,6 +298,35 @@ TEST(SensorPrediction, RewardsFollowTheEnergyTheMemoryPredicts) {
   EXPECT_THROW(SensorPredictionSet(std::span(memory).first(10), p), std::invalid_argument);
 }
 
+// §4.2.3: the teacher's samples are labelled by the sector the source is in;
+// a source on the robot's left is louder in its left ear wherever it is, the
+// front sector is balanced, and the set is the samples (plus mirrors).
+TEST(Onboard, TheTeachersSamplesAreLabelledBySector) {
+  evaluate::TeachParams tp;
+  tp.positions = 30;
+  tp.samples = 2;
+  const evaluate::TeachResult r = evaluate::Teach(tp);
+  ASSERT_EQ(r.pairs.size(), 180u);
+  EXPECT_EQ(r.per_sector, (std::array<size_t, 3>{60, 60, 60}));
+  for (const auto& q : r.pairs) {
+    if (q.action == -1) {
+      EXPECT_GT(q.left, q.right);
+    } else if (q.action == 1) {
+      EXPECT_GT(q.right, q.left);
+    } else {
+      EXPECT_LT(std::abs(q.left - q.right) / std::max(q.left, q.right), 0.5);
+    }
+  }
+  OnboardStats st;
+  const TrainingSet set = OnboardSet(r.pairs, {}, &st);
+  EXPECT_EQ(set.examples.size(), 360u);
+  EXPECT_EQ(st.mirrored, 180u);
+  EXPECT_EQ(set.per_action(), (std::array<size_t, 3>{120, 120, 120}));
+  EXPECT_THROW(OnboardSet({}, {}), std::invalid_argument);
+  tp.front_deg = 95;
+  EXPECT_THROW(evaluate::Teach(tp), std::invalid_argument);
+}
+
 // From 100 s of purposeful exploration to a follower that holds the two-lap
 // course, without a single trial run of a candidate network.
 TEST(EndToEnd, MemoryToFollowerCompletesTheTwoLapCourse) {
@@ -308,11 +339,16 @@ TEST(EndToEnd, MemoryToFollowerCompletesTheTwoLapCourse) {
   ThreadPool pool(2);
   GrowParams gp;
   gp.ga.stall_generations = 50;
-  for (int learner = 0; learner < 4; ++learner) {
+  evaluate::TeachParams tp;
+  tp.sim = sp;
+  tp.sim.sensor_noise = 0.02;
+  const auto samples = evaluate::Teach(tp).pairs;
+  for (int learner = 0; learner < 5; ++learner) {
     const TrainingSet set = learner == 0   ? ReactiveSet(memory, {})
                             : learner == 1 ? PrincipleSet(memory, {})
                             : learner == 2 ? ClusterGraphSet(memory, {})
-                                           : SensorPredictionSet(memory, {});
+                            : learner == 3 ? SensorPredictionSet(memory, {})
+                                           : OnboardSet(samples, {});
     gp.fitness = learner == 0 ? Fitness::kFraction : learner == 3 ? Fitness::kReward : Fitness::kPercentPerClass;
     const GrowResult r = GrowNetwork(set, gp, pool);
     auto net = std::make_shared<const nn::Network>(r.network);
