@@ -1,4 +1,4 @@
-shoal_cc_library(NAME learn SRCS learn.cc reactive.cc principle_parts.cc cluster_graph.cc qlearning.cc sensor_prediction.cc onboard.cc
+shoal_cc_library(NAME learn SRCS learn.cc reactive.cc principle_parts.cc cluster_graph.cc qlearning.cc sensor_prediction.cc onboard.cc learners.cc
   DEPS shoal::ga shoal::nn shoal::memory shoal::control shoal::sim)
 
 shoal_cc_test(NAME learn_test

@@ -114,6 +114,19 @@ TrainingSet SensorPredictionSet(std::span<const memory::SensorActionPair> m, con
     data.push_back(std::move(v));
   }
   SHOAL_THROW_UNLESS(!data.empty(), "memory has no stretch of " + std::to_string(span + 1) + " consecutive ticks");
+  auto mirrored = [&](std::vector<double> e) {
+    // The whole situation mirrored: left and right swapped, every action turned the other way.
+    for (size_t t = 0; t < len; ++t) {
+      std::swap(e[t * kFeatures], e[t * kFeatures + 1]);
+      e[t * kFeatures + 3] = -e[t * kFeatures + 3];
+    }
+    return e;
+  };
+  // §6.2 mirrors at both levels: the memory's situations, so that the map
+  // learns both sides alike, and the codebook, so that every element's mirror
+  // is there exactly whatever the map's random start.
+  if (p.mirror)
+    for (size_t i = 0, n = data.size(); i < n; ++i) data.push_back(mirrored(data[i]));
   Rng rng = Rng::Derive(p.seed, 0x736f666dULL);  // "sofm"
   Codebook code = Kohonen(data, p.codebook_size, p.epochs, p.learning_rate, p.neighbourhood, rng);
   SensorPredictionStats st;
@@ -122,17 +135,8 @@ TrainingSet SensorPredictionSet(std::span<const memory::SensorActionPair> m, con
   for (const auto& x : data) qe += std::sqrt(Distance2(code[static_cast<size_t>(NearestElement(code, x))], x));
   st.quantisation_error = qe / static_cast<double>(data.size());
   if (p.mirror) {
-    // The whole element mirrored: left and right swapped, every action turned the other way.
-    const size_t n = code.size();
-    for (size_t j = 0; j < n; ++j) {
-      std::vector<double> e = code[j];
-      for (size_t t = 0; t < len; ++t) {
-        std::swap(e[t * kFeatures], e[t * kFeatures + 1]);
-        e[t * kFeatures + 3] = -e[t * kFeatures + 3];
-      }
-      code.push_back(std::move(e));
-      ++st.mirrored;
-    }
+    for (size_t j = 0, n = code.size(); j < n; ++j) code.push_back(mirrored(code[j]));
+    st.mirrored = code.size() / 2;
   }
   st.codebook = code.size();
   TrainingSet set;

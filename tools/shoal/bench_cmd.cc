@@ -21,8 +21,7 @@
 #include "common/evaluate/explore.h"
 #include "common/control/explorers.h"
 #include "common/learn/cluster_graph.h"
-#include "common/learn/principle_parts.h"
-#include "common/learn/reactive.h"
+#include "common/learn/learners.h"
 #include "common/learn/sensor_prediction.h"
 #include "tools/shoal/bench_dds.h"
 #include "tools/shoal/commands.h"
@@ -31,12 +30,6 @@
 namespace shoal::cli {
 namespace {
 
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 train::TrainParams SeedSetup(int population, int generations, int steps) {
   train::TrainParams p;
@@ -207,27 +200,26 @@ std::vector<memory::SensorActionPair> PurposefulMemory(double seconds) {
   return evaluate::Explore(ep, explorer).pairs;
 }
 
-// The training set of `learner` from `m`, and the fitness it is grown with.
+// The training set of `learner` from `m` with the seed's parameters, but
+// for the codebook size or RBF threshold under study.
 learn::TrainingSet LearnerSet(const std::string& learner, std::span<const memory::SensorActionPair> m,
                               learn::Fitness* fitness, int codebook = 128, double rbf = 0.9, size_t* clusters = nullptr) {
-  *fitness = learn::Fitness::kPercentPerClass;
-  if (learner == "reactive") {
-    *fitness = learn::Fitness::kFraction;
-    return learn::ReactiveSet(m, {});
-  }
-  if (learner == "principle-parts") return learn::PrincipleSet(m, {});
-  if (learner == "sensor-prediction") {
+  if (learner == "sensor-prediction" && codebook != 128) {
     *fitness = learn::Fitness::kReward;
     learn::SensorPredictionParams p;
     p.codebook_size = codebook;
     return learn::SensorPredictionSet(m, p);
   }
-  learn::ClusterGraphParams p;
-  p.rbf_threshold = rbf;
-  learn::ClusterGraph g;
-  auto set = learn::ClusterGraphSet(m, p, &g);
-  if (clusters) *clusters = g.nodes.size();
-  return set;
+  if (learner == "cluster-graph") {
+    *fitness = learn::Fitness::kPercentPerClass;
+    learn::ClusterGraphParams p;
+    p.rbf_threshold = rbf;
+    learn::ClusterGraph g;
+    auto set = learn::ClusterGraphSet(m, p, &g);
+    if (clusters) *clusters = g.nodes.size();
+    return set;
+  }
+  return learn::DefaultSet(learner, m, fitness);
 }
 
 int BenchLearn(int repeats) {
@@ -243,7 +235,7 @@ int BenchLearn(int repeats) {
   const std::vector<double> seconds = {20, 40, 80, 160};  // 1000 .. 8000 pairs at 50 Hz
   std::vector<std::vector<memory::SensorActionPair>> memories;
   for (double t : seconds) memories.push_back(PurposefulMemory(t));
-  for (const std::string learner : {"reactive", "principle-parts", "sensor-prediction", "cluster-graph"}) {
+  for (const std::string& learner : learn::MemoryLearners()) {
     double prev = 0;
     for (const auto& m : memories) {
       std::vector<double> set_s, ga_s;

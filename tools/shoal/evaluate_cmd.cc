@@ -29,13 +29,6 @@ namespace {
 
 using nlohmann::json;
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 json Points(const std::vector<sim::Vec2>& v) {
   json x = json::array(), y = json::array();
   for (const auto& p : v) x.push_back(p.x), y.push_back(p.y);

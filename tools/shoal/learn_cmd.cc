@@ -10,6 +10,7 @@
 
 #include "common/base/atomic_file.h"
 #include "common/learn/cluster_graph.h"
+#include "common/learn/learners.h"
 #include "common/learn/onboard.h"
 #include "common/learn/principle_parts.h"
 #include "common/learn/reactive.h"
@@ -30,7 +31,7 @@ struct LearnOpts {
   learn::SensorPredictionParams prediction;
   std::string graph_out;
   bool no_mirror = false, quiet = false;
-  int population = 30, generations = 200, stall = 50, hidden = 4, threads = 0;
+  int population = -1, generations = 200, stall = -1, hidden = 4, threads = 0;  // -1: the learner's default
   uint64_t seed = 1;
 };
 
@@ -54,11 +55,11 @@ int RunLearn(const LearnOpts& o) {
   learn::TrainingSet set;
   std::ostringstream what, params;
   std::string graph_json;
-  learn::GrowParams gp;
+  learn::GrowParams gp = learn::DefaultGrow(o.algorithm);
   gp.hidden = o.hidden;
-  gp.ga.population = o.population;
+  if (o.population >= 0) gp.ga.population = o.population;
   gp.ga.generations = o.generations;
-  gp.ga.stall_generations = o.stall;
+  if (o.stall >= 0) gp.ga.stall_generations = o.stall;
   gp.ga.seed = o.seed;
   gp.ga.Validate();
   try {
@@ -132,8 +133,8 @@ int RunLearn(const LearnOpts& o) {
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(o.memory + ": " + e.what());
   }
-  params << " mirror=" << mirror << " population=" << o.population << " generations=" << o.generations
-         << " stall=" << o.stall << " hidden=" << o.hidden;
+  params << " mirror=" << mirror << " population=" << gp.ga.population << " generations=" << gp.ga.generations
+         << " stall=" << gp.ga.stall_generations << " hidden=" << gp.hidden;
   const auto n = set.per_action();
   std::cout << o.memory << ": " << mem.pairs.size() << " pairs recorded under '" << mem.header.controller << "'\n"
             << what.str() << "training set: " << set.examples.size() << " examples (left " << n[0] << ", straight "
@@ -170,7 +171,7 @@ int RunLearn(const LearnOpts& o) {
   if (!o.training_set.empty()) WriteFileAtomic(o.training_set, learn::TrainingSetCsv(set));
   if (!o.graph_out.empty()) WriteFileAtomic(o.graph_out, graph_json);
   auto pct = [](double v) { return std::isnan(v) ? std::string("-") : Fixed(100 * v, 1) + " %"; };
-  std::cout << "GA: " << r.ga.history.size() << " generations" << (r.ga.stalled ? " (stopped: no better for " + std::to_string(o.stall) + ")" : "")
+  std::cout << "GA: " << r.ga.history.size() << " generations" << (r.ga.stalled ? " (stopped: no better for " + std::to_string(gp.ga.stall_generations) + ")" : "")
             << ", " << Fixed(wall, 2) << " s; the network gets " << pct(r.score) << " (left " << pct(r.per_action[0])
             << ", straight " << pct(r.per_action[1]) << ", right " << pct(r.per_action[2]) << ")\n"
             << "network: " << o.out << " (" << r.network.shape().inputs << "-" << r.network.shape().hidden
@@ -212,9 +213,10 @@ void AddLearn(CLI::App& app, RunFn* run) {
   cmd->add_option("--stride", o->parts.stride, "principle parts: use every n-th position of a run (default 1)");
   cmd->add_option("--borrow-gap", o->parts.borrow_gap, "principle parts: pairs between a dropping run and the rising run it borrows from (default 2)");
   cmd->add_flag("--no-mirror", o->no_mirror, "Do not add mirrored examples (§5.4)");
-  cmd->add_option("--population", o->population, "GA population (default 30)");
+  cmd->add_option("--population", o->population, "GA population (default 30; sensor prediction 60)");
   cmd->add_option("--generations", o->generations, "GA generations at most (default 200)");
-  cmd->add_option("--stall", o->stall, "Stop after this many generations without a better network (0: never; default 50)");
+  cmd->add_option("--stall", o->stall,
+                  "Stop after this many generations without a better network (0: never; default 50; sensor prediction 100)");
   cmd->add_option("--hidden", o->hidden, "Hidden nodes (default 4)");
   cmd->add_option("--seed", o->seed, "GA seed");
   cmd->add_option("--threads", o->threads, "Fitness threads (0 = all cores; the result does not depend on it)");

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "common/base/utc.h"
 #include "common/formation/formation.h"
@@ -23,5 +24,7 @@ nlohmann::json FormationToJson(const formation::FormationResult& r, bool series)
 // Prints a plain text table; columns padded to the widest cell.
 void PrintTable(const std::vector<std::vector<std::string>>& rows);
 std::string Fixed(double v, int decimals);
+// 0 for none; the mean of the middle two for an even count.
+double Median(std::vector<double> v);
 
 }  // namespace shoal::cli

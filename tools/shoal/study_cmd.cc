@@ -1,5 +1,7 @@
 // shoal qlearn: the Q-learning comparator, learning online in the simulator.
-// shoal study: sample efficiency — robot-seconds of experience each way of
+// shoal study: the seed's Table 7.1 extended with measurements — every
+//   learner, from its own memory per seed, judged on the two-lap course — and
+//   sample efficiency: robot-seconds of experience each way of
 //   learning needs before its follower holds the two-lap course as well as
 //   classic logic: within 10 % of its mean distance, no leader lost, course
 //   completed on every evaluation seed, and — because the stop-when-loud rule
@@ -15,11 +17,10 @@
 #include "common/control/explorers.h"
 #include "common/evaluate/evaluate.h"
 #include "common/evaluate/explore.h"
-#include "common/learn/cluster_graph.h"
-#include "common/learn/principle_parts.h"
+#include "common/evaluate/teach.h"
+#include "common/learn/learners.h"
+#include "common/learn/onboard.h"
 #include "common/learn/qlearning.h"
-#include "common/learn/reactive.h"
-#include "common/learn/sensor_prediction.h"
 #include "common/train/sim_task.h"
 #include "tools/shoal/commands.h"
 #include "tools/shoal/report.h"
@@ -67,6 +68,10 @@ Judged Judge(const evaluate::EvaluationParams& base, int seeds,
 
 struct StudyOpts {
   std::string out = "reports/study";
+  std::string part = "all";
+  int table_seeds = 10, eval_seeds = 10;
+  double memory_seconds = 100, q_seconds = 800;
+  std::vector<std::string> only;  // table: these learners only
   std::vector<double> budgets = {5, 10, 20, 40, 70, 100};
   std::vector<double> q_budgets = {50, 100, 200, 400, 800, 1600};
   std::vector<int> ga_generations = {1, 2, 5, 10, 25, 50, 100, 200};
@@ -75,7 +80,7 @@ struct StudyOpts {
   int threads = 0;
 };
 
-int RunStudy(const StudyOpts& o) {
+json RunEfficiency(const StudyOpts& o) {
   LoadedScenario s = LoadScenario("");
   const config::Source esrc = s.source->Nested(s.msg, "evaluate");
   const evaluate::EvaluationParams eval = config::ToEvaluationParams(s.msg.evaluate(), esrc);
@@ -117,16 +122,12 @@ int RunStudy(const StudyOpts& o) {
     ep.seed = o.seed;
     control::PurposefulRandomExplorer explorer(settings.explorer, body, Rng::Derive(o.seed, 0x6578706cULL, 1));
     const auto memory = evaluate::Explore(ep, explorer).pairs;
-    for (const std::string name : {"reactive", "principle-parts", "sensor-prediction", "cluster-graph"}) {
-      learn::GrowParams gp;
+    for (const std::string& name : learn::MemoryLearners()) {
+      learn::GrowParams gp = learn::DefaultGrow(name);
       gp.ga.seed = o.seed;
-      gp.ga.stall_generations = 50;
       learn::TrainingSet set;
       try {
-        if (name == "reactive") set = learn::ReactiveSet(memory, {}), gp.fitness = learn::Fitness::kFraction;
-        else if (name == "principle-parts") set = learn::PrincipleSet(memory, {});
-        else if (name == "sensor-prediction") set = learn::SensorPredictionSet(memory, {}), gp.fitness = learn::Fitness::kReward;
-        else set = learn::ClusterGraphSet(memory, {});
+        set = learn::DefaultSet(name, memory, &gp.fitness);
       } catch (const std::invalid_argument&) {
         curves[name].push_back({t, Judged{}});  // too little memory for this learner
         continue;
@@ -184,12 +185,156 @@ int RunStudy(const StudyOpts& o) {
     }
     record("chapter-3 GA (trials)", curve, wall);
   }
+  std::cout << "\nSample efficiency: robot-seconds of experience until a follower matches classic logic\n";
   PrintTable(table);
   std::cout << "(+ passed, - not; memory learners: seconds of purposeful exploration; Q-learning: seconds of online "
                "experience; GA: evaluations x tests x expected steps, as if every trial ran on the robot)\n";
-  json report = {{"kind", "study"}, {"reference_mean_distance_m", reference.distance},
-                 {"reference_course_diff_deg", reference.course_diff}, {"seeds", o.seeds}, {"seed", o.seed},
-                 {"created_utc", NowUtc()}, {"learners", rows}};
+  return {{"reference_mean_distance_m", reference.distance}, {"reference_course_diff_deg", reference.course_diff},
+          {"seeds", o.seeds}, {"learners", rows}};
+}
+
+// One row of Table 7.1: what the learner is, and what it makes per seed.
+struct Made {
+  std::function<std::unique_ptr<control::Controller>()> make;
+  double robot_seconds = 0, wall = 0;
+};
+struct Learner {
+  std::string name, type, human, physical, data;
+  std::function<Made(uint64_t seed)> learn;
+};
+
+json RunTable(const StudyOpts& o) {
+  LoadedScenario s = LoadScenario("");
+  const config::Source esrc = s.source->Nested(s.msg, "evaluate");
+  const evaluate::EvaluationParams eval = config::ToEvaluationParams(s.msg.evaluate(), esrc);
+  const control::ControllerSettings settings = config::ToControllerSettings(s.msg.evaluate().controller(), esrc);
+  const train::TrainParams train_base = config::ToTrainParams(s.msg.train(), s.source->Nested(s.msg, "train"));
+  const auto body = control::BodyLimits::From(eval.sim);
+  ThreadPool pool(o.threads);
+  using Clock = std::chrono::steady_clock;
+  auto since = [](Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+  auto grown = [&](const std::string& name, const learn::TrainingSet& set, learn::Fitness f, uint64_t seed, double robot_s,
+                   Clock::time_point t0) {
+    learn::GrowParams gp = learn::DefaultGrow(name);
+    gp.ga.seed = seed;
+    gp.fitness = f;
+    auto net = std::make_shared<const nn::Network>(learn::GrowNetwork(set, gp, pool).network);
+    return Made{[&, net] { return std::make_unique<control::NetworkController>(net, body, settings.network); }, robot_s,
+                since(t0)};
+  };
+  auto memory_of = [&](uint64_t seed) {
+    evaluate::ExploreParams ep;
+    ep.sim = eval.sim;
+    ep.sim.collisions = false;
+    ep.seconds = o.memory_seconds;
+    ep.seed = seed;
+    control::PurposefulRandomExplorer explorer(settings.explorer, body, Rng::Derive(seed, 0x6578706cULL, 1));
+    return evaluate::Explore(ep, explorer).pairs;
+  };
+  std::vector<Learner> learners;
+  learners.push_back({"classic logic", "none (hand-written)", "designer", "no", "-", [&](uint64_t) {
+                        return Made{[&] { return std::make_unique<control::ClassicLogicController>(settings.classic, body); }, 0, 0};
+                      }});
+  learners.push_back({"chapter-3 GA", "unsupervised", "no", "yes", "physical trials", [&](uint64_t seed) {
+                        train::TrainParams p = train_base;
+                        p.ga.seed = seed;
+                        const auto t0 = Clock::now();
+                        const train::TrainResult r = train::GrowController(p, pool);
+                        const double robot_s = static_cast<double>(r.ga.evaluations) * p.task.tests * 0.5 *
+                                               (p.task.min_steps + p.task.max_steps) * p.task.sim.dt;
+                        auto net = std::make_shared<const nn::Network>(r.best);
+                        return Made{[&, net] { return std::make_unique<control::NetworkController>(net, body, settings.network); },
+                                    robot_s, since(t0)};
+                      }});
+  learners.push_back({"onboard estimation", "supervised", "yes (teacher)", "no", "teacher's samples", [&](uint64_t seed) {
+                        evaluate::TeachParams tp;
+                        tp.sim = eval.sim;
+                        tp.seed = seed;
+                        const auto t0 = Clock::now();
+                        const auto samples = evaluate::Teach(tp).pairs;
+                        // The robot listens standing still; the teacher's walking is not robot time.
+                        return grown("onboard-estimation", learn::OnboardSet(samples, {}), learn::Fitness::kPercentPerClass, seed,
+                                     static_cast<double>(samples.size()) * tp.sim.dt, t0);
+                      }});
+  const std::map<std::string, std::string> type = {{"reactive", "supervised (program)"},
+                                                   {"principle-parts", "supervised (program)"},
+                                                   {"sensor-prediction", "unsupervised"},
+                                                   {"cluster-graph", "unsupervised"}};
+  for (const std::string& name : learn::MemoryLearners())
+    learners.push_back({name, type.at(name), "no", "no", "purposeful but random", [&, name](uint64_t seed) {
+                          const auto memory = memory_of(seed);
+                          const auto t0 = Clock::now();
+                          learn::Fitness f;
+                          const learn::TrainingSet set = learn::DefaultSet(name, memory, &f);
+                          return grown(name, set, f, seed, o.memory_seconds, t0);
+                        }});
+  learners.push_back({"q-learning", "reinforcement", "no", "yes", "online trials", [&](uint64_t seed) {
+                        learn::QLearnParams qp;
+                        qp.sim = eval.sim;
+                        qp.sim.collisions = false;
+                        qp.seconds = o.q_seconds;
+                        qp.seed = seed;
+                        const auto t0 = Clock::now();
+                        auto table = std::make_shared<const learn::QLearnResult>(learn::QLearnOnline(qp));
+                        return Made{[&, table, qp] { return std::make_unique<learn::QPolicyController>(table->table, qp.states, qp, body); },
+                                    table->experience_seconds, since(t0)};
+                      }});
+
+  std::vector<std::vector<std::string>> t = {{"learner", "learning", "human in loop", "physical repetition", "data",
+                                              "robot-s used", "learn wall [s]", "followers holding", "runs held",
+                                              "mean dist [m]", "max dist [m]", "max course diff [deg]", "osc/min"}};
+  json rows = json::array();
+  for (const auto& l : learners) {
+    if (!o.only.empty() && std::find(o.only.begin(), o.only.end(), l.name) == o.only.end()) continue;
+    std::vector<double> robot_s, wall, mean_d, max_d, max_cd, osc;
+    int holding = 0, runs_held = 0, runs = 0;
+    for (int k = 0; k < o.table_seeds; ++k) {
+      const uint64_t seed = o.seed + static_cast<uint64_t>(k);
+      const Made m = l.learn(seed);
+      robot_s.push_back(m.robot_seconds);
+      wall.push_back(m.wall);
+      int held = 0;
+      for (int e = 0; e < o.eval_seeds; ++e) {
+        evaluate::EvaluationParams p = eval;
+        p.seed = eval.seed + static_cast<uint64_t>(e);
+        p.record = false;
+        auto c = m.make();
+        const auto r = evaluate::Evaluate(p, *c);
+        ++runs;
+        held += r.completed && r.lost_events == 0;
+        mean_d.push_back(r.mean_distance);
+        max_d.push_back(r.max_distance);
+        max_cd.push_back(r.max_abs_course_diff);
+        osc.push_back(r.turn_reversals_per_min);
+      }
+      runs_held += held;
+      holding += held == o.eval_seeds;
+    }
+    const double worst = *std::max_element(max_d.begin(), max_d.end());
+    t.push_back({l.name, l.type, l.human, l.physical, l.data, Fixed(Median(robot_s), 0), Fixed(Median(wall), 2),
+                 std::to_string(holding) + "/" + std::to_string(o.table_seeds),
+                 std::to_string(runs_held) + "/" + std::to_string(runs), Fixed(Median(mean_d), 2),
+                 Fixed(Median(max_d), 2) + " (" + Fixed(worst, 1) + ")", Fixed(Median(max_cd), 1), Fixed(Median(osc), 1)});
+    rows.push_back({{"learner", l.name}, {"learning", l.type}, {"human_in_loop", l.human}, {"physical_repetition", l.physical},
+                    {"data", l.data}, {"robot_seconds_median", Median(robot_s)}, {"learn_wall_s_median", Median(wall)},
+                    {"followers_holding", holding}, {"followers", o.table_seeds}, {"runs_held", runs_held}, {"runs", runs},
+                    {"mean_distance_m_median", Median(mean_d)}, {"max_distance_m_median", Median(max_d)},
+                    {"max_distance_m_worst", worst}, {"max_course_diff_deg_median", Median(max_cd)},
+                    {"turn_reversals_per_min_median", Median(osc)}});
+  }
+  std::cout << "Table 7.1 of the seed, measured: per learner, " << o.table_seeds << " seeds (each its own memory of "
+            << Fixed(o.memory_seconds, 0) << " s, teacher's samples, Q-learning run or GA run), each follower on the "
+            << "two-lap course over " << o.eval_seeds << " evaluation seeds; \"followers holding\": held on every one "
+            << "(completed, leader never lost); distances and course differences are medians over all runs (worst max "
+            << "in brackets); osc/min = turn-command reversals within 5 deg of zero course difference\n";
+  PrintTable(t);
+  return rows;
+}
+
+int RunStudy(const StudyOpts& o) {
+  json report = {{"kind", "study"}, {"seed", o.seed}, {"created_utc", NowUtc()}};
+  if (o.part == "all" || o.part == "table") report["table_7_1"] = RunTable(o);
+  if (o.part == "all" || o.part == "efficiency") report.update(RunEfficiency(o));
   const std::string path = (std::filesystem::path(o.out) / "study.json").string();
   WriteJson(path, report);
   std::cout << "report: " << path << "\n";
@@ -232,8 +377,15 @@ void AddQLearn(CLI::App& app, RunFn* run) {
 }
 
 void AddStudy(CLI::App& app, RunFn* run) {
-  auto* cmd = app.add_subcommand("study", "Sample efficiency: robot-seconds each learner needs to match classic logic");
+  auto* cmd = app.add_subcommand("study", "Every learner side by side (Table 7.1 measured) and sample efficiency: robot-seconds each needs to match classic logic");
   auto o = std::make_shared<StudyOpts>();
+  cmd->add_option("--part", o->part, "all, table (Table 7.1 measured) or efficiency (robot-seconds to match classic logic)")
+      ->check(CLI::IsMember({"all", "table", "efficiency"}));
+  cmd->add_option("--table-seeds", o->table_seeds, "table: memories (and GA, teacher, Q-learning runs) per learner (default 10)");
+  cmd->add_option("--learners", o->only, "table: only these rows (names as in the table)")->delimiter(',');
+  cmd->add_option("--eval-seeds", o->eval_seeds, "table: two-lap evaluations per follower (default 10)");
+  cmd->add_option("--memory-seconds", o->memory_seconds, "table: length of each purposeful-but-random memory (default 100)");
+  cmd->add_option("--q-seconds", o->q_seconds, "table: Q-learning's online experience (default 800)");
   cmd->add_option("--budgets", o->budgets, "Exploration seconds tried for the memory learners");
   cmd->add_option("--q-budgets", o->q_budgets, "Experience seconds at which Q-learning is judged");
   cmd->add_option("--ga-generations", o->ga_generations, "Generations at which the chapter-3 GA is judged");
