@@ -24,6 +24,10 @@ find_package(benchmark REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+# FFTW ships no CMake config on Debian; single precision is plenty for band powers.
+pkg_check_modules(FFTW REQUIRED IMPORTED_TARGET fftw3f)
+find_package(ALSA REQUIRED)
 
 # DDS vendors: both are built when installed (tools/install-deps installs
 # both); SHOAL_DDS picks the default a process uses when no --dds is given.

@@ -318,7 +318,7 @@ int BenchLearn(int repeats) {
 }  // namespace
 
 void AddBench(CLI::App& app, RunFn* run) {
-  auto* cmd = app.add_subcommand("bench", "Benchmarks (print tables; no pass/fail): ga, sim, evaluate, learn, dds");
+  auto* cmd = app.add_subcommand("bench", "Benchmarks (print tables; no pass/fail): ga, sim, evaluate, learn, listener, dds");
   struct Opts {
     std::string what = "all";
     int repeats = 3, population = 50, generations = 200, steps = 200;
@@ -328,8 +328,8 @@ void AddBench(CLI::App& app, RunFn* run) {
     BenchDdsOptions dds;
   };
   auto o = std::make_shared<Opts>();
-  cmd->add_option("what", o->what, "ga, sim, evaluate, learn, all (= ga + sim + evaluate + learn) or dds (the distributed system; minutes)")
-      ->check(CLI::IsMember({"ga", "sim", "evaluate", "learn", "all", "dds"}));
+  cmd->add_option("what", o->what, "ga, sim, evaluate, learn, listener, all (= all of these) or dds (the distributed system; minutes)")
+      ->check(CLI::IsMember({"ga", "sim", "evaluate", "learn", "listener", "all", "dds"}));
   cmd->add_option("--dds-robots", o->dds.robots, "dds: follower processes in the real-time runs");
   cmd->add_option("--dds-seconds", o->dds.seconds, "dds: length of each real-time run");
   cmd->add_option("--dds-lockstep-procs", o->dds.lockstep_procs, "dds: robot process counts for the lockstep table");
@@ -352,6 +352,7 @@ void AddBench(CLI::App& app, RunFn* run) {
       if (o->what == "evaluate" || o->what == "all")
         BenchEvaluate(std::max(1, o->repeats), std::string(SHOAL_SOURCE_DIR) + "/tests/data/follower.txtpb");
       if (o->what == "learn" || o->what == "all") BenchLearn(std::max(1, o->repeats));
+      if (o->what == "listener" || o->what == "all") BenchListener(std::max(1, o->repeats));
       if (o->what == "dds") {
         if (o->dds.network.empty()) o->dds.network = std::string(SHOAL_SOURCE_DIR) + "/tests/data/follower.txtpb";
         BenchDds(o->dds);

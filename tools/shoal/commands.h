@@ -21,6 +21,8 @@ void AddTrainSim(CLI::App& app, RunFn* run);
 void AddFormation(CLI::App& app, RunFn* run);
 void AddDemo(CLI::App& app, RunFn* run);
 void AddBench(CLI::App& app, RunFn* run);
+// shoal bench listener (bench_listener.cc).
+int BenchListener(int repeats);
 void AddLaunch(CLI::App& app, RunFn* run);
 void AddEvaluate(CLI::App& app, RunFn* run);
 void AddExplore(CLI::App& app, RunFn* run);
