@@ -17,6 +17,10 @@ printf 'train {\n  ga {\n    elite_fraction: 1.2\n  }\n}\n' >"$T/elite.txtpb"
 expect_error "elite fraction outside (0, 1)" "elite.txtpb:3:.*elite_fraction" -- "$SHOAL" train-sim --config "$T/elite.txtpb" -o "$T/o4" --no-plot
 printf 'formation {\n  sim { sensor_offset_m: 9 }\n}\n' >"$T/offset.txtpb"
 expect_error "sensor offset outside 0.25-5 m" "offset.txtpb:2:.*sensor_offset_m.*0.25..5" -- "$SHOAL" formation --config "$T/offset.txtpb" --controller classic -o "$T/o5" --no-plot
+printf 'formation {\n  robots: 5\n  acoustics { chirp_s: 0.1 }\n}\n' >"$T/bands.txtpb"
+expect_error "more robots than bands" "bands.txtpb: 5 robots do not fit in 300-4000 Hz.*: 4 fit" -- "$SHOAL" formation --config "$T/bands.txtpb" --controller classic -o "$T/o5b" --no-plot
+printf 'formation {\n  robots: 3\n  acoustics { sample_rate_hz: 2400 }\n}\n' >"$T/nyq.txtpb"
+expect_error "band above Nyquist" "nyq.txtpb: chirp band ends at 1400.* Hz: above the Nyquist frequency 1200.* Hz" -- "$SHOAL" formation --config "$T/nyq.txtpb" --controller classic -o "$T/o5c" --no-plot
 printf 'formation {\n  robots: 5\n  minutes: -3\n}\n' >"$T/neg.txtpb"
 expect_error "negative time" "neg.txtpb:3:.*minutes" -- "$SHOAL" formation --config "$T/neg.txtpb" --controller classic -o "$T/o6" --no-plot
 printf 'name: "short"\nwaypoint { x: 0 y: 0 }\n' >"$T/one.txtpb"

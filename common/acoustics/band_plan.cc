@@ -62,7 +62,7 @@ std::vector<Band> PlanBands(int robots, const BandPlanParams& p) {
   if (static_cast<int>(all.size()) < robots) {
     std::ostringstream s;
     s << robots << " robots do not fit in " << p.range_lo << "-" << p.range_hi << " Hz with " << p.width
-      << " Hz bands " << p.guard << " Hz apart" << (p.harmonics > 1 ? " clear of harmonics up to the " + std::to_string(p.harmonics) + "th" : "")
+      << " Hz bands " << p.guard << " Hz apart" << (p.harmonics > 1 ? " clear of " + std::string(p.harmonics == 2 ? "2nd harmonics" : "2nd and 3rd harmonics") : "")
       << ": " << all.size() << " fit (widen the range, narrow the bands or the guard)";
     throw std::invalid_argument(s.str());
   }

@@ -7,6 +7,7 @@
 #include <cctype>
 #include <filesystem>
 
+#include "common/acoustics/render.h"
 #include "common/base/atomic_file.h"
 #include "config/embedded_config.h"
 
@@ -317,6 +318,34 @@ formation::FormationParams ToFormationParams(const proto::FormationConfig& c, co
   p.repel.gain = c.repel().gain();
   p.seed = c.seed();
   src.Checked(c, [&] { p.Validate(); });
+  if (c.has_acoustics()) {
+    const proto::AcousticsConfig& a = c.acoustics();
+    acoustics::RenderParams r;
+    r.sample_rate = a.sample_rate_hz();
+    r.chirp.duration = a.chirp_s();
+    r.chirp.period = a.chirp_period_s();
+    r.chirp.ramp = a.ramp_s();
+    r.chirp.amplitude = a.amplitude();
+    r.bands = {a.band_lo_hz(), a.band_hi_hz(), a.band_width_hz(), a.band_guard_hz(), a.avoid_harmonics()};
+    r.harmonic_level = a.harmonic_level();
+    r.noise = a.noise();
+    r.speed_of_sound = a.speed_of_sound_mps();
+    r.spreading = a.cylindrical() ? acoustics::Spreading::kCylindrical : acoustics::Spreading::kSpherical;
+    r.listener.update_hz = a.update_hz();
+    r.listener.average_s = a.average_s();
+    if (a.has_wall())
+      r.wall = acoustics::Wall{{a.wall().x_m(), a.wall().y_m()}, {a.wall().nx(), a.wall().ny()}, a.wall().reflection()};
+    r.seed = a.seed();
+    const Source asrc = src.Nested(c, "acoustics");
+    asrc.Checked(a, [&] {
+      // Built once here so that every band (and its harmonic) is checked against
+      // the sample rate before anything runs.
+      std::vector<int> chain(static_cast<size_t>(p.robots));
+      for (int i = 0; i < p.robots; ++i) chain[static_cast<size_t>(i)] = i - 1;
+      (void)acoustics::AcousticEars(r, p.sim, chain);
+    });
+    p.ears = acoustics::AcousticEarsFactory(r, p.sim);
+  }
   return p;
 }
 

@@ -201,14 +201,17 @@ FormationResult RunFormation(const FormationParams& p, sim::LeaderPilot& pilot, 
   std::vector<sim::Action> actions(n);
   std::vector<sim::SensorReading> siblings;
   bool finished = false;
+  const std::unique_ptr<sim::SensorModel> ears = p.ears ? p.ears(assign.leader_of) : nullptr;
+  auto hear = [&](int i, int j, Rng* rng) { return ears ? ears->Hear(world, i, j, rng) : world.Hear(i, j, rng); };
 
   for (uint64_t k = 0; k < steps && !finished; ++k) {
     actions[0] = pilot.Next(world.robot(0), p.sim, pilot_rng);
+    if (ears) ears->Listen(world);
     for (int i = 1; i < n; ++i) {
-      sim::Action a = controllers[i]->Act(world.Hear(i, assign.leader_of[i], noisy ? &ear_rng : nullptr));
+      sim::Action a = controllers[i]->Act(hear(i, assign.leader_of[i], noisy ? &ear_rng : nullptr));
       if (tree) {
         siblings.clear();
-        for (int j : assign.repel[i]) siblings.push_back(world.Hear(i, j));
+        for (int j : assign.repel[i]) siblings.push_back(hear(i, j, nullptr));
         a.turn += RepelTurn(siblings, repel_level, p.repel.gain, p.sim.max_turn_per_step());
       }
       actions[i] = a;

@@ -23,6 +23,7 @@
 
 #include "common/control/controller.h"
 #include "common/sim/autopilot.h"
+#include "common/sim/sensor_model.h"
 #include "common/sim/world.h"
 
 namespace shoal::formation {
@@ -56,6 +57,9 @@ struct FormationParams {
   bool record = true;                     // keep time series and trajectories
   TreeRepulsion repel;
   uint64_t seed = 1;
+  // Unset: the world's analytic ears. Set: e.g. the acoustic rendering mode
+  // (common/acoustics), made for the formation's assignment.
+  sim::SensorModelFactory ears;
   void Validate() const;
 };
 
