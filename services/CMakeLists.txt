@@ -14,7 +14,11 @@ shoal_cc_library(NAME console_service
   SRCS console/console_service.cc
   DEPS shoal::service_common shoal::formation shoal::config)
 
-foreach(svc world robot console)
+shoal_cc_library(NAME audio_service
+  SRCS audio/audio_service.cc audio/alsa_pcm.cc
+  DEPS shoal::service_common shoal::acoustics ALSA::ALSA)
+
+foreach(svc world robot console audio)
   add_executable(shoal-${svc} ${svc}/main.cc)
   target_compile_options(shoal-${svc} PRIVATE ${SHOAL_WARNINGS})
   target_link_libraries(shoal-${svc} PRIVATE shoal::${svc}_service shoal::config)
@@ -24,3 +28,11 @@ endforeach()
 shoal_cc_test(NAME services_test
   SRCS test/services_test.cc
   DEPS shoal::world_service shoal::robot_service shoal::console_service nlohmann_json::nlohmann_json)
+
+# The hardware path through ALSA file-backed PCMs and real DDS (spawns shoal-audio).
+shoal_cc_test(NAME audio_path_test
+  SRCS test/audio_path_test.cc
+  DEPS shoal::acoustics shoal::transport
+  LABELS integration
+  DEFINES SHOAL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(audio_path_test shoal-audio)

@@ -48,20 +48,11 @@ AcousticEars::AcousticEars(const RenderParams& p, const sim::SimParams& sim, con
       harmonics_.emplace_back(h);
     }
   }
-  // Calibration: the mean power of one period of a chirp at amplitude gain 1
-  // (the near-field distance, r0), per Hz of its band.
-  const std::vector<float> period = ChirpPeriod([&] {
-    ChirpParams c = p.chirp;
-    c.sample_rate = p.sample_rate;
-    c.f_start = plan_[0].lo;
-    c.f_end = plan_[0].hi;
-    return c;
-  }());
-  double e = 0;
-  for (float x : period) e += static_cast<double>(x) * x;
-  // At 1 m the amplitude gain is r0 / 1 (spherical), so a volume of 1 there
-  // reads 1, as in the analytic model's volume / d^2.
-  reference_ = e / static_cast<double>(period.size()) / plan_[0].width() * sim.near_field * sim.near_field;
+  ChirpParams c0 = p.chirp;
+  c0.sample_rate = p.sample_rate;
+  c0.f_start = plan_[0].lo;
+  c0.f_end = plan_[0].hi;
+  reference_ = ReferencePower(c0, sim.near_field);
   ListenerParams lp = p.listener;
   lp.sample_rate = p.sample_rate;
   listeners_.resize(static_cast<size_t>(n));
@@ -126,6 +117,15 @@ sim::SensorReading AcousticEars::Hear(const sim::World&, int listener, int sourc
     return {};
   }
   return latest_[static_cast<size_t>(listener)][static_cast<size_t>(source)];
+}
+
+double ReferencePower(const ChirpParams& c, double near_field) {
+  // The mean power of one period at amplitude gain 1, per Hz of band; at 1 m
+  // the gain is near_field / 1.
+  const std::vector<float> period = ChirpPeriod(c);
+  double e = 0;
+  for (float x : period) e += static_cast<double>(x) * x;
+  return e / static_cast<double>(period.size()) / (c.f_end - c.f_start) * near_field * near_field;
 }
 
 sim::SensorModelFactory AcousticEarsFactory(const RenderParams& p, const sim::SimParams& sim) {

@@ -80,6 +80,12 @@ class AcousticEars : public sim::SensorModel {
   double reference_ = 1;
 };
 
+// The calibration from band power to the analytic model's units: the band
+// power per Hz that a chirp `c` of volume 1 has at 1 m when its amplitude
+// gain is 1 at `near_field` (spherical spreading). The audio service uses
+// the same constant, so that real microphones read in the world's units.
+double ReferencePower(const ChirpParams& c, double near_field);
+
 // A factory for formations (FormationParams::ears).
 sim::SensorModelFactory AcousticEarsFactory(const RenderParams& p, const sim::SimParams& sim);
 

@@ -1,0 +1,79 @@
+#include "services/audio/alsa_pcm.h"
+
+#include <alsa/asoundlib.h>
+
+#include <stdexcept>
+
+namespace shoal::audio {
+
+void AlsaPcm::Fail(const std::string& what, int err) const {
+  throw std::runtime_error(kind_ + " device '" + device_ + "': " + what + ": " + snd_strerror(err));
+}
+
+AlsaPcm::AlsaPcm(const std::string& device, Direction dir, unsigned rate, unsigned channels, unsigned period_frames)
+    : device_(device), kind_(dir == Direction::kCapture ? "capture" : "playback") {
+  int err = snd_pcm_open(&pcm_, device.c_str(), dir == Direction::kCapture ? SND_PCM_STREAM_CAPTURE : SND_PCM_STREAM_PLAYBACK, 0);
+  if (err < 0) {
+    pcm_ = nullptr;
+    Fail(err == -EBUSY ? "busy (another program has it open)" : "cannot open", err);
+  }
+  snd_pcm_hw_params_t* hw = nullptr;
+  snd_pcm_hw_params_alloca(&hw);
+  auto check = [&](int e, const std::string& what) {
+    if (e < 0) {
+      snd_pcm_close(pcm_);
+      pcm_ = nullptr;
+      Fail(what, e);
+    }
+  };
+  check(snd_pcm_hw_params_any(pcm_, hw), "no configuration");
+  check(snd_pcm_hw_params_set_access(pcm_, hw, SND_PCM_ACCESS_RW_INTERLEAVED), "interleaved access refused");
+  check(snd_pcm_hw_params_set_format(pcm_, hw, SND_PCM_FORMAT_S16_LE), "16-bit little-endian samples refused");
+  check(snd_pcm_hw_params_set_channels(pcm_, hw, channels), std::to_string(channels) + " channels refused");
+  unsigned r = rate;
+  check(snd_pcm_hw_params_set_rate_near(pcm_, hw, &r, nullptr), "no rate near " + std::to_string(rate) + " Hz");
+  snd_pcm_uframes_t period = period_frames;
+  check(snd_pcm_hw_params_set_period_size_near(pcm_, hw, &period, nullptr), "period size refused");
+  snd_pcm_uframes_t buffer = period * 4;
+  check(snd_pcm_hw_params_set_buffer_size_near(pcm_, hw, &buffer), "buffer size refused");
+  check(snd_pcm_hw_params(pcm_, hw), "configuration refused");
+  rate_ = r;
+  channels_ = channels;
+  period_ = static_cast<unsigned>(period);
+}
+
+AlsaPcm::~AlsaPcm() {
+  if (pcm_) {
+    snd_pcm_drain(pcm_);
+    snd_pcm_close(pcm_);
+  }
+}
+
+size_t AlsaPcm::Read(std::span<int16_t> out) {
+  const auto frames = static_cast<snd_pcm_uframes_t>(std::min<size_t>(out.size() / channels_, period_));
+  const snd_pcm_sframes_t n = snd_pcm_readi(pcm_, out.data(), frames);
+  if (n >= 0) return static_cast<size_t>(n);
+  if (n == -EAGAIN) return 0;
+  ++xruns_;  // -EPIPE overrun, -ESTRPIPE suspend: recover and go on
+  const int err = snd_pcm_recover(pcm_, static_cast<int>(n), 1);
+  if (err < 0) Fail("read failed and could not recover", err);
+  return 0;
+}
+
+void AlsaPcm::Write(std::span<const int16_t> in) {
+  size_t done = 0;
+  const size_t frames = in.size() / channels_;
+  while (done < frames) {
+    const snd_pcm_sframes_t n = snd_pcm_writei(pcm_, in.data() + done * channels_, frames - done);
+    if (n >= 0) {
+      done += static_cast<size_t>(n);
+      continue;
+    }
+    if (n == -EAGAIN) continue;
+    ++xruns_;
+    const int err = snd_pcm_recover(pcm_, static_cast<int>(n), 1);
+    if (err < 0) Fail("write failed and could not recover", err);
+  }
+}
+
+}  // namespace shoal::audio

@@ -1,0 +1,55 @@
+// shoal-audio: real microphones on the sensor topic. See audio_service.h.
+#include <cmath>
+
+#include "services/audio/audio_service.h"
+#include "services/common/main_util.h"
+#include "services/common/service.h"
+
+namespace {
+
+shoal::acoustics::Band ParseBand(const std::string& flag, const std::string& text) {
+  double lo = 0, hi = 0;
+  char dash = 0;
+  if (std::sscanf(text.c_str(), "%lf%c%lf", &lo, &dash, &hi) != 3 || dash != '-' || !(hi > lo) || !(lo > 0))
+    throw std::invalid_argument(flag + " '" + text + "': expected LO-HI in Hz, e.g. 300-500");
+  return {lo, hi};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace shoal;
+  CLI::App app("Microphones and speaker as a DDS participant: ALSA capture -> listener -> this robot's sensor readings "
+               "(tagged hardware); plays its chirp",
+               "shoal-audio");
+  audio::AudioOptions o;
+  std::string leader = "300-500", own = "1200-1400";
+  service::DdsOptions dds;
+  app.add_option("--id", o.robot_id, "Robot id whose readings these are")->required();
+  app.add_option("--capture", o.capture, "ALSA capture device (two channels: left, right ear), e.g. hw:1,0");
+  app.add_option("--playback", o.playback, "ALSA playback device for this robot's chirp (default: none)");
+  app.add_option("--rate", o.sample_rate, "Sample rate, Hz (default 11025; the device's nearest is used and logged)");
+  app.add_option("--leader-band", leader, "The leader's band, LO-HI Hz (from the band plan)");
+  app.add_option("--band", own, "This robot's own band, LO-HI Hz");
+  app.add_option("--chirp-s", o.chirp.duration, "Chirp length, s (default 0.4)");
+  app.add_option("--period-s", o.chirp.period, "Chirp period, s (default 1)");
+  app.add_option("--update-hz", o.listener.update_hz, "Listener updates per second (default 4)");
+  app.add_option("--average-s", o.listener.average_s, "Listener running average, s (default 1)");
+  app.add_option("--seconds", o.seconds, "Stop after this much audio (default: run until stopped)");
+  app.add_flag("--pace", o.pace, "Pace reads to real time (for devices without a clock, like files)");
+  app.add_option("--stall-timeout", o.stall_timeout_s, "Give up when the capture delivers nothing this long, s (default 2)");
+  app.add_flag("--quiet", o.quiet, "Log only errors");
+  service::AddDdsOptions(app, &dds);
+  return service::ServiceMain(app, argc, argv, [&] {
+    o.leader_band = ParseBand("--leader-band", leader);
+    o.own_band = ParseBand("--band", own);
+    o.chirp.sample_rate = o.sample_rate;
+    o.chirp.f_start = o.own_band.lo;
+    o.chirp.f_end = o.own_band.hi;
+    o.chirp.Validate();
+    service::InstallStopHandlers();
+    auto participant = service::MakeParticipant(dds, "shoal-audio");
+    const audio::AudioReport r = audio::RunAudio(o, *participant);
+    return r.frames > 0 ? 0 : 1;
+  });
+}

@@ -1,0 +1,171 @@
+// The hardware path without sound hardware (FACTS: ALSA file-backed PCMs):
+// a follower's stereo audio is rendered to a raw file, shoal-audio captures
+// it through a file-backed PCM and publishes readings over real DDS, and this
+// test — a separate participant, as a robot would be — receives them and
+// checks each against the listener run in-process on the same samples. The
+// chirp it plays goes to a file-backed playback PCM and must be the chirp,
+// byte for byte. Only the device names differ from a robot with a sound card.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <thread>
+
+#include "common/acoustics/chirp.h"
+#include "common/acoustics/listener.h"
+#include "common/acoustics/render.h"
+#include "common/base/rng.h"
+#include "common/transport/topics.h"
+#include "common/transport/transport.h"
+
+namespace shoal {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Spawned {
+  pid_t pid = -1;
+  int Wait() {
+    int status = 0;
+    waitpid(pid, &status, 0);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+  }
+};
+
+Spawned Spawn(const std::vector<std::string>& args, const std::string& alsa_config, const std::string& log) {
+  Spawned s;
+  s.pid = fork();
+  if (s.pid == 0) {
+    setenv("ALSA_CONFIG_PATH", alsa_config.c_str(), 1);
+    FILE* f = std::freopen(log.c_str(), "w", stderr);
+    (void)f;
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return s;
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+class AudioPath : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("shoal-audio-" + std::to_string(getpid()));
+    fs::create_directories(dir_);
+    alsa_ = (dir_ / "asound.conf").string();
+    std::ofstream(alsa_) << "pcm.shoal_in { type file slave.pcm \"null\" file \"/dev/null\" infile \"" << (dir_ / "in.raw").string()
+                         << "\" format \"raw\" }\n"
+                         << "pcm.shoal_out { type file slave.pcm \"null\" file \"" << (dir_ / "out.raw").string()
+                         << "\" format \"raw\" }\n";
+    alsa_path_ = "/usr/share/alsa/alsa.conf:" + alsa_;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+  std::string alsa_, alsa_path_;
+};
+
+TEST_F(AudioPath, ReadingsOverDdsAreTheListenersAndTheChirpIsPlayedExactly) {
+  // 6 s of what a follower 2 m behind and a little left of its leader hears.
+  const double fs_hz = 11025, seconds = 6;
+  acoustics::ChirpParams lead;
+  lead.f_start = 300;
+  lead.f_end = 500;
+  const acoustics::ChirpSource leader(lead);
+  const auto n = static_cast<size_t>(seconds * fs_hz);
+  std::vector<float> l(n), r(n);
+  leader.Render(0, l, 0.05f);
+  leader.Render(0, r, 0.03f);
+  Rng noise(3);
+  std::vector<int16_t> pcm(2 * n);
+  for (size_t i = 0; i < n; ++i) {
+    pcm[2 * i] = acoustics::ToPcm16(l[i] + static_cast<float>(1e-3 * noise.Normal()));
+    pcm[2 * i + 1] = acoustics::ToPcm16(r[i] + static_cast<float>(1e-3 * noise.Normal()));
+  }
+  std::ofstream((dir_ / "in.raw").string(), std::ios::binary)
+      .write(reinterpret_cast<const char*>(pcm.data()), static_cast<std::streamsize>(pcm.size() * 2));
+  // What the listener makes of exactly those samples.
+  std::map<uint64_t, std::pair<double, double>> expected;
+  {
+    acoustics::Listener listener({}, {{300, 500}});
+    const double ref = acoustics::ReferencePower(lead, 0.1);
+    std::vector<float> a(n), b(n);
+    for (size_t i = 0; i < n; ++i) a[i] = pcm[2 * i] / 32768.0f, b[i] = pcm[2 * i + 1] / 32768.0f;
+    listener.Push(a, b, [&](const acoustics::ListenerUpdate& u) {
+      if (u.valid) expected[u.index] = {u.bands[0].left / ref, u.bands[0].right / ref};
+    });
+  }
+  ASSERT_GE(expected.size(), 15u);
+
+  const int domain = 150 + getpid() % 60;
+  auto dds = transport::Participant::Create({transport::Backend::kFastDds, domain, "audio-test"});
+  auto reader = dds->CreateReader(transport::topics::kSensor);
+  Spawned audio = Spawn({std::string(SHOAL_BINARY_DIR) + "/shoal-audio", "--id", "7", "--capture", "shoal_in", "--playback",
+                         "shoal_out", "--leader-band", "300-500", "--band", "1200-1400", "--seconds", "6", "--pace",
+                         "--dds", "fastdds", "--domain", std::to_string(domain)},
+                        alsa_path_, (dir_ / "audio.log").string());
+  std::vector<msg::SensorReading> got;
+  int status = -1;
+  for (;;) {
+    reader.Take(got);
+    int st = 0;
+    if (waitpid(audio.pid, &st, WNOHANG) == audio.pid) {
+      status = WIFEXITED(st) ? WEXITSTATUS(st) : 128;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  reader.Take(got);
+  ASSERT_EQ(status, 0) << Slurp((dir_ / "audio.log").string());
+  // Discovery takes a moment: the first readings may be missed, the rest not.
+  ASSERT_GE(got.size(), expected.size() - 6) << Slurp((dir_ / "audio.log").string());
+  for (const auto& s : got) {
+    EXPECT_EQ(s.robot_id, 7u);
+    EXPECT_EQ(s.source, msg::SensorSource::kHardware);
+    ASSERT_TRUE(expected.count(s.tick)) << "update " << s.tick << " was not valid in-process";
+    EXPECT_EQ(s.left, expected[s.tick].first) << s.tick;
+    EXPECT_EQ(s.right, expected[s.tick].second) << s.tick;
+    EXPECT_DOUBLE_EQ(s.intensity, 0.5 * (s.left + s.right));
+  }
+  std::printf("%zu readings received over DDS of %zu valid in-process; shoal-audio said: %s", got.size(), expected.size(),
+              Slurp((dir_ / "audio.log").string()).c_str());
+  // The robot's own chirp, 1200-1400 Hz, byte for byte.
+  acoustics::ChirpParams own = lead;
+  own.f_start = 1200;
+  own.f_end = 1400;
+  std::vector<float> tone(n);
+  acoustics::ChirpSource(own).Render(0, tone);
+  std::string want(n * 2, '\0');
+  for (size_t i = 0; i < n; ++i) {
+    const int16_t v = acoustics::ToPcm16(tone[i]);
+    std::memcpy(&want[2 * i], &v, 2);
+  }
+  const std::string played = Slurp((dir_ / "out.raw").string());
+  EXPECT_EQ(played.size(), want.size());
+  EXPECT_TRUE(played == want) << "the played chirp differs from the rendered one";
+}
+
+TEST_F(AudioPath, AMissingDeviceIsAOneLineError) {
+  Spawned audio = Spawn({std::string(SHOAL_BINARY_DIR) + "/shoal-audio", "--id", "1", "--capture", "no_such_device",
+                         "--seconds", "1", "--dds", "fastdds", "--domain", "201"},
+                        alsa_path_, (dir_ / "missing.log").string());
+  EXPECT_NE(audio.Wait(), 0);
+  const std::string log = Slurp((dir_ / "missing.log").string());
+  EXPECT_NE(log.find("shoal-audio: error: capture device 'no_such_device': cannot open"), std::string::npos) << log;
+}
+
+}  // namespace
+}  // namespace shoal
