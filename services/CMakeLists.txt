@@ -32,7 +32,7 @@ shoal_cc_test(NAME services_test
 # The hardware path through ALSA file-backed PCMs and real DDS (spawns shoal-audio).
 shoal_cc_test(NAME audio_path_test
   SRCS test/audio_path_test.cc
-  DEPS shoal::acoustics shoal::transport
+  DEPS shoal::acoustics shoal::transport shoal::memory
   LABELS integration
   DEFINES SHOAL_BINARY_DIR="${PROJECT_BINARY_DIR}")
-add_dependencies(audio_path_test shoal-audio)
+add_dependencies(audio_path_test shoal-audio shoal-robot shoal-console)

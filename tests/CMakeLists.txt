@@ -16,6 +16,7 @@ add_test(NAME integration_lockstep_robots_on_cyclonedds_world_on_fastdds
 add_test(NAME integration_realtime_hold COMMAND ${IT}/realtime_hold_test.sh ${PROJECT_BINARY_DIR})
 add_test(NAME integration_robot_restart COMMAND ${IT}/robot_restart_test.sh ${PROJECT_BINARY_DIR})
 add_test(NAME integration_faults COMMAND ${IT}/faults_test.sh ${PROJECT_BINARY_DIR})
+add_test(NAME integration_acoustic_lockstep COMMAND ${IT}/acoustic_lockstep_test.sh ${PROJECT_BINARY_DIR})
 add_test(NAME integration_console_keyboard COMMAND ${IT}/console_keyboard_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(integration_console_keyboard PROPERTIES SKIP_RETURN_CODE 77 LABELS "integration" TIMEOUT 120)
 add_test(NAME integration_several_hosts_netns COMMAND ${IT}/netns_test.sh ${PROJECT_BINARY_DIR})
@@ -24,6 +25,6 @@ set_tests_properties(integration_several_hosts_netns PROPERTIES SKIP_RETURN_CODE
   TIMEOUT 300 RUN_SERIAL TRUE)
 set_tests_properties(integration_lockstep_fastdds integration_lockstep_cyclonedds
   integration_lockstep_robots_on_cyclonedds_world_on_fastdds integration_realtime_hold
-  integration_robot_restart integration_faults PROPERTIES LABELS "integration" TIMEOUT 300)
+  integration_robot_restart integration_faults integration_acoustic_lockstep PROPERTIES LABELS "integration" TIMEOUT 300)
 # Real-time runs measure the machine as much as the code: give them the machine.
 set_tests_properties(integration_realtime_hold integration_robot_restart PROPERTIES RUN_SERIAL TRUE)

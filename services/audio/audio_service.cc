@@ -1,6 +1,7 @@
 #include "services/audio/audio_service.h"
 
 #include <chrono>
+#include <cstdio>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -51,9 +52,14 @@ AudioReport RunAudio(const AudioOptions& o, transport::Participant& dds) {
   const auto target = static_cast<uint64_t>(o.seconds * capture.rate());
   const auto t0 = std::chrono::steady_clock::now();
   auto last_data = t0;
+  auto hz = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%g", v);
+    return std::string(b);
+  };
   if (!o.quiet)
     service::Log(who, "listening on '" + o.capture + "' at " + std::to_string(capture.rate()) + " Hz for " +
-                          std::to_string(o.leader_band.lo) + "-" + std::to_string(o.leader_band.hi) + " Hz" +
+                          hz(o.leader_band.lo) + "-" + hz(o.leader_band.hi) + " Hz" +
                           (playback ? ", chirping on '" + o.playback + "'" : ""));
   while (!service::StopRequested() && (target == 0 || report.frames < target)) {
     size_t n = capture.Read(in);

@@ -1,11 +1,13 @@
 // The hardware path without sound hardware (FACTS: ALSA file-backed PCMs):
 // a follower's stereo audio is rendered to a raw file, shoal-audio captures
-// it through a file-backed PCM and publishes readings over real DDS, and this
-// test — a separate participant, as a robot would be — receives them and
-// checks each against the listener run in-process on the same samples. The
+// it through a file-backed PCM and publishes readings over real DDS; this
+// test (a separate participant) and an unchanged shoal-robot process receive
+// them, and each is checked against the listener run in-process on the same
+// samples — the robot's by the recent memory it saves on exit. The
 // chirp it plays goes to a file-backed playback PCM and must be the chirp,
 // byte for byte. Only the device names differ from a robot with a sound card.
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -22,6 +24,7 @@
 #include "common/acoustics/listener.h"
 #include "common/acoustics/render.h"
 #include "common/base/rng.h"
+#include "common/memory/memory_file.h"
 #include "common/transport/topics.h"
 #include "common/transport/transport.h"
 
@@ -112,6 +115,16 @@ TEST_F(AudioPath, ReadingsOverDdsAreTheListenersAndTheChirpIsPlayedExactly) {
   const int domain = 150 + getpid() % 60;
   auto dds = transport::Participant::Create({transport::Backend::kFastDds, domain, "audio-test"});
   auto reader = dds->CreateReader(transport::topics::kSensor);
+  // A robot process, unchanged, assigned by the console; it records what it hears.
+  const std::string bin = SHOAL_BINARY_DIR;
+  std::ofstream((dir_ / "scenario.txtpb").string()) << "formation {\n  robots: 8\n}\n";
+  Spawned console = Spawn({bin + "/shoal-console", "--autopilot", "--scenario", (dir_ / "scenario.txtpb").string(), "--quiet",
+                           "--dds", "fastdds", "--domain", std::to_string(domain)},
+                          alsa_path_, (dir_ / "console.log").string());
+  Spawned robot = Spawn({bin + "/shoal-robot", "--id", "7", "--controller", "classic", "--world-timeout", "10",
+                         "--save-memory", (dir_ / "robot.pb").string(), "--dds", "fastdds", "--domain", std::to_string(domain)},
+                        alsa_path_, (dir_ / "robot.log").string());
+  std::this_thread::sleep_for(std::chrono::seconds(1));
   Spawned audio = Spawn({std::string(SHOAL_BINARY_DIR) + "/shoal-audio", "--id", "7", "--capture", "shoal_in", "--playback",
                          "shoal_out", "--leader-band", "300-500", "--band", "1200-1400", "--seconds", "6", "--pace",
                          "--dds", "fastdds", "--domain", std::to_string(domain)},
@@ -140,6 +153,20 @@ TEST_F(AudioPath, ReadingsOverDdsAreTheListenersAndTheChirpIsPlayedExactly) {
     EXPECT_EQ(s.right, expected[s.tick].second) << s.tick;
     EXPECT_DOUBLE_EQ(s.intensity, 0.5 * (s.left + s.right));
   }
+  kill(robot.pid, SIGINT);
+  kill(console.pid, SIGINT);
+  ASSERT_EQ(robot.Wait(), 0) << Slurp((dir_ / "robot.log").string());
+  console.Wait();
+  // The robot acted on the same readings: its memory holds them, tick by tick.
+  const memory::MemoryFile mem = memory::LoadMemory((dir_ / "robot.pb").string());
+  ASSERT_GE(mem.pairs.size(), expected.size() - 6) << Slurp((dir_ / "robot.log").string());
+  for (const auto& q : mem.pairs) {
+    ASSERT_TRUE(expected.count(q.tick)) << q.tick;
+    EXPECT_EQ(q.left, expected[q.tick].first) << q.tick;
+    EXPECT_EQ(q.right, expected[q.tick].second) << q.tick;
+    EXPECT_EQ(q.action, -1) << "the leader is to the left: classic logic turns left";
+  }
+  std::printf("robot 7 recorded %zu pairs; ", mem.pairs.size());
   std::printf("%zu readings received over DDS of %zu valid in-process; shoal-audio said: %s", got.size(), expected.size(),
               Slurp((dir_ / "audio.log").string()).c_str());
   // The robot's own chirp, 1200-1400 Hz, byte for byte.

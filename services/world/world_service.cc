@@ -56,6 +56,8 @@ class WorldRunner {
         actions_(static_cast<size_t>(n_)),
         observer_(o.params, formation::Assignment::For(o.params.kind, n_)) {
     steps_ = static_cast<uint64_t>(std::llround(o.params.duration / o.params.sim.dt));
+    // The acoustic rendering mode listens to every band, so the console may reassign leaders.
+    if (o.params.ears) ears_ = o.params.ears(formation::Assignment::For(o.params.kind, n_).leader_of);
   }
 
   int Run() {
@@ -197,10 +199,12 @@ class WorldRunner {
   // ---- one tick ---------------------------------------------------------------
   void PrepareTick(uint64_t k) {
     const bool noisy = o_.params.sim.sensor_noise > 0;
+    if (ears_) ears_->Listen(world_);
+    auto hear = [&](int i, int j, Rng* rng) { return ears_ ? ears_->Hear(world_, i, j, rng) : world_.Hear(i, j, rng); };
     for (int i = 1; i < n_; ++i) {
       Follower& f = followers_[i];
       msg::SensorReading& r = readings_[i];
-      const sim::SensorReading s = world_.Hear(i, f.leader, noisy ? &ear_rng_ : nullptr);
+      const sim::SensorReading s = hear(i, f.leader, noisy ? &ear_rng_ : nullptr);
       r.robot_id = static_cast<uint32_t>(i);
       r.tick = k;
       r.left = s.left;
@@ -209,7 +213,7 @@ class WorldRunner {
       r.source = msg::SensorSource::kSim;
       r.neighbours.clear();
       for (int j : f.repel) {
-        const sim::SensorReading n = world_.Hear(i, j);
+        const sim::SensorReading n = hear(i, j, nullptr);
         r.neighbours.push_back({static_cast<uint32_t>(j), n.left, n.right});
       }
     }
@@ -385,6 +389,7 @@ class WorldRunner {
   const WorldOptions& o_;
   const int n_;
   sim::World world_;
+  std::unique_ptr<sim::SensorModel> ears_;  // null: the analytic ears
   Rng ear_rng_;
   std::shared_ptr<transport::Signal> signal_;
   transport::Writer<msg::SensorReading> sensor_w_;
