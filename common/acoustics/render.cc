@@ -80,8 +80,11 @@ void AcousticEars::RenderEar(const sim::World& world, int listener, sim::Vec2 ea
     const double vol = world.Volume(s);
     add(si, src, 1.0, vol);
     if (p_.wall) {
+      // An echo reaches an ear on the robots' side from a source on it; the
+      // wall itself is not an obstacle in the simulated world.
       const double side = sim::Dot(src - p_.wall->point, p_.wall->normal);
-      add(si, src - (2 * side) * p_.wall->normal, p_.wall->reflection, vol);
+      if (side > 0 && sim::Dot(ear - p_.wall->point, p_.wall->normal) > 0)
+        add(si, src - (2 * side) * p_.wall->normal, p_.wall->reflection, vol);
     }
   }
 }

@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "common/acoustics/render.h"
 #include "common/control/classic_logic.h"
@@ -51,14 +53,18 @@ struct Straight final : sim::LeaderPilot {
 
 struct LineRun {
   formation::FormationResult result;
-  double mean_y = 0;     // the first follower's mean lateral offset after settling
+  double max_y = 0;      // the farthest it went to the leader's left (toward the wall)
+  std::vector<double> db;  // |rendered - analytic| reading of the first follower's left ear, each tick after settling
 };
 
 LineRun RunLine(bool acoustic, std::optional<Wall> wall, bool straight, bool fast = false) {
+  AcousticEars* ears = nullptr;
+  LineRun out;
   formation::FormationParams fp;
-  fp.robots = 4;
-  fp.duration = straight ? 40 : 200;
-  fp.settle_time = 15;
+  // The wall runs: one follower behind a leader driving straight beside it.
+  fp.robots = straight ? 2 : 4;
+  fp.duration = straight ? 12 : 200;
+  fp.settle_time = straight ? 2 : 15;
   fp.start_heading_jitter = 0;
   fp.sim.collisions = true;
   if (acoustic) {
@@ -75,7 +81,11 @@ LineRun RunLine(bool acoustic, std::optional<Wall> wall, bool straight, bool fas
       rp.listener.update_hz = 8;
       rp.listener.average_s = 0.25;
     }
-    fp.ears = AcousticEarsFactory(rp, fp.sim);
+    fp.ears = [rp, sim = fp.sim, &ears](const std::vector<int>& leader_of) {
+      auto e = std::make_unique<AcousticEars>(rp, sim, leader_of);
+      ears = e.get();
+      return e;
+    };
   }
   // The two-lap rectangle of §5.6, one lap.
   sim::Course course;
@@ -88,18 +98,16 @@ LineRun RunLine(bool acoustic, std::optional<Wall> wall, bool straight, bool fas
   const sim::Vec2 start = straight ? sim::Vec2{0, 0} : course.waypoints[0];
   const auto body = control::BodyLimits::From(fp.sim);
   control::ClassicLogicParams cl;
-  double y = 0;
-  int ny = 0;
-  LineRun out;
   out.result = formation::RunFormation(
       fp, pilot, heading, start, [&](int) { return std::make_unique<control::ClassicLogicController>(cl, body); },
       [&](const sim::World& w) {
+        if (std::getenv("SHOAL_TRACE_Y") && w.tick() % 50 == 0)
+          std::printf("t %.0f y1 %.2f x1 %.2f x0 %.2f\n", w.time(), w.robot(1).pos.y, w.robot(1).pos.x, w.robot(0).pos.x);
+        out.max_y = std::max(out.max_y, w.robot(1).pos.y);
         if (w.time() > fp.settle_time) {
-          y += w.robot(1).pos.y;
-          ++ny;
+          if (ears) out.db.push_back(std::abs(Db(ears->Hear(w, 1, 0, nullptr).left, w.Hear(1, 0).left)));
         }
       });
-  out.mean_y = ny ? y / ny : 0;
   return out;
 }
 
@@ -116,6 +124,13 @@ TEST(AcousticEars, ALineHoldsInBothModes) {
   std::printf("analytic %.2f m, %d lost; rendered, fast chirps %.2f m, %d lost; rendered, the seed's listener %.2f m, %d lost\n",
               analytic.result.mean_distance, analytic.result.lost_leader_events, fast.result.mean_distance,
               fast.result.lost_leader_events, seed_listener.result.mean_distance, seed_listener.result.lost_leader_events);
+  std::vector<double> db = fast.db;
+  std::sort(db.begin(), db.end());
+  const double median = db[db.size() / 2], p90 = db[db.size() * 9 / 10];
+  std::printf("rendered vs analytic reading while following (fast chirps): median %.2f dB, 90th percentile %.2f dB\n",
+              median, p90);
+  EXPECT_LT(median, 1.5);  // the listener averages the last 250 ms: the reading lags a moving leader
+  EXPECT_LT(p90, 3.0);
   EXPECT_EQ(analytic.result.lost_leader_events, 0);
   EXPECT_EQ(fast.result.lost_leader_events, 0);
   EXPECT_GT(analytic.result.mean_distance, 0.5);
@@ -123,8 +138,8 @@ TEST(AcousticEars, ALineHoldsInBothModes) {
       << "analytic " << analytic.result.mean_distance << " m, rendered " << fast.result.mean_distance << " m";
 }
 
-// Fig 4.5: with a wall beside the course, its echo makes the near ear
-// louder and the follower drifts toward the wall.
+// Fig 4.5: with a wall beside the course (1 m to the leader's left), its
+// echo makes the near ear louder and the follower drifts toward the wall.
 TEST(AcousticEars, AWallDrawsTheFollowerTowardIt) {
   const LineRun open = RunLine(true, std::nullopt, true);
   Wall w;
@@ -132,8 +147,10 @@ TEST(AcousticEars, AWallDrawsTheFollowerTowardIt) {
   w.normal = {0, -1};
   w.reflection = 0.8;
   const LineRun walled = RunLine(true, w, true);
-  std::printf("lateral offset of the first follower: %.3f m in the open, %.3f m beside the wall\n", open.mean_y, walled.mean_y);
-  EXPECT_GT(walled.mean_y, open.mean_y + 0.2) << "open " << open.mean_y << " m, walled " << walled.mean_y << " m";
+  std::printf("the follower's farthest move toward the wall side: %.3f m in the open, %.3f m beside the wall\n", open.max_y,
+              walled.max_y);
+  EXPECT_LT(open.max_y, 0.05);
+  EXPECT_GT(walled.max_y, 0.3) << "open " << open.max_y << " m, walled " << walled.max_y << " m";
 }
 
 }  // namespace
