@@ -17,6 +17,10 @@ printf 'train {\n  ga {\n    elite_fraction: 1.2\n  }\n}\n' >"$T/elite.txtpb"
 expect_error "elite fraction outside (0, 1)" "elite.txtpb:3:.*elite_fraction" -- "$SHOAL" train-sim --config "$T/elite.txtpb" -o "$T/o4" --no-plot
 printf 'formation {\n  sim { sensor_offset_m: 9 }\n}\n' >"$T/offset.txtpb"
 expect_error "sensor offset outside 0.25-5 m" "offset.txtpb:2:.*sensor_offset_m.*0.25..5" -- "$SHOAL" formation --config "$T/offset.txtpb" --controller classic -o "$T/o5" --no-plot
+expect_error "band plan too full" "5 robots do not fit in 300-4000 Hz.*: 4 fit" -- "$SHOAL" bands --robots 5
+expect_error "band on a 2nd harmonic" "band 1 \\(700-900 Hz\\) is on the 2nd harmonic of band 0 \\(600-1000 Hz\\)" -- "$SHOAL" bands --check 300-500 700-900
+"$SHOAL" bands --json | /usr/bin/python3 -c 'import json,sys; b=[(x["lo_hz"],x["hi_hz"]) for x in json.load(sys.stdin)]; assert b==[(300,500),(1200,1400),(1600,1800),(2000,2200)], b' \
+  && { echo "ok   shoal bands: Table 4.3"; passes=$((passes+1)); } || { echo "FAIL shoal bands table 4.3"; fails=$((fails+1)); }
 printf 'formation {\n  robots: 5\n  acoustics { chirp_s: 0.1 }\n}\n' >"$T/bands.txtpb"
 expect_error "more robots than bands" "bands.txtpb: 5 robots do not fit in 300-4000 Hz.*: 4 fit" -- "$SHOAL" formation --config "$T/bands.txtpb" --controller classic -o "$T/o5b" --no-plot
 printf 'formation {\n  robots: 3\n  acoustics { sample_rate_hz: 2400 }\n}\n' >"$T/nyq.txtpb"

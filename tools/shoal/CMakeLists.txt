@@ -1,4 +1,4 @@
-add_executable(shoal main.cc train_sim.cc formation_cmd.cc bench_cmd.cc report.cc launch.cc launch_cmd.cc bench_dds.cc evaluate_cmd.cc learn_cmd.cc study_cmd.cc bench_listener.cc)
+add_executable(shoal main.cc train_sim.cc formation_cmd.cc bench_cmd.cc report.cc launch.cc launch_cmd.cc bench_dds.cc evaluate_cmd.cc learn_cmd.cc study_cmd.cc bench_listener.cc bands_cmd.cc)
 target_compile_options(shoal PRIVATE ${SHOAL_WARNINGS})
 target_link_libraries(shoal PRIVATE shoal::config shoal::train shoal::formation shoal::nn shoal::evaluate shoal::memory shoal::learn shoal::acoustics
   CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -30,6 +30,7 @@ void AddMemory(CLI::App& app, RunFn* run);
 void AddLearn(CLI::App& app, RunFn* run);
 void AddQLearn(CLI::App& app, RunFn* run);
 void AddStudy(CLI::App& app, RunFn* run);
+void AddBands(CLI::App& app, RunFn* run);
 // A controller by name, including qtable:FILE (a Q-learning policy).
 control::ControllerSpec ParseAnyController(const std::string& text);
 

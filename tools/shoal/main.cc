@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   shoal::cli::AddLearn(app, &run);
   shoal::cli::AddQLearn(app, &run);
   shoal::cli::AddStudy(app, &run);
+  shoal::cli::AddBands(app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
