@@ -25,6 +25,10 @@ grep -q "500 sensor/action pairs" "$T/out" || { echo "FAIL inspect: pair count";
   && { echo "ok   csv export: 500 rows, same as explore --csv"; passes=$((passes+1)); } \
   || { echo "FAIL csv export"; fails=$((fails+1)); }
 check "memory mirror" "$SHOAL" memory mirror "$M" -o "$T/mirrored.pb"
+check "memory merge" "$SHOAL" memory merge "$M" "$M" -o "$T/merged.pb"
+grep -q "1000 sensor/action pairs" "$T/out" || { echo "FAIL merge: pair count"; cat "$T/out"; fails=$((fails+1)); }
+"$SHOAL" memory csv "$T/merged.pb" | /usr/bin/python3 -c 'import csv,sys; t=[int(r["tick"]) for r in csv.DictReader(sys.stdin)]; gaps=[b-a for a,b in zip(t,t[1:]) if b-a!=1]; assert gaps==[2], gaps' \
+  && { echo "ok   merged memory: one tick gap where they join"; passes=$((passes+1)); } || { echo "FAIL merge gap"; fails=$((fails+1)); }
 /usr/bin/python3 - "$T/m.csv" "$T/mirrored.pb" "$SHOAL" <<'PY' && { echo "ok   mirrored memory: left and right counts swapped in"; passes=$((passes+1)); } || { echo "FAIL mirrored counts"; fails=$((fails+1)); }
 import csv, subprocess, sys
 rows = list(csv.DictReader(open(sys.argv[1])))

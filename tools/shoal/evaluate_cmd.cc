@@ -2,7 +2,7 @@
 //   by side over many seeds (figs 5.12-5.20), or the front/back ambiguity
 //   test (--ambiguity).
 // shoal explore: record a recent memory with an explorer (§5.2, figs 5.1-5.3).
-// shoal memory inspect|mirror|drop|csv: look at, extend, cut and export memory files.
+// shoal memory inspect|mirror|drop|merge|csv: look at, extend, cut, join and export memory files.
 //
 // Nothing is written until every run has succeeded, so a bad controller or
 // scenario leaves earlier reports and memories as they were.
@@ -485,10 +485,11 @@ void AddExplore(CLI::App& app, RunFn* run) {
 }
 
 void AddMemory(CLI::App& app, RunFn* run) {
-  auto* cmd = app.add_subcommand("memory", "Recent-memory files: inspect, mirror, drop, csv");
+  auto* cmd = app.add_subcommand("memory", "Recent-memory files: inspect, mirror, drop, merge, csv");
   cmd->require_subcommand(1);
   struct Opts {
     std::string in, out, plot, action;
+    std::vector<std::string> ins;
   };
   auto o = std::make_shared<Opts>();
   auto* inspect = cmd->add_subcommand("inspect", "Print a memory's header and statistics; plot its path (figs 5.2, 5.3, 5.8)");
@@ -531,6 +532,35 @@ void AddMemory(CLI::App& app, RunFn* run) {
       m.pairs = memory::WithoutAction(m.pairs, a);
       if (m.pairs.empty()) throw std::runtime_error(o->in + ": every pair is " + o->action + "; nothing would be left");
       m.header.recorder += " - " + o->action;
+      memory::SaveMemory(o->out, m);
+      PrintStats(m, o->out);
+      return 0;
+    };
+  });
+  auto* merge = cmd->add_subcommand("merge", "Join memories into one (later ones after a tick gap, so no learner joins across)");
+  merge->add_option("files", o->ins, "Memory files, in order")->required()->expected(2, -1);
+  merge->add_option("-o,--out", o->out, "Output memory file")->required();
+  merge->callback([o, run] {
+    *run = [o] {
+      memory::MemoryFile m = memory::LoadMemory(o->ins[0]);
+      for (size_t i = 1; i < o->ins.size(); ++i) {
+        const memory::MemoryFile next = memory::LoadMemory(o->ins[i]);
+        if (next.header.dt != m.header.dt)
+          throw std::runtime_error(o->ins[i] + ": dt " + std::to_string(next.header.dt) + " s differs from " +
+                                   o->ins[0] + "'s " + std::to_string(m.header.dt) + " s");
+        const uint64_t tick0 = m.pairs.empty() ? 0 : m.pairs.back().tick + 2;
+        const double time0 = m.pairs.empty() ? 0 : m.pairs.back().time + 2 * m.header.dt;
+        const uint64_t first = next.pairs.empty() ? 0 : next.pairs.front().tick;
+        const double first_t = next.pairs.empty() ? 0 : next.pairs.front().time;
+        for (auto p : next.pairs) {
+          p.tick = p.tick - first + tick0;
+          p.time = p.time - first_t + time0;
+          m.pairs.push_back(p);
+        }
+        m.header.controller += " + " + next.header.controller;
+        m.header.scenario += " + " + next.header.scenario;
+      }
+      m.header.recorder += " (merged)";
       memory::SaveMemory(o->out, m);
       PrintStats(m, o->out);
       return 0;
