@@ -12,7 +12,7 @@ shoal_cc_library(NAME robot_service
   DEPS shoal::service_common shoal::control shoal::formation shoal::memory)
 shoal_cc_library(NAME console_service
   SRCS console/console_service.cc
-  DEPS shoal::service_common shoal::formation shoal::config)
+  DEPS shoal::service_common shoal::formation shoal::config shoal::acoustics)
 
 shoal_cc_library(NAME audio_service
   SRCS audio/audio_service.cc audio/alsa_pcm.cc

@@ -27,16 +27,24 @@ struct Listener::Fft {
     std::lock_guard<std::mutex> lock(PlannerMutex());
     in = fftwf_alloc_real(static_cast<size_t>(n));
     out = fftwf_alloc_complex(static_cast<size_t>(n / 2 + 1));
-    if (!in || !out) throw std::bad_alloc();
     // ESTIMATE: no timing runs, so the plan (and so the result) does not depend on the machine's load.
-    plan = fftwf_plan_dft_r2c_1d(n, in, out, FFTW_ESTIMATE);
-    if (!plan) throw std::runtime_error("FFTW could not plan a " + std::to_string(n) + "-point transform");
+    if (in && out) plan = fftwf_plan_dft_r2c_1d(n, in, out, FFTW_ESTIMATE);
+    if (!plan) {
+      Release();  // the destructor does not run for a constructor that throws
+      throw std::runtime_error("FFTW could not allocate or plan a " + std::to_string(n) + "-point transform");
+    }
   }
   ~Fft() {
     std::lock_guard<std::mutex> lock(PlannerMutex());
+    Release();
+  }
+  void Release() {
     if (plan) fftwf_destroy_plan(plan);
     fftwf_free(in);
     fftwf_free(out);
+    plan = nullptr;
+    in = nullptr;
+    out = nullptr;
   }
 };
 
@@ -65,8 +73,12 @@ Listener::Listener(const ListenerParams& p, std::vector<Band> bands) : p_(p), ba
   while (fft_size_ < frame_) fft_size_ *= 2;
   average_ = std::max(1, static_cast<int>(std::lround(p.average_s * p.update_hz)));
   const double bin_hz = p.sample_rate / fft_size_;
-  for (const Band& b : bands_)
+  for (const Band& b : bands_) {
     bins_.push_back({static_cast<int>(std::ceil(b.lo / bin_hz)), static_cast<int>(std::floor(b.hi / bin_hz))});
+    if (bins_.back()[1] < bins_.back()[0])
+      throw std::invalid_argument("band " + std::to_string(b.lo) + "-" + std::to_string(b.hi) + " Hz holds no bin of " +
+                                  std::to_string(bin_hz) + " Hz: widen it");
+  }
   for (auto& r : ring_) r.assign(static_cast<size_t>(frame_), 0.0f);
   window_.resize(static_cast<size_t>(frame_));
   for (int n = 0; n < frame_; ++n) window_[static_cast<size_t>(n)] = static_cast<float>(std::sin(M_PI * (n + 0.5) / frame_));

@@ -39,15 +39,17 @@ struct BandReading {
 struct ListenerUpdate {
   uint64_t index = 0;       // 0, 1, 2, ... since the start
   int64_t end_sample = 0;   // the frame ends just before this sample
-  // false while the first second is still coming in, and while a non-finite
-  // sample is inside the averaged frames: such a reading is not passed on.
+  // false until the oldest averaged frame is all audio (a frame plus
+  // average - 1 hops: 1.25 s by default), and while a non-finite sample is
+  // inside the averaged frames: such a reading is not passed on.
   bool valid = true;
   std::span<const BandReading> bands;  // one per band, in the listener's order
 };
 
 class Listener {
  public:
-  // Throws std::invalid_argument for a band outside (0, Nyquist) or no bands.
+  // Throws std::invalid_argument for a band outside (0, Nyquist), one that
+  // holds no FFT bin, or no bands.
   Listener(const ListenerParams& p, std::vector<Band> bands);
   ~Listener();
   Listener(const Listener&) = delete;

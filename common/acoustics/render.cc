@@ -52,7 +52,7 @@ AcousticEars::AcousticEars(const RenderParams& p, const sim::SimParams& sim, con
   c0.sample_rate = p.sample_rate;
   c0.f_start = plan_[0].lo;
   c0.f_end = plan_[0].hi;
-  reference_ = ReferencePower(c0, sim.near_field);
+  reference_ = ReferencePower(c0, sim.near_field, p.spreading);
   ListenerParams lp = p.listener;
   lp.sample_rate = p.sample_rate;
   listeners_.resize(static_cast<size_t>(n));
@@ -89,28 +89,47 @@ void AcousticEars::RenderEar(const sim::World& world, int listener, sim::Vec2 ea
   }
 }
 
-void AcousticEars::Listen(const sim::World& world) {
-  const auto end = static_cast<int64_t>(std::floor(static_cast<double>(ticks_ + 1) * sim_.dt * p_.sample_rate));
-  const auto n = static_cast<size_t>(end - sample_);
-  left_.resize(n);
-  right_.resize(n);
-  for (int i = 0; i < world.size(); ++i) {
-    auto& l = listeners_[static_cast<size_t>(i)];
-    if (!l) continue;
-    RenderEar(world, i, world.LeftEar(i), left_);
-    RenderEar(world, i, world.RightEar(i), right_);
-    l->Push(left_, right_, [&](const ListenerUpdate& u) {
-      if (!u.valid) {
-        held_ += ready_[static_cast<size_t>(i)];
-        return;
-      }
-      ready_[static_cast<size_t>(i)] = 1;
-      for (size_t s = 0; s < u.bands.size(); ++s)
-        latest_[static_cast<size_t>(i)][s] = {sim_.left_gain * u.bands[s].left / reference_,
-                                              sim_.right_gain * u.bands[s].right / reference_};
-    });
+void AcousticEars::RenderUntil(const sim::World& world, int64_t end) {
+  while (sample_ < end) {
+    // In blocks of at most a tenth of a second, so the buffers stay small.
+    const auto n = static_cast<size_t>(std::min<int64_t>(end - sample_, static_cast<int64_t>(p_.sample_rate / 10)));
+    left_.resize(n);
+    right_.resize(n);
+    for (int i = 0; i < world.size(); ++i) {
+      auto& l = listeners_[static_cast<size_t>(i)];
+      if (!l) continue;
+      RenderEar(world, i, world.LeftEar(i), left_);
+      RenderEar(world, i, world.RightEar(i), right_);
+      l->Push(left_, right_, [&](const ListenerUpdate& u) {
+        if (!u.valid) {
+          held_ += ready_[static_cast<size_t>(i)];
+          return;
+        }
+        ready_[static_cast<size_t>(i)] = 1;
+        for (size_t s = 0; s < u.bands.size(); ++s)
+          latest_[static_cast<size_t>(i)][s] = {sim_.left_gain * u.bands[s].left / reference_,
+                                                sim_.right_gain * u.bands[s].right / reference_};
+      });
+    }
+    sample_ += static_cast<int64_t>(n);
   }
-  sample_ = end;
+}
+
+void AcousticEars::Listen(const sim::World& world) {
+  if (ticks_ == 0) {
+    // The robots stood where they start for as long as the listener needs
+    // to fill its average, so that the first tick already has a reading:
+    // no zeros passed on as if heard.
+    const Listener* any = nullptr;
+    for (const auto& l : listeners_)
+      if (l) any = l.get();
+    if (any) {
+      const int64_t average = std::max<int64_t>(1, std::llround(p_.listener.average_s * p_.listener.update_hz));
+      sample_ = -(any->frame() + (average - 1) * any->hop());
+      RenderUntil(world, 0);
+    }
+  }
+  RenderUntil(world, static_cast<int64_t>(std::floor(static_cast<double>(ticks_ + 1) * sim_.dt * p_.sample_rate)));
   ++ticks_;
 }
 
@@ -122,13 +141,14 @@ sim::SensorReading AcousticEars::Hear(const sim::World&, int listener, int sourc
   return latest_[static_cast<size_t>(listener)][static_cast<size_t>(source)];
 }
 
-double ReferencePower(const ChirpParams& c, double near_field) {
-  // The mean power of one period at amplitude gain 1, per Hz of band; at 1 m
-  // the gain is near_field / 1.
+double ReferencePower(const ChirpParams& c, double near_field, Spreading spreading) {
+  // The mean power of one period at amplitude gain 1, per Hz of band, times
+  // the power gain at 1 m (near_field^2 for spherical spreading).
   const std::vector<float> period = ChirpPeriod(c);
   double e = 0;
   for (float x : period) e += static_cast<double>(x) * x;
-  return e / static_cast<double>(period.size()) / (c.f_end - c.f_start) * near_field * near_field;
+  const double g = AmplitudeGain(spreading, 1.0, near_field);
+  return e / static_cast<double>(period.size()) / (c.f_end - c.f_start) * g * g;
 }
 
 sim::SensorModelFactory AcousticEarsFactory(const RenderParams& p, const sim::SimParams& sim) {

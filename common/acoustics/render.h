@@ -12,8 +12,13 @@
 // By default the listener updates 4 times a second over the last second (the
 // seed's listening program, matched to chirps 400 ms a second), so a
 // follower's readings lag by most of a second; shorter, more frequent chirps
-// with a matching average lag less. Until the first full average there is no
-// reading, and Hear returns zeros and counts them.
+// with a matching average lag less. Before the first tick the robots are
+// heard standing at their start for as long as the listener needs to fill
+// its average (1.25 s by default), so every tick has a reading.
+//
+// Readings are in the analytic model's units for spherical spreading (equal
+// at every distance); cylindrical spreading reads equal at 1 m and falls as
+// 1 / d beyond, not 1 / d^2 — that is the point of choosing it.
 #pragma once
 
 #include <memory>
@@ -57,13 +62,14 @@ class AcousticEars : public sim::SensorModel {
   sim::SensorReading Hear(const sim::World& world, int listener, int source, Rng* rng) override;
 
   const std::vector<Band>& plan() const { return plan_; }
-  uint64_t not_ready() const { return not_ready_; }  // Hear calls answered with zeros (no full second yet)
+  uint64_t not_ready() const { return not_ready_; }  // Hear calls answered with zeros (before the first Listen)
   uint64_t held() const { return held_; }            // readings held over an invalid update
   // The calibration: band power per Hz of a source of volume 1 at 1 m.
   double reference_power() const { return reference_; }
 
  private:
   void RenderEar(const sim::World& world, int listener, sim::Vec2 ear, std::span<float> out);
+  void RenderUntil(const sim::World& world, int64_t end_sample);
 
   RenderParams p_;
   sim::SimParams sim_;
@@ -84,7 +90,7 @@ class AcousticEars : public sim::SensorModel {
 // power per Hz that a chirp `c` of volume 1 has at 1 m when its amplitude
 // gain is 1 at `near_field` (spherical spreading). The audio service uses
 // the same constant, so that real microphones read in the world's units.
-double ReferencePower(const ChirpParams& c, double near_field);
+double ReferencePower(const ChirpParams& c, double near_field, Spreading spreading = Spreading::kSpherical);
 
 // A factory for formations (FormationParams::ears).
 sim::SensorModelFactory AcousticEarsFactory(const RenderParams& p, const sim::SimParams& sim);

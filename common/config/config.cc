@@ -326,7 +326,7 @@ formation::FormationParams ToFormationParams(const proto::FormationConfig& c, co
     r.chirp.period = a.chirp_period_s();
     r.chirp.ramp = a.ramp_s();
     r.chirp.amplitude = a.amplitude();
-    r.bands = {a.band_lo_hz(), a.band_hi_hz(), a.band_width_hz(), a.band_guard_hz(), a.avoid_harmonics()};
+    r.bands = ToBandPlan(c);
     r.harmonic_level = a.harmonic_level();
     r.noise = a.noise();
     r.speed_of_sound = a.speed_of_sound_mps();
@@ -335,8 +335,11 @@ formation::FormationParams ToFormationParams(const proto::FormationConfig& c, co
     r.listener.average_s = a.average_s();
     if (a.has_wall())
       r.wall = acoustics::Wall{{a.wall().x_m(), a.wall().y_m()}, {a.wall().nx(), a.wall().ny()}, a.wall().reflection()};
-    r.seed = a.seed();
+    r.seed = a.has_seed() ? a.seed() : c.seed();  // the microphones' noise follows the formation's seed
     const Source asrc = src.Nested(c, "acoustics");
+    if (p.sim.sensor_noise > 0)
+      src.Nested(c, "sim").Fail(c.sim(), "sensor_noise",
+                                "sensor_noise is the analytic ears' noise; with acoustics { } set acoustics.noise instead");
     asrc.Checked(a, [&] {
       // Built once here so that every band (and its harmonic) is checked against
       // the sample rate before anything runs.
@@ -402,6 +405,12 @@ void ApplyOverrides(const std::string& overrides, LoadedScenario* s) {
     (void)ToFormationParams(f, src.Nested(o, "formation"));
   }
   s->msg.MergeFrom(o);
+}
+
+acoustics::BandPlanParams ToBandPlan(const proto::FormationConfig& c) {
+  if (!c.has_acoustics()) return {};
+  const proto::AcousticsConfig& a = c.acoustics();
+  return {a.band_lo_hz(), a.band_hi_hz(), a.band_width_hz(), a.band_guard_hz(), a.avoid_harmonics()};
 }
 
 LeaderPlan ToLeaderPlan(const proto::FormationConfig& cfg, const Source& src) {

@@ -18,6 +18,7 @@
 #include "common/evaluate/ambiguity.h"
 #include "common/evaluate/evaluate.h"
 #include "common/evaluate/explore.h"
+#include "common/acoustics/band_plan.h"
 #include "common/formation/formation.h"
 #include "common/sim/autopilot.h"
 #include "common/train/sim_task.h"
@@ -108,5 +109,9 @@ struct LeaderPlan {
   std::unique_ptr<sim::LeaderPilot> MakePilot() const;
 };
 LeaderPlan ToLeaderPlan(const proto::FormationConfig& c, const Source& src);
+
+// The formation's band plan rules: the acoustics section's, else the seed's
+// (Table 4.3). The console publishes each robot's band from it.
+acoustics::BandPlanParams ToBandPlan(const proto::FormationConfig& c);
 
 }  // namespace shoal::config

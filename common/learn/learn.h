@@ -45,7 +45,7 @@ struct TrainingSet {
 enum class Fitness {
   kFraction,        // share of all examples answered right (§5.3)
   kPercentPerClass, // mean over actions of the share right for that action (§5.5.1)
-  kReward           // rewarded examples: the reward earned over the most that could be (§6.2)
+  kReward           // rewarded examples: reward earned, 0 = the worst choice everywhere, 1 = the best (§6.2)
 };
 
 struct GrowParams {

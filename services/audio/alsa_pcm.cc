@@ -12,7 +12,10 @@ void AlsaPcm::Fail(const std::string& what, int err) const {
 
 AlsaPcm::AlsaPcm(const std::string& device, Direction dir, unsigned rate, unsigned channels, unsigned period_frames)
     : device_(device), kind_(dir == Direction::kCapture ? "capture" : "playback") {
-  int err = snd_pcm_open(&pcm_, device.c_str(), dir == Direction::kCapture ? SND_PCM_STREAM_CAPTURE : SND_PCM_STREAM_PLAYBACK, 0);
+  // Capture does not block: Read waits at most 100 ms, so that a device that
+  // delivers nothing is noticed (the caller's stall timeout) and a stop request is heard.
+  int err = snd_pcm_open(&pcm_, device.c_str(), dir == Direction::kCapture ? SND_PCM_STREAM_CAPTURE : SND_PCM_STREAM_PLAYBACK,
+                         dir == Direction::kCapture ? SND_PCM_NONBLOCK : 0);
   if (err < 0) {
     pcm_ = nullptr;
     Fail(err == -EBUSY ? "busy (another program has it open)" : "cannot open", err);
@@ -51,9 +54,11 @@ AlsaPcm::~AlsaPcm() {
 
 size_t AlsaPcm::Read(std::span<int16_t> out) {
   const auto frames = static_cast<snd_pcm_uframes_t>(std::min<size_t>(out.size() / channels_, period_));
-  const snd_pcm_sframes_t n = snd_pcm_readi(pcm_, out.data(), frames);
+  const int ready = snd_pcm_wait(pcm_, 100);
+  if (ready == 0 || ready == -EINTR) return 0;  // nothing yet, or a signal (a stop request): not an xrun
+  const snd_pcm_sframes_t n = ready < 0 ? ready : snd_pcm_readi(pcm_, out.data(), frames);
   if (n >= 0) return static_cast<size_t>(n);
-  if (n == -EAGAIN) return 0;
+  if (n == -EAGAIN || n == -EINTR) return 0;
   ++xruns_;  // -EPIPE overrun, -ESTRPIPE suspend: recover and go on
   const int err = snd_pcm_recover(pcm_, static_cast<int>(n), 1);
   if (err < 0) Fail("read failed and could not recover", err);
@@ -69,7 +74,7 @@ void AlsaPcm::Write(std::span<const int16_t> in) {
       done += static_cast<size_t>(n);
       continue;
     }
-    if (n == -EAGAIN) continue;
+    if (n == -EAGAIN || n == -EINTR) continue;
     ++xruns_;
     const int err = snd_pcm_recover(pcm_, static_cast<int>(n), 1);
     if (err < 0) Fail("write failed and could not recover", err);

@@ -23,7 +23,8 @@ class AlsaPcm {
   AlsaPcm& operator=(const AlsaPcm&) = delete;
 
   // Reads up to out.size() / channels frames (one period at most, as the
-  // file plugin needs); returns frames read, 0 after a recovered xrun.
+  // file plugin needs), waiting at most 100 ms; returns frames read, 0 when
+  // none came, on a signal, or after a recovered xrun.
   size_t Read(std::span<int16_t> out);
   // Writes all of `in` (frames x channels); recovers xruns on the way.
   void Write(std::span<const int16_t> in);

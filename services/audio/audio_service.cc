@@ -1,6 +1,7 @@
 #include "services/audio/audio_service.h"
 
 #include <chrono>
+#include <map>
 #include <cstdio>
 #include <stdexcept>
 #include <thread>
@@ -13,7 +14,47 @@
 
 namespace shoal::audio {
 
-AudioReport RunAudio(const AudioOptions& o, transport::Participant& dds) {
+namespace {
+
+// The bands the console published for this robot and its leader.
+void BandsFromAssignments(AudioOptions& o, transport::Participant& dds) {
+  auto signal = std::make_shared<transport::Signal>();
+  auto reader = dds.CreateReader(transport::topics::kFormation, signal);
+  std::map<uint32_t, msg::FormationAssignment> seen;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.assignment_timeout_s);
+  for (;;) {
+    reader.ForEach([&](const msg::FormationAssignment& a) { seen[a.robot_id] = a; });
+    const auto self = seen.find(o.robot_id);
+    if (self != seen.end()) {
+      const msg::FormationAssignment& a = self->second;
+      if (!(a.band_high_hz > a.band_low_hz))
+        throw std::runtime_error("the console published no band for robot " + std::to_string(o.robot_id) +
+                                 " (its band plan does not fit the formation): give --leader-band and --band");
+      const auto leader = a.leader_id >= 0 ? seen.find(static_cast<uint32_t>(a.leader_id)) : seen.end();
+      if (a.leader_id < 0) throw std::runtime_error("robot " + std::to_string(o.robot_id) + " follows nobody: nothing to listen for");
+      if (leader != seen.end()) {
+        if (!(leader->second.band_high_hz > leader->second.band_low_hz))
+          throw std::runtime_error("the console published no band for robot " + std::to_string(a.leader_id) +
+                                   ", the leader: give --leader-band");
+        if (o.own_band.hi <= 0) o.own_band = {a.band_low_hz, a.band_high_hz};
+        if (o.leader_band.hi <= 0) o.leader_band = {leader->second.band_low_hz, leader->second.band_high_hz};
+        return;
+      }
+    }
+    if (service::StopRequested()) throw std::runtime_error("stopped while waiting for the formation assignment");
+    if (std::chrono::steady_clock::now() > deadline)
+      throw std::runtime_error("no formation assignment with bands for robot " + std::to_string(o.robot_id) +
+                               " (and its leader) within " + std::to_string(o.assignment_timeout_s) +
+                               " s: is shoal-console running on this domain? Or give --leader-band and --band");
+    signal->WaitFor(std::chrono::milliseconds(100));
+  }
+}
+
+}  // namespace
+
+AudioReport RunAudio(const AudioOptions& options, transport::Participant& dds) {
+  AudioOptions o = options;
+  if (o.leader_band.hi <= 0 || o.own_band.hi <= 0) BandsFromAssignments(o, dds);
   const std::string who = "audio " + std::to_string(o.robot_id);
   acoustics::ListenerParams lp = o.listener;
   lp.sample_rate = o.sample_rate;

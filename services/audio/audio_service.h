@@ -26,8 +26,12 @@ struct AudioOptions {
   std::string capture = "default";  // ALSA device names
   std::string playback;             // empty: do not chirp
   double sample_rate = 11025;
-  acoustics::Band leader_band{300, 500};  // what this robot listens for
-  acoustics::Band own_band{1200, 1400};   // what it chirps
+  // What this robot listens for and what it chirps; {0, 0}: from the band
+  // plan the console publishes with the formation assignments (its own
+  // band, and its leader's), waiting up to assignment_timeout_s for them.
+  acoustics::Band leader_band{0, 0};
+  acoustics::Band own_band{0, 0};
+  double assignment_timeout_s = 10;
   acoustics::ChirpParams chirp;          // duration, period, ramp, amplitude
   acoustics::ListenerParams listener;
   double near_field = 0.1;   // m: the world's, for the calibration

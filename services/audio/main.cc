@@ -23,16 +23,20 @@ int main(int argc, char** argv) {
                "(tagged hardware); plays its chirp",
                "shoal-audio");
   audio::AudioOptions o;
-  std::string leader = "300-500", own = "1200-1400";
+  std::string leader, own;
   service::DdsOptions dds;
   app.add_option("--id", o.robot_id, "Robot id whose readings these are")->required();
   app.add_option("--capture", o.capture, "ALSA capture device (two channels: left, right ear), e.g. hw:1,0");
   app.add_option("--playback", o.playback, "ALSA playback device for this robot's chirp (default: none)");
   app.add_option("--rate", o.sample_rate, "Sample rate, Hz (default 11025; the device's nearest is used and logged)");
-  app.add_option("--leader-band", leader, "The leader's band, LO-HI Hz (from the band plan)");
-  app.add_option("--band", own, "This robot's own band, LO-HI Hz");
+  app.add_option("--leader-band", leader, "The leader's band, LO-HI Hz (default: from the console's band plan)");
+  app.add_option("--band", own, "This robot's own band, LO-HI Hz (default: from the console's band plan)");
+  app.add_option("--assignment-timeout", o.assignment_timeout_s, "Wait this long for the console's band plan, s (default 10)");
   app.add_option("--chirp-s", o.chirp.duration, "Chirp length, s (default 0.4)");
   app.add_option("--period-s", o.chirp.period, "Chirp period, s (default 1)");
+  app.add_option("--ramp-s", o.chirp.ramp, "Chirp fade in and out, s (default 0.02)");
+  app.add_option("--amplitude", o.chirp.amplitude, "Chirp amplitude, of full scale (default 0.5)");
+  app.add_option("--near-field", o.near_field, "The world's near_field_m, for the calibration (default 0.1)");
   app.add_option("--update-hz", o.listener.update_hz, "Listener updates per second (default 4)");
   app.add_option("--average-s", o.listener.average_s, "Listener running average, s (default 1)");
   app.add_option("--seconds", o.seconds, "Stop after this much audio (default: run until stopped)");
@@ -41,12 +45,8 @@ int main(int argc, char** argv) {
   app.add_flag("--quiet", o.quiet, "Log only errors");
   service::AddDdsOptions(app, &dds);
   return service::ServiceMain(app, argc, argv, [&] {
-    o.leader_band = ParseBand("--leader-band", leader);
-    o.own_band = ParseBand("--band", own);
-    o.chirp.sample_rate = o.sample_rate;
-    o.chirp.f_start = o.own_band.lo;
-    o.chirp.f_end = o.own_band.hi;
-    o.chirp.Validate();
+    if (!leader.empty()) o.leader_band = ParseBand("--leader-band", leader);
+    if (!own.empty()) o.own_band = ParseBand("--band", own);
     service::InstallStopHandlers();
     auto participant = service::MakeParticipant(dds, "shoal-audio");
     const audio::AudioReport r = audio::RunAudio(o, *participant);

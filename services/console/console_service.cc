@@ -111,10 +111,15 @@ class Console {
  private:
   void PublishAssignments() {
     const double level = formation::RepelLevel(o_.params);
-    for (int i = 1; i < n_; ++i) {
+    // Robot 0 too: it follows nobody, but an audio driver following it needs its band.
+    for (int i = 0; i < n_; ++i) {
       msg::FormationAssignment a;
       a.robot_id = static_cast<uint32_t>(i);
-      a.leader_id = assignment_.leader_of[i];
+      a.leader_id = i == 0 ? -1 : assignment_.leader_of[i];
+      if (static_cast<size_t>(i) < o_.bands.size()) {
+        a.band_low_hz = o_.bands[static_cast<size_t>(i)].lo;
+        a.band_high_hz = o_.bands[static_cast<size_t>(i)].hi;
+      }
       a.kind = o_.params.kind == formation::Kind::kTree ? msg::FormationKind::kTree : msg::FormationKind::kLine;
       for (int j : assignment_.repel[i]) a.repel_ids.push_back(static_cast<uint32_t>(j));
       a.repel_level = level;

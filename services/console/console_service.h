@@ -11,6 +11,7 @@
 #include <memory>
 #include <string>
 
+#include "common/acoustics/band_plan.h"
 #include "common/config/config.h"
 #include "common/formation/formation.h"
 #include "common/nn/network_file.h"
@@ -26,6 +27,9 @@ struct ConsoleOptions {
   double status_period_s = 5.0;   // headless: a status line this often
   bool exit_when_finished = false;
   bool quiet = false;
+  // One band per robot (robot 0 first), published with the assignments for
+  // the audio drivers; empty: the plan does not fit, bands published as 0.
+  std::vector<acoustics::Band> bands;
 };
 
 // Exit status 0 on SIGINT/SIGTERM (or when the world finished, if asked).

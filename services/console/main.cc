@@ -25,6 +25,11 @@ int main(int argc, char** argv) {
     console::ConsoleOptions o;
     o.params = config::ToFormationParams(s.msg.formation(), src);
     o.leader = config::ToLeaderPlan(s.msg.formation(), src);
+    try {
+      o.bands = acoustics::PlanBands(o.params.robots, config::ToBandPlan(s.msg.formation()));
+    } catch (const std::invalid_argument& e) {
+      if (!quiet) service::Log("console", std::string("no band plan published: ") + e.what());
+    }
     o.keyboard = !autopilot;
     if (o.keyboard && !isatty(STDIN_FILENO))
       throw std::invalid_argument("no terminal for the keyboard console: run it in a terminal or pass --autopilot");

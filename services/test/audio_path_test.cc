@@ -117,16 +117,18 @@ TEST_F(AudioPath, ReadingsOverDdsAreTheListenersAndTheChirpIsPlayedExactly) {
   auto reader = dds->CreateReader(transport::topics::kSensor);
   // A robot process, unchanged, assigned by the console; it records what it hears.
   const std::string bin = SHOAL_BINARY_DIR;
-  std::ofstream((dir_ / "scenario.txtpb").string()) << "formation {\n  robots: 8\n}\n";
+  // Four robots: the console publishes Table 4.3's bands, robot 1 chirps in
+  // 1200-1400 Hz and listens for robot 0's 300-500 Hz.
+  std::ofstream((dir_ / "scenario.txtpb").string()) << "formation {\n  robots: 4\n}\n";
   Spawned console = Spawn({bin + "/shoal-console", "--autopilot", "--scenario", (dir_ / "scenario.txtpb").string(), "--quiet",
                            "--dds", "fastdds", "--domain", std::to_string(domain)},
                           alsa_path_, (dir_ / "console.log").string());
-  Spawned robot = Spawn({bin + "/shoal-robot", "--id", "7", "--controller", "classic", "--world-timeout", "10",
+  Spawned robot = Spawn({bin + "/shoal-robot", "--id", "1", "--controller", "classic", "--world-timeout", "10",
                          "--save-memory", (dir_ / "robot.pb").string(), "--dds", "fastdds", "--domain", std::to_string(domain)},
                         alsa_path_, (dir_ / "robot.log").string());
   std::this_thread::sleep_for(std::chrono::seconds(1));
-  Spawned audio = Spawn({std::string(SHOAL_BINARY_DIR) + "/shoal-audio", "--id", "7", "--capture", "shoal_in", "--playback",
-                         "shoal_out", "--leader-band", "300-500", "--band", "1200-1400", "--seconds", "6", "--pace",
+  Spawned audio = Spawn({std::string(SHOAL_BINARY_DIR) + "/shoal-audio", "--id", "1", "--capture", "shoal_in", "--playback",
+                         "shoal_out", "--seconds", "6", "--pace",
                          "--dds", "fastdds", "--domain", std::to_string(domain)},
                         alsa_path_, (dir_ / "audio.log").string());
   std::vector<msg::SensorReading> got;
@@ -146,7 +148,7 @@ TEST_F(AudioPath, ReadingsOverDdsAreTheListenersAndTheChirpIsPlayedExactly) {
   // Discovery takes a moment: the first readings may be missed, the rest not.
   ASSERT_GE(got.size(), expected.size() - 6) << Slurp((dir_ / "audio.log").string());
   for (const auto& s : got) {
-    EXPECT_EQ(s.robot_id, 7u);
+    EXPECT_EQ(s.robot_id, 1u);
     EXPECT_EQ(s.source, msg::SensorSource::kHardware);
     ASSERT_TRUE(expected.count(s.tick)) << "update " << s.tick << " was not valid in-process";
     EXPECT_EQ(s.left, expected[s.tick].first) << s.tick;
@@ -166,7 +168,7 @@ TEST_F(AudioPath, ReadingsOverDdsAreTheListenersAndTheChirpIsPlayedExactly) {
     EXPECT_EQ(q.right, expected[q.tick].second) << q.tick;
     EXPECT_EQ(q.action, -1) << "the leader is to the left: classic logic turns left";
   }
-  std::printf("robot 7 recorded %zu pairs; ", mem.pairs.size());
+  std::printf("robot 1 recorded %zu pairs; ", mem.pairs.size());
   std::printf("%zu readings received over DDS of %zu valid in-process; shoal-audio said: %s", got.size(), expected.size(),
               Slurp((dir_ / "audio.log").string()).c_str());
   // The robot's own chirp, 1200-1400 Hz, byte for byte.
@@ -187,11 +189,20 @@ TEST_F(AudioPath, ReadingsOverDdsAreTheListenersAndTheChirpIsPlayedExactly) {
 
 TEST_F(AudioPath, AMissingDeviceIsAOneLineError) {
   Spawned audio = Spawn({std::string(SHOAL_BINARY_DIR) + "/shoal-audio", "--id", "1", "--capture", "no_such_device",
-                         "--seconds", "1", "--dds", "fastdds", "--domain", "201"},
+                         "--leader-band", "300-500", "--band", "1200-1400", "--seconds", "1", "--dds", "fastdds", "--domain", "201"},
                         alsa_path_, (dir_ / "missing.log").string());
   EXPECT_NE(audio.Wait(), 0);
   const std::string log = Slurp((dir_ / "missing.log").string());
   EXPECT_NE(log.find("shoal-audio: error: capture device 'no_such_device': cannot open"), std::string::npos) << log;
+}
+
+TEST_F(AudioPath, WithoutBandsAndNoConsoleItSaysWhatIsMissing) {
+  Spawned audio = Spawn({std::string(SHOAL_BINARY_DIR) + "/shoal-audio", "--id", "1", "--capture", "shoal_in",
+                         "--assignment-timeout", "1", "--seconds", "1", "--dds", "fastdds", "--domain", "202"},
+                        alsa_path_, (dir_ / "nobands.log").string());
+  EXPECT_NE(audio.Wait(), 0);
+  const std::string log = Slurp((dir_ / "nobands.log").string());
+  EXPECT_NE(log.find("no formation assignment with bands for robot 1"), std::string::npos) << log;
 }
 
 }  // namespace

@@ -17,7 +17,8 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Band power of one windowed frame by Goertzel's recurrence at each bin.
+// Band power of one frame by Goertzel's recurrence at each bin (the cost is
+// what is compared; windowing would add the same multiply to every method).
 double GoertzelBand(std::span<const float> x, int first_bin, int last_bin, int n_fft) {
   double sum = 0;
   for (int k = first_bin; k <= last_bin; ++k) {

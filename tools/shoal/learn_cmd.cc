@@ -50,6 +50,9 @@ int RunLearn(const LearnOpts& o) {
   else if (o.algorithm == "sensor-prediction") prediction.Validate();
   else if (o.algorithm == "cluster-graph") o.graph.Validate();
   if (o.hidden < 1) throw std::invalid_argument("--hidden " + std::to_string(o.hidden) + ": expected >= 1");
+  if (o.population < -1 || o.population == 0 || o.population == 1)
+    throw std::invalid_argument("--population " + std::to_string(o.population) + ": expected >= 2");
+  if (o.stall < -1) throw std::invalid_argument("--stall " + std::to_string(o.stall) + ": expected >= 0");
   const memory::MemoryFile mem = memory::LoadMemory(o.memory);
   const bool mirror = !o.no_mirror;
   learn::TrainingSet set;

@@ -57,10 +57,8 @@ Judged Judge(const evaluate::EvaluationParams& base, int seeds,
     d.push_back(r.mean_distance);
     cd.push_back(r.mean_abs_course_diff);
   }
-  std::sort(d.begin(), d.end());
-  std::sort(cd.begin(), cd.end());
-  j.mean_distance = d[d.size() / 2];
-  j.course_diff = cd[cd.size() / 2];
+  j.mean_distance = Median(d);
+  j.course_diff = Median(cd);
   j.ok = j.completed == seeds && j.lost == 0 && j.not_realigned == 0 &&
          (ref.distance <= 0 || (j.mean_distance <= 1.1 * ref.distance && j.course_diff <= 1.5 * ref.course_diff));
   return j;
@@ -177,7 +175,7 @@ json RunEfficiency(const StudyOpts& o) {
       p.ga.seed = o.seed;
       const auto t0 = std::chrono::steady_clock::now();
       const train::TrainResult r = train::GrowController(p, pool);
-      wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       // Expected steps per test: uniform in [min, max].
       const double robot_s = static_cast<double>(r.ga.evaluations) * p.task.tests * 0.5 * (p.task.min_steps + p.task.max_steps) * p.task.sim.dt;
       auto net = std::make_shared<const nn::Network>(r.best);
@@ -332,6 +330,16 @@ json RunTable(const StudyOpts& o) {
 }
 
 int RunStudy(const StudyOpts& o) {
+  auto at_least_one = [](int v, const char* flag) {
+    if (v < 1) throw std::invalid_argument(std::string(flag) + " " + std::to_string(v) + ": expected >= 1");
+  };
+  at_least_one(o.seeds, "--seeds");
+  at_least_one(o.table_seeds, "--table-seeds");
+  at_least_one(o.eval_seeds, "--eval-seeds");
+  if (o.budgets.empty() || o.q_budgets.empty() || o.ga_generations.empty())
+    throw std::invalid_argument("--budgets, --q-budgets and --ga-generations: expected at least one value each");
+  if (!(o.memory_seconds > 0) || !(o.q_seconds > 0))
+    throw std::invalid_argument("--memory-seconds and --q-seconds: expected > 0");
   json report = {{"kind", "study"}, {"seed", o.seed}, {"created_utc", NowUtc()}};
   if (o.part == "all" || o.part == "table") report["table_7_1"] = RunTable(o);
   if (o.part == "all" || o.part == "efficiency") report.update(RunEfficiency(o));

@@ -33,15 +33,19 @@ TEST(AcousticEars, StandingStillTheyReadWhatTheAnalyticModelSays) {
   }
 }
 
-TEST(AcousticEars, NoReadingBeforeAFullSecondAndTooManyRobotsAreRefused) {
+// The first tick already has a reading (the robots were heard standing at
+// their start first); only a Hear before any Listen gets zeros, counted.
+TEST(AcousticEars, TheFirstTickHasAReadingAndTooManyRobotsAreRefused) {
   sim::SimParams sp;
   std::vector<sim::RobotState> s(2);
   s[0].pos = {2, 0};
   sim::World world(sp, s);
   AcousticEars ears({}, sp, {-1, 0});
+  EXPECT_EQ(ears.Hear(world, 1, 0, nullptr).left, 0);
+  EXPECT_EQ(ears.not_ready(), 1u);
   ears.Listen(world);
-  const sim::SensorReading r = ears.Hear(world, 1, 0, nullptr);
-  EXPECT_EQ(r.left, 0);
+  const sim::SensorReading r = ears.Hear(world, 1, 0, nullptr), a = world.Hear(1, 0);
+  EXPECT_NEAR(Db(r.left, a.left), 0, 0.15);
   EXPECT_EQ(ears.not_ready(), 1u);
   // Table 4.3 holds four bands: a fifth robot does not fit.
   EXPECT_THROW(AcousticEars({}, sp, {-1, 0, 1, 2, 3}), std::invalid_argument);
