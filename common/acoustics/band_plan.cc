@@ -1,6 +1,7 @@
 #include "common/acoustics/band_plan.h"
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <stdexcept>
 
@@ -27,6 +28,14 @@ void BandPlanParams::Validate() const {
   if (!(width > 0)) bad("band width = " + std::to_string(width) + ": expected > 0 Hz");
   if (!(guard >= 0)) bad("band guard = " + std::to_string(guard) + ": expected >= 0 Hz");
   if (harmonics < 1 || harmonics > 3) bad("harmonics = " + std::to_string(harmonics) + ": expected 1 (none), 2 or 3");
+}
+
+Band ParseBand(const std::string& text) {
+  double lo = 0, hi = 0;
+  char dash = 0, extra = 0;
+  if (std::sscanf(text.c_str(), "%lf%c%lf%c", &lo, &dash, &hi, &extra) != 3 || dash != '-' || !(lo > 0) || !(hi > lo))
+    throw std::invalid_argument("'" + text + "': expected LO-HI in Hz, e.g. 300-500");
+  return {lo, hi};
 }
 
 Band Harmonic(const Band& b, int h) { return {b.lo * h, b.hi * h}; }

@@ -25,6 +25,10 @@ struct BandPlanParams {
   void Validate() const;
 };
 
+// "300-500" -> {300, 500}; throws std::invalid_argument "'TEXT': expected
+// LO-HI in Hz, e.g. 300-500" for anything else (callers prefix the flag).
+Band ParseBand(const std::string& text);
+
 // The harmonic h of a band: both ends multiplied (Table 4.3).
 Band Harmonic(const Band& b, int h);
 

@@ -8,11 +8,11 @@
 namespace {
 
 shoal::acoustics::Band ParseBand(const std::string& flag, const std::string& text) {
-  double lo = 0, hi = 0;
-  char dash = 0;
-  if (std::sscanf(text.c_str(), "%lf%c%lf", &lo, &dash, &hi) != 3 || dash != '-' || !(hi > lo) || !(lo > 0))
-    throw std::invalid_argument(flag + " '" + text + "': expected LO-HI in Hz, e.g. 300-500");
-  return {lo, hi};
+  try {
+    return shoal::acoustics::ParseBand(text);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(flag + " " + e.what());
+  }
 }
 
 }  // namespace

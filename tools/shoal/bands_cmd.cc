@@ -31,11 +31,11 @@ void AddBands(CLI::App& app, RunFn* run) {
       std::vector<acoustics::Band> bands;
       if (!o->check.empty()) {
         for (const auto& t : o->check) {
-          double lo = 0, hi = 0;
-          char dash = 0;
-          if (std::sscanf(t.c_str(), "%lf%c%lf", &lo, &dash, &hi) != 3 || dash != '-')
-            throw std::invalid_argument("--check '" + t + "': expected LO-HI in Hz, e.g. 300-500");
-          bands.push_back({lo, hi});
+          try {
+            bands.push_back(acoustics::ParseBand(t));
+          } catch (const std::invalid_argument& e) {
+            throw std::invalid_argument(std::string("--check ") + e.what());
+          }
         }
         const std::string why = acoustics::CheckPlan(bands, o->p);
         if (!why.empty()) throw std::invalid_argument("--check: " + why);

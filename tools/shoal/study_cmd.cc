@@ -78,13 +78,39 @@ struct StudyOpts {
   int threads = 0;
 };
 
-json RunEfficiency(const StudyOpts& o) {
-  LoadedScenario s = LoadScenario("");
-  const config::Source esrc = s.source->Nested(s.msg, "evaluate");
-  const evaluate::EvaluationParams eval = config::ToEvaluationParams(s.msg.evaluate(), esrc);
-  const control::ControllerSettings settings = config::ToControllerSettings(s.msg.evaluate().controller(), esrc);
-  const auto body = control::BodyLimits::From(eval.sim);
-  ThreadPool pool(o.threads);
+// What both parts of the study work from: the built-in scenario's two-lap
+// test, controller settings, chapter-3 training, and one thread pool.
+struct StudyContext {
+  evaluate::EvaluationParams eval;
+  control::ControllerSettings settings;
+  train::TrainParams train;
+  control::BodyLimits body;
+  ThreadPool pool;
+  explicit StudyContext(int threads) : pool(threads) {
+    LoadedScenario s = LoadScenario("");
+    const config::Source esrc = s.source->Nested(s.msg, "evaluate");
+    eval = config::ToEvaluationParams(s.msg.evaluate(), esrc);
+    settings = config::ToControllerSettings(s.msg.evaluate().controller(), esrc);
+    train = config::ToTrainParams(s.msg.train(), s.source->Nested(s.msg, "train"));
+    body = control::BodyLimits::From(eval.sim);
+  }
+  // `seconds` of purposeful-but-random exploration around a stationary source.
+  std::vector<memory::SensorActionPair> Memory(double seconds, uint64_t seed) const {
+    evaluate::ExploreParams ep;
+    ep.sim = eval.sim;
+    ep.sim.collisions = false;
+    ep.seconds = seconds;
+    ep.seed = seed;
+    control::PurposefulRandomExplorer explorer(settings.explorer, body, Rng::Derive(seed, 0x6578706cULL, 1));
+    return evaluate::Explore(ep, explorer).pairs;
+  }
+};
+
+json RunEfficiency(const StudyOpts& o, StudyContext& ctx) {
+  const evaluate::EvaluationParams& eval = ctx.eval;
+  const control::ControllerSettings& settings = ctx.settings;
+  const control::BodyLimits& body = ctx.body;
+  ThreadPool& pool = ctx.pool;
   const Judged classic = Judge(eval, o.seeds, [&] { return std::make_unique<control::ClassicLogicController>(settings.classic, body); }, {});
   const Reference reference{classic.mean_distance, classic.course_diff};
   std::cout << "reference: classic logic, median mean distance " << Fixed(reference.distance, 3) << " m, mean |course diff| "
@@ -113,13 +139,7 @@ json RunEfficiency(const StudyOpts& o) {
   std::map<std::string, std::vector<std::pair<double, Judged>>> curves;
   std::map<std::string, double> walls;
   for (double t : o.budgets) {
-    evaluate::ExploreParams ep;
-    ep.sim = eval.sim;
-    ep.sim.collisions = false;
-    ep.seconds = t;
-    ep.seed = o.seed;
-    control::PurposefulRandomExplorer explorer(settings.explorer, body, Rng::Derive(o.seed, 0x6578706cULL, 1));
-    const auto memory = evaluate::Explore(ep, explorer).pairs;
+    const auto memory = ctx.Memory(t, o.seed);
     for (const std::string& name : learn::MemoryLearners()) {
       learn::GrowParams gp = learn::DefaultGrow(name);
       gp.ga.seed = o.seed;
@@ -165,7 +185,7 @@ json RunEfficiency(const StudyOpts& o) {
 
   // The chapter-3 GA: every fitness test is a trial run, counted as if physical.
   {
-    const train::TrainParams base = config::ToTrainParams(s.msg.train(), s.source->Nested(s.msg, "train"));
+    const train::TrainParams& base = ctx.train;
     std::vector<std::pair<double, Judged>> curve;
     double wall = 0;
     for (int g : o.ga_generations) {
@@ -201,14 +221,12 @@ struct Learner {
   std::function<Made(uint64_t seed)> learn;
 };
 
-json RunTable(const StudyOpts& o) {
-  LoadedScenario s = LoadScenario("");
-  const config::Source esrc = s.source->Nested(s.msg, "evaluate");
-  const evaluate::EvaluationParams eval = config::ToEvaluationParams(s.msg.evaluate(), esrc);
-  const control::ControllerSettings settings = config::ToControllerSettings(s.msg.evaluate().controller(), esrc);
-  const train::TrainParams train_base = config::ToTrainParams(s.msg.train(), s.source->Nested(s.msg, "train"));
-  const auto body = control::BodyLimits::From(eval.sim);
-  ThreadPool pool(o.threads);
+json RunTable(const StudyOpts& o, StudyContext& ctx) {
+  const evaluate::EvaluationParams& eval = ctx.eval;
+  const control::ControllerSettings& settings = ctx.settings;
+  const train::TrainParams& train_base = ctx.train;
+  const control::BodyLimits& body = ctx.body;
+  ThreadPool& pool = ctx.pool;
   using Clock = std::chrono::steady_clock;
   auto since = [](Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); };
   auto grown = [&](const std::string& name, const learn::TrainingSet& set, learn::Fitness f, uint64_t seed, double robot_s,
@@ -219,15 +237,6 @@ json RunTable(const StudyOpts& o) {
     auto net = std::make_shared<const nn::Network>(learn::GrowNetwork(set, gp, pool).network);
     return Made{[&, net] { return std::make_unique<control::NetworkController>(net, body, settings.network); }, robot_s,
                 since(t0)};
-  };
-  auto memory_of = [&](uint64_t seed) {
-    evaluate::ExploreParams ep;
-    ep.sim = eval.sim;
-    ep.sim.collisions = false;
-    ep.seconds = o.memory_seconds;
-    ep.seed = seed;
-    control::PurposefulRandomExplorer explorer(settings.explorer, body, Rng::Derive(seed, 0x6578706cULL, 1));
-    return evaluate::Explore(ep, explorer).pairs;
   };
   std::vector<Learner> learners;
   learners.push_back({"classic logic", "none (hand-written)", "designer", "no", "-", [&](uint64_t) {
@@ -260,7 +269,7 @@ json RunTable(const StudyOpts& o) {
                                                    {"cluster-graph", "unsupervised"}};
   for (const std::string& name : learn::MemoryLearners())
     learners.push_back({name, type.at(name), "no", "no", "purposeful but random", [&, name](uint64_t seed) {
-                          const auto memory = memory_of(seed);
+                          const auto memory = ctx.Memory(o.memory_seconds, seed);
                           const auto t0 = Clock::now();
                           learn::Fitness f;
                           const learn::TrainingSet set = learn::DefaultSet(name, memory, &f);
@@ -341,8 +350,9 @@ int RunStudy(const StudyOpts& o) {
   if (!(o.memory_seconds > 0) || !(o.q_seconds > 0))
     throw std::invalid_argument("--memory-seconds and --q-seconds: expected > 0");
   json report = {{"kind", "study"}, {"seed", o.seed}, {"created_utc", NowUtc()}};
-  if (o.part == "all" || o.part == "table") report["table_7_1"] = RunTable(o);
-  if (o.part == "all" || o.part == "efficiency") report.update(RunEfficiency(o));
+  StudyContext ctx(o.threads);
+  if (o.part == "all" || o.part == "table") report["table_7_1"] = RunTable(o, ctx);
+  if (o.part == "all" || o.part == "efficiency") report.update(RunEfficiency(o, ctx));
   const std::string path = (std::filesystem::path(o.out) / "study.json").string();
   WriteJson(path, report);
   std::cout << "report: " << path << "\n";
