@@ -42,9 +42,7 @@ sim::Action NetworkController::Act(const sim::SensorReading& r) {
   }
   double y[2];
   net_->Forward(inputs_, y);
-  const double span = net_->shape().output_max - net_->shape().output_min;
-  const double speed01 = (y[1] - net_->shape().output_min) / span;
-  return {std::clamp(y[0], -1.0, 1.0) * body_.max_turn_per_step, speed01 * body_.top_speed};
+  return ContinuousAction(y, shape, body_);
 }
 
 }  // namespace shoal::control

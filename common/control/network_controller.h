@@ -9,6 +9,7 @@
 //    `degrees_per_turn` at the cruise speed.
 #pragma once
 
+#include <algorithm>
 #include <memory>
 
 #include "common/control/controller.h"
@@ -33,6 +34,12 @@ class NetworkController final : public Controller {
   void Reset() override { window_.Reset(); }
   std::string name() const override { return "network"; }
   const nn::Network& network() const { return *net_; }
+  // A continuous net's outputs y[0..1] as an action (see the top of this file).
+  static sim::Action ContinuousAction(const double* y, const nn::NetworkShape& shape, const BodyLimits& body) {
+    const double span = shape.output_max - shape.output_min;
+    const double speed01 = (y[1] - shape.output_min) / span;
+    return {std::clamp(y[0], -1.0, 1.0) * body.max_turn_per_step, speed01 * body.top_speed};
+  }
 
  private:
   std::shared_ptr<const nn::Network> net_;

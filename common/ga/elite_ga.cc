@@ -68,6 +68,15 @@ Genome EliteGa::Breed(const Genome& a, const Genome& b, Rng& rng) const {
 
 GaResult EliteGa::Run(const FitnessFn& fitness, ThreadPool& pool, const std::optional<Genome>& seed_genome,
                       const ProgressFn& progress) const {
+  auto one_by_one = [&](std::span<const Genome* const> genomes, std::span<Rng> rngs, std::span<double> scores) {
+    for (size_t i = 0; i < genomes.size(); ++i) scores[i] = fitness(*genomes[i], rngs[i]);
+  };
+  return Run(one_by_one, 1, pool, seed_genome, progress);
+}
+
+GaResult EliteGa::Run(const BatchFitnessFn& fitness, int batch, ThreadPool& pool,
+                      const std::optional<Genome>& seed_genome, const ProgressFn& progress) const {
+  SHOAL_THROW_UNLESS(batch >= 1, "GA fitness batch: expected >= 1");
   const int n = p_.population;
   const int elite = p_.elite_count();
   // Stream index far above any individual index, reserved for breeding.
@@ -88,10 +97,18 @@ GaResult EliteGa::Run(const FitnessFn& fitness, ThreadPool& pool, const std::opt
   double best_ever = 0;
   int since_best = 0;
   for (int g = 0; g < p_.generations; ++g) {
-    pool.ParallelFor(static_cast<size_t>(n), [&](size_t i) {
-      Rng rng = Rng::Derive(p_.seed, static_cast<uint64_t>(g), i);
-      const double s = fitness(pop[i], rng);
-      scores[i] = std::isfinite(s) ? s : (p_.minimize ? HUGE_VAL : -HUGE_VAL);
+    const size_t chunks = (static_cast<size_t>(n) + batch - 1) / batch;
+    pool.ParallelFor(chunks, [&](size_t c) {
+      const size_t lo = c * batch, hi = std::min(static_cast<size_t>(n), lo + batch);
+      std::vector<const Genome*> genomes;
+      std::vector<Rng> rngs;
+      for (size_t i = lo; i < hi; ++i) {
+        genomes.push_back(&pop[i]);
+        rngs.push_back(Rng::Derive(p_.seed, static_cast<uint64_t>(g), i));
+      }
+      fitness(genomes, rngs, std::span<double>(scores.data() + lo, hi - lo));
+      for (size_t i = lo; i < hi; ++i)
+        if (!std::isfinite(scores[i])) scores[i] = p_.minimize ? HUGE_VAL : -HUGE_VAL;
     });
     result.evaluations += static_cast<uint64_t>(n);
     std::iota(rank.begin(), rank.end(), 0);

@@ -16,6 +16,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <optional>
 #include <vector>
 
@@ -63,6 +64,11 @@ struct GaResult {
 };
 
 using FitnessFn = std::function<double(const Genome&, Rng&)>;
+// Scores genomes[i], drawing from rngs[i], into scores[i]: for a fitness that
+// evaluates several individuals together. Each individual's generator is the
+// one FitnessFn would get, so batching never changes a score.
+using BatchFitnessFn =
+    std::function<void(std::span<const Genome* const> genomes, std::span<Rng> rngs, std::span<double> scores)>;
 using ProgressFn = std::function<void(const GenerationStats&)>;
 
 class EliteGa {
@@ -72,6 +78,9 @@ class EliteGa {
   // `seed_genome`, if given, is individual 0 of the first generation.
   GaResult Run(const FitnessFn& fitness, ThreadPool& pool, const std::optional<Genome>& seed_genome = {},
                const ProgressFn& progress = {}) const;
+  // The same run, handing the fitness `batch` individuals at a time.
+  GaResult Run(const BatchFitnessFn& fitness, int batch, ThreadPool& pool,
+               const std::optional<Genome>& seed_genome = {}, const ProgressFn& progress = {}) const;
 
   Genome RandomGenome(Rng& rng) const;
   Genome Breed(const Genome& a, const Genome& b, Rng& rng) const;

@@ -1,6 +1,8 @@
 #include "common/nn/network.h"
 
 #include <algorithm>
+#include <array>
+#include <utility>
 #include <cmath>
 #include <string>
 
@@ -39,6 +41,7 @@ Network::Network(const NetworkShape& shape, std::vector<double> weights,
   for (auto t : transfer_)
     SHOAL_THROW_UNLESS(static_cast<int>(t) < kTransferFunctionCount,
                        "transfer function " + std::to_string(static_cast<int>(t)) + ": expected 0, 1 or 2");
+  kernel_ = PickKernel(shape_);
 }
 
 namespace {
@@ -66,6 +69,7 @@ Network& Network::operator=(const Network& o) {
     shape_ = o.shape_;
     weights_ = o.weights_;
     transfer_ = o.transfer_;
+    kernel_ = o.kernel_;
   }
   return *this;
 }
@@ -79,8 +83,73 @@ Network Network::Random(const NetworkShape& shape, Rng& rng) {
   return Network(shape, std::move(w), std::move(t));
 }
 
+namespace {
+
+double Transfer(TransferFunction t, double v) {
+  switch (t) {
+    case TransferFunction::kDiscrete: return v > 0.0 ? 1.0 : -1.0;
+    case TransferFunction::kLinear: return v;
+    case TransferFunction::kSigmoid: return 1.0 / (1.0 + std::exp(-v));
+  }
+  return v;
+}
+
+constexpr int kMaxSmallInputs = 8, kMaxSmallHidden = 8, kMinSmallOutputs = 2, kMaxSmallOutputs = 3;
+constexpr int kSmallOutputKinds = kMaxSmallOutputs - kMinSmallOutputs + 1;
+
+}  // namespace
+
+// Sums run over the inputs in index order from 0.0, exactly as MatVec's loops
+// do, so an unrolled net and a general one give bit-identical outputs.
+template <int NI, int NH, int NO>
+void Network::SmallForward(const Network& net, const double* x, double* y) {
+  const NetworkShape& s = net.shape_;
+  const double* w = net.weights_.data();
+  const TransferFunction* t = net.transfer_.data();
+  double xin[NI], h[NH];
+  for (int i = 0; i < NI; ++i) xin[i] = std::clamp(x[i], s.input_min, s.input_max);
+  for (int j = 0; j < NH; ++j) {
+    double a = 0;
+    for (int i = 0; i < NI; ++i) a += w[j * NI + i] * xin[i];
+    h[j] = Transfer(t[j], a);
+  }
+  const double* w2 = w + NI * NH;
+  for (int o = 0; o < NO; ++o) {
+    double a = 0;
+    for (int j = 0; j < NH; ++j) a += w2[o * NH + j] * h[j];
+    y[o] = std::clamp(a, s.output_min, s.output_max);
+  }
+}
+
+namespace {
+
+template <int I>
+constexpr auto SmallKernelAt() {
+  constexpr int ni = I / (kMaxSmallHidden * kSmallOutputKinds) + 1;
+  constexpr int nh = I / kSmallOutputKinds % kMaxSmallHidden + 1;
+  constexpr int no = I % kSmallOutputKinds + kMinSmallOutputs;
+  return std::array<int, 3>{ni, nh, no};
+}
+
+}  // namespace
+
+Network::Kernel Network::PickKernel(const NetworkShape& s) {
+  if (s.inputs > kMaxSmallInputs || s.hidden > kMaxSmallHidden || s.outputs < kMinSmallOutputs ||
+      s.outputs > kMaxSmallOutputs)
+    return nullptr;
+  static constexpr auto table = []<int... I>(std::integer_sequence<int, I...>) {
+    return std::array<Kernel, sizeof...(I)>{
+        &SmallForward<SmallKernelAt<I>()[0], SmallKernelAt<I>()[1], SmallKernelAt<I>()[2]>...};
+  }(std::make_integer_sequence<int, kMaxSmallInputs * kMaxSmallHidden * kSmallOutputKinds>{});
+  return table[((s.inputs - 1) * kMaxSmallHidden + (s.hidden - 1)) * kSmallOutputKinds + (s.outputs - kMinSmallOutputs)];
+}
+
 void Network::Forward(std::span<const double> x, std::span<double> y) const {
   SHOAL_DEMAND(static_cast<int>(x.size()) == shape_.inputs && static_cast<int>(y.size()) == shape_.outputs);
+  if (kernel_ != nullptr) {
+    kernel_(*this, x.data(), y.data());
+    return;
+  }
   const int ni = shape_.inputs, nh = shape_.hidden, no = shape_.outputs;
   // Small fixed-size stack buffers keep the hot path allocation-free.
   constexpr int kStack = 64;

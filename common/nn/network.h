@@ -97,9 +97,17 @@ class Network {
   }
 
  private:
+  using Kernel = void (*)(const Network& net, const double* x, double* y);
+  // A forward pass unrolled for a small shape (learners' and the GA's nets),
+  // or null for the general loops. Same arithmetic in the same order either way.
+  static Kernel PickKernel(const NetworkShape& shape);
+  template <int NI, int NH, int NO>
+  static void SmallForward(const Network& net, const double* x, double* y);
+
   NetworkShape shape_;
   std::vector<double> weights_;
   std::vector<TransferFunction> transfer_;
+  Kernel kernel_ = nullptr;
 };
 
 // Applies `t` to a window of raw readings (oldest first, reading_size values

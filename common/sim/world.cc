@@ -48,52 +48,32 @@ World::World(const SimParams& params, std::vector<RobotState> robots)
 
 void World::set_robot(int i, const RobotState& s) {
   robots_[i] = s;
-  robots_[i].heading = WrapAngle(s.heading);
-  cos_h_[i] = std::cos(robots_[i].heading);
-  sin_h_[i] = std::sin(robots_[i].heading);
+  body::Place(robots_[i], cos_h_[i], sin_h_[i]);
 }
 
 Vec2 World::LeftEar(int i) const {
-  const double c = cos_h_[i], s = sin_h_[i], r = params_.sensor_offset;
-  return {robots_[i].pos.x + r * (c * cos_ear_ - s * sin_ear_), robots_[i].pos.y + r * (s * cos_ear_ + c * sin_ear_)};
+  return body::LeftEar(robots_[i], cos_h_[i], sin_h_[i], params_.sensor_offset, cos_ear_, sin_ear_);
 }
 
 Vec2 World::RightEar(int i) const {
-  const double c = cos_h_[i], s = sin_h_[i], r = params_.sensor_offset;
-  return {robots_[i].pos.x + r * (c * cos_ear_ + s * sin_ear_), robots_[i].pos.y + r * (s * cos_ear_ - c * sin_ear_)};
+  return body::RightEar(robots_[i], cos_h_[i], sin_h_[i], params_.sensor_offset, cos_ear_, sin_ear_);
 }
 
 SensorReading World::Hear(int listener, int source, Rng* rng) const {
   const Vec2 src = robots_[source].pos;
   const double vol = Volume(source);
-  const double near2 = params_.near_field * params_.near_field;
-  const Vec2 dl = LeftEar(listener) - src;
-  const Vec2 dr = RightEar(listener) - src;
-  SensorReading r{params_.left_gain * vol / std::max(Dot(dl, dl), near2),
-                  params_.right_gain * vol / std::max(Dot(dr, dr), near2)};
+  SensorReading r{body::Intensity(LeftEar(listener), src, vol, params_.left_gain, params_),
+                  body::Intensity(RightEar(listener), src, vol, params_.right_gain, params_)};
   if (params_.sensor_noise > 0) {
     SHOAL_DEMAND(rng != nullptr);
-    r.left = std::max(0.0, r.left * (1.0 + params_.sensor_noise * rng->Normal()));
-    r.right = std::max(0.0, r.right * (1.0 + params_.sensor_noise * rng->Normal()));
+    body::AddNoise(r, params_, *rng);
   }
   return r;
 }
 
 void World::Step(std::span<const Action> actions) {
   SHOAL_DEMAND(actions.size() == robots_.size());
-  const double max_turn = params_.max_turn_per_step();
-  const double dt = params_.dt;
-  for (size_t i = 0; i < robots_.size(); ++i) {
-    RobotState& r = robots_[i];
-    const double turn = std::clamp(actions[i].turn, -max_turn, max_turn);
-    r.speed = std::clamp(actions[i].speed, 0.0, params_.top_speed);
-    if (turn != 0.0) {
-      r.heading = WrapAngle(r.heading + turn);
-      ::sincos(r.heading, &sin_h_[i], &cos_h_[i]);
-    }
-    r.pos.x += r.speed * dt * cos_h_[i];
-    r.pos.y += r.speed * dt * sin_h_[i];
-  }
+  for (size_t i = 0; i < robots_.size(); ++i) body::Move(robots_[i], cos_h_[i], sin_h_[i], actions[i], params_);
   ++tick_;
   contacts_.clear();
   if (params_.collisions && robots_.size() > 1) ResolveCollisions();

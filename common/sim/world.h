@@ -15,6 +15,7 @@
 // Not thread-safe; deterministic (collisions are resolved in a fixed order).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <span>
@@ -74,6 +75,56 @@ struct SensorReading {
   double left = 0, right = 0;
 };
 
+// One robot's arithmetic, shared by World and by batched evaluations that
+// step many independent two-robot worlds side by side (common/train) and must
+// match World bit for bit.
+namespace body {
+
+// Sets the heading (wrapped) and its cosine and sine, as a robot is placed.
+inline void Place(RobotState& r, double& cos_h, double& sin_h) {
+  r.heading = WrapAngle(r.heading);
+  cos_h = std::cos(r.heading);
+  sin_h = std::sin(r.heading);
+}
+
+// Applies one clamped action and moves the robot for one step.
+inline void Move(RobotState& r, double& cos_h, double& sin_h, const Action& a, const SimParams& p) {
+  const double max_turn = p.max_turn_per_step();
+  const double turn = std::clamp(a.turn, -max_turn, max_turn);
+  r.speed = std::clamp(a.speed, 0.0, p.top_speed);
+  if (turn != 0.0) {
+    r.heading = WrapAngle(r.heading + turn);
+    ::sincos(r.heading, &sin_h, &cos_h);
+  }
+  r.pos.x += r.speed * p.dt * cos_h;
+  r.pos.y += r.speed * p.dt * sin_h;
+}
+
+// Where a robot's ears are; cos_ear/sin_ear of the sensor angle.
+inline Vec2 LeftEar(const RobotState& r, double c, double s, double offset, double cos_ear, double sin_ear) {
+  return {r.pos.x + offset * (c * cos_ear - s * sin_ear), r.pos.y + offset * (s * cos_ear + c * sin_ear)};
+}
+inline Vec2 RightEar(const RobotState& r, double c, double s, double offset, double cos_ear, double sin_ear) {
+  return {r.pos.x + offset * (c * cos_ear + s * sin_ear), r.pos.y + offset * (s * cos_ear - c * sin_ear)};
+}
+
+// Source level of a robot (ambient + speed part).
+inline double Volume(const RobotState& r, const SimParams& p) { return p.ambient_volume + p.speed_volume_gain * r.speed; }
+
+// Noise-free intensity at an ear `ear` of a source at `src` of level `vol`.
+inline double Intensity(Vec2 ear, Vec2 src, double vol, double gain, const SimParams& p) {
+  const Vec2 d = ear - src;
+  return gain * vol / std::max(Dot(d, d), p.near_field * p.near_field);
+}
+
+// Multiplicative ear noise, left then right (the order every caller draws in).
+inline void AddNoise(SensorReading& r, const SimParams& p, Rng& rng) {
+  r.left = std::max(0.0, r.left * (1.0 + p.sensor_noise * rng.Normal()));
+  r.right = std::max(0.0, r.right * (1.0 + p.sensor_noise * rng.Normal()));
+}
+
+}  // namespace body
+
 class World {
  public:
   World(const SimParams& params, std::vector<RobotState> robots);
@@ -87,7 +138,7 @@ class World {
   uint64_t tick() const { return tick_; }
 
   // Source level of robot i (ambient + speed part).
-  double Volume(int i) const { return params_.ambient_volume + params_.speed_volume_gain * robots_[i].speed; }
+  double Volume(int i) const { return body::Volume(robots_[i], params_); }
   // What `listener` hears of `source`. With sensor_noise > 0, `rng` must be given.
   SensorReading Hear(int listener, int source, Rng* rng = nullptr) const;
   Vec2 LeftEar(int i) const;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <unordered_set>
 
@@ -27,53 +28,239 @@ void TaskParams::Validate() const {
 
 namespace {
 
-double OneTest(control::Controller& follower, const TaskParams& p, Rng& rng) {
+// A test's random start, drawn in this order whichever way it is stepped.
+struct TestStart {
+  sim::RobotState leader, follower;
+  int steps = 0;
+};
+
+TestStart DrawStart(const TaskParams& p, Rng& rng) {
+  TestStart t;
   const double heading = rng.Uniform(-M_PI, M_PI);
-  sim::RobotState leader{{0, 0}, heading, 0};
-  sim::RobotState me;
+  t.leader = {{0, 0}, heading, 0};
   if (p.task == Task::kFollow) {
-    me.pos = {-p.start_distance * std::cos(heading), -p.start_distance * std::sin(heading)};
-    me.heading = heading + rng.Uniform(-p.start_heading_jitter, p.start_heading_jitter);
+    t.follower.pos = {-p.start_distance * std::cos(heading), -p.start_distance * std::sin(heading)};
+    t.follower.heading = heading + rng.Uniform(-p.start_heading_jitter, p.start_heading_jitter);
   } else {
     const double bearing = rng.Uniform(-M_PI, M_PI);
     const double d = rng.Uniform(p.seek_min_distance, p.seek_max_distance);
-    me.pos = {d * std::cos(bearing), d * std::sin(bearing)};
-    me.heading = rng.Uniform(-M_PI, M_PI);
+    t.follower.pos = {d * std::cos(bearing), d * std::sin(bearing)};
+    t.follower.heading = rng.Uniform(-M_PI, M_PI);
   }
-  sim::World world(p.sim, {leader, me});
-  sim::RandomAutopilot pilot(p.leader);
-  follower.Reset();
-  const int steps = p.min_steps + static_cast<int>(rng.UniformInt(static_cast<uint32_t>(p.max_steps - p.min_steps + 1)));
-  const bool noisy = p.sim.sensor_noise > 0;
-  std::unordered_set<uint64_t> cells;
-  double sum = 0;
-  sim::Action actions[2];
-  for (int k = 0; k < steps; ++k) {
-    actions[0] = pilot.Next(world.robot(0), p.sim, rng);
-    actions[1] = follower.Act(world.Hear(1, 0, noisy ? &rng : nullptr));
-    world.Step(actions);
-    sum += sim::Distance(world.robot(0).pos, world.robot(1).pos);
+  t.steps = p.min_steps + static_cast<int>(rng.UniformInt(static_cast<uint32_t>(p.max_steps - p.min_steps + 1)));
+  return t;
+}
+
+// What a test accumulates step by step, and its score.
+struct TestTally {
+  double sum = 0;  // of leader-follower distances
+  std::unordered_set<uint64_t> cells;  // seek: 1-m cells visited
+
+  void Add(const TaskParams& p, sim::Vec2 leader, sim::Vec2 follower) {
+    sum += sim::Distance(leader, follower);
     if (p.task == Task::kSeek) {
-      const auto cx = static_cast<int64_t>(std::floor(world.robot(1).pos.x));
-      const auto cy = static_cast<int64_t>(std::floor(world.robot(1).pos.y));
+      const auto cx = static_cast<int64_t>(std::floor(follower.x));
+      const auto cy = static_cast<int64_t>(std::floor(follower.y));
       cells.insert(static_cast<uint64_t>(cx) * 0x9e3779b97f4a7c15ULL ^ static_cast<uint64_t>(cy));
     }
   }
-  const double mean = sum / steps;
-  if (p.task == Task::kFollow) return mean;
-  const double reachable = 1.0 + steps * p.sim.top_speed * p.sim.dt;
-  return mean - p.seek_area_weight * std::min(1.0, static_cast<double>(cells.size()) / reachable);
-}
+  double Score(const TaskParams& p, int steps) const {
+    const double mean = sum / steps;
+    if (p.task == Task::kFollow) return mean;
+    const double reachable = 1.0 + steps * p.sim.top_speed * p.sim.dt;
+    return mean - p.seek_area_weight * std::min(1.0, static_cast<double>(cells.size()) / reachable);
+  }
+  void Clear() {
+    sum = 0;
+    cells.clear();
+  }
+};
+
+// One random test of any controller in progress, in a World.
+class TestLane {
+ public:
+  TestLane(control::Controller& follower, const TaskParams& p, Rng& rng) : follower_(&follower), p_(&p), rng_(&rng) {}
+
+  void Start() {
+    const TestStart t = DrawStart(*p_, *rng_);
+    world_.emplace(p_->sim, std::vector<sim::RobotState>{t.leader, t.follower});
+    pilot_.emplace(p_->leader);
+    follower_->Reset();
+    steps_ = t.steps;
+    k_ = 0;
+    tally_.Clear();
+  }
+  // One world step; false once the test is over.
+  bool Step() {
+    sim::World& world = *world_;
+    actions_[0] = pilot_->Next(world.robot(0), p_->sim, *rng_);
+    actions_[1] = follower_->Act(world.Hear(1, 0, p_->sim.sensor_noise > 0 ? rng_ : nullptr));
+    world.Step(actions_);
+    tally_.Add(*p_, world.robot(0).pos, world.robot(1).pos);
+    return ++k_ < steps_;
+  }
+  double Score() const { return tally_.Score(*p_, steps_); }
+
+ private:
+  control::Controller* follower_;
+  const TaskParams* p_;
+  Rng* rng_;
+  std::optional<sim::World> world_;
+  std::optional<sim::RandomAutopilot> pilot_;
+  sim::Action actions_[2];
+  int steps_ = 0, k_ = 0;
+  TestTally tally_;
+};
+
+// One random test of a network in progress, stepped with the world's own
+// arithmetic (sim::body) but without a World: a test is one long chain of
+// dependent divisions and libm calls, so a core stepping one test waits most
+// of the time; stepping each part of a step across many lanes in turn lets it
+// overlap their chains. Each lane draws from its own generator in the order
+// a World-stepped test does, so scores match TestLane's bit for bit.
+struct NetworkLane {
+  const nn::Network* net = nullptr;
+  Rng* rng = nullptr;
+  std::optional<sim::RandomAutopilot> pilot;
+  sim::RobotState leader, me;
+  double leader_cos = 1, leader_sin = 0, me_cos = 1, me_sin = 0;
+  sim::Action leader_action, me_action;
+  sim::SensorReading heard;
+  double y[2] = {0, 0};
+  int steps = 0, k = 0, tests_done = 0;
+  double total = 0;
+  TestTally tally;
+
+  void Start(const TaskParams& p) {
+    const TestStart t = DrawStart(p, *rng);
+    leader = t.leader;
+    me = t.follower;
+    sim::body::Place(leader, leader_cos, leader_sin);
+    sim::body::Place(me, me_cos, me_sin);
+    pilot.emplace(p.leader);
+    steps = t.steps;
+    k = 0;
+    tally.Clear();
+  }
+};
 
 }  // namespace
 
+bool Batchable(const nn::Network& net, const TaskParams& p) {
+  const nn::NetworkShape& s = net.shape();
+  return s.history == 1 && s.input_transform == nn::InputTransform::kRaw &&
+         s.output_kind == nn::OutputKind::kContinuous && s.outputs == 2 &&
+         (s.inputs == 2 || s.inputs == 3) && !p.sim.collisions;
+}
+
+void EvaluateNetworks(std::span<const nn::Network* const> nets, const TaskParams& p, std::span<Rng> rngs,
+                      std::span<double> scores) {
+  SHOAL_DEMAND(nets.size() == rngs.size() && nets.size() == scores.size());
+  for (const nn::Network* n : nets) SHOAL_DEMAND(Batchable(*n, p));
+  const sim::SimParams& sp = p.sim;
+  sp.Validate();
+  const control::BodyLimits body = control::BodyLimits::From(sp);
+  const double cos_ear = std::cos(sp.sensor_angle), sin_ear = std::sin(sp.sensor_angle);
+  const bool noisy = sp.sensor_noise > 0;
+  std::vector<NetworkLane> lanes(nets.size());
+  std::vector<size_t> active;
+  for (size_t i = 0; i < lanes.size(); ++i) {
+    lanes[i].net = nets[i];
+    lanes[i].rng = &rngs[i];
+    lanes[i].Start(p);
+    active.push_back(i);
+  }
+  while (!active.empty()) {
+    for (size_t i : active) {
+      NetworkLane& l = lanes[i];
+      l.leader_action = l.pilot->Next(l.leader, sp, *l.rng);
+    }
+    for (size_t i : active) {
+      NetworkLane& l = lanes[i];
+      const double vol = sim::body::Volume(l.leader, sp);
+      const sim::Vec2 le = sim::body::LeftEar(l.me, l.me_cos, l.me_sin, sp.sensor_offset, cos_ear, sin_ear);
+      const sim::Vec2 re = sim::body::RightEar(l.me, l.me_cos, l.me_sin, sp.sensor_offset, cos_ear, sin_ear);
+      l.heard = {sim::body::Intensity(le, l.leader.pos, vol, sp.left_gain, sp),
+                 sim::body::Intensity(re, l.leader.pos, vol, sp.right_gain, sp)};
+    }
+    if (noisy)
+      for (size_t i : active) sim::body::AddNoise(lanes[i].heard, sp, *lanes[i].rng);
+    for (size_t i : active) {
+      NetworkLane& l = lanes[i];
+      const double reading[3] = {l.heard.left, l.heard.right, 0.5 * (l.heard.left + l.heard.right)};
+      l.net->Forward(std::span<const double>(reading, static_cast<size_t>(l.net->shape().inputs)), l.y);
+    }
+    for (size_t i : active) {
+      NetworkLane& l = lanes[i];
+      l.me_action = control::NetworkController::ContinuousAction(l.y, l.net->shape(), body);
+      sim::body::Move(l.leader, l.leader_cos, l.leader_sin, l.leader_action, sp);
+      sim::body::Move(l.me, l.me_cos, l.me_sin, l.me_action, sp);
+    }
+    for (size_t a = 0; a < active.size();) {
+      NetworkLane& l = lanes[active[a]];
+      l.tally.Add(p, l.leader.pos, l.me.pos);
+      if (++l.k < l.steps) {
+        ++a;
+        continue;
+      }
+      l.total += l.tally.Score(p, l.steps);
+      if (++l.tests_done < p.tests) {
+        l.Start(p);
+        ++a;
+      } else {
+        scores[active[a]] = l.total / p.tests;
+        active.erase(active.begin() + static_cast<ptrdiff_t>(a));
+      }
+    }
+  }
+}
+
+void EvaluateControllers(std::span<control::Controller* const> followers, const TaskParams& p, std::span<Rng> rngs,
+                         std::span<double> scores) {
+  SHOAL_DEMAND(followers.size() == rngs.size() && followers.size() == scores.size());
+  std::vector<TestLane> lanes;
+  lanes.reserve(followers.size());
+  std::vector<int> tests_done(followers.size(), 0);
+  std::vector<size_t> active;
+  for (size_t i = 0; i < followers.size(); ++i) {
+    lanes.emplace_back(*followers[i], p, rngs[i]);
+    lanes[i].Start();
+    scores[i] = 0;
+    active.push_back(i);
+  }
+  while (!active.empty()) {
+    for (size_t a = 0; a < active.size();) {
+      const size_t i = active[a];
+      if (lanes[i].Step()) {
+        ++a;
+        continue;
+      }
+      scores[i] += lanes[i].Score();
+      if (++tests_done[i] < p.tests) {
+        lanes[i].Start();
+        ++a;
+      } else {
+        scores[i] /= p.tests;
+        active.erase(active.begin() + static_cast<ptrdiff_t>(a));
+      }
+    }
+  }
+}
+
 double EvaluateController(control::Controller& follower, const TaskParams& p, Rng& rng) {
-  double sum = 0;
-  for (int t = 0; t < p.tests; ++t) sum += OneTest(follower, p, rng);
-  return sum / p.tests;
+  control::Controller* one[1] = {&follower};
+  double score = 0;
+  EvaluateControllers(one, p, std::span<Rng>(&rng, 1), std::span<double>(&score, 1));
+  return score;
 }
 
 double EvaluateNetwork(const nn::Network& net, const TaskParams& p, Rng& rng) {
+  double score = 0;
+  if (Batchable(net, p)) {
+    const nn::Network* one[1] = {&net};
+    EvaluateNetworks(one, p, std::span<Rng>(&rng, 1), std::span<double>(&score, 1));
+    return score;
+  }
   // The controller only borrows the network for this evaluation.
   std::shared_ptr<const nn::Network> view(&net, [](const nn::Network*) {});
   control::NetworkController c(view, control::BodyLimits::From(p.sim));
@@ -106,8 +293,25 @@ TrainResult GrowController(const TrainParams& p, ThreadPool& pool, const std::op
     seed = NetworkToGenome(*seed_network);
   }
   const nn::NetworkShape shape = p.shape;
-  auto fitness = [&](const ga::Genome& g, Rng& rng) { return EvaluateNetwork(GenomeToNetwork(g, shape), p.task, rng); };
-  ga::GaResult r = ga.Run(fitness, pool, seed, progress);
+  const control::BodyLimits body = control::BodyLimits::From(p.task.sim);
+  auto fitness = [&](std::span<const ga::Genome* const> genomes, std::span<Rng> rngs, std::span<double> scores) {
+    std::vector<nn::Network> nets;
+    nets.reserve(genomes.size());
+    for (const ga::Genome* g : genomes) nets.push_back(GenomeToNetwork(*g, shape));
+    if (Batchable(nets.front(), p.task)) {
+      std::vector<const nn::Network*> lanes;
+      for (const auto& n : nets) lanes.push_back(&n);
+      EvaluateNetworks(lanes, p.task, rngs, scores);
+      return;
+    }
+    std::vector<control::NetworkController> followers;
+    followers.reserve(nets.size());
+    for (const auto& n : nets) followers.emplace_back(std::make_shared<const nn::Network>(n), body);
+    std::vector<control::Controller*> lanes;
+    for (auto& f : followers) lanes.push_back(&f);
+    EvaluateControllers(lanes, p.task, rngs, scores);
+  };
+  ga::GaResult r = ga.Run(fitness, std::max(1, p.lanes), pool, seed, progress);
   return {GenomeToNetwork(r.best, shape), std::move(r)};
 }
 

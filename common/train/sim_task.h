@@ -15,6 +15,7 @@
 #pragma once
 
 #include <functional>
+#include <span>
 
 #include "common/control/controller.h"
 #include "common/ga/elite_ga.h"
@@ -41,6 +42,17 @@ struct TaskParams {
 };
 
 // One evaluation (mean over params.tests random tests); lower is better.
+// EvaluateControllers scores followers[i] with rngs[i] into scores[i], the
+// same as one EvaluateController each.
+void EvaluateControllers(std::span<control::Controller* const> followers, const TaskParams& params, std::span<Rng> rngs,
+                         std::span<double> scores);
+// The same for networks, stepped lane by lane with the world's arithmetic
+// but no World (faster still; bit-identical to a NetworkController in
+// EvaluateController). Only for Batchable networks and tasks: reactive, raw
+// inputs, continuous outputs, collisions off.
+bool Batchable(const nn::Network& net, const TaskParams& params);
+void EvaluateNetworks(std::span<const nn::Network* const> nets, const TaskParams& params, std::span<Rng> rngs,
+                      std::span<double> scores);
 double EvaluateController(control::Controller& follower, const TaskParams& params, Rng& rng);
 double EvaluateNetwork(const nn::Network& net, const TaskParams& params, Rng& rng);
 
@@ -49,6 +61,7 @@ ga::Genome NetworkToGenome(const nn::Network& net);
 
 struct TrainParams {
   TaskParams task;
+  int lanes = 8;    // GA individuals whose tests one thread steps interleaved (speed only; never changes a result)
   ga::EliteGaParams ga;
   nn::NetworkShape shape;  // 2 inputs (ears), continuous 2 outputs
 };

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace shoal::nn {
 namespace {
@@ -126,6 +128,46 @@ TEST(InputWindowTest, KeepsLastKReadingsOldestFirst) {
   dut.Reset();
   dut.Push(r1);
   EXPECT_EQ(dut.inputs()[4], 1);
+}
+
+// Small nets take an unrolled pass; it must be the general loops' arithmetic
+// exactly (same sums in the same order), or networks would act differently
+// by size.
+TEST(NetworkTest, UnrolledPassMatchesTheGeneralLoops) {
+  Rng r(21);
+  for (int inputs : {1, 2, 3, 6, 8, 9}) {
+    for (int hidden : {1, 4, 8, 9}) {
+      for (int outputs : {2, 3, 4}) {
+        NetworkShape shape;
+        shape.inputs = inputs;
+        shape.hidden = hidden;
+        shape.outputs = outputs;
+        const Network net = Network::Random(shape, r);
+        std::vector<double> x(inputs);
+        for (auto& v : x) v = r.Uniform(-1.0, 5.0);  // some outside the clamp
+        std::vector<double> y(outputs);
+        net.Forward(x, y);
+        const auto& w = net.weights();
+        std::vector<double> h(hidden);
+        for (int j = 0; j < hidden; ++j) {
+          double a = 0;
+          for (int i = 0; i < inputs; ++i) a += w[j * inputs + i] * std::clamp(x[i], shape.input_min, shape.input_max);
+          switch (net.transfer()[j]) {
+            case TransferFunction::kDiscrete: a = a > 0.0 ? 1.0 : -1.0; break;
+            case TransferFunction::kLinear: break;
+            case TransferFunction::kSigmoid: a = 1.0 / (1.0 + std::exp(-a)); break;
+          }
+          h[j] = a;
+        }
+        for (int o = 0; o < outputs; ++o) {
+          double a = 0;
+          for (int j = 0; j < hidden; ++j) a += w[inputs * hidden + o * hidden + j] * h[j];
+          EXPECT_EQ(y[o], std::clamp(a, shape.output_min, shape.output_max))
+              << inputs << "-" << hidden << "-" << outputs << " output " << o;
+        }
+      }
+    }
+  }
 }
 
 }  // namespace

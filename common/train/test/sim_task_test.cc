@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "common/control/classic_logic.h"
+#include "common/control/network_controller.h"
 
 namespace shoal::train {
 namespace {
@@ -60,6 +61,59 @@ TEST(SimTaskTest, GrowingAFollowerImprovesAndIgnoresThreadCount) {
   Rng v1(123), v2(123);
   EXPECT_LT(EvaluateNetwork(a.best, check, v1), 1.2);
   EXPECT_LT(EvaluateNetwork(a.best, check, v1), EvaluateNetwork(random, check, v2));
+}
+
+// The lane-stepped network path must give exactly what a NetworkController
+// driven through a World gives, for every task, noise, test count and lane
+// count: it is the GA's fitness, so any drift would change grown networks.
+TEST(SimTaskTest, BatchedNetworksMatchTheWorldBitForBit) {
+  for (Task task : {Task::kFollow, Task::kSeek}) {
+    for (double noise : {0.0, 0.05}) {
+      for (int inputs : {2, 3}) {
+        TaskParams p;
+        p.task = task;
+        p.sim.sensor_noise = noise;
+        p.tests = 2;
+        p.min_steps = 50;
+        p.max_steps = 400;  // lanes finish at different steps
+        nn::NetworkShape shape;
+        shape.inputs = inputs;
+        Rng r(11);
+        std::vector<nn::Network> nets;
+        for (int i = 0; i < 7; ++i) nets.push_back(nn::Network::Random(shape, r));
+        std::vector<const nn::Network*> lanes;
+        std::vector<Rng> rngs;
+        for (int i = 0; i < 7; ++i) {
+          ASSERT_TRUE(Batchable(nets[i], p));
+          lanes.push_back(&nets[i]);
+          rngs.push_back(Rng::Derive(5, 0, static_cast<uint64_t>(i)));
+        }
+        std::vector<double> batched(7);
+        EvaluateNetworks(lanes, p, rngs, batched);
+        for (int i = 0; i < 7; ++i) {
+          std::shared_ptr<const nn::Network> view(&nets[i], [](const nn::Network*) {});
+          control::NetworkController c(view, control::BodyLimits::From(p.sim));
+          Rng alone = Rng::Derive(5, 0, static_cast<uint64_t>(i));
+          EXPECT_EQ(batched[i], EvaluateController(c, p, alone))
+              << "task " << static_cast<int>(task) << " noise " << noise << " inputs " << inputs << " net " << i;
+        }
+      }
+    }
+  }
+}
+
+TEST(SimTaskTest, LaneCountNeverChangesAGrownNetwork) {
+  TrainParams p;
+  p.ga.population = 13;
+  p.ga.generations = 6;
+  p.ga.seed = 9;
+  ThreadPool pool(2);
+  p.lanes = 1;
+  const TrainResult a = GrowController(p, pool);
+  p.lanes = 5;
+  const TrainResult b = GrowController(p, pool);
+  EXPECT_TRUE(a.best == b.best);
+  EXPECT_EQ(a.ga.history.back().mean, b.ga.history.back().mean);
 }
 
 TEST(SimTaskTest, SeekRewardsCoverage) {
