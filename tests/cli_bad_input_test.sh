@@ -15,6 +15,12 @@ expect_error "population < 2 in file" "pop.txtpb:2:.*population = 1: expected >=
 expect_error "population < 2 on the command line" "command line.*population = 1" -- "$SHOAL" train-sim --population 1 -o "$T/o3" --no-plot
 printf 'train {\n  ga {\n    elite_fraction: 1.2\n  }\n}\n' >"$T/elite.txtpb"
 expect_error "elite fraction outside (0, 1)" "elite.txtpb:3:.*elite_fraction" -- "$SHOAL" train-sim --config "$T/elite.txtpb" -o "$T/o4" --no-plot
+printf 'train {\n  sibling_pair: true\n  contact_penalty_m: -1\n}\n' >"$T/pen.txtpb"
+expect_error "negative contact penalty" "pen.txtpb:3:.*contact_penalty_m: expected >= 0" -- "$SHOAL" train-sim --config "$T/pen.txtpb" -o "$T/o4b" --no-plot
+printf 'train {\n  choose_in_formation: true\n}\n' >"$T/choose.txtpb"
+expect_error "choose_in_formation without a formation" "choose.txtpb:2:.*no formation section" -- "$SHOAL" train-sim --config "$T/choose.txtpb" -o "$T/o4c" --no-plot
+printf 'formation {\n  kind: TREE\n  repel { bearing_gain: 0 }\n}\n' >"$T/repel.txtpb"
+expect_error "tree repulsion without a bearing gain" "repel.txtpb:3:.*bearing_gain > 0" -- "$SHOAL" formation --config "$T/repel.txtpb" --controller classic -o "$T/o4d" --no-plot
 printf 'formation {\n  sim { sensor_offset_m: 9 }\n}\n' >"$T/offset.txtpb"
 expect_error "sensor offset outside 0.25-5 m" "offset.txtpb:2:.*sensor_offset_m.*0.25..5" -- "$SHOAL" formation --config "$T/offset.txtpb" --controller classic -o "$T/o5" --no-plot
 expect_error "band plan too full" "5 robots do not fit in 300-4000 Hz.*: 4 fit" -- "$SHOAL" bands --robots 5

@@ -30,6 +30,19 @@ check "the seed-format network drives the same formation as the .pb" \
 "$SHOAL" formation --kind tree --robots 7 --minutes 1 --controller classic -o "$T/t" --no-plot --json >"$T/t.json" 2>&1
 check "tree formation reports sibling separation" \
   "$PY -c \"import json,sys; r=json.load(open('$T/t.json'))['runs'][0]; sys.exit(0 if 'sibling_min_separation' in r else 1)\""
+# The tree scenario grows its follower in sibling pairs and keeps the session
+# whose network holds the scenario's tree best. Sessions 3 and 4 (of the 12
+# the scenario grows): only session 4's follower holds the tree, and it must
+# be the one chosen; with it the 8-robot tree holds on the two-lap course
+# (no follower lost) with siblings more than a collision radius apart.
+SRC=$(cd "$(dirname "$0")/.." && pwd)
+"$SHOAL" train-sim --config "$SRC/config/scenarios/tree8.txtpb" --seed 3 --sessions 2 -o "$T/tree" --no-plot >"$T/tree.log" 2>&1
+check "train-sim grows sibling-pair followers and chooses by the formation" \
+  "$PY -c \"import json,sys; j=json.load(open('$T/tree/train.json')); t=j['formation_trials']; print('   ', [x['lost_leader_events'] for x in t], 'lost; chose', j['chosen_session']); sys.exit(0 if len(t)==2 and t[0]['lost_leader_events']>0 and t[1]['lost_leader_events']==0 and j['chosen_session']==1 else 1)\""
+"$SHOAL" formation --config "$SRC/config/scenarios/tree8.txtpb" --seed 2 --network "$T/tree/network.pb" \
+  --controller network -o "$T/tree" --no-plot --json >"$T/tree.json" 2>&1
+check "8-robot tree holds: no lost leader, siblings > 1 m apart after settling" \
+  "$PY -c \"import json,sys; r=json.load(open('$T/tree.json'))['runs'][0]; print('   ', r['lost_leader_events'], 'lost,', round(r['sibling_min_separation'],2), 'm'); sys.exit(0 if r['lost_leader_events']==0 and r['sibling_min_separation']>1.0 else 1)\""
 for c in train-sim formation demo bench; do
   "$SHOAL" $c --help >/dev/null 2>&1
   check "$c --help" "[ $? -eq 0 ]"

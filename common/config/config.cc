@@ -186,6 +186,11 @@ train::TrainParams ToTrainParams(const proto::TrainConfig& c, const Source& src)
   t.seek_min_distance = c.seek_min_distance_m();
   t.seek_max_distance = c.seek_max_distance_m();
   t.seek_area_weight = c.seek_area_weight();
+  t.sibling_pair = c.sibling_pair();
+  t.repel.distance = c.repel().distance_m();
+  t.repel.gain = c.repel().gain();
+  t.repel.bearing_gain = c.repel().bearing_gain();
+  t.contact_penalty = c.contact_penalty_m();
   src.Checked(c, [&] { t.Validate(); });
   if (c.sessions() < 1) src.Fail(c, "sessions", "sessions = " + std::to_string(c.sessions()) + ": expected >= 1");
   p.ga = ToGaParams(c.ga(), c.seed(), src.Nested(c, "ga"));
@@ -316,6 +321,7 @@ formation::FormationParams ToFormationParams(const proto::FormationConfig& c, co
   p.sample_period = c.sample_period_s();
   p.repel.distance = c.repel().distance_m();
   p.repel.gain = c.repel().gain();
+  p.repel.bearing_gain = c.repel().bearing_gain();
   p.seed = c.seed();
   src.Checked(c, [&] { p.Validate(); });
   if (c.has_acoustics()) {

@@ -44,7 +44,12 @@ void FormationParams::Validate() const {
   SHOAL_THROW_UNLESS(lost_leader_distance > 0, "lost_leader_distance_m: expected > 0");
   SHOAL_THROW_UNLESS(settle_time >= 0, "settle_time_s: expected >= 0");
   SHOAL_THROW_UNLESS(sample_period > 0, "sample_period_s: expected > 0");
-  SHOAL_THROW_UNLESS(repel.distance > 0 && repel.gain >= 0, "distance_m/gain: tree repulsion expects distance > 0, gain >= 0");
+  repel.Validate();
+}
+
+void TreeRepulsion::Validate() const {
+  SHOAL_THROW_UNLESS(distance > 0 && gain >= 0 && bearing_gain > 0,
+                     "repel: expected distance_m > 0, gain >= 0, bearing_gain > 0");
 }
 
 std::vector<sim::RobotState> StartPoses(const FormationParams& p, double leader_start_heading,
@@ -67,16 +72,17 @@ double RepelLevel(const FormationParams& p) {
   return p.sim.ambient_volume / (p.repel.distance * p.repel.distance);
 }
 
-double RepelTurn(std::span<const sim::SensorReading> siblings, double level, double gain, double max_turn) {
-  if (gain <= 0) return 0;
+double RepelTurn(std::span<const sim::SensorReading> siblings, double level, const TreeRepulsion& repel,
+                 double max_turn) {
+  if (repel.gain <= 0) return 0;
   double push = 0;
   for (const sim::SensorReading& s : siblings) {
     const double heard = 0.5 * (s.left + s.right);
     if (heard <= level) continue;
     const double strength = std::min(1.0, heard / level - 1.0);
-    push += (s.left > s.right ? -1.0 : 1.0) * strength;  // toward the quieter ear
+    push -= std::clamp(repel.bearing_gain * (s.left - s.right) / (s.left + s.right), -1.0, 1.0) * strength;
   }
-  return std::clamp(push, -1.0, 1.0) * gain * max_turn;
+  return std::clamp(push, -1.0, 1.0) * repel.gain * max_turn;
 }
 
 FormationObserver::FormationObserver(const FormationParams& p, Assignment a)
@@ -212,7 +218,7 @@ FormationResult RunFormation(const FormationParams& p, sim::LeaderPilot& pilot, 
       if (tree) {
         siblings.clear();
         for (int j : assign.repel[i]) siblings.push_back(hear(i, j, nullptr));
-        a.turn += RepelTurn(siblings, repel_level, p.repel.gain, p.sim.max_turn_per_step());
+        a.turn += RepelTurn(siblings, repel_level, p.repel, p.sim.max_turn_per_step());
       }
       actions[i] = a;
     }

@@ -6,9 +6,12 @@
 //  - tree: robot i follows i / 2 (integer division), and every robot is
 //    repelled by *all* robots on its own level of the tree (the seed's version
 //    missed some sibling pairs, e.g. 5-6; here no pair is skipped). Levels:
-//    {1}, {2, 3}, {4..7}, ... A robot hears its siblings in their own bands
-//    and turns toward the quieter ear when one is louder than a robot at rest
-//    would be at `repel_distance`.
+//    {1}, {2, 3}, {4..7}, ... A robot hears its siblings in their own bands;
+//    one louder than a robot at rest would be at `repel.distance` turns it
+//    away, in proportion to how much louder that sibling is in one ear than
+//    in the other. A sibling straight ahead or behind (equal ears) gives no
+//    push: turning on a tie sends the robot off at random, and with two ears
+//    that cannot tell front from back that loses the parent.
 //
 // Robots start on a line behind the leader, `start_spacing` apart, with random
 // headings (the seed's "random directions"), and must find their leaders.
@@ -40,8 +43,10 @@ struct Assignment {
 };
 
 struct TreeRepulsion {
-  double distance = 3.0;  // m
-  double gain = 1.0;      // fraction of the max turn per step at full strength
+  double distance = 3.0;      // m
+  double gain = 1.6;          // of the max turn per step, at full strength and all to one side
+  double bearing_gain = 1.5;  // how fast the push grows with the ears' difference (L - R) / (L + R)
+  void Validate() const;
 };
 
 struct FormationParams {
@@ -101,9 +106,12 @@ Rng EarRng(uint64_t seed);    // sensor noise, drawn robot by robot in id order
 // Intensity above which a sibling is too close: what a robot at rest sounds
 // like from params.repel.distance.
 double RepelLevel(const FormationParams& params);
-// Extra turn (rad) away from siblings heard louder than `level`; `gain` is the
-// fraction of `max_turn` at full strength.
-double RepelTurn(std::span<const sim::SensorReading> siblings, double level, double gain, double max_turn);
+// Extra turn (rad) away from siblings heard louder than `level`: each pushes
+// by strength (0..1, how much louder than `level`) x clamp(bearing_gain x
+// (L - R) / (L + R), -1, 1) toward the quieter side; the sum is clamped to
+// +/-1 and scaled by gain x max_turn.
+double RepelTurn(std::span<const sim::SensorReading> siblings, double level, const TreeRepulsion& repel,
+                 double max_turn);
 
 // Formation statistics, fed the world after every step.
 class FormationObserver {

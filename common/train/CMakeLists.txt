@@ -1,6 +1,6 @@
 shoal_cc_library(NAME train
   SRCS sim_task.cc
-  DEPS shoal::ga shoal::control shoal::sim shoal::nn)
+  DEPS shoal::formation shoal::ga shoal::control shoal::sim shoal::nn)
 
 shoal_cc_test(NAME train_test
   SRCS test/sim_task_test.cc

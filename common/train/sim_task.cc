@@ -24,6 +24,9 @@ void TaskParams::Validate() const {
   SHOAL_THROW_UNLESS(seek_min_distance > 0 && seek_min_distance <= seek_max_distance,
                      "seek_min_distance_m/seek_max_distance_m: expected 0 < min <= max");
   SHOAL_THROW_UNLESS(seek_area_weight >= 0, "seek_area_weight: expected >= 0");
+  SHOAL_THROW_UNLESS(!sibling_pair || task == Task::kFollow, "sibling_pair: only for the follow task");
+  SHOAL_THROW_UNLESS(contact_penalty >= 0, "contact_penalty_m: expected >= 0");
+  repel.Validate();
 }
 
 namespace {
@@ -144,13 +147,56 @@ struct NetworkLane {
   }
 };
 
+// One sibling-pair evaluation (see the header); both followers share `net`.
+double SiblingPairScore(const nn::Network& net, const TaskParams& p, Rng& rng) {
+  std::shared_ptr<const nn::Network> view(&net, [](const nn::Network*) {});
+  const control::BodyLimits body = control::BodyLimits::From(p.sim);
+  control::NetworkController first(view, body), second(view, body);
+  sim::SimParams sp = p.sim;
+  sp.collisions = true;
+  const double level = p.sim.ambient_volume / (p.repel.distance * p.repel.distance);
+  const double max_turn = p.sim.max_turn_per_step();
+  const bool noisy = p.sim.sensor_noise > 0;
+  double total = 0;
+  for (int t = 0; t < p.tests; ++t) {
+    const double heading = rng.Uniform(-M_PI, M_PI);
+    const sim::Vec2 back{-std::cos(heading), -std::sin(heading)}, side{-std::sin(heading), std::cos(heading)};
+    sim::RobotState leader{{0, 0}, heading, 0}, a, b;
+    a.pos = (1.5 * p.start_distance) * back + 0.75 * side;
+    b.pos = (1.5 * p.start_distance) * back + (-0.75) * side;
+    a.heading = heading + rng.Uniform(-p.start_heading_jitter, p.start_heading_jitter);
+    b.heading = heading + rng.Uniform(-p.start_heading_jitter, p.start_heading_jitter);
+    sim::World world(sp, {leader, a, b});
+    sim::RandomAutopilot pilot(p.leader);
+    first.Reset();
+    second.Reset();
+    const int steps = p.min_steps + static_cast<int>(rng.UniformInt(static_cast<uint32_t>(p.max_steps - p.min_steps + 1)));
+    double sum = 0;
+    int contact_steps = 0;
+    sim::Action actions[3];
+    for (int k = 0; k < steps; ++k) {
+      actions[0] = pilot.Next(world.robot(0), p.sim, rng);
+      const sim::SensorReading one_hears_two = world.Hear(1, 2), two_hears_one = world.Hear(2, 1);
+      actions[1] = first.Act(world.Hear(1, 0, noisy ? &rng : nullptr));
+      actions[1].turn += formation::RepelTurn(std::span(&one_hears_two, 1), level, p.repel, max_turn);
+      actions[2] = second.Act(world.Hear(2, 0, noisy ? &rng : nullptr));
+      actions[2].turn += formation::RepelTurn(std::span(&two_hears_one, 1), level, p.repel, max_turn);
+      world.Step(actions);
+      if (!world.last_contacts().empty()) ++contact_steps;
+      sum += sim::Distance(world.robot(0).pos, world.robot(1).pos) + sim::Distance(world.robot(0).pos, world.robot(2).pos);
+    }
+    total += sum / (2 * steps) + p.contact_penalty * contact_steps / steps;
+  }
+  return total / p.tests;
+}
+
 }  // namespace
 
 bool Batchable(const nn::Network& net, const TaskParams& p) {
   const nn::NetworkShape& s = net.shape();
   return s.history == 1 && s.input_transform == nn::InputTransform::kRaw &&
          s.output_kind == nn::OutputKind::kContinuous && s.outputs == 2 &&
-         (s.inputs == 2 || s.inputs == 3) && !p.sim.collisions;
+         (s.inputs == 2 || s.inputs == 3) && !p.sim.collisions && !p.sibling_pair;
 }
 
 void EvaluateNetworks(std::span<const nn::Network* const> nets, const TaskParams& p, std::span<Rng> rngs,
@@ -218,6 +264,7 @@ void EvaluateNetworks(std::span<const nn::Network* const> nets, const TaskParams
 void EvaluateControllers(std::span<control::Controller* const> followers, const TaskParams& p, std::span<Rng> rngs,
                          std::span<double> scores) {
   SHOAL_DEMAND(followers.size() == rngs.size() && followers.size() == scores.size());
+  SHOAL_THROW_UNLESS(!p.sibling_pair, "sibling_pair: a tree follower is grown as a network (train-sim)");
   std::vector<TestLane> lanes;
   lanes.reserve(followers.size());
   std::vector<int> tests_done(followers.size(), 0);
@@ -255,6 +302,7 @@ double EvaluateController(control::Controller& follower, const TaskParams& p, Rn
 }
 
 double EvaluateNetwork(const nn::Network& net, const TaskParams& p, Rng& rng) {
+  if (p.sibling_pair) return SiblingPairScore(net, p, rng);
   double score = 0;
   if (Batchable(net, p)) {
     const nn::Network* one[1] = {&net};
@@ -298,6 +346,10 @@ TrainResult GrowController(const TrainParams& p, ThreadPool& pool, const std::op
     std::vector<nn::Network> nets;
     nets.reserve(genomes.size());
     for (const ga::Genome* g : genomes) nets.push_back(GenomeToNetwork(*g, shape));
+    if (p.task.sibling_pair) {
+      for (size_t i = 0; i < nets.size(); ++i) scores[i] = EvaluateNetwork(nets[i], p.task, rngs[i]);
+      return;
+    }
     if (Batchable(nets.front(), p.task)) {
       std::vector<const nn::Network*> lanes;
       for (const auto& n : nets) lanes.push_back(&n);

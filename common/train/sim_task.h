@@ -8,6 +8,14 @@
 //  - seek: the follower starts 5-15 m away in a random direction; score = mean
 //    distance minus `seek_area_weight` x the fraction of the reachable 1-m
 //    cells it covered (proximity + area covered, lower is better).
+//  - follow with `sibling_pair`: a tree's view of following. Two followers,
+//    both driven by the candidate, start side by side 1.5 m apart and
+//    1.5 x start_distance behind the leader, and repel each other as tree
+//    siblings do (formation::RepelTurn); collisions on. Score = their mean
+//    distance to the leader + contact_penalty x the fraction of steps in
+//    which any two robots touch. A follower grown alone rides into its leader
+//    (its best spot is inside the collision radius), so two of them fight
+//    over one spot behind their parent; grown in pairs they learn to share.
 //
 // The seed's two-robot training cannot have had collisions on (its followers
 // reach 0.5 m at 1 m collision radius), so collisions are off here unless the
@@ -18,6 +26,7 @@
 #include <span>
 
 #include "common/control/controller.h"
+#include "common/formation/formation.h"
 #include "common/ga/elite_ga.h"
 #include "common/nn/network.h"
 #include "common/sim/autopilot.h"
@@ -37,13 +46,17 @@ struct TaskParams {
   int tests = 1;                             // random tests averaged per evaluation
   double seek_min_distance = 5.0, seek_max_distance = 15.0;  // m
   double seek_area_weight = 2.0;             // m per unit coverage fraction
+  bool sibling_pair = false;
+  formation::TreeRepulsion repel;            // sibling_pair: how the two repel
+  double contact_penalty = 0;                // sibling_pair: m per unit fraction of steps in contact
   TaskParams() { sim.collisions = false; }
   void Validate() const;
 };
 
 // One evaluation (mean over params.tests random tests); lower is better.
 // EvaluateControllers scores followers[i] with rngs[i] into scores[i], the
-// same as one EvaluateController each.
+// same as one EvaluateController each. A sibling_pair task needs two
+// followers per test: only EvaluateNetwork takes it.
 void EvaluateControllers(std::span<control::Controller* const> followers, const TaskParams& params, std::span<Rng> rngs,
                          std::span<double> scores);
 // The same for networks, stepped lane by lane with the world's arithmetic

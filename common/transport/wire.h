@@ -89,6 +89,7 @@ enum class LearnState : uint32_t { kQueued, kRunning, kDone, kFailed };
   V(double, band_high_hz)                          \
   V(double, repel_level)                           \
   V(double, repel_gain)                            \
+  V(double, repel_bearing_gain)                    \
   V(uint64_t, version)
 
 #define SHOAL_WIRE_Controller(V, S, Q, N) \

@@ -124,6 +124,7 @@ class Console {
       for (int j : assignment_.repel[i]) a.repel_ids.push_back(static_cast<uint32_t>(j));
       a.repel_level = level;
       a.repel_gain = o_.params.kind == formation::Kind::kTree ? o_.params.repel.gain : 0.0;
+      a.repel_bearing_gain = o_.params.repel.bearing_gain;
       a.version = 1;
       formation_w_.Write(a);
     }

@@ -35,7 +35,8 @@ struct Robot {
   // assignment
   bool assigned = false;
   int leader = -1;
-  double repel_level = 0, repel_gain = 0;
+  double repel_level = 0;
+  formation::TreeRepulsion repel{.gain = 0};
   // loop state
   bool answered = false;
   uint64_t answered_tick = 0;
@@ -255,7 +256,8 @@ class RobotHost {
     r->assigned = true;
     r->leader = a.leader_id;
     r->repel_level = a.repel_level;
-    r->repel_gain = a.repel_gain;
+    r->repel.gain = a.repel_gain;
+    r->repel.bearing_gain = a.repel_bearing_gain;
     if (!o_.quiet) Log(r->who, "follows robot " + std::to_string(a.leader_id));
   }
 
@@ -302,10 +304,10 @@ class RobotHost {
       a.speed = r->controller && r->answered ? r->last_action.speed : 0;
     } else {
       sim::Action act = r->controller->Act({s.left, s.right});
-      if (!s.neighbours.empty() && r->repel_gain > 0) {
+      if (!s.neighbours.empty() && r->repel.gain > 0) {
         siblings_.clear();
         for (const auto& n : s.neighbours) siblings_.push_back({n.left, n.right});
-        act.turn += formation::RepelTurn(siblings_, r->repel_level, r->repel_gain, o_.body.max_turn_per_step);
+        act.turn += formation::RepelTurn(siblings_, r->repel_level, r->repel, o_.body.max_turn_per_step);
       }
       a.kind = msg::ActionKind::kContinuous;
       a.turn = act.turn;

@@ -48,7 +48,10 @@ struct TrainOutcome {
   std::vector<double> final_best;  // per session
   double wall_seconds = 0;
 };
+// With cfg.choose_in_formation, `formation_cfg` is the scenario's formation.
 TrainOutcome RunTrainSessions(const proto::TrainConfig& cfg, const config::Source& src, const std::string& out_dir,
-                              const std::string& network_path, int threads, bool plot, bool quiet);
+                              const std::string& network_path, int threads, bool plot, bool quiet,
+                              const proto::FormationConfig* formation_cfg = nullptr,
+                              const config::Source* formation_src = nullptr);
 
 }  // namespace shoal::cli

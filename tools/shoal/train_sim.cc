@@ -10,7 +10,13 @@
 
 #include <google/protobuf/text_format.h>
 
+#include <algorithm>
+#include <cmath>
+#include <tuple>
+
 #include "common/base/atomic_file.h"
+#include "common/control/network_controller.h"
+#include "common/formation/formation.h"
 #include "common/nn/network_file.h"
 #include "tools/shoal/commands.h"
 #include "tools/shoal/report.h"
@@ -25,11 +31,28 @@ std::string Join(const std::vector<std::string>& parts) {
   return out;
 }
 
+// The scenario's formation driven by `net`, for choosing among sessions.
+formation::FormationResult FormationTrial(const proto::FormationConfig& cfg, const config::Source& src,
+                                          const nn::Network& net) {
+  formation::FormationParams params = config::ToFormationParams(cfg, src);
+  params.record = false;
+  const config::LeaderPlan plan = config::ToLeaderPlan(cfg, src);
+  std::unique_ptr<sim::LeaderPilot> pilot = plan.MakePilot();
+  const auto shared = std::make_shared<const nn::Network>(net);
+  const auto body = control::BodyLimits::From(params.sim);
+  return formation::RunFormation(params, *pilot, plan.start_heading, plan.start, [&](int) {
+    return std::make_unique<control::NetworkController>(shared, body);
+  });
+}
+
 }  // namespace
 
 TrainOutcome RunTrainSessions(const proto::TrainConfig& cfg, const config::Source& src, const std::string& out_dir,
-                              const std::string& network_path, int threads, bool plot, bool quiet) {
+                              const std::string& network_path, int threads, bool plot, bool quiet,
+                              const proto::FormationConfig* formation_cfg, const config::Source* formation_src) {
   const train::TrainParams base = config::ToTrainParams(cfg, src);
+  if (cfg.choose_in_formation() && formation_cfg == nullptr)
+    src.Fail(cfg, "choose_in_formation", "choose_in_formation: the scenario has no formation section to choose in");
   ThreadPool pool(threads >= 0 ? threads : cfg.ga().threads());
   const bool tty = !quiet && isatty(STDERR_FILENO);
   const auto t0 = std::chrono::steady_clock::now();
@@ -59,6 +82,22 @@ TrainOutcome RunTrainSessions(const proto::TrainConfig& cfg, const config::Sourc
     Rng rng = Rng::Derive(cfg.seed(), 0x76616cULL);  // "val": the same tests for every session
     scores.push_back(train::EvaluateNetwork(sessions[s].best, validation, rng));
     if (scores[s] < scores[best]) best = static_cast<int>(s);
+  }
+  // choose_in_formation: rank by what the formation needs, lexicographically.
+  nlohmann::json trials = nlohmann::json::array();
+  if (cfg.choose_in_formation()) {
+    std::vector<std::tuple<int, int, double>> rank;
+    for (size_t s = 0; s < sessions.size(); ++s) {
+      const formation::FormationResult r = FormationTrial(*formation_cfg, *formation_src, sessions[s].best);
+      const double radius = config::ToFormationParams(*formation_cfg, *formation_src).sim.collision_radius;
+      const bool siblings_touch = r.sibling_min_separation <= radius;
+      rank.emplace_back(r.lost_leader_events, siblings_touch ? 1 : 0, r.mean_distance);
+      trials.push_back({{"session", s},
+                        {"lost_leader_events", r.lost_leader_events},
+                        {"sibling_min_separation", std::isfinite(r.sibling_min_separation) ? r.sibling_min_separation : -1.0},
+                        {"mean_distance", r.mean_distance}});
+    }
+    best = static_cast<int>(std::min_element(rank.begin(), rank.end()) - rank.begin());
   }
 
   TrainOutcome out{sessions[best].best, scores[best], {}, {}, {}, wall};
@@ -117,6 +156,7 @@ TrainOutcome RunTrainSessions(const proto::TrainConfig& cfg, const config::Sourc
                  {"sessions", js},
                  {"mean_curve", mean_curve},
                  {"chosen_session", best},
+                 {"formation_trials", trials},
                  {"validation_tests", kValidationTests},
                  {"validation", scores[best]},
                  {"network", out.network_path},
@@ -166,7 +206,9 @@ void AddTrainSim(CLI::App& app, RunFn* run) {
       if (!g.empty()) t.push_back("ga { " + Join(g) + " }");
       if (!t.empty()) ApplyOverrides("train { " + Join(t) + " }", &s);
       const config::Source src = s.source->Nested(s.msg, "train");
-      TrainOutcome r = RunTrainSessions(s.msg.train(), src, o->out, o->network, o->threads, !o->no_plot, o->json);
+      const config::Source fsrc = s.source->Nested(s.msg, "formation");
+      TrainOutcome r = RunTrainSessions(s.msg.train(), src, o->out, o->network, o->threads, !o->no_plot, o->json,
+                                        s.msg.has_formation() ? &s.msg.formation() : nullptr, &fsrc);
       if (o->json) {
         std::cout << nlohmann::json({{"network", r.network_path},
                                      {"report", r.report_path},

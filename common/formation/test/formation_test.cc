@@ -14,6 +14,28 @@ TEST(AssignmentTest, LineFollowsThePrevious) {
   EXPECT_EQ(a.leader_of, (std::vector<int>{-1, 0, 1, 2}));
 }
 
+// The push grows with how lopsided a close sibling sounds and vanishes for
+// one straight ahead or behind (a tie must not send the robot off).
+TEST(RepelTurnTest, AwayFromTheLouderSideAndNothingOnATie) {
+  const TreeRepulsion repel;  // gain 1.6, bearing gain 1.5
+  const double level = 0.1, max_turn = 0.06;
+  const sim::SensorReading on_left{2.0, 1.0}, on_right{1.0, 2.0}, in_line{1.5, 1.5}, far_left{0.09, 0.01};
+  EXPECT_LT(RepelTurn(std::span(&on_left, 1), level, repel, max_turn), 0.0);   // turns right
+  EXPECT_GT(RepelTurn(std::span(&on_right, 1), level, repel, max_turn), 0.0);  // turns left
+  EXPECT_EQ(RepelTurn(std::span(&in_line, 1), level, repel, max_turn), 0.0);
+  EXPECT_EQ(RepelTurn(std::span(&far_left, 1), level, repel, max_turn), 0.0);  // quieter than `level`
+  // (2 - 1) / 3 x 1.5 = 0.5 of a full push at full strength (heard 1.5 >= 2 x level).
+  EXPECT_DOUBLE_EQ(RepelTurn(std::span(&on_left, 1), level, repel, max_turn), -0.5 * 1.6 * max_turn);
+  const sim::SensorReading both[2] = {on_left, on_right};
+  EXPECT_DOUBLE_EQ(RepelTurn(both, level, repel, max_turn), 0.0);  // pushes cancel
+  TreeRepulsion off = repel;
+  off.gain = 0;
+  EXPECT_EQ(RepelTurn(std::span(&on_left, 1), level, off, max_turn), 0.0);
+  TreeRepulsion bad = repel;
+  bad.bearing_gain = 0;
+  EXPECT_THROW(bad.Validate(), std::invalid_argument);
+}
+
 TEST(AssignmentTest, TreeFollowsHalfAndEverySiblingRepels) {
   const Assignment a = Assignment::Tree(8);
   EXPECT_EQ(a.leader_of, (std::vector<int>{-1, 0, 1, 1, 2, 2, 3, 3}));
