@@ -217,7 +217,7 @@ FormationResult RunFormation(const FormationParams& p, sim::LeaderPilot& pilot, 
       sim::Action a = controllers[i]->Act(hear(i, assign.leader_of[i], noisy ? &ear_rng : nullptr));
       if (tree) {
         siblings.clear();
-        for (int j : assign.repel[i]) siblings.push_back(hear(i, j, nullptr));
+        for (int j : assign.repel[i]) siblings.push_back(hear(i, j, noisy ? &ear_rng : nullptr));
         a.turn += RepelTurn(siblings, repel_level, p.repel, p.sim.max_turn_per_step());
       }
       actions[i] = a;

@@ -176,7 +176,8 @@ double SiblingPairScore(const nn::Network& net, const TaskParams& p, Rng& rng) {
     sim::Action actions[3];
     for (int k = 0; k < steps; ++k) {
       actions[0] = pilot.Next(world.robot(0), p.sim, rng);
-      const sim::SensorReading one_hears_two = world.Hear(1, 2), two_hears_one = world.Hear(2, 1);
+      const sim::SensorReading one_hears_two = world.Hear(1, 2, noisy ? &rng : nullptr);
+      const sim::SensorReading two_hears_one = world.Hear(2, 1, noisy ? &rng : nullptr);
       actions[1] = first.Act(world.Hear(1, 0, noisy ? &rng : nullptr));
       actions[1].turn += formation::RepelTurn(std::span(&one_hears_two, 1), level, p.repel, max_turn);
       actions[2] = second.Act(world.Hear(2, 0, noisy ? &rng : nullptr));

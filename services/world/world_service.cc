@@ -213,7 +213,7 @@ class WorldRunner {
       r.source = msg::SensorSource::kSim;
       r.neighbours.clear();
       for (int j : f.repel) {
-        const sim::SensorReading n = hear(i, j, nullptr);
+        const sim::SensorReading n = hear(i, j, noisy ? &ear_rng_ : nullptr);
         r.neighbours.push_back({static_cast<uint32_t>(j), n.left, n.right});
       }
     }

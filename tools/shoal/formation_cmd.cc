@@ -229,8 +229,9 @@ void AddDemo(CLI::App& app, RunFn* run) {
       std::cout << "shoal demo: scenario '" << name << "' (" << s.source->path() << ")\n"
                 << "1/3 growing a follower network with the elite GA (population " << s.msg.train().ga().population()
                 << ", " << s.msg.train().ga().generations() << " generations)...\n";
+      const config::Source fsrc = s.source->Nested(s.msg, "formation");
       TrainOutcome t = RunTrainSessions(s.msg.train(), s.source->Nested(s.msg, "train"), o->out, "", o->threads,
-                                        !o->no_plot, false);
+                                        !o->no_plot, false, s.msg.has_formation() ? &s.msg.formation() : nullptr, &fsrc);
       std::cout << "    done in " << Fixed(t.wall_seconds, 2) << " s: best follower keeps " << Fixed(t.validation, 2)
                 << " m from a randomly driven leader (mean over 50 fresh tests)\n";
       const auto& f = s.msg.formation();

@@ -51,8 +51,13 @@ TrainOutcome RunTrainSessions(const proto::TrainConfig& cfg, const config::Sourc
                               const std::string& network_path, int threads, bool plot, bool quiet,
                               const proto::FormationConfig* formation_cfg, const config::Source* formation_src) {
   const train::TrainParams base = config::ToTrainParams(cfg, src);
-  if (cfg.choose_in_formation() && formation_cfg == nullptr)
-    src.Fail(cfg, "choose_in_formation", "choose_in_formation: the scenario has no formation section to choose in");
+  if (cfg.choose_in_formation()) {
+    if (formation_cfg == nullptr)
+      src.Fail(cfg, "choose_in_formation", "choose_in_formation: the scenario has no formation section to choose in");
+    // A bad formation section is reported now, not after every session has grown.
+    (void)config::ToFormationParams(*formation_cfg, *formation_src);
+    (void)config::ToLeaderPlan(*formation_cfg, *formation_src);
+  }
   ThreadPool pool(threads >= 0 ? threads : cfg.ga().threads());
   const bool tty = !quiet && isatty(STDERR_FILENO);
   const auto t0 = std::chrono::steady_clock::now();

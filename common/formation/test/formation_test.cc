@@ -89,6 +89,23 @@ TEST(FormationTest, AFollowerThatCannotHearIsLost) {
   EXPECT_EQ(r.followers_ever_lost, 1);  // only robot 1 (robot 2's leader, 1, stays put)
 }
 
+// Noisy ears reach the sibling readings too (they used to abort a noisy tree),
+// and the run stays a function of the seed.
+TEST(FormationTest, NoisyTreeRunsAndIsDeterministic) {
+  FormationParams p;
+  p.kind = Kind::kTree;
+  p.robots = 7;
+  p.duration = 60;
+  p.start_heading_jitter = 0;
+  p.sim.sensor_noise = 0.05;
+  const FormationResult a = RunClassic(p);
+  const FormationResult b = RunClassic(p);
+  EXPECT_EQ(a.mean_distance, b.mean_distance);
+  EXPECT_EQ(a.trajectory[6].back().x, b.trajectory[6].back().x);
+  p.seed = 2;
+  EXPECT_NE(RunClassic(p).mean_distance, a.mean_distance);
+}
+
 TEST(FormationTest, RejectsBadParameters) {
   FormationParams p;
   p.robots = 1;
