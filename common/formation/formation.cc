@@ -68,8 +68,10 @@ std::vector<sim::RobotState> StartPoses(const FormationParams& p, double leader_
 Rng PilotRng(uint64_t seed) { return Rng::Derive(seed, 0x70696c6fULL); }  // "pilo"
 Rng EarRng(uint64_t seed) { return Rng::Derive(seed, 0x65617273ULL); }    // "ears"
 
-double RepelLevel(const FormationParams& p) {
-  return p.sim.ambient_volume / (p.repel.distance * p.repel.distance);
+double RepelLevel(const FormationParams& p) { return RepelLevel(p.sim, p.repel); }
+
+double RepelLevel(const sim::SimParams& sim, const TreeRepulsion& repel) {
+  return sim.ambient_volume / (repel.distance * repel.distance);
 }
 
 double RepelTurn(std::span<const sim::SensorReading> siblings, double level, const TreeRepulsion& repel,

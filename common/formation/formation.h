@@ -106,6 +106,7 @@ Rng EarRng(uint64_t seed);    // sensor noise, drawn robot by robot in id order
 // Intensity above which a sibling is too close: what a robot at rest sounds
 // like from params.repel.distance.
 double RepelLevel(const FormationParams& params);
+double RepelLevel(const sim::SimParams& sim, const TreeRepulsion& repel);
 // Extra turn (rad) away from siblings heard louder than `level`: each pushes
 // by strength (0..1, how much louder than `level`) x clamp(bearing_gain x
 // (L - R) / (L + R), -1, 1) toward the quieter side; the sum is clamped to

@@ -163,13 +163,7 @@ void Network::Forward(std::span<const double> x, std::span<double> y) const {
 
   const double* w = weights_.data();
   MatVec(w, nh, ni, xin, h);
-  for (int j = 0; j < nh; ++j) {
-    switch (transfer_[j]) {
-      case TransferFunction::kDiscrete: h[j] = h[j] > 0.0 ? 1.0 : -1.0; break;
-      case TransferFunction::kLinear: break;
-      case TransferFunction::kSigmoid: h[j] = 1.0 / (1.0 + std::exp(-h[j])); break;
-    }
-  }
+  for (int j = 0; j < nh; ++j) h[j] = Transfer(transfer_[j], h[j]);
   MatVec(w + static_cast<ptrdiff_t>(ni) * nh, no, nh, h, y.data());
   for (int o = 0; o < no; ++o) y[o] = std::clamp(y[o], shape_.output_min, shape_.output_max);
 }

@@ -79,10 +79,10 @@ struct TestTally {
   }
 };
 
-// One random test of any controller in progress, in a World.
-class TestLane {
+// One random test of any controller, in a World.
+class WorldTest {
  public:
-  TestLane(control::Controller& follower, const TaskParams& p, Rng& rng) : follower_(&follower), p_(&p), rng_(&rng) {}
+  WorldTest(control::Controller& follower, const TaskParams& p, Rng& rng) : follower_(&follower), p_(&p), rng_(&rng) {}
 
   void Start() {
     const TestStart t = DrawStart(*p_, *rng_);
@@ -120,7 +120,7 @@ class TestLane {
 // dependent divisions and libm calls, so a core stepping one test waits most
 // of the time; stepping each part of a step across many lanes in turn lets it
 // overlap their chains. Each lane draws from its own generator in the order
-// a World-stepped test does, so scores match TestLane's bit for bit.
+// a World-stepped test does, so scores match WorldTest's bit for bit.
 struct NetworkLane {
   const nn::Network* net = nullptr;
   Rng* rng = nullptr;
@@ -154,7 +154,7 @@ double SiblingPairScore(const nn::Network& net, const TaskParams& p, Rng& rng) {
   control::NetworkController first(view, body), second(view, body);
   sim::SimParams sp = p.sim;
   sp.collisions = true;
-  const double level = p.sim.ambient_volume / (p.repel.distance * p.repel.distance);
+  const double level = formation::RepelLevel(p.sim, p.repel);
   const double max_turn = p.sim.max_turn_per_step();
   const bool noisy = p.sim.sensor_noise > 0;
   double total = 0;
@@ -262,44 +262,17 @@ void EvaluateNetworks(std::span<const nn::Network* const> nets, const TaskParams
   }
 }
 
-void EvaluateControllers(std::span<control::Controller* const> followers, const TaskParams& p, std::span<Rng> rngs,
-                         std::span<double> scores) {
-  SHOAL_DEMAND(followers.size() == rngs.size() && followers.size() == scores.size());
-  SHOAL_THROW_UNLESS(!p.sibling_pair, "sibling_pair: a tree follower is grown as a network (train-sim)");
-  std::vector<TestLane> lanes;
-  lanes.reserve(followers.size());
-  std::vector<int> tests_done(followers.size(), 0);
-  std::vector<size_t> active;
-  for (size_t i = 0; i < followers.size(); ++i) {
-    lanes.emplace_back(*followers[i], p, rngs[i]);
-    lanes[i].Start();
-    scores[i] = 0;
-    active.push_back(i);
-  }
-  while (!active.empty()) {
-    for (size_t a = 0; a < active.size();) {
-      const size_t i = active[a];
-      if (lanes[i].Step()) {
-        ++a;
-        continue;
-      }
-      scores[i] += lanes[i].Score();
-      if (++tests_done[i] < p.tests) {
-        lanes[i].Start();
-        ++a;
-      } else {
-        scores[i] /= p.tests;
-        active.erase(active.begin() + static_cast<ptrdiff_t>(a));
-      }
-    }
-  }
-}
-
 double EvaluateController(control::Controller& follower, const TaskParams& p, Rng& rng) {
-  control::Controller* one[1] = {&follower};
-  double score = 0;
-  EvaluateControllers(one, p, std::span<Rng>(&rng, 1), std::span<double>(&score, 1));
-  return score;
+  SHOAL_THROW_UNLESS(!p.sibling_pair, "sibling_pair: a tree follower is grown as a network (train-sim)");
+  WorldTest lane(follower, p, rng);
+  double sum = 0;
+  for (int t = 0; t < p.tests; ++t) {
+    lane.Start();
+    while (lane.Step()) {
+    }
+    sum += lane.Score();
+  }
+  return sum / p.tests;
 }
 
 double EvaluateNetwork(const nn::Network& net, const TaskParams& p, Rng& rng) {
@@ -342,27 +315,17 @@ TrainResult GrowController(const TrainParams& p, ThreadPool& pool, const std::op
     seed = NetworkToGenome(*seed_network);
   }
   const nn::NetworkShape shape = p.shape;
-  const control::BodyLimits body = control::BodyLimits::From(p.task.sim);
   auto fitness = [&](std::span<const ga::Genome* const> genomes, std::span<Rng> rngs, std::span<double> scores) {
     std::vector<nn::Network> nets;
     nets.reserve(genomes.size());
     for (const ga::Genome* g : genomes) nets.push_back(GenomeToNetwork(*g, shape));
-    if (p.task.sibling_pair) {
-      for (size_t i = 0; i < nets.size(); ++i) scores[i] = EvaluateNetwork(nets[i], p.task, rngs[i]);
-      return;
-    }
     if (Batchable(nets.front(), p.task)) {
       std::vector<const nn::Network*> lanes;
       for (const auto& n : nets) lanes.push_back(&n);
       EvaluateNetworks(lanes, p.task, rngs, scores);
       return;
     }
-    std::vector<control::NetworkController> followers;
-    followers.reserve(nets.size());
-    for (const auto& n : nets) followers.emplace_back(std::make_shared<const nn::Network>(n), body);
-    std::vector<control::Controller*> lanes;
-    for (auto& f : followers) lanes.push_back(&f);
-    EvaluateControllers(lanes, p.task, rngs, scores);
+    for (size_t i = 0; i < nets.size(); ++i) scores[i] = EvaluateNetwork(nets[i], p.task, rngs[i]);
   };
   ga::GaResult r = ga.Run(fitness, std::max(1, p.lanes), pool, seed, progress);
   return {GenomeToNetwork(r.best, shape), std::move(r)};

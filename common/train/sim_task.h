@@ -54,15 +54,11 @@ struct TaskParams {
 };
 
 // One evaluation (mean over params.tests random tests); lower is better.
-// EvaluateControllers scores followers[i] with rngs[i] into scores[i], the
-// same as one EvaluateController each. A sibling_pair task needs two
-// followers per test: only EvaluateNetwork takes it.
-void EvaluateControllers(std::span<control::Controller* const> followers, const TaskParams& params, std::span<Rng> rngs,
-                         std::span<double> scores);
-// The same for networks, stepped lane by lane with the world's arithmetic
-// but no World (faster still; bit-identical to a NetworkController in
-// EvaluateController). Only for Batchable networks and tasks: reactive, raw
-// inputs, continuous outputs, collisions off.
+// EvaluateNetworks scores nets[i] with rngs[i] into scores[i], stepping
+// their tests lane by lane with the world's arithmetic but no World: faster,
+// and bit-identical to a NetworkController in EvaluateController. Only for
+// Batchable networks and tasks: reactive, raw inputs, continuous outputs,
+// collisions off, no sibling pair.
 bool Batchable(const nn::Network& net, const TaskParams& params);
 void EvaluateNetworks(std::span<const nn::Network* const> nets, const TaskParams& params, std::span<Rng> rngs,
                       std::span<double> scores);

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <iostream>
 #include <sstream>
 
@@ -32,11 +33,8 @@ std::string Join(const std::vector<std::string>& parts) {
 }
 
 // The scenario's formation driven by `net`, for choosing among sessions.
-formation::FormationResult FormationTrial(const proto::FormationConfig& cfg, const config::Source& src,
+formation::FormationResult FormationTrial(const formation::FormationParams& params, const config::LeaderPlan& plan,
                                           const nn::Network& net) {
-  formation::FormationParams params = config::ToFormationParams(cfg, src);
-  params.record = false;
-  const config::LeaderPlan plan = config::ToLeaderPlan(cfg, src);
   std::unique_ptr<sim::LeaderPilot> pilot = plan.MakePilot();
   const auto shared = std::make_shared<const nn::Network>(net);
   const auto body = control::BodyLimits::From(params.sim);
@@ -51,12 +49,15 @@ TrainOutcome RunTrainSessions(const proto::TrainConfig& cfg, const config::Sourc
                               const std::string& network_path, int threads, bool plot, bool quiet,
                               const proto::FormationConfig* formation_cfg, const config::Source* formation_src) {
   const train::TrainParams base = config::ToTrainParams(cfg, src);
+  // Parsed before any session grows, so that a bad formation section is reported at once.
+  std::optional<formation::FormationParams> trial;
+  std::optional<config::LeaderPlan> trial_leader;
   if (cfg.choose_in_formation()) {
     if (formation_cfg == nullptr)
       src.Fail(cfg, "choose_in_formation", "choose_in_formation: the scenario has no formation section to choose in");
-    // A bad formation section is reported now, not after every session has grown.
-    (void)config::ToFormationParams(*formation_cfg, *formation_src);
-    (void)config::ToLeaderPlan(*formation_cfg, *formation_src);
+    trial = config::ToFormationParams(*formation_cfg, *formation_src);
+    trial->record = false;
+    trial_leader = config::ToLeaderPlan(*formation_cfg, *formation_src);
   }
   ThreadPool pool(threads >= 0 ? threads : cfg.ga().threads());
   const bool tty = !quiet && isatty(STDERR_FILENO);
@@ -90,12 +91,11 @@ TrainOutcome RunTrainSessions(const proto::TrainConfig& cfg, const config::Sourc
   }
   // choose_in_formation: rank by what the formation needs, lexicographically.
   nlohmann::json trials = nlohmann::json::array();
-  if (cfg.choose_in_formation()) {
+  if (trial) {
     std::vector<std::tuple<int, int, double>> rank;
     for (size_t s = 0; s < sessions.size(); ++s) {
-      const formation::FormationResult r = FormationTrial(*formation_cfg, *formation_src, sessions[s].best);
-      const double radius = config::ToFormationParams(*formation_cfg, *formation_src).sim.collision_radius;
-      const bool siblings_touch = r.sibling_min_separation <= radius;
+      const formation::FormationResult r = FormationTrial(*trial, *trial_leader, sessions[s].best);
+      const bool siblings_touch = r.sibling_min_separation <= trial->sim.collision_radius;
       rank.emplace_back(r.lost_leader_events, siblings_touch ? 1 : 0, r.mean_distance);
       trials.push_back({{"session", s},
                         {"lost_leader_events", r.lost_leader_events},
