@@ -29,10 +29,19 @@ shoal_cc_test(NAME services_test
   SRCS test/services_test.cc
   DEPS shoal::world_service shoal::robot_service shoal::console_service nlohmann_json::nlohmann_json)
 
-# The hardware path through ALSA file-backed PCMs and real DDS (spawns shoal-audio).
+# The hardware path through ALSA file-backed PCMs and real DDS (spawns shoal-audio),
+# and through a test sound card (an ALSA ioplug plugin) that refuses rates and
+# channel counts, reads short, overruns and stalls as real cards do.
+if(BUILD_TESTING)
+  add_library(asound_module_pcm_shoal_test MODULE test/alsa_test_pcm.cc)
+  target_compile_options(asound_module_pcm_shoal_test PRIVATE ${SHOAL_WARNINGS})
+  # alsa-lib names a plugin's version symbol only in a PIC build.
+  target_compile_definitions(asound_module_pcm_shoal_test PRIVATE PIC)
+  target_link_libraries(asound_module_pcm_shoal_test PRIVATE ALSA::ALSA)
+endif()
 shoal_cc_test(NAME audio_path_test
   SRCS test/audio_path_test.cc
   DEPS shoal::acoustics shoal::transport shoal::memory
   LABELS integration
-  DEFINES SHOAL_BINARY_DIR="${PROJECT_BINARY_DIR}")
-add_dependencies(audio_path_test shoal-audio shoal-robot shoal-console)
+  DEFINES SHOAL_BINARY_DIR="${PROJECT_BINARY_DIR}" SHOAL_ALSA_TEST_PLUGIN="$<TARGET_FILE:asound_module_pcm_shoal_test>")
+add_dependencies(audio_path_test shoal-audio shoal-robot shoal-console asound_module_pcm_shoal_test)

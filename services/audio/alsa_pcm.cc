@@ -32,7 +32,21 @@ AlsaPcm::AlsaPcm(const std::string& device, Direction dir, unsigned rate, unsign
   check(snd_pcm_hw_params_any(pcm_, hw), "no configuration");
   check(snd_pcm_hw_params_set_access(pcm_, hw, SND_PCM_ACCESS_RW_INTERLEAVED), "interleaved access refused");
   check(snd_pcm_hw_params_set_format(pcm_, hw, SND_PCM_FORMAT_S16_LE), "16-bit little-endian samples refused");
-  check(snd_pcm_hw_params_set_channels(pcm_, hw, channels), std::to_string(channels) + " channels refused");
+  // A card with more inputs than asked (a 4-input interface) is opened with
+  // its smallest count and the caller takes the first `channels`; one with
+  // fewer cannot give two ears.
+  unsigned cmin = 0, cmax = 0;
+  check(snd_pcm_hw_params_get_channels_min(hw, &cmin), "no channel count");
+  check(snd_pcm_hw_params_get_channels_max(hw, &cmax), "no channel count");
+  if (cmax < channels) {
+    snd_pcm_close(pcm_);
+    pcm_ = nullptr;
+    throw std::runtime_error(kind_ + " device '" + device_ + "': offers at most " + std::to_string(cmax) + " channel" +
+                             (cmax == 1 ? "" : "s") + ", " + std::to_string(channels) + " needed" +
+                             (dir == Direction::kCapture ? " (left and right ear)" : ""));
+  }
+  const unsigned open_channels = std::max(channels, cmin);
+  check(snd_pcm_hw_params_set_channels(pcm_, hw, open_channels), std::to_string(open_channels) + " channels refused");
   unsigned r = rate;
   check(snd_pcm_hw_params_set_rate_near(pcm_, hw, &r, nullptr), "no rate near " + std::to_string(rate) + " Hz");
   snd_pcm_uframes_t period = period_frames;
@@ -41,13 +55,17 @@ AlsaPcm::AlsaPcm(const std::string& device, Direction dir, unsigned rate, unsign
   check(snd_pcm_hw_params_set_buffer_size_near(pcm_, hw, &buffer), "buffer size refused");
   check(snd_pcm_hw_params(pcm_, hw), "configuration refused");
   rate_ = r;
-  channels_ = channels;
+  channels_ = open_channels;
   period_ = static_cast<unsigned>(period);
 }
 
 AlsaPcm::~AlsaPcm() {
   if (pcm_) {
-    snd_pcm_drain(pcm_);
+    // Captured frames nobody will read are dropped: draining a capture waits
+    // for the device, forever when it has stalled. Playback is drained so
+    // the last chirp is heard.
+    if (kind_ == "capture") snd_pcm_drop(pcm_);
+    else snd_pcm_drain(pcm_);
     snd_pcm_close(pcm_);
   }
 }

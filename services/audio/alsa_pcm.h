@@ -1,8 +1,9 @@
 // One ALSA PCM, opened, configured and closed by RAII: 16-bit interleaved
-// frames at the rate and channel count asked for — or the nearest the device
-// offers, which the caller reads back and must accept or refuse. A missing
-// or busy device, or a format it cannot do, is a one-line error naming the
-// device. Xruns are recovered (snd_pcm_recover) and counted, never hidden.
+// frames at the rate asked for or the nearest the device offers, and at
+// least the channels asked for (more when the device has no fewer), which
+// the caller reads back and adapts to. A missing or busy device, too few
+// channels, or a format it cannot do, is a one-line error naming the device.
+// Xruns are recovered (snd_pcm_recover) and counted, never hidden.
 #pragma once
 
 #include <cstdint>

@@ -1,5 +1,6 @@
 #include "services/audio/audio_service.h"
 
+#include <algorithm>
 #include <chrono>
 #include <map>
 #include <cstdio>
@@ -56,6 +57,11 @@ AudioReport RunAudio(const AudioOptions& options, transport::Participant& dds) {
   AudioOptions o = options;
   if (o.leader_band.hi <= 0 || o.own_band.hi <= 0) BandsFromAssignments(o, dds);
   const std::string who = "audio " + std::to_string(o.robot_id);
+  auto hz = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%g", v);
+    return std::string(b);
+  };
   acoustics::ListenerParams lp = o.listener;
   lp.sample_rate = o.sample_rate;
   lp.Validate();
@@ -64,9 +70,13 @@ AudioReport RunAudio(const AudioOptions& options, transport::Participant& dds) {
                   std::max(64u, hop / 4));
   AudioReport report;
   report.rate = capture.rate();
+  const unsigned ch = capture.channels();
+  if (ch != 2)
+    service::Log(who, "capture device '" + o.capture + "' opens with no fewer than " + std::to_string(ch) +
+                          " channels: channel 1 is the left ear, channel 2 the right, the rest are ignored");
   if (capture.rate() != static_cast<unsigned>(std::lround(o.sample_rate))) {
     service::Log(who, "capture device '" + o.capture + "' runs at " + std::to_string(capture.rate()) + " Hz, not " +
-                          std::to_string(o.sample_rate) + " Hz: listening at its rate");
+                          hz(o.sample_rate) + " Hz: listening at its rate");
     lp.sample_rate = capture.rate();
   }
   acoustics::Listener listener(lp, {o.leader_band});
@@ -88,16 +98,12 @@ AudioReport RunAudio(const AudioOptions& options, transport::Participant& dds) {
     chirp = std::make_unique<acoustics::ChirpSource>(own);
   }
   auto writer = dds.CreateWriter(transport::topics::kSensor);
-  std::vector<int16_t> in(static_cast<size_t>(capture.period()) * 2), out(capture.period());
+  const unsigned out_ch = playback ? playback->channels() : 1;  // the chirp goes to every channel
+  std::vector<int16_t> in(static_cast<size_t>(capture.period()) * ch), out(static_cast<size_t>(capture.period()) * out_ch);
   std::vector<float> left(capture.period()), right(capture.period()), tone(capture.period());
   const auto target = static_cast<uint64_t>(o.seconds * capture.rate());
   const auto t0 = std::chrono::steady_clock::now();
   auto last_data = t0;
-  auto hz = [](double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%g", v);
-    return std::string(b);
-  };
   if (!o.quiet)
     service::Log(who, "listening on '" + o.capture + "' at " + std::to_string(capture.rate()) + " Hz for " +
                           hz(o.leader_band.lo) + "-" + hz(o.leader_band.hi) + " Hz" +
@@ -109,15 +115,17 @@ AudioReport RunAudio(const AudioOptions& options, transport::Participant& dds) {
     if (n == 0) {
       ++report.empty_reads;
       if (std::chrono::duration<double>(now - last_data).count() > o.stall_timeout_s)
-        throw std::runtime_error("capture device '" + o.capture + "' delivered nothing for " +
-                                 std::to_string(o.stall_timeout_s) + " s (stalled)");
+        throw std::runtime_error("capture device '" + o.capture + "' delivered nothing for " + hz(o.stall_timeout_s) +
+                                 " s (stalled) after " + std::to_string(report.frames) + " frames, " +
+                                 std::to_string(report.published) + " readings published, " +
+                                 std::to_string(capture.xruns()) + " xruns recovered");
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
       continue;
     }
     last_data = now;
     for (size_t i = 0; i < n; ++i) {
-      left[i] = static_cast<float>(in[2 * i]) / 32768.0f;
-      right[i] = static_cast<float>(in[2 * i + 1]) / 32768.0f;
+      left[i] = static_cast<float>(in[ch * i]) / 32768.0f;
+      right[i] = static_cast<float>(in[ch * i + 1]) / 32768.0f;
     }
     listener.Push(std::span<const float>(left.data(), n), std::span<const float>(right.data(), n),
                   [&](const acoustics::ListenerUpdate& u) {
@@ -138,8 +146,8 @@ AudioReport RunAudio(const AudioOptions& options, transport::Participant& dds) {
                   });
     if (playback) {
       chirp->Render(static_cast<int64_t>(report.frames), std::span<float>(tone.data(), n));
-      for (size_t i = 0; i < n; ++i) out[i] = acoustics::ToPcm16(tone[i]);
-      playback->Write(std::span<const int16_t>(out.data(), n));
+      for (size_t i = 0; i < n; ++i) std::fill_n(out.begin() + static_cast<std::ptrdiff_t>(i * out_ch), out_ch, acoustics::ToPcm16(tone[i]));
+      playback->Write(std::span<const int16_t>(out.data(), n * out_ch));
     }
     report.frames += n;
     if (o.pace)

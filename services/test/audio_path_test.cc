@@ -187,6 +187,177 @@ TEST_F(AudioPath, ReadingsOverDdsAreTheListenersAndTheChirpIsPlayedExactly) {
   EXPECT_TRUE(played == want) << "the played chirp differs from the rendered one";
 }
 
+// The test sound card (services/test/alsa_test_pcm.cc) as ALSA device `name`.
+class TestCard : public AudioPath {
+ protected:
+  std::string Card(const std::string& name, const std::string& fields, const std::string& more_conf = "") {
+    const std::string conf = (dir_ / (name + ".conf")).string();
+    std::ofstream(conf) << "pcm_type.shoal_test { lib \"" << SHOAL_ALSA_TEST_PLUGIN << "\" }\n"
+                        << "pcm." << name << " { type shoal_test file \"" << (dir_ / "card.raw").string() << "\" " << fields
+                        << " }\n"
+                        << more_conf;
+    return "/usr/share/alsa/alsa.conf:" + conf;
+  }
+  // `n` frames of a leader's chirp, left ear louder, `channels` interleaved
+  // (the ears on the first two); returns the listener's readings on them.
+  // The first frames are the same whatever `n`.
+  std::map<uint64_t, std::pair<double, double>> WriteCapture(double fs_hz, size_t n, unsigned channels) {
+    acoustics::ChirpParams lead;
+    lead.sample_rate = fs_hz;
+    lead.f_start = 300;
+    lead.f_end = 500;
+    const acoustics::ChirpSource leader(lead);
+    std::vector<float> l(n), r(n);
+    leader.Render(0, l, 0.05f);
+    leader.Render(0, r, 0.03f);
+    Rng noise(5);
+    std::vector<int16_t> pcm(channels * n);
+    for (size_t i = 0; i < n; ++i)
+      for (unsigned c = 0; c < channels; ++c)
+        pcm[channels * i + c] = acoustics::ToPcm16((c == 0 ? l[i] : c == 1 ? r[i] : 0.2f) + static_cast<float>(1e-3 * noise.Normal()));
+    std::ofstream((dir_ / "card.raw").string(), std::ios::binary)
+        .write(reinterpret_cast<const char*>(pcm.data()), static_cast<std::streamsize>(pcm.size() * 2));
+    std::map<uint64_t, std::pair<double, double>> expected;
+    acoustics::ListenerParams lp;
+    lp.sample_rate = fs_hz;
+    acoustics::Listener listener(lp, {{300, 500}});
+    const double ref = acoustics::ReferencePower(lead, 0.1);
+    std::vector<float> a(n), b(n);
+    for (size_t i = 0; i < n; ++i) a[i] = pcm[channels * i] / 32768.0f, b[i] = pcm[channels * i + 1] / 32768.0f;
+    listener.Push(a, b, [&](const acoustics::ListenerUpdate& u) {
+      if (u.valid) expected[u.index] = {u.bands[0].left / ref, u.bands[0].right / ref};
+    });
+    return expected;
+  }
+  // Runs shoal-audio on `device` until it exits, collecting what it publishes.
+  int RunAudio(const std::string& alsa_path, const std::string& device, const std::vector<std::string>& extra,
+               std::vector<msg::SensorReading>* got, std::string* log) {
+    const int domain = 100 + getpid() % 40;
+    auto dds = transport::Participant::Create({transport::Backend::kFastDds, domain, "audio-card-test"});
+    auto reader = dds->CreateReader(transport::topics::kSensor);
+    std::vector<std::string> args = {std::string(SHOAL_BINARY_DIR) + "/shoal-audio", "--id", "1", "--capture", device,
+                                     "--leader-band", "300-500", "--band", "1200-1400", "--pace",
+                                     "--dds", "fastdds", "--domain", std::to_string(domain)};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const std::string log_path = (dir_ / (device + ".log")).string();
+    Spawned audio = Spawn(args, alsa_path, log_path);
+    int status = -1;
+    for (;;) {
+      reader.Take(*got);
+      int st = 0;
+      if (waitpid(audio.pid, &st, WNOHANG) == audio.pid) {
+        status = WIFEXITED(st) ? WEXITSTATUS(st) : 128;
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    reader.Take(*got);
+    *log = Slurp(log_path);
+    return status;
+  }
+};
+
+TEST_F(TestCard, ItsOwnRateFourInputsAndShortReadsStillGiveTheListenersReadings) {
+  // A card that runs at 16 kHz only, has four inputs and hands out at
+  // most 37 frames a look: shoal-audio asks for 11025 Hz and two channels.
+  // Its output is stereo only: the chirp goes out on both.
+  const auto alsa = Card("card4", "rates [ 16000 ] channels_min 4 channels_max 4 chunk 37",
+                         "pcm.stereo_out { type shoal_test file \"" + (dir_ / "stereo.raw").string() +
+                             "\" rates [ 16000 ] channels_min 2 channels_max 2 }\n");
+  const auto expected = WriteCapture(16000, 64000, 4);
+  ASSERT_GE(expected.size(), 10u);
+  std::vector<msg::SensorReading> got;
+  std::string log;
+  ASSERT_EQ(RunAudio(alsa, "card4", {"--seconds", "4", "--playback", "stereo_out"}, &got, &log), 0) << log;
+  EXPECT_NE(log.find("runs at 16000 Hz, not 11025 Hz: listening at its rate"), std::string::npos) << log;
+  EXPECT_NE(log.find("no fewer than 4 channels: channel 1 is the left ear, channel 2 the right"), std::string::npos) << log;
+  ASSERT_GE(got.size(), expected.size() - 6) << log;
+  for (const auto& r : got) {
+    ASSERT_TRUE(expected.count(r.tick)) << "update " << r.tick << " was not valid in-process";
+    EXPECT_EQ(r.left, expected.at(r.tick).first) << r.tick;
+    EXPECT_EQ(r.right, expected.at(r.tick).second) << r.tick;
+  }
+  acoustics::ChirpParams own;
+  own.sample_rate = 16000;
+  own.f_start = 1200;
+  own.f_end = 1400;
+  std::vector<float> tone(64000);
+  acoustics::ChirpSource(own).Render(0, tone);
+  std::string want(tone.size() * 4, '\0');
+  for (size_t i = 0; i < tone.size(); ++i) {
+    const int16_t v = acoustics::ToPcm16(tone[i]);
+    std::memcpy(&want[4 * i], &v, 2);
+    std::memcpy(&want[4 * i + 2], &v, 2);
+  }
+  const std::string played = Slurp((dir_ / "stereo.raw").string());
+  EXPECT_EQ(played.size(), want.size());
+  EXPECT_TRUE(played == want) << "the chirp on both channels of the stereo output differs from the rendered one";
+  std::printf("%zu of %zu readings over DDS equal the listener's at 16000 Hz; shoal-audio said: %s", got.size(),
+              expected.size(), log.c_str());
+}
+
+TEST_F(TestCard, AMonoCardIsAOneLineError) {
+  const auto alsa = Card("mono", "channels_min 1 channels_max 1");
+  WriteCapture(11025, 11025, 1);
+  std::vector<msg::SensorReading> got;
+  std::string log;
+  EXPECT_NE(RunAudio(alsa, "mono", {"--seconds", "1"}, &got, &log), 0);
+  EXPECT_NE(log.find("shoal-audio: error: capture device 'mono': offers at most 1 channel, 2 needed (left and right ear)"),
+            std::string::npos)
+      << log;
+  EXPECT_TRUE(got.empty());
+}
+
+TEST_F(TestCard, AStallingCaptureIsAnErrorThatSaysWhatItGaveFirst) {
+  // Audio for 2.5 s, then nothing: no reading is made up after it.
+  const auto alsa = Card("stalls", "stall_after 27562");
+  const auto expected = WriteCapture(11025, 27562, 2);
+  WriteCapture(11025, 44100, 2);
+  std::vector<msg::SensorReading> got;
+  std::string log;
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_NE(RunAudio(alsa, "stalls", {"--stall-timeout", "0.5"}, &got, &log), 0);
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_NE(log.find("capture device 'stalls' delivered nothing for 0.5 s (stalled) after 27562 frames, " +
+                     std::to_string(expected.size()) + " readings published"),
+            std::string::npos)
+      << log;
+  EXPECT_LT(took, 10) << "gave up late";
+  std::printf("gave up after %.2f s; shoal-audio said: %s", took, log.c_str());
+  ASSERT_FALSE(got.empty());
+  for (const auto& r : got) {
+    ASSERT_TRUE(expected.count(r.tick)) << "update " << r.tick << " is from after the stall";
+    EXPECT_EQ(r.left, expected.at(r.tick).first);
+  }
+}
+
+TEST_F(TestCard, AnOverrunIsRecoveredAndCounted) {
+  // At 1.5 s the card overruns and 300 frames are lost; the stream goes on.
+  const auto alsa = Card("overruns", "xrun_at 16537 xrun_lost 300");
+  // Frames still in the card's buffer when it overruns are lost with it:
+  // the updates complete a period (689 frames) before are the listener's.
+  const auto before_xrun = WriteCapture(11025, 16537 - 1024, 2);
+  WriteCapture(11025, 44100, 2);
+  std::vector<msg::SensorReading> got;
+  std::string log;
+  ASSERT_EQ(RunAudio(alsa, "overruns", {"--seconds", "3.5"}, &got, &log), 0) << log;
+  EXPECT_NE(log.find(" 1 xruns recovered"), std::string::npos) << log;
+  // Readings before the overrun are the listener's; after it they go on.
+  size_t before = 0, after = 0;
+  for (const auto& r : got) {
+    if (before_xrun.count(r.tick)) {
+      ++before;
+      EXPECT_EQ(r.left, before_xrun.at(r.tick).first) << r.tick;
+    } else {
+      ++after;
+      EXPECT_GT(r.left, r.right) << "the left ear is the louder one throughout";
+    }
+  }
+  EXPECT_GE(after, 6u) << log;
+  std::printf("%zu readings before the overrun, %zu after; shoal-audio said: %s", before, after, log.c_str());
+}
+
 TEST_F(AudioPath, AMissingDeviceIsAOneLineError) {
   Spawned audio = Spawn({std::string(SHOAL_BINARY_DIR) + "/shoal-audio", "--id", "1", "--capture", "no_such_device",
                          "--leader-band", "300-500", "--band", "1200-1400", "--seconds", "1", "--dds", "fastdds", "--domain", "201"},
