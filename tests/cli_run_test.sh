@@ -43,6 +43,14 @@ check "train-sim grows sibling-pair followers and chooses by the formation" \
   --controller network -o "$T/tree" --no-plot --json >"$T/tree.json" 2>&1
 check "8-robot tree holds: no lost leader, siblings > 1 m apart after settling" \
   "$PY -c \"import json,sys; r=json.load(open('$T/tree.json'))['runs'][0]; print('   ', r['lost_leader_events'], 'lost,', round(r['sibling_min_separation'],2), 'm'); sys.exit(0 if r['lost_leader_events']==0 and r['sibling_min_separation']>1.0 else 1)\""
+# The seed's own chirps and listener (acoustic4_seed): the same line heard
+# through rendered sound and, with --analytic, through the model.
+"$SHOAL" formation --config "$SRC/config/scenarios/acoustic4_seed.txtpb" --minutes 2.5 --seed 3 --controller classic \
+  -o "$T/ac" --no-plot --json >"$T/ac.json" 2>&1
+"$SHOAL" formation --config "$SRC/config/scenarios/acoustic4_seed.txtpb" --minutes 2.5 --seed 3 --controller classic \
+  --analytic -o "$T/an" --no-plot --json >"$T/an.json" 2>&1
+check "the seed's listener holds the line, rendered and analytic alike" \
+  "$PY -c \"import json,sys; a=json.load(open('$T/ac.json')); b=json.load(open('$T/an.json')); ra=a['runs'][0]; rb=b['runs'][0]; print('   ', a['sensors'], round(ra['mean_distance'],2), 'm,', ra['lost_leader_events'], 'lost;', b['sensors'], round(rb['mean_distance'],2), 'm,', rb['lost_leader_events'], 'lost'); sys.exit(0 if a['sensors']=='acoustic rendering' and b['sensors']=='analytic' and ra['lost_leader_events']==0 and rb['lost_leader_events']==0 and ra['max_distance']<8 and ra['mean_distance']!=rb['mean_distance'] else 1)\""
 for c in train-sim formation demo bench; do
   "$SHOAL" $c --help >/dev/null 2>&1
   check "$c --help" "[ $? -eq 0 ]"

@@ -210,6 +210,8 @@ control::ClassicLogicParams ToClassicLogic(const proto::ClassicLogicConfig& c, c
   control::ClassicLogicParams p;
   p.on_center = c.on_center();
   p.stop_intensity = c.stop_intensity();
+  p.cruise_fraction = c.cruise_fraction();
+  p.turn_fraction = c.turn_fraction();
   src.Checked(c, [&] { p.Validate(); });
   return p;
 }

@@ -10,8 +10,8 @@ namespace shoal::control {
 void ClassicLogicParams::Validate() const {
   SHOAL_THROW_UNLESS(on_center > 0 && on_center < 1, "on_center: expected 0 < zone < 1");
   SHOAL_THROW_UNLESS(stop_intensity > 0, "stop_intensity: expected > 0");
-  SHOAL_THROW_UNLESS(cruise_fraction > 0 && cruise_fraction <= 1, "classic cruise_fraction: expected (0, 1]");
-  SHOAL_THROW_UNLESS(turn_fraction > 0 && turn_fraction <= 1, "classic turn_fraction: expected (0, 1]");
+  SHOAL_THROW_UNLESS(cruise_fraction > 0 && cruise_fraction <= 1, "cruise_fraction: expected (0, 1] of top speed");
+  SHOAL_THROW_UNLESS(turn_fraction > 0 && turn_fraction <= 1, "turn_fraction: expected (0, 1] of the max turn");
 }
 
 ClassicLogicController::ClassicLogicController(const ClassicLogicParams& p, const BodyLimits& body)

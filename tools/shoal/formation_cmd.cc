@@ -116,6 +116,7 @@ std::string Report(const proto::FormationConfig& cfg, const std::vector<RunOutco
                  {"lost_leader_distance_m", cfg.lost_leader_distance_m()},
                  {"settle_s", cfg.settle_s()},
                  {"collisions", !cfg.sim().has_collisions() || cfg.sim().collisions()},
+                 {"sensors", cfg.has_acoustics() ? "acoustic rendering" : "analytic"},
                  {"seed", cfg.seed()},
                  {"runs", jr}};
   const std::string path = (std::filesystem::path(out_dir) / "formation.json").string();
@@ -144,7 +145,7 @@ std::string Report(const proto::FormationConfig& cfg, const std::vector<RunOutco
     if (tree) rows.back().push_back(Fixed(r.result.sibling_min_separation, 2));
   }
   std::cout << (tree ? "tree" : "line") << " of " << cfg.robots() << " robots, " << cfg.minutes() << " min, leader: "
-            << report["leader"].get<std::string>() << " (statistics after the first " << cfg.settle_s() << " s)\n";
+            << report["leader"].get<std::string>() << ", " << report["sensors"].get<std::string>() << " sensors (statistics after the first " << cfg.settle_s() << " s)\n";
   PrintTable(rows);
   std::cout << "report: " << path << " (+ formation_distance.png, formation_paths.png)\n";
   return path;
@@ -159,7 +160,7 @@ void AddFormation(CLI::App& app, RunFn* run) {
     int robots = 0;
     double minutes = 0, jitter = -1;
     int64_t seed = -1;
-    bool random_leader = false, json = false, no_plot = false;
+    bool random_leader = false, json = false, no_plot = false, analytic = false;
     std::string collisions, trace;
   };
   auto o = std::make_shared<Opts>();
@@ -169,6 +170,9 @@ void AddFormation(CLI::App& app, RunFn* run) {
   cmd->add_option("--minutes", o->minutes, "Simulated minutes");
   cmd->add_option("--course", o->course, "Leader course: a built-in name (two_lap) or a course file");
   cmd->add_flag("--random-leader", o->random_leader, "Leader on the random autopilot instead of a course");
+  cmd->add_flag("--analytic", o->analytic,
+                "Hear with the analytic sensor model even if the scenario renders sound (its acoustics { }), "
+                "to run the same formation both ways");
   cmd->add_option("--controller", o->controller, "network (--network FILE), classic, behavior, random, pattern, purposeful or network:FILE; several comma-separated run side by side");
   cmd->add_option("--network", o->network, "Follower network (.pb, .txtpb or the seed's text format)");
   cmd->add_option("--collisions", o->collisions, "on or off (default on)")->check(CLI::IsMember({"on", "off"}));
@@ -198,6 +202,7 @@ void AddFormation(CLI::App& app, RunFn* run) {
       if (o->random_leader) f += " random_leader { }";
       if (!o->collisions.empty()) f += std::string(" sim { collisions: ") + (o->collisions == "on" ? "true" : "false") + " }";
       if (!f.empty()) ApplyOverrides("formation {" + f + " }", &s);
+      if (o->analytic) s.msg.mutable_formation()->clear_acoustics();
       const config::Source src = s.source->Nested(s.msg, "formation");
       const auto specs = ParseControllers(o->controller, o->network, nullptr);
       if (!o->trace.empty() && specs.size() != 1) throw std::runtime_error("--trace: give one --controller");

@@ -61,7 +61,20 @@ struct LineRun {
   std::vector<double> db;  // |rendered - analytic| reading of the first follower's left ear, each tick after settling
 };
 
-LineRun RunLine(bool acoustic, std::optional<Wall> wall, bool straight, bool fast = false) {
+// Classic logic for the seed's listener, whose readings are up to a second
+// old: a narrow on-center zone (at range 20 % of difference is a leader well
+// off to the side) and a slow turn (a fast one overshoots before the reading
+// catches up).
+control::ClassicLogicParams ForSlowReadings() {
+  control::ClassicLogicParams cl;
+  cl.on_center = 0.1;
+  cl.turn_fraction = 0.3;
+  cl.cruise_fraction = 0.75;
+  return cl;
+}
+
+LineRun RunLine(bool acoustic, std::optional<Wall> wall, bool straight, bool fast = false,
+                const control::ClassicLogicParams& cl = {}) {
   AcousticEars* ears = nullptr;
   LineRun out;
   formation::FormationParams fp;
@@ -101,7 +114,6 @@ LineRun RunLine(bool acoustic, std::optional<Wall> wall, bool straight, bool fas
   const double heading = straight ? 0.0 : course.start_heading();
   const sim::Vec2 start = straight ? sim::Vec2{0, 0} : course.waypoints[0];
   const auto body = control::BodyLimits::From(fp.sim);
-  control::ClassicLogicParams cl;
   out.result = formation::RunFormation(
       fp, pilot, heading, start, [&](int) { return std::make_unique<control::ClassicLogicController>(cl, body); },
       [&](const sim::World& w) {
@@ -118,9 +130,9 @@ LineRun RunLine(bool acoustic, std::optional<Wall> wall, bool straight, bool fas
 // The same line of four on the rectangle, analytic and rendered: both hold
 // it when the listener keeps up — chirps 100 ms every 250 ms, 8 updates a
 // second over 250 ms. With the seed's listener (400 ms a second, 4 updates a
-// second over one second) classic logic, which turns every 20 ms on what it
-// hears, acts on readings up to a second old and loses its leader; the line
-// below prints that run's figures beside the others.
+// second over one second) classic logic at full turn acts on readings up to
+// a second old and loses its leader (printed beside the others); tuned for
+// slow readings it holds in both modes (next test).
 TEST(AcousticEars, ALineHoldsInBothModes) {
   const LineRun analytic = RunLine(false, std::nullopt, false);
   const LineRun fast = RunLine(true, std::nullopt, false, true);
@@ -140,6 +152,22 @@ TEST(AcousticEars, ALineHoldsInBothModes) {
   EXPECT_GT(analytic.result.mean_distance, 0.5);
   EXPECT_LT(std::abs(fast.result.mean_distance - analytic.result.mean_distance), 0.3)
       << "analytic " << analytic.result.mean_distance << " m, rendered " << fast.result.mean_distance << " m";
+}
+
+TEST(AcousticEars, ALineHoldsOnTheSeedsListenerWithClassicLogicForSlowReadings) {
+  const LineRun analytic = RunLine(false, std::nullopt, false, false, ForSlowReadings());
+  const LineRun rendered = RunLine(true, std::nullopt, false, false, ForSlowReadings());
+  std::vector<double> db = rendered.db;
+  std::sort(db.begin(), db.end());
+  const double median = db[db.size() / 2], p90 = db[db.size() * 9 / 10];
+  std::printf("the seed's listener, classic logic for slow readings: analytic %.2f m (max %.2f), %d lost; rendered %.2f m "
+              "(max %.2f), %d lost; rendered vs analytic reading: median %.2f dB, 90th percentile %.2f dB\n",
+              analytic.result.mean_distance, analytic.result.max_distance, analytic.result.lost_leader_events,
+              rendered.result.mean_distance, rendered.result.max_distance, rendered.result.lost_leader_events, median, p90);
+  EXPECT_EQ(analytic.result.lost_leader_events, 0);
+  EXPECT_EQ(rendered.result.lost_leader_events, 0);
+  EXPECT_LT(rendered.result.max_distance, 8.0);
+  EXPECT_LT(median, 3.0);  // a one-second average of a leader that moved up to 1.2 m in it
 }
 
 // Fig 4.5: with a wall beside the course (1 m to the leader's left), its
