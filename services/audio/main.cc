@@ -1,6 +1,7 @@
 // shoal-audio: real microphones on the sensor topic. See audio_service.h.
 #include <cmath>
 
+#include "common/config/config.h"
 #include "services/audio/audio_service.h"
 #include "services/common/main_util.h"
 #include "services/common/service.h"
@@ -15,6 +16,52 @@ shoal::acoustics::Band ParseBand(const std::string& flag, const std::string& tex
   }
 }
 
+// Settings the command line did not give come from the scenario: this
+// robot's devices from audio.device, the chirp and listener from
+// formation.acoustics, the near field from formation.sim, the domain from
+// distributed.
+void FromScenario(const std::string& path, const CLI::App& app, shoal::audio::AudioOptions* o,
+                  shoal::service::DdsOptions* dds) {
+  using namespace shoal;
+  config::LoadedScenario s = config::LoadScenario(path);
+  const config::Source src = *s.source;
+  const proto::AudioConfig& audio = s.msg.audio();
+  const config::Source asrc = src.Nested(s.msg, "audio");
+  auto given = [&](const char* flag) { return app.count(flag) > 0; };
+  const proto::AudioDeviceConfig* dev = nullptr;
+  for (const auto& d : audio.device())
+    if (d.robot_id() == o->robot_id) dev = &d;
+  if (!dev && !given("--capture"))
+    throw config::ConfigError(asrc.Where(audio, "device") + ": audio has no device { robot_id: " +
+                              std::to_string(o->robot_id) + " capture: \"...\" }: add one or give --capture");
+  if (dev) {
+    if (!given("--capture")) {
+      if (dev->capture().empty())
+        asrc.Nested(audio, "device").Fail(*dev, "robot_id", "device of robot " + std::to_string(o->robot_id) + ": capture: expected an ALSA device name");
+      o->capture = dev->capture();
+    }
+    if (!given("--playback")) o->playback = dev->playback();
+  }
+  if (!(audio.stall_timeout_s() > 0)) asrc.Fail(audio, "stall_timeout_s", "stall_timeout_s: expected > 0");
+  if (!(audio.assignment_timeout_s() > 0)) asrc.Fail(audio, "assignment_timeout_s", "assignment_timeout_s: expected > 0");
+  if (!given("--stall-timeout")) o->stall_timeout_s = audio.stall_timeout_s();
+  if (!given("--assignment-timeout")) o->assignment_timeout_s = audio.assignment_timeout_s();
+  const proto::FormationConfig& f = s.msg.formation();
+  const proto::AcousticsConfig& a = f.acoustics();
+  if (!given("--rate")) o->sample_rate = a.sample_rate_hz();
+  if (!given("--chirp-s")) o->chirp.duration = a.chirp_s();
+  if (!given("--period-s")) o->chirp.period = a.chirp_period_s();
+  if (!given("--ramp-s")) o->chirp.ramp = a.ramp_s();
+  if (!given("--amplitude")) o->chirp.amplitude = a.amplitude();
+  if (!given("--update-hz")) o->listener.update_hz = a.update_hz();
+  if (!given("--average-s")) o->listener.average_s = a.average_s();
+  if (!given("--near-field")) o->near_field = f.sim().near_field_m();
+  if (dds->domain == 0) dds->domain = s.msg.distributed().domain();
+  // The same checks the world makes of these settings, located in the file.
+  const config::Source fsrc = src.Nested(s.msg, "formation");
+  (void)config::ToFormationParams(f, fsrc);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -23,9 +70,12 @@ int main(int argc, char** argv) {
                "(tagged hardware); plays its chirp",
                "shoal-audio");
   audio::AudioOptions o;
-  std::string leader, own;
+  std::string leader, own, scenario;
   service::DdsOptions dds;
   app.add_option("--id", o.robot_id, "Robot id whose readings these are")->required();
+  app.add_option("--scenario", scenario,
+                 "Take this robot's devices (audio.device), the chirp and listener (formation.acoustics) and the domain "
+                 "from this scenario; flags given win");
   app.add_option("--capture", o.capture, "ALSA capture device (two channels: left, right ear), e.g. hw:1,0");
   app.add_option("--playback", o.playback, "ALSA playback device for this robot's chirp (default: none)");
   app.add_option("--rate", o.sample_rate, "Sample rate, Hz (default 11025; the device's nearest is used and logged)");
@@ -45,6 +95,7 @@ int main(int argc, char** argv) {
   app.add_flag("--quiet", o.quiet, "Log only errors");
   service::AddDdsOptions(app, &dds);
   return service::ServiceMain(app, argc, argv, [&] {
+    if (!scenario.empty()) FromScenario(scenario, app, &o, &dds);
     if (!leader.empty()) o.leader_band = ParseBand("--leader-band", leader);
     if (!own.empty()) o.own_band = ParseBand("--band", own);
     service::InstallStopHandlers();

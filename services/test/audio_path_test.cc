@@ -201,7 +201,8 @@ class TestCard : public AudioPath {
   // `n` frames of a leader's chirp, left ear louder, `channels` interleaved
   // (the ears on the first two); returns the listener's readings on them.
   // The first frames are the same whatever `n`.
-  std::map<uint64_t, std::pair<double, double>> WriteCapture(double fs_hz, size_t n, unsigned channels) {
+  std::map<uint64_t, std::pair<double, double>> WriteCapture(double fs_hz, size_t n, unsigned channels,
+                                                             acoustics::ListenerParams lp = {}) {
     acoustics::ChirpParams lead;
     lead.sample_rate = fs_hz;
     lead.f_start = 300;
@@ -218,7 +219,6 @@ class TestCard : public AudioPath {
     std::ofstream((dir_ / "card.raw").string(), std::ios::binary)
         .write(reinterpret_cast<const char*>(pcm.data()), static_cast<std::streamsize>(pcm.size() * 2));
     std::map<uint64_t, std::pair<double, double>> expected;
-    acoustics::ListenerParams lp;
     lp.sample_rate = fs_hz;
     acoustics::Listener listener(lp, {{300, 500}});
     const double ref = acoustics::ReferencePower(lead, 0.1);
@@ -235,11 +235,13 @@ class TestCard : public AudioPath {
     const int domain = 100 + getpid() % 40;
     auto dds = transport::Participant::Create({transport::Backend::kFastDds, domain, "audio-card-test"});
     auto reader = dds->CreateReader(transport::topics::kSensor);
-    std::vector<std::string> args = {std::string(SHOAL_BINARY_DIR) + "/shoal-audio", "--id", "1", "--capture", device,
+    // device "": the scenario (in `extra`) names it.
+    std::vector<std::string> args = {std::string(SHOAL_BINARY_DIR) + "/shoal-audio", "--id", "1",
                                      "--leader-band", "300-500", "--band", "1200-1400", "--pace",
                                      "--dds", "fastdds", "--domain", std::to_string(domain)};
+    if (!device.empty()) args.insert(args.end(), {"--capture", device});
     args.insert(args.end(), extra.begin(), extra.end());
-    const std::string log_path = (dir_ / (device + ".log")).string();
+    const std::string log_path = (dir_ / ((device.empty() ? "scenario" : device) + ".log")).string();
     Spawned audio = Spawn(args, alsa_path, log_path);
     int status = -1;
     for (;;) {
@@ -356,6 +358,35 @@ TEST_F(TestCard, AnOverrunIsRecoveredAndCounted) {
   }
   EXPECT_GE(after, 6u) << log;
   std::printf("%zu readings before the overrun, %zu after; shoal-audio said: %s", before, after, log.c_str());
+}
+
+TEST_F(TestCard, TheScenarioNamesTheDevicesAndTheListener) {
+  // The robot's card and the listener come from the scenario file, as a
+  // fleet would configure it; the command line names only the robot.
+  const auto alsa = Card("robot1_mics", "");
+  const std::string scenario = (dir_ / "fleet.txtpb").string();
+  std::ofstream(scenario) << "formation { robots: 4 acoustics { update_hz: 8 average_s: 0.5 } }\n"
+                          << "audio {\n  device { robot_id: 1 capture: \"robot1_mics\" }\n  device { robot_id: 2 capture: \"robot2_mics\" }\n}\n";
+  acoustics::ListenerParams lp;
+  lp.update_hz = 8;
+  lp.average_s = 0.5;
+  const auto expected = WriteCapture(11025, 33075, 2, lp);
+  std::vector<msg::SensorReading> got;
+  std::string log;
+  ASSERT_EQ(RunAudio(alsa, "", {"--scenario", scenario, "--seconds", "3"}, &got, &log), 0) << log;
+  EXPECT_NE(log.find("listening on 'robot1_mics'"), std::string::npos) << log;
+  ASSERT_GE(got.size(), expected.size() - 6) << log;
+  for (const auto& r : got) {
+    ASSERT_TRUE(expected.count(r.tick)) << "update " << r.tick << " was not valid in-process";
+    EXPECT_EQ(r.left, expected.at(r.tick).first) << r.tick;
+  }
+  // A robot the scenario has no device for is told what to add.
+  std::ofstream(scenario) << "audio {\n  device { robot_id: 2 capture: \"robot2_mics\" }\n}\n";
+  got.clear();
+  EXPECT_NE(RunAudio(alsa, "", {"--scenario", scenario, "--seconds", "1"}, &got, &log), 0);
+  EXPECT_NE(log.find("fleet.txtpb:2:3: audio has no device { robot_id: 1 capture: \"...\" }: add one or give --capture"),
+            std::string::npos)
+      << log;
 }
 
 TEST_F(AudioPath, AMissingDeviceIsAOneLineError) {
