@@ -61,9 +61,10 @@ struct FirstError : google::protobuf::io::ErrorCollector {
 Source::Source(std::string path, std::shared_ptr<const void> owner, const void* tree)
     : path_(std::move(path)), owner_(std::move(owner)), tree_(tree) {}
 
-Source Source::Nested(const Message& parent, const std::string& field) const {
+Source Source::Nested(const Message& parent, const std::string& field, int index) const {
   const FieldDescriptor* f = parent.GetDescriptor()->FindFieldByName(field);
-  const Tree* sub = (tree_ && f) ? AsTree(tree_)->GetTreeForNested(f, -1) : nullptr;
+  const bool present = f && (!f->is_repeated() || (index >= 0 && index < parent.GetReflection()->FieldSize(parent, f)));
+  const Tree* sub = (tree_ && present) ? AsTree(tree_)->GetTreeForNested(f, f->is_repeated() ? index : -1) : nullptr;
   return Source(path_, owner_, sub);
 }
 

@@ -37,8 +37,9 @@ class Source {
  public:
   Source(std::string path, std::shared_ptr<const void> tree_owner, const void* tree);
   const std::string& path() const { return path_; }
-  // The source of a sub-message `field` of `parent` (its locations, if any).
-  Source Nested(const google::protobuf::Message& parent, const std::string& field) const;
+  // The source of a sub-message `field` of `parent` (its locations, if any);
+  // of element `index` when the field is repeated.
+  Source Nested(const google::protobuf::Message& parent, const std::string& field, int index = 0) const;
   // "PATH:LINE:COL" of `field` in `m` (searched depth-first), or "PATH".
   std::string Where(const google::protobuf::Message& m, const std::string& field) const;
   [[noreturn]] void Fail(const google::protobuf::Message& m, const std::string& field, const std::string& what) const;

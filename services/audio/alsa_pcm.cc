@@ -11,7 +11,7 @@ void AlsaPcm::Fail(const std::string& what, int err) const {
 }
 
 AlsaPcm::AlsaPcm(const std::string& device, Direction dir, unsigned rate, unsigned channels, unsigned period_frames)
-    : device_(device), kind_(dir == Direction::kCapture ? "capture" : "playback") {
+    : device_(device), kind_(dir == Direction::kCapture ? "capture" : "playback"), dir_(dir) {
   // Capture does not block: Read waits at most 100 ms, so that a device that
   // delivers nothing is noticed (the caller's stall timeout) and a stop request is heard.
   int err = snd_pcm_open(&pcm_, device.c_str(), dir == Direction::kCapture ? SND_PCM_STREAM_CAPTURE : SND_PCM_STREAM_PLAYBACK,
@@ -32,21 +32,21 @@ AlsaPcm::AlsaPcm(const std::string& device, Direction dir, unsigned rate, unsign
   check(snd_pcm_hw_params_any(pcm_, hw), "no configuration");
   check(snd_pcm_hw_params_set_access(pcm_, hw, SND_PCM_ACCESS_RW_INTERLEAVED), "interleaved access refused");
   check(snd_pcm_hw_params_set_format(pcm_, hw, SND_PCM_FORMAT_S16_LE), "16-bit little-endian samples refused");
-  // A card with more inputs than asked (a 4-input interface) is opened with
-  // its smallest count and the caller takes the first `channels`; one with
-  // fewer cannot give two ears.
-  unsigned cmin = 0, cmax = 0;
-  check(snd_pcm_hw_params_get_channels_min(hw, &cmin), "no channel count");
+  // A card with more inputs than needed (a 4-input interface, a microphone
+  // array) is opened with the fewest it takes of at least `channels`, and
+  // the caller picks its own; one with fewer cannot serve.
+  unsigned cmax = 0;
   check(snd_pcm_hw_params_get_channels_max(hw, &cmax), "no channel count");
   if (cmax < channels) {
     snd_pcm_close(pcm_);
     pcm_ = nullptr;
     throw std::runtime_error(kind_ + " device '" + device_ + "': offers at most " + std::to_string(cmax) + " channel" +
                              (cmax == 1 ? "" : "s") + ", " + std::to_string(channels) + " needed" +
-                             (dir == Direction::kCapture ? " (left and right ear)" : ""));
+                             (dir == Direction::kCapture ? " (for the left and right ear)" : ""));
   }
-  const unsigned open_channels = std::max(channels, cmin);
-  check(snd_pcm_hw_params_set_channels(pcm_, hw, open_channels), std::to_string(open_channels) + " channels refused");
+  check(snd_pcm_hw_params_set_channels_min(pcm_, hw, &channels), "no channel count >= " + std::to_string(channels));
+  unsigned open_channels = 0;
+  check(snd_pcm_hw_params_set_channels_first(pcm_, hw, &open_channels), "no channel count >= " + std::to_string(channels));
   unsigned r = rate;
   check(snd_pcm_hw_params_set_rate_near(pcm_, hw, &r, nullptr), "no rate near " + std::to_string(rate) + " Hz");
   snd_pcm_uframes_t period = period_frames;
@@ -57,6 +57,19 @@ AlsaPcm::AlsaPcm(const std::string& device, Direction dir, unsigned rate, unsign
   rate_ = r;
   channels_ = open_channels;
   period_ = static_cast<unsigned>(period);
+  if (dir == Direction::kPlayback) {
+    // Start once two periods are queued, not on the first frame: a period
+    // of headroom against the capture loop's jitter.
+    snd_pcm_sw_params_t* sw = nullptr;
+    snd_pcm_sw_params_alloca(&sw);
+    check(snd_pcm_sw_params_current(pcm_, sw), "no software configuration");
+    check(snd_pcm_sw_params_set_start_threshold(pcm_, sw, 2 * period), "start threshold refused");
+    check(snd_pcm_sw_params(pcm_, sw), "software configuration refused");
+  } else {
+    // A prepared capture is never ready to poll: start it, or waiting for
+    // its first frames waits for ever.
+    check(snd_pcm_start(pcm_), "cannot start");
+  }
 }
 
 AlsaPcm::~AlsaPcm() {
@@ -64,7 +77,7 @@ AlsaPcm::~AlsaPcm() {
     // Captured frames nobody will read are dropped: draining a capture waits
     // for the device, forever when it has stalled. Playback is drained so
     // the last chirp is heard.
-    if (kind_ == "capture") snd_pcm_drop(pcm_);
+    if (dir_ == Direction::kCapture) snd_pcm_drop(pcm_);
     else snd_pcm_drain(pcm_);
     snd_pcm_close(pcm_);
   }
@@ -78,8 +91,10 @@ size_t AlsaPcm::Read(std::span<int16_t> out) {
   if (n >= 0) return static_cast<size_t>(n);
   if (n == -EAGAIN || n == -EINTR) return 0;
   ++xruns_;  // -EPIPE overrun, -ESTRPIPE suspend: recover and go on
-  const int err = snd_pcm_recover(pcm_, static_cast<int>(n), 1);
+  int err = snd_pcm_recover(pcm_, static_cast<int>(n), 1);
   if (err < 0) Fail("read failed and could not recover", err);
+  // Recovery leaves the capture prepared, not running.
+  if ((err = snd_pcm_start(pcm_)) < 0) Fail("cannot restart after an overrun", err);
   return 0;
 }
 

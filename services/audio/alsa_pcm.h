@@ -1,7 +1,7 @@
 // One ALSA PCM, opened, configured and closed by RAII: 16-bit interleaved
-// frames at the rate asked for or the nearest the device offers, and at
-// least the channels asked for (more when the device has no fewer), which
-// the caller reads back and adapts to. A missing or busy device, too few
+// frames at the rate asked for or the nearest the device offers, and the
+// fewest channels it takes of at least those asked for, which the caller
+// reads back and adapts to. A capture is started at once. A missing or busy device, too few
 // channels, or a format it cannot do, is a one-line error naming the device.
 // Xruns are recovered (snd_pcm_recover) and counted, never hidden.
 #pragma once
@@ -39,6 +39,7 @@ class AlsaPcm {
  private:
   [[noreturn]] void Fail(const std::string& what, int err) const;
   std::string device_, kind_;
+  Direction dir_;
   snd_pcm_t* pcm_ = nullptr;
   unsigned rate_ = 0, channels_ = 0, period_ = 0;
   uint64_t xruns_ = 0;

@@ -17,6 +17,12 @@ namespace shoal::audio {
 
 namespace {
 
+std::string Number(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
 // The bands the console published for this robot and its leader.
 void BandsFromAssignments(AudioOptions& o, transport::Participant& dds) {
   auto signal = std::make_shared<transport::Signal>();
@@ -45,7 +51,7 @@ void BandsFromAssignments(AudioOptions& o, transport::Participant& dds) {
     if (service::StopRequested()) throw std::runtime_error("stopped while waiting for the formation assignment");
     if (std::chrono::steady_clock::now() > deadline)
       throw std::runtime_error("no formation assignment with bands for robot " + std::to_string(o.robot_id) +
-                               " (and its leader) within " + std::to_string(o.assignment_timeout_s) +
+                               " (and its leader) within " + Number(o.assignment_timeout_s) +
                                " s: is shoal-console running on this domain? Or give --leader-band and --band");
     signal->WaitFor(std::chrono::milliseconds(100));
   }
@@ -57,26 +63,25 @@ AudioReport RunAudio(const AudioOptions& options, transport::Participant& dds) {
   AudioOptions o = options;
   if (o.leader_band.hi <= 0 || o.own_band.hi <= 0) BandsFromAssignments(o, dds);
   const std::string who = "audio " + std::to_string(o.robot_id);
-  auto hz = [](double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%g", v);
-    return std::string(b);
-  };
   acoustics::ListenerParams lp = o.listener;
   lp.sample_rate = o.sample_rate;
   lp.Validate();
   const unsigned hop = static_cast<unsigned>(std::lround(o.sample_rate / lp.update_hz));
-  AlsaPcm capture(o.capture, AlsaPcm::Direction::kCapture, static_cast<unsigned>(std::lround(o.sample_rate)), 2,
-                  std::max(64u, hop / 4));
+  if (o.left_channel < 1 || o.right_channel < 1 || o.left_channel == o.right_channel)
+    throw std::invalid_argument("left and right channel = " + std::to_string(o.left_channel) + ", " +
+                                std::to_string(o.right_channel) + ": expected two different channels, counted from 1");
+  AlsaPcm capture(o.capture, AlsaPcm::Direction::kCapture, static_cast<unsigned>(std::lround(o.sample_rate)),
+                  std::max(o.left_channel, o.right_channel), std::max(64u, hop / 4));
   AudioReport report;
   report.rate = capture.rate();
-  const unsigned ch = capture.channels();
-  if (ch != 2)
-    service::Log(who, "capture device '" + o.capture + "' opens with no fewer than " + std::to_string(ch) +
-                          " channels: channel 1 is the left ear, channel 2 the right, the rest are ignored");
+  const unsigned ch = capture.channels(), li = o.left_channel - 1, ri = o.right_channel - 1;
+  if (ch != 2 || li != 0)
+    service::Log(who, "capture device '" + o.capture + "' opens with " + std::to_string(ch) + " channels: channel " +
+                          std::to_string(o.left_channel) + " is the left ear, channel " + std::to_string(o.right_channel) +
+                          " the right" + (ch > 2 ? ", the rest are ignored" : ""));
   if (capture.rate() != static_cast<unsigned>(std::lround(o.sample_rate))) {
     service::Log(who, "capture device '" + o.capture + "' runs at " + std::to_string(capture.rate()) + " Hz, not " +
-                          hz(o.sample_rate) + " Hz: listening at its rate");
+                          Number(o.sample_rate) + " Hz: listening at its rate");
     lp.sample_rate = capture.rate();
   }
   acoustics::Listener listener(lp, {o.leader_band});
@@ -106,7 +111,7 @@ AudioReport RunAudio(const AudioOptions& options, transport::Participant& dds) {
   auto last_data = t0;
   if (!o.quiet)
     service::Log(who, "listening on '" + o.capture + "' at " + std::to_string(capture.rate()) + " Hz for " +
-                          hz(o.leader_band.lo) + "-" + hz(o.leader_band.hi) + " Hz" +
+                          Number(o.leader_band.lo) + "-" + Number(o.leader_band.hi) + " Hz" +
                           (playback ? ", chirping on '" + o.playback + "'" : ""));
   while (!service::StopRequested() && (target == 0 || report.frames < target)) {
     size_t n = capture.Read(in);
@@ -115,17 +120,17 @@ AudioReport RunAudio(const AudioOptions& options, transport::Participant& dds) {
     if (n == 0) {
       ++report.empty_reads;
       if (std::chrono::duration<double>(now - last_data).count() > o.stall_timeout_s)
-        throw std::runtime_error("capture device '" + o.capture + "' delivered nothing for " + hz(o.stall_timeout_s) +
+        throw std::runtime_error("capture device '" + o.capture + "' delivered nothing for " + Number(o.stall_timeout_s) +
                                  " s (stalled) after " + std::to_string(report.frames) + " frames, " +
                                  std::to_string(report.published) + " readings published, " +
-                                 std::to_string(capture.xruns()) + " xruns recovered");
+                                 std::to_string(capture.xruns()) + " capture xruns recovered");
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
       continue;
     }
     last_data = now;
     for (size_t i = 0; i < n; ++i) {
-      left[i] = static_cast<float>(in[ch * i]) / 32768.0f;
-      right[i] = static_cast<float>(in[ch * i + 1]) / 32768.0f;
+      left[i] = static_cast<float>(in[ch * i + li]) / 32768.0f;
+      right[i] = static_cast<float>(in[ch * i + ri]) / 32768.0f;
     }
     listener.Push(std::span<const float>(left.data(), n), std::span<const float>(right.data(), n),
                   [&](const acoustics::ListenerUpdate& u) {
@@ -153,12 +158,15 @@ AudioReport RunAudio(const AudioOptions& options, transport::Participant& dds) {
     if (o.pace)
       std::this_thread::sleep_until(t0 + std::chrono::duration<double>(static_cast<double>(report.frames) / capture.rate()));
   }
-  report.xruns = capture.xruns() + (playback ? playback->xruns() : 0);
+  report.capture_xruns = capture.xruns();
+  report.playback_xruns = playback ? playback->xruns() : 0;
   if (!o.quiet)
     service::Log(who, std::to_string(report.frames) + " frames, " + std::to_string(report.published) +
                           " readings published, " + std::to_string(report.held_back) + " held back (warming up or bad samples: " +
-                          std::to_string(listener.non_finite_samples()) + " non-finite), " + std::to_string(report.xruns) +
-                          " xruns recovered, " + std::to_string(report.empty_reads) + " empty reads");
+                          std::to_string(listener.non_finite_samples()) + " non-finite), " +
+                          std::to_string(report.capture_xruns) + " capture xruns recovered, " +
+                          std::to_string(report.playback_xruns) + " playback xruns recovered, " +
+                          std::to_string(report.empty_reads) + " empty reads");
   return report;
 }
 

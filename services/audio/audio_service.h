@@ -25,6 +25,7 @@ struct AudioOptions {
   uint32_t robot_id = 1;
   std::string capture = "default";  // ALSA device names
   std::string playback;             // empty: do not chirp
+  unsigned left_channel = 1, right_channel = 2;  // of the capture, from 1: the ears
   double sample_rate = 11025;
   // What this robot listens for and what it chirps; {0, 0}: from the band
   // plan the console publishes with the formation assignments (its own
@@ -42,7 +43,8 @@ struct AudioOptions {
 };
 
 struct AudioReport {
-  uint64_t frames = 0, published = 0, held_back = 0, xruns = 0, empty_reads = 0;
+  uint64_t frames = 0, published = 0, held_back = 0, empty_reads = 0;
+  uint64_t capture_xruns = 0, playback_xruns = 0;
   unsigned rate = 0;
 };
 

@@ -1,5 +1,6 @@
 // shoal-audio: real microphones on the sensor topic. See audio_service.h.
 #include <cmath>
+#include <optional>
 
 #include "common/config/config.h"
 #include "services/audio/audio_service.h"
@@ -29,18 +30,32 @@ void FromScenario(const std::string& path, const CLI::App& app, shoal::audio::Au
   const config::Source asrc = src.Nested(s.msg, "audio");
   auto given = [&](const char* flag) { return app.count(flag) > 0; };
   const proto::AudioDeviceConfig* dev = nullptr;
-  for (const auto& d : audio.device())
-    if (d.robot_id() == o->robot_id) dev = &d;
+  std::optional<config::Source> dsrc;
+  for (int i = 0; i < audio.device_size(); ++i) {
+    const proto::AudioDeviceConfig& d = audio.device(i);
+    const config::Source here = asrc.Nested(audio, "device", i);
+    if (!d.has_robot_id()) here.Fail(d, "capture", "device: robot_id: expected the id of the robot it belongs to");
+    if (d.robot_id() == 0) here.Fail(d, "robot_id", "robot_id = 0: expected >= 1 (0 is the leader, piloted by the console)");
+    if (d.robot_id() != o->robot_id) continue;
+    if (dev) here.Fail(d, "robot_id", "robot_id = " + std::to_string(d.robot_id()) + ": a second device for this robot");
+    dev = &d;
+    dsrc = here;
+  }
   if (!dev && !given("--capture"))
     throw config::ConfigError(asrc.Where(audio, "device") + ": audio has no device { robot_id: " +
                               std::to_string(o->robot_id) + " capture: \"...\" }: add one or give --capture");
   if (dev) {
     if (!given("--capture")) {
       if (dev->capture().empty())
-        asrc.Nested(audio, "device").Fail(*dev, "robot_id", "device of robot " + std::to_string(o->robot_id) + ": capture: expected an ALSA device name");
+        dsrc->Fail(*dev, "robot_id", "device of robot " + std::to_string(o->robot_id) + ": capture: expected an ALSA device name");
       o->capture = dev->capture();
     }
     if (!given("--playback")) o->playback = dev->playback();
+    if (!given("--left-channel")) o->left_channel = dev->left_channel();
+    if (!given("--right-channel")) o->right_channel = dev->right_channel();
+    if (o->left_channel < 1 || o->right_channel < 1 || o->left_channel == o->right_channel)
+      dsrc->Fail(*dev, "left_channel", "left_channel, right_channel = " + std::to_string(o->left_channel) + ", " +
+                                           std::to_string(o->right_channel) + ": expected two different channels, counted from 1");
   }
   if (!(audio.stall_timeout_s() > 0)) asrc.Fail(audio, "stall_timeout_s", "stall_timeout_s: expected > 0");
   if (!(audio.assignment_timeout_s() > 0)) asrc.Fail(audio, "assignment_timeout_s", "assignment_timeout_s: expected > 0");
@@ -56,7 +71,7 @@ void FromScenario(const std::string& path, const CLI::App& app, shoal::audio::Au
   if (!given("--update-hz")) o->listener.update_hz = a.update_hz();
   if (!given("--average-s")) o->listener.average_s = a.average_s();
   if (!given("--near-field")) o->near_field = f.sim().near_field_m();
-  if (dds->domain == 0) dds->domain = s.msg.distributed().domain();
+  if (!given("--domain")) dds->domain = s.msg.distributed().domain();
   // The same checks the world makes of these settings, located in the file.
   const config::Source fsrc = src.Nested(s.msg, "formation");
   (void)config::ToFormationParams(f, fsrc);
@@ -77,6 +92,8 @@ int main(int argc, char** argv) {
                  "Take this robot's devices (audio.device), the chirp and listener (formation.acoustics) and the domain "
                  "from this scenario; flags given win");
   app.add_option("--capture", o.capture, "ALSA capture device (two channels: left, right ear), e.g. hw:1,0");
+  app.add_option("--left-channel", o.left_channel, "Capture channel of the left ear, from 1 (default 1)");
+  app.add_option("--right-channel", o.right_channel, "Capture channel of the right ear, from 1 (default 2)");
   app.add_option("--playback", o.playback, "ALSA playback device for this robot's chirp (default: none)");
   app.add_option("--rate", o.sample_rate, "Sample rate, Hz (default 11025; the device's nearest is used and logged)");
   app.add_option("--leader-band", leader, "The leader's band, LO-HI Hz (default: from the console's band plan)");

@@ -1,8 +1,11 @@
-// A sound card for tests, as an ALSA external (ioplug) PCM plugin: what a
-// real device does that file-backed PCMs do not — it accepts only the rates
-// and channel counts it is configured with, and its capture can return short
-// reads, overrun, or stall. shoal-audio opens it by name through ALSA's own
-// code paths, exactly as it opens hw:1,0. Configured in an asoundrc:
+// A sound card for tests, as an ALSA external (ioplug) PCM plugin, for what
+// file-backed PCMs do not do and real cards do: it accepts only the rates
+// and channel counts it is configured with; its capture is ready to poll
+// only while started and holding frames (a prepared capture never is); and
+// the capture can read short, overrun or stall. shoal-audio opens it by
+// name through ALSA's code paths as it opens hw:1,0. Not modelled: a clock
+// (frames come as fast as they are read: pace by your own) and playback
+// that blocks (it takes every frame at once). Configured in an asoundrc:
 //
 //   pcm_type.shoal_test { lib "/path/libasound_module_pcm_shoal_test.so" }
 //   pcm.card { type shoal_test
@@ -31,6 +34,7 @@ struct TestPcm {
   std::string file;
   FILE* f = nullptr;
   int poll_pipe[2] = {-1, -1};
+  bool ready = false;  // a byte waits in the pipe
   std::vector<unsigned> rates;
   unsigned channels_min = 1, channels_max = 8;
   long chunk = 0, stall_after = -1, xrun_at = -1, xrun_lost = 0;
@@ -43,16 +47,36 @@ struct TestPcm {
 
 TestPcm* Self(snd_pcm_ioplug_t* io) { return static_cast<TestPcm*>(io->private_data); }
 
-int Start(snd_pcm_ioplug_t*) { return 0; }
-int Stop(snd_pcm_ioplug_t*) { return 0; }
+// The poll descriptor is readable exactly when `ready`, as a card's is when
+// it has frames for the reader (capture) or room for the writer (playback).
+void SetReady(TestPcm* p, bool ready) {
+  char c = 'x';
+  if (ready && !p->ready && write(p->poll_pipe[1], &c, 1) == 1) p->ready = true;
+  if (!ready && p->ready && read(p->poll_pipe[0], &c, 1) == 1) p->ready = false;
+}
+
+bool Stalled(const TestPcm* p) { return p->stall_after >= 0 && p->total >= p->stall_after; }
+
+int Start(snd_pcm_ioplug_t* io) {
+  TestPcm* p = Self(io);
+  if (io->stream == SND_PCM_STREAM_CAPTURE) SetReady(p, !Stalled(p));
+  return 0;
+}
+
+int Stop(snd_pcm_ioplug_t* io) {
+  if (io->stream == SND_PCM_STREAM_CAPTURE) SetReady(Self(io), false);
+  return 0;
+}
 
 snd_pcm_sframes_t Pointer(snd_pcm_ioplug_t* io) {
   TestPcm* p = Self(io);
   if (io->stream == SND_PCM_STREAM_PLAYBACK) {
-    // Consumes everything written at once, like the null device.
-    p->produced = io->appl_ptr;
-    return static_cast<snd_pcm_sframes_t>(p->produced % io->buffer_size);
+    // Consumes everything written at once, like the null device; the
+    // position runs to the boundary (SND_PCM_IOPLUG_FLAG_BOUNDARY_WA), so a
+    // whole buffer written at once is not mistaken for none.
+    return static_cast<snd_pcm_sframes_t>(io->appl_ptr);
   }
+  if (io->state != SND_PCM_STATE_RUNNING) return static_cast<snd_pcm_sframes_t>(p->produced % io->buffer_size);
   if (p->xrun_at >= 0 && !p->xrun_done && p->total >= p->xrun_at) {
     p->xrun_done = true;
     // The frames that arrived while nobody read are lost, as on a card.
@@ -69,6 +93,7 @@ snd_pcm_sframes_t Pointer(snd_pcm_ioplug_t* io) {
   if (p->xrun_at >= 0 && !p->xrun_done) more = std::min(more, std::max(0L, p->xrun_at - p->total));
   p->produced += static_cast<snd_pcm_uframes_t>(more);
   p->total += more;
+  if (Stalled(p)) SetReady(p, false);
   return static_cast<snd_pcm_sframes_t>(p->produced % io->buffer_size);
 }
 
@@ -89,6 +114,7 @@ snd_pcm_sframes_t Transfer(snd_pcm_ioplug_t* io, const snd_pcm_channel_area_t* a
 int Prepare(snd_pcm_ioplug_t* io) {
   TestPcm* p = Self(io);
   p->produced = 0;
+  if (io->stream == SND_PCM_STREAM_CAPTURE) SetReady(p, false);
   return 0;
 }
 
@@ -169,10 +195,8 @@ SND_PCM_PLUGIN_DEFINE_FUNC(shoal_test) {
     p->f = std::fopen(p->file.c_str(), stream == SND_PCM_STREAM_CAPTURE ? "rb" : "wb");
     if (!p->f) err = -errno;
   }
-  // ioplug waits on a descriptor; this one is always ready, and an empty
-  // look at the device then reads as -EAGAIN, like a card between periods.
   if (err == 0 && pipe(p->poll_pipe) < 0) err = -errno;
-  if (err == 0 && write(p->poll_pipe[1], "x", 1) != 1) err = -EIO;
+  if (err == 0 && stream == SND_PCM_STREAM_PLAYBACK) SetReady(p, true);
   if (err < 0) {
     if (p->f) std::fclose(p->f);
     if (p->poll_pipe[0] >= 0) close(p->poll_pipe[0]), close(p->poll_pipe[1]);
@@ -181,6 +205,7 @@ SND_PCM_PLUGIN_DEFINE_FUNC(shoal_test) {
   }
   p->io.version = SND_PCM_IOPLUG_VERSION;
   p->io.name = "shoal test sound card";
+  if (stream == SND_PCM_STREAM_PLAYBACK) p->io.flags = SND_PCM_IOPLUG_FLAG_BOUNDARY_WA;
   p->io.callback = &kCallbacks;
   p->io.private_data = p;
   p->io.poll_fd = p->poll_pipe[0];

@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <thread>
 
 #include "common/acoustics/chirp.h"
@@ -112,7 +113,7 @@ TEST_F(AudioPath, ReadingsOverDdsAreTheListenersAndTheChirpIsPlayedExactly) {
   }
   ASSERT_GE(expected.size(), 15u);
 
-  const int domain = 150 + getpid() % 60;
+  const int domain = 220;
   auto dds = transport::Participant::Create({transport::Backend::kFastDds, domain, "audio-test"});
   auto reader = dds->CreateReader(transport::topics::kSensor);
   // A robot process, unchanged, assigned by the console; it records what it hears.
@@ -199,10 +200,11 @@ class TestCard : public AudioPath {
     return "/usr/share/alsa/alsa.conf:" + conf;
   }
   // `n` frames of a leader's chirp, left ear louder, `channels` interleaved
-  // (the ears on the first two); returns the listener's readings on them.
-  // The first frames are the same whatever `n`.
+  // with the ears on channels left_at and right_at (from 0); returns the
+  // listener's readings on them. The first frames are the same whatever `n`.
   std::map<uint64_t, std::pair<double, double>> WriteCapture(double fs_hz, size_t n, unsigned channels,
-                                                             acoustics::ListenerParams lp = {}) {
+                                                             acoustics::ListenerParams lp = {}, unsigned left_at = 0,
+                                                             unsigned right_at = 1) {
     acoustics::ChirpParams lead;
     lead.sample_rate = fs_hz;
     lead.f_start = 300;
@@ -215,7 +217,8 @@ class TestCard : public AudioPath {
     std::vector<int16_t> pcm(channels * n);
     for (size_t i = 0; i < n; ++i)
       for (unsigned c = 0; c < channels; ++c)
-        pcm[channels * i + c] = acoustics::ToPcm16((c == 0 ? l[i] : c == 1 ? r[i] : 0.2f) + static_cast<float>(1e-3 * noise.Normal()));
+        pcm[channels * i + c] =
+            acoustics::ToPcm16((c == left_at ? l[i] : c == right_at ? r[i] : 0.2f) + static_cast<float>(1e-3 * noise.Normal()));
     std::ofstream((dir_ / "card.raw").string(), std::ios::binary)
         .write(reinterpret_cast<const char*>(pcm.data()), static_cast<std::streamsize>(pcm.size() * 2));
     std::map<uint64_t, std::pair<double, double>> expected;
@@ -223,16 +226,18 @@ class TestCard : public AudioPath {
     acoustics::Listener listener(lp, {{300, 500}});
     const double ref = acoustics::ReferencePower(lead, 0.1);
     std::vector<float> a(n), b(n);
-    for (size_t i = 0; i < n; ++i) a[i] = pcm[channels * i] / 32768.0f, b[i] = pcm[channels * i + 1] / 32768.0f;
+    for (size_t i = 0; i < n; ++i)
+      a[i] = pcm[channels * i + left_at] / 32768.0f, b[i] = pcm[channels * i + std::min(right_at, channels - 1)] / 32768.0f;
     listener.Push(a, b, [&](const acoustics::ListenerUpdate& u) {
       if (u.valid) expected[u.index] = {u.bands[0].left / ref, u.bands[0].right / ref};
     });
     return expected;
   }
-  // Runs shoal-audio on `device` until it exits, collecting what it publishes.
-  int RunAudio(const std::string& alsa_path, const std::string& device, const std::vector<std::string>& extra,
+  // Runs shoal-audio on `device` until it exits, collecting what it
+  // publishes. Each test has a domain of its own (the integration tests use
+  // 100-219), and only robot 1's hardware readings count.
+  int RunAudio(int domain, const std::string& alsa_path, const std::string& device, const std::vector<std::string>& extra,
                std::vector<msg::SensorReading>* got, std::string* log) {
-    const int domain = 100 + getpid() % 40;
     auto dds = transport::Participant::Create({transport::Backend::kFastDds, domain, "audio-card-test"});
     auto reader = dds->CreateReader(transport::topics::kSensor);
     // device "": the scenario (in `extra`) names it.
@@ -255,6 +260,9 @@ class TestCard : public AudioPath {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     reader.Take(*got);
+    std::erase_if(*got, [](const msg::SensorReading& r) {
+      return r.robot_id != 1 || r.source != msg::SensorSource::kHardware;
+    });
     *log = Slurp(log_path);
     return status;
   }
@@ -267,14 +275,18 @@ TEST_F(TestCard, ItsOwnRateFourInputsAndShortReadsStillGiveTheListenersReadings)
   const auto alsa = Card("card4", "rates [ 16000 ] channels_min 4 channels_max 4 chunk 37",
                          "pcm.stereo_out { type shoal_test file \"" + (dir_ / "stereo.raw").string() +
                              "\" rates [ 16000 ] channels_min 2 channels_max 2 }\n");
-  const auto expected = WriteCapture(16000, 64000, 4);
+  // The ears are on its third and first inputs.
+  const auto expected = WriteCapture(16000, 64000, 4, {}, 2, 0);
   ASSERT_GE(expected.size(), 10u);
   std::vector<msg::SensorReading> got;
   std::string log;
-  ASSERT_EQ(RunAudio(alsa, "card4", {"--seconds", "4", "--playback", "stereo_out"}, &got, &log), 0) << log;
+  ASSERT_EQ(RunAudio(221, alsa, "card4",
+                     {"--seconds", "4", "--playback", "stereo_out", "--left-channel", "3", "--right-channel", "1"}, &got, &log), 0) << log;
   EXPECT_NE(log.find("runs at 16000 Hz, not 11025 Hz: listening at its rate"), std::string::npos) << log;
-  EXPECT_NE(log.find("no fewer than 4 channels: channel 1 is the left ear, channel 2 the right"), std::string::npos) << log;
-  ASSERT_GE(got.size(), expected.size() - 6) << log;
+  EXPECT_NE(log.find("opens with 4 channels: channel 3 is the left ear, channel 1 the right, the rest are ignored"),
+            std::string::npos)
+      << log;
+  ASSERT_GE(got.size(), expected.size() - 4) << log;
   for (const auto& r : got) {
     ASSERT_TRUE(expected.count(r.tick)) << "update " << r.tick << " was not valid in-process";
     EXPECT_EQ(r.left, expected.at(r.tick).first) << r.tick;
@@ -304,8 +316,8 @@ TEST_F(TestCard, AMonoCardIsAOneLineError) {
   WriteCapture(11025, 11025, 1);
   std::vector<msg::SensorReading> got;
   std::string log;
-  EXPECT_NE(RunAudio(alsa, "mono", {"--seconds", "1"}, &got, &log), 0);
-  EXPECT_NE(log.find("shoal-audio: error: capture device 'mono': offers at most 1 channel, 2 needed (left and right ear)"),
+  EXPECT_NE(RunAudio(222, alsa, "mono", {"--seconds", "1"}, &got, &log), 0);
+  EXPECT_NE(log.find("shoal-audio: error: capture device 'mono': offers at most 1 channel, 2 needed (for the left and right ear)"),
             std::string::npos)
       << log;
   EXPECT_TRUE(got.empty());
@@ -319,12 +331,17 @@ TEST_F(TestCard, AStallingCaptureIsAnErrorThatSaysWhatItGaveFirst) {
   std::vector<msg::SensorReading> got;
   std::string log;
   const auto t0 = std::chrono::steady_clock::now();
-  EXPECT_NE(RunAudio(alsa, "stalls", {"--stall-timeout", "0.5"}, &got, &log), 0);
+  EXPECT_NE(RunAudio(223, alsa, "stalls", {"--stall-timeout", "0.5"}, &got, &log), 0);
   const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_NE(log.find("capture device 'stalls' delivered nothing for 0.5 s (stalled) after 27562 frames, " +
-                     std::to_string(expected.size()) + " readings published"),
-            std::string::npos)
+  // What it read: all the card gave but what is left in its buffer short of
+  // a read's minimum (under a period).
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(log, m, std::regex("capture device 'stalls' delivered nothing for 0\\.5 s \\(stalled\\) after "
+                                                   "([0-9]+) frames, ([0-9]+) readings published")))
       << log;
+  EXPECT_LE(std::stoul(m[1]), 27562u);
+  EXPECT_GT(std::stoul(m[1]), 27562u - 689u);
+  EXPECT_EQ(std::stoul(m[2]), expected.size()) << log;
   EXPECT_LT(took, 10) << "gave up late";
   std::printf("gave up after %.2f s; shoal-audio said: %s", took, log.c_str());
   ASSERT_FALSE(got.empty());
@@ -335,18 +352,18 @@ TEST_F(TestCard, AStallingCaptureIsAnErrorThatSaysWhatItGaveFirst) {
 }
 
 TEST_F(TestCard, AnOverrunIsRecoveredAndCounted) {
-  // At 1.5 s the card overruns and 300 frames are lost; the stream goes on.
-  const auto alsa = Card("overruns", "xrun_at 16537 xrun_lost 300");
+  // At 2.5 s the card overruns and 300 frames are lost; the stream goes on.
+  const auto alsa = Card("overruns", "xrun_at 27562 xrun_lost 300");
   // Frames still in the card's buffer when it overruns are lost with it:
   // the updates complete a period (689 frames) before are the listener's.
-  const auto before_xrun = WriteCapture(11025, 16537 - 1024, 2);
-  WriteCapture(11025, 44100, 2);
+  const auto before_xrun = WriteCapture(11025, 27562 - 1024, 2);
+  WriteCapture(11025, 55125, 2);
   std::vector<msg::SensorReading> got;
   std::string log;
-  ASSERT_EQ(RunAudio(alsa, "overruns", {"--seconds", "3.5"}, &got, &log), 0) << log;
-  EXPECT_NE(log.find(" 1 xruns recovered"), std::string::npos) << log;
-  // Readings before the overrun are the listener's; after it they go on.
+  ASSERT_EQ(RunAudio(224, alsa, "overruns", {"--seconds", "4.5"}, &got, &log), 0) << log;
+  EXPECT_NE(log.find(" 1 capture xruns recovered"), std::string::npos) << log;
   size_t before = 0, after = 0;
+  uint64_t last = 0;
   for (const auto& r : got) {
     if (before_xrun.count(r.tick)) {
       ++before;
@@ -355,7 +372,10 @@ TEST_F(TestCard, AnOverrunIsRecoveredAndCounted) {
       ++after;
       EXPECT_GT(r.left, r.right) << "the left ear is the louder one throughout";
     }
+    EXPECT_GE(r.tick, last) << "updates out of order";
+    last = r.tick;
   }
+  EXPECT_GE(before, 2u) << log;
   EXPECT_GE(after, 6u) << log;
   std::printf("%zu readings before the overrun, %zu after; shoal-audio said: %s", before, after, log.c_str());
 }
@@ -366,16 +386,17 @@ TEST_F(TestCard, TheScenarioNamesTheDevicesAndTheListener) {
   const auto alsa = Card("robot1_mics", "");
   const std::string scenario = (dir_ / "fleet.txtpb").string();
   std::ofstream(scenario) << "formation { robots: 4 acoustics { update_hz: 8 average_s: 0.5 } }\n"
-                          << "audio {\n  device { robot_id: 1 capture: \"robot1_mics\" }\n  device { robot_id: 2 capture: \"robot2_mics\" }\n}\n";
+                          << "audio {\n  device { robot_id: 1 capture: \"robot1_mics\" left_channel: 2 right_channel: 1 }\n"
+                          << "  device { robot_id: 2 capture: \"robot2_mics\" }\n}\n";
   acoustics::ListenerParams lp;
   lp.update_hz = 8;
   lp.average_s = 0.5;
-  const auto expected = WriteCapture(11025, 33075, 2, lp);
+  const auto expected = WriteCapture(11025, 33075, 2, lp, 1, 0);
   std::vector<msg::SensorReading> got;
   std::string log;
-  ASSERT_EQ(RunAudio(alsa, "", {"--scenario", scenario, "--seconds", "3"}, &got, &log), 0) << log;
+  ASSERT_EQ(RunAudio(225, alsa, "", {"--scenario", scenario, "--seconds", "3"}, &got, &log), 0) << log;
   EXPECT_NE(log.find("listening on 'robot1_mics'"), std::string::npos) << log;
-  ASSERT_GE(got.size(), expected.size() - 6) << log;
+  ASSERT_GE(got.size(), expected.size() - 4) << log;
   for (const auto& r : got) {
     ASSERT_TRUE(expected.count(r.tick)) << "update " << r.tick << " was not valid in-process";
     EXPECT_EQ(r.left, expected.at(r.tick).first) << r.tick;
@@ -383,15 +404,22 @@ TEST_F(TestCard, TheScenarioNamesTheDevicesAndTheListener) {
   // A robot the scenario has no device for is told what to add.
   std::ofstream(scenario) << "audio {\n  device { robot_id: 2 capture: \"robot2_mics\" }\n}\n";
   got.clear();
-  EXPECT_NE(RunAudio(alsa, "", {"--scenario", scenario, "--seconds", "1"}, &got, &log), 0);
+  EXPECT_NE(RunAudio(225, alsa, "", {"--scenario", scenario, "--seconds", "1"}, &got, &log), 0);
   EXPECT_NE(log.find("fleet.txtpb:2:3: audio has no device { robot_id: 1 capture: \"...\" }: add one or give --capture"),
             std::string::npos)
       << log;
+  // Two devices for one robot, and one that says not whose it is.
+  std::ofstream(scenario) << "audio {\n  device { robot_id: 1 capture: \"a\" }\n  device { robot_id: 1 capture: \"b\" }\n}\n";
+  EXPECT_NE(RunAudio(225, alsa, "", {"--scenario", scenario, "--seconds", "1"}, &got, &log), 0);
+  EXPECT_NE(log.find("fleet.txtpb:3:12: robot_id = 1: a second device for this robot"), std::string::npos) << log;
+  std::ofstream(scenario) << "audio {\n  device { capture: \"a\" }\n}\n";
+  EXPECT_NE(RunAudio(225, alsa, "", {"--scenario", scenario, "--seconds", "1"}, &got, &log), 0);
+  EXPECT_NE(log.find("fleet.txtpb:2:12: device: robot_id: expected the id of the robot"), std::string::npos) << log;
 }
 
 TEST_F(AudioPath, AMissingDeviceIsAOneLineError) {
   Spawned audio = Spawn({std::string(SHOAL_BINARY_DIR) + "/shoal-audio", "--id", "1", "--capture", "no_such_device",
-                         "--leader-band", "300-500", "--band", "1200-1400", "--seconds", "1", "--dds", "fastdds", "--domain", "201"},
+                         "--leader-band", "300-500", "--band", "1200-1400", "--seconds", "1", "--dds", "fastdds", "--domain", "226"},
                         alsa_path_, (dir_ / "missing.log").string());
   EXPECT_NE(audio.Wait(), 0);
   const std::string log = Slurp((dir_ / "missing.log").string());
@@ -400,7 +428,7 @@ TEST_F(AudioPath, AMissingDeviceIsAOneLineError) {
 
 TEST_F(AudioPath, WithoutBandsAndNoConsoleItSaysWhatIsMissing) {
   Spawned audio = Spawn({std::string(SHOAL_BINARY_DIR) + "/shoal-audio", "--id", "1", "--capture", "shoal_in",
-                         "--assignment-timeout", "1", "--seconds", "1", "--dds", "fastdds", "--domain", "202"},
+                         "--assignment-timeout", "1", "--seconds", "1", "--dds", "fastdds", "--domain", "227"},
                         alsa_path_, (dir_ / "nobands.log").string());
   EXPECT_NE(audio.Wait(), 0);
   const std::string log = Slurp((dir_ / "nobands.log").string());
