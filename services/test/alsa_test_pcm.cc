@@ -15,9 +15,12 @@
 //              chunk 37              # capture: at most this many new frames per look (short reads)
 //              stall_after 22050     # capture: no more frames after this many
 //              xrun_at 11025         # capture: one overrun after this many; xrun_lost frames vanish
-//              xrun_lost 300 }
+//              xrun_lost 300
+//              lock "card.lock" }     # one opener at a time, like hw:N (else -EBUSY)
 #include <alsa/asoundlib.h>
 #include <alsa/pcm_external.h>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -34,6 +37,7 @@ struct TestPcm {
   std::string file;
   FILE* f = nullptr;
   int poll_pipe[2] = {-1, -1};
+  int lock_fd = -1;
   bool ready = false;  // a byte waits in the pipe
   std::vector<unsigned> rates;
   unsigned channels_min = 1, channels_max = 8;
@@ -122,6 +126,7 @@ int Close(snd_pcm_ioplug_t* io) {
   TestPcm* p = Self(io);
   if (p->f) std::fclose(p->f);
   if (p->poll_pipe[0] >= 0) close(p->poll_pipe[0]), close(p->poll_pipe[1]);
+  if (p->lock_fd >= 0) close(p->lock_fd);
   delete p;
   return 0;
 }
@@ -177,6 +182,15 @@ SND_PCM_PLUGIN_DEFINE_FUNC(shoal_test) {
       }
     } else if (key == "channels_min" || key == "channels_max") {
       if ((err = Number(n, &v)) == 0) (key == "channels_min" ? p->channels_min : p->channels_max) = static_cast<unsigned>(v);
+    } else if (key == "lock") {
+      const char* path = nullptr;
+      if (snd_config_get_string(n, &path) < 0) {
+        err = -EINVAL;
+      } else {
+        p->lock_fd = open(path, O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+        if (p->lock_fd < 0) err = -errno;
+        else if (flock(p->lock_fd, LOCK_EX | LOCK_NB) < 0) err = -EBUSY;
+      }
     } else if (key == "chunk") {
       err = Number(n, &p->chunk);
     } else if (key == "stall_after") {
@@ -200,6 +214,7 @@ SND_PCM_PLUGIN_DEFINE_FUNC(shoal_test) {
   if (err < 0) {
     if (p->f) std::fclose(p->f);
     if (p->poll_pipe[0] >= 0) close(p->poll_pipe[0]), close(p->poll_pipe[1]);
+    if (p->lock_fd >= 0) close(p->lock_fd);
     delete p;
     return err;
   }
@@ -213,6 +228,7 @@ SND_PCM_PLUGIN_DEFINE_FUNC(shoal_test) {
   if ((err = snd_pcm_ioplug_create(&p->io, name, stream, mode)) < 0) {
     if (p->f) std::fclose(p->f);
     close(p->poll_pipe[0]), close(p->poll_pipe[1]);
+    if (p->lock_fd >= 0) close(p->lock_fd);
     delete p;
     return err;
   }

@@ -323,6 +323,24 @@ TEST_F(TestCard, AMonoCardIsAOneLineError) {
   EXPECT_TRUE(got.empty());
 }
 
+TEST_F(TestCard, ABusyCardIsAOneLineError) {
+  // The card takes one opener at a time, as hw:N does: while one shoal-audio
+  // listens on it, a second is refused in one line.
+  const auto alsa = Card("shared", "lock \"" + (dir_ / "card.lock").string() + "\"");
+  WriteCapture(11025, 44100, 2);
+  Spawned first = Spawn({std::string(SHOAL_BINARY_DIR) + "/shoal-audio", "--id", "1", "--capture", "shared", "--leader-band",
+                         "300-500", "--band", "1200-1400", "--pace", "--seconds", "3", "--dds", "fastdds", "--domain", "228"},
+                        alsa, (dir_ / "first.log").string());
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  std::vector<msg::SensorReading> got;
+  std::string log;
+  EXPECT_NE(RunAudio(228, alsa, "shared", {"--seconds", "1"}, &got, &log), 0);
+  EXPECT_NE(log.find("shoal-audio: error: capture device 'shared': busy (another program has it open): Device or resource busy"),
+            std::string::npos)
+      << log;
+  EXPECT_EQ(first.Wait(), 0) << Slurp((dir_ / "first.log").string());
+}
+
 TEST_F(TestCard, AStallingCaptureIsAnErrorThatSaysWhatItGaveFirst) {
   // Audio for 2.5 s, then nothing: no reading is made up after it.
   const auto alsa = Card("stalls", "stall_after 27562");
