@@ -191,6 +191,8 @@ train::TrainParams ToTrainParams(const proto::TrainConfig& c, const Source& src)
   t.repel.distance = c.repel().distance_m();
   t.repel.gain = c.repel().gain();
   t.repel.bearing_gain = c.repel().bearing_gain();
+  t.repel.yield_distance = c.repel().yield_distance_m();
+  t.repel.yield_tie = c.repel().yield_tie();
   t.contact_penalty = c.contact_penalty_m();
   src.Checked(c, [&] { t.Validate(); });
   if (c.sessions() < 1) src.Fail(c, "sessions", "sessions = " + std::to_string(c.sessions()) + ": expected >= 1");
@@ -325,6 +327,8 @@ formation::FormationParams ToFormationParams(const proto::FormationConfig& c, co
   p.repel.distance = c.repel().distance_m();
   p.repel.gain = c.repel().gain();
   p.repel.bearing_gain = c.repel().bearing_gain();
+  p.repel.yield_distance = c.repel().yield_distance_m();
+  p.repel.yield_tie = c.repel().yield_tie();
   p.seed = c.seed();
   src.Checked(c, [&] { p.Validate(); });
   if (c.has_acoustics()) {

@@ -50,6 +50,8 @@ void FormationParams::Validate() const {
 void TreeRepulsion::Validate() const {
   SHOAL_THROW_UNLESS(distance > 0 && gain >= 0 && bearing_gain > 0,
                      "repel: expected distance_m > 0, gain >= 0, bearing_gain > 0");
+  SHOAL_THROW_UNLESS(yield_distance >= 0 && yield_tie > 0 && yield_tie <= 1,
+                     "repel: expected yield_distance_m >= 0 and 0 < yield_tie <= 1");
 }
 
 std::vector<sim::RobotState> StartPoses(const FormationParams& p, double leader_start_heading,
@@ -85,6 +87,21 @@ double RepelTurn(std::span<const sim::SensorReading> siblings, double level, con
     push -= std::clamp(repel.bearing_gain * (s.left - s.right) / (s.left + s.right), -1.0, 1.0) * strength;
   }
   return std::clamp(push, -1.0, 1.0) * repel.gain * max_turn;
+}
+
+double YieldLevel(const sim::SimParams& sim, const TreeRepulsion& repel) {
+  return repel.yield_distance > 0 ? sim.ambient_volume / (repel.yield_distance * repel.yield_distance) : 0;
+}
+
+double YieldSpeed(std::span<const sim::SensorReading> siblings, double level, const TreeRepulsion& repel) {
+  if (level <= 0) return 1;
+  double brake = 0;
+  for (const sim::SensorReading& s : siblings) {
+    const double heard = 0.5 * (s.left + s.right);
+    if (heard <= level || std::abs(s.left - s.right) >= repel.yield_tie * (s.left + s.right)) continue;
+    brake = std::max(brake, std::min(1.0, heard / level - 1.0));
+  }
+  return 1.0 - brake;
 }
 
 FormationObserver::FormationObserver(const FormationParams& p, Assignment a)
@@ -202,7 +219,7 @@ FormationResult RunFormation(const FormationParams& p, sim::LeaderPilot& pilot, 
   for (int i = 1; i < n; ++i) controllers[i] = make_controller(i);
 
   const auto steps = static_cast<uint64_t>(std::llround(p.duration / p.sim.dt));
-  const double repel_level = RepelLevel(p);
+  const double repel_level = RepelLevel(p), yield_level = YieldLevel(p.sim, p.repel);
   const bool noisy = p.sim.sensor_noise > 0;
   const bool tree = p.kind == Kind::kTree;
   FormationObserver observer(p, assign);
@@ -221,6 +238,7 @@ FormationResult RunFormation(const FormationParams& p, sim::LeaderPilot& pilot, 
         siblings.clear();
         for (int j : assign.repel[i]) siblings.push_back(hear(i, j, noisy ? &ear_rng : nullptr));
         a.turn += RepelTurn(siblings, repel_level, p.repel, p.sim.max_turn_per_step());
+        a.speed *= YieldSpeed(siblings, yield_level, p.repel);
       }
       actions[i] = a;
     }

@@ -46,6 +46,11 @@ struct TreeRepulsion {
   double distance = 3.0;      // m
   double gain = 1.6;          // of the max turn per step, at full strength and all to one side
   double bearing_gain = 1.5;  // how fast the push grows with the ears' difference (L - R) / (L + R)
+  // Yielding: a sibling closer than yield_distance (by its level) and heard
+  // as a tie — |L - R| / (L + R) below yield_tie, dead ahead or behind, where
+  // the push is nil — slows the robot in proportion to how much louder it is.
+  double yield_distance = 0;  // m; 0: never yield
+  double yield_tie = 0.3;
   void Validate() const;
 };
 
@@ -113,6 +118,13 @@ double RepelLevel(const sim::SimParams& sim, const TreeRepulsion& repel);
 // +/-1 and scaled by gain x max_turn.
 double RepelTurn(std::span<const sim::SensorReading> siblings, double level, const TreeRepulsion& repel,
                  double max_turn);
+// Intensity above which a sibling heard as a tie makes the robot yield (what
+// a robot at rest sounds like from repel.yield_distance); 0 when off.
+double YieldLevel(const sim::SimParams& sim, const TreeRepulsion& repel);
+// Factor (0..1) for the robot's speed: 1 - the largest strength (0..1, how
+// much louder than `level`) of a sibling heard as a tie. Without it a robot
+// catching up drives into a sibling dead ahead, which no turn pushes away.
+double YieldSpeed(std::span<const sim::SensorReading> siblings, double level, const TreeRepulsion& repel);
 
 // Formation statistics, fed the world after every step.
 class FormationObserver {

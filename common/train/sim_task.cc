@@ -154,7 +154,7 @@ double SiblingPairScore(const nn::Network& net, const TaskParams& p, Rng& rng) {
   control::NetworkController first(view, body), second(view, body);
   sim::SimParams sp = p.sim;
   sp.collisions = true;
-  const double level = formation::RepelLevel(p.sim, p.repel);
+  const double level = formation::RepelLevel(p.sim, p.repel), yield_level = formation::YieldLevel(p.sim, p.repel);
   const double max_turn = p.sim.max_turn_per_step();
   const bool noisy = p.sim.sensor_noise > 0;
   double total = 0;
@@ -180,8 +180,10 @@ double SiblingPairScore(const nn::Network& net, const TaskParams& p, Rng& rng) {
       const sim::SensorReading two_hears_one = world.Hear(2, 1, noisy ? &rng : nullptr);
       actions[1] = first.Act(world.Hear(1, 0, noisy ? &rng : nullptr));
       actions[1].turn += formation::RepelTurn(std::span(&one_hears_two, 1), level, p.repel, max_turn);
+      actions[1].speed *= formation::YieldSpeed(std::span(&one_hears_two, 1), yield_level, p.repel);
       actions[2] = second.Act(world.Hear(2, 0, noisy ? &rng : nullptr));
       actions[2].turn += formation::RepelTurn(std::span(&two_hears_one, 1), level, p.repel, max_turn);
+      actions[2].speed *= formation::YieldSpeed(std::span(&two_hears_one, 1), yield_level, p.repel);
       world.Step(actions);
       if (!world.last_contacts().empty()) ++contact_steps;
       sum += sim::Distance(world.robot(0).pos, world.robot(1).pos) + sim::Distance(world.robot(0).pos, world.robot(2).pos);

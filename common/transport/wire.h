@@ -90,6 +90,8 @@ enum class LearnState : uint32_t { kQueued, kRunning, kDone, kFailed };
   V(double, repel_level)                           \
   V(double, repel_gain)                            \
   V(double, repel_bearing_gain)                    \
+  V(double, repel_yield_level)                     \
+  V(double, repel_yield_tie)                       \
   V(uint64_t, version)
 
 #define SHOAL_WIRE_Controller(V, S, Q, N) \

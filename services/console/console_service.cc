@@ -125,6 +125,8 @@ class Console {
       a.repel_level = level;
       a.repel_gain = o_.params.kind == formation::Kind::kTree ? o_.params.repel.gain : 0.0;
       a.repel_bearing_gain = o_.params.repel.bearing_gain;
+      a.repel_yield_level = o_.params.kind == formation::Kind::kTree ? formation::YieldLevel(o_.params.sim, o_.params.repel) : 0.0;
+      a.repel_yield_tie = o_.params.repel.yield_tie;
       a.version = 1;
       formation_w_.Write(a);
     }

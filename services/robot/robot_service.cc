@@ -35,7 +35,7 @@ struct Robot {
   // assignment
   bool assigned = false;
   int leader = -1;
-  double repel_level = 0;
+  double repel_level = 0, yield_level = 0;
   formation::TreeRepulsion repel{.gain = 0};
   // loop state
   bool answered = false;
@@ -258,6 +258,8 @@ class RobotHost {
     r->repel_level = a.repel_level;
     r->repel.gain = a.repel_gain;
     r->repel.bearing_gain = a.repel_bearing_gain;
+    r->repel.yield_tie = a.repel_yield_tie > 0 ? a.repel_yield_tie : 0.3;
+    r->yield_level = a.repel_yield_level;
     if (!o_.quiet) Log(r->who, "follows robot " + std::to_string(a.leader_id));
   }
 
@@ -304,10 +306,11 @@ class RobotHost {
       a.speed = r->controller && r->answered ? r->last_action.speed : 0;
     } else {
       sim::Action act = r->controller->Act({s.left, s.right});
-      if (!s.neighbours.empty() && r->repel.gain > 0) {
+      if (!s.neighbours.empty() && (r->repel.gain > 0 || r->yield_level > 0)) {
         siblings_.clear();
         for (const auto& n : s.neighbours) siblings_.push_back({n.left, n.right});
         act.turn += formation::RepelTurn(siblings_, r->repel_level, r->repel, o_.body.max_turn_per_step);
+        act.speed *= formation::YieldSpeed(siblings_, r->yield_level, r->repel);
       }
       a.kind = msg::ActionKind::kContinuous;
       a.turn = act.turn;

@@ -36,6 +36,27 @@ TEST(RepelTurnTest, AwayFromTheLouderSideAndNothingOnATie) {
   EXPECT_THROW(bad.Validate(), std::invalid_argument);
 }
 
+TEST(YieldSpeedTest, SlowsForACloseSiblingDeadAheadOrBehindOnly) {
+  TreeRepulsion repel;
+  repel.yield_distance = 1.4;  // yield_tie 0.3
+  sim::SimParams sim;          // ambient volume 1
+  const double level = YieldLevel(sim, repel);
+  EXPECT_DOUBLE_EQ(level, 1.0 / (1.4 * 1.4));
+  const sim::SensorReading ahead{1.5 * level, 1.5 * level}, beside{2.0 * level, 0.5 * level},
+      far{0.9 * level, 0.9 * level}, touching{3.0 * level, 3.0 * level};
+  EXPECT_DOUBLE_EQ(YieldSpeed(std::span(&ahead, 1), level, repel), 0.5);  // half again as loud: half speed
+  EXPECT_EQ(YieldSpeed(std::span(&beside, 1), level, repel), 1.0);        // lopsided: the turn pushes it away
+  EXPECT_EQ(YieldSpeed(std::span(&far, 1), level, repel), 1.0);
+  EXPECT_EQ(YieldSpeed(std::span(&touching, 1), level, repel), 0.0);
+  const sim::SensorReading two[2] = {far, ahead};
+  EXPECT_DOUBLE_EQ(YieldSpeed(two, level, repel), 0.5);  // the closest tie counts
+  TreeRepulsion off;
+  EXPECT_EQ(YieldLevel(sim, off), 0.0);
+  EXPECT_EQ(YieldSpeed(std::span(&touching, 1), YieldLevel(sim, off), off), 1.0);
+  repel.yield_tie = 0;
+  EXPECT_THROW(repel.Validate(), std::invalid_argument);
+}
+
 TEST(AssignmentTest, TreeFollowsHalfAndEverySiblingRepels) {
   const Assignment a = Assignment::Tree(8);
   EXPECT_EQ(a.leader_of, (std::vector<int>{-1, 0, 1, 1, 2, 2, 3, 3}));
