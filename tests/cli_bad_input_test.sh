@@ -23,6 +23,8 @@ printf 'formation {\n  kind: TREE\n  repel { bearing_gain: 0 }\n}\n' >"$T/repel.
 expect_error "tree repulsion without a bearing gain" "repel.txtpb:3:.*bearing_gain > 0" -- "$SHOAL" formation --config "$T/repel.txtpb" --controller classic -o "$T/o4d" --no-plot
 printf 'formation {\n  classic { turn_fraction: 0 }\n}\n' >"$T/turn.txtpb"
 expect_error "classic logic that cannot turn" "turn.txtpb:2:.*turn_fraction: expected \\(0, 1\\]" -- "$SHOAL" formation --config "$T/turn.txtpb" --controller classic -o "$T/o4e" --no-plot
+printf 'formation {\n  kind: TREE\n  repel {\n    yield_tie: 2\n  }\n}\n' >"$T/tie.txtpb"
+expect_error "tree yield tie outside (0, 1]" "tie.txtpb:4:.*yield_tie = 2.*expected 0 < yield_tie <= 1" -- "$SHOAL" formation --config "$T/tie.txtpb" --controller classic -o "$T/o4f" --no-plot
 printf 'formation {\n  sim { sensor_offset_m: 9 }\n}\n' >"$T/offset.txtpb"
 expect_error "sensor offset outside 0.25-5 m" "offset.txtpb:2:.*sensor_offset_m.*0.25..5" -- "$SHOAL" formation --config "$T/offset.txtpb" --controller classic -o "$T/o5" --no-plot
 expect_error "band plan too full" "5 robots do not fit in 300-4000 Hz.*: 4 fit" -- "$SHOAL" bands --robots 5

@@ -42,16 +42,21 @@ void FormationParams::Validate() const {
   SHOAL_THROW_UNLESS(start_spacing > 0, "start_spacing_m: expected > 0");
   SHOAL_THROW_UNLESS(start_heading_jitter >= 0 && start_heading_jitter <= M_PI, "start_heading_jitter_deg: expected 0..180");
   SHOAL_THROW_UNLESS(lost_leader_distance > 0, "lost_leader_distance_m: expected > 0");
-  SHOAL_THROW_UNLESS(settle_time >= 0, "settle_time_s: expected >= 0");
+  SHOAL_THROW_UNLESS(settle_time >= 0, "settle_s: expected >= 0");
   SHOAL_THROW_UNLESS(sample_period > 0, "sample_period_s: expected > 0");
   repel.Validate();
 }
 
 void TreeRepulsion::Validate() const {
-  SHOAL_THROW_UNLESS(distance > 0 && gain >= 0 && bearing_gain > 0,
-                     "repel: expected distance_m > 0, gain >= 0, bearing_gain > 0");
-  SHOAL_THROW_UNLESS(yield_distance >= 0 && yield_tie > 0 && yield_tie <= 1,
-                     "repel: expected yield_distance_m >= 0 and 0 < yield_tie <= 1");
+  // Each message starts with its field, so that the config error points at it.
+  SHOAL_THROW_UNLESS(std::isfinite(distance) && distance > 0,
+                     "distance_m = " + std::to_string(distance) + ": expected a repulsion distance > 0");
+  SHOAL_THROW_UNLESS(std::isfinite(gain) && gain >= 0, "gain = " + std::to_string(gain) + ": expected a repulsion gain >= 0");
+  SHOAL_THROW_UNLESS(std::isfinite(bearing_gain) && bearing_gain > 0,
+                     "bearing_gain = " + std::to_string(bearing_gain) + ": expected bearing_gain > 0");
+  SHOAL_THROW_UNLESS(std::isfinite(yield_distance) && yield_distance >= 0,
+                     "yield_distance_m = " + std::to_string(yield_distance) + ": expected >= 0 (0: never yield)");
+  SHOAL_THROW_UNLESS(yield_tie > 0 && yield_tie <= 1, "yield_tie = " + std::to_string(yield_tie) + ": expected 0 < yield_tie <= 1");
 }
 
 std::vector<sim::RobotState> StartPoses(const FormationParams& p, double leader_start_heading,

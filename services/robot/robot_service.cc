@@ -258,7 +258,7 @@ class RobotHost {
     r->repel_level = a.repel_level;
     r->repel.gain = a.repel_gain;
     r->repel.bearing_gain = a.repel_bearing_gain;
-    r->repel.yield_tie = a.repel_yield_tie > 0 ? a.repel_yield_tie : 0.3;
+    r->repel.yield_tie = a.repel_yield_tie > 0 ? a.repel_yield_tie : formation::TreeRepulsion{}.yield_tie;
     r->yield_level = a.repel_yield_level;
     if (!o_.quiet) Log(r->who, "follows robot " + std::to_string(a.leader_id));
   }

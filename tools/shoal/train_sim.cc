@@ -93,12 +93,13 @@ TrainOutcome RunTrainSessions(const proto::TrainConfig& cfg, const config::Sourc
   nlohmann::json trials = nlohmann::json::array();
   if (trial) {
     // Fewest lost, then siblings apart, then the widest closest approach of
-    // two siblings (the margin a session keeps), then the mean distance.
+    // two siblings (the margin a session keeps, to a tenth of a metre, so
+    // that margins alike leave it to the mean distance), then the mean distance.
     std::vector<std::tuple<int, int, double, double>> rank;
     for (size_t s = 0; s < sessions.size(); ++s) {
       const formation::FormationResult r = FormationTrial(*trial, *trial_leader, sessions[s].best);
       const bool siblings_touch = r.sibling_min_separation <= trial->sim.collision_radius;
-      const double margin = std::isfinite(r.sibling_min_separation) ? r.sibling_min_separation : 0.0;
+      const double margin = std::isfinite(r.sibling_min_separation) ? std::round(10 * r.sibling_min_separation) / 10 : 0.0;
       rank.emplace_back(r.lost_leader_events, siblings_touch ? 1 : 0, -margin, r.mean_distance);
       trials.push_back({{"session", s},
                         {"lost_leader_events", r.lost_leader_events},
