@@ -49,6 +49,16 @@ bool FindLocation(const Message& m, const Tree* tree, const std::string& name, i
   return false;
 }
 
+formation::TreeRepulsion ToTreeRepulsion(const proto::TreeRepulsionConfig& c) {
+  formation::TreeRepulsion r;
+  r.distance = c.distance_m();
+  r.gain = c.gain();
+  r.bearing_gain = c.bearing_gain();
+  r.yield_distance = c.yield_distance_m();
+  r.yield_tie = c.yield_tie();
+  return r;
+}
+
 struct FirstError : google::protobuf::io::ErrorCollector {
   std::string first;
   void AddError(int line, int col, const std::string& msg) override {
@@ -188,11 +198,7 @@ train::TrainParams ToTrainParams(const proto::TrainConfig& c, const Source& src)
   t.seek_max_distance = c.seek_max_distance_m();
   t.seek_area_weight = c.seek_area_weight();
   t.sibling_pair = c.sibling_pair();
-  t.repel.distance = c.repel().distance_m();
-  t.repel.gain = c.repel().gain();
-  t.repel.bearing_gain = c.repel().bearing_gain();
-  t.repel.yield_distance = c.repel().yield_distance_m();
-  t.repel.yield_tie = c.repel().yield_tie();
+  t.repel = ToTreeRepulsion(c.repel());
   t.contact_penalty = c.contact_penalty_m();
   src.Checked(c, [&] { t.Validate(); });
   if (c.sessions() < 1) src.Fail(c, "sessions", "sessions = " + std::to_string(c.sessions()) + ": expected >= 1");
@@ -324,11 +330,7 @@ formation::FormationParams ToFormationParams(const proto::FormationConfig& c, co
   if (c.settle_s() < 0) src.Fail(c, "settle_s", "settle_s = " + std::to_string(c.settle_s()) + ": expected >= 0");
   p.settle_time = c.settle_s();
   p.sample_period = c.sample_period_s();
-  p.repel.distance = c.repel().distance_m();
-  p.repel.gain = c.repel().gain();
-  p.repel.bearing_gain = c.repel().bearing_gain();
-  p.repel.yield_distance = c.repel().yield_distance_m();
-  p.repel.yield_tie = c.repel().yield_tie();
+  p.repel = ToTreeRepulsion(c.repel());
   p.seed = c.seed();
   src.Checked(c, [&] { p.Validate(); });
   if (c.has_acoustics()) {

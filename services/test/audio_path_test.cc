@@ -64,6 +64,24 @@ std::string Slurp(const std::string& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
+// Takes what `reader` hears until process `pid` exits (and a moment after,
+// for the last samples in flight); returns its exit status.
+int TakeUntilExit(pid_t pid, transport::Reader<msg::SensorReading>& reader, std::vector<msg::SensorReading>* got) {
+  int status = -1;
+  for (;;) {
+    reader.Take(*got);
+    int st = 0;
+    if (waitpid(pid, &st, WNOHANG) == pid) {
+      status = WIFEXITED(st) ? WEXITSTATUS(st) : 128;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  reader.Take(*got);
+  return status;
+}
+
 class AudioPath : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -133,18 +151,7 @@ TEST_F(AudioPath, ReadingsOverDdsAreTheListenersAndTheChirpIsPlayedExactly) {
                          "--dds", "fastdds", "--domain", std::to_string(domain)},
                         alsa_path_, (dir_ / "audio.log").string());
   std::vector<msg::SensorReading> got;
-  int status = -1;
-  for (;;) {
-    reader.Take(got);
-    int st = 0;
-    if (waitpid(audio.pid, &st, WNOHANG) == audio.pid) {
-      status = WIFEXITED(st) ? WEXITSTATUS(st) : 128;
-      break;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  reader.Take(got);
+  const int status = TakeUntilExit(audio.pid, reader, &got);
   ASSERT_EQ(status, 0) << Slurp((dir_ / "audio.log").string());
   // Discovery takes a moment: the first readings may be missed, the rest not.
   ASSERT_GE(got.size(), expected.size() - 6) << Slurp((dir_ / "audio.log").string());
@@ -248,18 +255,7 @@ class TestCard : public AudioPath {
     args.insert(args.end(), extra.begin(), extra.end());
     const std::string log_path = (dir_ / ((device.empty() ? "scenario" : device) + ".log")).string();
     Spawned audio = Spawn(args, alsa_path, log_path);
-    int status = -1;
-    for (;;) {
-      reader.Take(*got);
-      int st = 0;
-      if (waitpid(audio.pid, &st, WNOHANG) == audio.pid) {
-        status = WIFEXITED(st) ? WEXITSTATUS(st) : 128;
-        break;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    reader.Take(*got);
+    const int status = TakeUntilExit(audio.pid, reader, got);
     std::erase_if(*got, [](const msg::SensorReading& r) {
       return r.robot_id != 1 || r.source != msg::SensorSource::kHardware;
     });
