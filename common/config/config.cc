@@ -312,6 +312,9 @@ evaluate::AmbiguityParams ToAmbiguityParams(const proto::AmbiguityConfig& c, con
   p.start_distance = c.start_distance_m();
   p.run_past = c.run_past_m();
   p.follow_deg = c.follow_deg();
+  p.warm_up = c.warm_up_s();
+  p.symmetric_deg = c.symmetric_deg();
+  p.symmetric_m = c.symmetric_m();
   p.seed = c.seed();
   src.Checked(c, [&] { p.Validate(); });
   return p;

@@ -17,6 +17,14 @@ void AmbiguityParams::Validate() const {
   SHOAL_THROW_UNLESS(start_distance > 0, "start_distance_m: expected > 0");
   SHOAL_THROW_UNLESS(run_past > 0, "run_past_m: expected > 0");
   SHOAL_THROW_UNLESS(follow_deg > 0 && follow_deg < 90, "follow_deg: expected 0 < deg < 90");
+  SHOAL_THROW_UNLESS(symmetric_deg > 0 && symmetric_deg < 45, "symmetric_deg: expected 0 < deg < 45");
+  SHOAL_THROW_UNLESS(symmetric_m > 0, "symmetric_m: expected > 0");
+  SHOAL_THROW_UNLESS(warm_up >= 0, "warm_up_s: expected >= 0");
+  const double ear_line = sim.sensor_offset * std::cos(sim.sensor_angle);
+  for (double s : speeds)
+    SHOAL_THROW_UNLESS(warm_up * s < start_distance - ear_line,
+                       "warm_up_s = " + std::to_string(warm_up) + ": expected the source (at " + std::to_string(s) +
+                           " m/s) still short of the robot's ears at its end");
 }
 
 AmbiguityRun RunAmbiguityOnce(const AmbiguityParams& p0, double speed, control::Controller& c) {
@@ -34,7 +42,11 @@ AmbiguityRun RunAmbiguityOnce(const AmbiguityParams& p0, double speed, control::
   const bool noisy = p.sim.sensor_noise > 0;
   AmbiguityRun r;
   r.speed = speed;
-  r.pass_time = p.start_distance / speed;
+  // The source passes between the ears where they stand, ahead of the
+  // robot's centre: from there on both ears hear it fall.
+  const double ear_line = p.sim.sensor_offset * std::cos(p.sim.sensor_angle);
+  r.pass_time = (p.start_distance - ear_line) / speed;
+  const auto warm_up_steps = static_cast<uint64_t>(std::llround(p.warm_up / p.sim.dt));
   const auto steps = static_cast<uint64_t>(std::llround((p.start_distance + p.run_past) / speed / p.sim.dt));
   std::vector<sim::Action> acts(2);
   bool passed = false;
@@ -42,13 +54,17 @@ AmbiguityRun RunAmbiguityOnce(const AmbiguityParams& p0, double speed, control::
   for (uint64_t k = 0; k < steps; ++k) {
     acts[0] = {0, speed};
     const sim::Action a = c.Act(world.Hear(1, 0, noisy ? &ear_rng : nullptr));
-    acts[1] = {a.turn, 0.0};  // it can turn but not move
+    acts[1] = {k < warm_up_steps ? 0.0 : a.turn, 0.0};  // it can turn but not move
     world.Step(acts);
     const sim::Vec2 to = world.robot(0).pos - world.robot(1).pos;
     facing = std::abs(sim::WrapAngle(std::atan2(to.y, to.x) - world.robot(1).heading)) * 180 / M_PI;
     if (!passed) {
-      passed = world.robot(0).pos.x < 0;
-      if (!passed)
+      passed = world.robot(0).pos.x < ear_line;
+      if (world.robot(0).pos.x < ear_line + p.symmetric_m)
+        r.approach_off_deg =
+            std::max(r.approach_off_deg, std::abs(sim::WrapAngle(world.robot(1).heading)) * 180 / M_PI);
+      if (passed) r.symmetric = r.approach_off_deg <= p.symmetric_deg;
+      else
         r.turned_before_pass_deg =
             std::max(r.turned_before_pass_deg, std::abs(sim::WrapAngle(world.robot(1).heading)) * 180 / M_PI);
     } else if (facing < p.follow_deg) {

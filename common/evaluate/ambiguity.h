@@ -22,17 +22,31 @@ struct AmbiguityParams {
   double start_distance = 8;  // m in front of the robot
   double run_past = 8;        // m the source drives on behind it
   double follow_deg = 45;     // facing within this of the source at the end: it followed
+  double symmetric_deg = 1;   // facing within this over the last symmetric_m: the ears heard it equally
+  double symmetric_m = 1;     // (a winner-take-all net's smallest turn is 3.6 deg a tick)
+  // The source is already driving in for this long while the robot listens,
+  // held still: a non-reactive controller starts with a full input history,
+  // not with the made-up flat one of an empty window (which reads "level
+  // stable" and may start a turn that breaks the symmetry being tested).
+  double warm_up = 0.5;       // s
   uint64_t seed = 1;
   void Validate() const;
 };
 
 struct AmbiguityRun {
   double speed = 0;
-  double pass_time = 0;        // s: the source crossed the robot
+  double pass_time = 0;        // s: the source passed between the ears
   bool followed = false;       // faced the source at the end, and had since follow_delay
   double follow_delay = -1;    // s after the pass from which it kept facing the source; -1 never
   double final_bearing_deg = 0;  // |source bearing - heading| at the end, 0 = facing it
-  double turned_before_pass_deg = 0;  // |heading change| before the pass (a fooled robot: 0)
+  double turned_before_pass_deg = 0;  // largest |heading| between the warm-up and the pass (a fooled robot: 0)
+  // Largest |heading| over the source's last symmetric_m before the ears. Only
+  // a robot that faced it all that way (within symmetric_deg) meets the
+  // ambiguity: one turned, or wobbling, hears the pass lopsided, and any
+  // controller can follow that.
+  double approach_off_deg = 0;
+  bool symmetric = false;  // approach_off_deg <= symmetric_deg
+  bool resolved() const { return symmetric && followed; }
 };
 
 // `make` gives a fresh controller for each speed.

@@ -49,7 +49,8 @@ std::vector<PartRun> Segment(std::span<const memory::SensorActionPair> m, const 
   for (size_t i = 0; i < n;) {
     size_t j = i + 1;
     // A run never spans a gap in the ticks (a missed reading, an episode boundary).
-    while (j < n && m[j].action == m[i].action && trend[j] == trend[i] && m[j].tick == m[j - 1].tick + 1) ++j;
+    const bool mixed = p.dropping_any_action && trend[i] == Part::kDropping;
+    while (j < n && (mixed || m[j].action == m[i].action) && trend[j] == trend[i] && m[j].tick == m[j - 1].tick + 1) ++j;
     PartRun r{i, j, m[i].action, trend[i], m[i].action, false};
     if (j - i < static_cast<size_t>(p.min_run)) r.part = Part::kFluctuating;
     if (!runs.empty() && runs.back().part == Part::kFluctuating && r.part == Part::kFluctuating &&
@@ -95,6 +96,7 @@ TrainingSet PrincipleSet(std::span<const memory::SensorActionPair> m, const Prin
     const char* names[3] = {"left", "straight", "right"};
     std::string label = std::string(r.part == Part::kRising ? "RC_" : r.part == Part::kStable ? "SC_" : "DC_") +
                         names[r.action + 1];
+    if (r.part == Part::kDropping && p.dropping_any_action) label = "DC_any";
     if (r.part == Part::kDropping) label += std::string("->") + names[r.trained_as + 1];
     for (size_t i = std::max(r.begin, k - 1); i < r.end; i += static_cast<size_t>(p.stride)) {
       if (m[i].tick - m[i + 1 - k].tick != k - 1) continue;  // the window would span a gap

@@ -30,6 +30,12 @@ struct PrincipleParams {
   int trend_window = 5;   // pairs over which I's trend is judged at each position
   double stable_band = 0.01;  // relative change over trend_window within which I is stable
   int borrow_gap = 2;     // pairs a dropping run may end before the rising run it borrows from
+  // Cut dropping runs by the trend alone, whatever the robot did while the
+  // level fell (the seed: one action throughout). That action is replaced by
+  // the borrowed one anyway, and an explorer that picks a new action whenever
+  // things get worse (§5.2) seldom keeps one through a fall, so one-action
+  // dropping runs are rare in its memories (0 of 20 borrowed in a 100 s one).
+  bool dropping_any_action = false;
   bool mirror = true;
   int stride = 1;         // use every stride-th position of a run (thins correlated examples)
   void Validate() const;

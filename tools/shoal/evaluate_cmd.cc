@@ -225,7 +225,8 @@ int RunAmbiguityCmd(const EvalOpts& o) {
   const auto specs = Specs(o.controllers);
   const auto body = control::BodyLimits::From(params.sim);
   std::vector<std::vector<std::string>> rows = {
-      {"controller", "source speed [m/s]", "turned before the pass [deg]", "followed", "after the pass [s]", "facing off by at the end [deg]"}};
+      {"controller", "source speed [m/s]", "turned before the pass [deg]", "off in the last approach [deg]", "followed",
+       "after the pass [s]", "facing off by at the end [deg]", "resolved"}};
   json runs = json::array();
   for (const auto& spec : specs) {
     const auto results = evaluate::RunAmbiguity(params, [&] {
@@ -233,15 +234,19 @@ int RunAmbiguityCmd(const EvalOpts& o) {
     });
     for (const auto& r : results) {
       runs.push_back({{"controller", spec.label()}, {"speed_mps", r.speed}, {"pass_s", r.pass_time},
-                      {"turned_before_pass_deg", r.turned_before_pass_deg}, {"followed", r.followed},
+                      {"turned_before_pass_deg", r.turned_before_pass_deg},
+                      {"approach_off_deg", r.approach_off_deg}, {"symmetric", r.symmetric},
+                      {"followed", r.followed}, {"resolved", r.resolved()},
                       {"follow_delay_s", r.followed ? json(r.follow_delay) : json(nullptr)},
                       {"final_bearing_deg", r.final_bearing_deg}});
-      rows.push_back({spec.label(), Fixed(r.speed, 2), Fixed(r.turned_before_pass_deg, 1), r.followed ? "yes" : "no",
-                      r.followed ? Fixed(r.follow_delay, 2) : "-", Fixed(r.final_bearing_deg, 1)});
+      rows.push_back({spec.label(), Fixed(r.speed, 2), Fixed(r.turned_before_pass_deg, 1), Fixed(r.approach_off_deg, 1),
+                      r.followed ? "yes" : "no", r.followed ? Fixed(r.follow_delay, 2) : "-", Fixed(r.final_bearing_deg, 1),
+                      !r.symmetric ? "- (lopsided pass)" : r.followed ? "yes" : "no"});
     }
   }
   json report = {{"kind", "ambiguity"}, {"start_distance_m", params.start_distance}, {"run_past_m", params.run_past},
-                 {"follow_deg", params.follow_deg}, {"created_utc", NowUtc()}, {"runs", runs}};
+                 {"follow_deg", params.follow_deg}, {"symmetric_deg", params.symmetric_deg},
+                 {"warm_up_s", params.warm_up}, {"created_utc", NowUtc()}, {"runs", runs}};
   const std::string path = (std::filesystem::path(o.out) / "ambiguity.json").string();
   WriteJson(path, report);
   if (o.json_out) {

@@ -131,7 +131,8 @@ int RunLearn(const LearnOpts& o) {
            << st.dropping_unused << " unused), fluctuating " << st.runs[3]
            << (mirror ? "; " + std::to_string(st.mirrored) + " mirrored examples" : "") << "\n";
       params << "history=" << p.history << " min_run=" << p.min_run << " trend_window=" << p.trend_window
-             << " stable_band=" << p.stable_band << " borrow_gap=" << p.borrow_gap << " stride=" << p.stride;
+             << " stable_band=" << p.stable_band << " borrow_gap=" << p.borrow_gap << " stride=" << p.stride
+             << " dropping_any_action=" << (p.dropping_any_action ? "true" : "false");
     }
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(o.memory + ": " + e.what());
@@ -215,6 +216,8 @@ void AddLearn(CLI::App& app, RunFn* run) {
   cmd->add_option("--stable-band", o->parts.stable_band, "principle parts: relative change counted as stable (default 0.01)");
   cmd->add_option("--stride", o->parts.stride, "principle parts: use every n-th position of a run (default 1)");
   cmd->add_option("--borrow-gap", o->parts.borrow_gap, "principle parts: pairs between a dropping run and the rising run it borrows from (default 2)");
+  cmd->add_flag("--dropping-any-action", o->parts.dropping_any_action,
+                "principle parts: cut dropping runs by the trend alone, whatever the actions in them (default: one action, as the seed)");
   cmd->add_flag("--no-mirror", o->no_mirror, "Do not add mirrored examples (§5.4)");
   cmd->add_option("--population", o->population, "GA population (default 30; sensor prediction 60)");
   cmd->add_option("--generations", o->generations, "GA generations at most (default 200)");

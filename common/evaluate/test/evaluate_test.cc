@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "common/control/behavior.h"
 #include "common/control/classic_logic.h"
@@ -157,8 +158,12 @@ TEST(Ambiguity, ClassicLogicIsFooledTheBehaviorControllerTurnsRound) {
   const auto behavior = RunAmbiguity(p, [&] { return std::make_unique<control::BehaviorController>(control::BehaviorParams{}, body, p.sim.dt); });
   ASSERT_EQ(classic.size(), 2u);
   for (const auto& r : classic) {
+    // The source passes between the ears, 0.5 m x cos 45 deg ahead of the centre.
+    EXPECT_NEAR(r.pass_time, (p.start_distance - 0.5 * std::cos(M_PI / 4)) / r.speed, 1e-12);
     EXPECT_FALSE(r.followed) << r.speed;
     EXPECT_EQ(r.turned_before_pass_deg, 0.0);  // equal ears the whole way in
+    EXPECT_TRUE(r.symmetric);
+    EXPECT_FALSE(r.resolved());
     EXPECT_GT(r.final_bearing_deg, 170.0);     // still facing where the source came from
   }
   // Fast: the fall after the pass is steep enough to start a search, which
@@ -167,6 +172,35 @@ TEST(Ambiguity, ClassicLogicIsFooledTheBehaviorControllerTurnsRound) {
   EXPECT_TRUE(behavior[1].followed);
   EXPECT_GT(behavior[1].follow_delay, 0.0);
   EXPECT_LT(behavior[1].final_bearing_deg, p.follow_deg);
+  EXPECT_TRUE(behavior[1].resolved());  // it held still until the pass
+}
+
+// A controller that wags left and right hears the pass lopsided: it may end
+// up facing the source, but it never met the ambiguity, so it resolved nothing.
+class Wagging final : public control::Controller {
+ public:
+  sim::Action Act(const sim::SensorReading& r) override {
+    if (r.left != r.right) return {r.left > r.right ? 0.05 : -0.05, 0};  // toward the louder ear
+    return {(ticks_++ % 2) ? 0.05 : -0.05, 0};
+  }
+  void Reset() override { ticks_ = 0; }
+  std::string name() const override { return "wagging"; }
+
+ private:
+  uint64_t ticks_ = 0;
+};
+
+TEST(Ambiguity, AWaggingControllerDoesNotCountAsResolvingIt) {
+  AmbiguityParams p;
+  p.speeds = {1.5};
+  const auto runs = RunAmbiguity(p, [] { return std::make_unique<Wagging>(); });
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_GT(runs[0].approach_off_deg, p.symmetric_deg);
+  EXPECT_FALSE(runs[0].symmetric);
+  EXPECT_FALSE(runs[0].resolved());
+  // A warm-up that would last past the pass is refused.
+  p.warm_up = 100;
+  EXPECT_THROW(RunAmbiguity(p, [] { return std::make_unique<Wagging>(); }), std::invalid_argument);
 }
 
 }  // namespace

@@ -86,6 +86,33 @@ TEST(PrincipleParts, ADroppingRunBorrowsTheNextRisingRunsAction) {
   EXPECT_EQ(s.examples.front().window.size(), 6u);  // 2 readings of L, R, I
 }
 
+// An explorer that tries a new action whenever things get worse leaves a fall
+// of mixed actions: the seed's segmentation calls it fluctuating; cut by the
+// trend alone it is one dropping run, taught the action that ended it.
+TEST(PrincipleParts, AFallOfMixedActionsBorrowsOnlyWhenCutByTheTrendAlone) {
+  std::vector<memory::SensorActionPair> m;
+  for (int t = 0; t < 20; ++t) m.push_back(Pair(40.0 - t, 40.0 - t, static_cast<int8_t>(t % 3 - 1), static_cast<uint64_t>(t)));
+  for (int t = 20; t < 40; ++t) m.push_back(Pair(t, t, -1, static_cast<uint64_t>(t)));
+  PrincipleParams p;
+  p.history = 2;
+  p.min_run = 8;
+  p.trend_window = 1;
+  p.mirror = false;
+  PrincipleStats st;
+  EXPECT_EQ(PrincipleSet(m, p, nullptr, &st).examples.size(), 20u);  // the rising run alone
+  EXPECT_EQ(st.dropping_borrowed, 0u);
+  p.dropping_any_action = true;
+  std::vector<PartRun> runs;
+  const TrainingSet s = PrincipleSet(m, p, &runs, &st);
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[0].part, Part::kDropping);
+  EXPECT_EQ(runs[0].trained_as, -1);
+  EXPECT_EQ(st.dropping_borrowed, 1u);
+  EXPECT_EQ(s.examples.size(), 19u + 20u);
+  EXPECT_EQ(s.examples.front().set, "DC_any->left");
+  for (const auto& e : s.examples) EXPECT_EQ(e.action, -1);
+}
+
 TEST(PrincipleParts, ADroppingRunWithNoRisingRunAfterItIsUnused) {
   std::vector<memory::SensorActionPair> m;
   for (int t = 0; t < 40; ++t) m.push_back(Pair(40.0 - t, 40.0 - t, 0, static_cast<uint64_t>(t)));
