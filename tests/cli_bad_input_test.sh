@@ -17,6 +17,8 @@ printf 'train {\n  ga {\n    elite_fraction: 1.2\n  }\n}\n' >"$T/elite.txtpb"
 expect_error "elite fraction outside (0, 1)" "elite.txtpb:3:.*elite_fraction" -- "$SHOAL" train-sim --config "$T/elite.txtpb" -o "$T/o4" --no-plot
 printf 'train {\n  sibling_pair: true\n  contact_penalty_m: -1\n}\n' >"$T/pen.txtpb"
 expect_error "negative contact penalty" "pen.txtpb:3:.*contact_penalty_m: expected >= 0" -- "$SHOAL" train-sim --config "$T/pen.txtpb" -o "$T/o4b" --no-plot
+printf 'train {\n  contact_penalty_m: 1\n}\n' >"$T/nopair.txtpb"
+expect_error "contact penalty without the sibling-pair test" "nopair.txtpb:2:.*contact_penalty_m is used only by the sibling-pair test" -- "$SHOAL" train-sim --config "$T/nopair.txtpb" -o "$T/o4g" --no-plot
 printf 'train {\n  choose_in_formation: true\n}\n' >"$T/choose.txtpb"
 expect_error "choose_in_formation without a formation" "choose.txtpb:2:.*no formation section" -- "$SHOAL" train-sim --config "$T/choose.txtpb" -o "$T/o4c" --no-plot
 printf 'formation {\n  kind: TREE\n  repel { bearing_gain: 0 }\n}\n' >"$T/repel.txtpb"

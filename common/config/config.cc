@@ -201,6 +201,11 @@ train::TrainParams ToTrainParams(const proto::TrainConfig& c, const Source& src)
   t.repel = ToTreeRepulsion(c.repel());
   t.contact_penalty = c.contact_penalty_m();
   src.Checked(c, [&] { t.Validate(); });
+  // Both shape only the sibling-pair test; set without it they would be
+  // silently ignored, and the user would believe they grew a tree follower.
+  for (const char* f : {"repel", "contact_penalty_m"})
+    if (!c.sibling_pair() && c.GetReflection()->HasField(c, c.GetDescriptor()->FindFieldByName(f)))
+      src.Fail(c, f, std::string(f) + " is used only by the sibling-pair test: set sibling_pair: true, or remove it");
   if (c.sessions() < 1) src.Fail(c, "sessions", "sessions = " + std::to_string(c.sessions()) + ": expected >= 1");
   p.ga = ToGaParams(c.ga(), c.seed(), src.Nested(c, "ga"));
   p.shape.inputs = 2;
