@@ -301,7 +301,13 @@ evaluate::ExploreParams ToExploreParams(const proto::ExploreConfig& c, const Sou
   evaluate::ExploreParams p;
   p.sim = ToSimParams(c.sim(), /*collisions_default=*/false, src.Nested(c, "sim"));
   p.seconds = c.seconds();
-  p.moving_source = c.source() == proto::MOVING;
+  p.source = c.source() == proto::MOVING    ? evaluate::SourceMotion::kMoving
+             : c.source() == proto::PASSING ? evaluate::SourceMotion::kPassing
+                                            : evaluate::SourceMotion::kStationary;
+  p.passing.half_length = c.passing().half_length_m();
+  p.passing.max_offset = c.passing().max_offset_m();
+  p.passing.min_speed = c.passing().min_speed_mps();
+  p.passing.max_speed = c.passing().max_speed_mps();
   p.source_pilot = ToRandomAutopilot(c.source_pilot(), src.Nested(c, "source_pilot"));
   p.start_distance = c.start_distance_m();
   p.info_radius = c.info_radius_m();

@@ -20,12 +20,24 @@ void AmbiguityParams::Validate() const {
   SHOAL_THROW_UNLESS(symmetric_deg > 0 && symmetric_deg < 45, "symmetric_deg: expected 0 < deg < 45");
   SHOAL_THROW_UNLESS(symmetric_m > 0, "symmetric_m: expected > 0");
   SHOAL_THROW_UNLESS(warm_up >= 0, "warm_up_s: expected >= 0");
-  const double ear_line = sim.sensor_offset * std::cos(sim.sensor_angle);
-  for (double s : speeds)
-    SHOAL_THROW_UNLESS(warm_up * s < start_distance - ear_line,
-                       "warm_up_s = " + std::to_string(warm_up) + ": expected the source (at " + std::to_string(s) +
-                           " m/s) still short of the robot's ears at its end");
+  // The robot must be free to turn before the last symmetric_m, or being held
+  // would make every pass symmetric.
+  const double free_from = EarLine(sim) + symmetric_m;
+  SHOAL_THROW_UNLESS(start_distance > free_from,
+                     "start_distance_m = " + std::to_string(start_distance) + ": expected > " + std::to_string(free_from) +
+                         " (the ears' line " + std::to_string(EarLine(sim)) + " m ahead, plus symmetric_m)");
+  for (double s : speeds) {
+    const double held_m = static_cast<double>(WarmUpSteps(*this)) * sim.dt * s;
+    SHOAL_THROW_UNLESS(held_m <= start_distance - free_from,
+                       "warm_up_s = " + std::to_string(warm_up) + ": expected <= " +
+                           std::to_string((start_distance - free_from) / s) + " s at speed_mps " + std::to_string(s) +
+                           " (the robot is held while the source drives " + std::to_string(held_m) + " m of the " +
+                           std::to_string(start_distance - free_from) + " m before its last symmetric_m)");
+  }
 }
+
+double EarLine(const sim::SimParams& sim) { return sim.sensor_offset * std::cos(sim.sensor_angle); }
+uint64_t WarmUpSteps(const AmbiguityParams& p) { return static_cast<uint64_t>(std::llround(p.warm_up / p.sim.dt)); }
 
 AmbiguityRun RunAmbiguityOnce(const AmbiguityParams& p0, double speed, control::Controller& c) {
   p0.Validate();
@@ -44,9 +56,9 @@ AmbiguityRun RunAmbiguityOnce(const AmbiguityParams& p0, double speed, control::
   r.speed = speed;
   // The source passes between the ears where they stand, ahead of the
   // robot's centre: from there on both ears hear it fall.
-  const double ear_line = p.sim.sensor_offset * std::cos(p.sim.sensor_angle);
+  const double ear_line = EarLine(p.sim);
   r.pass_time = (p.start_distance - ear_line) / speed;
-  const auto warm_up_steps = static_cast<uint64_t>(std::llround(p.warm_up / p.sim.dt));
+  const uint64_t warm_up_steps = WarmUpSteps(p);
   const auto steps = static_cast<uint64_t>(std::llround((p.start_distance + p.run_past) / speed / p.sim.dt));
   std::vector<sim::Action> acts(2);
   bool passed = false;
@@ -63,10 +75,11 @@ AmbiguityRun RunAmbiguityOnce(const AmbiguityParams& p0, double speed, control::
       if (world.robot(0).pos.x < ear_line + p.symmetric_m)
         r.approach_off_deg =
             std::max(r.approach_off_deg, std::abs(sim::WrapAngle(world.robot(1).heading)) * 180 / M_PI);
+      // The tick the source crosses counts as before the pass in both: its
+      // turn was decided on what the ears heard before the crossing.
+      r.turned_before_pass_deg =
+          std::max(r.turned_before_pass_deg, std::abs(sim::WrapAngle(world.robot(1).heading)) * 180 / M_PI);
       if (passed) r.symmetric = r.approach_off_deg <= p.symmetric_deg;
-      else
-        r.turned_before_pass_deg =
-            std::max(r.turned_before_pass_deg, std::abs(sim::WrapAngle(world.robot(1).heading)) * 180 / M_PI);
     } else if (facing < p.follow_deg) {
       if (facing_since < 0) facing_since = world.time();
     } else {

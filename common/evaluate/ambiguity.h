@@ -22,12 +22,18 @@ struct AmbiguityParams {
   double start_distance = 8;  // m in front of the robot
   double run_past = 8;        // m the source drives on behind it
   double follow_deg = 45;     // facing within this of the source at the end: it followed
-  double symmetric_deg = 1;   // facing within this over the last symmetric_m: the ears heard it equally
-  double symmetric_m = 1;     // (a winner-take-all net's smallest turn is 3.6 deg a tick)
-  // The source is already driving in for this long while the robot listens,
-  // held still: a non-reactive controller starts with a full input history,
-  // not with the made-up flat one of an empty window (which reads "level
-  // stable" and may start a turn that breaks the symmetry being tested).
+  // Facing within symmetric_deg over the source's last symmetric_m before the
+  // ears: the pass was symmetric. 1 deg: a winner-take-all net's smallest
+  // turn is 3.6 deg a tick, so one turn there breaks it.
+  double symmetric_deg = 1;
+  double symmetric_m = 1;
+  // For its first warm_up the robot listens while the source drives in, its
+  // turns discarded (the controller is not told: one that counts its own
+  // turns, like the behavior search, is then out of step, harmless at 0.5 s
+  // since that search needs 1 s of history). So an input window of up to
+  // warm_up / dt readings (25) starts full, not with the made-up flat history
+  // of an empty window, which reads "level stable" and may start a turn that
+  // breaks the symmetry being tested.
   double warm_up = 0.5;       // s
   uint64_t seed = 1;
   void Validate() const;
@@ -53,6 +59,9 @@ struct AmbiguityRun {
 template <class Make>
 std::vector<AmbiguityRun> RunAmbiguity(const AmbiguityParams& p, Make&& make);
 AmbiguityRun RunAmbiguityOnce(const AmbiguityParams& p, double speed, control::Controller& c);
+// Where the source passes between the ears: this far ahead of the centre.
+double EarLine(const sim::SimParams& sim);
+uint64_t WarmUpSteps(const AmbiguityParams& p);
 
 template <class Make>
 std::vector<AmbiguityRun> RunAmbiguity(const AmbiguityParams& p, Make&& make) {

@@ -9,9 +9,27 @@
 
 namespace shoal::evaluate {
 
+const char* SourceMotionName(SourceMotion m) {
+  switch (m) {
+    case SourceMotion::kStationary: return "stationary";
+    case SourceMotion::kMoving: return "moving";
+    case SourceMotion::kPassing: return "passing";
+  }
+  return "?";
+}
+
+void PassingParams::Validate(const sim::SimParams& s) const {
+  SHOAL_THROW_UNLESS(half_length > 0, "half_length_m: expected > 0");
+  SHOAL_THROW_UNLESS(max_offset >= 0 && max_offset < half_length, "max_offset_m: expected 0 <= offset < half_length_m");
+  SHOAL_THROW_UNLESS(min_speed > 0 && min_speed <= max_speed && max_speed <= s.top_speed,
+                     "min_speed_mps/max_speed_mps = " + std::to_string(min_speed) + "/" + std::to_string(max_speed) +
+                         ": expected 0 < min <= max <= top_speed_mps (" + std::to_string(s.top_speed) + ")");
+}
+
 void ExploreParams::Validate() const {
   sim.Validate();
   source_pilot.Validate();
+  passing.Validate(sim);
   SHOAL_THROW_UNLESS(std::isfinite(seconds) && seconds > 0, "seconds: expected > 0");
   SHOAL_THROW_UNLESS(start_distance > 0, "start_distance_m: expected > 0");
   SHOAL_THROW_UNLESS(info_radius > 0, "info_radius_m: expected > 0");
@@ -39,10 +57,31 @@ ExploreResult Explore(const ExploreParams& p, control::Controller& explorer) {
   uint64_t in_zone = 0;
   double sum = 0;
   std::vector<sim::Action> acts(2);
+  const bool passing = p.source == SourceMotion::kPassing;
+  uint64_t pass_ticks_left = 0;
+  double pass_speed = 0;
   for (uint64_t k = 0; k < steps; ++k) {
+    if (passing && pass_ticks_left == 0) {
+      // A new pass; the robot never moves, so it is always aimed at.
+      const double bearing = pilot_rng.Uniform(-M_PI, M_PI);
+      const double offset = pilot_rng.Uniform(-p.passing.max_offset, p.passing.max_offset);
+      pass_speed = pilot_rng.Uniform(p.passing.min_speed, p.passing.max_speed);
+      const sim::Vec2 toward{-std::cos(bearing), -std::sin(bearing)}, side{-toward.y, toward.x};
+      sim::RobotState source;
+      source.pos = world.robot(1).pos + (-p.passing.half_length) * toward + offset * side;
+      source.heading = std::atan2(toward.y, toward.x);
+      world.set_robot(0, source);
+      pass_ticks_left = std::max<uint64_t>(1, std::llround(2 * p.passing.half_length / pass_speed / p.sim.dt));
+    }
     const sim::SensorReading heard = world.Hear(1, 0, noisy ? &ear_rng : nullptr);
-    acts[0] = p.moving_source ? pilot.Next(world.robot(0), p.sim, pilot_rng) : sim::Action{0, 0};
+    acts[0] = p.source == SourceMotion::kMoving ? pilot.Next(world.robot(0), p.sim, pilot_rng)
+              : passing                         ? sim::Action{0, pass_speed}
+                                                : sim::Action{0, 0};
     acts[1] = explorer.Act(heard);
+    if (passing) {
+      acts[1].speed = 0;  // as in the ambiguity test: it turns but cannot move
+      --pass_ticks_left;
+    }
     const sim::RobotState& self = world.robot(1);
     memory::SensorActionPair pair{.left = heard.left,
                                   .intensity = 0.5 * (heard.left + heard.right),

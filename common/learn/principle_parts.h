@@ -1,8 +1,9 @@
 // Non-reactive learning by principle parts (§5.5.1, figs 5.7-5.8, Tables
 // 5.9-5.10). The goal parameter (I, the mean of the ears) over the memory is
-// cut into runs where both the action and the trend of I stay the same:
-// rising (RC), stable (SC), dropping (DC); stretches that change trend faster
-// than `min_run` pairs are fluctuating and unused. Rising and stable runs
+// cut into runs where both the action and the trend of I stay the same
+// (dropping runs: the trend alone, with dropping_any_action): rising (RC),
+// stable (SC), dropping (DC); stretches that change faster than `min_run`
+// pairs are fluctuating and unused. Rising and stable runs
 // teach their own action. A dropping run borrows the action of the rising run
 // that follows it directly (or overlaps it) — the first action that made
 // things better; with none, it is unused. This is how the network learns to
@@ -43,7 +44,7 @@ struct PrincipleParams {
 
 struct PartRun {
   size_t begin = 0, end = 0;  // [begin, end)
-  int8_t action = 0;
+  int8_t action = 0;           // (a mixed dropping run's: its first pair's)
   Part part = Part::kFluctuating;
   int8_t trained_as = 0;      // the action taught (a dropping run's borrowed one)
   bool used = false;

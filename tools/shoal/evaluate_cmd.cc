@@ -225,7 +225,7 @@ int RunAmbiguityCmd(const EvalOpts& o) {
   const auto specs = Specs(o.controllers);
   const auto body = control::BodyLimits::From(params.sim);
   std::vector<std::vector<std::string>> rows = {
-      {"controller", "source speed [m/s]", "turned before the pass [deg]", "off in the last approach [deg]", "followed",
+      {"controller", "source speed [m/s]", "turned before the pass [deg]", "off over the last " + Fixed(params.symmetric_m, 1) + " m [deg]", "followed",
        "after the pass [s]", "facing off by at the end [deg]", "resolved"}};
   json runs = json::array();
   for (const auto& spec : specs) {
@@ -246,6 +246,7 @@ int RunAmbiguityCmd(const EvalOpts& o) {
   }
   json report = {{"kind", "ambiguity"}, {"start_distance_m", params.start_distance}, {"run_past_m", params.run_past},
                  {"follow_deg", params.follow_deg}, {"symmetric_deg", params.symmetric_deg},
+                 {"symmetric_m", params.symmetric_m}, {"ear_line_m", evaluate::EarLine(params.sim)},
                  {"warm_up_s", params.warm_up}, {"created_utc", NowUtc()}, {"runs", runs}};
   const std::string path = (std::filesystem::path(o.out) / "ambiguity.json").string();
   WriteJson(path, report);
@@ -317,7 +318,8 @@ int RunExploreCmd(const ExploreOpts& o) {
   std::string f;
   if (o.seconds > 0) f += " seconds: " + std::to_string(o.seconds);
   if (o.seed >= 0) f += " seed: " + std::to_string(o.seed);
-  if (!o.source.empty()) f += std::string(" source: ") + (o.source == "moving" ? "MOVING" : "STATIONARY");
+  if (!o.source.empty())
+    f += std::string(" source: ") + (o.source == "moving" ? "MOVING" : o.source == "passing" ? "PASSING" : "STATIONARY");
   if (!f.empty()) ApplyOverrides("explore {" + f + " }", &s);
   ApplyOverrides(o.set, &s);
   if (o.seeds < 1) throw std::runtime_error("--seeds " + std::to_string(o.seeds) + ": expected >= 1");
@@ -354,7 +356,7 @@ int RunExploreCmd(const ExploreOpts& o) {
       if (k == 0) {
         st0 = st;
         memory::MemoryFile m;
-        m.header = {cfg.robot(), spec.label(), std::string("explore ") + (p.moving_source ? "moving" : "stationary") +
+        m.header = {cfg.robot(), spec.label(), std::string("explore ") + evaluate::SourceMotionName(p.source) +
                                                    " source (" + s.source->path() + ")",
                     p.seed, p.sim.dt, NowUtc(), "shoal explore"};
         m.pairs = std::move(r.pairs);
@@ -396,7 +398,7 @@ int RunExploreCmd(const ExploreOpts& o) {
   }
   json report = {{"kind", "explore"},
                  {"seconds", params.seconds},
-                 {"source", params.moving_source ? "moving" : "stationary"},
+                 {"source", evaluate::SourceMotionName(params.source)},
                  {"info_radius_m", params.info_radius},
                  {"start_distance_m", params.start_distance},
                  {"first_seed", params.seed},
@@ -413,7 +415,7 @@ int RunExploreCmd(const ExploreOpts& o) {
     for (auto& r : report["runs"]) r.erase("first");
     std::cout << report.dump(1) << "\n";
   } else {
-    std::cout << params.seconds << " s around a " << (params.moving_source ? "moving" : "stationary")
+    std::cout << params.seconds << " s around a " << evaluate::SourceMotionName(params.source)
               << " source; \"in zone\" = within " << params.info_radius << " m of it (fig 5.1)\n";
     PrintTable(rows);
     std::cout << "memories and report in " << o.out << "/ (explore.json" << (o.no_plot ? "" : ", explore_paths.png")
@@ -472,7 +474,8 @@ void AddExplore(CLI::App& app, RunFn* run) {
   cmd->add_option("--explorer", o->explorers, std::string("One or several of ") + control::ControllerKinds())
       ->expected(1, -1);
   cmd->add_option("--seconds", o->seconds, "Length of the drive (default 100)");
-  cmd->add_option("--source", o->source, "stationary or moving")->check(CLI::IsMember({"stationary", "moving"}));
+  cmd->add_option("--source", o->source, "stationary, moving, or passing (drives past a robot that may only turn)")
+      ->check(CLI::IsMember({"stationary", "moving", "passing"}));
   cmd->add_option("--seed", o->seed, "Seed (start bearing and heading, random choices, noise)");
   cmd->add_option("--seeds", o->seeds, "Seeds per explorer for the table's medians (the memory is the first seed's)");
   cmd->add_option("--set", o->set, "Scenario overrides in text format, e.g. 'explore { info_radius_m: 4 }'");

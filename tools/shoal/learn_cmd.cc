@@ -132,7 +132,7 @@ int RunLearn(const LearnOpts& o) {
            << (mirror ? "; " + std::to_string(st.mirrored) + " mirrored examples" : "") << "\n";
       params << "history=" << p.history << " min_run=" << p.min_run << " trend_window=" << p.trend_window
              << " stable_band=" << p.stable_band << " borrow_gap=" << p.borrow_gap << " stride=" << p.stride
-             << " dropping_any_action=" << (p.dropping_any_action ? "true" : "false");
+             << " dropping_any_action=" << p.dropping_any_action;
     }
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(o.memory + ": " + e.what());

@@ -197,10 +197,67 @@ TEST(Ambiguity, AWaggingControllerDoesNotCountAsResolvingIt) {
   ASSERT_EQ(runs.size(), 1u);
   EXPECT_GT(runs[0].approach_off_deg, p.symmetric_deg);
   EXPECT_FALSE(runs[0].symmetric);
-  EXPECT_FALSE(runs[0].resolved());
-  // A warm-up that would last past the pass is refused.
-  p.warm_up = 100;
-  EXPECT_THROW(RunAmbiguity(p, [] { return std::make_unique<Wagging>(); }), std::invalid_argument);
+  EXPECT_TRUE(runs[0].followed);  // it does end up facing the source...
+  EXPECT_FALSE(runs[0].resolved());  // ...but never met the ambiguity
+}
+
+// Turns asked for during the warm-up are not made: a controller that turns
+// only then stays facing the source, and the pass is symmetric.
+class TurnsAtFirst final : public control::Controller {
+ public:
+  sim::Action Act(const sim::SensorReading&) override { return {ticks_++ < 10 ? 0.05 : 0.0, 0}; }
+  void Reset() override { ticks_ = 0; }
+  std::string name() const override { return "turns-at-first"; }
+
+ private:
+  uint64_t ticks_ = 0;
+};
+
+TEST(Ambiguity, TheWarmUpHoldsTheRobotAndMayNotReachTheLastMetre) {
+  AmbiguityParams p;
+  p.speeds = {1.5};
+  const auto runs = RunAmbiguity(p, [] { return std::make_unique<TurnsAtFirst>(); });
+  EXPECT_EQ(runs[0].turned_before_pass_deg, 0.0);
+  EXPECT_TRUE(runs[0].symmetric);
+  p.warm_up = 0;  // now the same turns are made
+  EXPECT_GT(RunAmbiguity(p, [] { return std::make_unique<TurnsAtFirst>(); })[0].turned_before_pass_deg, 20.0);
+  // Held into the last metre (8 - 0.354 - 1 m at 1.5 m/s = 4.43 s), every
+  // pass would be symmetric: refused, even where rounding to ticks decides.
+  p.warm_up = 4.42;
+  EXPECT_NO_THROW(p.Validate());
+  p.warm_up = 4.431;  // 222 ticks = 4.44 s
+  EXPECT_THROW(p.Validate(), std::invalid_argument);
+  p.warm_up = 0.5;
+  p.start_distance = 1.2;  // inside the ears' line plus the last metre
+  EXPECT_THROW(p.Validate(), std::invalid_argument);
+}
+
+// The ambiguity's situation as a memory: a robot that may only turn, and a
+// source driving straight past it from random bearings.
+TEST(Explore, APassingSourceDrivesPastARobotThatOnlyTurns) {
+  ExploreParams p;
+  p.sim.collisions = false;
+  p.source = SourceMotion::kPassing;
+  p.seconds = 60;
+  control::PurposefulRandomExplorer e({}, control::BodyLimits::From(p.sim), Rng(1));
+  const ExploreResult r = Explore(p, e);
+  ASSERT_EQ(r.pairs.size(), 3000u);
+  int close_passes = 0;
+  bool was_close = false;
+  for (size_t i = 0; i < r.pairs.size(); ++i) {
+    EXPECT_EQ(r.pairs[i].x, r.pairs[0].x);  // it never moves
+    EXPECT_EQ(r.pairs[i].y, r.pairs[0].y);
+    EXPECT_EQ(r.pairs[i].speed, 0.0);
+    const double d = sim::Distance(r.source_path[i], {r.pairs[i].x, r.pairs[i].y});
+    EXPECT_LE(d, std::hypot(p.passing.half_length, p.passing.max_offset) + p.passing.max_speed * p.sim.dt);
+    const bool close = d <= p.passing.max_offset + 0.05;
+    close_passes += close && !was_close;
+    was_close = close;
+  }
+  // 10 m passes at 0.2-1.5 m/s in 60 s: several, each within the offset.
+  EXPECT_GE(close_passes, 4);
+  p.passing.max_speed = 5;  // faster than any robot
+  EXPECT_THROW(Explore(p, e), std::invalid_argument);
 }
 
 }  // namespace
