@@ -27,6 +27,10 @@ printf 'formation {\n  classic { turn_fraction: 0 }\n}\n' >"$T/turn.txtpb"
 expect_error "classic logic that cannot turn" "turn.txtpb:2:.*turn_fraction: expected \\(0, 1\\]" -- "$SHOAL" formation --config "$T/turn.txtpb" --controller classic -o "$T/o4e" --no-plot
 printf 'formation {\n  kind: TREE\n  repel {\n    yield_tie: 2\n  }\n}\n' >"$T/tie.txtpb"
 expect_error "tree yield tie outside (0, 1]" "tie.txtpb:4:.*yield_tie = 2.*expected 0 < yield_tie <= 1" -- "$SHOAL" formation --config "$T/tie.txtpb" --controller classic -o "$T/o4f" --no-plot
+printf 'explore {\n  source: PASSING\n  passing { max_speed_mps: 5 }\n}\n' >"$T/pass.txtpb"
+expect_error "passing source faster than a robot" "pass.txtpb:3:.*max_speed_mps = 5.*expected <= top_speed_mps" -- "$SHOAL" explore --scenario "$T/pass.txtpb" -o "$T/o4h" --no-plot
+printf 'ambiguity {\n  warm_up_s: 9\n}\n' >"$T/warm.txtpb"
+expect_error "ambiguity warm-up into the last metre" "warm.txtpb:2:.*warm_up_s = 9.*expected <= 4.43" -- "$SHOAL" evaluate --ambiguity --scenario "$T/warm.txtpb" --controller classic -o "$T/o4i"
 printf 'formation {\n  sim { sensor_offset_m: 9 }\n}\n' >"$T/offset.txtpb"
 expect_error "sensor offset outside 0.25-5 m" "offset.txtpb:2:.*sensor_offset_m.*0.25..5" -- "$SHOAL" formation --config "$T/offset.txtpb" --controller classic -o "$T/o5" --no-plot
 expect_error "band plan too full" "5 robots do not fit in 300-4000 Hz.*: 4 fit" -- "$SHOAL" bands --robots 5

@@ -308,6 +308,7 @@ evaluate::ExploreParams ToExploreParams(const proto::ExploreConfig& c, const Sou
   p.passing.max_offset = c.passing().max_offset_m();
   p.passing.min_speed = c.passing().min_speed_mps();
   p.passing.max_speed = c.passing().max_speed_mps();
+  src.Nested(c, "passing").Checked(c.passing(), [&] { p.passing.Validate(p.sim); });
   p.source_pilot = ToRandomAutopilot(c.source_pilot(), src.Nested(c, "source_pilot"));
   p.start_distance = c.start_distance_m();
   p.info_radius = c.info_radius_m();

@@ -21,9 +21,11 @@ const char* SourceMotionName(SourceMotion m) {
 void PassingParams::Validate(const sim::SimParams& s) const {
   SHOAL_THROW_UNLESS(half_length > 0, "half_length_m: expected > 0");
   SHOAL_THROW_UNLESS(max_offset >= 0 && max_offset < half_length, "max_offset_m: expected 0 <= offset < half_length_m");
-  SHOAL_THROW_UNLESS(min_speed > 0 && min_speed <= max_speed && max_speed <= s.top_speed,
-                     "min_speed_mps/max_speed_mps = " + std::to_string(min_speed) + "/" + std::to_string(max_speed) +
-                         ": expected 0 < min <= max <= top_speed_mps (" + std::to_string(s.top_speed) + ")");
+  SHOAL_THROW_UNLESS(min_speed > 0 && min_speed <= max_speed, "min_speed_mps = " + std::to_string(min_speed) +
+                                                                 ": expected 0 < min_speed_mps <= max_speed_mps (" +
+                                                                 std::to_string(max_speed) + ")");
+  SHOAL_THROW_UNLESS(max_speed <= s.top_speed, "max_speed_mps = " + std::to_string(max_speed) +
+                                                   ": expected <= top_speed_mps (" + std::to_string(s.top_speed) + ")");
 }
 
 void ExploreParams::Validate() const {
