@@ -72,13 +72,11 @@ AmbiguityRun RunAmbiguityOnce(const AmbiguityParams& p0, double speed, control::
     facing = std::abs(sim::WrapAngle(std::atan2(to.y, to.x) - world.robot(1).heading)) * 180 / M_PI;
     if (!passed) {
       passed = world.robot(0).pos.x < ear_line;
-      if (world.robot(0).pos.x < ear_line + p.symmetric_m)
-        r.approach_off_deg =
-            std::max(r.approach_off_deg, std::abs(sim::WrapAngle(world.robot(1).heading)) * 180 / M_PI);
       // The tick the source crosses counts as before the pass in both: its
       // turn was decided on what the ears heard before the crossing.
-      r.turned_before_pass_deg =
-          std::max(r.turned_before_pass_deg, std::abs(sim::WrapAngle(world.robot(1).heading)) * 180 / M_PI);
+      const double off_deg = std::abs(sim::WrapAngle(world.robot(1).heading)) * 180 / M_PI;
+      if (world.robot(0).pos.x < ear_line + p.symmetric_m) r.approach_off_deg = std::max(r.approach_off_deg, off_deg);
+      r.turned_before_pass_deg = std::max(r.turned_before_pass_deg, off_deg);
       if (passed) r.symmetric = r.approach_off_deg <= p.symmetric_deg;
     } else if (facing < p.follow_deg) {
       if (facing_since < 0) facing_since = world.time();
