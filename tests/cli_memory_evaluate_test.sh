@@ -127,11 +127,13 @@ expect_error "front sector too wide" "front_deg = 95.0*: expected 0 < front_deg 
 
 # Assumption 3 of the seed: a memory lacking right turns. With mirroring the
 # learners still turn right and hold the course; without it they lose the
-# leader, and learn warns.
+# leader, and learn warns. (Not sensor prediction: from these noise-free
+# memories its mirrored networks do not hold either — README, "Incomplete
+# memories".)
 "$SHOAL" explore --explorer purposeful --seconds 100 -o "$T/full" --no-plot >/dev/null 2>&1
 check "memory drop right" "$SHOAL" memory drop "$T/full/memory-purposeful.pb" --action right -o "$T/noright.pb"
 grep -q "right 0 (0.0 %)" "$T/out" || { echo "FAIL drop: right turns left in"; cat "$T/out"; fails=$((fails+1)); }
-for alg in principle-parts sensor-prediction; do
+for alg in principle-parts cluster-graph; do
   for mode in mirror no-mirror; do
     flag=""; [ "$mode" = no-mirror ] && flag="--no-mirror"
     "$SHOAL" learn --algorithm "$alg" "$T/noright.pb" -o "$T/nr-$alg-$mode.pb" --quiet $flag >/dev/null 2>"$T/warn"

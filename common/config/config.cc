@@ -247,6 +247,7 @@ control::ControllerSettings ToControllerSettings(const proto::ControllerConfig& 
   bsrc.Checked(b, [&] { s.behavior.Validate(); });
   const proto::ExplorerConfig& e = c.explorer();
   s.explorer.turn_fraction = e.turn_fraction();
+  s.explorer.purposeful_turn_fraction = e.purposeful_turn_fraction();
   s.explorer.cruise_fraction = e.cruise_fraction();
   s.explorer.random_min_hold = e.random_min_hold_s();
   s.explorer.random_max_hold = e.random_max_hold_s();

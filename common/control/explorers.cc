@@ -10,6 +10,8 @@ namespace shoal::control {
 
 void ExplorerParams::Validate() const {
   SHOAL_THROW_UNLESS(turn_fraction > 0 && turn_fraction <= 1, "explorer turn_fraction: expected (0, 1]");
+  SHOAL_THROW_UNLESS(purposeful_turn_fraction > 0 && purposeful_turn_fraction <= 1,
+                     "explorer purposeful_turn_fraction: expected (0, 1]");
   SHOAL_THROW_UNLESS(cruise_fraction > 0 && cruise_fraction <= 1, "explorer cruise_fraction: expected (0, 1]");
   SHOAL_THROW_UNLESS(random_min_hold > 0 && random_max_hold >= random_min_hold,
                      "random_min_hold_s/random_max_hold_s: expected 0 < min <= max");
@@ -35,7 +37,8 @@ std::vector<PatternStep> ParsePattern(const std::string& text) {
   return out;
 }
 
-Explorer::Explorer(const ExplorerParams& p, const BodyLimits& body, Rng rng) : p_(p), body_(body), rng_(rng) {
+Explorer::Explorer(const ExplorerParams& p, const BodyLimits& body, Rng rng, double turn_fraction)
+    : p_(p), turn_fraction_(turn_fraction), body_(body), rng_(rng) {
   p_.Validate();
   SHOAL_THROW_UNLESS(body.max_turn_per_step > 0 && body.top_speed > 0,
                      "explorer: the body must be able to turn and move (max turn per step and top speed > 0)");
@@ -43,12 +46,12 @@ Explorer::Explorer(const ExplorerParams& p, const BodyLimits& body, Rng rng) : p
 
 sim::Action Explorer::Do(int8_t action) {
   current_ = action;
-  const double turn = p_.turn_fraction * body_.max_turn_per_step;
+  const double turn = turn_fraction_ * body_.max_turn_per_step;
   return {action < 0 ? turn : action > 0 ? -turn : 0.0, p_.cruise_fraction * body_.top_speed};
 }
 
 RandomExplorer::RandomExplorer(const ExplorerParams& p, const BodyLimits& body, double dt, Rng rng)
-    : Explorer(p, body, rng), dt_(dt) {
+    : Explorer(p, body, rng, p.turn_fraction), dt_(dt) {
   SHOAL_THROW_UNLESS(dt > 0, "random explorer: dt must be > 0");
 }
 
@@ -62,7 +65,7 @@ sim::Action RandomExplorer::Act(const sim::SensorReading&) {
 }
 
 PatternExplorer::PatternExplorer(const ExplorerParams& p, const BodyLimits& body, double dt, Rng rng)
-    : Explorer(p, body, rng), steps_(ParsePattern(p.pattern)), dt_(dt) {
+    : Explorer(p, body, rng, p.turn_fraction), steps_(ParsePattern(p.pattern)), dt_(dt) {
   SHOAL_THROW_UNLESS(dt > 0, "pattern explorer: dt must be > 0");
 }
 
@@ -77,7 +80,7 @@ sim::Action PatternExplorer::Act(const sim::SensorReading&) {
 }
 
 PurposefulRandomExplorer::PurposefulRandomExplorer(const ExplorerParams& p, const BodyLimits& body, Rng rng)
-    : Explorer(p, body, rng) {}
+    : Explorer(p, body, rng, p.purposeful_turn_fraction) {}
 
 sim::Action PurposefulRandomExplorer::Act(const sim::SensorReading& r) {
   if (ticks_++ % static_cast<uint64_t>(p_.decide_every) != 0) return Do(current_);

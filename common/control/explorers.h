@@ -23,7 +23,15 @@
 namespace shoal::control {
 
 struct ExplorerParams {
-  double turn_fraction = 1.0;    // of the body's max turn per step, per turning step
+  double turn_fraction = 1.0;    // random and pattern: of the body's max turn per step, per turning step
+  // Purposeful: slower, so that a robot turning while it drives can find both
+  // ears gaining (the seed's cue to go straight). At full rate (180 deg/s) an
+  // ear 0.5 m out at 45 deg swings away from a source ahead at 1.11 m/s, more
+  // than the 0.9 m/s cruise brings it in: every turn looks like a loss for one
+  // ear, the robot never settles on a straight approach (40 straight examples
+  // in 5 000 pairs) and spins round the source. The bound is
+  // cruise / (offset * sin 45 deg * max rate) = 0.81 at the defaults.
+  double purposeful_turn_fraction = 0.7;
   double cruise_fraction = 0.5;  // of top speed
   double random_min_hold = 0.5;  // s a random action is held
   double random_max_hold = 2.0;
@@ -44,12 +52,13 @@ std::vector<PatternStep> ParsePattern(const std::string& text);
 // Common to the three: a discrete action and how it moves the body.
 class Explorer : public Controller {
  public:
-  Explorer(const ExplorerParams& p, const BodyLimits& body, Rng rng);
+  Explorer(const ExplorerParams& p, const BodyLimits& body, Rng rng, double turn_fraction);
   int8_t current() const { return current_; }
 
  protected:
   sim::Action Do(int8_t action);
   ExplorerParams p_;
+  double turn_fraction_;
   BodyLimits body_;
   Rng rng_;
   int8_t current_ = 0;

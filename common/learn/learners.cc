@@ -13,11 +13,8 @@ const std::vector<std::string>& MemoryLearners() {
 }
 
 TrainingSet DefaultSet(const std::string& name, std::span<const memory::SensorActionPair> m, Fitness* fitness) {
-  *fitness = Fitness::kPercentPerClass;
-  if (name == "reactive") {
-    *fitness = Fitness::kFraction;
-    return ReactiveSet(m, {});
-  }
+  *fitness = DefaultFitness(name);
+  if (name == "reactive") return ReactiveSet(m, {});
   if (name == "principle-parts") return PrincipleSet(m, {});
   if (name == "sensor-prediction") {
     *fitness = Fitness::kReward;
@@ -27,6 +24,10 @@ TrainingSet DefaultSet(const std::string& name, std::span<const memory::SensorAc
   throw std::invalid_argument("learner '" + name + "': expected reactive, principle-parts, sensor-prediction or cluster-graph");
 }
 
+Fitness DefaultFitness(const std::string& name) {
+  return name == "sensor-prediction" ? Fitness::kReward : Fitness::kPercentPerClass;
+}
+
 GrowParams DefaultGrow(const std::string& name) {
   GrowParams gp;
   gp.ga.population = 30;
@@ -34,6 +35,10 @@ GrowParams DefaultGrow(const std::string& name) {
   gp.ga.stall_generations = 50;
   if (name == "sensor-prediction") {
     gp.ga.population = 60;
+    gp.ga.stall_generations = 100;
+  }
+  if (name == "reactive" || name == "principle-parts") {
+    gp.ga.population = 100;
     gp.ga.stall_generations = 100;
   }
   return gp;

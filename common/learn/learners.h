@@ -20,12 +20,25 @@ const std::vector<std::string>& MemoryLearners();
 // learner does for a memory it cannot use.
 TrainingSet DefaultSet(const std::string& name, std::span<const memory::SensorActionPair> memory, Fitness* fitness);
 
+// The fitness each learner's set is grown with: sensor prediction's
+// predicted gain, else the percentage per class of §5.5.1 — for the reactive
+// learner too (the seed's §5.3 counts all examples alike, Fitness::kFraction):
+// a memory with straight approaches holds mostly "straight" positives, and by
+// count a network that never turns scores best.
+Fitness DefaultFitness(const std::string& name);
+
 // The GA each learner is grown with by default: population 30, stopping
 // after 50 generations without a better network, 200 at most — except sensor
 // prediction, whose fitness is flat (a network scores by summed predicted
 // gains over a few hundred elements, and early GA stalls leave lopsided
 // networks), and whose set is small enough to afford population 60 and 100
-// generations of patience.
+// generations of patience; and the reactive and principle-parts learners,
+// population 100 and 100 generations of patience: smaller populations settle
+// for a network that gets one turn class right and not its mirror. Reactive
+// followers from such networks lose the leader at the first turn they cannot
+// make (4 of 5 memories at 30); principle-parts ones, on ears exactly equal
+// with the level falling, go straight (front/back ambiguity: 16 of 20
+// memories resolve it at 100, 7 of 20 at 60).
 GrowParams DefaultGrow(const std::string& name);
 
 }  // namespace shoal::learn

@@ -1,15 +1,15 @@
 // Non-reactive learning by principle parts (§5.5.1, figs 5.7-5.8, Tables
 // 5.9-5.10). The goal parameter (I, the mean of the ears) over the memory is
 // cut into runs where both the action and the trend of I stay the same
-// (dropping runs: the trend alone, with dropping_any_action): rising (RC),
-// stable (SC), dropping (DC); stretches that change faster than `min_run`
-// pairs are fluctuating and unused. Rising and stable runs
-// teach their own action. A dropping run borrows the action of the rising run
-// that follows it directly (or overlaps it) — the first action that made
-// things better; with none, it is unused. This is how the network learns to
+// (dropping runs: the trend alone, by default): rising (RC), stable (SC),
+// dropping (DC); stretches that change faster than `min_run` pairs are
+// fluctuating and unused. Rising and stable runs teach their own action. A
+// dropping run borrows the action of the rising run that follows it (within
+// `borrow_gap` pairs) — the first action that made things better; with none,
+// it is unused. This is how the network learns to
 // turn round when heading away from the source (the front/back ambiguity).
 //
-// Each position of a used run gives one example: the last `history` readings
+// Every stride-th position of a used run gives one example: the last `history` readings
 // (L, R, I) up to it, and the run's action. Fitness: percentage per class.
 #pragma once
 
@@ -30,15 +30,23 @@ struct PrincipleParams {
   int min_run = 16;       // pairs; shorter constant stretches are fluctuating
   int trend_window = 5;   // pairs over which I's trend is judged at each position
   double stable_band = 0.01;  // relative change over trend_window within which I is stable
-  int borrow_gap = 2;     // pairs a dropping run may end before the rising run it borrows from
+  // Pairs a dropping run may end before the rising run it borrows from. The
+  // explorer hunts for a good direction between the two (the seed's fig 5.8,
+  // run 3-4), so "adjacent" has to step over a short fluctuating stretch: at
+  // 2, none of the dropping runs of a 100 s memory found a rising run.
+  int borrow_gap = 16;
   // Cut dropping runs by the trend alone, whatever the robot did while the
-  // level fell (the seed: one action throughout). That action is replaced by
-  // the borrowed one anyway, and an explorer that picks a new action whenever
-  // things get worse (§5.2) seldom keeps one through a fall, so one-action
-  // dropping runs are rare in its memories (0 of 20 borrowed in a 100 s one).
-  bool dropping_any_action = false;
+  // level fell (the seed: one action throughout; false). That action is
+  // replaced by the borrowed one anyway, and an explorer that picks a new
+  // action whenever things get worse (§5.2) seldom keeps one through a fall:
+  // after it passes the source it jitters away from it, ears nearly equal, for
+  // seconds. Those stretches are what teach "falling, ears equal: turn".
+  bool dropping_any_action = true;
   bool mirror = true;
-  int stride = 1;         // use every stride-th position of a run (thins correlated examples)
+  // Use every stride-th position of a run: neighbouring windows differ by one
+  // reading, so this thins near-copies and buys the larger GA population the
+  // learner needs (learners.cc) at a quarter of the cost.
+  int stride = 4;
   void Validate() const;
 };
 

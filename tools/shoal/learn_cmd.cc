@@ -31,6 +31,7 @@ struct LearnOpts {
   learn::SensorPredictionParams prediction;
   std::string graph_out;
   bool no_mirror = false, quiet = false;
+  std::string fitness;  // empty: the learner's default
   int population = -1, generations = 200, stall = -1, hidden = 4, threads = 0;  // -1: the learner's default
   uint64_t seed = 1;
 };
@@ -53,6 +54,8 @@ int RunLearn(const LearnOpts& o) {
   if (o.population < -1 || o.population == 0 || o.population == 1)
     throw std::invalid_argument("--population " + std::to_string(o.population) + ": expected >= 2");
   if (o.stall < -1) throw std::invalid_argument("--stall " + std::to_string(o.stall) + ": expected >= 0");
+  if (!o.fitness.empty() && o.algorithm == "sensor-prediction")
+    throw std::invalid_argument("--fitness " + o.fitness + ": sensor prediction's fitness is the predicted energy gain");
   const memory::MemoryFile mem = memory::LoadMemory(o.memory);
   const bool mirror = !o.no_mirror;
   learn::TrainingSet set;
@@ -71,7 +74,7 @@ int RunLearn(const LearnOpts& o) {
       p.mirror = mirror;
       learn::ReactiveStats st;
       set = learn::ReactiveSet(mem.pairs, p, &st);
-      gp.fitness = learn::Fitness::kFraction;
+      gp.fitness = learn::DefaultFitness(o.algorithm);
       what << "intensity filter (energy change of " << 100 * p.threshold << " % over " << p.step << " pairs): "
            << st.positive << " positive, " << st.negative << " negative, " << st.neutral << " neutral, "
            << st.action_changed << " skipped (action changed within the step)"
@@ -137,6 +140,9 @@ int RunLearn(const LearnOpts& o) {
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(o.memory + ": " + e.what());
   }
+  if (o.fitness == "share") gp.fitness = learn::Fitness::kFraction;
+  if (o.fitness == "per-class") gp.fitness = learn::Fitness::kPercentPerClass;
+  params << " fitness=" << (gp.fitness == learn::Fitness::kFraction ? "share" : gp.fitness == learn::Fitness::kReward ? "reward" : "per-class");
   params << " mirror=" << mirror << " population=" << gp.ga.population << " generations=" << gp.ga.generations
          << " stall=" << gp.ga.stall_generations << " hidden=" << gp.hidden;
   const auto n = set.per_action();
@@ -214,15 +220,20 @@ void AddLearn(CLI::App& app, RunFn* run) {
   cmd->add_option("--min-run", o->parts.min_run, "principle parts: shortest usable run (default 16)");
   cmd->add_option("--trend-window", o->parts.trend_window, "principle parts: pairs over which the trend is judged (default 5)");
   cmd->add_option("--stable-band", o->parts.stable_band, "principle parts: relative change counted as stable (default 0.01)");
-  cmd->add_option("--stride", o->parts.stride, "principle parts: use every n-th position of a run (default 1)");
-  cmd->add_option("--borrow-gap", o->parts.borrow_gap, "principle parts: pairs between a dropping run and the rising run it borrows from (default 2)");
-  cmd->add_flag("--dropping-any-action", o->parts.dropping_any_action,
-                "principle parts: cut dropping runs by the trend alone, whatever the actions in them (default: one action, as the seed)");
+  cmd->add_option("--stride", o->parts.stride, "principle parts: use every n-th position of a run (default 4)");
+  cmd->add_option("--borrow-gap", o->parts.borrow_gap, "principle parts: pairs between a dropping run and the rising run it borrows from (default 16)");
+  cmd->add_flag("--dropping-any-action,!--one-action-dropping", o->parts.dropping_any_action,
+                "principle parts: cut dropping runs by the trend alone, whatever the actions in them (the default); "
+                "--one-action-dropping: one action throughout, as the seed");
   cmd->add_flag("--no-mirror", o->no_mirror, "Do not add mirrored examples (§5.4)");
-  cmd->add_option("--population", o->population, "GA population (default 30; sensor prediction 60)");
+  cmd->add_option("--population", o->population, "GA population (default 30; sensor prediction 60; reactive and principle parts 100)");
   cmd->add_option("--generations", o->generations, "GA generations at most (default 200)");
   cmd->add_option("--stall", o->stall,
-                  "Stop after this many generations without a better network (0: never; default 50; sensor prediction 100)");
+                  "Stop after this many generations without a better network (0: never; default 50; sensor prediction, reactive and principle parts 100)");
+  cmd->add_option("--fitness", o->fitness,
+                  "per-class (mean share right per action, §5.5.1; the default) or share (of all examples, as the seed's "
+                  "§5.3 reactive learner); not sensor prediction")
+      ->check(CLI::IsMember({"per-class", "share"}));
   cmd->add_option("--hidden", o->hidden, "Hidden nodes (default 4)");
   cmd->add_option("--seed", o->seed, "GA seed");
   cmd->add_option("--threads", o->threads, "Fitness threads (0 = all cores; the result does not depend on it)");

@@ -105,9 +105,12 @@ TEST(Evaluate, BadParametersAreRefused) {
   EXPECT_THROW(Evaluate(p, c), std::invalid_argument);
 }
 
-// Figs 5.1-5.3: the purposeful explorer hovers round the source; the random
-// drive and the pattern wander off into the range where the ears hear the
-// same. Medians over seeds, since any one drive can be lucky.
+// Figs 5.1-5.3: the purposeful explorer stays near the source, driving in,
+// past and back; the random drive and the pattern wander off into the range
+// where the ears hear the same. Medians over seeds, since any one drive can be
+// lucky. (At full turn rate the purposeful robot spun round the source at
+// 0.7 m, in the zone all the time; at its default 0.7 it drives through, and
+// the random drive's 43 % is half its 82 %.)
 TEST(Explore, PurposefulButRandomStaysInTheInformationRichZone) {
   sim::SimParams sp;
   sp.collisions = false;
@@ -132,8 +135,43 @@ TEST(Explore, PurposefulButRandomStaysInTheInformationRichZone) {
   };
   const double purposeful = median_in_zone("purposeful");
   EXPECT_GT(purposeful, 0.6);
-  EXPECT_GT(purposeful, 2 * median_in_zone("random"));
+  EXPECT_GT(purposeful, 1.5 * median_in_zone("random"));
   EXPECT_GT(purposeful, 2 * median_in_zone("pattern"));
+}
+
+// The seed's cue to go straight is both ears gaining. Turning at full rate, the
+// ear that swings away from a source ahead loses faster than the drive brings
+// it in, so the robot never settles on a straight approach; at the default
+// turn it does, and the memory holds long straight runs towards the source.
+TEST(Explore, PurposefulExplorerDrivesStraightInOnlyWhenItTurnsSlowEnough) {
+  sim::SimParams sp;
+  sp.collisions = false;
+  const control::BodyLimits body = control::BodyLimits::From(sp);
+  auto straight_approaches = [&](double turn_fraction) {
+    int runs = 0;
+    for (uint64_t seed = 1; seed <= 3; ++seed) {
+      ExploreParams p;
+      p.sim = sp;
+      p.seed = seed;
+      control::ExplorerParams ex;
+      ex.purposeful_turn_fraction = turn_fraction;
+      control::PurposefulRandomExplorer c(ex, body, Rng::Derive(seed, 1));
+      const auto pairs = Explore(p, c).pairs;
+      // Runs of >= 16 straight pairs (the seed's shortest usable run) over which the level rose.
+      for (size_t i = 0; i < pairs.size();) {
+        size_t j = i;
+        while (j < pairs.size() && pairs[j].action == 0) ++j;
+        if (j - i >= 16 && pairs[j - 1].intensity > pairs[i].intensity) ++runs;
+        i = std::max(j, i + 1);
+      }
+    }
+    return runs;
+  };
+  const int slow = straight_approaches(control::ExplorerParams{}.purposeful_turn_fraction);
+  const int full = straight_approaches(1.0);
+  std::printf("straight approaches of >= 16 pairs in 3 x 100 s: %d at the default turn, %d at full rate\n", slow, full);
+  EXPECT_GE(slow, 20);           // 29 measured
+  EXPECT_GE(slow, 5 * full + 1);  // 3 measured at full rate
 }
 
 TEST(Explore, RecordsEveryTicksPairWithItsPose) {

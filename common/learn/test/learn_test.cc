@@ -8,6 +8,7 @@
 #include "common/evaluate/explore.h"
 #include "common/learn/cluster_graph.h"
 #include "common/learn/learn.h"
+#include "common/learn/learners.h"
 #include "common/learn/onboard.h"
 #include "common/evaluate/teach.h"
 #include "common/learn/principle_parts.h"
@@ -71,6 +72,9 @@ TEST(PrincipleParts, ADroppingRunBorrowsTheNextRisingRunsAction) {
   p.min_run = 5;  // the table is shorter than the seed's 16-pair runs
   p.trend_window = 1;
   p.mirror = false;
+  p.dropping_any_action = false;  // the seed's one-action runs, every position, adjacent runs only
+  p.stride = 1;
+  p.borrow_gap = 2;
   std::vector<PartRun> runs;
   PrincipleStats st;
   const TrainingSet s = PrincipleSet(m, p, &runs, &st);
@@ -98,6 +102,8 @@ TEST(PrincipleParts, AFallOfMixedActionsBorrowsOnlyWhenCutByTheTrendAlone) {
   p.min_run = 8;
   p.trend_window = 1;
   p.mirror = false;
+  p.stride = 1;
+  p.dropping_any_action = false;
   PrincipleStats st;
   EXPECT_EQ(PrincipleSet(m, p, nullptr, &st).examples.size(), 20u);  // the rising run alone
   EXPECT_EQ(st.dropping_borrowed, 0u);
@@ -364,19 +370,22 @@ TEST(EndToEnd, MemoryToFollowerCompletesTheTwoLapCourse) {
   control::PurposefulRandomExplorer explorer({}, control::BodyLimits::From(sp), Rng(1));
   const auto memory = evaluate::Explore(ep, explorer).pairs;
   ThreadPool pool(2);
-  GrowParams gp;
-  gp.ga.stall_generations = 50;
   evaluate::TeachParams tp;
   tp.sim = sp;
   tp.sim.sensor_noise = 0.02;
   const auto samples = evaluate::Teach(tp).pairs;
+  // Each memory learner as shoal learn and shoal study run it (its set, fitness and GA).
   for (int learner = 0; learner < 5; ++learner) {
-    const TrainingSet set = learner == 0   ? ReactiveSet(memory, {})
-                            : learner == 1 ? PrincipleSet(memory, {})
-                            : learner == 2 ? ClusterGraphSet(memory, {})
-                            : learner == 3 ? SensorPredictionSet(memory, {})
-                                           : OnboardSet(samples, {});
-    gp.fitness = learner == 0 ? Fitness::kFraction : learner == 3 ? Fitness::kReward : Fitness::kPercentPerClass;
+    GrowParams gp;
+    gp.ga.stall_generations = 50;
+    TrainingSet set;
+    const std::string name = learner < 4 ? MemoryLearners()[static_cast<size_t>(learner)] : "onboard-estimation";
+    if (learner < 4) {
+      gp = DefaultGrow(name);
+      set = DefaultSet(name, memory, &gp.fitness);
+    } else {
+      set = OnboardSet(samples, {});
+    }
     const GrowResult r = GrowNetwork(set, gp, pool);
     auto net = std::make_shared<const nn::Network>(r.network);
     for (uint64_t seed = 1; seed <= 3; ++seed) {
@@ -386,9 +395,9 @@ TEST(EndToEnd, MemoryToFollowerCompletesTheTwoLapCourse) {
       p.seed = seed;
       control::NetworkController c(net, control::BodyLimits::From(p.sim));
       const auto e = evaluate::Evaluate(p, c);
-      EXPECT_TRUE(e.completed) << learner;
-      EXPECT_EQ(e.lost_events, 0) << learner;
-      EXPECT_LT(e.mean_distance, 3.0) << learner;
+      EXPECT_TRUE(e.completed) << name;
+      EXPECT_EQ(e.lost_events, 0) << name;
+      EXPECT_LT(e.mean_distance, 3.0) << name;
     }
   }
 }
