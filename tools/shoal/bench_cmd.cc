@@ -230,15 +230,16 @@ int BenchLearn(int repeats) {
   gp.ga.stall_generations = 0;  // the same GA work whatever the set
   std::cout << "Learning wall time, one thread: training set from a purposeful-but-random memory, then the GA "
                "(population 30 x 200 generations, no early stop); medians of "
-            << repeats << "\n";
-  std::vector<std::vector<std::string>> rows = {{"learner", "pairs", "examples", "set [s]", "GA [s]", "total [s]", "x per 2x pairs"}};
+            << repeats << "; last column: the learner's own GA as shoal learn runs it (its population and early stop)\n";
+  std::vector<std::vector<std::string>> rows = {
+      {"learner", "pairs", "examples", "set [s]", "GA [s]", "total [s]", "x per 2x pairs", "shoal learn total [s]"}};
   const std::vector<double> seconds = {20, 40, 80, 160};  // 1000 .. 8000 pairs at 50 Hz
   std::vector<std::vector<memory::SensorActionPair>> memories;
   for (double t : seconds) memories.push_back(PurposefulMemory(t));
   for (const std::string& learner : learn::MemoryLearners()) {
     double prev = 0;
     for (const auto& m : memories) {
-      std::vector<double> set_s, ga_s;
+      std::vector<double> set_s, ga_s, own_s;
       size_t examples = 0;
       for (int r = 0; r < repeats; ++r) {
         learn::Fitness f;
@@ -250,10 +251,16 @@ int BenchLearn(int repeats) {
         t0 = Clock::now();
         learn::GrowNetwork(set, gp, one);
         ga_s.push_back(Since(t0));
+        learn::GrowParams own = learn::DefaultGrow(learner);
+        own.fitness = f;
+        t0 = Clock::now();
+        learn::GrowNetwork(set, own, one);
+        own_s.push_back(Since(t0));
       }
       const double total = Median(set_s) + Median(ga_s);
       rows.push_back({learner, std::to_string(m.size()), std::to_string(examples), Fixed(Median(set_s), 3),
-                      Fixed(Median(ga_s), 3), Fixed(total, 3), prev > 0 ? Fixed(total / prev, 2) : "-"});
+                      Fixed(Median(ga_s), 3), Fixed(total, 3), prev > 0 ? Fixed(total / prev, 2) : "-",
+                      Fixed(Median(set_s) + Median(own_s), 3)});
       prev = total;
     }
   }
