@@ -29,6 +29,8 @@ printf 'formation {\n  kind: TREE\n  repel {\n    yield_tie: 2\n  }\n}\n' >"$T/t
 expect_error "tree yield tie outside (0, 1]" "tie.txtpb:4:.*yield_tie = 2.*expected 0 < yield_tie <= 1" -- "$SHOAL" formation --config "$T/tie.txtpb" --controller classic -o "$T/o4f" --no-plot
 printf 'explore {\n  source: PASSING\n  passing { max_speed_mps: 5 }\n}\n' >"$T/pass.txtpb"
 expect_error "passing source faster than a robot" "pass.txtpb:3:.*max_speed_mps = 5.*expected <= top_speed_mps" -- "$SHOAL" explore --scenario "$T/pass.txtpb" -o "$T/o4h" --no-plot
+printf 'explore {\n  controller {\n    explorer {\n      purposeful_turn_fraction: 1.5\n    }\n  }\n}\n' >"$T/ptf.txtpb"
+expect_error "purposeful explorer turning past its body" "ptf.txtpb:4:.*purposeful_turn_fraction = 1.5.*expected \\(0, 1\\]" -- "$SHOAL" explore --scenario "$T/ptf.txtpb" -o "$T/o4p" --no-plot
 printf 'ambiguity {\n  warm_up_s: 9\n}\n' >"$T/warm.txtpb"
 expect_error "ambiguity warm-up into the last metre" "warm.txtpb:2:.*warm_up_s = 9.*expected <= 4.43" -- "$SHOAL" evaluate --ambiguity --scenario "$T/warm.txtpb" --controller classic -o "$T/o4i"
 printf 'formation {\n  sim { sensor_offset_m: 9 }\n}\n' >"$T/offset.txtpb"

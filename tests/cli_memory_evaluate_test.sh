@@ -105,12 +105,22 @@ check "a learned network is a controller" "$SHOAL" evaluate --controller "networ
 expect_error "threshold out of range" "threshold = 1.50*: expected 0 < threshold < 1" -- "$SHOAL" learn --algorithm reactive "$M" -o "$T/l1.pb" --threshold 1.5 --quiet
 "$SHOAL" explore --explorer purposeful --seconds 0.1 -o "$T/tiny" --no-plot >/dev/null 2>&1
 expect_error "memory shorter than a run" "principle parts needs at least 16" -- "$SHOAL" learn --algorithm principle-parts "$T/tiny/memory-purposeful.pb" -o "$T/l2.pb" --quiet
+# The seed's choices stay one flag away: reactive's count of all examples,
+# principle parts' one-action dropping runs; both are recorded in the network.
+"$SHOAL" learn --algorithm reactive "$M" -o "$T/share.txtpb" --fitness share --quiet --generations 5 >/dev/null 2>&1
+"$SHOAL" learn --algorithm principle-parts "$M" -o "$T/one.txtpb" --one-action-dropping --quiet --generations 5 >/dev/null 2>&1
+"$SHOAL" learn --algorithm principle-parts "$M" -o "$T/any.txtpb" --quiet --generations 5 >/dev/null 2>&1
+grep -q 'fitness=share' "$T/share.txtpb" && grep -q 'share of examples right' "$T/share.txtpb" \
+  && grep -q 'dropping_any_action=0' "$T/one.txtpb" && grep -q 'dropping_any_action=1' "$T/any.txtpb" && grep -q 'fitness=per-class' "$T/any.txtpb" \
+  && { echo "ok   --fitness share and --one-action-dropping are taken and recorded"; passes=$((passes+1)); } \
+  || { echo "FAIL seed-choice flags not recorded"; fails=$((fails+1)); }
+expect_error "a fitness sensor prediction cannot take" "--fitness share: sensor prediction's fitness is the predicted energy gain" -- "$SHOAL" learn --algorithm sensor-prediction "$M" -o "$T/l7.pb" --fitness share --quiet
 expect_error "seed text format cannot hold the transform" "expected a .pb or .txtpb file .*cannot record the input transform" -- "$SHOAL" learn --algorithm reactive "$M" -o "$T/l3.txt" --quiet
 "$SHOAL" explore --explorer pattern --seconds 20 -o "$T/pat" --no-plot >/dev/null 2>&1
 "$SHOAL" learn --algorithm principle-parts "$T/pat/memory-pattern.pb" -o "$T/l4.pb" --no-mirror --quiet --generations 5 >/dev/null 2>"$T/warn"
 grep -q "warning: memory has no usable right turns for this learner: enable mirroring or explore longer" "$T/warn" \
   && { echo "ok   a memory without right turns is flagged"; passes=$((passes+1)); } || { echo "FAIL no warning:"; cat "$T/warn"; fails=$((fails+1)); }
-for f in l1.pb l2.pb l3.txt l5.pb l6.pb; do
+for f in l1.pb l2.pb l3.txt l5.pb l6.pb l7.pb; do
   if [ -e "$T/$f" ]; then echo "FAIL network written by a failed learn: $f"; fails=$((fails+1)); fi
 done
 

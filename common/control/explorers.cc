@@ -3,16 +3,19 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <string>
 
 #include "common/base/check.h"
 
 namespace shoal::control {
 
 void ExplorerParams::Validate() const {
-  SHOAL_THROW_UNLESS(turn_fraction > 0 && turn_fraction <= 1, "explorer turn_fraction: expected (0, 1]");
-  SHOAL_THROW_UNLESS(purposeful_turn_fraction > 0 && purposeful_turn_fraction <= 1,
-                     "explorer purposeful_turn_fraction: expected (0, 1]");
-  SHOAL_THROW_UNLESS(cruise_fraction > 0 && cruise_fraction <= 1, "explorer cruise_fraction: expected (0, 1]");
+  auto fraction = [](const char* name, double v) {
+    SHOAL_THROW_UNLESS(v > 0 && v <= 1, std::string(name) + " = " + std::to_string(v) + ": expected (0, 1] (explorer)");
+  };
+  fraction("turn_fraction", turn_fraction);
+  fraction("purposeful_turn_fraction", purposeful_turn_fraction);
+  fraction("cruise_fraction", cruise_fraction);
   SHOAL_THROW_UNLESS(random_min_hold > 0 && random_max_hold >= random_min_hold,
                      "random_min_hold_s/random_max_hold_s: expected 0 < min <= max");
   SHOAL_THROW_UNLESS(equal_margin >= 0 && equal_margin < 1, "equal_margin: expected [0, 1)");

@@ -28,8 +28,9 @@ struct ExplorerParams {
   // ears gaining (the seed's cue to go straight). At full rate (180 deg/s) an
   // ear 0.5 m out at 45 deg swings away from a source ahead at 1.11 m/s, more
   // than the 0.9 m/s cruise brings it in: every turn looks like a loss for one
-  // ear, the robot never settles on a straight approach (40 straight examples
-  // in 5 000 pairs) and spins round the source. The bound is
+  // ear, the robot never settles on a straight approach (principle parts found
+  // 40 straight examples in 5 000 pairs, on every position) and spins round
+  // the source. The bound is
   // cruise / (offset * sin 45 deg * max rate) = 0.81 at the defaults.
   double purposeful_turn_fraction = 0.7;
   double cruise_fraction = 0.5;  // of top speed
@@ -52,10 +53,11 @@ std::vector<PatternStep> ParsePattern(const std::string& text);
 // Common to the three: a discrete action and how it moves the body.
 class Explorer : public Controller {
  public:
-  Explorer(const ExplorerParams& p, const BodyLimits& body, Rng rng, double turn_fraction);
   int8_t current() const { return current_; }
 
  protected:
+  // turn_fraction: the caller's own, from the validated p.
+  Explorer(const ExplorerParams& p, const BodyLimits& body, Rng rng, double turn_fraction);
   sim::Action Do(int8_t action);
   ExplorerParams p_;
   double turn_fraction_;

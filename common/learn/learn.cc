@@ -21,6 +21,7 @@ nn::Network ToNetwork(const ga::Genome& g, const nn::NetworkShape& shape) {
 struct Scored {
   double score;
   std::array<double, 3> per_action;
+  double negatives;
 };
 
 // `inputs` holds the transformed windows back to back.
@@ -50,6 +51,7 @@ Scored Score(const nn::Network& net, const std::vector<double>& inputs, const Tr
     // Energy gains can be negative: 0 is the worst choice everywhere, 1 the best.
     s.score = best > worst ? (earned - worst) / (best - worst) : 0;
   }
+  s.negatives = neg_count > 0 ? neg_right / neg_count : std::numeric_limits<double>::quiet_NaN();
   double classes = 0, sum = 0;
   for (size_t a = 0; a < 3; ++a) {
     s.per_action[a] = count[a] > 0 ? right[a] / count[a] : std::numeric_limits<double>::quiet_NaN();
@@ -115,7 +117,7 @@ GrowResult GrowNetwork(const TrainingSet& set, const GrowParams& p, ThreadPool& 
   ga::GaResult result = ga.Run(fitness, pool, std::nullopt, progress);
   nn::Network net = ToNetwork(result.best, shape);
   const Scored s = Score(net, inputs, set, p.fitness);
-  return GrowResult{std::move(net), std::move(result), s.score, s.per_action};
+  return GrowResult{std::move(net), std::move(result), s.score, s.per_action, s.negatives};
 }
 
 size_t AppendMirrors(TrainingSet& set) {

@@ -60,6 +60,7 @@ struct GrowResult {
   ga::GaResult ga;
   double score = 0;                  // of the returned network on the whole set, 0..1
   std::array<double, 3> per_action{};  // share right per action (NaN: no examples)
+  double negatives = 0;                // share of negative examples answered with another action (NaN: none)
 };
 
 // Throws std::invalid_argument if the set is empty or inconsistent.

@@ -17,7 +17,6 @@ TrainingSet DefaultSet(const std::string& name, std::span<const memory::SensorAc
   if (name == "reactive") return ReactiveSet(m, {});
   if (name == "principle-parts") return PrincipleSet(m, {});
   if (name == "sensor-prediction") {
-    *fitness = Fitness::kReward;
     return SensorPredictionSet(m, {});
   }
   if (name == "cluster-graph") return ClusterGraphSet(m, {});

@@ -1,4 +1,4 @@
-// The memory learners by name with the seed's parameters, for tools that
+// The memory learners by name with their default parameters, for tools that
 // run them all side by side (shoal study, shoal bench learn).
 #pragma once
 
@@ -36,7 +36,7 @@ Fitness DefaultFitness(const std::string& name);
 // population 100 and 100 generations of patience: smaller populations settle
 // for a network that gets one turn class right and not its mirror. Reactive
 // followers from such networks lose the leader at the first turn they cannot
-// make (4 of 5 memories at 30); principle-parts ones, on ears exactly equal
+// make; principle-parts ones, on ears exactly equal
 // with the level falling, go straight (front/back ambiguity: 16 of 20
 // memories resolve it at 100, 7 of 20 at 60).
 GrowParams DefaultGrow(const std::string& name);

@@ -59,7 +59,8 @@ std::vector<PartRun> Segment(std::span<const memory::SensorActionPair> m, const 
     else runs.push_back(r);
     i = j;
   }
-  // Dropping runs borrow from a rising run that starts right after (or overlaps).
+  // Dropping runs borrow from the next rising run, if only a fluctuating
+  // stretch (the explorer's search) of at most borrow_gap pairs lies between.
   for (size_t k = 0; k < runs.size(); ++k) {
     PartRun& r = runs[k];
     if (r.part == Part::kRising || r.part == Part::kStable) {
@@ -69,8 +70,8 @@ std::vector<PartRun> Segment(std::span<const memory::SensorActionPair> m, const 
         if (runs[q].part == Part::kRising) {
           r.trained_as = runs[q].action;
           r.used = true;
-          break;
         }
+        if (runs[q].part != Part::kFluctuating) break;
       }
     }
   }

@@ -200,7 +200,7 @@ std::vector<memory::SensorActionPair> PurposefulMemory(double seconds) {
   return evaluate::Explore(ep, explorer).pairs;
 }
 
-// The training set of `learner` from `m` with the seed's parameters, but
+// The training set of `learner` from `m` with its default parameters, but
 // for the codebook size or RBF threshold under study.
 learn::TrainingSet LearnerSet(const std::string& learner, std::span<const memory::SensorActionPair> m,
                               learn::Fitness* fitness, int codebook = 128, double rbf = 0.9, size_t* clusters = nullptr) {

@@ -183,7 +183,8 @@ int RunLearn(const LearnOpts& o) {
   auto pct = [](double v) { return std::isnan(v) ? std::string("-") : Fixed(100 * v, 1) + " %"; };
   std::cout << "GA: " << r.ga.history.size() << " generations" << (r.ga.stalled ? " (stopped: no better for " + std::to_string(gp.ga.stall_generations) + ")" : "")
             << ", " << Fixed(wall, 2) << " s; the network gets " << pct(r.score) << " (left " << pct(r.per_action[0])
-            << ", straight " << pct(r.per_action[1]) << ", right " << pct(r.per_action[2]) << ")\n"
+            << ", straight " << pct(r.per_action[1]) << ", right " << pct(r.per_action[2])
+            << (std::isnan(r.negatives) ? std::string() : ", negatives avoided " + pct(r.negatives)) << ")\n"
             << "network: " << o.out << " (" << r.network.shape().inputs << "-" << r.network.shape().hidden
             << "-3 winner-take-all, relative inputs)\n";
   return 0;

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "common/control/make_controller.h"
 
 namespace shoal::control {
@@ -46,6 +48,24 @@ TEST(PurposefulRandom, RandomChoicesComeFromTheGivenGeneratorOnly) {
   std::array<int, 3> counts{};
   for (int8_t x : run(3)) ++counts[static_cast<size_t>(x + 1)];
   for (int c : counts) EXPECT_GT(c, 60);  // about a third each
+}
+
+// The purposeful explorer turns at its own fraction of the body's rate (0.7
+// by default); the random drive and the pattern at turn_fraction (1.0).
+TEST(Explorers, ThePurposefulOneTurnsAtItsOwnRate) {
+  ExplorerParams p;
+  p.pattern = "L1";
+  PatternExplorer pattern(p, kBody, 0.02, Rng(1));
+  EXPECT_DOUBLE_EQ(pattern.Act({}).turn, kBody.max_turn_per_step);
+  p.turn_fraction = 0.5;
+  PatternExplorer slow(p, kBody, 0.02, Rng(1));
+  EXPECT_DOUBLE_EQ(slow.Act({}).turn, 0.5 * kBody.max_turn_per_step);
+  PurposefulRandomExplorer purposeful(p, kBody, Rng(7));
+  double level = 1.0, turn = 0;
+  for (int i = 0; i < 50 && turn == 0; ++i) turn = purposeful.Act({level *= 0.9, level}).turn;  // losing: draws until a turn
+  EXPECT_DOUBLE_EQ(std::abs(turn), 0.7 * kBody.max_turn_per_step);
+  p.purposeful_turn_fraction = 0;
+  EXPECT_THROW(PurposefulRandomExplorer(p, kBody, Rng(7)), std::invalid_argument);
 }
 
 TEST(Pattern, ParsesAndLoopsItsSteps) {

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <algorithm>
 #include <cmath>
 
@@ -109,8 +111,8 @@ TEST(Evaluate, BadParametersAreRefused) {
 // past and back; the random drive and the pattern wander off into the range
 // where the ears hear the same. Medians over seeds, since any one drive can be
 // lucky. (At full turn rate the purposeful robot spun round the source at
-// 0.7 m, in the zone all the time; at its default 0.7 it drives through, and
-// the random drive's 43 % is half its 82 %.)
+// 0.7 m, in the zone all the time; at its default 0.7 it drives through. In
+// this test's drives: purposeful 82 %, random 43 %.)
 TEST(Explore, PurposefulButRandomStaysInTheInformationRichZone) {
   sim::SimParams sp;
   sp.collisions = false;

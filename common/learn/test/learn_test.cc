@@ -90,6 +90,37 @@ TEST(PrincipleParts, ADroppingRunBorrowsTheNextRisingRunsAction) {
   EXPECT_EQ(s.examples.front().window.size(), 6u);  // 2 readings of L, R, I
 }
 
+// The explorer hunts between a fall and the turn that ends it: the dropping
+// run borrows across that search when it is at most borrow_gap pairs, and
+// never across a run of its own.
+TEST(PrincipleParts, ADroppingRunBorrowsAcrossAShortSearchOnly) {
+  std::vector<memory::SensorActionPair> m;
+  uint64_t t = 0;
+  for (int i = 0; i < 20; ++i, ++t) m.push_back(Pair(60.0 - i, 60.0 - i, 0, t));                         // straight, falling
+  for (int i = 0; i < 10; ++i, ++t) m.push_back(Pair(40.0, 40.0, static_cast<int8_t>(i % 2 ? 1 : -1), t));  // the search
+  for (int i = 0; i < 20; ++i, ++t) m.push_back(Pair(40.0 + i, 40.0 + i, -1, t));                       // left, rising
+  PrincipleParams p;
+  p.history = 2;
+  p.min_run = 8;
+  p.trend_window = 1;
+  p.mirror = false;
+  p.stride = 1;
+  std::vector<PartRun> runs;
+  PrincipleStats st;
+  PrincipleSet(m, p, &runs, &st);  // the default gap, 16
+  ASSERT_EQ(runs.front().part, Part::kDropping);
+  EXPECT_EQ(st.dropping_borrowed, 1u);
+  EXPECT_EQ(runs.front().trained_as, -1);
+  p.borrow_gap = 2;
+  PrincipleSet(m, p, &runs, &st);
+  EXPECT_EQ(st.dropping_borrowed, 0u);
+  // A stable run of its own between the fall and the rise: no borrowing, whatever the gap.
+  for (int i = 20; i < 30; ++i) m[static_cast<size_t>(i)].action = 1;
+  p.borrow_gap = 64;
+  PrincipleSet(m, p, &runs, &st);
+  EXPECT_EQ(st.dropping_borrowed, 0u);
+}
+
 // An explorer that tries a new action whenever things get worse leaves a fall
 // of mixed actions: the seed's segmentation calls it fluctuating; cut by the
 // trend alone it is one dropping run, taught the action that ended it.
@@ -377,7 +408,6 @@ TEST(EndToEnd, MemoryToFollowerCompletesTheTwoLapCourse) {
   // Each memory learner as shoal learn and shoal study run it (its set, fitness and GA).
   for (int learner = 0; learner < 5; ++learner) {
     GrowParams gp;
-    gp.ga.stall_generations = 50;
     TrainingSet set;
     const std::string name = learner < 4 ? MemoryLearners()[static_cast<size_t>(learner)] : "onboard-estimation";
     if (learner < 4) {
