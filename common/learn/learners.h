@@ -38,7 +38,7 @@ Fitness DefaultFitness(const std::string& name);
 // followers from such networks lose the leader at the first turn they cannot
 // make; principle-parts ones, on ears exactly equal
 // with the level falling, go straight (front/back ambiguity: 16 of 20
-// memories resolve it at 100, 7 of 20 at 60).
+// memories resolve it at 100, 8 of 20 at 60).
 GrowParams DefaultGrow(const std::string& name);
 
 }  // namespace shoal::learn

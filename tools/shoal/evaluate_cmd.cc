@@ -241,7 +241,7 @@ int RunAmbiguityCmd(const EvalOpts& o) {
                       {"final_bearing_deg", r.final_bearing_deg}});
       rows.push_back({spec.label(), Fixed(r.speed, 2), Fixed(r.turned_before_pass_deg, 1), Fixed(r.approach_off_deg, 1),
                       r.followed ? "yes" : "no", r.followed ? Fixed(r.follow_delay, 2) : "-", Fixed(r.final_bearing_deg, 1),
-                      !r.symmetric ? "- (lopsided pass)" : r.followed ? "yes" : "no"});
+                      !r.symmetric ? "- (lopsided pass)" : r.resolved() ? "yes" : "no"});
     }
   }
   json report = {{"kind", "ambiguity"}, {"start_distance_m", params.start_distance}, {"run_past_m", params.run_past},

@@ -23,6 +23,19 @@ memory::SensorActionPair Pair(double l, double r, int8_t a, uint64_t t) {
   return {.left = l, .intensity = 0.5 * (l + r), .right = r, .action = a, .tick = t, .time = 0.02 * static_cast<double>(t)};
 }
 
+// Principle parts for memories of a few dozen hand-made pairs: runs of
+// `min_run`, a trend from one pair to the next, two readings a window, every
+// position of a run, no mirrors.
+PrincipleParams HandMadeParts(int min_run) {
+  PrincipleParams p;
+  p.history = 2;
+  p.min_run = min_run;
+  p.trend_window = 1;
+  p.mirror = false;
+  p.stride = 1;
+  return p;
+}
+
 // Table 5.5 of the seed: energy at T+1 against T labels each row; row 1 is
 // the seed's example of a misleading negative (straight was right there).
 TEST(Reactive, LabelsTable5_5AsTheSeedDoes) {
@@ -67,13 +80,8 @@ TEST(PrincipleParts, ADroppingRunBorrowsTheNextRisingRunsAction) {
   const double intensity[] = {6, 5, 4, 3, 2, 1, 2, 3, 4, 5, 6};
   std::vector<memory::SensorActionPair> m;
   for (int t = 0; t < 11; ++t) m.push_back(Pair(intensity[t], intensity[t], static_cast<int8_t>(t < 6 ? 0 : -1), static_cast<uint64_t>(t)));
-  PrincipleParams p;
-  p.history = 2;
-  p.min_run = 5;  // the table is shorter than the seed's 16-pair runs
-  p.trend_window = 1;
-  p.mirror = false;
-  p.dropping_any_action = false;  // the seed's one-action runs, every position, adjacent runs only
-  p.stride = 1;
+  PrincipleParams p = HandMadeParts(5);  // the table is shorter than the seed's 16-pair runs
+  p.dropping_any_action = false;         // the seed's one-action runs, adjacent runs only
   p.borrow_gap = 2;
   std::vector<PartRun> runs;
   PrincipleStats st;
@@ -99,12 +107,7 @@ TEST(PrincipleParts, ADroppingRunBorrowsAcrossAShortSearchOnly) {
   for (int i = 0; i < 20; ++i, ++t) m.push_back(Pair(60.0 - i, 60.0 - i, 0, t));                         // straight, falling
   for (int i = 0; i < 10; ++i, ++t) m.push_back(Pair(40.0, 40.0, static_cast<int8_t>(i % 2 ? 1 : -1), t));  // the search
   for (int i = 0; i < 20; ++i, ++t) m.push_back(Pair(40.0 + i, 40.0 + i, -1, t));                       // left, rising
-  PrincipleParams p;
-  p.history = 2;
-  p.min_run = 8;
-  p.trend_window = 1;
-  p.mirror = false;
-  p.stride = 1;
+  PrincipleParams p = HandMadeParts(8);
   std::vector<PartRun> runs;
   PrincipleStats st;
   PrincipleSet(m, p, &runs, &st);  // the default gap, 16
@@ -128,12 +131,7 @@ TEST(PrincipleParts, AFallOfMixedActionsBorrowsOnlyWhenCutByTheTrendAlone) {
   std::vector<memory::SensorActionPair> m;
   for (int t = 0; t < 20; ++t) m.push_back(Pair(40.0 - t, 40.0 - t, static_cast<int8_t>(t % 3 - 1), static_cast<uint64_t>(t)));
   for (int t = 20; t < 40; ++t) m.push_back(Pair(t, t, -1, static_cast<uint64_t>(t)));
-  PrincipleParams p;
-  p.history = 2;
-  p.min_run = 8;
-  p.trend_window = 1;
-  p.mirror = false;
-  p.stride = 1;
+  PrincipleParams p = HandMadeParts(8);
   p.dropping_any_action = false;
   PrincipleStats st;
   EXPECT_EQ(PrincipleSet(m, p, nullptr, &st).examples.size(), 20u);  // the rising run alone
