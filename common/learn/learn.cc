@@ -24,14 +24,15 @@ struct Scored {
   double negatives;
 };
 
-// `inputs` holds the transformed windows back to back.
-Scored Score(const nn::Network& net, const std::vector<double>& inputs, const TrainingSet& set, Fitness f) {
-  const auto width = static_cast<size_t>(set.history * set.reading_size);
+// `columns` holds the transformed windows input-major (see DecideMany).
+Scored Score(const nn::Network& net, const std::vector<double>& columns, const TrainingSet& set, Fitness f) {
+  std::vector<int> choices(set.examples.size());
+  net.DecideMany(columns, choices.size(), choices);
   std::array<double, 3> right{}, count{};
   double neg_right = 0, neg_count = 0, earned = 0, best = 0, worst = 0;
   for (size_t i = 0; i < set.examples.size(); ++i) {
     const auto& e = set.examples[i];
-    const int choice = net.Decide(std::span<const double>(inputs.data() + i * width, width)) - 1;  // -1..1
+    const int choice = choices[i] - 1;  // -1..1
     if (e.rewarded) {
       earned += e.reward[static_cast<size_t>(choice + 1)];
       best += std::max({e.reward[0], e.reward[1], e.reward[2]});
@@ -102,21 +103,23 @@ GrowResult GrowNetwork(const TrainingSet& set, const GrowParams& p, ThreadPool& 
   shape.input_max = p.transform == nn::InputTransform::kRelative ? 1.0 : 4.0;
   shape.Validate();
   const auto width = static_cast<size_t>(shape.inputs);
-  std::vector<double> inputs(set.examples.size() * width);
-  for (size_t i = 0; i < set.examples.size(); ++i) {
+  const size_t n = set.examples.size();
+  std::vector<double> window(width), columns(n * width);
+  for (size_t i = 0; i < n; ++i) {
     SHOAL_THROW_UNLESS(set.examples[i].window.size() == width, "training example " + std::to_string(i) + " has " +
                                                                    std::to_string(set.examples[i].window.size()) +
                                                                    " values; expected " + std::to_string(width));
-    nn::TransformWindow(p.transform, set.reading_size, set.examples[i].window,
-                        std::span<double>(inputs.data() + i * width, width));
+    nn::TransformWindow(p.transform, set.reading_size, set.examples[i].window, window);
+    for (size_t k = 0; k < width; ++k) columns[k * n + i] = window[k];
   }
+  nn::ClampInputs(shape, columns);
   ga::EliteGaParams gp = p.ga;
   gp.minimize = false;
   ga::EliteGa ga(gp, shape.weight_count(), shape.hidden, nn::kTransferFunctionCount);
-  auto fitness = [&](const ga::Genome& g, Rng&) { return Score(ToNetwork(g, shape), inputs, set, p.fitness).score; };
+  auto fitness = [&](const ga::Genome& g, Rng&) { return Score(ToNetwork(g, shape), columns, set, p.fitness).score; };
   ga::GaResult result = ga.Run(fitness, pool, std::nullopt, progress);
   nn::Network net = ToNetwork(result.best, shape);
-  const Scored s = Score(net, inputs, set, p.fitness);
+  const Scored s = Score(net, columns, set, p.fitness);
   return GrowResult{std::move(net), std::move(result), s.score, s.per_action, s.negatives};
 }
 

@@ -181,6 +181,80 @@ int Network::Decide(std::span<const double> x) const {
   return best;
 }
 
+void ClampInputs(const NetworkShape& shape, std::span<double> x) {
+  for (double& v : x) v = std::clamp(v, shape.input_min, shape.input_max);
+}
+
+namespace {
+
+constexpr size_t kDecideBlock = 64;  // columns per pass: with their hidden values they stay in L1
+
+// One block of DecideMany's columns; B is kDecideBlock, or Eigen::Dynamic for
+// the last, shorter one.
+template <int B>
+void DecideBlock(const NetworkShape& s, const double* w, const TransferFunction* transfer, const double* x, size_t n,
+                 Eigen::Index b, double* h, double* y, int* choices) {
+  using Block = Eigen::Array<double, B, 1>;
+  const int ni = s.inputs, nh = s.hidden, no = s.outputs;
+  auto row = [b](double* base, int r) { return Eigen::Map<Block>(base + static_cast<size_t>(r) * kDecideBlock, b); };
+  auto in = [b, x, n](int i) { return Eigen::Map<const Block>(x + static_cast<size_t>(i) * n, b); };
+  for (int j = 0; j < nh; ++j) {
+    auto a = row(h, j);
+    a = w[j * ni] * in(0);  // 0.0 + w x == w x exactly, so the order of Decide's sum holds
+    for (int i = 1; i < ni; ++i) a += w[j * ni + i] * in(i);
+    switch (transfer[j]) {
+      case TransferFunction::kDiscrete: a = (a > 0.0).select(Block::Constant(b, 1.0), Block::Constant(b, -1.0)); break;
+      case TransferFunction::kLinear: break;
+      case TransferFunction::kSigmoid:
+        for (Eigen::Index k = 0; k < b; ++k) a[k] = Transfer(TransferFunction::kSigmoid, a[k]);
+        break;
+    }
+  }
+  const double* w2 = w + static_cast<ptrdiff_t>(ni) * nh;
+  for (int o = 0; o < no; ++o) {
+    auto a = row(y, o);
+    a = w2[o * nh] * row(h, 0);
+    for (int j = 1; j < nh; ++j) a += w2[o * nh + j] * row(h, j);
+  }
+  // Argmax of the clamped outputs, ties to the lowest index, as Decide.
+  for (Eigen::Index k = 0; k < b; ++k) {
+    int best = 0;
+    double top = std::clamp(y[k], s.output_min, s.output_max);
+    for (int o = 1; o < no; ++o) {
+      const double v = std::clamp(y[static_cast<size_t>(o) * kDecideBlock + static_cast<size_t>(k)], s.output_min, s.output_max);
+      if (v > top) top = v, best = o;
+    }
+    choices[k] = best;
+  }
+}
+
+}  // namespace
+
+void Network::DecideMany(std::span<const double> x, size_t n, std::span<int> choices) const {
+  const int ni = shape_.inputs, nh = shape_.hidden, no = shape_.outputs;
+  SHOAL_DEMAND(x.size() == static_cast<size_t>(ni) * n && choices.size() == n);
+  if (kernel_ == nullptr && (ni * nh > 256 || nh * no > 256)) {
+    // Large layers sum in Eigen's own order; keep Decide's result.
+    std::vector<double> one(static_cast<size_t>(ni));
+    for (size_t k = 0; k < n; ++k) {
+      for (int i = 0; i < ni; ++i) one[static_cast<size_t>(i)] = x[static_cast<size_t>(i) * n + k];
+      choices[k] = Decide(one);
+    }
+    return;
+  }
+  thread_local std::vector<double> scratch;
+  scratch.resize(static_cast<size_t>(nh + no) * kDecideBlock);
+  double* h = scratch.data();
+  double* y = h + static_cast<size_t>(nh) * kDecideBlock;
+  size_t at = 0;
+  for (; at + kDecideBlock <= n; at += kDecideBlock)
+    DecideBlock<static_cast<int>(kDecideBlock)>(shape_, weights_.data(), transfer_.data(), x.data() + at, n,
+                                                 static_cast<Eigen::Index>(kDecideBlock), h, y, choices.data() + at);
+  if (at < n)
+    DecideBlock<Eigen::Dynamic>(shape_, weights_.data(), transfer_.data(), x.data() + at, n,
+                                static_cast<Eigen::Index>(n - at), h, y, choices.data() + at);
+}
+
 InputWindow::InputWindow(int reading_size, int history)
     : reading_size_(reading_size), history_(history), inputs_(static_cast<size_t>(reading_size) * history) {
   SHOAL_THROW_UNLESS(reading_size >= 1 && history >= 1, "input window needs reading size and history >= 1");

@@ -90,6 +90,14 @@ class Network {
   void Forward(std::span<const double> x, std::span<double> y) const;
   // Index of the largest output (ties: lowest index). For winner-take-all nets.
   int Decide(std::span<const double> x) const;
+  // Decide for n inputs at once; `x` is input-major (value i of input k at
+  // x[i * n + k]) and already clamped (ClampInputs), choices.size() == n.
+  // Each input's sums run in Decide's order, so the choices are Decide's; the
+  // inputs share SIMD lanes instead of taking one pass each, which is what a
+  // learner's fitness over a whole training set needs, and the clamp is paid
+  // once for all the networks it scores. Allocation-free after a thread's
+  // first call.
+  void DecideMany(std::span<const double> x, size_t n, std::span<int> choices) const;
 
   bool operator==(const Network& o) const {
     return shape_.inputs == o.shape_.inputs && shape_.hidden == o.shape_.hidden &&
@@ -109,6 +117,9 @@ class Network {
   std::vector<TransferFunction> transfer_;
   Kernel kernel_ = nullptr;
 };
+
+// Clamps network inputs to the shape's input range, as Forward does.
+void ClampInputs(const NetworkShape& shape, std::span<double> x);
 
 // Applies `t` to a window of raw readings (oldest first, reading_size values
 // each: L, R[, I]) into `out` (same size). Learners and controllers both call

@@ -170,5 +170,43 @@ TEST(NetworkTest, UnrolledPassMatchesTheGeneralLoops) {
   }
 }
 
+// A learner's fitness decides a whole training set with DecideMany: it must
+// choose exactly as Decide does, input by input, for small nets (the
+// unrolled and looped paths), large ones, and blocks with a short tail.
+TEST(NetworkTest, DecideManyChoosesAsDecideDoesForEveryInput) {
+  Rng r(33);
+  for (int inputs : {2, 18, 40}) {
+    for (int hidden : {1, 4, 8}) {
+      for (size_t n : {size_t{1}, size_t{63}, size_t{64}, size_t{200}}) {
+        NetworkShape shape;
+        shape.inputs = inputs;
+        shape.hidden = hidden;
+        shape.outputs = 3;
+        shape.output_kind = OutputKind::kWinnerTakeAll;
+        shape.output_max = 0.2;  // outputs often clamp, so ties must go to the lowest index as in Decide
+        const Network net = Network::Random(shape, r);
+        std::vector<double> rows(static_cast<size_t>(inputs) * n);  // input-major
+        for (auto& v : rows) v = r.Uniform(-1.0, 5.0);
+        std::vector<double> clamped = rows;
+        ClampInputs(shape, clamped);
+        std::vector<int> many(n);
+        net.DecideMany(clamped, n, many);
+        int ties = 0;
+        for (size_t k = 0; k < n; ++k) {
+          std::vector<double> one(static_cast<size_t>(inputs));
+          for (int i = 0; i < inputs; ++i) one[static_cast<size_t>(i)] = rows[static_cast<size_t>(i) * n + k];
+          std::vector<double> y(3);
+          net.Forward(one, y);
+          ties += y[0] == y[1] || y[1] == y[2] || y[0] == y[2];
+          EXPECT_EQ(many[k], net.Decide(one)) << inputs << "-" << hidden << "-3, input " << k << " of " << n;
+        }
+        if (hidden == 8 && n == 200) {
+          EXPECT_GT(ties, 0) << "the clamp should make some ties";
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace shoal::nn
