@@ -5,6 +5,11 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Several paths must agree bit for bit (a network's batched and single
+# passes, the GA's lanes and a World): a multiply-add fused in one and not in
+# another would break that, so never fuse (GCC's default in ISO mode, said
+# once for every compiler and -march).
+add_compile_options(-ffp-contract=off)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo)
 endif()

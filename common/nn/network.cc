@@ -200,7 +200,9 @@ void DecideBlock(const NetworkShape& s, const double* w, const TransferFunction*
   auto in = [b, x, n](int i) { return Eigen::Map<const Block>(x + static_cast<size_t>(i) * n, b); };
   for (int j = 0; j < nh; ++j) {
     auto a = row(h, j);
-    a = w[j * ni] * in(0);  // 0.0 + w x == w x exactly, so the order of Decide's sum holds
+    // Decide starts from 0.0: 0.0 + w x equals w x in value (only a zero's sign
+    // may differ, which no comparison, exp or later sum sees), so its order holds.
+    a = w[j * ni] * in(0);
     for (int i = 1; i < ni; ++i) a += w[j * ni + i] * in(i);
     switch (transfer[j]) {
       case TransferFunction::kDiscrete: a = (a > 0.0).select(Block::Constant(b, 1.0), Block::Constant(b, -1.0)); break;

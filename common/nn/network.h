@@ -90,13 +90,12 @@ class Network {
   void Forward(std::span<const double> x, std::span<double> y) const;
   // Index of the largest output (ties: lowest index). For winner-take-all nets.
   int Decide(std::span<const double> x) const;
-  // Decide for n inputs at once; `x` is input-major (value i of input k at
-  // x[i * n + k]) and already clamped (ClampInputs), choices.size() == n.
-  // Each input's sums run in Decide's order, so the choices are Decide's; the
-  // inputs share SIMD lanes instead of taking one pass each, which is what a
-  // learner's fitness over a whole training set needs, and the clamp is paid
-  // once for all the networks it scores. Allocation-free after a thread's
-  // first call.
+  // Decide for n input vectors at once; `x` is input-major (value i of
+  // vector k at x[i * n + k]) and already clamped (ClampInputs),
+  // choices.size() == n. Each vector's sums run in Decide's order, so the
+  // choices are Decide's; the vectors share SIMD lanes instead of taking one
+  // pass each, which is what a learner's fitness over a whole training set
+  // needs, and the clamp is paid once for all the networks it scores.
   void DecideMany(std::span<const double> x, size_t n, std::span<int> choices) const;
 
   bool operator==(const Network& o) const {

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 
 #include "common/control/explorers.h"
@@ -181,6 +182,17 @@ TEST(Grow, LearnsASeparableSetAndScoresPerClass) {
   // The same seed on one thread gives the same network.
   ThreadPool one(1);
   EXPECT_EQ(GrowNetwork(s, p, one).network.weights(), r.network.weights());
+  // The GA scores the whole set at once (DecideMany); one Decide per example
+  // must give exactly the same per-class result.
+  std::array<double, 3> right{}, count{};
+  for (const auto& e : s.examples) {
+    std::vector<double> x(e.window.size());
+    nn::TransformWindow(r.network.shape().input_transform, 2, e.window, x);
+    count[static_cast<size_t>(e.action + 1)] += 1;
+    right[static_cast<size_t>(e.action + 1)] += r.network.Decide(x) - 1 == e.action;
+  }
+  for (size_t a = 0; a < 3; ++a) EXPECT_EQ(r.per_action[a], right[a] / count[a]) << "class " << a;
+  EXPECT_EQ(r.score, (right[0] / count[0] + right[1] / count[1] + right[2] / count[2]) / 3);
   EXPECT_THROW(GrowNetwork(TrainingSet{}, p, pool), std::invalid_argument);
 }
 

@@ -171,13 +171,13 @@ TEST(NetworkTest, UnrolledPassMatchesTheGeneralLoops) {
 }
 
 // A learner's fitness decides a whole training set with DecideMany: it must
-// choose exactly as Decide does, input by input, for small nets (the
-// unrolled and looped paths), large ones, and blocks with a short tail.
+// choose exactly as Decide does, input vector by input vector, for small nets
+// (the unrolled and looped paths), large ones, and blocks with a short tail.
 TEST(NetworkTest, DecideManyChoosesAsDecideDoesForEveryInput) {
   Rng r(33);
   for (int inputs : {2, 18, 40}) {
     for (int hidden : {1, 4, 8}) {
-      for (size_t n : {size_t{1}, size_t{63}, size_t{64}, size_t{200}}) {
+      for (size_t n : {size_t{0}, size_t{1}, size_t{63}, size_t{64}, size_t{200}}) {
         NetworkShape shape;
         shape.inputs = inputs;
         shape.hidden = hidden;
@@ -185,26 +185,83 @@ TEST(NetworkTest, DecideManyChoosesAsDecideDoesForEveryInput) {
         shape.output_kind = OutputKind::kWinnerTakeAll;
         shape.output_max = 0.2;  // outputs often clamp, so ties must go to the lowest index as in Decide
         const Network net = Network::Random(shape, r);
-        std::vector<double> rows(static_cast<size_t>(inputs) * n);  // input-major
-        for (auto& v : rows) v = r.Uniform(-1.0, 5.0);
-        std::vector<double> clamped = rows;
+        std::vector<double> columns(static_cast<size_t>(inputs) * n);  // input-major
+        for (auto& v : columns) v = r.Uniform(-1.0, 5.0);
+        std::vector<double> clamped = columns;
         ClampInputs(shape, clamped);
         std::vector<int> many(n);
         net.DecideMany(clamped, n, many);
         int ties = 0;
         for (size_t k = 0; k < n; ++k) {
           std::vector<double> one(static_cast<size_t>(inputs));
-          for (int i = 0; i < inputs; ++i) one[static_cast<size_t>(i)] = rows[static_cast<size_t>(i) * n + k];
+          for (int i = 0; i < inputs; ++i) one[static_cast<size_t>(i)] = columns[static_cast<size_t>(i) * n + k];
           std::vector<double> y(3);
           net.Forward(one, y);
-          ties += y[0] == y[1] || y[1] == y[2] || y[0] == y[2];
-          EXPECT_EQ(many[k], net.Decide(one)) << inputs << "-" << hidden << "-3, input " << k << " of " << n;
+          ties += std::count(y.begin(), y.end(), shape.output_max) > 1;
+          EXPECT_EQ(many[k], net.Decide(one)) << inputs << "-" << hidden << "-3, input vector " << k << " of " << n;
         }
         if (hidden == 8 && n == 200) {
-          EXPECT_GT(ties, 0) << "the clamp should make some ties";
+          EXPECT_GT(ties, 0) << "the clamp should make some ties at the top";
         }
       }
     }
+  }
+}
+
+// Random nets almost never bring two outputs within rounding of each other,
+// so the test above would pass with the sums in another order. Here the two
+// outputs are the same products summed in different orders (hidden node
+// j + h/2 sums node j's input products, from mirrored input halves, in
+// another order; output 1 takes node j's weight for node j + h/2 and the
+// other way round), so which output wins is decided by rounding alone: any
+// other order of summing, or a fused multiply-add, flips many choices.
+TEST(NetworkTest, DecideManySumsInDecidesOrder) {
+  Rng r(34);
+  for (int inputs : {4, 40}) {  // 40 x 8 > 256: Forward sums that layer through Eigen
+    const int hidden = 8, half_in = inputs / 2, half_h = hidden / 2;
+    NetworkShape shape;
+    shape.inputs = inputs;
+    shape.hidden = hidden;
+    shape.outputs = 2;
+    shape.output_kind = OutputKind::kWinnerTakeAll;
+    shape.input_max = 1e6;
+    shape.output_min = -1e300;
+    shape.output_max = 1e300;
+    std::vector<double> w(static_cast<size_t>(shape.weight_count()));
+    for (int j = 0; j < half_h; ++j)
+      for (int i = 0; i < inputs; ++i) {
+        const double v = r.Uniform(-1.0, 1.0) * std::pow(10.0, r.Uniform(-3.0, 3.0));
+        w[static_cast<size_t>(j * inputs + i)] = v;
+        w[static_cast<size_t>((j + half_h) * inputs + (i + half_in) % inputs)] = v;
+      }
+    double* w2 = w.data() + inputs * hidden;
+    for (int j = 0; j < half_h; ++j) {
+      const double a = r.Uniform(-1.0, 1.0) * std::pow(10.0, r.Uniform(-3.0, 3.0));
+      const double b = r.Uniform(-1.0, 1.0) * std::pow(10.0, r.Uniform(-3.0, 3.0));
+      w2[j] = a, w2[j + half_h] = b;            // output 0
+      w2[hidden + j] = b, w2[hidden + j + half_h] = a;  // output 1: the same products, in another order
+    }
+    const Network net(shape, w, std::vector<TransferFunction>(static_cast<size_t>(hidden), TransferFunction::kLinear));
+    const size_t n = 500;
+    std::vector<double> columns(static_cast<size_t>(inputs) * n);
+    for (size_t k = 0; k < n; ++k)
+      for (int i = 0; i < half_in; ++i) {
+        const double v = r.Uniform(0.0, 1.0) * std::pow(10.0, r.Uniform(-3.0, 3.0));
+        columns[static_cast<size_t>(i) * n + k] = columns[static_cast<size_t>(i + half_in) * n + k] = v;
+      }
+    std::vector<int> many(n);
+    net.DecideMany(columns, n, many);
+    int ones = 0;
+    for (size_t k = 0; k < n; ++k) {
+      std::vector<double> one(static_cast<size_t>(inputs));
+      for (int i = 0; i < inputs; ++i) one[static_cast<size_t>(i)] = columns[static_cast<size_t>(i) * n + k];
+      const int d = net.Decide(one);
+      ones += d;
+      EXPECT_EQ(many[k], d) << inputs << " inputs, input vector " << k;
+    }
+    // Rounding must decide both ways often, or the test could not fail.
+    EXPECT_GT(ones, 50) << inputs << " inputs";
+    EXPECT_LT(ones, 450) << inputs << " inputs";
   }
 }
 
