@@ -163,10 +163,23 @@ std::string TrainingSetCsv(const TrainingSet& set) {
   return out;
 }
 
-std::vector<std::string> Completeness(const TrainingSet& set, bool mirrored) {
+std::vector<std::string> Completeness(const TrainingSet& set, bool mirrored,
+                                      std::span<const memory::SensorActionPair> memory) {
   std::vector<std::string> w;
+  std::array<size_t, 3> taken{};
+  for (const auto& q : memory)
+    if (q.action >= -1 && q.action <= 1) ++taken[static_cast<size_t>(q.action + 1)];
+  const bool no_turns = !memory.empty() && taken[0] == 0 && taken[2] == 0;
+  if (no_turns) w.push_back("memory has no turns at all: explore longer (mirroring cannot make them up)");
   const auto n = set.per_action();
   for (size_t a = 0; a < 3; ++a) {
+    const bool turn = a != 1;
+    if (turn && no_turns) continue;
+    if (!memory.empty() && taken[a] == 0 && !(turn && mirrored)) {  // mirrored, the other side stands in
+      w.push_back(std::string("memory has no ") + kActionName[a] + (turn ? " turns: " : " driving: ") +
+                  (turn ? "enable mirroring or explore longer" : "explore longer"));
+      continue;
+    }
     if (n[a] > 0) continue;
     std::string what = std::string("memory has no usable ") + kActionName[a] +
                        (a == 1 ? " runs" : " turns") + " for this learner: ";

@@ -12,11 +12,13 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "common/base/parallel.h"
 #include "common/ga/elite_ga.h"
+#include "common/memory/recent_memory.h"
 #include "common/nn/network.h"
 
 namespace shoal::learn {
@@ -75,7 +77,13 @@ size_t AppendMirrors(TrainingSet& set);
 std::string TrainingSetCsv(const TrainingSet& set);
 
 // Every learner's warnings about what its memory lacks (the seed's
-// assumption 3: the memory must hold a complete strategy).
-std::vector<std::string> Completeness(const TrainingSet& set, bool mirrored);
+// assumption 3: the memory must hold a complete strategy): turns the memory
+// never took, when it is given, and actions the training set has no example
+// of. Both are needed: a set can name an action the memory never took
+// (sensor prediction's codebook predicts outcomes for every action), and a
+// memory can take one that no usable stretch of it keeps. Mirroring makes up
+// for a missing side, not for missing turns.
+std::vector<std::string> Completeness(const TrainingSet& set, bool mirrored,
+                                      std::span<const memory::SensorActionPair> memory = {});
 
 }  // namespace shoal::learn

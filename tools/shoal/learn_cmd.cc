@@ -150,7 +150,7 @@ int RunLearn(const LearnOpts& o) {
             << what.str() << "training set: " << set.examples.size() << " examples (left " << n[0] << ", straight "
             << n[1] << ", right " << n[2] << ", negative " << set.negatives() << "; " << set.history
             << " reading(s) of " << set.reading_size << " values each)\n";
-  for (const auto& w : learn::Completeness(set, mirror)) std::cerr << "shoal: warning: " << w << "\n";
+  for (const auto& w : learn::Completeness(set, mirror, mem.pairs)) std::cerr << "shoal: warning: " << w << "\n";
   if (set.examples.empty())
     throw std::runtime_error(o.memory + ": no training examples: the memory holds nothing this learner can use; explore longer");
 

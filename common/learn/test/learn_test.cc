@@ -206,6 +206,26 @@ TEST(Grow, WarnsWhenTheMemoryLacksAClass) {
   EXPECT_NE(w[0].find("enable mirroring or explore longer"), std::string::npos);
 }
 
+// A learner's set may hold an action the memory never took (sensor
+// prediction predicts every action's outcome): the memory is asked too.
+TEST(Grow, WarnsWhenTheMemoryNeverTookATurn) {
+  TrainingSet s;
+  for (int a = -1; a <= 1; ++a) s.examples.push_back({{1.0, 1.0}, static_cast<int8_t>(a), false, "codebook", false});
+  std::vector<memory::SensorActionPair> m;
+  for (int t = 0; t < 10; ++t) m.push_back(Pair(1, 1, static_cast<int8_t>(t % 2 == 0 ? 0 : -1), static_cast<uint64_t>(t)));
+  auto w = Completeness(s, /*mirrored=*/false, m);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_EQ(w[0], "memory has no right turns: enable mirroring or explore longer");
+  EXPECT_TRUE(Completeness(s, /*mirrored=*/true, m).empty());  // its mirrored left turns stand in
+  for (auto& q : m) q.action = 0;
+  w = Completeness(s, /*mirrored=*/true, m);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("no turns at all"), std::string::npos);
+  m.back().action = 1;
+  m.front().action = -1;
+  EXPECT_TRUE(Completeness(s, /*mirrored=*/false, m).empty());
+}
+
 // Table 6.5 and Floyd's algorithm of §6.3.2: the compressed memory
 // {0,1,2,4,3,0,1,4,3,0} gives this adjacency, these shortest path lengths
 // (no edge = unreachable, as the seed's initialisation must be read) and
