@@ -137,9 +137,9 @@ expect_error "front sector too wide" "front_deg = 95.0*: expected 0 < front_deg 
 
 # Assumption 3 of the seed: a memory lacking right turns. With mirroring the
 # learners still turn right and hold the course; without it they lose the
-# leader, and learn warns. (Sensor prediction is only warned: from these
-# noise-free memories its mirrored networks do not hold either — README,
-# "Incomplete memories".)
+# leader, and learn warns. (Sensor prediction is checked below for the
+# warning only: from these noise-free memories its mirrored networks do not
+# hold either — README, "Incomplete memories".)
 "$SHOAL" explore --explorer purposeful --seconds 100 -o "$T/full" --no-plot >/dev/null 2>&1
 check "memory drop right" "$SHOAL" memory drop "$T/full/memory-purposeful.pb" --action right -o "$T/noright.pb"
 grep -q "right 0 (0.0 %)" "$T/out" || { echo "FAIL drop: right turns left in"; cat "$T/out"; fails=$((fails+1)); }
@@ -147,7 +147,9 @@ for alg in principle-parts cluster-graph; do
   for mode in mirror no-mirror; do
     flag=""; [ "$mode" = no-mirror ] && flag="--no-mirror"
     "$SHOAL" learn --algorithm "$alg" "$T/noright.pb" -o "$T/nr-$alg-$mode.pb" --quiet $flag >/dev/null 2>"$T/warn"
-    warned=0; grep -q "memory has no right turns: enable mirroring or explore longer" "$T/warn" && warned=1
+    warned=0
+    if [ "$mode" = mirror ]; then grep -q "memory has no" "$T/warn" && warned=1
+    else grep -q "memory has no right turns: enable mirroring or explore longer" "$T/warn" && warned=1; fi
     "$SHOAL" evaluate --controller "network:$T/nr-$alg-$mode.pb" --seeds 3 -o "$T/ev-nr" --no-plot --json >"$T/nr.json" 2>/dev/null
     /usr/bin/python3 - "$T/nr.json" "$mode" "$warned" <<'PY' && { echo "ok   $alg, memory without right turns, $mode: as the seed says"; passes=$((passes+1)); } || { echo "FAIL $alg $mode without right turns"; fails=$((fails+1)); }
 import json, sys
@@ -163,9 +165,10 @@ done
 
 # Sensor prediction's codebook names right turns as best in some situations
 # even when the memory never took one, so the memory itself is what is checked.
-"$SHOAL" learn --algorithm sensor-prediction "$T/noright.pb" -o "$T/nr-sp.pb" --quiet --no-mirror >/dev/null 2>"$T/warn"
-"$SHOAL" learn --algorithm sensor-prediction "$T/full/memory-purposeful.pb" -o "$T/full-sp.pb" --quiet --no-mirror >/dev/null 2>"$T/warn-full"
-grep -q "memory has no right turns: enable mirroring or explore longer" "$T/warn" && ! grep -q "memory has no" "$T/warn-full" \
+sp_ok=1
+"$SHOAL" learn --algorithm sensor-prediction "$T/noright.pb" -o "$T/nr-sp.pb" --quiet --no-mirror >/dev/null 2>"$T/warn" || sp_ok=0
+"$SHOAL" learn --algorithm sensor-prediction "$T/full/memory-purposeful.pb" -o "$T/full-sp.pb" --quiet --no-mirror >/dev/null 2>"$T/warn-full" || sp_ok=0
+[ "$sp_ok" = 1 ] && grep -q "memory has no right turns: enable mirroring or explore longer" "$T/warn" && ! grep -q "memory has no" "$T/warn-full" \
   && { echo "ok   sensor prediction warns of a memory without right turns, and only then"; passes=$((passes+1)); } \
   || { echo "FAIL sensor prediction's warning:"; cat "$T/warn" "$T/warn-full"; fails=$((fails+1)); }
 

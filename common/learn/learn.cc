@@ -167,25 +167,25 @@ std::vector<std::string> Completeness(const TrainingSet& set, bool mirrored,
                                       std::span<const memory::SensorActionPair> memory) {
   std::vector<std::string> w;
   std::array<size_t, 3> taken{};
-  for (const auto& q : memory)
-    if (q.action >= -1 && q.action <= 1) ++taken[static_cast<size_t>(q.action + 1)];
+  for (const auto& q : memory) ++taken[static_cast<size_t>(q.action + 1)];  // memory files hold -1..1 only
   const bool no_turns = !memory.empty() && taken[0] == 0 && taken[2] == 0;
   if (no_turns) w.push_back("memory has no turns at all: explore longer (mirroring cannot make them up)");
   const auto n = set.per_action();
   for (size_t a = 0; a < 3; ++a) {
     const bool turn = a != 1;
     if (turn && no_turns) continue;
-    if (!memory.empty() && taken[a] == 0 && !(turn && mirrored)) {  // mirrored, the other side stands in
-      w.push_back(std::string("memory has no ") + kActionName[a] + (turn ? " turns: " : " driving: ") +
-                  (turn ? "enable mirroring or explore longer" : "explore longer"));
+    // Mirroring stands in for a missing side only if the other side is there to mirror.
+    const bool mirroring_helps = turn && !mirrored && n[2 - a] > 0;
+    const std::string advice = mirroring_helps ? "enable mirroring or explore longer"
+                                               : "explore longer (the network will not learn to go " +
+                                                     std::string(kActionName[a]) + ")";
+    if (!memory.empty() && taken[a] == 0 && !(turn && mirrored)) {
+      w.push_back(std::string("memory has no ") + kActionName[a] + (turn ? " turns: " : " runs: ") + advice);
       continue;
     }
     if (n[a] > 0) continue;
-    std::string what = std::string("memory has no usable ") + kActionName[a] +
-                       (a == 1 ? " runs" : " turns") + " for this learner: ";
-    if (a != 1 && !mirrored) what += "enable mirroring or explore longer";
-    else what += "explore longer (the network will not learn to go " + std::string(kActionName[a]) + ")";
-    w.push_back(what);
+    w.push_back(std::string("memory has no usable ") + kActionName[a] + (turn ? " turns" : " runs") +
+                " for this learner: " + advice);
   }
   return w;
 }

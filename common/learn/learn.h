@@ -77,13 +77,15 @@ size_t AppendMirrors(TrainingSet& set);
 std::string TrainingSetCsv(const TrainingSet& set);
 
 // Every learner's warnings about what its memory lacks (the seed's
-// assumption 3: the memory must hold a complete strategy): turns the memory
-// never took, when it is given, and actions the training set has no example
-// of. Both are needed: a set can name an action the memory never took
+// assumption 3: the memory must hold a complete strategy): actions the memory
+// never took, when it is given, and then actions the training set has no
+// example of. Both are needed: a set can name an action the memory never took
 // (sensor prediction's codebook predicts outcomes for every action), and a
-// memory can take one that no usable stretch of it keeps. Mirroring makes up
-// for a missing side, not for missing turns.
+// memory can take one that no usable stretch of it keeps. With mirroring one
+// missing side is made up for and not warned of; missing turns are not.
+// Onboard estimation passes no memory: its actions are a teacher's sector
+// labels, and each sample is an example, so the set says it all.
 std::vector<std::string> Completeness(const TrainingSet& set, bool mirrored,
-                                      std::span<const memory::SensorActionPair> memory = {});
+                                      std::span<const memory::SensorActionPair> memory);
 
 }  // namespace shoal::learn

@@ -150,7 +150,10 @@ int RunLearn(const LearnOpts& o) {
             << what.str() << "training set: " << set.examples.size() << " examples (left " << n[0] << ", straight "
             << n[1] << ", right " << n[2] << ", negative " << set.negatives() << "; " << set.history
             << " reading(s) of " << set.reading_size << " values each)\n";
-  for (const auto& w : learn::Completeness(set, mirror, mem.pairs)) std::cerr << "shoal: warning: " << w << "\n";
+  // A teacher's samples carry sector labels, not actions the robot took.
+  std::span<const memory::SensorActionPair> taken(mem.pairs);
+  if (o.algorithm == "onboard-estimation") taken = {};
+  for (const auto& w : learn::Completeness(set, mirror, taken)) std::cerr << "shoal: warning: " << w << "\n";
   if (set.examples.empty())
     throw std::runtime_error(o.memory + ": no training examples: the memory holds nothing this learner can use; explore longer");
 

@@ -200,7 +200,7 @@ TEST(Grow, WarnsWhenTheMemoryLacksAClass) {
   TrainingSet s;
   s.examples.push_back({{1.0, 0.5}, -1, false, "positive", false});
   s.examples.push_back({{1.0, 1.0}, 0, false, "positive", false});
-  const auto w = Completeness(s, /*mirrored=*/false);
+  const auto w = Completeness(s, /*mirrored=*/false, {});
   ASSERT_EQ(w.size(), 1u);
   EXPECT_NE(w[0].find("no usable right turns"), std::string::npos);
   EXPECT_NE(w[0].find("enable mirroring or explore longer"), std::string::npos);
@@ -224,6 +224,17 @@ TEST(Grow, WarnsWhenTheMemoryNeverTookATurn) {
   m.back().action = 1;
   m.front().action = -1;
   EXPECT_TRUE(Completeness(s, /*mirrored=*/false, m).empty());
+  for (auto& q : m) q.action = q.tick % 2 == 0 ? int8_t{-1} : int8_t{1};
+  w = Completeness(s, /*mirrored=*/true, m);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_EQ(w[0], "memory has no straight runs: explore longer (the network will not learn to go straight)");
+  // No right turns taken and no usable left ones: mirroring has nothing to mirror.
+  for (auto& q : m) q.action = q.tick % 2 == 0 ? int8_t{-1} : int8_t{0};
+  s.examples = {s.examples[1]};  // the straight example only
+  w = Completeness(s, /*mirrored=*/false, m);
+  ASSERT_EQ(w.size(), 2u);
+  EXPECT_EQ(w[0], "memory has no usable left turns for this learner: explore longer (the network will not learn to go left)");
+  EXPECT_EQ(w[1], "memory has no right turns: explore longer (the network will not learn to go right)");
 }
 
 // Table 6.5 and Floyd's algorithm of §6.3.2: the compressed memory
