@@ -16,9 +16,7 @@ TrainingSet DefaultSet(const std::string& name, std::span<const memory::SensorAc
   *fitness = DefaultFitness(name);
   if (name == "reactive") return ReactiveSet(m, {});
   if (name == "principle-parts") return PrincipleSet(m, {});
-  if (name == "sensor-prediction") {
-    return SensorPredictionSet(m, {});
-  }
+  if (name == "sensor-prediction") return SensorPredictionSet(m, {});
   if (name == "cluster-graph") return ClusterGraphSet(m, {});
   throw std::invalid_argument("learner '" + name + "': expected reactive, principle-parts, sensor-prediction or cluster-graph");
 }

@@ -170,6 +170,13 @@ TEST(NetworkTest, UnrolledPassMatchesTheGeneralLoops) {
   }
 }
 
+// Input vector k of n stored input-major, as DecideMany reads them.
+std::vector<double> InputVector(const std::vector<double>& columns, int inputs, size_t n, size_t k) {
+  std::vector<double> one(static_cast<size_t>(inputs));
+  for (int i = 0; i < inputs; ++i) one[static_cast<size_t>(i)] = columns[static_cast<size_t>(i) * n + k];
+  return one;
+}
+
 // A learner's fitness decides a whole training set with DecideMany: it must
 // choose exactly as Decide does, input vector by input vector, for small nets
 // (the unrolled and looped paths), large ones, and blocks with a short tail.
@@ -193,8 +200,7 @@ TEST(NetworkTest, DecideManyChoosesAsDecideDoesForEveryInput) {
         net.DecideMany(clamped, n, many);
         int ties = 0;
         for (size_t k = 0; k < n; ++k) {
-          std::vector<double> one(static_cast<size_t>(inputs));
-          for (int i = 0; i < inputs; ++i) one[static_cast<size_t>(i)] = columns[static_cast<size_t>(i) * n + k];
+          const std::vector<double> one = InputVector(columns, inputs, n, k);
           std::vector<double> y(3);
           net.Forward(one, y);
           ties += std::count(y.begin(), y.end(), shape.output_max) > 1;
@@ -253,8 +259,7 @@ TEST(NetworkTest, DecideManySumsInDecidesOrder) {
     net.DecideMany(columns, n, many);
     int ones = 0;
     for (size_t k = 0; k < n; ++k) {
-      std::vector<double> one(static_cast<size_t>(inputs));
-      for (int i = 0; i < inputs; ++i) one[static_cast<size_t>(i)] = columns[static_cast<size_t>(i) * n + k];
+      const std::vector<double> one = InputVector(columns, inputs, n, k);
       const int d = net.Decide(one);
       ones += d;
       EXPECT_EQ(many[k], d) << inputs << " inputs, input vector " << k;
