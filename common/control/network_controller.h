@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <memory>
 
+#include "common/base/arith.h"
 #include "common/control/controller.h"
 #include "common/nn/network.h"
 
@@ -38,7 +39,7 @@ class NetworkController final : public Controller {
   static sim::Action ContinuousAction(const double* y, const nn::NetworkShape& shape, const BodyLimits& body) {
     const double span = shape.output_max - shape.output_min;
     const double speed01 = (y[1] - shape.output_min) / span;
-    return {std::clamp(y[0], -1.0, 1.0) * body.max_turn_per_step, speed01 * body.top_speed};
+    return {Clamp(y[0], -1.0, 1.0) * body.max_turn_per_step, speed01 * body.top_speed};
   }
 
  private:

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <string>
 
+#include "common/base/arith.h"
 #include "common/base/check.h"
 
 namespace shoal::nn {
@@ -87,7 +88,7 @@ namespace {
 
 double Transfer(TransferFunction t, double v) {
   switch (t) {
-    case TransferFunction::kDiscrete: return v > 0.0 ? 1.0 : -1.0;
+    case TransferFunction::kDiscrete: return 2.0 * static_cast<double>(v > 0.0) - 1.0;  // no branch on the sign
     case TransferFunction::kLinear: return v;
     case TransferFunction::kSigmoid: return 1.0 / (1.0 + std::exp(-v));
   }
@@ -117,7 +118,7 @@ void Network::SmallForward(const Network& net, const double* x, double* y) {
   for (int o = 0; o < NO; ++o) {
     double a = 0;
     for (int j = 0; j < NH; ++j) a += w2[o * NH + j] * h[j];
-    y[o] = std::clamp(a, s.output_min, s.output_max);
+    y[o] = Clamp(a, s.output_min, s.output_max);
   }
 }
 

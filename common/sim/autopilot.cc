@@ -64,7 +64,7 @@ double Course::lap_length() const {
 
 double SteerToward(double heading, double desired, const SimParams& sim) {
   const double m = sim.max_turn_per_step();
-  return std::clamp(WrapAngle(desired - heading), -m, m);
+  return Clamp(WrapAngle(desired - heading), -m, m);
 }
 
 RandomAutopilot::RandomAutopilot(const RandomAutopilotParams& p) : p_(p) { p_.Validate(); }

@@ -7,11 +7,7 @@
 
 namespace shoal::sim {
 
-double WrapAngle(double a) {
-  // Headings move by at most a few degrees a step: one add is the usual case.
-  if (a > M_PI && a <= 3 * M_PI) return a - 2.0 * M_PI;
-  if (a <= -M_PI && a > -3 * M_PI) return a + 2.0 * M_PI;
-  if (a > -M_PI && a <= M_PI) return a;
+double WrapFarAngle(double a) {
   a = std::remainder(a, 2.0 * M_PI);
   if (a <= -M_PI) a += 2.0 * M_PI;
   return a;

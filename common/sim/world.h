@@ -21,6 +21,7 @@
 #include <span>
 #include <vector>
 
+#include "common/base/arith.h"
 #include "common/base/rng.h"
 
 namespace shoal::sim {
@@ -35,8 +36,18 @@ inline double Dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
 inline double Norm(Vec2 a) { return std::sqrt(Dot(a, a)); }
 inline double Distance(Vec2 a, Vec2 b) { return Norm(a - b); }
 
-// Wraps an angle to (-pi, pi].
-double WrapAngle(double a);
+// Far from (-pi, pi]: a remainder, out of line.
+double WrapFarAngle(double a);
+
+// Wraps an angle to (-pi, pi]. Inline: every robot wraps its heading every
+// step, and a heading moves by at most a few degrees a step, so one add is
+// the usual case.
+inline double WrapAngle(double a) {
+  if (a > M_PI && a <= 3 * M_PI) return a - 2.0 * M_PI;
+  if (a <= -M_PI && a > -3 * M_PI) return a + 2.0 * M_PI;
+  if (a > -M_PI && a <= M_PI) return a;
+  return WrapFarAngle(a);
+}
 
 struct SimParams {
   double dt = 0.02;                // s
@@ -87,14 +98,19 @@ inline void Place(RobotState& r, double& cos_h, double& sin_h) {
   sin_h = std::sin(r.heading);
 }
 
-// Applies one clamped action and moves the robot for one step.
+inline void LibmSinCos(double x, double& sin_x, double& cos_x) { ::sincos(x, &sin_x, &cos_x); }
+
+// Applies one clamped action and moves the robot for one step. A World turns
+// with libm's sincos; a caller stepping many robots side by side may pass an
+// inline one (shoal::SinCos) that its loop can overlap.
+template <void (*SinCosFn)(double, double&, double&) = LibmSinCos>
 inline void Move(RobotState& r, double& cos_h, double& sin_h, const Action& a, const SimParams& p) {
   const double max_turn = p.max_turn_per_step();
-  const double turn = std::clamp(a.turn, -max_turn, max_turn);
-  r.speed = std::clamp(a.speed, 0.0, p.top_speed);
+  const double turn = Clamp(a.turn, -max_turn, max_turn);
+  r.speed = Clamp(a.speed, 0.0, p.top_speed);
   if (turn != 0.0) {
     r.heading = WrapAngle(r.heading + turn);
-    ::sincos(r.heading, &sin_h, &cos_h);
+    SinCosFn(r.heading, sin_h, cos_h);
   }
   r.pos.x += r.speed * p.dt * cos_h;
   r.pos.y += r.speed * p.dt * sin_h;

@@ -7,6 +7,7 @@
 #include <unordered_set>
 
 #include "common/base/check.h"
+#include "common/base/arith.h"
 #include "common/control/network_controller.h"
 
 namespace shoal::train {
@@ -202,10 +203,11 @@ bool Batchable(const nn::Network& net, const TaskParams& p) {
          (s.inputs == 2 || s.inputs == 3) && !p.sim.collisions && !p.sibling_pair;
 }
 
-void EvaluateNetworks(std::span<const nn::Network* const> nets, const TaskParams& p, std::span<Rng> rngs,
-                      std::span<double> scores) {
-  SHOAL_DEMAND(nets.size() == rngs.size() && nets.size() == scores.size());
-  for (const nn::Network* n : nets) SHOAL_DEMAND(Batchable(*n, p));
+namespace {
+
+template <void (*SinCosFn)(double, double&, double&)>
+void StepLanes(std::span<const nn::Network* const> nets, const TaskParams& p, std::span<Rng> rngs,
+               std::span<double> scores) {
   const sim::SimParams& sp = p.sim;
   sp.Validate();
   const control::BodyLimits body = control::BodyLimits::From(sp);
@@ -242,8 +244,8 @@ void EvaluateNetworks(std::span<const nn::Network* const> nets, const TaskParams
     for (size_t i : active) {
       NetworkLane& l = lanes[i];
       l.me_action = control::NetworkController::ContinuousAction(l.y, l.net->shape(), body);
-      sim::body::Move(l.leader, l.leader_cos, l.leader_sin, l.leader_action, sp);
-      sim::body::Move(l.me, l.me_cos, l.me_sin, l.me_action, sp);
+      sim::body::Move<SinCosFn>(l.leader, l.leader_cos, l.leader_sin, l.leader_action, sp);
+      sim::body::Move<SinCosFn>(l.me, l.me_cos, l.me_sin, l.me_action, sp);
     }
     for (size_t a = 0; a < active.size();) {
       NetworkLane& l = lanes[active[a]];
@@ -262,6 +264,18 @@ void EvaluateNetworks(std::span<const nn::Network* const> nets, const TaskParams
       }
     }
   }
+}
+
+}  // namespace
+
+void EvaluateNetworks(std::span<const nn::Network* const> nets, const TaskParams& p, std::span<Rng> rngs,
+                      std::span<double> scores) {
+  SHOAL_DEMAND(nets.size() == rngs.size() && nets.size() == scores.size());
+  for (const nn::Network* n : nets) SHOAL_DEMAND(Batchable(*n, p));
+  if (p.libm_turns)
+    StepLanes<sim::body::LibmSinCos>(nets, p, rngs, scores);
+  else
+    StepLanes<SinCos>(nets, p, rngs, scores);
 }
 
 double EvaluateController(control::Controller& follower, const TaskParams& p, Rng& rng) {

@@ -49,6 +49,11 @@ struct TaskParams {
   bool sibling_pair = false;
   formation::TreeRepulsion repel;            // sibling_pair: how the two repel
   double contact_penalty = 0;                // sibling_pair: m per unit fraction of steps in contact
+  // EvaluateNetworks turns its robots with shoal::SinCos, inline: within
+  // 1.1 units in the last place of libm's sincos and the same bits for 9 in
+  // 10 headings, a quarter off the GA's time. True turns them with libm's,
+  // as a World does, so that the scores are a World's bit for bit.
+  bool libm_turns = false;
   TaskParams() { sim.collisions = false; }
   void Validate() const;
 };
@@ -56,7 +61,8 @@ struct TaskParams {
 // One evaluation (mean over params.tests random tests); lower is better.
 // EvaluateNetworks scores nets[i] with rngs[i] into scores[i], stepping
 // their tests lane by lane with the world's arithmetic but no World: faster,
-// and bit-identical to a NetworkController in EvaluateController. Only for
+// and (with libm_turns) bit-identical to a NetworkController in
+// EvaluateController; without, the headings may differ in the last bit. Only for
 // Batchable networks and tasks: reactive, raw inputs, continuous outputs,
 // collisions off, no sibling pair.
 bool Batchable(const nn::Network& net, const TaskParams& params);

@@ -78,7 +78,7 @@ PeerResult RunDeapPeer(int population, int generations, int steps, uint64_t seed
 }
 
 int BenchGa(int repeats, bool peer, int population, int generations, int steps) {
-  const train::TrainParams p = SeedSetup(population, generations, steps);
+  train::TrainParams p = SeedSetup(population, generations, steps);
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::cout << "GA benchmark: population " << population << " x " << generations << " generations x " << steps
             << " steps (the seed's setup took ~20 s in 2005); " << cores << " core(s); median of " << repeats << "\n";
@@ -86,9 +86,13 @@ int BenchGa(int repeats, bool peer, int population, int generations, int steps) 
                                                  "final best [m]", "vs shoal 1 thread"}};
   const double steps_total = static_cast<double>(population) * generations * steps;
   double single = 0;
-  std::vector<int> thread_counts = {1};
-  if (cores > 1) thread_counts.push_back(cores);
-  for (int threads : thread_counts) {
+  // The last run turns with libm's sincos, as a World does (scores a World's
+  // bit for bit): what the inline turns save.
+  std::vector<std::pair<int, bool>> runs = {{1, false}};
+  if (cores > 1) runs.push_back({cores, false});
+  runs.push_back({1, true});
+  for (const auto& [threads, libm_turns] : runs) {
+    p.task.libm_turns = libm_turns;
     ThreadPool pool(threads);
     std::vector<double> walls;
     double best = 0;
@@ -99,13 +103,15 @@ int BenchGa(int repeats, bool peer, int population, int generations, int steps) 
       best = res.ga.best_score;
     }
     const double w = Median(walls);
-    if (threads == 1) single = w;
-    rows.push_back({"shoal (C++)", std::to_string(threads), Fixed(w, 4), Fixed(steps_total / w / 1e6, 1) + " M",
-                    Fixed(best, 3), Fixed(single / w, 2) + "x"});
+    if (threads == 1 && !libm_turns) single = w;
+    rows.push_back({libm_turns ? "shoal (C++), libm's sincos" : "shoal (C++)", std::to_string(threads), Fixed(w, 4),
+                    Fixed(steps_total / w / 1e6, 1) + " M", Fixed(best, 3), Fixed(single / w, 2) + "x"});
   }
+  double peer_wall = 0;
   if (peer) {
     const PeerResult pr = RunDeapPeer(population, generations, steps, p.ga.seed);
     if (pr.ok) {
+      peer_wall = pr.wall;
       rows.push_back({"DEAP peer (Python+NumPy)", "1", Fixed(pr.wall, 3), Fixed(steps_total / pr.wall / 1e6, 3) + " M",
                       Fixed(pr.final_best, 3), Fixed(single / pr.wall, 4) + "x"});
     } else {
@@ -113,8 +119,7 @@ int BenchGa(int repeats, bool peer, int population, int generations, int steps) 
     }
   }
   PrintTable(rows);
-  if (peer && rows.size() > 3) {
-    const double peer_wall = std::stod(rows.back()[2]);
+  if (peer_wall > 0) {
     std::cout << "shoal single-threaded is " << Fixed(peer_wall / single, 0) << "x faster than the DEAP peer\n";
   }
   return 0;

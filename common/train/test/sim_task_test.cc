@@ -63,14 +63,17 @@ TEST(SimTaskTest, GrowingAFollowerImprovesAndIgnoresThreadCount) {
   EXPECT_LT(EvaluateNetwork(a.best, check, v1), EvaluateNetwork(random, check, v2));
 }
 
-// The lane-stepped network path must give exactly what a NetworkController
-// driven through a World gives, for every task, noise, test count and lane
-// count: it is the GA's fitness, so any drift would change grown networks.
-TEST(SimTaskTest, BatchedNetworksMatchTheWorldBitForBit) {
+// With libm's turns, the lane-stepped network path must give exactly what a
+// NetworkController driven through a World gives, for every task, noise, test
+// count and lane count: that checks every other part of its stepping (draw
+// order, ears, actions, tallies). With its own inline turns (the default, the
+// GA's fitness), the same to 1e-12: a last-bit heading difference now and then.
+void ExpectBatchedNetworksMatchTheWorld(bool libm_turns, double tolerance, int* exact, int* total) {
   for (Task task : {Task::kFollow, Task::kSeek}) {
     for (double noise : {0.0, 0.05}) {
       for (int inputs : {2, 3}) {
         TaskParams p;
+        p.libm_turns = libm_turns;
         p.task = task;
         p.sim.sensor_noise = noise;
         p.tests = 2;
@@ -94,12 +97,28 @@ TEST(SimTaskTest, BatchedNetworksMatchTheWorldBitForBit) {
           std::shared_ptr<const nn::Network> view(&nets[i], [](const nn::Network*) {});
           control::NetworkController c(view, control::BodyLimits::From(p.sim));
           Rng alone = Rng::Derive(5, 0, static_cast<uint64_t>(i));
-          EXPECT_EQ(batched[i], EvaluateController(c, p, alone))
+          const double world = EvaluateController(c, p, alone);
+          EXPECT_NEAR(batched[i], world, tolerance * world)
               << "task " << static_cast<int>(task) << " noise " << noise << " inputs " << inputs << " net " << i;
+          *exact += batched[i] == world;
+          ++*total;
         }
       }
     }
   }
+}
+
+TEST(SimTaskTest, BatchedNetworksWithLibmTurnsMatchTheWorldBitForBit) {
+  int exact = 0, total = 0;
+  ExpectBatchedNetworksMatchTheWorld(true, 0.0, &exact, &total);
+  EXPECT_EQ(exact, total);
+}
+
+TEST(SimTaskTest, BatchedNetworksWithInlineTurnsDriftFromTheWorldOnlyInTheLastBits) {
+  int exact = 0, total = 0;
+  ExpectBatchedNetworksMatchTheWorld(false, 1e-12, &exact, &total);
+  // Most headings come out the same bits (54 of 56 scores when written).
+  EXPECT_GE(exact, total / 2);
 }
 
 TEST(SimTaskTest, LaneCountNeverChangesAGrownNetwork) {
