@@ -43,6 +43,7 @@ Network::Network(const NetworkShape& shape, std::vector<double> weights,
     SHOAL_THROW_UNLESS(static_cast<int>(t) < kTransferFunctionCount,
                        "transfer function " + std::to_string(static_cast<int>(t)) + ": expected 0, 1 or 2");
   kernel_ = PickKernel(shape_);
+  many_kernel_ = PickManyKernel(shape_);
 }
 
 namespace {
@@ -71,6 +72,7 @@ Network& Network::operator=(const Network& o) {
     weights_ = o.weights_;
     transfer_ = o.transfer_;
     kernel_ = o.kernel_;
+    many_kernel_ = o.many_kernel_;
   }
   return *this;
 }
@@ -103,7 +105,7 @@ constexpr int kSmallOutputKinds = kMaxSmallOutputs - kMinSmallOutputs + 1;
 // Sums run over the inputs in index order from 0.0, exactly as MatVec's loops
 // do, so an unrolled net and a general one give bit-identical outputs.
 template <int NI, int NH, int NO>
-void Network::SmallForward(const Network& net, const double* x, double* y) {
+[[gnu::always_inline]] inline void Network::SmallPass(const Network& net, const double* x, double* y) {
   const NetworkShape& s = net.shape_;
   const double* w = net.weights_.data();
   const TransferFunction* t = net.transfer_.data();
@@ -122,6 +124,16 @@ void Network::SmallForward(const Network& net, const double* x, double* y) {
   }
 }
 
+template <int NI, int NH, int NO>
+void Network::SmallForward(const Network& net, const double* x, double* y) {
+  SmallPass<NI, NH, NO>(net, x, y);
+}
+
+template <int NI, int NH, int NO>
+void Network::SmallForwardMany(std::span<const Network* const> nets, const double* x, double* y) {
+  for (size_t k = 0; k < nets.size(); ++k) SmallPass<NI, NH, NO>(*nets[k], x + k * NI, y + k * NO);
+}
+
 namespace {
 
 template <int I>
@@ -132,17 +144,48 @@ constexpr auto SmallKernelAt() {
   return std::array<int, 3>{ni, nh, no};
 }
 
+bool IsSmall(const NetworkShape& s) {
+  return s.inputs <= kMaxSmallInputs && s.hidden <= kMaxSmallHidden && s.outputs >= kMinSmallOutputs &&
+         s.outputs <= kMaxSmallOutputs;
+}
+
+int SmallKernelIndex(const NetworkShape& s) {
+  return ((s.inputs - 1) * kMaxSmallHidden + (s.hidden - 1)) * kSmallOutputKinds + (s.outputs - kMinSmallOutputs);
+}
+
 }  // namespace
 
 Network::Kernel Network::PickKernel(const NetworkShape& s) {
-  if (s.inputs > kMaxSmallInputs || s.hidden > kMaxSmallHidden || s.outputs < kMinSmallOutputs ||
-      s.outputs > kMaxSmallOutputs)
-    return nullptr;
+  if (!IsSmall(s)) return nullptr;
   static constexpr auto table = []<int... I>(std::integer_sequence<int, I...>) {
     return std::array<Kernel, sizeof...(I)>{
         &SmallForward<SmallKernelAt<I>()[0], SmallKernelAt<I>()[1], SmallKernelAt<I>()[2]>...};
   }(std::make_integer_sequence<int, kMaxSmallInputs * kMaxSmallHidden * kSmallOutputKinds>{});
-  return table[((s.inputs - 1) * kMaxSmallHidden + (s.hidden - 1)) * kSmallOutputKinds + (s.outputs - kMinSmallOutputs)];
+  return table[SmallKernelIndex(s)];
+}
+
+Network::ManyKernel Network::PickManyKernel(const NetworkShape& s) {
+  if (!IsSmall(s)) return nullptr;
+  static constexpr auto table = []<int... I>(std::integer_sequence<int, I...>) {
+    return std::array<ManyKernel, sizeof...(I)>{
+        &SmallForwardMany<SmallKernelAt<I>()[0], SmallKernelAt<I>()[1], SmallKernelAt<I>()[2]>...};
+  }(std::make_integer_sequence<int, kMaxSmallInputs * kMaxSmallHidden * kSmallOutputKinds>{});
+  return table[SmallKernelIndex(s)];
+}
+
+void Network::ForwardMany(std::span<const Network* const> nets, std::span<const double> x, std::span<double> y) {
+  if (nets.empty()) return;
+  const NetworkShape& s = nets.front()->shape_;
+  const size_t ni = static_cast<size_t>(s.inputs), no = static_cast<size_t>(s.outputs);
+  SHOAL_DEMAND(x.size() >= nets.size() * ni && y.size() >= nets.size() * no);
+  for (const Network* n : nets)
+    SHOAL_DEMAND(n->shape_.inputs == s.inputs && n->shape_.hidden == s.hidden && n->shape_.outputs == s.outputs);
+  const ManyKernel many = nets.front()->many_kernel_;
+  if (many != nullptr) {
+    many(nets, x.data(), y.data());
+    return;
+  }
+  for (size_t k = 0; k < nets.size(); ++k) nets[k]->Forward(x.subspan(k * ni, ni), y.subspan(k * no, no));
 }
 
 void Network::Forward(std::span<const double> x, std::span<double> y) const {

@@ -88,6 +88,11 @@ class Network {
   // y = clamp_out(W2 * f(W1 * clamp_in(x))). x.size() == inputs,
   // y.size() == outputs. Allocation-free.
   void Forward(std::span<const double> x, std::span<double> y) const;
+  // Forward of nets[k] on x[k * inputs, ...) into y[k * outputs, ...), for
+  // networks of one shape (a GA's lanes): one call for them all, so a small
+  // shape's unrolled pass is set up once, not once a network. Each output is
+  // exactly that network's Forward.
+  static void ForwardMany(std::span<const Network* const> nets, std::span<const double> x, std::span<double> y);
   // Index of the largest output (ties: lowest index). For winner-take-all nets.
   int Decide(std::span<const double> x) const;
   // Decide for n input vectors at once; `x` is input-major (value i of
@@ -108,13 +113,20 @@ class Network {
   // A forward pass unrolled for a small shape (learners' and the GA's nets),
   // or null for the general loops. Same arithmetic in the same order either way.
   static Kernel PickKernel(const NetworkShape& shape);
+  using ManyKernel = void (*)(std::span<const Network* const> nets, const double* x, double* y);
+  static ManyKernel PickManyKernel(const NetworkShape& shape);
+  template <int NI, int NH, int NO>
+  static void SmallPass(const Network& net, const double* x, double* y);
   template <int NI, int NH, int NO>
   static void SmallForward(const Network& net, const double* x, double* y);
+  template <int NI, int NH, int NO>
+  static void SmallForwardMany(std::span<const Network* const> nets, const double* x, double* y);
 
   NetworkShape shape_;
   std::vector<double> weights_;
   std::vector<TransferFunction> transfer_;
   Kernel kernel_ = nullptr;
+  ManyKernel many_kernel_ = nullptr;
 };
 
 // Clamps network inputs to the shape's input range, as Forward does.

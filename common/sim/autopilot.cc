@@ -62,21 +62,12 @@ double Course::lap_length() const {
   return len;
 }
 
-double SteerToward(double heading, double desired, const SimParams& sim) {
-  const double m = sim.max_turn_per_step();
-  return Clamp(WrapAngle(desired - heading), -m, m);
-}
-
 RandomAutopilot::RandomAutopilot(const RandomAutopilotParams& p) : p_(p) { p_.Validate(); }
 
-Action RandomAutopilot::Next(const RobotState& self, const SimParams& sim, Rng& rng) {
-  if (steps_left_ <= 0) {
-    target_speed_ = sim.top_speed * rng.Uniform(p_.min_speed_fraction, p_.max_speed_fraction);
-    target_heading_ = WrapAngle(self.heading + rng.Uniform(-p_.max_heading_change, p_.max_heading_change));
-    steps_left_ = std::max(1, static_cast<int>(std::lround(rng.Uniform(p_.min_hold, p_.max_hold) / sim.dt)));
-  }
-  --steps_left_;
-  return {SteerToward(self.heading, target_heading_, sim), target_speed_};
+void RandomAutopilot::Redraw(const RobotState& self, const SimParams& sim, Rng& rng) {
+  target_speed_ = sim.top_speed * rng.Uniform(p_.min_speed_fraction, p_.max_speed_fraction);
+  target_heading_ = WrapAngle(self.heading + rng.Uniform(-p_.max_heading_change, p_.max_heading_change));
+  steps_left_ = std::max(1, static_cast<int>(std::lround(rng.Uniform(p_.min_hold, p_.max_hold) / sim.dt)));
 }
 
 CourseAutopilot::CourseAutopilot(const Course& course, bool loop) : course_(course), loop_(loop) {

@@ -49,9 +49,13 @@ class LeaderPilot {
 class RandomAutopilot final : public LeaderPilot {
  public:
   explicit RandomAutopilot(const RandomAutopilotParams& p);
+  // Inline: a GA steps one leader per test, every step.
   Action Next(const RobotState& self, const SimParams& sim, Rng& rng) override;
 
  private:
+  // A new target speed, heading and hold, drawn in that order.
+  void Redraw(const RobotState& self, const SimParams& sim, Rng& rng);
+
   RandomAutopilotParams p_;
   double target_heading_ = 0, target_speed_ = 0;
   int steps_left_ = 0;
@@ -77,6 +81,15 @@ class CourseAutopilot final : public LeaderPilot {
 };
 
 // Turn toward `desired` heading, no more than the body allows this step.
-double SteerToward(double heading, double desired, const SimParams& sim);
+inline double SteerToward(double heading, double desired, const SimParams& sim) {
+  const double m = sim.max_turn_per_step();
+  return Clamp(WrapAngle(desired - heading), -m, m);
+}
+
+inline Action RandomAutopilot::Next(const RobotState& self, const SimParams& sim, Rng& rng) {
+  if (steps_left_ <= 0) Redraw(self, sim, rng);
+  --steps_left_;
+  return {SteerToward(self.heading, target_heading_, sim), target_speed_};
+}
 
 }  // namespace shoal::sim

@@ -130,7 +130,6 @@ struct NetworkLane {
   double leader_cos = 1, leader_sin = 0, me_cos = 1, me_sin = 0;
   sim::Action leader_action, me_action;
   sim::SensorReading heard;
-  double y[2] = {0, 0};
   int steps = 0, k = 0, tests_done = 0;
   double total = 0;
   TestTally tally;
@@ -215,6 +214,15 @@ void StepLanes(std::span<const nn::Network* const> nets, const TaskParams& p, st
   const bool noisy = sp.sensor_noise > 0;
   std::vector<NetworkLane> lanes(nets.size());
   std::vector<size_t> active;
+  // One forward call for all lanes when their networks share a shape (a GA's
+  // always do): inputs gathered lane after lane, outputs 2 per lane.
+  bool same_shape = true;
+  for (const nn::Network* n : nets) {
+    const nn::NetworkShape &a = n->shape(), &b = nets.front()->shape();
+    same_shape = same_shape && a.inputs == b.inputs && a.hidden == b.hidden && a.outputs == b.outputs;
+  }
+  std::vector<const nn::Network*> step_nets(nets.size());
+  std::vector<double> xs(nets.size() * 3), ys(nets.size() * 2);
   for (size_t i = 0; i < lanes.size(); ++i) {
     lanes[i].net = nets[i];
     lanes[i].rng = &rngs[i];
@@ -236,14 +244,20 @@ void StepLanes(std::span<const nn::Network* const> nets, const TaskParams& p, st
     }
     if (noisy)
       for (size_t i : active) sim::body::AddNoise(lanes[i].heard, sp, *lanes[i].rng);
-    for (size_t i : active) {
-      NetworkLane& l = lanes[i];
-      const double reading[3] = {l.heard.left, l.heard.right, 0.5 * (l.heard.left + l.heard.right)};
-      l.net->Forward(std::span<const double>(reading, static_cast<size_t>(l.net->shape().inputs)), l.y);
+    for (size_t a = 0; a < active.size(); ++a) {
+      const NetworkLane& l = lanes[active[a]];
+      const size_t ni = static_cast<size_t>(l.net->shape().inputs);
+      double* x = &xs[a * ni];
+      x[0] = l.heard.left;
+      x[1] = l.heard.right;
+      if (ni == 3) x[2] = 0.5 * (l.heard.left + l.heard.right);
+      step_nets[a] = l.net;
+      if (!same_shape) l.net->Forward(std::span<const double>(x, ni), std::span<double>(&ys[a * 2], 2));
     }
-    for (size_t i : active) {
-      NetworkLane& l = lanes[i];
-      l.me_action = control::NetworkController::ContinuousAction(l.y, l.net->shape(), body);
+    if (same_shape) nn::Network::ForwardMany(std::span(step_nets.data(), active.size()), xs, ys);
+    for (size_t a = 0; a < active.size(); ++a) {
+      NetworkLane& l = lanes[active[a]];
+      l.me_action = control::NetworkController::ContinuousAction(&ys[a * 2], l.net->shape(), body);
       sim::body::Move<SinCosFn>(l.leader, l.leader_cos, l.leader_sin, l.leader_action, sp);
       sim::body::Move<SinCosFn>(l.me, l.me_cos, l.me_sin, l.me_action, sp);
     }

@@ -180,6 +180,36 @@ std::vector<double> InputVector(const std::vector<double>& columns, int inputs, 
 // A learner's fitness decides a whole training set with DecideMany: it must
 // choose exactly as Decide does, input vector by input vector, for small nets
 // (the unrolled and looped paths), large ones, and blocks with a short tail.
+// ForwardMany is the GA's lanes' forward pass: every network's outputs must be
+// its own Forward's, bit for bit, for unrolled small shapes and general ones.
+TEST(NetworkTest, ForwardManyGivesEachNetworksForward) {
+  Rng r(21);
+  for (int inputs : {2, 3, 12}) {
+    for (int hidden : {1, 4, 9}) {
+      for (int outputs : {2, 3, 5}) {
+        NetworkShape shape;
+        shape.inputs = inputs;
+        shape.hidden = hidden;
+        shape.outputs = outputs;
+        std::vector<Network> nets;
+        for (int k = 0; k < 7; ++k) nets.push_back(Network::Random(shape, r));
+        std::vector<const Network*> view;
+        for (const Network& n : nets) view.push_back(&n);
+        std::vector<double> x(nets.size() * static_cast<size_t>(inputs)), y(nets.size() * static_cast<size_t>(outputs));
+        for (auto& v : x) v = r.Uniform(-1.0, 5.0);
+        Network::ForwardMany(view, x, y);
+        for (size_t k = 0; k < nets.size(); ++k) {
+          std::vector<double> one(static_cast<size_t>(outputs));
+          nets[k].Forward(std::span<const double>(x).subspan(k * static_cast<size_t>(inputs), static_cast<size_t>(inputs)), one);
+          for (int o = 0; o < outputs; ++o)
+            EXPECT_EQ(y[k * static_cast<size_t>(outputs) + static_cast<size_t>(o)], one[static_cast<size_t>(o)])
+                << inputs << "-" << hidden << "-" << outputs << " net " << k << " output " << o;
+        }
+      }
+    }
+  }
+}
+
 TEST(NetworkTest, DecideManyChoosesAsDecideDoesForEveryInput) {
   Rng r(33);
   for (int inputs : {2, 18, 40}) {
