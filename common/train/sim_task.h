@@ -50,9 +50,10 @@ struct TaskParams {
   formation::TreeRepulsion repel;            // sibling_pair: how the two repel
   double contact_penalty = 0;                // sibling_pair: m per unit fraction of steps in contact
   // EvaluateNetworks turns its robots with shoal::SinCos, inline: within
-  // 1.1 units in the last place of libm's sincos and the same bits for 9 in
-  // 10 headings, a quarter off the GA's time. True turns them with libm's,
-  // as a World does, so that the scores are a World's bit for bit.
+  // 1.1 units in the last place of the true sine and cosine, libm's bits for
+  // 9 in 10 headings, and 8-19 % off the GA's time. True turns them with
+  // libm's sincos, as a World does, so that the scores are a World's bit for
+  // bit (the check of the lanes' stepping).
   bool libm_turns = false;
   TaskParams() { sim.collisions = false; }
   void Validate() const;
