@@ -90,7 +90,7 @@ namespace {
 
 double Transfer(TransferFunction t, double v) {
   switch (t) {
-    case TransferFunction::kDiscrete: return 2.0 * static_cast<double>(v > 0.0) - 1.0;  // no branch on the sign
+    case TransferFunction::kDiscrete: return v > 0.0 ? 1.0 : -1.0;
     case TransferFunction::kLinear: return v;
     case TransferFunction::kSigmoid: return 1.0 / (1.0 + std::exp(-v));
   }

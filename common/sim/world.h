@@ -36,7 +36,8 @@ inline double Dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
 inline double Norm(Vec2 a) { return std::sqrt(Dot(a, a)); }
 inline double Distance(Vec2 a, Vec2 b) { return Norm(a - b); }
 
-// Far from (-pi, pi]: a remainder, out of line.
+// WrapAngle's rare case (more than a turn away), out of line so that the
+// usual case stays a few inline compares.
 double WrapFarAngle(double a);
 
 // Wraps an angle to (-pi, pi]. Inline: every robot wraps its heading every
@@ -87,8 +88,8 @@ struct SensorReading {
 };
 
 // One robot's arithmetic, shared by World and by batched evaluations that
-// step many independent two-robot worlds side by side (common/train) and must
-// match World bit for bit.
+// step many independent two-robot worlds side by side (common/train): with
+// the same sincos as World's, they match it bit for bit.
 namespace body {
 
 // Sets the heading (wrapped) and its cosine and sine, as a robot is placed.

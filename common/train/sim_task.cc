@@ -6,8 +6,8 @@
 #include <string>
 #include <unordered_set>
 
-#include "common/base/check.h"
 #include "common/base/arith.h"
+#include "common/base/check.h"
 #include "common/control/network_controller.h"
 
 namespace shoal::train {
@@ -121,7 +121,8 @@ class WorldTest {
 // dependent divisions and libm calls, so a core stepping one test waits most
 // of the time; stepping each part of a step across many lanes in turn lets it
 // overlap their chains. Each lane draws from its own generator in the order
-// a World-stepped test does, so scores match WorldTest's bit for bit.
+// a World-stepped test does, so with libm's turns (libm_turns) scores match
+// WorldTest's bit for bit.
 struct NetworkLane {
   const nn::Network* net = nullptr;
   Rng* rng = nullptr;
@@ -247,7 +248,8 @@ void StepLanes(std::span<const nn::Network* const> nets, const TaskParams& p, st
     for (size_t a = 0; a < active.size(); ++a) {
       const NetworkLane& l = lanes[active[a]];
       const size_t ni = static_cast<size_t>(l.net->shape().inputs);
-      double* x = &xs[a * ni];
+      // ForwardMany reads ni inputs a lane; lanes of mixed shapes go one by one.
+      double* x = &xs[a * (same_shape ? ni : 3)];
       x[0] = l.heard.left;
       x[1] = l.heard.right;
       if (ni == 3) x[2] = 0.5 * (l.heard.left + l.heard.right);

@@ -49,11 +49,13 @@ struct TaskParams {
   bool sibling_pair = false;
   formation::TreeRepulsion repel;            // sibling_pair: how the two repel
   double contact_penalty = 0;                // sibling_pair: m per unit fraction of steps in contact
-  // EvaluateNetworks turns its robots with shoal::SinCos, inline: within
-  // 1.1 units in the last place of the true sine and cosine, libm's bits for
-  // 9 in 10 headings, and 8-19 % off the GA's time. True turns them with
-  // libm's sincos, as a World does, so that the scores are a World's bit for
-  // bit (the check of the lanes' stepping).
+  // EvaluateNetworks turns its robots with shoal::SinCos, inline, which
+  // saves the GA time (README, benchmarks): within 1.1 units in the last
+  // place of the true sine and cosine and libm's bits for 9 in 10 headings,
+  // but a last-bit difference can grow over a test, so a GA may grow another
+  // network than with libm's. True turns them with libm's sincos, as a World
+  // does, so that the scores are a World's bit for bit (the check of the
+  // lanes' stepping).
   bool libm_turns = false;
   TaskParams() { sim.collisions = false; }
   void Validate() const;
@@ -63,7 +65,8 @@ struct TaskParams {
 // EvaluateNetworks scores nets[i] with rngs[i] into scores[i], stepping
 // their tests lane by lane with the world's arithmetic but no World: faster,
 // and (with libm_turns) bit-identical to a NetworkController in
-// EvaluateController; without, the headings may differ in the last bit. Only for
+// EvaluateController; without, a heading may differ in the last bit and the
+// difference grow over the test. Only for
 // Batchable networks and tasks: reactive, raw inputs, continuous outputs,
 // collisions off, no sibling pair.
 bool Batchable(const nn::Network& net, const TaskParams& params);

@@ -46,6 +46,14 @@ TEST(SinCosTest, QuadrantsAndSigns) {
       SinCos(x, s, c);
       EXPECT_NEAR(s, std::sin(x), 4e-16) << x;
       EXPECT_NEAR(c, std::cos(x), 4e-16) << x;
+      // Where the value is not a rounding-sized remainder of a zero, its sign
+      // must be libm's too (a quadrant's sign swapped would show here).
+      if (std::abs(std::sin(x)) > 1e-12) {
+        EXPECT_EQ(std::signbit(s), std::signbit(std::sin(x))) << x;
+      }
+      if (std::abs(std::cos(x)) > 1e-12) {
+        EXPECT_EQ(std::signbit(c), std::signbit(std::cos(x))) << x;
+      }
     }
   }
   double s = 1, c = 0;
@@ -55,14 +63,18 @@ TEST(SinCosTest, QuadrantsAndSigns) {
 }
 
 TEST(ClampTest, AsStdClampForEveryInput) {
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (double v : {-2.0, -1.0, -0.0, 0.0, 0.5, 1.0, 3.0, nan}) {
-    const double got = Clamp(v, -1.0, 1.0), want = std::clamp(v, -1.0, 1.0);
-    if (std::isnan(want)) {
-      EXPECT_TRUE(std::isnan(got));
-    } else {
-      EXPECT_EQ(got, want) << v;
-      EXPECT_EQ(std::signbit(got), std::signbit(want)) << v;
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  // Zero bounds of either sign are what a speed's clamp to [0, top] meets.
+  const std::pair<double, double> bounds[] = {{-1.0, 1.0}, {0.0, 1.8}, {-0.0, 1.8}, {-1.0, -0.0}, {-0.0, 0.0}, {-inf, inf}};
+  for (const auto& [lo, hi] : bounds) {
+    for (double v : {-inf, -2.0, -1.0, -0.0, 0.0, 0.5, 1.0, 3.0, inf, nan}) {
+      const double got = Clamp(v, lo, hi), want = std::clamp(v, lo, hi);
+      if (std::isnan(want)) {
+        EXPECT_TRUE(std::isnan(got));
+      } else {
+        EXPECT_EQ(got, want) << v << " in [" << lo << ", " << hi << "]";
+        EXPECT_EQ(std::signbit(got), std::signbit(want)) << v << " in [" << lo << ", " << hi << "]";
+      }
     }
   }
 }

@@ -170,16 +170,6 @@ TEST(NetworkTest, UnrolledPassMatchesTheGeneralLoops) {
   }
 }
 
-// Input vector k of n stored input-major, as DecideMany reads them.
-std::vector<double> InputVector(const std::vector<double>& columns, int inputs, size_t n, size_t k) {
-  std::vector<double> one(static_cast<size_t>(inputs));
-  for (int i = 0; i < inputs; ++i) one[static_cast<size_t>(i)] = columns[static_cast<size_t>(i) * n + k];
-  return one;
-}
-
-// A learner's fitness decides a whole training set with DecideMany: it must
-// choose exactly as Decide does, input vector by input vector, for small nets
-// (the unrolled and looped paths), large ones, and blocks with a short tail.
 // ForwardMany is the GA's lanes' forward pass: every network's outputs must be
 // its own Forward's, bit for bit, for unrolled small shapes and general ones.
 TEST(NetworkTest, ForwardManyGivesEachNetworksForward) {
@@ -210,6 +200,16 @@ TEST(NetworkTest, ForwardManyGivesEachNetworksForward) {
   }
 }
 
+// Input vector k of n stored input-major, as DecideMany reads them.
+std::vector<double> InputVector(const std::vector<double>& columns, int inputs, size_t n, size_t k) {
+  std::vector<double> one(static_cast<size_t>(inputs));
+  for (int i = 0; i < inputs; ++i) one[static_cast<size_t>(i)] = columns[static_cast<size_t>(i) * n + k];
+  return one;
+}
+
+// A learner's fitness decides a whole training set with DecideMany: it must
+// choose exactly as Decide does, input vector by input vector, for small nets
+// (the unrolled and looped paths), large ones, and blocks with a short tail.
 TEST(NetworkTest, DecideManyChoosesAsDecideDoesForEveryInput) {
   Rng r(33);
   for (int inputs : {2, 18, 40}) {

@@ -116,9 +116,44 @@ TEST(SimTaskTest, BatchedNetworksWithLibmTurnsMatchTheWorldBitForBit) {
 
 TEST(SimTaskTest, BatchedNetworksWithInlineTurnsDriftFromTheWorldOnlyInTheLastBits) {
   int exact = 0, total = 0;
+  // 1e-12 is what this fixture's seeds show (differences of about 2e-16), not
+  // a bound: over a long test a last-bit difference can grow.
   ExpectBatchedNetworksMatchTheWorld(false, 1e-12, &exact, &total);
   // Most headings come out the same bits (54 of 56 scores when written).
   EXPECT_GE(exact, total / 2);
+}
+
+// Lanes whose networks differ in shape take one forward call each instead of
+// one for all; the scores must still be a World's.
+TEST(SimTaskTest, BatchedNetworksOfMixedShapesMatchTheWorldBitForBit) {
+  TaskParams p;
+  p.libm_turns = true;
+  p.tests = 2;
+  p.min_steps = 50;
+  p.max_steps = 300;
+  Rng r(17);
+  std::vector<nn::Network> nets;
+  for (int i = 0; i < 6; ++i) {
+    nn::NetworkShape shape;
+    shape.inputs = 2 + i % 2;
+    shape.hidden = 3 + i % 3;
+    nets.push_back(nn::Network::Random(shape, r));
+  }
+  std::vector<const nn::Network*> lanes;
+  std::vector<Rng> rngs;
+  for (size_t i = 0; i < nets.size(); ++i) {
+    ASSERT_TRUE(Batchable(nets[i], p));
+    lanes.push_back(&nets[i]);
+    rngs.push_back(Rng::Derive(8, 0, i));
+  }
+  std::vector<double> batched(nets.size());
+  EvaluateNetworks(lanes, p, rngs, batched);
+  for (size_t i = 0; i < nets.size(); ++i) {
+    std::shared_ptr<const nn::Network> view(&nets[i], [](const nn::Network*) {});
+    control::NetworkController c(view, control::BodyLimits::From(p.sim));
+    Rng alone = Rng::Derive(8, 0, i);
+    EXPECT_EQ(batched[i], EvaluateController(c, p, alone)) << "net " << i;
+  }
 }
 
 TEST(SimTaskTest, LaneCountNeverChangesAGrownNetwork) {
