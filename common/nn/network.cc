@@ -144,33 +144,31 @@ constexpr auto SmallKernelAt() {
   return std::array<int, 3>{ni, nh, no};
 }
 
-bool IsSmall(const NetworkShape& s) {
-  return s.inputs <= kMaxSmallInputs && s.hidden <= kMaxSmallHidden && s.outputs >= kMinSmallOutputs &&
-         s.outputs <= kMaxSmallOutputs;
-}
-
-int SmallKernelIndex(const NetworkShape& s) {
-  return ((s.inputs - 1) * kMaxSmallHidden + (s.hidden - 1)) * kSmallOutputKinds + (s.outputs - kMinSmallOutputs);
+// The unrolled kernel of one kind for a small shape, or null: `Make` is a
+// stateless lambda templated on <inputs, hidden, outputs> that names the
+// kernel, so that one table builder serves every kind.
+template <class Kernel, class Make>
+Kernel PickSmall(const NetworkShape& s) {
+  if (s.inputs > kMaxSmallInputs || s.hidden > kMaxSmallHidden || s.outputs < kMinSmallOutputs ||
+      s.outputs > kMaxSmallOutputs)
+    return nullptr;
+  static constexpr auto table = []<int... I>(std::integer_sequence<int, I...>) {
+    return std::array<Kernel, sizeof...(I)>{
+        Make{}.template operator()<SmallKernelAt<I>()[0], SmallKernelAt<I>()[1], SmallKernelAt<I>()[2]>()...};
+  }(std::make_integer_sequence<int, kMaxSmallInputs * kMaxSmallHidden * kSmallOutputKinds>{});
+  return table[((s.inputs - 1) * kMaxSmallHidden + (s.hidden - 1)) * kSmallOutputKinds + (s.outputs - kMinSmallOutputs)];
 }
 
 }  // namespace
 
 Network::Kernel Network::PickKernel(const NetworkShape& s) {
-  if (!IsSmall(s)) return nullptr;
-  static constexpr auto table = []<int... I>(std::integer_sequence<int, I...>) {
-    return std::array<Kernel, sizeof...(I)>{
-        &SmallForward<SmallKernelAt<I>()[0], SmallKernelAt<I>()[1], SmallKernelAt<I>()[2]>...};
-  }(std::make_integer_sequence<int, kMaxSmallInputs * kMaxSmallHidden * kSmallOutputKinds>{});
-  return table[SmallKernelIndex(s)];
+  auto make = []<int NI, int NH, int NO>() { return &SmallForward<NI, NH, NO>; };
+  return PickSmall<Kernel, decltype(make)>(s);
 }
 
 Network::ManyKernel Network::PickManyKernel(const NetworkShape& s) {
-  if (!IsSmall(s)) return nullptr;
-  static constexpr auto table = []<int... I>(std::integer_sequence<int, I...>) {
-    return std::array<ManyKernel, sizeof...(I)>{
-        &SmallForwardMany<SmallKernelAt<I>()[0], SmallKernelAt<I>()[1], SmallKernelAt<I>()[2]>...};
-  }(std::make_integer_sequence<int, kMaxSmallInputs * kMaxSmallHidden * kSmallOutputKinds>{});
-  return table[SmallKernelIndex(s)];
+  auto make = []<int NI, int NH, int NO>() { return &SmallForwardMany<NI, NH, NO>; };
+  return PickSmall<ManyKernel, decltype(make)>(s);
 }
 
 void Network::ForwardMany(std::span<const Network* const> nets, std::span<const double> x, std::span<double> y) {
