@@ -101,6 +101,12 @@ check "learn cluster graph" "$SHOAL" learn --algorithm cluster-graph "$M" -o "$T
 /usr/bin/python3 -c 'import json,sys; g=json.load(open(sys.argv[1])); assert g["nodes"] and g["edges"] and g["goals"]' "$T/graph.json" \
   && { echo "ok   the cluster graph is saved with nodes, edges and its goal"; passes=$((passes+1)); } || { echo "FAIL graph JSON"; fails=$((fails+1)); }
 expect_error "goal cluster that does not exist" "goal cluster 99999 does not exist: the graph has [0-9]+ clusters" -- "$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/l5.pb" --goal-cluster 99999 --quiet
+expect_error "cluster graph stride 0" "stride = 0: expected >= 1" -- "$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/l8.pb" --stride 0 --quiet
+"$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/seedw.txtpb" --seed-windows --quiet --generations 5 >"$T/seedw.out" 2>&1
+grep -q 'path_steps=0' "$T/seedw.txtpb" && grep -q 'path_steps=1' <("$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/steps.txtpb" --quiet --generations 5 >/dev/null 2>&1; cat "$T/steps.txtpb") \
+  && ! grep -q "path steps" "$T/seedw.out" \
+  && { echo "ok   --seed-windows (the seed's one-action windows) is taken and recorded"; passes=$((passes+1)); } \
+  || { echo "FAIL --seed-windows not recorded"; fails=$((fails+1)); }
 check "a learned network is a controller" "$SHOAL" evaluate --controller "network:$T/parts.pb" --seeds 1 -o "$T/evl" --no-plot
 expect_error "threshold out of range" "threshold = 1.50*: expected 0 < threshold < 1" -- "$SHOAL" learn --algorithm reactive "$M" -o "$T/l1.pb" --threshold 1.5 --quiet
 "$SHOAL" explore --explorer purposeful --seconds 0.1 -o "$T/tiny" --no-plot >/dev/null 2>&1
@@ -120,7 +126,7 @@ expect_error "seed text format cannot hold the transform" "expected a .pb or .tx
 "$SHOAL" learn --algorithm principle-parts "$T/pat/memory-pattern.pb" -o "$T/l4.pb" --no-mirror --quiet --generations 5 >/dev/null 2>"$T/warn"
 grep -q "warning: memory has no right turns: enable mirroring or explore longer" "$T/warn" \
   && { echo "ok   a memory without right turns is flagged"; passes=$((passes+1)); } || { echo "FAIL no warning:"; cat "$T/warn"; fails=$((fails+1)); }
-for f in l1.pb l2.pb l3.txt l5.pb l6.pb l7.pb; do
+for f in l1.pb l2.pb l3.txt l5.pb l6.pb l7.pb l8.pb; do
   if [ -e "$T/$f" ]; then echo "FAIL network written by a failed learn: $f"; fails=$((fails+1)); fi
 done
 

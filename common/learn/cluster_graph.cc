@@ -48,6 +48,7 @@ void ClusterGraphParams::Validate() const {
   SHOAL_THROW_UNLESS(rbf_threshold > 0 && rbf_threshold < 1,
                      "rbf_threshold = " + std::to_string(rbf_threshold) + ": expected 0 < threshold < 1");
   SHOAL_THROW_UNLESS(balance >= 0 && balance < 1, "balance: expected [0, 1)");
+  SHOAL_THROW_UNLESS(stride >= 1, "stride = " + std::to_string(stride) + ": expected >= 1");
 }
 
 std::vector<int> ShortestPaths::Path(int from, int to) const {
@@ -169,24 +170,41 @@ TrainingSet ClusterGraphSet(std::span<const memory::SensorActionPair> m, const C
     for (int goal : g.goals)
       for (int node : g.paths.Path(c, goal)) g.nodes[static_cast<size_t>(node)].on_path = true;
   }
-  // The filter (§6.3.2): every window of one action whose nearest cluster is on a path.
+  // The filter (§6.3.2): every window of one action whose nearest cluster is
+  // on a path; with path steps, also a mixed one the memory left along a
+  // shortest path.
   TrainingSet set;
   set.history = p.situation_length;
   set.reading_size = 3;
   ClusterGraphStats st;
   st.situations = g.indices.size();
-  for (size_t at = 0; at + len <= m.size(); ++at) {
+  const int goal = g.goals.front();
+  auto to_goal = [&](int c) { return g.paths.length[static_cast<size_t>(c)][static_cast<size_t>(goal)]; };
+  auto unbroken = [&](size_t from, size_t pairs) { return m[from + pairs - 1].tick - m[from].tick == pairs - 1; };
+  for (size_t at = 0; at + len <= m.size(); at += static_cast<size_t>(p.stride)) {
     ++st.windows;
-    bool same = m[at + len - 1].tick - m[at].tick == len - 1;
+    bool same = unbroken(at, len);
     for (size_t t = at + 1; t < at + len && same; ++t) same = m[t].action == m[at].action;
-    if (!same) {
+    const bool may_step = !same && p.path_steps && at + 2 * len <= m.size() && unbroken(at, 2 * len);
+    if (!same && !may_step) {
       ++st.windows_mixed_action;
       continue;
     }
     Situation(m, at, p.situation_length, peak, &v);
-    if (!g.nodes[static_cast<size_t>(Nearest(g.codebook, v))].on_path) {
+    const int here = Nearest(g.codebook, v);
+    if (!g.nodes[static_cast<size_t>(here)].on_path) {
       ++st.windows_off_path;
       continue;
+    }
+    if (!same) {
+      Situation(m, at + len, p.situation_length, peak, &v);
+      const int there = Nearest(g.codebook, v);
+      // Nearer the goal than here: the memory took the graph's way out.
+      if (to_goal(here) == kNoPath || to_goal(there) >= to_goal(here)) {
+        ++st.windows_mixed_action;
+        continue;
+      }
+      ++st.path_steps;
     }
     TrainingExample e;
     for (size_t t = at; t < at + len; ++t) {
@@ -194,8 +212,8 @@ TrainingSet ClusterGraphSet(std::span<const memory::SensorActionPair> m, const C
       e.window.push_back(m[t].right);
       e.window.push_back(m[t].intensity);
     }
-    e.action = m[at].action;
-    e.set = "path";
+    e.action = same ? m[at].action : m[at + len].action;
+    e.set = same ? "path" : "path_step";
     set.examples.push_back(std::move(e));
   }
   if (p.mirror) st.mirrored = AppendMirrors(set);

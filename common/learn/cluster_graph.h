@@ -10,6 +10,15 @@
 // clusters on those paths filter the memory: windows whose action is constant
 // and whose nearest cluster lies on a path become the training set of a
 // non-reactive network. The graph is kept: an observer can use it later.
+//
+// Path steps (ours, on by default): the purposeful explorer draws a new
+// action every tick when neither ear gains — just where the source has been
+// passed — so the seed's one-action windows hold almost nothing of what
+// followed a pass, and the network never learns to turn round there. The
+// graph itself says which of those mixed windows led somewhere: a window on a
+// path that the memory left along a shortest path (its next situation one
+// step nearer the goal) joins the set, labelled with the action taken on its
+// last reading.
 #pragma once
 
 #include <cstdint>
@@ -24,8 +33,12 @@
 namespace shoal::learn {
 
 struct ClusterGraphParams {
-  int situation_length = 4;    // §6.3: 4
+  // §6.3 uses 4, at its memory's 20 Hz; at our 50 Hz, 4 pairs (80 ms) show
+  // too little of a trend for the front/back ambiguity (README: 4, 6, 8, 12).
+  int situation_length = 6;
   double rbf_threshold = 0.9;  // §6.3.1
+  bool path_steps = true;      // also mixed windows the memory left along a shortest path (above); false: the seed's
+  int stride = 4;              // windows at every stride-th position: neighbours differ by one reading
   int goal_cluster = -1;       // >= 0: the user's goal; else the seed's rule
   double goal_intensity = -1;  // > 0: the intensity the goal should have; else the memory's mean
   double balance = 0.05;       // |L - R| / max within this: "about equal"
@@ -67,6 +80,7 @@ struct ClusterGraph {
 
 struct ClusterGraphStats {
   size_t situations = 0, windows = 0, windows_mixed_action = 0, windows_off_path = 0, mirrored = 0;
+  size_t path_steps = 0;  // mixed windows kept because the memory left them along a shortest path
 };
 
 // Throws std::invalid_argument naming what is missing (no goal cluster, a

@@ -34,7 +34,7 @@ GrowParams DefaultGrow(const std::string& name) {
     gp.ga.population = 60;
     gp.ga.stall_generations = 100;
   }
-  if (name == "reactive" || name == "principle-parts") {
+  if (name == "reactive" || name == "principle-parts" || name == "cluster-graph") {
     gp.ga.population = 100;
     gp.ga.stall_generations = 100;
   }

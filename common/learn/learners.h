@@ -32,13 +32,13 @@ Fitness DefaultFitness(const std::string& name);
 // prediction, whose fitness is flat (a network scores by summed predicted
 // gains over a few hundred elements, and early GA stalls leave lopsided
 // networks), and whose set is small enough to afford population 60 and 100
-// generations of patience; and the reactive and principle-parts learners,
-// population 100 and 100 generations of patience: smaller populations settle
-// for a network that gets one turn class right and not its mirror. Reactive
-// followers from such networks lose the leader at the first turn they cannot
-// make; principle-parts ones, on ears exactly equal
-// with the level falling, go straight (front/back ambiguity: 16 of 20
-// memories resolve it at 100, 8 of 20 at 60).
+// generations of patience; and the reactive, principle-parts and cluster-graph
+// learners, population 100 and 100 generations of patience: smaller
+// populations settle for a network that gets one turn class right and not its
+// mirror. Reactive followers from such networks lose the leader at the first
+// turn they cannot make; principle-parts and cluster-graph ones, on ears
+// exactly equal with the level falling, go straight (front/back ambiguity:
+// principle parts resolves it in 16 of 20 memories at 100, 8 of 20 at 60).
 GrowParams DefaultGrow(const std::string& name);
 
 }  // namespace shoal::learn

@@ -33,6 +33,8 @@ struct LearnOpts {
   bool no_mirror = false, quiet = false;
   std::string fitness;  // empty: the learner's default
   int population = -1, generations = 200, stall = -1, hidden = 4, threads = 0;  // -1: the learner's default
+  int situation_length = -1, stride = -1;                                       // -1: the learner's default
+  bool seed_windows = false;
   uint64_t seed = 1;
 };
 
@@ -42,14 +44,19 @@ int RunLearn(const LearnOpts& o) {
   if (nn::FormatForPath(o.out) == nn::NetworkFormat::kSeedText)
     throw std::runtime_error("-o " + o.out + ": expected a .pb or .txtpb file (other names mean the seed's text " +
                              "format, which cannot record the input transform)");
-  // --situation-length means the same for every learner that has it.
+  // --situation-length and --stride mean the same for every learner that has
+  // them; their defaults are each learner's own.
   learn::SensorPredictionParams prediction = o.prediction;
-  prediction.situation_length = o.graph.situation_length;
+  learn::ClusterGraphParams graph = o.graph;
+  learn::PrincipleParams parts = o.parts;
+  if (o.situation_length != -1) prediction.situation_length = graph.situation_length = o.situation_length;
+  if (o.stride != -1) parts.stride = graph.stride = o.stride;
+  graph.path_steps = !o.seed_windows;
   prediction.seed = o.seed;
   if (o.algorithm == "reactive") o.reactive.Validate();
-  else if (o.algorithm == "principle-parts") o.parts.Validate();
+  else if (o.algorithm == "principle-parts") parts.Validate();
   else if (o.algorithm == "sensor-prediction") prediction.Validate();
-  else if (o.algorithm == "cluster-graph") o.graph.Validate();
+  else if (o.algorithm == "cluster-graph") graph.Validate();
   if (o.hidden < 1) throw std::invalid_argument("--hidden " + std::to_string(o.hidden) + ": expected >= 1");
   if (o.population < -1 || o.population == 0 || o.population == 1)
     throw std::invalid_argument("--population " + std::to_string(o.population) + ": expected >= 2");
@@ -104,7 +111,7 @@ int RunLearn(const LearnOpts& o) {
       params << "codebook_size=" << p.codebook_size << " situation_length=" << p.situation_length << " step=" << p.step
              << " epochs=" << p.epochs << " learning_rate=" << p.learning_rate << " neighbourhood=" << p.neighbourhood;
     } else if (o.algorithm == "cluster-graph") {
-      learn::ClusterGraphParams p = o.graph;
+      learn::ClusterGraphParams p = graph;
       p.mirror = mirror;
       learn::ClusterGraphStats st;
       learn::ClusterGraph g;
@@ -117,13 +124,16 @@ int RunLearn(const LearnOpts& o) {
            << g.nodes.size() << " clusters (RBF " << p.rbf_threshold << "); goal cluster " << g.goals.front()
            << " (L " << Fixed(goal.left, 2) << ", R " << Fixed(goal.right, 2) << ", I " << Fixed(goal.intensity, 3)
            << ", straight); " << on_path << " clusters on shortest paths to it; " << st.windows << " windows: "
-           << st.windows_mixed_action << " changed action, " << st.windows_off_path << " off the paths"
+           << st.windows_mixed_action << " changed action" << (p.path_steps ? " (not along a path)" : "") << ", "
+           << st.windows_off_path << " off the paths"
+           << (p.path_steps ? ", " + std::to_string(st.path_steps) + " path steps of mixed action kept" : "")
            << (mirror ? ", " + std::to_string(st.mirrored) + " mirrored" : "") << "\n";
       params << "situation_length=" << p.situation_length << " rbf_threshold=" << p.rbf_threshold
-             << " goal_cluster=" << g.goals.front() << " goal_intensity=" << p.goal_intensity << " balance=" << p.balance;
+             << " goal_cluster=" << g.goals.front() << " goal_intensity=" << p.goal_intensity << " balance=" << p.balance
+             << " path_steps=" << p.path_steps << " stride=" << p.stride;
       if (!o.graph_out.empty()) graph_json = g.Json();
     } else {
-      learn::PrincipleParams p = o.parts;
+      learn::PrincipleParams p = parts;
       p.mirror = mirror;
       learn::PrincipleStats st;
       std::vector<learn::PartRun> runs;
@@ -205,7 +215,8 @@ void AddLearn(CLI::App& app, RunFn* run) {
                   "cluster-graph")
       ->required()
       ->check(CLI::IsMember({"onboard-estimation", "reactive", "principle-parts", "sensor-prediction", "cluster-graph"}));
-  cmd->add_option("--situation-length", o->graph.situation_length, "sensor prediction, cluster graph: pairs per situation (default 4)");
+  cmd->add_option("--situation-length", o->situation_length,
+                  "sensor prediction, cluster graph: pairs per situation (default 4; cluster graph 6)");
   cmd->add_option("--situation-step", o->prediction.step, "sensor prediction: ticks between a situation's pairs (default 7)");
   cmd->add_option("--codebook-size", o->prediction.codebook_size, "sensor prediction: Kohonen codebook elements (default 128)");
   cmd->add_option("--epochs", o->prediction.epochs, "sensor prediction: Kohonen passes over the situations (default 20)");
@@ -215,6 +226,9 @@ void AddLearn(CLI::App& app, RunFn* run) {
   cmd->add_option("--goal-cluster", o->graph.goal_cluster, "cluster graph: the goal cluster (default: the seed's rule)");
   cmd->add_option("--goal-intensity", o->graph.goal_intensity, "cluster graph: intensity the goal should have (default: the memory's mean)");
   cmd->add_option("--graph", o->graph_out, "cluster graph: write the graph (nodes, edges, goal) as JSON");
+  cmd->add_flag("--seed-windows", o->seed_windows,
+                "cluster graph: only windows of one action, as the seed (default: also windows of mixed action that the "
+                "memory left along a shortest path to the goal)");
   cmd->add_option("memory", o->memory, "Memory file (shoal explore, shoal-robot --save-memory)")->required();
   cmd->add_option("-o,--out", o->out, "Network file to write (.pb or .txtpb)")->required();
   cmd->add_option("--threshold", o->reactive.threshold, "reactive: energy change that counts (default 0.2)");
@@ -224,16 +238,16 @@ void AddLearn(CLI::App& app, RunFn* run) {
   cmd->add_option("--min-run", o->parts.min_run, "principle parts: shortest usable run (default 16)");
   cmd->add_option("--trend-window", o->parts.trend_window, "principle parts: pairs over which the trend is judged (default 5)");
   cmd->add_option("--stable-band", o->parts.stable_band, "principle parts: relative change counted as stable (default 0.01)");
-  cmd->add_option("--stride", o->parts.stride, "principle parts: use every n-th position of a run (default 4)");
+  cmd->add_option("--stride", o->stride, "principle parts, cluster graph: use every n-th window position (default 4)");
   cmd->add_option("--borrow-gap", o->parts.borrow_gap, "principle parts: pairs between a dropping run and the rising run it borrows from (default 16)");
   cmd->add_flag("--dropping-any-action,!--one-action-dropping", o->parts.dropping_any_action,
                 "principle parts: cut dropping runs by the trend alone, whatever the actions in them (the default); "
                 "--one-action-dropping: one action throughout, as the seed");
   cmd->add_flag("--no-mirror", o->no_mirror, "Do not add mirrored examples (§5.4)");
-  cmd->add_option("--population", o->population, "GA population (default 30; sensor prediction 60; reactive and principle parts 100)");
+  cmd->add_option("--population", o->population, "GA population (default 30; sensor prediction 60; reactive, principle parts and cluster graph 100)");
   cmd->add_option("--generations", o->generations, "GA generations at most (default 200)");
   cmd->add_option("--stall", o->stall,
-                  "Stop after this many generations without a better network (0: never; default 50; sensor prediction, reactive and principle parts 100)");
+                  "Stop after this many generations without a better network (0: never; default 50; sensor prediction, reactive, principle parts and cluster graph 100)");
   cmd->add_option("--fitness", o->fitness,
                   "per-class (mean share right per action, §5.5.1; the default) or share (of all examples, as the seed's "
                   "§5.3 reactive learner); not sensor prediction")
