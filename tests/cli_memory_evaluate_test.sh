@@ -107,6 +107,13 @@ grep -q 'path_steps=0' "$T/seedw.txtpb" && grep -q 'path_steps=1' <("$SHOAL" lea
   && ! grep -q "path steps" "$T/seedw.out" \
   && { echo "ok   --seed-windows (the seed's one-action windows) is taken and recorded"; passes=$((passes+1)); } \
   || { echo "FAIL --seed-windows not recorded"; fails=$((fails+1)); }
+# The README's ambiguity table from scratch, one memory: it runs and its row
+# adds up (symmetric passes and resolved runs of 1 memory at each speed).
+AT="$(dirname "$0")/../tools/ambiguity-table"
+SHOAL="$SHOAL" "$AT" --seeds 1-1 --learners cluster-graph -o "$T/at" >"$T/at.out" 2>&1
+grep -qE '^cluster-graph +[01] / [01] +[01] / [01] +[01] / 1 +[0-9.]+ deg$' "$T/at.out" \
+  && { echo "ok   tools/ambiguity-table gives a row per learner"; passes=$((passes+1)); } || { echo "FAIL ambiguity-table:"; cat "$T/at.out"; fails=$((fails+1)); }
+expect_error "ambiguity-table seeds backwards" "--seeds 3-1: expected A-B with A <= B" -- "$AT" --seeds 3-1
 check "a learned network is a controller" "$SHOAL" evaluate --controller "network:$T/parts.pb" --seeds 1 -o "$T/evl" --no-plot
 expect_error "threshold out of range" "threshold = 1.50*: expected 0 < threshold < 1" -- "$SHOAL" learn --algorithm reactive "$M" -o "$T/l1.pb" --threshold 1.5 --quiet
 "$SHOAL" explore --explorer purposeful --seconds 0.1 -o "$T/tiny" --no-plot >/dev/null 2>&1

@@ -212,6 +212,10 @@ TrainingSet ClusterGraphSet(std::span<const memory::SensorActionPair> m, const C
       e.window.push_back(m[t].right);
       e.window.push_back(m[t].intensity);
     }
+    // A step's label is the decision on the reading after the window, not on
+    // its last one: that next situation's actions are part of what made it
+    // nearer the goal (its cluster holds them), and the last one's labels
+    // resolved the ambiguity less often (README).
     e.action = same ? m[at].action : m[at + len].action;
     e.set = same ? "path" : "path_step";
     set.examples.push_back(std::move(e));

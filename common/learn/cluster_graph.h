@@ -16,9 +16,9 @@
 // passed — so the seed's one-action windows hold almost nothing of what
 // followed a pass, and the network never learns to turn round there. The
 // graph itself says which of those mixed windows led somewhere: a window on a
-// path that the memory left along a shortest path (its next situation one
-// step nearer the goal) joins the set, labelled with the action taken on its
-// last reading.
+// path whose next situation in the memory is nearer the goal joins the set,
+// labelled with the first action of that next situation — the one that began
+// the step (the window's own last action labels worse: README).
 #pragma once
 
 #include <cstdint>
@@ -38,7 +38,7 @@ struct ClusterGraphParams {
   int situation_length = 6;
   double rbf_threshold = 0.9;  // §6.3.1
   bool path_steps = true;      // also mixed windows the memory left along a shortest path (above); false: the seed's
-  int stride = 4;              // windows at every stride-th position: neighbours differ by one reading
+  int stride = 4;              // windows at every stride-th position (at 1, neighbours differ by one reading)
   int goal_cluster = -1;       // >= 0: the user's goal; else the seed's rule
   double goal_intensity = -1;  // > 0: the intensity the goal should have; else the memory's mean
   double balance = 0.05;       // |L - R| / max within this: "about equal"
@@ -68,7 +68,7 @@ struct GraphNode {
 };
 
 struct ClusterGraph {
-  int situation_length = 4;
+  int situation_length = 0;  // the params' (set by ClusterGraphSet)
   std::vector<std::vector<double>> codebook;  // situation vectors
   std::vector<GraphNode> nodes;
   std::vector<int> indices;                   // the compressed memory

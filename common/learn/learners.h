@@ -36,9 +36,10 @@ Fitness DefaultFitness(const std::string& name);
 // learners, population 100 and 100 generations of patience: smaller
 // populations settle for a network that gets one turn class right and not its
 // mirror. Reactive followers from such networks lose the leader at the first
-// turn they cannot make; principle-parts and cluster-graph ones, on ears
-// exactly equal with the level falling, go straight (front/back ambiguity:
-// principle parts resolves it in 16 of 20 memories at 100, 8 of 20 at 60).
+// turn they cannot make; principle-parts ones, on ears exactly equal with the
+// level falling, go straight (front/back ambiguity: 16 of 20 memories resolve
+// it at 100, 8 of 20 at 60). The cluster graph was only measured at 30 with
+// the seed's windows (4 of 20) and at 100 (README).
 GrowParams DefaultGrow(const std::string& name);
 
 }  // namespace shoal::learn

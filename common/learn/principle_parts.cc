@@ -22,7 +22,7 @@ void PrincipleParams::Validate() const {
   SHOAL_THROW_UNLESS(trend_window >= 1, "trend_window = " + std::to_string(trend_window) + ": expected >= 1");
   SHOAL_THROW_UNLESS(stable_band >= 0 && stable_band < 1, "stable_band: expected [0, 1)");
   SHOAL_THROW_UNLESS(borrow_gap >= 0, "borrow_gap: expected >= 0");
-  SHOAL_THROW_UNLESS(stride >= 1, "stride: expected >= 1");
+  SHOAL_THROW_UNLESS(stride >= 1, "stride = " + std::to_string(stride) + ": expected >= 1");
 }
 
 std::vector<PartRun> Segment(std::span<const memory::SensorActionPair> m, const PrincipleParams& p) {

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 #include "common/base/atomic_file.h"
@@ -33,7 +34,9 @@ struct LearnOpts {
   bool no_mirror = false, quiet = false;
   std::string fitness;  // empty: the learner's default
   int population = -1, generations = 200, stall = -1, hidden = 4, threads = 0;  // -1: the learner's default
-  int situation_length = -1, stride = -1;                                       // -1: the learner's default
+  // Unset (any value typed is checked): each learner's own default.
+  static constexpr int kUnset = std::numeric_limits<int>::min();
+  int situation_length = kUnset, stride = kUnset;
   bool seed_windows = false;
   uint64_t seed = 1;
 };
@@ -49,8 +52,8 @@ int RunLearn(const LearnOpts& o) {
   learn::SensorPredictionParams prediction = o.prediction;
   learn::ClusterGraphParams graph = o.graph;
   learn::PrincipleParams parts = o.parts;
-  if (o.situation_length != -1) prediction.situation_length = graph.situation_length = o.situation_length;
-  if (o.stride != -1) parts.stride = graph.stride = o.stride;
+  if (o.situation_length != LearnOpts::kUnset) prediction.situation_length = graph.situation_length = o.situation_length;
+  if (o.stride != LearnOpts::kUnset) parts.stride = graph.stride = o.stride;
   graph.path_steps = !o.seed_windows;
   prediction.seed = o.seed;
   if (o.algorithm == "reactive") o.reactive.Validate();

@@ -262,22 +262,27 @@ TEST(ClusterGraph, Table6_5AdjacencyFloydAndPathsToTheGoal) {
 }
 
 // A hand-made walk of 2-pair situations: X and Q quiet with mixed actions,
-// T turning left with the left ear louder, G the goal, Z quiet and straight.
-// X is left once for Q (one step nearer G) and once for Z (no nearer): only
-// the first is a path step. Windows on the situations' grid.
+// T turning left with the left ear louder, G the goal, W louder than the goal
+// with mixed actions (so on no path: paths start from quieter situations),
+// Z quiet and straight. X is left once for Q (one step nearer G) and once for
+// Z (no nearer): only the first is a path step; a reading lost between the
+// second Q and T breaks that step. Windows on the situations' grid.
 TEST(ClusterGraph, MixedWindowsJoinOnlyWhenTheMemoryLeftThemAlongAShortestPath) {
   using S = std::array<memory::SensorActionPair, 2>;
   auto sit = [](double l1, double r1, int a1, double l2, double r2, int a2) {
     return S{Pair(l1, r1, static_cast<int8_t>(a1), 0), Pair(l2, r2, static_cast<int8_t>(a2), 0)};
   };
   const S x = sit(0.2, 0.2, 0, 0.2, 0.2, +1), q = sit(0.2, 0.2, -1, 0.2, 0.2, +1), t = sit(0.5, 0.3, -1, 0.6, 0.4, -1),
-          goal = sit(1, 1, 0, 1, 1, 0), z = sit(0.1, 0.1, 0, 0.1, 0.1, 0);
+          goal = sit(1, 1, 0, 1, 1, 0), w = sit(1.5, 1.5, -1, 1.5, 1.5, +1), z = sit(0.1, 0.1, 0, 0.1, 0.1, 0);
   std::vector<memory::SensorActionPair> m;
-  for (const S& s : {x, q, t, goal, x, z, q, t, goal, goal})
-    for (auto pair : s) {
-      pair.tick = m.size();
+  uint64_t tick = 0;
+  for (const S* s : {&x, &q, &t, &goal, &w, &goal, &x, &z, &q, &t, &q, &t, &goal, &goal}) {
+    if (s == &t && m.size() == 18) ++tick;  // the reading lost before the second-last T
+    for (auto pair : *s) {
+      pair.tick = tick++;
       m.push_back(pair);
     }
+  }
   ClusterGraphParams p;
   p.situation_length = 2;
   p.stride = 2;
@@ -286,28 +291,43 @@ TEST(ClusterGraph, MixedWindowsJoinOnlyWhenTheMemoryLeftThemAlongAShortestPath) 
   ClusterGraph g;
   ClusterGraphStats st;
   const TrainingSet with = ClusterGraphSet(m, p, &g, &st);
-  ASSERT_EQ(g.nodes.size(), 5u);  // X, Q, T, G, Z in order of appearance
+  ASSERT_EQ(g.nodes.size(), 6u);  // X, Q, T, G, W, Z in order of appearance
   EXPECT_EQ(g.goals, std::vector<int>{3});
+  EXPECT_FALSE(g.nodes[4].on_path);    // W: louder than the goal
   EXPECT_EQ(g.paths.length[0][3], 3);  // X -> Q -> T -> G
-  EXPECT_EQ(g.paths.length[4][3], 3);  // Z -> Q -> T -> G: leaving X for Z is no nearer
-  EXPECT_EQ(st.windows, 10u);
-  EXPECT_EQ(st.path_steps, 3u);           // X -> Q, Q -> T, Q -> T
-  EXPECT_EQ(st.windows_mixed_action, 1u);  // X -> Z
+  EXPECT_EQ(g.paths.length[5][3], 3);  // Z -> Q -> T -> G: leaving X for Z is no nearer
+  EXPECT_EQ(st.windows, 14u);
+  EXPECT_EQ(st.path_steps, 3u);            // X -> Q, Q -> T, Q -> T (the first and last Q)
+  EXPECT_EQ(st.windows_mixed_action, 2u);  // X -> Z, and Q -> T across the lost reading
+  EXPECT_EQ(st.windows_off_path, 1u);      // W
   std::vector<std::pair<std::string, int>> got;
   for (const auto& e : with.examples) got.emplace_back(e.set, e.action);
   // A step's label is the first action of the situation it stepped to (left
-  // both times); each window of one action keeps its own.
+  // each time); each window of one action keeps its own.
   const std::vector<std::pair<std::string, int>> want = {
-      {"path_step", -1}, {"path_step", -1}, {"path", -1}, {"path", 0}, {"path", 0},
-      {"path_step", -1}, {"path", -1},      {"path", 0},  {"path", 0}};
+      {"path_step", -1}, {"path_step", -1}, {"path", -1}, {"path", 0}, {"path", 0}, {"path", 0},
+      {"path", -1},      {"path_step", -1}, {"path", -1}, {"path", 0}, {"path", 0}};
   EXPECT_EQ(got, want);
   EXPECT_EQ(with.examples[0].window, (std::vector<double>{0.2, 0.2, 0.2, 0.2, 0.2, 0.2}));
+  // Mirrored, every example comes back with the ears swapped and the action turned.
+  p.mirror = true;
+  const TrainingSet mirrored = ClusterGraphSet(m, p);
+  ASSERT_EQ(mirrored.examples.size(), 2 * want.size());
+  for (size_t i = 0; i < want.size(); ++i) {
+    EXPECT_EQ(mirrored.examples[want.size() + i].set, want[i].first);
+    EXPECT_EQ(mirrored.examples[want.size() + i].action, -want[i].second);
+  }
+  p.mirror = false;
+  // Every position: one window per pair that starts a whole situation.
+  p.stride = 1;
+  ClusterGraphSet(m, p, nullptr, &st);
+  EXPECT_EQ(st.windows, m.size() - 1);
+  p.stride = 2;
   // The seed's rule: windows of one action only.
   p.path_steps = false;
   const TrainingSet seed = ClusterGraphSet(m, p, nullptr, &st);
-  EXPECT_EQ(seed.examples.size(), 6u);
+  EXPECT_EQ(seed.examples.size(), 8u);
   EXPECT_EQ(st.path_steps, 0u);
-  EXPECT_EQ(st.windows_mixed_action, 4u);
   for (const auto& e : seed.examples) EXPECT_EQ(e.set, "path");
   p.stride = 0;
   EXPECT_THROW(ClusterGraphSet(m, p), std::invalid_argument);
