@@ -176,6 +176,16 @@ PY
   done
 done
 
+# A memory lacking right turns whole (a robot that never turns right, not
+# holes cut in a memory): sensor prediction with mirroring holds the course.
+"$SHOAL" explore --explorer purposeful --seed 1 --set 'explore { controller { explorer { no_right_turns: true } } }' -o "$T/whole" --no-plot >/dev/null 2>&1
+"$SHOAL" learn --algorithm sensor-prediction "$T/whole/memory-purposeful.pb" -o "$T/whole-sp.pb" --quiet >/dev/null 2>&1
+"$SHOAL" evaluate --controller "network:$T/whole-sp.pb" --seeds 3 -o "$T/ev-whole" --no-plot --json >"$T/whole.json" 2>/dev/null
+/usr/bin/python3 -c 'import json,sys; m=json.load(open(sys.argv[1]))["runs"][0]["median"]; assert m["lost_leader_events_total"] == 0 and m["mean_distance_m"] < 3, m' "$T/whole.json" \
+  && grep -q "right 0 (0.0 %)" <("$SHOAL" memory inspect "$T/whole/memory-purposeful.pb") \
+  && { echo "ok   sensor prediction, memory recorded without right turns, mirror: holds"; passes=$((passes+1)); } \
+  || { echo "FAIL sensor prediction on a whole memory without right turns"; fails=$((fails+1)); }
+
 # Sensor prediction's codebook names right turns as best in some situations
 # even when the memory never took one, so the memory itself is what is checked.
 sp_ok=1

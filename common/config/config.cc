@@ -254,6 +254,7 @@ control::ControllerSettings ToControllerSettings(const proto::ControllerConfig& 
   s.explorer.equal_margin = e.equal_margin();
   s.explorer.decide_every = e.decide_every();
   s.explorer.pattern = e.pattern();
+  s.explorer.no_right_turns = e.no_right_turns();
   src.Nested(c, "explorer").Checked(e, [&] { s.explorer.Validate(); });
   if (!(c.degrees_per_turn() > 0 && c.degrees_per_turn() <= 90))
     src.Fail(c, "degrees_per_turn", "degrees_per_turn = " + std::to_string(c.degrees_per_turn()) + ": expected 0 < deg <= 90");

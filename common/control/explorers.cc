@@ -95,7 +95,7 @@ sim::Action PurposefulRandomExplorer::Act(const sim::SensorReading& r) {
   } else if (r1 > r0_ || l1 > l0_) {
     next = current_;
   } else {
-    next = static_cast<int8_t>(static_cast<int>(rng_.UniformInt(3)) - 1);
+    next = static_cast<int8_t>(static_cast<int>(rng_.UniformInt(p_.no_right_turns ? 2 : 3)) - 1);
   }
   l0_ = l1;
   r0_ = r1;

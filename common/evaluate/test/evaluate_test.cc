@@ -176,6 +176,32 @@ TEST(Explore, PurposefulExplorerDrivesStraightInOnlyWhenItTurnsSlowEnough) {
   EXPECT_GE(slow, 5 * full + 1);  // 3 measured at full rate
 }
 
+// A robot that never turns right: its memory has no right turn and no hole
+// (every tick recorded), and it still turns left and finds the source.
+TEST(Explore, APurposefulExplorerWithoutRightTurnsLeavesAWholeMemory) {
+  sim::SimParams sp;
+  sp.collisions = false;
+  ExploreParams p;
+  p.sim = sp;
+  control::ExplorerParams ex;
+  ex.no_right_turns = true;
+  control::PurposefulRandomExplorer c(ex, control::BodyLimits::From(sp), Rng::Derive(1, 1));
+  const ExploreResult r = Explore(p, c);
+  size_t left = 0, right = 0;
+  for (size_t i = 0; i < r.pairs.size(); ++i) {
+    EXPECT_EQ(r.pairs[i].tick, i);
+    left += r.pairs[i].action < 0;
+    right += r.pairs[i].action > 0;
+  }
+  EXPECT_EQ(right, 0u);
+  EXPECT_GT(left, r.pairs.size() / 10);
+  ex.no_right_turns = false;
+  control::PurposefulRandomExplorer both(ex, control::BodyLimits::From(sp), Rng::Derive(1, 1));
+  right = 0;
+  for (const auto& q : Explore(p, both).pairs) right += q.action > 0;
+  EXPECT_GT(right, 0u);
+}
+
 TEST(Explore, RecordsEveryTicksPairWithItsPose) {
   sim::SimParams sp;
   ExploreParams p;
