@@ -98,9 +98,10 @@ head -1 "$T/sp.csv" | grep -q "reward_left,reward_straight,reward_right" \
   && { echo "ok   sensor prediction's training set carries its rewards"; passes=$((passes+1)); } || { echo "FAIL sensor prediction csv"; fails=$((fails+1)); }
 expect_error "codebook size 0" "codebook_size = 0: expected >= 1" -- "$SHOAL" learn --algorithm sensor-prediction "$M" -o "$T/l6.pb" --codebook-size 0 --quiet
 check "learn cluster graph" "$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/graph.pb" --graph "$T/graph.json" --quiet --generations 30
-/usr/bin/python3 -c 'import json,sys; g=json.load(open(sys.argv[1])); assert g["nodes"] and g["edges"] and g["goals"]' "$T/graph.json" \
+/usr/bin/python3 -c 'import json,sys; g=json.load(open(sys.argv[1])); assert g["nodes"] and g["edges"] and g["goals"] and g["nodes"][g["goals"][0]]["to_goal"] == 0' "$T/graph.json" \
   && { echo "ok   the cluster graph is saved with nodes, edges and its goal"; passes=$((passes+1)); } || { echo "FAIL graph JSON"; fails=$((fails+1)); }
 expect_error "goal cluster that does not exist" "goal cluster 99999 does not exist: the graph has [0-9]+ clusters" -- "$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/l5.pb" --goal-cluster 99999 --quiet
+expect_error "negative floyd_max_clusters" "floyd_max_clusters = -2: expected >= 0" -- "$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/l9.pb" --floyd-max-clusters -2 --quiet
 expect_error "cluster graph stride 0" "stride = 0: expected >= 1" -- "$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/l8.pb" --stride 0 --quiet
 "$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/seedw.txtpb" --seed-windows --quiet --generations 5 >"$T/seedw.out" 2>&1
 grep -q 'path_steps=0' "$T/seedw.txtpb" && grep -q 'path_steps=1' <("$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/steps.txtpb" --quiet --generations 5 >/dev/null 2>&1; cat "$T/steps.txtpb") \
@@ -133,7 +134,7 @@ expect_error "seed text format cannot hold the transform" "expected a .pb or .tx
 "$SHOAL" learn --algorithm principle-parts "$T/pat/memory-pattern.pb" -o "$T/l4.pb" --no-mirror --quiet --generations 5 >/dev/null 2>"$T/warn"
 grep -q "warning: memory has no right turns: enable mirroring or explore longer" "$T/warn" \
   && { echo "ok   a memory without right turns is flagged"; passes=$((passes+1)); } || { echo "FAIL no warning:"; cat "$T/warn"; fails=$((fails+1)); }
-for f in l1.pb l2.pb l3.txt l5.pb l6.pb l7.pb l8.pb; do
+for f in l1.pb l2.pb l3.txt l5.pb l6.pb l7.pb l8.pb l9.pb; do
   if [ -e "$T/$f" ]; then echo "FAIL network written by a failed learn: $f"; fails=$((fails+1)); fi
 done
 

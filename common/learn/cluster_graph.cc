@@ -49,6 +49,8 @@ void ClusterGraphParams::Validate() const {
                      "rbf_threshold = " + std::to_string(rbf_threshold) + ": expected 0 < threshold < 1");
   SHOAL_THROW_UNLESS(balance >= 0 && balance < 1, "balance: expected [0, 1)");
   SHOAL_THROW_UNLESS(stride >= 1, "stride = " + std::to_string(stride) + ": expected >= 1");
+  SHOAL_THROW_UNLESS(floyd_max_clusters >= 0,
+                     "floyd_max_clusters = " + std::to_string(floyd_max_clusters) + ": expected >= 0");
 }
 
 std::vector<int> ShortestPaths::Path(int from, int to) const {
@@ -83,6 +85,47 @@ ShortestPaths FloydWarshall(const std::vector<std::vector<int>>& adj) {
         if (via < s.length[i][j]) s.length[i][j] = via, s.next[i][j] = s.next[i][k];
       }
     }
+  return s;
+}
+
+std::vector<int> PathsToGoal::Path(int from) const {
+  std::vector<int> p;
+  if (length[static_cast<size_t>(from)] == kNoPath) return p;
+  p.push_back(from);
+  while (from != goal) {
+    from = next[static_cast<size_t>(from)];
+    p.push_back(from);
+  }
+  return p;
+}
+
+PathsToGoal BreadthFirstToGoal(const std::vector<std::vector<int>>& adj, int goal) {
+  const size_t n = adj.size();
+  SHOAL_THROW_UNLESS(goal >= 0 && static_cast<size_t>(goal) < n, "BreadthFirstToGoal: goal outside the graph");
+  std::vector<std::vector<int>> into(n);  // into[b]: every a with an edge a -> b
+  for (size_t a = 0; a < n; ++a)
+    for (size_t b = 0; b < n; ++b)
+      if (adj[a][b] > 0 && a != b) into[b].push_back(static_cast<int>(a));
+  PathsToGoal s;
+  s.goal = goal;
+  s.length.assign(n, kNoPath);
+  s.next.assign(n, -1);
+  std::vector<int> queue{goal};
+  s.length[static_cast<size_t>(goal)] = 0;
+  for (size_t q = 0; q < queue.size(); ++q) {
+    const int b = queue[q];
+    for (int a : into[static_cast<size_t>(b)]) {
+      auto& la = s.length[static_cast<size_t>(a)];
+      if (la != kNoPath) continue;
+      la = s.length[static_cast<size_t>(b)] + 1;
+      queue.push_back(a);
+    }
+  }
+  for (size_t a = 0; a < n; ++a) {
+    if (s.length[a] == kNoPath || static_cast<int>(a) == goal) continue;
+    for (size_t b = 0; b < n && s.next[a] < 0; ++b)
+      if (adj[a][b] > 0 && s.length[b] != kNoPath && s.length[b] + 1 == s.length[a]) s.next[a] = static_cast<int>(b);
+  }
   return s;
 }
 
@@ -162,13 +205,22 @@ TrainingSet ClusterGraphSet(std::span<const memory::SensorActionPair> m, const C
     g.goals.push_back(best);
   }
   for (int goal : g.goals) g.nodes[static_cast<size_t>(goal)].goal = true;
-  g.paths = FloydWarshall(g.adjacency);
+  const bool floyd = n <= p.floyd_max_clusters;
+  if (floyd) g.paths = FloydWarshall(g.adjacency);
   // Clusters on a shortest path to the goal from every situation quieter than it.
   const double goal_i = g.nodes[static_cast<size_t>(g.goals.front())].intensity;
-  for (int c = 0; c < n; ++c) {
-    if (g.nodes[static_cast<size_t>(c)].intensity > goal_i && !g.nodes[static_cast<size_t>(c)].goal) continue;
-    for (int goal : g.goals)
-      for (int node : g.paths.Path(c, goal)) g.nodes[static_cast<size_t>(node)].on_path = true;
+  for (int goal : g.goals) {
+    PathsToGoal bfs;
+    if (!floyd) bfs = BreadthFirstToGoal(g.adjacency, goal);
+    if (goal == g.goals.front()) {
+      g.to_goal = bfs.length;
+      if (floyd)
+        for (const auto& row : g.paths.length) g.to_goal.push_back(row[static_cast<size_t>(goal)]);
+    }
+    for (int c = 0; c < n; ++c) {
+      if (g.nodes[static_cast<size_t>(c)].intensity > goal_i && !g.nodes[static_cast<size_t>(c)].goal) continue;
+      for (int node : floyd ? g.paths.Path(c, goal) : bfs.Path(c)) g.nodes[static_cast<size_t>(node)].on_path = true;
+    }
   }
   // The filter (§6.3.2): every window of one action whose nearest cluster is
   // on a path; with path steps, also a mixed one the memory left along a
@@ -178,8 +230,7 @@ TrainingSet ClusterGraphSet(std::span<const memory::SensorActionPair> m, const C
   set.reading_size = 3;
   ClusterGraphStats st;
   st.situations = g.indices.size();
-  const int goal = g.goals.front();
-  auto to_goal = [&](int c) { return g.paths.length[static_cast<size_t>(c)][static_cast<size_t>(goal)]; };
+  auto to_goal = [&](int c) { return g.to_goal[static_cast<size_t>(c)]; };
   auto unbroken = [&](size_t from, size_t pairs) { return m[from + pairs - 1].tick - m[from].tick == pairs - 1; };
   for (size_t at = 0; at + len <= m.size(); at += static_cast<size_t>(p.stride)) {
     ++st.windows;
@@ -235,9 +286,11 @@ std::string ClusterGraph::Json() const {
     const GraphNode& n = nodes[c];
     std::snprintf(buf, sizeof buf,
                   "  {\"id\": %zu, \"left\": %.6g, \"right\": %.6g, \"intensity\": %.6g, \"action\": %d, "
-                  "\"members\": %zu, \"straight_only\": %s, \"on_path\": %s, \"goal\": %s}%s\n",
+                  "\"members\": %zu, \"straight_only\": %s, \"on_path\": %s, \"goal\": %s, \"to_goal\": %s}%s\n",
                   c, n.left, n.right, n.intensity, n.action, n.members, n.straight_only ? "true" : "false", n.on_path ? "true" : "false",
-                  n.goal ? "true" : "false", c + 1 < nodes.size() ? "," : "");
+                  n.goal ? "true" : "false",
+                  c < to_goal.size() && to_goal[c] != kNoPath ? std::to_string(to_goal[c]).c_str() : "null",
+                  c + 1 < nodes.size() ? "," : "");
     s += buf;
   }
   s += " ],\n \"edges\": [\n";

@@ -39,6 +39,10 @@ struct ClusterGraphParams {
   double rbf_threshold = 0.9;  // §6.3.1
   bool path_steps = true;      // also mixed windows the memory left along a shortest path (above); false: the seed's
   int stride = 4;              // windows at every stride-th position (at 1, neighbours differ by one reading)
+  // Floyd-Warshall is cubic in clusters (0.7 s at 1 000 on this machine):
+  // above this many, BreadthFirstToGoal finds the same distances to the goal
+  // in O(n^2), its own shortest path from each cluster, and no all-pairs matrix.
+  int floyd_max_clusters = 1000;
   int goal_cluster = -1;       // >= 0: the user's goal; else the seed's rule
   double goal_intensity = -1;  // > 0: the intensity the goal should have; else the memory's mean
   double balance = 0.05;       // |L - R| / max within this: "about equal"
@@ -56,6 +60,18 @@ struct ShortestPaths {
   std::vector<int> Path(int from, int to) const;  // empty if unreachable
 };
 ShortestPaths FloydWarshall(const std::vector<std::vector<int>>& adjacency);
+
+// Distances to one goal along the graph's edges (kNoPath where none) and the
+// next hop on a shortest path there: the lowest-numbered neighbour one step
+// nearer (-1 at the goal or where none). A breadth-first search backwards from
+// the goal; the lengths are Floyd-Warshall's, the path chosen among equally
+// short ones may not be.
+struct PathsToGoal {
+  int goal = -1;
+  std::vector<int> length, next;
+  std::vector<int> Path(int from) const;  // empty if unreachable
+};
+PathsToGoal BreadthFirstToGoal(const std::vector<std::vector<int>>& adjacency, int goal);
 // adj[a][b] = times situation b directly followed situation a.
 std::vector<std::vector<int>> Adjacency(std::span<const int> cluster_indices, int clusters);
 
@@ -74,7 +90,8 @@ struct ClusterGraph {
   std::vector<int> indices;                   // the compressed memory
   std::vector<std::vector<int>> adjacency;    // counts
   std::vector<int> goals;
-  ShortestPaths paths;
+  ShortestPaths paths;                        // all pairs; empty above floyd_max_clusters
+  std::vector<int> to_goal;                   // each cluster's shortest path length to the first goal
   std::string Json() const;                   // nodes and edges, for people and the observer
 };
 

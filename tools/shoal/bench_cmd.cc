@@ -305,8 +305,9 @@ int BenchLearn(int repeats) {
     cg.push_back({Fixed(rbf, 2), std::to_string(clusters), Fixed(Median(t), 3)});
   }
   PrintTable(cg);
-  std::cout << "\nFloyd-Warshall alone on a ring graph with chords (n clusters)\n";
-  std::vector<std::vector<std::string>> fw = {{"clusters", "wall [s]", "x per 2x clusters"}};
+  std::cout << "\nFloyd-Warshall alone on a ring graph with chords (n clusters); last column: the breadth-first "
+               "search toward one goal that replaces it above floyd_max_clusters (1000)\n";
+  std::vector<std::vector<std::string>> fw = {{"clusters", "wall [s]", "x per 2x clusters", "breadth-first [s]"}};
   prev = 0;
   for (int n : {125, 250, 500, 1000, 2000}) {
     std::vector<std::vector<int>> adj(static_cast<size_t>(n), std::vector<int>(static_cast<size_t>(n), 0));
@@ -320,7 +321,13 @@ int BenchLearn(int repeats) {
       learn::FloydWarshall(adj);
       t.push_back(Since(t0));
     }
-    fw.push_back({std::to_string(n), Fixed(Median(t), 4), prev > 0 ? Fixed(Median(t) / prev, 2) : "-"});
+    std::vector<double> b;
+    for (int r = 0; r < repeats; ++r) {
+      const auto t0 = Clock::now();
+      learn::BreadthFirstToGoal(adj, 0);
+      b.push_back(Since(t0));
+    }
+    fw.push_back({std::to_string(n), Fixed(Median(t), 4), prev > 0 ? Fixed(Median(t) / prev, 2) : "-", Fixed(Median(b), 4)});
     prev = Median(t);
   }
   PrintTable(fw);

@@ -133,7 +133,8 @@ int RunLearn(const LearnOpts& o) {
            << (mirror ? ", " + std::to_string(st.mirrored) + " mirrored" : "") << "\n";
       params << "situation_length=" << p.situation_length << " rbf_threshold=" << p.rbf_threshold
              << " goal_cluster=" << g.goals.front() << " goal_intensity=" << p.goal_intensity << " balance=" << p.balance
-             << " path_steps=" << p.path_steps << " stride=" << p.stride;
+             << " path_steps=" << p.path_steps << " stride=" << p.stride
+             << " paths=" << (g.paths.length.empty() ? "breadth-first" : "floyd-warshall");
       if (!o.graph_out.empty()) graph_json = g.Json();
     } else {
       learn::PrincipleParams p = parts;
@@ -229,6 +230,9 @@ void AddLearn(CLI::App& app, RunFn* run) {
   cmd->add_option("--goal-cluster", o->graph.goal_cluster, "cluster graph: the goal cluster (default: the seed's rule)");
   cmd->add_option("--goal-intensity", o->graph.goal_intensity, "cluster graph: intensity the goal should have (default: the memory's mean)");
   cmd->add_option("--graph", o->graph_out, "cluster graph: write the graph (nodes, edges, goal) as JSON");
+  cmd->add_option("--floyd-max-clusters", o->graph.floyd_max_clusters,
+                  "cluster graph: above this many clusters a breadth-first search toward the goal replaces "
+                  "Floyd-Warshall (default 1000)");
   cmd->add_flag("--seed-windows", o->seed_windows,
                 "cluster graph: only windows of one action, as the seed (default: also windows of mixed action that the "
                 "memory left along a shortest path to the goal)");

@@ -333,6 +333,72 @@ TEST(ClusterGraph, MixedWindowsJoinOnlyWhenTheMemoryLeftThemAlongAShortestPath) 
   EXPECT_THROW(ClusterGraphSet(m, p), std::invalid_argument);
 }
 
+// The breadth-first search that replaces Floyd-Warshall on large graphs: the
+// same distances to the goal on Table 6.5 and on random sparse graphs, and
+// every path it picks is made of edges and as short as that distance.
+TEST(ClusterGraph, BreadthFirstToGoalGivesFloydsDistancesAndShortestPaths) {
+  const auto table = Adjacency(std::vector<int>{0, 1, 2, 4, 3, 0, 1, 4, 3, 0}, 5);
+  const PathsToGoal t = BreadthFirstToGoal(table, 0);
+  EXPECT_EQ(t.length, (std::vector<int>{0, 3, 3, 1, 2}));
+  EXPECT_EQ(t.Path(1), (std::vector<int>{1, 4, 3, 0}));
+  EXPECT_EQ(t.Path(0), std::vector<int>{0});
+  Rng rng(11);
+  for (int trial = 0; trial < 20; ++trial) {
+    const int n = 40 + static_cast<int>(rng.UniformInt(40));
+    std::vector<int> walk;
+    for (int k = 0; k < 3 * n; ++k) walk.push_back(static_cast<int>(rng.UniformInt(static_cast<uint32_t>(n))));
+    const auto adj = Adjacency(walk, n);
+    const int goal = static_cast<int>(rng.UniformInt(static_cast<uint32_t>(n)));
+    const ShortestPaths floyd = FloydWarshall(adj);
+    const PathsToGoal bfs = BreadthFirstToGoal(adj, goal);
+    for (int c = 0; c < n; ++c) {
+      ASSERT_EQ(bfs.length[static_cast<size_t>(c)], floyd.length[static_cast<size_t>(c)][static_cast<size_t>(goal)]);
+      const std::vector<int> path = bfs.Path(c);
+      if (bfs.length[static_cast<size_t>(c)] == kNoPath) {
+        EXPECT_TRUE(path.empty());
+        continue;
+      }
+      ASSERT_EQ(path.size(), static_cast<size_t>(bfs.length[static_cast<size_t>(c)]) + 1);
+      for (size_t k = 1; k < path.size(); ++k)
+        EXPECT_GT(adj[static_cast<size_t>(path[k - 1])][static_cast<size_t>(path[k])], 0);
+      EXPECT_EQ(path.back(), goal);
+    }
+  }
+}
+
+// Above floyd_max_clusters the learner takes the breadth-first paths: on a
+// memory whose shortest paths are unique the training set is the same.
+TEST(ClusterGraph, TheBreadthFirstSwitchKeepsTheTrainingSetWhenPathsAreUnique) {
+  std::vector<memory::SensorActionPair> m;
+  const double levels[] = {0.2, 0.3, 0.45, 0.6, 0.8, 1.0, 1.0, 1.0};
+  for (int lap = 0; lap < 3; ++lap)
+    for (double v : levels)
+      for (int k = 0; k < 2; ++k) {
+        auto pair = Pair(v, v * (v < 1 ? 0.7 : 1.0), static_cast<int8_t>(v < 1 ? -1 : 0), m.size());
+        m.push_back(pair);
+      }
+  ClusterGraphParams p;
+  p.situation_length = 2;
+  p.stride = 1;
+  p.goal_intensity = 1.0;
+  ClusterGraph floyd, bfs;
+  const TrainingSet a = ClusterGraphSet(m, p, &floyd);
+  p.floyd_max_clusters = 0;
+  const TrainingSet b = ClusterGraphSet(m, p, &bfs);
+  EXPECT_FALSE(floyd.paths.length.empty());
+  EXPECT_TRUE(bfs.paths.length.empty());
+  EXPECT_EQ(floyd.to_goal, bfs.to_goal);
+  ASSERT_EQ(a.examples.size(), b.examples.size());
+  ASSERT_FALSE(a.examples.empty());
+  for (size_t i = 0; i < a.examples.size(); ++i) {
+    EXPECT_EQ(a.examples[i].window, b.examples[i].window);
+    EXPECT_EQ(a.examples[i].action, b.examples[i].action);
+  }
+  for (size_t c = 0; c < floyd.nodes.size(); ++c) EXPECT_EQ(floyd.nodes[c].on_path, bfs.nodes[c].on_path);
+  p.floyd_max_clusters = -1;
+  EXPECT_THROW(ClusterGraphSet(m, p), std::invalid_argument);
+}
+
 TEST(ClusterGraph, AGoalClusterThatDoesNotExistIsRefused) {
   std::vector<memory::SensorActionPair> m;
   for (int t = 0; t < 40; ++t) m.push_back(Pair(1.0 + 0.01 * t, 1.0 + 0.01 * t, 0, static_cast<uint64_t>(t)));
