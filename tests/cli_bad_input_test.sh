@@ -59,9 +59,24 @@ expect_error "malformed network file" "malformed.txt:13:.*not a finite number" -
 head -c 40 "$T/net/network.pb" >"$T/cut.pb"
 expect_error "truncated binary network" "cut.pb: .*truncated" -- "$SHOAL" formation --network "$T/cut.pb" --minutes 1 -o "$T/o10" --no-plot
 expect_error "network input count does not match the ears" "four_inputs.txt: network reads 4 inputs.*gives 2 .*or 3" -- "$SHOAL" formation --network "$(dirname "$0")/data/four_inputs.txt" --minutes 1 -o "$T/o11" --no-plot
+# A flag given an out-of-range value is refused, never taken for "not given"
+# (each once fell back to the scenario's value), and the parser's own errors
+# are one shoal: line with exit 2 like every other.
+expect_error "explore --seconds 0" "seconds = 0.0*: expected 0 < seconds <= 3600" -- "$SHOAL" explore --seconds 0 -o "$T/o13" --no-plot
+expect_error "explore --seconds nan" "seconds = nan: expected" -- "$SHOAL" explore --seconds nan -o "$T/o14" --no-plot
+expect_error "explore --seed -3" "--seed -3: expected >= 0" -- "$SHOAL" explore --seed -3 -o "$T/o15" --no-plot
+expect_error "evaluate --noise -0.5" "sensor_noise = -0.50*: expected 0 <= noise < 1" -- "$SHOAL" evaluate --controller classic --noise -0.5 -o "$T/o16" --no-plot
+expect_error "evaluate --seeds 0" "seeds = 0: expected >= 1" -- "$SHOAL" evaluate --controller classic --seeds 0 -o "$T/o17" --no-plot
+expect_error "formation --robots 0" "robots = 0: expected >= 2" -- "$SHOAL" formation --robots 0 --controller classic -o "$T/o18" --no-plot
+expect_error "formation --minutes -1" "minutes = -1.0*: expected > 0" -- "$SHOAL" formation --minutes -1 --controller classic -o "$T/o19" --no-plot
+expect_error "launch --domain -1" "--domain -1: expected a DDS domain id >= 0" -- "$SHOAL" launch --domain -1 -o "$T/o20"
+expect_error "a choice not offered" "^shoal: --algorithm: cluster-grap not in" -- "$SHOAL" learn --algorithm cluster-grap "$T/none.pb" -o "$T/o21.pb"
+"$SHOAL" learn --algorithm cluster-grap "$T/none.pb" -o "$T/o21.pb" >/dev/null 2>&1
+[ $? -eq 2 ] && { echo "ok   parser errors exit 2"; passes=$((passes+1)); } || { echo "FAIL parser error exit code"; fails=$((fails+1)); }
+expect_error "ambiguity-table learner" "'cluster-grap' is not one of" -- "$(dirname "$0")/../tools/ambiguity-table" --learners cluster-grap -o "$T/o22"
 
 # Nothing half-written: failed runs created no report folders...
-for d in o1 o2 o3 o4 o5 o6 o7 o7b o8 o9 o10 o11; do
+for d in o1 o2 o3 o4 o5 o6 o7 o7b o8 o9 o10 o11 o13 o14 o15 o16 o17 o18 o19 o20 o21.pb o22; do
   if [ -e "$T/$d" ]; then echo "FAIL output left behind by a failed run: $d"; fails=$((fails+1)); fi
 done
 # ...and a failing run does not replace an existing network.

@@ -32,7 +32,9 @@ void ExploreParams::Validate() const {
   sim.Validate();
   source_pilot.Validate();
   passing.Validate(sim);
-  SHOAL_THROW_UNLESS(std::isfinite(seconds) && seconds > 0, "seconds: expected > 0");
+  // A recent memory: an hour at 50 Hz is 180 000 pairs, where the learners take minutes.
+  SHOAL_THROW_UNLESS(std::isfinite(seconds) && seconds > 0 && seconds <= 3600,
+                     "seconds = " + std::to_string(seconds) + ": expected 0 < seconds <= 3600 (an hour)");
   SHOAL_THROW_UNLESS(start_distance > 0, "start_distance_m: expected > 0");
   SHOAL_THROW_UNLESS(info_radius > 0, "info_radius_m: expected > 0");
 }

@@ -59,7 +59,7 @@ void QLearnParams::Validate() const {
   SHOAL_THROW_UNLESS(gamma >= 0 && gamma < 1, "gamma: expected [0, 1)");
   SHOAL_THROW_UNLESS(epsilon >= 0 && epsilon <= 1, "epsilon: expected [0, 1]");
   SHOAL_THROW_UNLESS(decide_every >= 1, "decide_every: expected >= 1 tick");
-  SHOAL_THROW_UNLESS(seconds > 0, "seconds: expected > 0");
+  SHOAL_THROW_UNLESS(std::isfinite(seconds) && seconds > 0, "seconds = " + std::to_string(seconds) + ": expected > 0");
   SHOAL_THROW_UNLESS(restart_distance > 0, "restart_distance_m: expected > 0");
 }
 

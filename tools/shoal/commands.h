@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 #include <optional>
+#include <set>
 #include <string>
 
 #include "common/config/config.h"
@@ -16,6 +17,16 @@
 namespace shoal::cli {
 
 using RunFn = std::function<int()>;
+
+// The long names of the options given on the command line (after parsing):
+// an option that overrides the scenario only when given must not also be
+// skipped when given an out-of-range value, which a sentinel default would.
+inline std::set<std::string> GivenOptions(const CLI::App& cmd) {
+  std::set<std::string> given;
+  for (const CLI::Option* opt : cmd.get_options())
+    if (opt->count() > 0) given.insert(opt->get_name());
+  return given;
+}
 
 void AddTrainSim(CLI::App& app, RunFn* run);
 void AddFormation(CLI::App& app, RunFn* run);

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cctype>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 
@@ -73,14 +74,18 @@ struct EvalOpts {
   int64_t seed = -1;
   double noise = -1, left_gain = -1, right_gain = -1, offset = -1;
   bool ambiguity = false, json_out = false, no_plot = false;
+  std::set<std::string> given;  // GivenOptions
 };
 
 std::string SimOverrides(const EvalOpts& o) {
   std::string s;
-  if (o.noise >= 0) s += " sensor_noise: " + std::to_string(o.noise);
-  if (o.left_gain >= 0) s += " left_gain: " + std::to_string(o.left_gain);
-  if (o.right_gain >= 0) s += " right_gain: " + std::to_string(o.right_gain);
-  if (o.offset >= 0) s += " sensor_offset_m: " + std::to_string(o.offset);
+  auto value = [](double v) {  // the text format's spelling, so that a NaN reaches the range check
+    return std::isnan(v) ? std::string("nan") : std::isinf(v) ? std::string(v > 0 ? "inf" : "-inf") : std::to_string(v);
+  };
+  if (o.given.count("--noise")) s += " sensor_noise: " + value(o.noise);
+  if (o.given.count("--left-gain")) s += " left_gain: " + value(o.left_gain);
+  if (o.given.count("--right-gain")) s += " right_gain: " + value(o.right_gain);
+  if (o.given.count("--sensor-offset")) s += " sensor_offset_m: " + value(o.offset);
   return s.empty() ? "" : " sim {" + s + " }";
 }
 
@@ -122,8 +127,9 @@ int RunEvaluate(const EvalOpts& o) {
   std::string f;
   if (!o.course.empty())
     f += " course: \"" + (config::IsCourseName(o.course) ? o.course : std::filesystem::absolute(o.course).string()) + "\"";
-  if (o.seeds > 0) f += " seeds: " + std::to_string(o.seeds);
-  if (o.seed >= 0) f += " seed: " + std::to_string(o.seed);
+  if (o.given.count("--seeds")) f += " seeds: " + std::to_string(o.seeds);
+  if (o.seed < 0 && o.given.count("--seed")) throw std::invalid_argument("--seed " + std::to_string(o.seed) + ": expected >= 0");
+  if (o.given.count("--seed")) f += " seed: " + std::to_string(o.seed);
   f += SimOverrides(o);
   if (!f.empty()) ApplyOverrides("evaluate {" + f + " }", &s);
   ApplyOverrides(o.set, &s);
@@ -134,15 +140,16 @@ int RunEvaluate(const EvalOpts& o) {
   const auto specs = Specs(o.controllers);
   const auto body = control::BodyLimits::From(params.sim);
 
-  std::vector<std::vector<std::string>> rows = {{"controller", "seeds", "done", "mean dist [m]", "max dist [m]",
+  std::vector<std::vector<std::string>> rows = {{"controller", "seeds", "completed", "mean dist [m]", "max dist [m]",
                                                  "mean |course diff| [deg]", "turn reversals/min",
-                                                 "slope reversals/min", "re-align [s]", "not re-aligned", "lost"}};
+                                                 "slope reversals/min", "re-align [s]", "not re-aligned", "lost leader"}};
   json runs = json::array();
   const auto t0 = std::chrono::steady_clock::now();
   for (const auto& spec : specs) {
     json per_seed = json::array();
     std::map<std::string, std::vector<double>> col;
     int completed = 0, not_realigned = 0, lost = 0;
+    std::vector<double> realign;  // seeds on which some turn re-aligned: a 0 would read "at once"
     json first;
     for (int k = 0; k < cfg.seeds(); ++k) {
       evaluate::EvaluationParams p = params;
@@ -154,6 +161,7 @@ int RunEvaluate(const EvalOpts& o) {
       m["seed"] = p.seed;
       for (const char* key : kMedianKeys) col[key].push_back(m[key].get<double>());
       completed += r.completed;
+      if (static_cast<int>(r.turns.size()) > r.turns_not_realigned) realign.push_back(r.mean_realign);
       not_realigned += r.turns_not_realigned;
       lost += r.lost_events;
       if (k == 0) {
@@ -178,7 +186,7 @@ int RunEvaluate(const EvalOpts& o) {
     rows.push_back({spec.label(), std::to_string(cfg.seeds()), std::to_string(completed),
                     Fixed(median["mean_distance_m"], 2), Fixed(median["max_distance_m"], 2),
                     Fixed(median["mean_abs_course_diff_deg"], 2), Fixed(median["turn_reversals_per_min"], 1),
-                    Fixed(median["slope_reversals_per_min"], 1), Fixed(median["mean_realign_s"], 2),
+                    Fixed(median["slope_reversals_per_min"], 1), realign.empty() ? std::string("-") : Fixed(Median(realign), 2),
                     std::to_string(not_realigned), std::to_string(lost)});
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -270,6 +278,7 @@ struct ExploreOpts {
   bool csv = false, no_plot = false, json_out = false;
   bool teach = false;
   evaluate::TeachParams teacher;
+  std::set<std::string> given;  // GivenOptions
 };
 
 // explore --teach: the teacher's sector-labelled samples (§4.2.3).
@@ -316,8 +325,10 @@ std::string MemoryFileName(const control::ControllerSpec& spec) {
 int RunExploreCmd(const ExploreOpts& o) {
   LoadedScenario s = LoadScenario(o.scenario);
   std::string f;
-  if (o.seconds > 0) f += " seconds: " + std::to_string(o.seconds);
-  if (o.seed >= 0) f += " seed: " + std::to_string(o.seed);
+  if (o.given.count("--seconds"))
+    f += " seconds: " + (std::isnan(o.seconds) ? std::string("nan") : std::isinf(o.seconds) ? std::string("inf") : std::to_string(o.seconds));
+  if (o.seed < 0 && o.given.count("--seed")) throw std::invalid_argument("--seed " + std::to_string(o.seed) + ": expected >= 0");
+  if (o.given.count("--seed")) f += " seed: " + std::to_string(o.seed);
   if (!o.source.empty())
     f += std::string(" source: ") + (o.source == "moving" ? "MOVING" : o.source == "passing" ? "PASSING" : "STATIONARY");
   if (!f.empty()) ApplyOverrides("explore {" + f + " }", &s);
@@ -464,7 +475,10 @@ void AddEvaluate(CLI::App& app, RunFn* run) {
   cmd->add_option("-o,--out", o->out, "Report folder");
   cmd->add_flag("--json", o->json_out, "Print the summary as JSON");
   cmd->add_flag("--no-plot", o->no_plot, "Skip the PNG plots");
-  cmd->callback([o, run] { *run = [o] { return o->ambiguity ? RunAmbiguityCmd(*o) : RunEvaluate(*o); }; });
+  cmd->callback([o, run, cmd] {
+    o->given = GivenOptions(*cmd);
+    *run = [o] { return o->ambiguity ? RunAmbiguityCmd(*o) : RunEvaluate(*o); };
+  });
 }
 
 void AddExplore(CLI::App& app, RunFn* run) {
@@ -489,7 +503,10 @@ void AddExplore(CLI::App& app, RunFn* run) {
   cmd->add_option("--front-deg", o->teacher.front_deg, "teach: half-width of the front sector (default 15)");
   cmd->add_option("--min-distance", o->teacher.min_distance, "teach: nearest the source is put [m] (default 0.5)");
   cmd->add_option("--max-distance", o->teacher.max_distance, "teach: farthest the source is put [m] (default 5)");
-  cmd->callback([o, run] { *run = [o] { return RunExploreCmd(*o); }; });
+  cmd->callback([o, run, cmd] {
+    o->given = GivenOptions(*cmd);
+    *run = [o] { return RunExploreCmd(*o); };
+  });
 }
 
 void AddMemory(CLI::App& app, RunFn* run) {

@@ -1,5 +1,6 @@
 // shoal formation: N robots in a line or tree for T simulated minutes under a
 // network or the classic-logic baseline (§3.5, figs 3.9-3.15); shoal demo.
+#include <cmath>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -162,6 +163,7 @@ void AddFormation(CLI::App& app, RunFn* run) {
     int64_t seed = -1;
     bool random_leader = false, json = false, no_plot = false, analytic = false;
     std::string collisions, trace;
+    std::set<std::string> given;  // GivenOptions
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--config", o->config, "Scenario file (its formation { } section); default: the built-in demo scenario");
@@ -185,15 +187,21 @@ void AddFormation(CLI::App& app, RunFn* run) {
   cmd->add_option("-o,--out", o->out, "Report folder");
   cmd->add_flag("--json", o->json, "Print the summary as JSON");
   cmd->add_flag("--no-plot", o->no_plot, "Skip the PNG plots");
-  cmd->callback([o, run] {
+  cmd->callback([o, run, cmd] {
+    o->given = GivenOptions(*cmd);
     *run = [o] {
       LoadedScenario s = LoadScenario(o->config);
       std::string f;
       if (!o->kind.empty()) f += std::string(" kind: ") + (o->kind == "tree" ? "TREE" : "LINE");
-      if (o->robots) f += " robots: " + std::to_string(o->robots);
-      if (o->minutes != 0) f += " minutes: " + std::to_string(o->minutes);
-      if (o->seed >= 0) f += " seed: " + std::to_string(o->seed);
-      if (o->jitter >= 0) f += " start_heading_jitter_deg: " + std::to_string(o->jitter);
+      auto value = [](double v) {  // the text format's spelling, so that a NaN reaches the range check
+        return std::isnan(v) ? std::string("nan") : std::isinf(v) ? std::string(v > 0 ? "inf" : "-inf") : std::to_string(v);
+      };
+      if (o->given.count("--robots")) f += " robots: " + std::to_string(o->robots);
+      if (o->given.count("--minutes")) f += " minutes: " + value(o->minutes);
+      if (o->seed < 0 && o->given.count("--seed"))
+        throw std::invalid_argument("--seed " + std::to_string(o->seed) + ": expected >= 0");
+      if (o->given.count("--seed")) f += " seed: " + std::to_string(o->seed);
+      if (o->given.count("--start-heading-jitter")) f += " start_heading_jitter_deg: " + value(o->jitter);
       if (!o->course.empty()) {
         // A course file named on the command line is relative to the working folder.
         const bool is_path = !config::IsCourseName(o->course);

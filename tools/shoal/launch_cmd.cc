@@ -52,8 +52,14 @@ void AddLaunch(CLI::App& app, RunFn* run) {
   cmd->add_flag("--keyboard", o->keyboard, "Pilot the leader from this terminal instead of the autopilot");
   cmd->add_option("-o,--out", o->out_dir, "Folder for logs, the scenario used and world.json");
   cmd->add_flag("--json", *json, "Print the world's JSON summary");
-  cmd->callback([o, json, run] {
-    *run = [o, json] {
+  cmd->callback([o, json, run, cmd] {
+    const std::set<std::string> given = GivenOptions(*cmd);
+    *run = [o, json, given] {
+      // The defaults mean "the scenario's"; given, a value must be one.
+      if (given.count("--domain") && o->domain < 0)
+        throw std::invalid_argument("--domain " + std::to_string(o->domain) + ": expected a DDS domain id >= 0");
+      if (given.count("--robots-per-process") && o->robots_per_process < 1)
+        throw std::invalid_argument("--robots-per-process " + std::to_string(o->robots_per_process) + ": expected >= 1");
       const LaunchResult r = Launch(*o);
       if (*json) {
         std::cout << r.world.dump(1) << "\n";
