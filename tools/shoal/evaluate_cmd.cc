@@ -368,7 +368,8 @@ int RunExploreCmd(const ExploreOpts& o) {
         st0 = st;
         memory::MemoryFile m;
         m.header = {cfg.robot(), spec.label(), std::string("explore ") + evaluate::SourceMotionName(p.source) +
-                                                   " source (" + s.source->path() + ")",
+                                                   " source (" + s.source->path() +
+                                                   (o.set.empty() ? std::string() : " with --set '" + o.set + "'") + ")",
                     p.seed, p.sim.dt, NowUtc(), "shoal explore"};
         m.pairs = std::move(r.pairs);
         // Every 5th tick is plenty for a plot of the path.
