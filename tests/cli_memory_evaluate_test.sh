@@ -102,6 +102,10 @@ check "learn cluster graph" "$SHOAL" learn --algorithm cluster-graph "$M" -o "$T
   && { echo "ok   the cluster graph is saved with nodes, edges and its goal"; passes=$((passes+1)); } || { echo "FAIL graph JSON"; fails=$((fails+1)); }
 expect_error "goal cluster that does not exist" "goal cluster 99999 does not exist: the graph has [0-9]+ clusters" -- "$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/l5.pb" --goal-cluster 99999 --quiet
 expect_error "negative floyd_max_clusters" "floyd_max_clusters = -2: expected >= 0" -- "$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/l9.pb" --floyd-max-clusters -2 --quiet
+expect_error "goal cluster -5" "goal_cluster = -5: expected a cluster index >= 0 \(or -1" -- "$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/l10.pb" --goal-cluster -5 --quiet
+"$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/bfs.txtpb" --floyd-max-clusters 0 --graph "$T/bfs.json" --quiet --generations 5 >/dev/null 2>&1
+grep -q 'paths=breadth-first' "$T/bfs.txtpb" && /usr/bin/python3 -c 'import json,sys; g=json.load(open(sys.argv[1])); assert g["nodes"][g["goals"][0]]["to_goal"] == 0' "$T/bfs.json" \
+  && { echo "ok   --floyd-max-clusters 0: breadth-first paths, recorded"; passes=$((passes+1)); } || { echo "FAIL breadth-first paths"; fails=$((fails+1)); }
 expect_error "cluster graph stride 0" "stride = 0: expected >= 1" -- "$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/l8.pb" --stride 0 --quiet
 "$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/seedw.txtpb" --seed-windows --quiet --generations 5 >"$T/seedw.out" 2>&1
 grep -q 'path_steps=0' "$T/seedw.txtpb" && grep -q 'path_steps=1' <("$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/steps.txtpb" --quiet --generations 5 >/dev/null 2>&1; cat "$T/steps.txtpb") \
@@ -114,6 +118,8 @@ AT="$(dirname "$0")/../tools/ambiguity-table"
 SHOAL="$SHOAL" "$AT" --seeds 1-1 --learners cluster-graph -o "$T/at" >"$T/at.out" 2>&1
 grep -qE '^cluster-graph +[01] / [01] +[01] / [01] +[01] / 1 +[0-9.]+ deg$' "$T/at.out" \
   && { echo "ok   tools/ambiguity-table gives a row per learner"; passes=$((passes+1)); } || { echo "FAIL ambiguity-table:"; cat "$T/at.out"; fails=$((fails+1)); }
+"$AT" --help | grep -q "symmetric passes / resolved" \
+  && { echo "ok   tools/ambiguity-table --help"; passes=$((passes+1)); } || { echo "FAIL ambiguity-table --help"; fails=$((fails+1)); }
 expect_error "ambiguity-table seeds backwards" "--seeds 3-1: expected A-B with A <= B" -- "$AT" --seeds 3-1
 check "a learned network is a controller" "$SHOAL" evaluate --controller "network:$T/parts.pb" --seeds 1 -o "$T/evl" --no-plot
 expect_error "threshold out of range" "threshold = 1.50*: expected 0 < threshold < 1" -- "$SHOAL" learn --algorithm reactive "$M" -o "$T/l1.pb" --threshold 1.5 --quiet
@@ -134,7 +140,7 @@ expect_error "seed text format cannot hold the transform" "expected a .pb or .tx
 "$SHOAL" learn --algorithm principle-parts "$T/pat/memory-pattern.pb" -o "$T/l4.pb" --no-mirror --quiet --generations 5 >/dev/null 2>"$T/warn"
 grep -q "warning: memory has no right turns: enable mirroring or explore longer" "$T/warn" \
   && { echo "ok   a memory without right turns is flagged"; passes=$((passes+1)); } || { echo "FAIL no warning:"; cat "$T/warn"; fails=$((fails+1)); }
-for f in l1.pb l2.pb l3.txt l5.pb l6.pb l7.pb l8.pb l9.pb; do
+for f in l1.pb l2.pb l3.txt l5.pb l6.pb l7.pb l8.pb l9.pb l10.pb; do
   if [ -e "$T/$f" ]; then echo "FAIL network written by a failed learn: $f"; fails=$((fails+1)); fi
 done
 
@@ -180,6 +186,15 @@ done
 # A memory lacking right turns whole (a robot that never turns right, not
 # holes cut in a memory): sensor prediction with mirroring holds the course.
 "$SHOAL" explore --explorer purposeful --seed 1 --set 'explore { controller { explorer { no_right_turns: true } } }' -o "$T/whole" --no-plot >/dev/null 2>&1
+"$SHOAL" memory inspect "$T/whole/memory-purposeful.pb" | grep -q "with --set 'explore { controller { explorer { no_right_turns: true } } }'" \
+  && { echo "ok   the memory's header names its --set overrides"; passes=$((passes+1)); } || { echo "FAIL header without --set"; fails=$((fails+1)); }
+# Principle parts without mirroring, from that memory, never re-aligns after a
+# turn: the table says "-" (not 0.00, "at once") and the JSON null.
+"$SHOAL" learn --algorithm principle-parts "$T/whole/memory-purposeful.pb" -o "$T/whole-pp.pb" --no-mirror --quiet >/dev/null 2>&1
+"$SHOAL" evaluate --controller "network:$T/whole-pp.pb" --seeds 3 -o "$T/ev-pp" --no-plot >"$T/pp.out" 2>&1
+grep -qE '^network:whole-pp.pb +3 +3 .* - +[0-9]+ +[0-9]+$' "$T/pp.out" && grep -q "lost leader" "$T/pp.out" \
+  && /usr/bin/python3 -c 'import json,sys; assert json.load(open(sys.argv[1]))["runs"][0]["median"]["mean_realign_s"] is None' "$T/ev-pp/evaluate.json" \
+  && { echo "ok   no turn re-aligned: '-' in the table, null in the JSON"; passes=$((passes+1)); } || { echo "FAIL re-align column:"; cat "$T/pp.out"; fails=$((fails+1)); }
 "$SHOAL" learn --algorithm sensor-prediction "$T/whole/memory-purposeful.pb" -o "$T/whole-sp.pb" --quiet >/dev/null 2>&1
 "$SHOAL" evaluate --controller "network:$T/whole-sp.pb" --seeds 3 -o "$T/ev-whole" --no-plot --json >"$T/whole.json" 2>/dev/null
 /usr/bin/python3 -c 'import json,sys; m=json.load(open(sys.argv[1]))["runs"][0]["median"]; assert m["lost_leader_events_total"] == 0 and m["mean_distance_m"] < 3, m' "$T/whole.json" \

@@ -60,7 +60,7 @@ RandomExplorer::RandomExplorer(const ExplorerParams& p, const BodyLimits& body, 
 
 sim::Action RandomExplorer::Act(const sim::SensorReading&) {
   if (left_ <= 0) {
-    current_ = static_cast<int8_t>(static_cast<int>(rng_.UniformInt(3)) - 1);
+    current_ = static_cast<int8_t>(static_cast<int>(rng_.UniformInt(p_.no_right_turns ? 2 : 3)) - 1);
     left_ = std::max(1, static_cast<int>(std::lround(rng_.Uniform(p_.random_min_hold, p_.random_max_hold) / dt_)));
   }
   --left_;
@@ -70,6 +70,8 @@ sim::Action RandomExplorer::Act(const sim::SensorReading&) {
 PatternExplorer::PatternExplorer(const ExplorerParams& p, const BodyLimits& body, double dt, Rng rng)
     : Explorer(p, body, rng, p.turn_fraction), steps_(ParsePattern(p.pattern)), dt_(dt) {
   SHOAL_THROW_UNLESS(dt > 0, "pattern explorer: dt must be > 0");
+  SHOAL_THROW_UNLESS(!p.no_right_turns, "no_right_turns: the pattern explorer turns as its pattern says; "
+                                        "leave R out of the pattern instead");
 }
 
 sim::Action PatternExplorer::Act(const sim::SensorReading&) {

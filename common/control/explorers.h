@@ -38,9 +38,10 @@ struct ExplorerParams {
   double random_max_hold = 2.0;
   double equal_margin = 0.05;    // purposeful: "little * 1.05 >= big"
   int decide_every = 1;          // purposeful: ticks between decisions (the seed's 20 Hz = 2-3 at 50 Hz)
-  // Purposeful: random choices of left or straight only — a robot that never
-  // turns right, so its memory lacks right turns whole (the seed's assumption
-  // 3; `shoal memory drop` cuts them out and leaves holes).
+  // Purposeful and random: random choices of left or straight only — a robot
+  // that never turns right, so its memory lacks right turns whole (the seed's
+  // assumption 3; `shoal memory drop` cuts them out and leaves holes). The
+  // pattern explorer refuses it: its pattern says which turns it makes.
   bool no_right_turns = false;
   // The pattern: "S4 L1 S4 R1.5" = straight 4 s, left 1 s, ...; looped.
   std::string pattern = "S3 L0.5 S3 L0.5 S6 L0.5 S6 L0.5 S9 L0.5 S9 L0.5";  // an expanding square at 180 deg/s

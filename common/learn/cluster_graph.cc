@@ -49,6 +49,10 @@ void ClusterGraphParams::Validate() const {
                      "rbf_threshold = " + std::to_string(rbf_threshold) + ": expected 0 < threshold < 1");
   SHOAL_THROW_UNLESS(balance >= 0 && balance < 1, "balance: expected [0, 1)");
   SHOAL_THROW_UNLESS(stride >= 1, "stride = " + std::to_string(stride) + ": expected >= 1");
+  SHOAL_THROW_UNLESS(goal_cluster >= -1, "goal_cluster = " + std::to_string(goal_cluster) +
+                                           ": expected a cluster index >= 0 (or -1: the seed's rule)");
+  SHOAL_THROW_UNLESS(goal_intensity == -1 || (std::isfinite(goal_intensity) && goal_intensity > 0),
+                     "goal_intensity = " + std::to_string(goal_intensity) + ": expected > 0 (or -1: the memory's mean)");
   SHOAL_THROW_UNLESS(floyd_max_clusters >= 0,
                      "floyd_max_clusters = " + std::to_string(floyd_max_clusters) + ": expected >= 0");
 }

@@ -43,8 +43,8 @@ struct ClusterGraphParams {
   // above this many, BreadthFirstToGoal finds the same distances to the goal
   // in O(n^2), its own shortest path from each cluster, and no all-pairs matrix.
   int floyd_max_clusters = 1000;
-  int goal_cluster = -1;       // >= 0: the user's goal; else the seed's rule
-  double goal_intensity = -1;  // > 0: the intensity the goal should have; else the memory's mean
+  int goal_cluster = -1;       // >= 0: the user's goal; -1: the seed's rule
+  double goal_intensity = -1;  // > 0: the intensity the goal should have; -1: the memory's mean
   double balance = 0.05;       // |L - R| / max within this: "about equal"
   bool mirror = true;          // mirrored windows join the training set
   void Validate() const;

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
 #include <functional>
 #include <optional>
 #include <set>
@@ -17,6 +19,17 @@
 namespace shoal::cli {
 
 using RunFn = std::function<int()>;
+
+// A number as the text format reads it back exactly: every digit a double
+// holds (std::to_string rounds 1e-7 to 0.000000), nan and -inf spelt out so
+// that the range check sees them.
+inline std::string TextNumber(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
 
 // The long names of the options given on the command line (after parsing):
 // an option that overrides the scenario only when given must not also be

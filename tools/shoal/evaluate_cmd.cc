@@ -79,13 +79,10 @@ struct EvalOpts {
 
 std::string SimOverrides(const EvalOpts& o) {
   std::string s;
-  auto value = [](double v) {  // the text format's spelling, so that a NaN reaches the range check
-    return std::isnan(v) ? std::string("nan") : std::isinf(v) ? std::string(v > 0 ? "inf" : "-inf") : std::to_string(v);
-  };
-  if (o.given.count("--noise")) s += " sensor_noise: " + value(o.noise);
-  if (o.given.count("--left-gain")) s += " left_gain: " + value(o.left_gain);
-  if (o.given.count("--right-gain")) s += " right_gain: " + value(o.right_gain);
-  if (o.given.count("--sensor-offset")) s += " sensor_offset_m: " + value(o.offset);
+  if (o.given.count("--noise")) s += " sensor_noise: " + TextNumber(o.noise);
+  if (o.given.count("--left-gain")) s += " left_gain: " + TextNumber(o.left_gain);
+  if (o.given.count("--right-gain")) s += " right_gain: " + TextNumber(o.right_gain);
+  if (o.given.count("--sensor-offset")) s += " sensor_offset_m: " + TextNumber(o.offset);
   return s.empty() ? "" : " sim {" + s + " }";
 }
 
@@ -178,6 +175,8 @@ int RunEvaluate(const EvalOpts& o) {
     }
     json median;
     for (const auto& [key, v] : col) median[key] = Median(v);
+    // Over the seeds on which some turn re-aligned, as the table; null if none did.
+    median["mean_realign_s"] = realign.empty() ? json(nullptr) : json(Median(realign));
     median["completed"] = completed;
     median["turns_not_realigned_total"] = not_realigned;
     median["lost_leader_events_total"] = lost;
@@ -222,9 +221,15 @@ int RunEvaluate(const EvalOpts& o) {
 }
 
 int RunAmbiguityCmd(const EvalOpts& o) {
+  for (const char* flag : {"--seeds", "--course"})
+    if (o.given.count(flag))
+      throw std::invalid_argument(std::string(flag) + ": not used by --ambiguity (one run per source speed; "
+                                  "its settings are the scenario's ambiguity { } section)");
+  if (o.seed < 0 && o.given.count("--seed")) throw std::invalid_argument("--seed " + std::to_string(o.seed) + ": expected >= 0");
   LoadedScenario s = LoadScenario(o.scenario);
-  const std::string sim = SimOverrides(o);
-  if (!sim.empty()) ApplyOverrides("ambiguity {" + sim + " }", &s);
+  std::string f = SimOverrides(o);
+  if (o.given.count("--seed")) f += " seed: " + std::to_string(o.seed);
+  if (!f.empty()) ApplyOverrides("ambiguity {" + f + " }", &s);
   ApplyOverrides(o.set, &s);
   const proto::AmbiguityConfig& cfg = s.msg.ambiguity();
   const config::Source src = s.source->Nested(s.msg, "ambiguity");
@@ -291,7 +296,8 @@ int RunTeachCmd(const ExploreOpts& o, const evaluate::ExploreParams& explore, ui
   m.header = {robot, "teach",
               "teacher: " + std::to_string(p.positions) + " positions x " + std::to_string(p.samples) +
                   " samples per sector, front +/-" + Fixed(p.front_deg, 1) + " deg, " + Fixed(p.min_distance, 2) + "-" +
-                  Fixed(p.max_distance, 2) + " m (" + scenario + ")",
+                  Fixed(p.max_distance, 2) + " m (" + scenario +
+                  (o.set.empty() ? std::string() : " with --set '" + o.set + "'") + ")",
               p.seed, p.sim.dt, NowUtc(), "shoal explore --teach"};
   m.pairs = r.pairs;
   const std::filesystem::path dir(o.out);
@@ -325,8 +331,7 @@ std::string MemoryFileName(const control::ControllerSpec& spec) {
 int RunExploreCmd(const ExploreOpts& o) {
   LoadedScenario s = LoadScenario(o.scenario);
   std::string f;
-  if (o.given.count("--seconds"))
-    f += " seconds: " + (std::isnan(o.seconds) ? std::string("nan") : std::isinf(o.seconds) ? std::string("inf") : std::to_string(o.seconds));
+  if (o.given.count("--seconds")) f += " seconds: " + TextNumber(o.seconds);
   if (o.seed < 0 && o.given.count("--seed")) throw std::invalid_argument("--seed " + std::to_string(o.seed) + ": expected >= 0");
   if (o.given.count("--seed")) f += " seed: " + std::to_string(o.seed);
   if (!o.source.empty())
@@ -488,7 +493,7 @@ void AddExplore(CLI::App& app, RunFn* run) {
   cmd->add_option("--scenario", o->scenario, "Scenario file (its explore { } section); default built in");
   cmd->add_option("--explorer", o->explorers, std::string("One or several of ") + control::ControllerKinds())
       ->expected(1, -1);
-  cmd->add_option("--seconds", o->seconds, "Length of the drive (default 100)");
+  cmd->add_option("--seconds", o->seconds, "Length of the drive, at most 3600 (default 100)");
   cmd->add_option("--source", o->source, "stationary, moving, or passing (drives past a robot that may only turn)")
       ->check(CLI::IsMember({"stationary", "moving", "passing"}));
   cmd->add_option("--seed", o->seed, "Seed (start bearing and heading, random choices, noise)");

@@ -193,15 +193,12 @@ void AddFormation(CLI::App& app, RunFn* run) {
       LoadedScenario s = LoadScenario(o->config);
       std::string f;
       if (!o->kind.empty()) f += std::string(" kind: ") + (o->kind == "tree" ? "TREE" : "LINE");
-      auto value = [](double v) {  // the text format's spelling, so that a NaN reaches the range check
-        return std::isnan(v) ? std::string("nan") : std::isinf(v) ? std::string(v > 0 ? "inf" : "-inf") : std::to_string(v);
-      };
       if (o->given.count("--robots")) f += " robots: " + std::to_string(o->robots);
-      if (o->given.count("--minutes")) f += " minutes: " + value(o->minutes);
+      if (o->given.count("--minutes")) f += " minutes: " + TextNumber(o->minutes);
       if (o->seed < 0 && o->given.count("--seed"))
         throw std::invalid_argument("--seed " + std::to_string(o->seed) + ": expected >= 0");
       if (o->given.count("--seed")) f += " seed: " + std::to_string(o->seed);
-      if (o->given.count("--start-heading-jitter")) f += " start_heading_jitter_deg: " + value(o->jitter);
+      if (o->given.count("--start-heading-jitter")) f += " start_heading_jitter_deg: " + TextNumber(o->jitter);
       if (!o->course.empty()) {
         // A course file named on the command line is relative to the working folder.
         const bool is_path = !config::IsCourseName(o->course);

@@ -33,9 +33,9 @@ struct LearnOpts {
   std::string graph_out;
   bool no_mirror = false, quiet = false;
   std::string fitness;  // empty: the learner's default
-  int population = -1, generations = 200, stall = -1, hidden = 4, threads = 0;  // -1: the learner's default
   // Unset (any value typed is checked): each learner's own default.
   static constexpr int kUnset = std::numeric_limits<int>::min();
+  int population = kUnset, generations = 200, stall = kUnset, hidden = 4, threads = 0;
   int situation_length = kUnset, stride = kUnset;
   bool seed_windows = false;
   uint64_t seed = 1;
@@ -61,9 +61,9 @@ int RunLearn(const LearnOpts& o) {
   else if (o.algorithm == "sensor-prediction") prediction.Validate();
   else if (o.algorithm == "cluster-graph") graph.Validate();
   if (o.hidden < 1) throw std::invalid_argument("--hidden " + std::to_string(o.hidden) + ": expected >= 1");
-  if (o.population < -1 || o.population == 0 || o.population == 1)
+  if (o.population != LearnOpts::kUnset && o.population < 2)
     throw std::invalid_argument("--population " + std::to_string(o.population) + ": expected >= 2");
-  if (o.stall < -1) throw std::invalid_argument("--stall " + std::to_string(o.stall) + ": expected >= 0");
+  if (o.stall != LearnOpts::kUnset && o.stall < 0) throw std::invalid_argument("--stall " + std::to_string(o.stall) + ": expected >= 0");
   if (!o.fitness.empty() && o.algorithm == "sensor-prediction")
     throw std::invalid_argument("--fitness " + o.fitness + ": sensor prediction's fitness is the predicted energy gain");
   const memory::MemoryFile mem = memory::LoadMemory(o.memory);
@@ -73,9 +73,9 @@ int RunLearn(const LearnOpts& o) {
   std::string graph_json;
   learn::GrowParams gp = learn::DefaultGrow(o.algorithm);
   gp.hidden = o.hidden;
-  if (o.population >= 0) gp.ga.population = o.population;
+  if (o.population != LearnOpts::kUnset) gp.ga.population = o.population;
   gp.ga.generations = o.generations;
-  if (o.stall >= 0) gp.ga.stall_generations = o.stall;
+  if (o.stall != LearnOpts::kUnset) gp.ga.stall_generations = o.stall;
   gp.ga.seed = o.seed;
   gp.ga.Validate();
   try {

@@ -377,10 +377,11 @@ void AddQLearn(CLI::App& app, RunFn* run) {
   cmd->add_option("--seed", o->p.seed, "Seed");
   cmd->add_option("--noise", o->noise, "Relative sensor noise");
   cmd->add_option("-o,--out", o->out, "Q table file (text)")->required();
-  cmd->callback([o, run] {
-    *run = [o] {
+  cmd->callback([o, run, cmd] {
+    const bool noise_given = cmd->count("--noise") > 0;
+    *run = [o, noise_given] {
       learn::QLearnParams p = o->p;
-      if (o->noise >= 0) p.sim.sensor_noise = o->noise;
+      if (noise_given) p.sim.sensor_noise = o->noise;
       const auto t0 = std::chrono::steady_clock::now();
       const learn::QLearnResult r = learn::QLearnOnline(p);
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

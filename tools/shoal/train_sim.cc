@@ -201,17 +201,21 @@ void AddTrainSim(CLI::App& app, RunFn* run) {
   cmd->add_flag("--json", o->json, "Print the summary as JSON");
   cmd->add_flag("--no-plot", o->no_plot, "Skip the PNG plot");
   *run = nullptr;
-  cmd->callback([o, run] {
-    *run = [o] {
+  cmd->callback([o, run, cmd] {
+    const std::set<std::string> given = GivenOptions(*cmd);
+    *run = [o, given] {
+      if (given.count("--threads") && o->threads < 0)
+        throw std::invalid_argument("--threads " + std::to_string(o->threads) + ": expected >= 0 (0 = all cores)");
+      if (given.count("--seed") && o->seed < 0) throw std::invalid_argument("--seed " + std::to_string(o->seed) + ": expected >= 0");
       LoadedScenario s = LoadScenario(o->config);
       std::vector<std::string> t;
-      if (o->sessions) t.push_back("sessions: " + std::to_string(o->sessions));
-      if (o->seed >= 0) t.push_back("seed: " + std::to_string(o->seed));
+      if (given.count("--sessions")) t.push_back("sessions: " + std::to_string(o->sessions));
+      if (given.count("--seed")) t.push_back("seed: " + std::to_string(o->seed));
       if (!o->task.empty()) t.push_back(std::string("task: ") + (o->task == "seek" ? "SEEK" : "FOLLOW"));
       std::vector<std::string> g;
-      if (o->population) g.push_back("population: " + std::to_string(o->population));
-      if (o->generations) g.push_back("generations: " + std::to_string(o->generations));
-      if (o->mutation >= 0) g.push_back("mutation_rate: " + std::to_string(o->mutation));
+      if (given.count("--population")) g.push_back("population: " + std::to_string(o->population));
+      if (given.count("--generations")) g.push_back("generations: " + std::to_string(o->generations));
+      if (given.count("--mutation-rate")) g.push_back("mutation_rate: " + TextNumber(o->mutation));
       if (!g.empty()) t.push_back("ga { " + Join(g) + " }");
       if (!t.empty()) ApplyOverrides("train { " + Join(t) + " }", &s);
       const config::Source src = s.source->Nested(s.msg, "train");

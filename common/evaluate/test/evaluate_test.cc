@@ -200,6 +200,13 @@ TEST(Explore, APurposefulExplorerWithoutRightTurnsLeavesAWholeMemory) {
   right = 0;
   for (const auto& q : Explore(p, both).pairs) right += q.action > 0;
   EXPECT_GT(right, 0u);
+  // The random explorer takes it too; the pattern explorer, whose pattern says how it turns, refuses it.
+  ex.no_right_turns = true;
+  control::RandomExplorer random(ex, control::BodyLimits::From(sp), sp.dt, Rng::Derive(1, 1));
+  right = 0;
+  for (const auto& q : Explore(p, random).pairs) right += q.action > 0;
+  EXPECT_EQ(right, 0u);
+  EXPECT_THROW(control::PatternExplorer(ex, control::BodyLimits::From(sp), sp.dt, Rng(1)), std::invalid_argument);
 }
 
 TEST(Explore, RecordsEveryTicksPairWithItsPose) {
