@@ -217,8 +217,8 @@ TrainingSet ClusterGraphSet(std::span<const memory::SensorActionPair> m, const C
     PathsToGoal bfs;
     if (!floyd) bfs = BreadthFirstToGoal(g.adjacency, goal);
     if (goal == g.goals.front()) {
-      g.to_goal = bfs.length;
-      if (floyd)
+      if (!floyd) g.to_goal = bfs.length;
+      else
         for (const auto& row : g.paths.length) g.to_goal.push_back(row[static_cast<size_t>(goal)]);
     }
     for (int c = 0; c < n; ++c) {

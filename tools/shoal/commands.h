@@ -5,10 +5,12 @@
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <functional>
 #include <optional>
 #include <set>
+#include <stdexcept>
 #include <string>
 
 #include "common/config/config.h"
@@ -39,6 +41,12 @@ inline std::set<std::string> GivenOptions(const CLI::App& cmd) {
   for (const CLI::Option* opt : cmd.get_options())
     if (opt->count() > 0) given.insert(opt->get_name());
   return given;
+}
+
+// A --seed given on the command line: the scenario's seeds are unsigned.
+inline void CheckSeed(const std::set<std::string>& given, int64_t seed) {
+  if (given.count("--seed") && seed < 0)
+    throw std::invalid_argument("--seed " + std::to_string(seed) + ": expected >= 0");
 }
 
 void AddTrainSim(CLI::App& app, RunFn* run);

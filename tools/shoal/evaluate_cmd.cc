@@ -125,7 +125,7 @@ int RunEvaluate(const EvalOpts& o) {
   if (!o.course.empty())
     f += " course: \"" + (config::IsCourseName(o.course) ? o.course : std::filesystem::absolute(o.course).string()) + "\"";
   if (o.given.count("--seeds")) f += " seeds: " + std::to_string(o.seeds);
-  if (o.seed < 0 && o.given.count("--seed")) throw std::invalid_argument("--seed " + std::to_string(o.seed) + ": expected >= 0");
+  CheckSeed(o.given, o.seed);
   if (o.given.count("--seed")) f += " seed: " + std::to_string(o.seed);
   f += SimOverrides(o);
   if (!f.empty()) ApplyOverrides("evaluate {" + f + " }", &s);
@@ -225,7 +225,7 @@ int RunAmbiguityCmd(const EvalOpts& o) {
     if (o.given.count(flag))
       throw std::invalid_argument(std::string(flag) + ": not used by --ambiguity (one run per source speed; "
                                   "its settings are the scenario's ambiguity { } section)");
-  if (o.seed < 0 && o.given.count("--seed")) throw std::invalid_argument("--seed " + std::to_string(o.seed) + ": expected >= 0");
+  CheckSeed(o.given, o.seed);
   LoadedScenario s = LoadScenario(o.scenario);
   std::string f = SimOverrides(o);
   if (o.given.count("--seed")) f += " seed: " + std::to_string(o.seed);
@@ -332,7 +332,7 @@ int RunExploreCmd(const ExploreOpts& o) {
   LoadedScenario s = LoadScenario(o.scenario);
   std::string f;
   if (o.given.count("--seconds")) f += " seconds: " + TextNumber(o.seconds);
-  if (o.seed < 0 && o.given.count("--seed")) throw std::invalid_argument("--seed " + std::to_string(o.seed) + ": expected >= 0");
+  CheckSeed(o.given, o.seed);
   if (o.given.count("--seed")) f += " seed: " + std::to_string(o.seed);
   if (!o.source.empty())
     f += std::string(" source: ") + (o.source == "moving" ? "MOVING" : o.source == "passing" ? "PASSING" : "STATIONARY");

@@ -195,8 +195,7 @@ void AddFormation(CLI::App& app, RunFn* run) {
       if (!o->kind.empty()) f += std::string(" kind: ") + (o->kind == "tree" ? "TREE" : "LINE");
       if (o->given.count("--robots")) f += " robots: " + std::to_string(o->robots);
       if (o->given.count("--minutes")) f += " minutes: " + TextNumber(o->minutes);
-      if (o->seed < 0 && o->given.count("--seed"))
-        throw std::invalid_argument("--seed " + std::to_string(o->seed) + ": expected >= 0");
+      CheckSeed(o->given, o->seed);
       if (o->given.count("--seed")) f += " seed: " + std::to_string(o->seed);
       if (o->given.count("--start-heading-jitter")) f += " start_heading_jitter_deg: " + TextNumber(o->jitter);
       if (!o->course.empty()) {

@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <limits>
 #include <sstream>
 
 #include "common/base/atomic_file.h"
@@ -33,10 +32,10 @@ struct LearnOpts {
   std::string graph_out;
   bool no_mirror = false, quiet = false;
   std::string fitness;  // empty: the learner's default
-  // Unset (any value typed is checked): each learner's own default.
-  static constexpr int kUnset = std::numeric_limits<int>::min();
-  int population = kUnset, generations = 200, stall = kUnset, hidden = 4, threads = 0;
-  int situation_length = kUnset, stride = kUnset;
+  // Not given (GivenOptions): each learner's own default.
+  int population = 0, generations = 200, stall = 0, hidden = 4, threads = 0;
+  int situation_length = 0, stride = 0;
+  std::set<std::string> given;
   bool seed_windows = false;
   uint64_t seed = 1;
 };
@@ -52,8 +51,8 @@ int RunLearn(const LearnOpts& o) {
   learn::SensorPredictionParams prediction = o.prediction;
   learn::ClusterGraphParams graph = o.graph;
   learn::PrincipleParams parts = o.parts;
-  if (o.situation_length != LearnOpts::kUnset) prediction.situation_length = graph.situation_length = o.situation_length;
-  if (o.stride != LearnOpts::kUnset) parts.stride = graph.stride = o.stride;
+  if (o.given.count("--situation-length")) prediction.situation_length = graph.situation_length = o.situation_length;
+  if (o.given.count("--stride")) parts.stride = graph.stride = o.stride;
   graph.path_steps = !o.seed_windows;
   prediction.seed = o.seed;
   if (o.algorithm == "reactive") o.reactive.Validate();
@@ -61,9 +60,9 @@ int RunLearn(const LearnOpts& o) {
   else if (o.algorithm == "sensor-prediction") prediction.Validate();
   else if (o.algorithm == "cluster-graph") graph.Validate();
   if (o.hidden < 1) throw std::invalid_argument("--hidden " + std::to_string(o.hidden) + ": expected >= 1");
-  if (o.population != LearnOpts::kUnset && o.population < 2)
+  if (o.given.count("--population") && o.population < 2)
     throw std::invalid_argument("--population " + std::to_string(o.population) + ": expected >= 2");
-  if (o.stall != LearnOpts::kUnset && o.stall < 0) throw std::invalid_argument("--stall " + std::to_string(o.stall) + ": expected >= 0");
+  if (o.given.count("--stall") && o.stall < 0) throw std::invalid_argument("--stall " + std::to_string(o.stall) + ": expected >= 0");
   if (!o.fitness.empty() && o.algorithm == "sensor-prediction")
     throw std::invalid_argument("--fitness " + o.fitness + ": sensor prediction's fitness is the predicted energy gain");
   const memory::MemoryFile mem = memory::LoadMemory(o.memory);
@@ -73,9 +72,9 @@ int RunLearn(const LearnOpts& o) {
   std::string graph_json;
   learn::GrowParams gp = learn::DefaultGrow(o.algorithm);
   gp.hidden = o.hidden;
-  if (o.population != LearnOpts::kUnset) gp.ga.population = o.population;
+  if (o.given.count("--population")) gp.ga.population = o.population;
   gp.ga.generations = o.generations;
-  if (o.stall != LearnOpts::kUnset) gp.ga.stall_generations = o.stall;
+  if (o.given.count("--stall")) gp.ga.stall_generations = o.stall;
   gp.ga.seed = o.seed;
   gp.ga.Validate();
   try {
@@ -264,7 +263,10 @@ void AddLearn(CLI::App& app, RunFn* run) {
   cmd->add_option("--threads", o->threads, "Fitness threads (0 = all cores; the result does not depend on it)");
   cmd->add_option("--training-set", o->training_set, "Also write the training set as CSV");
   cmd->add_flag("--quiet", o->quiet, "No progress bar");
-  cmd->callback([o, run] { *run = [o] { return RunLearn(*o); }; });
+  cmd->callback([o, run, cmd] {
+    o->given = GivenOptions(*cmd);
+    *run = [o] { return RunLearn(*o); };
+  });
 }
 
 }  // namespace shoal::cli

@@ -206,7 +206,7 @@ void AddTrainSim(CLI::App& app, RunFn* run) {
     *run = [o, given] {
       if (given.count("--threads") && o->threads < 0)
         throw std::invalid_argument("--threads " + std::to_string(o->threads) + ": expected >= 0 (0 = all cores)");
-      if (given.count("--seed") && o->seed < 0) throw std::invalid_argument("--seed " + std::to_string(o->seed) + ": expected >= 0");
+      CheckSeed(given, o->seed);
       LoadedScenario s = LoadScenario(o->config);
       std::vector<std::string> t;
       if (given.count("--sessions")) t.push_back("sessions: " + std::to_string(o->sessions));
