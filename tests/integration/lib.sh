@@ -6,7 +6,18 @@ BUILD=$(cd "$1" && pwd)
 shift
 SRC=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 NET=$SRC/tests/data/follower.txtpb
-DOMAIN=$(( 100 + $$ % 120 ))
+# A domain no other running test holds: one lock file per domain, held (by an
+# open descriptor) until this test exits. A domain from the PID alone let two
+# concurrent tests meet when their PIDs differed by a multiple of the range:
+# "robot 1 is already running" from the other test's robot.
+DOMAIN=""
+for k in $(seq 0 119); do
+  d=$(( 100 + ($$ + k) % 120 ))
+  exec {DOMAIN_FD}>"/tmp/shoal-it-domain-$d.lock"
+  if flock -n "$DOMAIN_FD"; then DOMAIN=$d; break; fi
+  exec {DOMAIN_FD}>&-
+done
+[ -n "$DOMAIN" ] || { echo "FAIL: every DDS domain 100-219 is held by another test" >&2; exit 1; }
 WORK=$(mktemp -d /tmp/shoal-it.XXXXXX)
 PIDS=()
 export SHOAL_DDS=${SHOAL_DDS:-fastdds}
