@@ -17,6 +17,13 @@ endif()
 set(SHOAL_DDS "fastdds" CACHE STRING "DDS implementation for services: fastdds or cyclonedds")
 set_property(CACHE SHOAL_DDS PROPERTY STRINGS fastdds cyclonedds)
 
+option(SHOAL_WERROR "Treat the project's warnings as errors (CI builds with it)" OFF)
+option(SHOAL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(SHOAL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
@@ -64,10 +71,12 @@ include(CTest)
 include(cmake/shoal.cmake)
 
 # Headers are included from the repository root ("common/ga/elite_ga.h");
-# generated protobuf headers from the build root ("proto/shoal/network.pb.h").
+# generated protobuf headers from the build root ("idl/proto/shoal/network.pb.h").
 set(SHOAL_WARNINGS -Wall -Wextra -Wpedantic -Wconversion -Wno-sign-conversion)
+if(SHOAL_WERROR)
+  list(APPEND SHOAL_WARNINGS -Werror)
+endif()
 
-add_subdirectory(proto)
 add_subdirectory(idl)
 add_subdirectory(config)
 add_subdirectory(common)
@@ -76,3 +85,4 @@ add_subdirectory(tools)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
+shoal_check_layering()

@@ -6,13 +6,13 @@ shoal_cc_library(NAME service_common
 
 shoal_cc_library(NAME world_service
   SRCS world/world_service.cc
-  DEPS shoal::service_common shoal::formation shoal::config nlohmann_json::nlohmann_json)
+  DEPS shoal::service_common shoal::formation nlohmann_json::nlohmann_json)
 shoal_cc_library(NAME robot_service
   SRCS robot/robot_service.cc
   DEPS shoal::service_common shoal::control shoal::formation shoal::memory)
 shoal_cc_library(NAME console_service
   SRCS console/console_service.cc
-  DEPS shoal::service_common shoal::formation shoal::config shoal::acoustics)
+  DEPS shoal::service_common shoal::formation shoal::acoustics)
 
 shoal_cc_library(NAME audio_service
   SRCS audio/audio_service.cc audio/alsa_pcm.cc
@@ -23,6 +23,7 @@ foreach(svc world robot console audio)
   target_compile_options(shoal-${svc} PRIVATE ${SHOAL_WARNINGS})
   target_link_libraries(shoal-${svc} PRIVATE shoal::${svc}_service shoal::config)
   set_target_properties(shoal-${svc} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+  install(TARGETS shoal-${svc} RUNTIME DESTINATION bin)
 endforeach()
 
 shoal_cc_test(NAME services_test

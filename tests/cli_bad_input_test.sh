@@ -76,7 +76,7 @@ expect_error "launch --domain -1" "--domain -1: expected a DDS domain id >= 0" -
 expect_error "a choice not offered" "^shoal: --algorithm: cluster-grap not in" -- "$SHOAL" learn --algorithm cluster-grap "$T/none.pb" -o "$T/o21.pb"
 "$SHOAL" learn --algorithm cluster-grap "$T/none.pb" -o "$T/o21.pb" >/dev/null 2>&1
 [ $? -eq 2 ] && { echo "ok   parser errors exit 2"; passes=$((passes+1)); } || { echo "FAIL parser error exit code"; fails=$((fails+1)); }
-expect_error "ambiguity-table learner" "'cluster-grap' is not one of" -- "$(dirname "$0")/../tools/ambiguity-table" --learners cluster-grap -o "$T/o22"
+expect_error "study ambiguity learner" "learner 'cluster-grap': expected onboard-estimation, reactive" -- "$SHOAL" study --part ambiguity --learners cluster-grap -o "$T/o22"
 
 # Nothing half-written: failed runs created no report folders...
 for d in o1 o2 o3 o4 o5 o6 o7 o7b o8 o9 o10 o11 o13 o14 o15 o16 o17 o18 o19 o20 o21.pb o22 o23 o24 o25; do

@@ -107,20 +107,21 @@ expect_error "goal cluster -5" "goal_cluster = -5: expected a cluster index >= 0
 grep -q 'paths=breadth-first' "$T/bfs.txtpb" && /usr/bin/python3 -c 'import json,sys; g=json.load(open(sys.argv[1])); assert g["nodes"][g["goals"][0]]["to_goal"] == 0' "$T/bfs.json" \
   && { echo "ok   --floyd-max-clusters 0: breadth-first paths, recorded"; passes=$((passes+1)); } || { echo "FAIL breadth-first paths"; fails=$((fails+1)); }
 expect_error "cluster graph stride 0" "stride = 0: expected >= 1" -- "$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/l8.pb" --stride 0 --quiet
-"$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/seedw.txtpb" --seed-windows --quiet --generations 5 >"$T/seedw.out" 2>&1
+"$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/seedw.txtpb" --one-action-windows --quiet --generations 5 >"$T/seedw.out" 2>&1
 grep -q 'path_steps=0' "$T/seedw.txtpb" && grep -q 'path_steps=1' <("$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/steps.txtpb" --quiet --generations 5 >/dev/null 2>&1; cat "$T/steps.txtpb") \
   && ! grep -q "path steps" "$T/seedw.out" \
-  && { echo "ok   --seed-windows (the seed's one-action windows) is taken and recorded"; passes=$((passes+1)); } \
-  || { echo "FAIL --seed-windows not recorded"; fails=$((fails+1)); }
-# The README's ambiguity table from scratch, one memory: it runs and its row
-# adds up (symmetric passes and resolved runs of 1 memory at each speed).
-AT="$(dirname "$0")/../tools/ambiguity-table"
-SHOAL="$SHOAL" "$AT" --seeds 1-1 --learners cluster-graph -o "$T/at" >"$T/at.out" 2>&1
+  && { echo "ok   --one-action-windows (the dissertation's windows) is taken and recorded"; passes=$((passes+1)); } \
+  || { echo "FAIL --one-action-windows not recorded"; fails=$((fails+1)); }
+# The ambiguity table from scratch, one memory: it runs and its row adds up
+# (symmetric passes and resolved runs of 1 memory at each speed), and the
+# learn flags reach the learner.
+"$SHOAL" study --part ambiguity --ambiguity-seeds 1-1 --learners cluster-graph -o "$T/at" >"$T/at.out" 2>&1
 grep -qE '^cluster-graph +[01] / [01] +[01] / [01] +[01] / 1 +[0-9.]+ deg$' "$T/at.out" \
-  && { echo "ok   tools/ambiguity-table gives a row per learner"; passes=$((passes+1)); } || { echo "FAIL ambiguity-table:"; cat "$T/at.out"; fails=$((fails+1)); }
-"$AT" --help | grep -q "symmetric passes / resolved" \
-  && { echo "ok   tools/ambiguity-table --help"; passes=$((passes+1)); } || { echo "FAIL ambiguity-table --help"; fails=$((fails+1)); }
-expect_error "ambiguity-table seeds backwards" "--seeds 3-1: expected A-B with A <= B" -- "$AT" --seeds 3-1
+  && { echo "ok   study --part ambiguity gives a row per learner"; passes=$((passes+1)); } || { echo "FAIL study --part ambiguity:"; cat "$T/at.out"; fails=$((fails+1)); }
+"$SHOAL" study --help | grep -q "one-action-windows" \
+  && { echo "ok   study --help offers the learn flags"; passes=$((passes+1)); } || { echo "FAIL study --help"; fails=$((fails+1)); }
+expect_error "study ambiguity seeds backwards" "--ambiguity-seeds 3-1: expected A-B with A <= B" -- "$SHOAL" study --part ambiguity --ambiguity-seeds 3-1
+expect_error "study ambiguity bad learner flag" "rbf_threshold = 0.0*: expected" -- "$SHOAL" study --part ambiguity --ambiguity-seeds 1-1 --learners cluster-graph --rbf-threshold 0
 check "a learned network is a controller" "$SHOAL" evaluate --controller "network:$T/parts.pb" --seeds 1 -o "$T/evl" --no-plot
 expect_error "threshold out of range" "threshold = 1.50*: expected 0 < threshold < 1" -- "$SHOAL" learn --algorithm reactive "$M" -o "$T/l1.pb" --threshold 1.5 --quiet
 "$SHOAL" explore --explorer purposeful --seconds 0.1 -o "$T/tiny" --no-plot >/dev/null 2>&1

@@ -1,1 +1,2 @@
 add_subdirectory(shoal)
+add_subdirectory(bench)

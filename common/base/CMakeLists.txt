@@ -1,5 +1,5 @@
 shoal_cc_library(NAME base
-  SRCS atomic_file.cc parallel.cc utc.cc
+  SRCS atomic_file.cc parallel.cc utc.cc text.cc
   DEPS Threads::Threads)
 
 shoal_cc_test(NAME base_test

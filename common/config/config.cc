@@ -445,8 +445,8 @@ acoustics::BandPlanParams ToBandPlan(const proto::FormationConfig& c) {
   return {a.band_lo_hz(), a.band_hi_hz(), a.band_width_hz(), a.band_guard_hz(), a.avoid_harmonics()};
 }
 
-LeaderPlan ToLeaderPlan(const proto::FormationConfig& cfg, const Source& src) {
-  LeaderPlan plan;
+sim::LeaderPlan ToLeaderPlan(const proto::FormationConfig& cfg, const Source& src) {
+  sim::LeaderPlan plan;
   plan.loop = cfg.loop_course();
   if (cfg.leader_case() == proto::FormationConfig::kCourse) {
     try {
@@ -461,11 +461,6 @@ LeaderPlan ToLeaderPlan(const proto::FormationConfig& cfg, const Source& src) {
   }
   plan.random = ToRandomAutopilot(cfg.random_leader(), src.Nested(cfg, "random_leader"));
   return plan;
-}
-
-std::unique_ptr<sim::LeaderPilot> LeaderPlan::MakePilot() const {
-  if (course) return std::make_unique<sim::CourseAutopilot>(*course, loop);
-  return std::make_unique<sim::RandomAutopilot>(random);
 }
 
 }  // namespace shoal::config

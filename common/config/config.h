@@ -1,4 +1,4 @@
-// Loading shoal's configuration (Protobuf text format, proto/shoal/config.proto)
+// Loading shoal's configuration (Protobuf text format, idl/proto/shoal/config.proto)
 // into the plain parameter structs of the algorithm libraries.
 //
 // Every failure is a ConfigError whose message is one line a user can act on:
@@ -22,7 +22,7 @@
 #include "common/formation/formation.h"
 #include "common/sim/autopilot.h"
 #include "common/train/sim_task.h"
-#include "proto/shoal/config.pb.h"
+#include "idl/proto/shoal/config.pb.h"
 #include <google/protobuf/message.h>
 
 namespace shoal::config {
@@ -100,16 +100,8 @@ LoadedScenario LoadScenario(const std::string& path);
 // values on their own, then merges them into `s`.
 void ApplyOverrides(const std::string& overrides, LoadedScenario* s);
 
-// Who drives the formation leader and from where it starts.
-struct LeaderPlan {
-  std::optional<sim::Course> course;  // else the random autopilot
-  sim::RandomAutopilotParams random;
-  bool loop = true;
-  double start_heading = 0;
-  sim::Vec2 start{0, 0};
-  std::unique_ptr<sim::LeaderPilot> MakePilot() const;
-};
-LeaderPlan ToLeaderPlan(const proto::FormationConfig& c, const Source& src);
+// The scenario's leader plan (common/sim/autopilot.h).
+sim::LeaderPlan ToLeaderPlan(const proto::FormationConfig& c, const Source& src);
 
 // The formation's band plan rules: the acoustics section's, else the seed's
 // (Table 4.3). The console publishes each robot's band from it.

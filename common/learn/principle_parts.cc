@@ -78,6 +78,13 @@ std::vector<PartRun> Segment(std::span<const memory::SensorActionPair> m, const 
   return runs;
 }
 
+std::vector<Part> PartPerPair(std::span<const memory::SensorActionPair> m, const PrincipleParams& p) {
+  std::vector<Part> parts(m.size(), Part::kFluctuating);
+  for (const PartRun& r : Segment(m, p))
+    for (size_t i = r.begin; i < r.end; ++i) parts[i] = r.part;
+  return parts;
+}
+
 TrainingSet PrincipleSet(std::span<const memory::SensorActionPair> m, const PrincipleParams& p, std::vector<PartRun>* runs_out,
                          PrincipleStats* stats) {
   p.Validate();

@@ -60,6 +60,8 @@ struct PartRun {
 
 // The runs of the memory, in order, covering it.
 std::vector<PartRun> Segment(std::span<const memory::SensorActionPair> memory, const PrincipleParams& p);
+// Each pair's part as Segment cuts the memory: what fig 5.8's colours show.
+std::vector<Part> PartPerPair(std::span<const memory::SensorActionPair> memory, const PrincipleParams& p);
 
 struct PrincipleStats {
   size_t runs[4] = {0, 0, 0, 0};  // by part

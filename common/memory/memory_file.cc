@@ -6,7 +6,7 @@
 #include <cstring>
 
 #include "common/base/atomic_file.h"
-#include "proto/shoal/memory.pb.h"
+#include "idl/proto/shoal/memory.pb.h"
 
 namespace shoal::memory {
 namespace {

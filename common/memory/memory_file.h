@@ -1,4 +1,4 @@
-// Recent memories on disk (SPEC §7): Protobuf (proto/shoal/memory.proto) in an
+// Recent memories on disk (SPEC §7): Protobuf (idl/proto/shoal/memory.proto) in an
 // envelope that lets a reader refuse a damaged file with a reason:
 //
 //   bytes 0-7   "SHOALMEM"

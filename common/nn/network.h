@@ -48,6 +48,7 @@ struct NetworkShape {
   int weight_count() const { return inputs * hidden + hidden * outputs; }
   // Throws std::invalid_argument naming the first bad field.
   void Validate() const;
+  bool operator==(const NetworkShape& o) const = default;
   bool SameInterface(const NetworkShape& o) const {
     return inputs == o.inputs && outputs == o.outputs && history == o.history &&
            output_kind == o.output_kind && input_transform == o.input_transform;
@@ -103,9 +104,10 @@ class Network {
   // needs, and the clamp is paid once for all the networks it scores.
   void DecideMany(std::span<const double> x, size_t n, std::span<int> choices) const;
 
+  // The same network: every field of the shape (outputs, history, input
+  // transform, ranges), the weights and the transfer functions.
   bool operator==(const Network& o) const {
-    return shape_.inputs == o.shape_.inputs && shape_.hidden == o.shape_.hidden &&
-           shape_.outputs == o.shape_.outputs && weights_ == o.weights_ && transfer_ == o.transfer_;
+    return shape_ == o.shape_ && weights_ == o.weights_ && transfer_ == o.transfer_;
   }
 
  private:

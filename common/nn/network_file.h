@@ -5,7 +5,7 @@
 //    function (0-discrete, 1-linear, 2-discrete)"; the second "discrete" is
 //    the seed's typo for sigmoid (§3.4 defines 2 = sigmoid), kept verbatim so
 //    files stay byte-identical, and the per-node list is what counts.
-//  - shoal's Protobuf format (proto/shoal/network.proto), binary (.pb) or text
+//  - shoal's Protobuf format (idl/proto/shoal/network.proto), binary (.pb) or text
 //    (.txtpb), which adds history, output kind, clamping ranges and provenance.
 //
 // Loading throws std::runtime_error with a one-line message
@@ -15,7 +15,7 @@
 #include <string>
 
 #include "common/nn/network.h"
-#include "proto/shoal/network.pb.h"
+#include "idl/proto/shoal/network.pb.h"
 
 namespace shoal::nn {
 

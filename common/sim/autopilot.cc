@@ -103,4 +103,9 @@ Action CourseAutopilot::Next(const RobotState& self, const SimParams& sim, Rng& 
   return {SteerToward(self.heading, std::atan2(d.y, d.x), sim), course_.speed};
 }
 
+std::unique_ptr<LeaderPilot> LeaderPlan::MakePilot() const {
+  if (course) return std::make_unique<CourseAutopilot>(*course, loop);
+  return std::make_unique<RandomAutopilot>(random);
+}
+
 }  // namespace shoal::sim

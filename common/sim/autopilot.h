@@ -5,6 +5,10 @@
 //    rectangle of §5.6; courses are data (config/courses/).
 #pragma once
 
+#include <memory>
+
+#include <optional>
+
 #include <string>
 #include <vector>
 
@@ -91,5 +95,15 @@ inline Action RandomAutopilot::Next(const RobotState& self, const SimParams& sim
   --steps_left_;
   return {SteerToward(self.heading, target_heading_, sim), target_speed_};
 }
+
+// Who drives the formation leader and from where it starts.
+struct LeaderPlan {
+  std::optional<Course> course;  // else the random autopilot
+  RandomAutopilotParams random;
+  bool loop = true;
+  double start_heading = 0;
+  Vec2 start{0, 0};
+  std::unique_ptr<LeaderPilot> MakePilot() const;
+};
 
 }  // namespace shoal::sim

@@ -14,8 +14,6 @@ target_compile_definitions(shoal_transport PRIVATE
   SHOAL_DEFAULT_DDS="${SHOAL_DDS}"
   SHOAL_HAVE_FASTDDS=$<BOOL:${SHOAL_HAVE_FASTDDS}>
   SHOAL_HAVE_CYCLONEDDS=$<BOOL:${SHOAL_HAVE_CYCLONEDDS}>)
-# Generated and vendor code is not held to the project's warnings.
-set_source_files_properties(fastdds_transport.cc cyclonedds_transport.cc PROPERTIES COMPILE_OPTIONS "-Wno-conversion")
 
 shoal_cc_test(NAME transport_test
   SRCS test/transport_test.cc test/wire_test.cc

@@ -24,7 +24,7 @@ std::string Number(double v) {
 }
 
 // The bands the console published for this robot and its leader.
-void BandsFromAssignments(AudioOptions& o, transport::Participant& dds) {
+void BandsFromAssignments(AudioOptions& o, transport::Participant& dds, const std::stop_token& stop) {
   auto signal = std::make_shared<transport::Signal>();
   auto reader = dds.CreateReader(transport::topics::kFormation, signal);
   std::map<uint32_t, msg::FormationAssignment> seen;
@@ -48,7 +48,7 @@ void BandsFromAssignments(AudioOptions& o, transport::Participant& dds) {
         return;
       }
     }
-    if (service::StopRequested()) throw std::runtime_error("stopped while waiting for the formation assignment");
+    if (stop.stop_requested()) throw std::runtime_error("stopped while waiting for the formation assignment");
     if (std::chrono::steady_clock::now() > deadline)
       throw std::runtime_error("no formation assignment with bands for robot " + std::to_string(o.robot_id) +
                                " (and its leader) within " + Number(o.assignment_timeout_s) +
@@ -59,9 +59,10 @@ void BandsFromAssignments(AudioOptions& o, transport::Participant& dds) {
 
 }  // namespace
 
-AudioReport RunAudio(const AudioOptions& options, transport::Participant& dds) {
-  AudioOptions o = options;
-  if (o.leader_band.hi <= 0 || o.own_band.hi <= 0) BandsFromAssignments(o, dds);
+AudioReport AudioService::Run(std::stop_token stop) {
+  AudioOptions o = options_;
+  transport::Participant& dds = dds_;
+  if (o.leader_band.hi <= 0 || o.own_band.hi <= 0) BandsFromAssignments(o, dds, stop);
   const std::string who = "audio " + std::to_string(o.robot_id);
   acoustics::ListenerParams lp = o.listener;
   lp.sample_rate = o.sample_rate;
@@ -113,7 +114,7 @@ AudioReport RunAudio(const AudioOptions& options, transport::Participant& dds) {
     service::Log(who, "listening on '" + o.capture + "' at " + std::to_string(capture.rate()) + " Hz for " +
                           Number(o.leader_band.lo) + "-" + Number(o.leader_band.hi) + " Hz" +
                           (playback ? ", chirping on '" + o.playback + "'" : ""));
-  while (!service::StopRequested() && (target == 0 || report.frames < target)) {
+  while (!stop.stop_requested() && (target == 0 || report.frames < target)) {
     size_t n = capture.Read(in);
     if (target > 0) n = std::min<size_t>(n, target - report.frames);
     const auto now = std::chrono::steady_clock::now();

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <cstdint>
+#include <stop_token>
 #include <string>
 
 #include "common/acoustics/band_plan.h"
@@ -48,6 +49,16 @@ struct AudioReport {
   unsigned rate = 0;
 };
 
-AudioReport RunAudio(const AudioOptions& o, transport::Participant& dds);
+class AudioService {
+ public:
+  AudioService(const AudioOptions& options, transport::Participant& dds) : options_(options), dds_(dds) {}
+  // Runs until stopped, `seconds` of audio or a stalled capture; throws
+  // std::runtime_error naming the device or the missing band plan.
+  AudioReport Run(std::stop_token stop);
+
+ private:
+  AudioOptions options_;
+  transport::Participant& dds_;
+};
 
 }  // namespace shoal::audio

@@ -115,9 +115,9 @@ int main(int argc, char** argv) {
     if (!scenario.empty()) FromScenario(scenario, app, &o, &dds);
     if (!leader.empty()) o.leader_band = ParseBand("--leader-band", leader);
     if (!own.empty()) o.own_band = ParseBand("--band", own);
-    service::InstallStopHandlers();
+    service::StopOnSignal stop;
     auto participant = service::MakeParticipant(dds, "shoal-audio");
-    const audio::AudioReport r = audio::RunAudio(o, *participant);
-    return r.frames > 0 ? 0 : 1;
+    const audio::AudioReport r = audio::AudioService(o, *participant).Run(stop.token());
+    return r.frames > 0 ? service::kExitOk : service::kExitFailure;
   });
 }

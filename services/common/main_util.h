@@ -1,5 +1,8 @@
 // The shape every service's main() shares: parse flags, run, and turn any
-// failure into one line on stderr and a non-zero exit.
+// failure into one line on stderr and a non-zero exit, with the exit codes
+// of the shoal tool: 0 done, 2 bad input or a failure (the message says
+// which). A service may add codes of its own for outcomes a launcher acts
+// on (shoal-world: 3, stopped before the scenario's end).
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -10,19 +13,25 @@
 
 namespace shoal::service {
 
-// Exit 1 on a bad flag or a failure thrown as an exception (its message is
-// the line printed), else whatever `run` returns.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 2;
+
+// --help prints and exits 0; any other parse error, or an exception thrown
+// by `run`, is one "NAME: error: ..." line and kExitFailure; otherwise
+// whatever `run` returns.
 inline int ServiceMain(CLI::App& app, int argc, char** argv, const std::function<int()>& run) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
+    std::fprintf(stderr, "%s: error: %s (see %s --help)\n", app.get_name().c_str(), e.what(), app.get_name().c_str());
+    return kExitFailure;
   }
   try {
     return run();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: error: %s\n", app.get_name().c_str(), e.what());
-    return 1;
+    return kExitFailure;
   }
 }
 

@@ -1,5 +1,6 @@
 #include "services/common/service.h"
 
+#include <pthread.h>
 #include <sched.h>
 #include <unistd.h>
 
@@ -41,21 +42,35 @@ std::unique_ptr<transport::Participant> MakeParticipant(const DdsOptions& o, con
 }
 
 namespace {
-std::atomic<bool> g_stop{false};
-void OnSignal(int) { g_stop.store(true); }
+// SIGUSR2 only wakes the waiter when its owner goes away.
+sigset_t StopSignals() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  sigaddset(&set, SIGUSR2);
+  return set;
+}
 }  // namespace
 
-void InstallStopHandlers() {
-  struct sigaction sa {};
-  sa.sa_handler = OnSignal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
+StopOnSignal::StopOnSignal() {
+  const sigset_t set = StopSignals();
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  waiter_ = std::thread([this, set] {
+    while (true) {
+      int sig = 0;
+      if (sigwait(&set, &sig) != 0) continue;
+      if (closing_.load()) return;
+      if (sig != SIGUSR2) source_.request_stop();
+    }
+  });
 }
 
-bool StopRequested() { return g_stop.load(std::memory_order_relaxed); }
-
-void RequestStop(bool stop) { g_stop.store(stop); }
+StopOnSignal::~StopOnSignal() {
+  closing_.store(true);
+  pthread_kill(waiter_.native_handle(), SIGUSR2);
+  waiter_.join();
+}
 
 int64_t NowNs() {
   timespec ts{};

@@ -1,12 +1,15 @@
 // What every shoal service process shares: DDS selection flags, stop on
-// SIGINT/SIGTERM, one-line logs, robot id lists, and the one conversion
-// between stored networks (common/nn) and the wire's Controller.
+// SIGINT/SIGTERM as a stop token, one-line logs, robot id lists, and the one
+// conversion between stored networks (common/nn) and the wire's Controller.
 #pragma once
 
 #include <CLI/CLI.hpp>
 
 #include <cstdint>
+#include <atomic>
 #include <memory>
+#include <stop_token>
+#include <thread>
 #include <string>
 #include <vector>
 
@@ -26,12 +29,25 @@ void AddDdsOptions(CLI::App& app, DdsOptions* o);
 // Throws std::invalid_argument / std::runtime_error with a one-line reason.
 std::unique_ptr<transport::Participant> MakeParticipant(const DdsOptions& o, const std::string& name);
 
-// SIGINT and SIGTERM set a flag instead of killing the process, so that
-// services leave DDS cleanly (no shared-memory segments left behind).
-void InstallStopHandlers();
-bool StopRequested();
-// What a signal does, for tests that run services in threads.
-void RequestStop(bool stop = true);
+// SIGINT and SIGTERM become a stop request instead of killing the process,
+// so that services leave DDS cleanly (no shared-memory segments left
+// behind). It blocks both signals in the calling thread, and so in every
+// thread started after it (the middleware's too), and takes them on a thread
+// of its own. Make one in main() before the participant; services take its
+// token, and tests pass a token of their own instead.
+class StopOnSignal {
+ public:
+  StopOnSignal();
+  ~StopOnSignal();
+  StopOnSignal(const StopOnSignal&) = delete;
+  StopOnSignal& operator=(const StopOnSignal&) = delete;
+  std::stop_token token() const { return source_.get_token(); }
+
+ private:
+  std::stop_source source_;
+  std::atomic<bool> closing_{false};
+  std::thread waiter_;
+};
 
 int64_t NowNs();         // CLOCK_REALTIME, ns (stamps on the wire)
 int64_t MonotonicNs();   // CLOCK_MONOTONIC, ns (intervals)

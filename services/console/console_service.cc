@@ -55,9 +55,11 @@ struct Seen {
 };
 
 class Console {
+  std::stop_token stop_;  // first: set before the readers whose handlers may check it
  public:
-  Console(const ConsoleOptions& o, transport::Participant& dds)
-      : o_(o),
+  Console(const ConsoleOptions& o, transport::Participant& dds, std::stop_token stop)
+      : stop_(std::move(stop)),
+        o_(o),
         n_(o.params.robots),
         assignment_(formation::Assignment::For(o.params.kind, n_)),
         pilot_(o.leader.MakePilot()),
@@ -79,7 +81,7 @@ class Console {
     std::unique_ptr<RawTerminal> term;
     if (o_.keyboard) term = std::make_unique<RawTerminal>();
     int64_t last_report = MonotonicNs(), last_draw = 0;
-    while (!service::StopRequested()) {
+    while (!stop_.stop_requested()) {
       signal_->WaitFor(std::chrono::milliseconds(20));
       const int64_t now = MonotonicNs();
       pose_r_.ForEach([&](const msg::Pose& p) { OnPose(p); });
@@ -264,8 +266,8 @@ class Console {
 
 }  // namespace
 
-int RunConsole(const ConsoleOptions& options, transport::Participant& dds) {
-  Console c(options, dds);
+int ConsoleService::Run(std::stop_token stop) {
+  Console c(options_, dds_, std::move(stop));
   return c.Run();
 }
 

@@ -9,19 +9,20 @@
 #pragma once
 
 #include <memory>
+#include <stop_token>
 #include <string>
 
 #include "common/acoustics/band_plan.h"
-#include "common/config/config.h"
 #include "common/formation/formation.h"
 #include "common/nn/network_file.h"
+#include "common/sim/autopilot.h"
 #include "common/transport/transport.h"
 
 namespace shoal::console {
 
 struct ConsoleOptions {
   formation::FormationParams params;
-  config::LeaderPlan leader;
+  sim::LeaderPlan leader;
   bool keyboard = false;          // else the autopilot
   std::shared_ptr<const nn::NetworkRecord> network;  // pushed to every follower, version 1
   double status_period_s = 5.0;   // headless: a status line this often
@@ -32,7 +33,15 @@ struct ConsoleOptions {
   std::vector<acoustics::Band> bands;
 };
 
-// Exit status 0 on SIGINT/SIGTERM (or when the world finished, if asked).
-int RunConsole(const ConsoleOptions& options, transport::Participant& dds);
+class ConsoleService {
+ public:
+  ConsoleService(const ConsoleOptions& options, transport::Participant& dds) : options_(options), dds_(dds) {}
+  // Exit status 0 when stopped (or when the world finished, if asked).
+  int Run(std::stop_token stop);
+
+ private:
+  ConsoleOptions options_;
+  transport::Participant& dds_;
+};
 
 }  // namespace shoal::console

@@ -15,7 +15,7 @@ int main(int argc, char** argv) {
   service::DdsOptions dds;
   app.add_option("--scenario", scenario, "Scenario file (its formation { } section); default: the built-in demo");
   app.add_flag("--autopilot", autopilot, "Drive the leader along the scenario's course (or random autopilot), headless");
-  app.add_option("--network", network, "Push this network (.pb, .txtpb or the seed's format) to every follower as v1");
+  app.add_option("--network", network, "Push this network (.pb, .txtpb or the dissertation's text format) to every follower as v1");
   app.add_flag("--exit-when-finished", exit_when_finished, "Exit when the world says the scenario is over");
   app.add_flag("--quiet", quiet, "Log only errors");
   service::AddDdsOptions(app, &dds);
@@ -36,9 +36,9 @@ int main(int argc, char** argv) {
     if (!network.empty()) o.network = std::make_shared<const nn::NetworkRecord>(nn::LoadNetwork(network));
     o.exit_when_finished = exit_when_finished;
     o.quiet = quiet;
-    if (dds.domain == 0) dds.domain = s.msg.distributed().domain();
-    service::InstallStopHandlers();
+    if (!app.count("--domain")) dds.domain = s.msg.distributed().domain();
+    service::StopOnSignal stop;
     auto participant = service::MakeParticipant(dds, "shoal-console");
-    return console::RunConsole(o, *participant);
+    return console::ConsoleService(o, *participant).Run(stop.token());
   });
 }

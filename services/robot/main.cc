@@ -1,18 +1,28 @@
 // shoal-robot: one robot (or several) as a DDS participant. See robot_service.h.
 #include <cmath>
+#include <cstdio>
 
 #include "common/config/config.h"
 #include "services/common/main_util.h"
 #include "services/common/service.h"
 #include "services/robot/robot_service.h"
 
+namespace {
+// A default as help shows it: "1.8", "0.02", "180".
+std::string Text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace shoal;
   CLI::App app("A robot: hears its sensor topic, acts through its controller, takes pushed networks", "shoal-robot");
   std::string ids, scenario, controller = "none", outputs;
-  int id = -1, history = -1;
-  double top_speed = -1, turn_rate = -1, dt = -1, world_timeout = -1;
-  int64_t memory_length = -1;
+  int id = 1, history = 1;
+  double top_speed = 0, turn_rate = 0, dt = 0, world_timeout = 0;
+  int64_t memory_length = 0;
   bool quiet = false;
   service::DdsOptions dds;
   auto* id_opt = app.add_option("--id", id, "This robot's id (1 and up; 0 is the leader, piloted by the console)")
@@ -26,11 +36,17 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--outputs", outputs, "Accept only networks with these outputs: continuous or wta")
       ->check(CLI::IsMember({"continuous", "wta"}));
-  app.add_option("--top-speed", top_speed, "m/s (default 1.8, or the scenario's)");
-  app.add_option("--max-turn-rate-deg", turn_rate, "deg/s (default 180, or the scenario's)");
-  app.add_option("--dt", dt, "s per world tick (default 0.02, or the scenario's)");
-  app.add_option("--memory-length", memory_length, "Sensor/action pairs kept (default 3000)");
-  app.add_option("--world-timeout", world_timeout, "Stop when no reading arrives for this many s (default 1)");
+  const sim::SimParams body_defaults;
+  const robot::RobotOptions robot_defaults;
+  app.add_option("--top-speed", top_speed, "m/s (default " + Text(body_defaults.top_speed) + ", or the scenario's)");
+  app.add_option("--max-turn-rate-deg", turn_rate,
+                 "deg/s (default " + Text(body_defaults.max_turn_rate * 180 / M_PI) + ", or the scenario's)");
+  app.add_option("--dt", dt, "s per world tick (default " + Text(body_defaults.dt) + ", or the scenario's)");
+  app.add_option("--memory-length", memory_length,
+                 "Sensor/action pairs kept (default " + std::to_string(robot_defaults.memory_length) + ", or the scenario's)");
+  app.add_option("--world-timeout", world_timeout,
+                 "Stop when no reading arrives for this many s (default " + Text(robot_defaults.world_timeout_s) +
+                     ", or the scenario's)");
   app.add_flag("--quiet", quiet, "Log only errors and refusals");
   std::string memory_out;
   app.add_option("--save-memory", memory_out,
@@ -38,8 +54,9 @@ int main(int argc, char** argv) {
   service::AddDdsOptions(app, &dds);
   return service::ServiceMain(app, argc, argv, [&] {
     robot::RobotOptions o;
-    if (id < 0 && ids.empty()) throw std::invalid_argument("give --id N or --ids LIST");
-    o.ids = id >= 0 ? std::vector<uint32_t>{static_cast<uint32_t>(id)} : service::ParseIds(ids);
+    auto given = [&](const char* flag) { return app.count(flag) > 0; };
+    if (!given("--id") && !given("--ids")) throw std::invalid_argument("give --id N or --ids LIST");
+    o.ids = given("--id") ? std::vector<uint32_t>{static_cast<uint32_t>(id)} : service::ParseIds(ids);
     for (uint32_t i : o.ids)
       if (i == 0) throw std::invalid_argument("ids = '" + ids + "': robot 0 is the leader, piloted by the console");
     sim::SimParams body;
@@ -54,26 +71,34 @@ int main(int argc, char** argv) {
       if (s.msg.formation().has_classic())
         o.settings.classic = config::ToClassicLogic(s.msg.formation().classic(), fsrc.Nested(s.msg.formation(), "classic"));
       o.seed = s.msg.formation().seed();
-      if (dds.domain == 0) dds.domain = s.msg.distributed().domain();
+      if (!given("--domain")) dds.domain = s.msg.distributed().domain();
     }
-    if (top_speed > 0) body.top_speed = top_speed;
-    if (turn_rate > 0) body.max_turn_rate = turn_rate * M_PI / 180;
-    if (dt > 0) body.dt = dt;
-    if (memory_length >= 0) o.memory_length = static_cast<size_t>(memory_length);
-    if (world_timeout > 0) o.world_timeout_s = world_timeout;
+    if (given("--top-speed")) body.top_speed = top_speed;
+    if (given("--max-turn-rate-deg")) body.max_turn_rate = turn_rate * M_PI / 180;
+    if (given("--dt")) body.dt = dt;
+    if (given("--memory-length")) {
+      if (memory_length < 1)
+        throw std::invalid_argument("--memory-length " + std::to_string(memory_length) + ": expected at least 1 pair");
+      o.memory_length = static_cast<size_t>(memory_length);
+    }
+    if (given("--world-timeout")) {
+      if (!(world_timeout > 0))
+        throw std::invalid_argument("--world-timeout " + Text(world_timeout) + ": expected > 0 s");
+      o.world_timeout_s = world_timeout;
+    }
     body.Validate();
-    if (o.memory_length == 0) throw std::invalid_argument("--memory-length 0: expected at least 1 pair");
+    if (o.memory_length == 0) throw std::invalid_argument("memory_length = 0: expected at least 1 pair");
     o.body = control::BodyLimits::From(body);
     o.dt = body.dt;
     o.initial = controller;
-    o.history = history;
-    o.output_kind = outputs;
+    if (given("--history")) o.history = history;
+    if (!outputs.empty()) o.output_kind = outputs == "wta" ? nn::OutputKind::kWinnerTakeAll : nn::OutputKind::kContinuous;
     o.quiet = quiet;
     o.memory_out = memory_out;
     o.scenario = scenario.empty() ? "(no scenario)" : scenario;
-    service::InstallStopHandlers();
+    service::StopOnSignal stop;
     const std::string name = "shoal-robot-" + std::to_string(o.ids.front());
     auto participant = service::MakeParticipant(dds, name);
-    return robot::RunRobots(o, *participant);
+    return robot::RobotService(o, *participant).Run(stop.token());
   });
 }

@@ -55,9 +55,11 @@ struct Robot {
 constexpr uint64_t kNewWorldTicks = 50;
 
 class RobotHost {
+  std::stop_token stop_;  // first: set before the readers whose handlers may check it
  public:
-  RobotHost(const RobotOptions& o, transport::Participant& dds)
-      : o_(o),
+  RobotHost(const RobotOptions& o, transport::Participant& dds, std::stop_token stop)
+      : stop_(std::move(stop)),
+        o_(o),
         instance_(service::InstanceId()),
         signal_(std::make_shared<transport::Signal>()),
         mine_(transport::RobotFilter::Of(o.ids)),
@@ -97,7 +99,7 @@ class RobotHost {
     if (!o_.quiet) Log(Who(), "up (" + instance_ + "), waiting for a formation assignment and a controller");
     acting_ = true;
     int64_t last_status = 0;
-    while (!service::StopRequested()) {
+    while (!stop_.stop_requested()) {
       signal_->WaitFor(std::chrono::milliseconds(20));
       std::lock_guard lock(mu_);
       const int64_t now = MonotonicNs();
@@ -189,7 +191,7 @@ class RobotHost {
     const int64_t after_match = static_cast<int64_t>(4 * o_.status_period_s * 1e9) + 500'000'000;
     int matched = 0;
     std::string found;
-    while (found.empty() && MonotonicNs() < end && !service::StopRequested()) {
+    while (found.empty() && MonotonicNs() < end && !stop_.stop_requested()) {
       signal_->WaitFor(std::chrono::milliseconds(20));
       if (const int m = status_r_.matched(); m > matched) {
         matched = m;
@@ -225,11 +227,9 @@ class RobotHost {
     const nn::NetworkShape& s = net->shape();
     if (o_.history > 0 && s.history != o_.history)
       return refuse("history " + std::to_string(s.history) + ", this robot reads " + std::to_string(o_.history));
-    if (!o_.output_kind.empty()) {
-      const bool wta = s.output_kind == nn::OutputKind::kWinnerTakeAll;
-      if (wta != (o_.output_kind == "wta"))
-        return refuse(std::string("outputs are ") + (wta ? "winner-take-all" : "continuous") + ", this robot expects " +
-                      (o_.output_kind == "wta" ? "winner-take-all" : "continuous"));
+    if (o_.output_kind && s.output_kind != *o_.output_kind) {
+      const auto name = [](nn::OutputKind k) { return k == nn::OutputKind::kWinnerTakeAll ? "winner-take-all" : "continuous"; };
+      return refuse(std::string("outputs are ") + name(s.output_kind) + ", this robot expects " + name(*o_.output_kind));
     }
     if (r->have_interface && !r->interface.SameInterface(s))
       return refuse("shape " + std::to_string(s.inputs) + " in/" + std::to_string(s.history) + " history/" +
@@ -383,8 +383,8 @@ class RobotHost {
 
 }  // namespace
 
-int RunRobots(const RobotOptions& options, transport::Participant& dds) {
-  RobotHost host(options, dds);
+int RobotService::Run(std::stop_token stop) {
+  RobotHost host(options_, dds_, std::move(stop));
   return host.Run();
 }
 

@@ -1,22 +1,26 @@
-// One robot (or several, for scale runs) as a DDS participant, in the
-// three-layer shape of SPEC §2:
-//  - control layer: the active controller turns each sensor reading into an
-//    action (plus the tree's sibling repulsion);
-//  - sequencer: swaps in a controller received on the controller topic when
-//    it fits the robot, refuses it with a logged reason when it does not;
-//  - deliberator: for now only observes (goal metric, what happened) and
-//    reports it in the robot's status; it does not learn.
+// One robot (or several, for scale runs) as a DDS participant. Per robot:
+//  - the active controller turns each sensor reading into an action (plus
+//    the tree's sibling repulsion), on the middleware's thread as the
+//    reading arrives;
+//  - a pushed controller is swapped in when it fits the robot and refused
+//    with a logged reason when it does not;
+//  - status (goal metric, controller version) is published a few times a
+//    second. Nothing here learns yet: the punctuated anytime loop (notice,
+//    record, upload, try, keep or roll back) is the learning farm's issue.
 // A robot knows nothing but its sensor topic: the world's simulated readings
 // and the audio driver's real ones look the same to it. It records a recent
 // memory of what it sensed and did.
 #pragma once
 
 #include <cstdint>
+#include <optional>
+#include <stop_token>
 #include <string>
 #include <vector>
 
-#include "common/control/make_controller.h"
 #include "common/control/controller.h"
+#include "common/control/make_controller.h"
+#include "common/nn/network.h"
 #include "common/transport/transport.h"
 
 namespace shoal::robot {
@@ -34,7 +38,7 @@ struct RobotOptions {
   // Pin the interface a network must have; unset (-1 / empty): the first
   // accepted network sets it and later ones must match.
   int history = -1;
-  std::string output_kind;  // "continuous" or "wta"
+  std::optional<nn::OutputKind> output_kind;
   size_t memory_length = 3000;
   double dt = 0.02;  // s per tick, for the memory's clock
   double world_timeout_s = 1.0;
@@ -43,8 +47,16 @@ struct RobotOptions {
   bool quiet = false;
 };
 
-// Exit status: 0 on SIGINT/SIGTERM, 2 if another process already runs one
-// of the ids.
-int RunRobots(const RobotOptions& options, transport::Participant& dds);
+class RobotService {
+ public:
+  RobotService(const RobotOptions& options, transport::Participant& dds) : options_(options), dds_(dds) {}
+  // Exit status: 0 when stopped (or the world is gone), 2 if another process
+  // already runs one of the ids.
+  int Run(std::stop_token stop);
+
+ private:
+  RobotOptions options_;
+  transport::Participant& dds_;
+};
 
 }  // namespace shoal::robot

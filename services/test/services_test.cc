@@ -76,19 +76,17 @@ struct Peer {
 
 class RobotServiceTest : public ::testing::Test {
  protected:
-  void SetUp() override { service::RequestStop(false); }
   void TearDown() override {
-    service::RequestStop(true);
+    stop_.request_stop();
     for (auto& t : threads_) t.join();
-    service::RequestStop(false);
   }
   void Start(robot::RobotOptions o, int domain, int* rc = nullptr) {
     o.claim_wait_s = 0.1;
     o.status_period_s = 0.02;
     o.quiet = true;
-    threads_.emplace_back([o, domain, rc] {
+    threads_.emplace_back([o, domain, rc, token = stop_.get_token()] {
       auto p = Memory(domain);
-      const int r = robot::RunRobots(o, *p);
+      const int r = robot::RobotService(o, *p).Run(token);
       if (rc) *rc = r;
     });
   }
@@ -106,6 +104,7 @@ class RobotServiceTest : public ::testing::Test {
       return hit;
     });
   }
+  std::stop_source stop_;
   std::vector<std::thread> threads_;
 };
 
@@ -215,11 +214,10 @@ TEST_F(RobotServiceTest, ASecondProcessForTheSameIdRefusesToStart) {
   twin.claim_wait_s = 0.5;
   twin.quiet = true;
   auto p = Memory(4);
-  EXPECT_EQ(robot::RunRobots(twin, *p), 2);
+  EXPECT_EQ(robot::RobotService(twin, *p).Run({}), 2);
 }
 
 TEST(WorldServiceTest, IgnoresAndCountsActionsForUnknownRobotsAndNonFiniteOnes) {
-  service::RequestStop(false);
   const std::string report = (std::filesystem::temp_directory_path() / ("world_test_" + std::to_string(getpid()) + ".json")).string();
   world::WorldOptions o;
   o.params.robots = 3;
@@ -230,7 +228,7 @@ TEST(WorldServiceTest, IgnoresAndCountsActionsForUnknownRobotsAndNonFiniteOnes) 
   int rc = -1;
   std::thread world([&] {
     auto p = Memory(5);
-    rc = world::RunWorld(o, *p);
+    rc = world::WorldService(o, *p).Run({});
   });
   auto t = Memory(5);
   auto formation = t->CreateWriter(topics::kFormation);

@@ -35,12 +35,12 @@ int main(int argc, char** argv) {
     if (o.start_timeout_s <= 0) dsrc.Fail(d, "start_timeout_s", "start_timeout_s: expected > 0");
     if (d.pose_every_ticks() == 0) dsrc.Fail(d, "pose_every_ticks", "pose_every_ticks = 0: expected >= 1");
     o.pose_every_ticks = d.pose_every_ticks();
-    if (dds.domain == 0) dds.domain = d.domain();
+    if (!app.count("--domain")) dds.domain = d.domain();
     o.trace_path = trace;
     o.report_path = report;
     o.quiet = quiet;
-    service::InstallStopHandlers();
+    service::StopOnSignal stop;
     auto participant = service::MakeParticipant(dds, "shoal-world");
-    return world::RunWorld(o, *participant);
+    return world::WorldService(o, *participant).Run(stop.token());
   });
 }

@@ -37,9 +37,11 @@ double Percentile(std::vector<float> v, double q) {
 }
 
 class WorldRunner {
+  std::stop_token stop_;  // first: set before the readers whose handlers may check it
  public:
-  WorldRunner(const WorldOptions& o, transport::Participant& dds)
-      : o_(o),
+  WorldRunner(const WorldOptions& o, transport::Participant& dds, std::stop_token stop)
+      : stop_(std::move(stop)),
+        o_(o),
         n_(o.params.robots),
         world_(o.params.sim, formation::StartPoses(o.params, o.leader.start_heading, o.leader.start)),
         ear_rng_(formation::EarRng(o.params.seed)),
@@ -61,12 +63,12 @@ class WorldRunner {
   }
 
   int Run() {
-    if (!WaitForRobots()) return service::StopRequested() ? 3 : 2;
+    if (!WaitForRobots()) return stop_.stop_requested() ? 3 : 2;
     start_ns_ = MonotonicNs();
     bool finished = false;
     uint64_t k = 0;
     for (; k < steps_ && !finished; ++k) {
-      if (service::StopRequested()) break;
+      if (stop_.stop_requested()) break;
       PrepareTick(k);
       if (o_.lockstep) {
         if (!LockstepWait(k)) break;
@@ -168,7 +170,7 @@ class WorldRunner {
     if (!o_.quiet)
       Log("world", std::string(o_.lockstep ? "lockstep" : "real-time") + ", " + std::to_string(n_) +
                        " robots, waiting for followers 1-" + std::to_string(n_ - 1));
-    while (!service::StopRequested()) {
+    while (!stop_.stop_requested()) {
       Drain(0);
       const int64_t now = MonotonicNs();
       std::string missing;
@@ -242,7 +244,7 @@ class WorldRunner {
     int64_t last_send = MonotonicNs();
     const auto resend = static_cast<int64_t>(o_.resend_s * 1e9);
     const auto timeout = static_cast<int64_t>(o_.robot_timeout_s * 1e9);
-    while (!service::StopRequested()) {
+    while (!stop_.stop_requested()) {
       Drain(k);
       const int64_t now = MonotonicNs();
       bool all = true;
@@ -278,7 +280,7 @@ class WorldRunner {
   void RealTimeWait(uint64_t k) {
     const int64_t dt = static_cast<int64_t>(o_.params.sim.dt * 1e9);
     const int64_t deadline = start_ns_ + static_cast<int64_t>(k + 1) * dt;
-    while (!service::StopRequested()) {
+    while (!stop_.stop_requested()) {
       Drain(k);
       const int64_t now = MonotonicNs();
       if (now >= deadline) break;
@@ -418,9 +420,9 @@ class WorldRunner {
 
 }  // namespace
 
-int RunWorld(const WorldOptions& options, transport::Participant& dds) {
-  options.params.Validate();
-  WorldRunner runner(options, dds);
+int WorldService::Run(std::stop_token stop) {
+  options_.params.Validate();
+  WorldRunner runner(options_, dds_, std::move(stop));
   return runner.Run();
 }
 

@@ -16,17 +16,18 @@
 #pragma once
 
 #include <cstdint>
+#include <stop_token>
 #include <string>
 
-#include "common/config/config.h"
 #include "common/formation/formation.h"
+#include "common/sim/autopilot.h"
 #include "common/transport/transport.h"
 
 namespace shoal::world {
 
 struct WorldOptions {
   formation::FormationParams params;
-  config::LeaderPlan leader;   // only its start pose is used
+  sim::LeaderPlan leader;   // only its start pose is used
   bool lockstep = true;
   double robot_timeout_s = 1.0;
   double resend_s = 0.2;
@@ -38,8 +39,17 @@ struct WorldOptions {
   bool quiet = false;
 };
 
-// Returns the process exit status: 0 when the scenario ran to its end, 2 if
-// robots never became ready, 3 if stopped by a signal before the end.
-int RunWorld(const WorldOptions& options, transport::Participant& dds);
+class WorldService {
+ public:
+  WorldService(const WorldOptions& options, transport::Participant& dds) : options_(options), dds_(dds) {}
+  // Returns the process exit status: 0 when the scenario ran to its end, 2 if
+  // robots never became ready, 3 if stopped before the end. Throws
+  // std::invalid_argument for options that do not describe a formation.
+  int Run(std::stop_token stop);
+
+ private:
+  WorldOptions options_;
+  transport::Participant& dds_;
+};
 
 }  // namespace shoal::world

@@ -68,7 +68,7 @@ for f in "$WORK/bad-profiles.xml" "$WORK/missing.xml"; do
   FASTRTPS_DEFAULT_PROFILES_FILE=$f timeout 20 "$BUILD/shoal-world" "${common[@]}" --dds fastdds > "$WORK/profile.out" 2>&1
   rc=$?
   set -e
-  [ $rc = 1 ] || fail "profile file $f: exit $rc, expected 1"
+  [ $rc = 2 ] || fail "profile file $f: exit $rc, expected 2"
   grep -q "FASTRTPS_DEFAULT_PROFILES_FILE = $f: " "$WORK/profile.out" || fail "profile file $f: $(tail -1 "$WORK/profile.out")"
 done
 echo "ok: duplicate id refused; world loss stops robots, a new world is taken up; malformed scenarios refused ($(cat "$WORK/bad-shoal-world.out"))"

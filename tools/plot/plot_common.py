@@ -1,4 +1,4 @@
-"""Shared by shoal's plot scripts: one-line errors, JSON loading, trends."""
+"""Shared by shoal's plot scripts: one-line errors, JSON loading, fig 5.8's colours."""
 
 import json
 import math
@@ -39,24 +39,15 @@ def floats(values, where):
         raise PlotError(f"{where}: expected a list of numbers") from None
 
 
-def trend_classes(intensity, window=10, rel=0.01):
-    """Fig 5.8's colours per sample: 0 rising, 1 stable, 2 dropping, 3 fluctuating."""
-    n = len(intensity)
-    out = [1] * n
-    for i in range(n):
-        j = min(n - 1, i + window)
-        a, b = intensity[i], intensity[j]
-        if not (a > 0):
-            continue
-        steps = [intensity[k + 1] - intensity[k] for k in range(i, j)]
-        flips = sum(1 for k in range(1, len(steps)) if steps[k] * steps[k - 1] < 0)
-        change = (b - a) / a
-        if flips >= window // 2:
-            out[i] = 3
-        elif change > rel:
-            out[i] = 0
-        elif change < -rel:
-            out[i] = 2
+def parts(values, n, where):
+    """Fig 5.8's colour index per sample, as the C++ learner cut the memory
+    (0 rising, 1 stable, 2 dropping, 3 fluctuating): one rule, not two."""
+    try:
+        out = [int(v) for v in values]
+    except (TypeError, ValueError):
+        raise PlotError(f"{where}: expected a list of parts 0-3") from None
+    if len(out) != n or any(not 0 <= v <= 3 for v in out):
+        raise PlotError(f"{where}: expected {n} parts, each 0-3")
     return out
 
 

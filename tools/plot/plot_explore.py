@@ -11,7 +11,7 @@ Usage: plot_explore.py JSON_PATH OUT_PREFIX
 
 import sys
 
-from plot_common import TREND_COLOURS, TREND_NAMES, PlotError, floats, load_json, main, need, save, trend_classes
+from plot_common import TREND_COLOURS, TREND_NAMES, PlotError, floats, load_json, main, need, parts, save
 
 
 def run(plt, path, prefix):
@@ -30,7 +30,7 @@ def run(plt, path, prefix):
         inten = floats(need(first, "intensity", w), w + ".intensity")
         if not (len(x) == len(y) == len(inten)) or len(x) < 2:
             raise PlotError(f"{w}: robot path and intensity differ in length or are too short")
-        cls = trend_classes(inten)
+        cls = parts(need(first, "part", w), len(inten), w + ".part")
         for k in range(len(x) - 1):
             ax.plot(x[k:k + 2], y[k:k + 2], color=TREND_COLOURS[cls[k]], lw=1.0)
         src = need(first, "source", w)

@@ -12,7 +12,7 @@ Usage: plot_memory.py CSV_PATH OUT_PREFIX
 import csv
 import sys
 
-from plot_common import TREND_COLOURS, TREND_NAMES, PlotError, main, save, trend_classes
+from plot_common import TREND_COLOURS, TREND_NAMES, PlotError, main, parts, save
 
 
 def run(plt, path, prefix):
@@ -30,9 +30,9 @@ def run(plt, path, prefix):
         poses = "x" in rows[0]
         x = [float(r["x"]) for r in rows] if poses else []
         y = [float(r["y"]) for r in rows] if poses else []
+        cls = parts([r["part"] for r in rows], len(rows), f"{path}: column part")
     except (KeyError, ValueError) as e:
         raise PlotError(f"{path}: bad column: {e}") from None
-    cls = trend_classes(inten)
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 4.5), sharex=True, gridspec_kw={"height_ratios": [3, 1]})
     for k in range(len(t) - 1):
         a1.plot(t[k:k + 2], inten[k:k + 2], color=TREND_COLOURS[cls[k]], lw=1.0)

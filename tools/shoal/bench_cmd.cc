@@ -21,7 +21,7 @@
 #include "common/evaluate/explore.h"
 #include "common/control/explorers.h"
 #include "common/learn/cluster_graph.h"
-#include "common/learn/learners.h"
+#include "common/learn/registry.h"
 #include "common/learn/sensor_prediction.h"
 #include "tools/shoal/bench_dds.h"
 #include "tools/shoal/commands.h"
@@ -48,7 +48,7 @@ struct PeerResult {
 
 PeerResult RunDeapPeer(int population, int generations, int steps, uint64_t seed) {
   PeerResult r;
-  const std::string script = std::string(SHOAL_SOURCE_DIR) + "/tools/bench/deap_peer.py";
+  const std::string script = DataFile("bench/deap_peer.py");
   const std::string cmd = "/usr/bin/python3 '" + script + "' --population " + std::to_string(population) +
                           " --generations " + std::to_string(generations) + " --steps " + std::to_string(steps) +
                           " --seed " + std::to_string(seed) + " 2>&1";
@@ -209,22 +209,14 @@ std::vector<memory::SensorActionPair> PurposefulMemory(double seconds) {
 // for the codebook size or RBF threshold under study.
 learn::TrainingSet LearnerSet(const std::string& learner, std::span<const memory::SensorActionPair> m,
                               learn::Fitness* fitness, int codebook = 128, double rbf = 0.9, size_t* clusters = nullptr) {
-  if (learner == "sensor-prediction" && codebook != 128) {
-    *fitness = learn::Fitness::kReward;
-    learn::SensorPredictionParams p;
-    p.codebook_size = codebook;
-    return learn::SensorPredictionSet(m, p);
-  }
-  if (learner == "cluster-graph") {
-    *fitness = learn::Fitness::kPercentPerClass;
-    learn::ClusterGraphParams p;
-    p.rbf_threshold = rbf;
-    learn::ClusterGraph g;
-    auto set = learn::ClusterGraphSet(m, p, &g);
-    if (clusters) *clusters = g.nodes.size();
-    return set;
-  }
-  return learn::DefaultSet(learner, m, fitness);
+  const learn::Learner& l = learn::FindLearner(learner);
+  learn::LearnerParams p;
+  p.sensor_prediction.codebook_size = codebook;
+  p.cluster_graph.rbf_threshold = rbf;
+  *fitness = l.grow.fitness;
+  learn::BuiltSet b = learn::BuildSet(l, {m}, p);
+  if (clusters && b.graph) *clusters = b.graph->nodes.size();
+  return std::move(b.set);
 }
 
 int BenchLearn(int repeats) {
@@ -241,7 +233,7 @@ int BenchLearn(int repeats) {
   const std::vector<double> seconds = {20, 40, 80, 160};  // 1000 .. 8000 pairs at 50 Hz
   std::vector<std::vector<memory::SensorActionPair>> memories;
   for (double t : seconds) memories.push_back(PurposefulMemory(t));
-  for (const std::string& learner : learn::MemoryLearners()) {
+  for (const std::string& learner : learn::LearnerNames(learn::LearnerInput::kMemory)) {
     double prev = 0;
     for (const auto& m : memories) {
       std::vector<double> set_s, ga_s, own_s;
@@ -256,7 +248,7 @@ int BenchLearn(int repeats) {
         t0 = Clock::now();
         learn::GrowNetwork(set, gp, one);
         ga_s.push_back(Since(t0));
-        learn::GrowParams own = learn::DefaultGrow(learner);
+        learn::GrowParams own = learn::FindLearner(learner).grow;
         own.fitness = f;
         t0 = Clock::now();
         learn::GrowNetwork(set, own, one);
@@ -369,11 +361,11 @@ void AddBench(CLI::App& app, RunFn* run) {
       if (o->what == "ga" || o->what == "all") BenchGa(std::max(1, o->repeats), !o->no_peer, o->population, o->generations, o->steps);
       if (o->what == "sim" || o->what == "all") BenchSim(o->robots, o->robot_steps);
       if (o->what == "evaluate" || o->what == "all")
-        BenchEvaluate(std::max(1, o->repeats), std::string(SHOAL_SOURCE_DIR) + "/tests/data/follower.txtpb");
+        BenchEvaluate(std::max(1, o->repeats), DataFile("data/follower.txtpb"));
       if (o->what == "learn" || o->what == "all") BenchLearn(std::max(1, o->repeats));
       if (o->what == "listener" || o->what == "all") BenchListener(std::max(1, o->repeats));
       if (o->what == "dds") {
-        if (o->dds.network.empty()) o->dds.network = std::string(SHOAL_SOURCE_DIR) + "/tests/data/follower.txtpb";
+        if (o->dds.network.empty()) o->dds.network = DataFile("data/follower.txtpb");
         BenchDds(o->dds);
       }
       return 0;

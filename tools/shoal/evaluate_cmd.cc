@@ -21,6 +21,7 @@
 #include "common/evaluate/teach.h"
 #include "common/memory/memory_file.h"
 #include "common/memory/memory_ops.h"
+#include "common/learn/principle_parts.h"
 #include "common/learn/qlearning.h"
 #include "tools/shoal/commands.h"
 #include "tools/shoal/report.h"
@@ -379,13 +380,16 @@ int RunExploreCmd(const ExploreOpts& o) {
         m.pairs = std::move(r.pairs);
         // Every 5th tick is plenty for a plot of the path.
         std::vector<sim::Vec2> robot, source;
-        json intensity = json::array();
+        json intensity = json::array(), part = json::array();
+        const auto parts = learn::PartPerPair(m.pairs, {});
         for (size_t i = 0; i < m.pairs.size(); i += 5) {
           robot.push_back({m.pairs[i].x, m.pairs[i].y});
           source.push_back(r.source_path[i]);
           intensity.push_back(m.pairs[i].intensity);
+          part.push_back(static_cast<int>(parts[i]));
         }
-        first = {{"seed", p.seed}, {"robot", Points(robot)}, {"source", Points(source)}, {"intensity", intensity}};
+        first = {{"seed", p.seed}, {"robot", Points(robot)}, {"source", Points(source)}, {"intensity", intensity},
+                 {"part", part}};
         files.emplace_back(spec.label(), std::move(m));
       }
     }
@@ -439,6 +443,25 @@ int RunExploreCmd(const ExploreOpts& o) {
               << ")\n";
   }
   return 0;
+}
+
+// The memory's CSV with each pair's principle part (0 rising, 1 stable,
+// 2 dropping, 3 fluctuating) as principle parts cuts it, for fig 5.8's
+// colours: the plot shows what the learner saw.
+std::string CsvWithParts(const memory::MemoryFile& m) {
+  const std::string csv = memory::MemoryCsv(m);
+  const auto parts = learn::PartPerPair(m.pairs, {});
+  std::string out;
+  size_t row = 0, pos = 0;
+  while (pos < csv.size()) {
+    const size_t end = csv.find('\n', pos);
+    out += csv.substr(pos, end - pos);
+    out += row == 0 ? ",part" : "," + std::to_string(static_cast<int>(parts[row - 1]));
+    out += '\n';
+    ++row;
+    pos = end + 1;
+  }
+  return out;
 }
 
 void PrintStats(const memory::MemoryFile& m, const std::string& path) {
@@ -532,7 +555,7 @@ void AddMemory(CLI::App& app, RunFn* run) {
       PrintStats(m, o->in);
       if (!o->plot.empty()) {
         const std::string csv = o->plot + "_memory.csv";
-        WriteFileAtomic(csv, memory::MemoryCsv(m));
+        WriteFileAtomic(csv, CsvWithParts(m));
         if (Plot("plot_memory.py", csv, o->plot)) std::cout << "plots: " << o->plot << "_path.png, " << o->plot << "_intensity.png\n";
         std::filesystem::remove(csv);
       }

@@ -36,7 +36,7 @@ std::vector<RunOutcome> RunFormations(const proto::FormationConfig& cfg, const c
   const formation::FormationParams params = config::ToFormationParams(cfg, src);
   control::ControllerSettings settings = config::ToControllerSettings(cfg.controller(), src.Nested(cfg, "controller"));
   if (cfg.has_classic()) settings.classic = config::ToClassicLogic(cfg.classic(), src.Nested(cfg, "classic"));
-  const config::LeaderPlan plan = config::ToLeaderPlan(cfg, src);
+  const sim::LeaderPlan plan = config::ToLeaderPlan(cfg, src);
   std::vector<RunOutcome> out;
   for (const auto& spec : specs) {
     std::unique_ptr<sim::LeaderPilot> pilot = plan.MakePilot();

@@ -75,152 +75,183 @@ int Decode(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + 
 
 }  // namespace
 
-LaunchResult Launch(const LaunchOptions& o) {
-  LaunchResult res;
+namespace {
+
+// Loads and checks the whole scenario, so a bad file fails before anything
+// starts, and writes the one every process reads. Returns its path.
+std::string PrepareScenario(const LaunchOptions& o, int* robots, int* per_process, int* domain) {
   config::LoadedScenario s = config::LoadScenario(o.scenario);
   config::ApplyOverrides(o.overrides, &s);
-  // Checks the whole scenario here, so a bad file fails before anything starts.
   const config::Source fsrc = s.source->Nested(s.msg, "formation");
-  const auto params = config::ToFormationParams(s.msg.formation(), fsrc);
+  *robots = config::ToFormationParams(s.msg.formation(), fsrc).robots;
   (void)config::ToLeaderPlan(s.msg.formation(), fsrc);
   auto& f = *s.msg.mutable_formation();
   if (f.leader_case() == proto::FormationConfig::kCourse && !config::IsCourseName(f.course()))
     f.set_course(fs::absolute(fs::path(s.source->dir()) / f.course()).lexically_normal().string());
   if (o.domain >= 0) s.msg.mutable_distributed()->set_domain(o.domain);
   if (o.robots_per_process > 0) s.msg.mutable_distributed()->set_robots_per_process(o.robots_per_process);
-  const int per_process = s.msg.distributed().robots_per_process();
-  if (per_process < 1)
-    throw std::invalid_argument("robots_per_process = " + std::to_string(per_process) + ": expected >= 1");
-
+  *per_process = s.msg.distributed().robots_per_process();
+  if (*per_process < 1)
+    throw std::invalid_argument("robots_per_process = " + std::to_string(*per_process) + ": expected >= 1");
+  *domain = static_cast<int>(s.msg.distributed().domain());
   fs::create_directories(o.out_dir);
-  const std::string scenario_path = (fs::path(o.out_dir) / "scenario.txtpb").string();
+  const std::string path = (fs::path(o.out_dir) / "scenario.txtpb").string();
   std::string text;
   google::protobuf::TextFormat::PrintToString(s.msg, &text);
-  WriteFileAtomic(scenario_path, "# The scenario this run used (written by shoal launch).\n" + text);
-  res.report_path = (fs::path(o.out_dir) / "world.json").string();
-  fs::remove(res.report_path);
+  WriteFileAtomic(path, "# The scenario this run used (written by shoal launch).\n" + text);
+  return path;
+}
 
-  const std::string bin = SelfDir();
+// The launched processes, watched until the world ends the run: anything
+// else ending first is a failure, and so is a process that will not stop.
+class Supervisor {
+ public:
+  Supervisor(const LaunchOptions& o, LaunchResult* res) : o_(o), res_(res) {
+    struct sigaction sa {};
+    sa.sa_handler = OnInterrupt;
+    sigemptyset(&sa.sa_mask);
+    g_interrupted = 0;
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~Supervisor() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  void Start(const ProcessPlan& p) { children_.push_back(Spawn(p.name, p.argv, p.log)); }
+  size_t size() const { return children_.size(); }
+
+  void Watch() {
+    while (true) {
+      int status = 0;
+      struct rusage ru {};
+      const pid_t pid = wait4(-1, &status, WNOHANG, &ru);
+      if (pid > 0) {
+        Ended(pid, status, ru);
+        continue;
+      }
+      bool any = false;
+      for (auto& c : children_) any = any || c.running;
+      if (!any) break;
+      if (g_interrupted && !stopping_) {
+        if (!o_.quiet) std::cerr << "launch: interrupted; stopping every process\n";
+        Fail(130, "interrupted");
+        StopAll();
+      }
+      if (std::chrono::steady_clock::now() > deadline_) KillStragglers();
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    for (auto& c : children_) res_->processes.push_back(c.out);
+  }
+
+ private:
+  void Fail(int code, const std::string& why) {
+    if (res_->exit_code != 0) return;
+    res_->exit_code = code;
+    res_->error = why;
+  }
+  void StopAll() {
+    for (auto& c : children_)
+      if (c.running) kill(c.out.pid, SIGINT);
+    stopping_ = true;
+    deadline_ = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  }
+  void KillStragglers() {
+    for (auto& c : children_)
+      if (c.running) {
+        kill(c.out.pid, SIGKILL);
+        c.out.killed = true;
+        Fail(1, c.out.name + " did not stop within 5 s of SIGINT and was killed");
+      }
+    deadline_ = std::chrono::steady_clock::time_point::max();
+  }
+  void Ended(pid_t pid, int status, const struct rusage& ru) {
+    for (auto& c : children_) {
+      if (c.out.pid != pid) continue;
+      c.running = false;
+      c.out.status = Decode(status);
+      c.out.cpu_seconds = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                          static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) / 1e6;
+      c.out.max_rss_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;
+      const std::string where = c.out.log.empty() ? "the terminal" : c.out.log;
+      if (!stopping_) {
+        // Quitting the keyboard console ('q') ends the run; it is not a failure.
+        const bool console_quit = o_.keyboard && c.out.name == "console" && c.out.status == 0;
+        if (!console_quit && (c.out.name != "world" || c.out.status != 0))
+          Fail(1, c.out.name + " (pid " + std::to_string(pid) + ") exited with status " + std::to_string(c.out.status) +
+                      " before the run ended; see " + where);
+        StopAll();
+      } else if (c.out.status != 0 && !c.out.killed) {
+        Fail(1, c.out.name + " exited with status " + std::to_string(c.out.status) + " at shutdown; see " + where);
+      }
+    }
+  }
+
+  const LaunchOptions& o_;
+  LaunchResult* res_;
+  std::vector<Child> children_;
+  bool stopping_ = false;
+  std::chrono::steady_clock::time_point deadline_ = std::chrono::steady_clock::time_point::max();
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+}  // namespace
+
+std::vector<ProcessPlan> PlanProcesses(const LaunchOptions& o, int robots, int per_process, int domain,
+                                       const std::string& bin, const std::string& scenario_path,
+                                       const std::string& report_path) {
   auto dds_args = [&](const std::string& which) {
     std::vector<std::string> a;
     const std::string& d = which.empty() ? o.dds : which;
     if (!d.empty()) a.insert(a.end(), {"--dds", d});
     if (!o.fast_transport.empty()) a.insert(a.end(), {"--fastdds-transport", o.fast_transport});
-    a.insert(a.end(), {"--domain", std::to_string(s.msg.distributed().domain())});
+    a.insert(a.end(), {"--domain", std::to_string(domain)});
     if (o.rt_priority > 0) a.insert(a.end(), {"--rt-priority", std::to_string(o.rt_priority)});
     return a;
   };
   auto log = [&](const std::string& name) { return (fs::path(o.out_dir) / (name + ".log")).string(); };
-
-  std::vector<Child> children;
-  struct sigaction sa {}, old_int {}, old_term {};
-  sa.sa_handler = OnInterrupt;
-  sigemptyset(&sa.sa_mask);
-  g_interrupted = 0;
-  sigaction(SIGINT, &sa, &old_int);
-  sigaction(SIGTERM, &sa, &old_term);
-  const auto t0 = std::chrono::steady_clock::now();
-
-  std::vector<std::string> world = {bin + "/shoal-world", "--scenario", scenario_path, "--report", res.report_path};
+  std::vector<ProcessPlan> plan;
+  std::vector<std::string> world = {bin + "/shoal-world", "--scenario", scenario_path, "--report", report_path};
   if (!o.clock.empty()) world.insert(world.end(), {"--clock", o.clock});
   if (o.trace) world.insert(world.end(), {"--trace", (fs::path(o.out_dir) / "world.trace").string()});
   for (auto& a : dds_args(o.world_dds)) world.push_back(a);
-  children.push_back(Spawn("world", world, log("world")));
-
+  plan.push_back({"world", world, log("world")});
   std::vector<std::string> console = {bin + "/shoal-console", "--scenario", scenario_path};
   if (!o.keyboard) console.push_back("--autopilot");
   if (!o.network.empty()) console.insert(console.end(), {"--network", fs::absolute(o.network).string()});
   for (auto& a : dds_args(o.console_dds)) console.push_back(a);
-  children.push_back(Spawn("console", console, o.keyboard ? "" : log("console")));
-
-  for (int first = 1; first < params.robots; first += per_process) {
-    const int last = std::min(params.robots - 1, first + per_process - 1);
+  plan.push_back({"console", console, o.keyboard ? "" : log("console")});
+  for (int first = 1; first < robots; first += per_process) {
+    const int last = std::min(robots - 1, first + per_process - 1);
     const std::string ids = first == last ? std::to_string(first) : std::to_string(first) + "-" + std::to_string(last);
     std::vector<std::string> robot = {bin + "/shoal-robot", "--ids", ids, "--scenario", scenario_path,
                                       "--controller", o.robot_controller};
-    if (o.save_memories) {
-      robot.push_back("--save-memory");
-      robot.push_back((std::filesystem::path(o.out_dir) / "memory-robot{id}.pb").string());
-    }
+    if (o.save_memories) robot.insert(robot.end(), {"--save-memory", (fs::path(o.out_dir) / "memory-robot{id}.pb").string()});
     for (auto& a : dds_args(o.robot_dds)) robot.push_back(a);
-    const std::string name = "robot-" + ids;
-    children.push_back(Spawn(name, robot, log(name)));
+    plan.push_back({"robot-" + ids, robot, log("robot-" + ids)});
   }
-  if (!o.quiet)
-    std::cerr << "launch: world, console and " << children.size() - 2 << " robot process(es) for " << params.robots
-              << " robots; logs in " << o.out_dir << "/\n";
+  return plan;
+}
 
-  // Watch: the world ending ends the run; anything else ending first is a failure.
-  bool stopping = false;
-  auto stop_all = [&] {
-    for (auto& c : children)
-      if (c.running) kill(c.out.pid, SIGINT);
-    stopping = true;
-  };
-  auto stop_deadline = std::chrono::steady_clock::time_point::max();
-  while (true) {
-    int status = 0;
-    struct rusage ru {};
-    const pid_t pid = wait4(-1, &status, WNOHANG, &ru);
-    if (pid > 0) {
-      for (auto& c : children) {
-        if (c.out.pid != pid) continue;
-        c.running = false;
-        c.out.status = Decode(status);
-        c.out.cpu_seconds = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
-                            static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) / 1e6;
-        c.out.max_rss_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;
-        if (!stopping) {
-          // Quitting the keyboard console ('q') ends the run; it is not a failure.
-          const bool console_quit = o.keyboard && c.out.name == "console" && c.out.status == 0;
-          if (!console_quit && (c.out.name != "world" || c.out.status != 0)) {
-            res.exit_code = 1;
-            res.error = c.out.name + " (pid " + std::to_string(pid) + ") exited with status " +
-                        std::to_string(c.out.status) + " before the run ended; see " +
-                        (c.out.log.empty() ? "the terminal" : c.out.log);
-          }
-          stop_all();
-          stop_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-        } else if (c.out.status != 0 && res.exit_code == 0 && !c.out.killed) {
-          res.exit_code = 1;
-          res.error = c.out.name + " exited with status " + std::to_string(c.out.status) + " at shutdown; see " +
-                      (c.out.log.empty() ? "the terminal" : c.out.log);
-        }
-      }
-      continue;
-    }
-    bool any = false;
-    for (auto& c : children) any = any || c.running;
-    if (!any) break;
-    if (g_interrupted && !stopping) {
-      if (!o.quiet) std::cerr << "launch: interrupted; stopping every process\n";
-      res.exit_code = 130;
-      res.error = "interrupted";
-      stop_all();
-      stop_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-    }
-    if (std::chrono::steady_clock::now() > stop_deadline) {
-      for (auto& c : children)
-        if (c.running) {
-          kill(c.out.pid, SIGKILL);
-          c.out.killed = true;
-          if (res.exit_code == 0) {
-            res.exit_code = 1;
-            res.error = c.out.name + " did not stop within 5 s of SIGINT and was killed";
-          }
-        }
-      stop_deadline = std::chrono::steady_clock::time_point::max();
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+LaunchResult Launch(const LaunchOptions& o) {
+  LaunchResult res;
+  int robots = 0, per_process = 0, domain = 0;
+  const std::string scenario_path = PrepareScenario(o, &robots, &per_process, &domain);
+  res.report_path = (fs::path(o.out_dir) / "world.json").string();
+  fs::remove(res.report_path);
+  const auto plan = PlanProcesses(o, robots, per_process, domain, SelfDir(), scenario_path, res.report_path);
+  const auto t0 = std::chrono::steady_clock::now();
+  {
+    Supervisor sup(o, &res);
+    for (const ProcessPlan& p : plan) sup.Start(p);
+    if (!o.quiet)
+      std::cerr << "launch: world, console and " << sup.size() - 2 << " robot process(es) for " << robots
+                << " robots; logs in " << o.out_dir << "/\n";
+    sup.Watch();
   }
-  sigaction(SIGINT, &old_int, nullptr);
-  sigaction(SIGTERM, &old_term, nullptr);
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   bool signalled = false;
-  for (auto& c : children) {
-    res.processes.push_back(c.out);
-    signalled = signalled || c.out.status >= 128;
-  }
+  for (const auto& p : res.processes) signalled = signalled || p.status >= 128;
   // A participant that died by a signal leaves Fast DDS shared memory behind.
   if (signalled && std::system("fastdds shm clean > /dev/null 2>&1") != 0 && !o.quiet)
     std::cerr << "launch: 'fastdds shm clean' failed; leftover /dev/shm/fastrtps_* files may remain\n";

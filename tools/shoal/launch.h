@@ -48,6 +48,20 @@ struct LaunchResult {
   double wall_seconds = 0;
 };
 
+// One process of the run: its name, command line and log ("" = the terminal).
+struct ProcessPlan {
+  std::string name;
+  std::vector<std::string> argv;
+  std::string log;
+};
+// The processes a run starts, world first, then the console, then the
+// robots `robots_per_process` at a time (ids 1 .. robots - 1; 0 is the
+// leader, which the console pilots). `bin` holds the service binaries;
+// `scenario_path` is the scenario as written for the run.
+std::vector<ProcessPlan> PlanProcesses(const LaunchOptions& o, int robots, int robots_per_process, int domain,
+                                       const std::string& bin, const std::string& scenario_path,
+                                       const std::string& report_path);
+
 LaunchResult Launch(const LaunchOptions& options);
 // The world's figures as a table, and which processes failed.
 void PrintLaunchSummary(const LaunchResult& r);

@@ -17,6 +17,17 @@ namespace shoal::cli {
 
 void WriteJson(const std::string& path, const nlohmann::json& j) { WriteFileAtomic(path, j.dump(1) + "\n"); }
 
+std::string DataFile(const std::string& relative) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path bin = fs::read_symlink("/proc/self/exe", ec).parent_path();
+  // The build tree keeps share/ beside the binaries; an install puts it beside bin/.
+  for (const fs::path& root : {bin / "share/shoal", bin.parent_path() / "share/shoal"})
+    if (fs::exists(root / relative)) return (root / relative).string();
+  throw std::runtime_error("shoal's data file " + relative + " is neither in " + (bin / "share/shoal").string() +
+                           " nor in " + (bin.parent_path() / "share/shoal").string() + ": reinstall shoal");
+}
+
 static std::string ShellQuote(const std::string& s) {
   std::string out = "'";
   for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -26,7 +37,13 @@ static std::string ShellQuote(const std::string& s) {
 bool Plot(const std::string& script, const std::string& json_path, const std::string& out_prefix) {
   // Debian's python3 sees Debian's matplotlib; a python3 earlier on PATH may not.
   const char* python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-  const std::string path = std::string(SHOAL_SOURCE_DIR) + "/tools/plot/" + script;
+  std::string path;
+  try {
+    path = DataFile("plot/" + script);
+  } catch (const std::runtime_error& e) {
+    std::cerr << "shoal: warning: " << e.what() << "; no plot made\n";
+    return false;
+  }
   const std::string cmd = std::string(python) + " " + ShellQuote(path) + " " + ShellQuote(json_path) + " " +
                           ShellQuote(out_prefix) + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
@@ -105,19 +122,6 @@ void PrintTable(const std::vector<std::vector<std::string>>& rows) {
     while (!line.empty() && line.back() == ' ') line.pop_back();
     std::cout << line << "\n";
   }
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-std::string Fixed(double v, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
 }
 
 }  // namespace shoal::cli

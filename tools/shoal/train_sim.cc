@@ -18,6 +18,7 @@
 #include "common/base/atomic_file.h"
 #include "common/control/network_controller.h"
 #include "common/formation/formation.h"
+#include "common/train/sessions.h"
 #include "common/nn/network_file.h"
 #include "tools/shoal/commands.h"
 #include "tools/shoal/report.h"
@@ -32,15 +33,70 @@ std::string Join(const std::vector<std::string>& parts) {
   return out;
 }
 
-// The scenario's formation driven by `net`, for choosing among sessions.
-formation::FormationResult FormationTrial(const formation::FormationParams& params, const config::LeaderPlan& plan,
-                                          const nn::Network& net) {
-  std::unique_ptr<sim::LeaderPilot> pilot = plan.MakePilot();
-  const auto shared = std::make_shared<const nn::Network>(net);
-  const auto body = control::BodyLimits::From(params.sim);
-  return formation::RunFormation(params, *pilot, plan.start_heading, plan.start, [&](int) {
-    return std::make_unique<control::NetworkController>(shared, body);
-  });
+// The sessions as the scenario's train { } section (and, with
+// choose_in_formation, its formation { }) describe them. Parsed before any
+// session grows, so that a bad section is reported at once.
+train::SessionsParams SessionsFrom(const proto::TrainConfig& cfg, const config::Source& src,
+                                   const proto::FormationConfig* formation_cfg, const config::Source* formation_src) {
+  train::SessionsParams p;
+  p.base = config::ToTrainParams(cfg, src);
+  p.sessions = cfg.sessions();
+  p.seed = cfg.seed();
+  if (cfg.choose_in_formation()) {
+    if (formation_cfg == nullptr)
+      src.Fail(cfg, "choose_in_formation", "choose_in_formation: the scenario has no formation section to choose in");
+    p.formation = config::ToFormationParams(*formation_cfg, *formation_src);
+    p.leader = config::ToLeaderPlan(*formation_cfg, *formation_src);
+  }
+  return p;
+}
+
+nn::Provenance TrainProvenance(const proto::TrainConfig& cfg, const train::SessionsParams& p, const train::Sessions& s) {
+  nn::Provenance prov;
+  prov.learner = cfg.task() == proto::SEEK ? "sim-ga-seek" : "sim-ga-follow";
+  google::protobuf::TextFormat::PrintToString(cfg, &prov.parameters);
+  prov.seed = s.chosen_seed(p);
+  prov.fitness = s.validation[static_cast<size_t>(s.chosen)];
+  prov.fitness_kind = std::string(cfg.task() == proto::SEEK ? "seek cost" : "mean distance to leader, m") + " over " +
+                      std::to_string(p.validation_tests) + " validation tests";
+  prov.version = 1;
+  prov.created_utc = NowUtc();
+  return prov;
+}
+
+nlohmann::json TrainReport(const proto::TrainConfig& cfg, const train::SessionsParams& p, const train::Sessions& s,
+                           const std::string& network_path, double wall, size_t threads, std::string* csv) {
+  using nlohmann::json;
+  json sessions = json::array();
+  for (size_t k = 0; k < s.grown.size(); ++k)
+    sessions.push_back({{"seed", p.seed + k},
+                        {"history", HistoryToJson(s.grown[k].ga.history)},
+                        {"final_best", s.grown[k].ga.best_score},
+                        {"validation", s.validation[k]},
+                        {"stalled", s.grown[k].ga.stalled}});
+  json mean_curve = json::array();
+  std::ostringstream out;
+  out << "generation,mean_best,mean_mean,sessions\n";
+  const auto curve = train::MeanCurve(s.grown);
+  for (size_t g = 0; g < curve.size(); ++g) {
+    mean_curve.push_back({{"generation", g}, {"best", curve[g].best}, {"mean", curve[g].mean}, {"sessions", curve[g].sessions}});
+    out << g << "," << curve[g].best << "," << curve[g].mean << "," << curve[g].sessions << "\n";
+  }
+  *csv = out.str();
+  json trials = json::array();
+  for (size_t k = 0; k < s.trials.size(); ++k) {
+    const auto& t = s.trials[k];
+    trials.push_back({{"session", k}, {"lost_leader_events", t.lost_leader_events},
+                      {"sibling_min_separation", std::isfinite(t.sibling_min_separation) ? t.sibling_min_separation : -1.0},
+                      {"mean_distance", t.mean_distance}});
+  }
+  return {{"kind", "train-sim"}, {"task", cfg.task() == proto::SEEK ? "seek" : "follow"},
+          {"population", p.base.ga.population}, {"generations", p.base.ga.generations},
+          {"mutation_rate", p.base.ga.mutation_rate}, {"elite_fraction", p.base.ga.elite_fraction},
+          {"collisions", p.base.task.sim.collisions}, {"sessions", sessions}, {"mean_curve", mean_curve},
+          {"chosen_session", s.chosen}, {"formation_trials", trials}, {"validation_tests", p.validation_tests},
+          {"validation", s.validation[static_cast<size_t>(s.chosen)]}, {"network", network_path},
+          {"wall_seconds", wall}, {"threads", threads}};
 }
 
 }  // namespace
@@ -48,132 +104,31 @@ formation::FormationResult FormationTrial(const formation::FormationParams& para
 TrainOutcome RunTrainSessions(const proto::TrainConfig& cfg, const config::Source& src, const std::string& out_dir,
                               const std::string& network_path, int threads, bool plot, bool quiet,
                               const proto::FormationConfig* formation_cfg, const config::Source* formation_src) {
-  const train::TrainParams base = config::ToTrainParams(cfg, src);
-  // Parsed before any session grows, so that a bad formation section is reported at once.
-  std::optional<formation::FormationParams> trial;
-  std::optional<config::LeaderPlan> trial_leader;
-  if (cfg.choose_in_formation()) {
-    if (formation_cfg == nullptr)
-      src.Fail(cfg, "choose_in_formation", "choose_in_formation: the scenario has no formation section to choose in");
-    trial = config::ToFormationParams(*formation_cfg, *formation_src);
-    trial->record = false;
-    trial_leader = config::ToLeaderPlan(*formation_cfg, *formation_src);
-  }
+  const train::SessionsParams params = SessionsFrom(cfg, src, formation_cfg, formation_src);
   ThreadPool pool(threads >= 0 ? threads : cfg.ga().threads());
   const bool tty = !quiet && isatty(STDERR_FILENO);
   const auto t0 = std::chrono::steady_clock::now();
-
-  std::vector<train::TrainResult> sessions;
-  for (int s = 0; s < cfg.sessions(); ++s) {
-    train::TrainParams p = base;
-    p.ga.seed = cfg.seed() + static_cast<uint64_t>(s);
-    auto progress = [&](const ga::GenerationStats& st) {
-      if (tty)
-        std::fprintf(stderr, "\rsession %d/%d  generation %3d/%d  best %.3f m  mean %.3f m   ", s + 1, cfg.sessions(),
-                     st.generation, p.ga.generations - 1, st.best, st.mean);
-    };
-    sessions.push_back(train::GrowController(p, pool, std::nullopt, progress));
-  }
+  const train::Sessions s = train::GrowSessions(params, pool, [&](int k, const ga::GenerationStats& st) {
+    if (tty)
+      std::fprintf(stderr, "\rsession %d/%d  generation %3d/%d  best %.3f m  mean %.3f m   ", k + 1, params.sessions,
+                   st.generation, params.base.ga.generations - 1, st.best, st.mean);
+  });
   if (tty) std::fprintf(stderr, "\n");
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  // Each session's winner scored best on one random test; compare them on a
-  // common, fresh set of tests before choosing the one to keep.
-  constexpr int kValidationTests = 50;
-  train::TaskParams validation = base.task;
-  validation.tests = kValidationTests;
-  int best = 0;
-  std::vector<double> scores;
-  for (size_t s = 0; s < sessions.size(); ++s) {
-    Rng rng = Rng::Derive(cfg.seed(), 0x76616cULL);  // "val": the same tests for every session
-    scores.push_back(train::EvaluateNetwork(sessions[s].best, validation, rng));
-    if (scores[s] < scores[best]) best = static_cast<int>(s);
-  }
-  // choose_in_formation: rank by what the formation needs, lexicographically.
-  nlohmann::json trials = nlohmann::json::array();
-  if (trial) {
-    // Fewest lost, then siblings apart, then the widest closest approach of
-    // two siblings (the margin a session keeps, to a tenth of a metre, so
-    // that margins alike leave it to the mean distance), then the mean distance.
-    std::vector<std::tuple<int, int, double, double>> rank;
-    for (size_t s = 0; s < sessions.size(); ++s) {
-      const formation::FormationResult r = FormationTrial(*trial, *trial_leader, sessions[s].best);
-      const bool siblings_touch = r.sibling_min_separation <= trial->sim.collision_radius;
-      const double margin = std::isfinite(r.sibling_min_separation) ? std::round(10 * r.sibling_min_separation) / 10 : 0.0;
-      rank.emplace_back(r.lost_leader_events, siblings_touch ? 1 : 0, -margin, r.mean_distance);
-      trials.push_back({{"session", s},
-                        {"lost_leader_events", r.lost_leader_events},
-                        {"sibling_min_separation", std::isfinite(r.sibling_min_separation) ? r.sibling_min_separation : -1.0},
-                        {"mean_distance", r.mean_distance}});
-    }
-    best = static_cast<int>(std::min_element(rank.begin(), rank.end()) - rank.begin());
-  }
-
-  TrainOutcome out{sessions[best].best, scores[best], {}, {}, {}, wall};
-  nn::Provenance prov;
-  prov.learner = cfg.task() == proto::SEEK ? "sim-ga-seek" : "sim-ga-follow";
-  std::string params_text;
-  google::protobuf::TextFormat::PrintToString(cfg, &params_text);
-  prov.parameters = params_text;
-  prov.seed = cfg.seed() + static_cast<uint64_t>(best);
-  prov.fitness = scores[best];
-  prov.fitness_kind = std::string(cfg.task() == proto::SEEK ? "seek cost" : "mean distance to leader, m") + " over " +
-                      std::to_string(kValidationTests) + " validation tests";
-  prov.version = 1;
-  prov.created_utc = NowUtc();
-
   namespace fs = std::filesystem;
+  TrainOutcome out{s.best().best, s.validation[static_cast<size_t>(s.chosen)], {}, {}, {}, wall};
+  for (const auto& g : s.grown) out.final_best.push_back(g.ga.best_score);
+  const nn::Provenance prov = TrainProvenance(cfg, params, s);
   out.network_path = network_path.empty() ? (fs::path(out_dir) / "network.pb").string() : network_path;
   nn::SaveNetwork(out.network_path, out.network, prov);
-  // The seed's own text format beside it, for people and for the seed's tools.
+  // The dissertation's own text format beside it, for people and for its tools.
   nn::SaveNetwork((fs::path(out_dir) / "network.txt").string(), out.network, prov, {1, 0});
-
-  using nlohmann::json;
-  json js = json::array();
-  size_t longest = 0;
-  for (size_t s = 0; s < sessions.size(); ++s) {
-    js.push_back({{"seed", cfg.seed() + s},
-                  {"history", HistoryToJson(sessions[s].ga.history)},
-                  {"final_best", sessions[s].ga.best_score},
-                  {"validation", scores[s]},
-                  {"stalled", sessions[s].ga.stalled}});
-    longest = std::max(longest, sessions[s].ga.history.size());
-    out.final_best.push_back(sessions[s].ga.best_score);
-  }
-  json mean_curve = json::array();
-  std::ostringstream csv;
-  csv << "generation,mean_best,mean_mean,sessions\n";
-  for (size_t g = 0; g < longest; ++g) {
-    double b = 0, m = 0;
-    int k = 0;
-    for (const auto& s : sessions)
-      if (g < s.ga.history.size()) {
-        b += s.ga.history[g].best;
-        m += s.ga.history[g].mean;
-        ++k;
-      }
-    mean_curve.push_back({{"generation", g}, {"best", b / k}, {"mean", m / k}, {"sessions", k}});
-    csv << g << "," << b / k << "," << m / k << "," << k << "\n";
-  }
-  json report = {{"kind", "train-sim"},
-                 {"task", cfg.task() == proto::SEEK ? "seek" : "follow"},
-                 {"population", base.ga.population},
-                 {"generations", base.ga.generations},
-                 {"mutation_rate", base.ga.mutation_rate},
-                 {"elite_fraction", base.ga.elite_fraction},
-                 {"collisions", base.task.sim.collisions},
-                 {"sessions", js},
-                 {"mean_curve", mean_curve},
-                 {"chosen_session", best},
-                 {"formation_trials", trials},
-                 {"validation_tests", kValidationTests},
-                 {"validation", scores[best]},
-                 {"network", out.network_path},
-                 {"wall_seconds", wall},
-                 {"threads", pool.size()}};
+  std::string csv;
+  const nlohmann::json report = TrainReport(cfg, params, s, out.network_path, wall, pool.size(), &csv);
   out.report_path = (fs::path(out_dir) / "train.json").string();
   WriteJson(out.report_path, report);
-  WriteFileAtomic((fs::path(out_dir) / "train.csv").string(), csv.str());
+  WriteFileAtomic((fs::path(out_dir) / "train.csv").string(), csv);
   if (plot) Plot("plot_train.py", out.report_path, (fs::path(out_dir) / "train").string());
   return out;
 }

@@ -9,7 +9,7 @@
 #include "common/evaluate/explore.h"
 #include "common/learn/cluster_graph.h"
 #include "common/learn/learn.h"
-#include "common/learn/learners.h"
+#include "common/learn/registry.h"
 #include "common/learn/onboard.h"
 #include "common/evaluate/teach.h"
 #include "common/learn/principle_parts.h"
@@ -588,10 +588,10 @@ TEST(EndToEnd, MemoryToFollowerCompletesTheTwoLapCourse) {
   for (int learner = 0; learner < 5; ++learner) {
     GrowParams gp;
     TrainingSet set;
-    const std::string name = learner < 4 ? MemoryLearners()[static_cast<size_t>(learner)] : "onboard-estimation";
+    const std::string name = learner < 4 ? LearnerNames(LearnerInput::kMemory)[static_cast<size_t>(learner)] : "onboard-estimation";
     if (learner < 4) {
-      gp = DefaultGrow(name);
-      set = DefaultSet(name, memory, &gp.fitness);
+      gp = FindLearner(name).grow;
+      set = BuildSet(FindLearner(name), {memory}, {}).set;
     } else {
       set = OnboardSet(samples, {});
     }

@@ -7,7 +7,7 @@
 #include <filesystem>
 
 #include "common/base/atomic_file.h"
-#include "proto/shoal/memory.pb.h"
+#include "idl/proto/shoal/memory.pb.h"
 
 namespace shoal::memory {
 namespace {

@@ -105,6 +105,29 @@ TEST(NetworkTest, RejectsBadShapesAndValues) {
   EXPECT_THROW(s.Validate(), std::invalid_argument);
 }
 
+// Two networks that differ only in how they read or answer are not the same
+// network: a robot must not take one for the other.
+TEST(NetworkTest, EqualityComparesEveryFieldOfTheShape) {
+  Rng rng(7);
+  NetworkShape base;
+  base.inputs = 4;
+  base.history = 2;
+  const Network a = Network::Random(base, rng);
+  auto with = [&](auto change) {
+    NetworkShape s = base;
+    change(s);
+    return Network(s, a.weights(), a.transfer());
+  };
+  EXPECT_TRUE(with([](NetworkShape&) {}) == a);
+  EXPECT_FALSE(with([](NetworkShape& s) { s.output_kind = OutputKind::kWinnerTakeAll; }) == a);
+  EXPECT_FALSE(with([](NetworkShape& s) { s.history = 1; }) == a);
+  EXPECT_FALSE(with([](NetworkShape& s) { s.input_transform = InputTransform::kRelative; }) == a);
+  EXPECT_FALSE(with([](NetworkShape& s) { s.input_min = -1; }) == a);
+  EXPECT_FALSE(with([](NetworkShape& s) { s.input_max = 5; }) == a);
+  EXPECT_FALSE(with([](NetworkShape& s) { s.output_min = -2; }) == a);
+  EXPECT_FALSE(with([](NetworkShape& s) { s.output_max = 2; }) == a);
+}
+
 TEST(NetworkTest, RandomIsDeterministicAndInRange) {
   Rng a(5), b(5);
   const Network x = Network::Random(NetworkShape{}, a);

@@ -3,10 +3,14 @@
 #include "common/transport/transport.h"
 
 #include <gtest/gtest.h>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <set>
+#include <stdexcept>
+#include <string>
 #include <thread>
 
 namespace shoal::transport {
@@ -14,8 +18,24 @@ namespace {
 
 using namespace std::chrono_literals;
 
-// Concurrent tests must not hear each other.
-int TestDomain() { return 50 + static_cast<int>(getpid() % 150); }
+// Concurrent tests must not hear each other: a domain no other running test
+// holds, by the lock files the integration tests take (tests/integration/
+// lib.sh), held until this process exits. A domain from the PID alone let
+// two tests meet when their PIDs differed by a multiple of the range.
+int TestDomain() {
+  static const int domain = [] {
+    for (int k = 0; k < 120; ++k) {
+      const int d = 100 + static_cast<int>((getpid() + k) % 120);
+      const std::string path = "/tmp/shoal-it-domain-" + std::to_string(d) + ".lock";
+      const int fd = open(path.c_str(), O_CREAT | O_WRONLY | O_CLOEXEC, 0666);
+      if (fd < 0) continue;
+      if (flock(fd, LOCK_EX | LOCK_NB) == 0) return d;  // fd stays open: the lock is held until exit
+      close(fd);
+    }
+    throw std::runtime_error("every DDS domain 100-219 is held by another test");
+  }();
+  return domain;
+}
 
 template <class Cond>
 bool WaitUntil(Cond cond, std::chrono::milliseconds limit = 5000ms) {

@@ -1,0 +1,178 @@
+#include "common/learn/registry.h"
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "common/base/rng.h"
+#include "common/control/explorers.h"
+#include "common/evaluate/explore.h"
+
+namespace shoal::learn {
+namespace {
+
+std::vector<memory::SensorActionPair> PurposefulMemory(double seconds) {
+  evaluate::ExploreParams ep;
+  ep.sim.collisions = false;
+  ep.seconds = seconds;
+  control::PurposefulRandomExplorer explorer({}, control::BodyLimits::From(ep.sim), Rng(1));
+  return evaluate::Explore(ep, explorer).pairs;
+}
+
+bool SameSet(const TrainingSet& a, const TrainingSet& b) {
+  if (a.history != b.history || a.reading_size != b.reading_size || a.examples.size() != b.examples.size()) return false;
+  for (size_t i = 0; i < a.examples.size(); ++i) {
+    const auto &x = a.examples[i], &y = b.examples[i];
+    if (x.window != y.window || x.action != y.action || x.negative != y.negative || x.set != y.set ||
+        x.mirrored != y.mirrored || x.rewarded != y.rewarded || x.reward != y.reward)
+      return false;
+  }
+  return true;
+}
+
+TEST(RegistryTest, NamesAreUniqueAndFoundAndUnknownNamesListTheKnown) {
+  std::set<std::string> names;
+  for (const Learner& l : Learners()) {
+    EXPECT_TRUE(names.insert(l.name).second) << l.name;
+    EXPECT_EQ(&FindLearner(l.name), &l);
+    EXPECT_FALSE(l.description.empty()) << l.name;
+    EXPECT_TRUE(l.build && l.validate) << l.name;
+  }
+  try {
+    FindLearner("hebbian");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'hebbian'"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("cluster-graph"), std::string::npos);
+  }
+  EXPECT_EQ(LearnerNames(LearnerInput::kMemory),
+            (std::vector<std::string>{"reactive", "principle-parts", "sensor-prediction", "cluster-graph"}));
+  EXPECT_EQ(LearnerNames(LearnerInput::kTeacherSamples), std::vector<std::string>{"onboard-estimation"});
+  EXPECT_EQ(JoinNames({"a", "b", "c"}), "a, b or c");
+}
+
+// The registry adds nothing of its own to a set: each learner's is what the
+// learner's own function makes with its defaults.
+TEST(RegistryTest, BuildSetIsTheLearnersOwnSetAtItsDefaults) {
+  const auto m = PurposefulMemory(40);
+  const LearnInput in{m};
+  EXPECT_TRUE(SameSet(BuildSet(FindLearner("reactive"), in, {}).set, ReactiveSet(m, {})));
+  EXPECT_TRUE(SameSet(BuildSet(FindLearner("principle-parts"), in, {}).set, PrincipleSet(m, {})));
+  EXPECT_TRUE(SameSet(BuildSet(FindLearner("sensor-prediction"), in, {}).set, SensorPredictionSet(m, {})));
+  const BuiltSet g = BuildSet(FindLearner("cluster-graph"), in, {});
+  EXPECT_TRUE(SameSet(g.set, ClusterGraphSet(m, {})));
+  ASSERT_TRUE(g.graph.has_value());
+  EXPECT_GT(g.graph->nodes.size(), 1u);
+  EXPECT_NE(g.summary.find("clusters"), std::string::npos);
+  EXPECT_NE(g.parameters.find("situation_length=6"), std::string::npos);
+}
+
+TEST(RegistryTest, MirrorSwitchReachesEveryLearner) {
+  const auto m = PurposefulMemory(40);
+  LearnerParams off;
+  off.mirror = false;
+  for (const std::string& name : LearnerNames(LearnerInput::kMemory)) {
+    const TrainingSet with = BuildSet(FindLearner(name), {m}, {}).set;
+    const TrainingSet without = BuildSet(FindLearner(name), {m}, off).set;
+    size_t mirrored = 0;
+    for (const auto& e : without.examples) mirrored += e.mirrored;
+    EXPECT_EQ(mirrored, 0u) << name;
+    // Sensor prediction mirrors its codebook, not its examples: the set may keep its size.
+    if (name != "sensor-prediction") {
+      EXPECT_LT(without.examples.size(), with.examples.size()) << name;
+    }
+  }
+}
+
+TEST(RegistryTest, BuildSetValidatesTheLearnersParameters) {
+  const auto m = PurposefulMemory(10);
+  LearnerParams p;
+  p.reactive.threshold = 1.5;
+  EXPECT_THROW(BuildSet(FindLearner("reactive"), {m}, p), std::invalid_argument);
+  // Another learner's bad setting is not this learner's business.
+  EXPECT_NO_THROW(BuildSet(FindLearner("principle-parts"), {m}, p));
+  p = {};
+  p.cluster_graph.rbf_threshold = 0;
+  EXPECT_THROW(BuildSet(FindLearner("cluster-graph"), {m}, p), std::invalid_argument);
+}
+
+TEST(RegistryTest, OptionsSetWhatTheyGetAndTheirDefaultsAreTheStructs) {
+  const LearnerParams defaults;
+  std::set<std::string> flags;
+  for (const LearnerOption& o : LearnerOptions()) {
+    EXPECT_TRUE(flags.insert(o.flag).second) << o.flag;
+    for (const auto& l : o.learners) EXPECT_NO_THROW(FindLearner(l)) << o.flag;
+    LearnerParams p;
+    const double v = o.kind == LearnerOption::Kind::kFlag ? 1 : o.kind == LearnerOption::Kind::kInt ? 7 : 0.37;
+    o.set(p, v);
+    for (const auto& l : o.learners.empty() ? std::vector<std::string>{""} : o.learners)
+      EXPECT_EQ(o.get(p, l), v) << o.flag << " " << l;
+  }
+  auto find = [](const std::string& flag) -> const LearnerOption& {
+    for (const auto& o : LearnerOptions())
+      if (o.flag == flag) return o;
+    throw std::runtime_error(flag);
+  };
+  EXPECT_EQ(find("--situation-length").DefaultText(), "(default 4; cluster graph 6)");
+  EXPECT_EQ(find("--stride").DefaultText(), "(default 4)");
+  EXPECT_EQ(find("--threshold").DefaultText(), "(default 0.2)");
+  EXPECT_EQ(find("--no-mirror").DefaultText(), "");
+  LearnerParams p;
+  find("--one-action-windows").set(p, 1);
+  EXPECT_FALSE(p.cluster_graph.path_steps);
+  find("--dropping-any-action").set(p, 0);
+  EXPECT_FALSE(p.principle_parts.dropping_any_action);
+  EXPECT_TRUE(defaults.cluster_graph.path_steps && defaults.principle_parts.dropping_any_action && defaults.mirror);
+}
+
+TEST(RegistryTest, LearnFollowerGrowsWithProvenanceAndRefusesAnEmptySet) {
+  const auto m = PurposefulMemory(40);
+  ThreadPool pool(2);
+  const Learner& l = FindLearner("reactive");
+  GrowParams gp = l.grow;
+  gp.ga.population = 10;
+  gp.ga.generations = 5;
+  gp.ga.seed = 9;
+  const Learned r = LearnFollower(l, {m, nullptr, "mem.pb"}, {}, gp, pool);
+  EXPECT_EQ(r.provenance.learner, "reactive");
+  EXPECT_EQ(r.provenance.seed, 9u);
+  EXPECT_NE(r.provenance.parameters.find("threshold=0.2"), std::string::npos);
+  EXPECT_NE(r.provenance.parameters.find("fitness=per-class mirror=1 population=10 generations=5"), std::string::npos);
+  EXPECT_EQ(r.provenance.fitness, r.grown.score);
+  // A memory of one action throughout gives the reactive learner nothing.
+  std::vector<memory::SensorActionPair> still(200);
+  for (size_t i = 0; i < still.size(); ++i) {
+    still[i].tick = i;
+    still[i].left = still[i].right = 0.5;
+    still[i].intensity = 1;
+  }
+  try {
+    LearnFollower(l, {still, nullptr, "still.pb"}, {}, gp, pool);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("still.pb: no training examples", 0), 0u) << e.what();
+  }
+}
+
+TEST(RegistryTest, TeacherLearnerWarnsOfAMemoryNotRecordedByATeacher) {
+  const auto m = PurposefulMemory(10);
+  memory::MemoryHeader h;
+  h.controller = "purposeful";
+  const Learner& l = FindLearner("onboard-estimation");
+  const BuiltSet b = BuildSet(l, {m, &h, "m.pb"}, {});
+  const auto w = InputWarnings(l, {m, &h, "m.pb"}, b.set, true);
+  ASSERT_FALSE(w.empty());
+  EXPECT_EQ(w.front().rfind("m.pb was recorded under 'purposeful', not by a teacher", 0), 0u) << w.front();
+  h.controller = "teach";
+  for (const auto& s : InputWarnings(l, {m, &h, "m.pb"}, b.set, true)) EXPECT_EQ(s.find("not by a teacher"), std::string::npos);
+}
+
+TEST(RegistryTest, FitnessNamesRoundTrip) {
+  EXPECT_EQ(ParseFitness(FitnessName(Fitness::kFraction)), Fitness::kFraction);
+  EXPECT_EQ(ParseFitness(FitnessName(Fitness::kPercentPerClass)), Fitness::kPercentPerClass);
+  EXPECT_EQ(FitnessName(Fitness::kReward), "reward");
+  EXPECT_THROW(ParseFitness("reward"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace shoal::learn

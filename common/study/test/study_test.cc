@@ -1,0 +1,117 @@
+#include "common/study/study.h"
+
+#include <gtest/gtest.h>
+
+#include "common/base/stats.h"
+#include "common/control/classic_logic.h"
+
+namespace shoal::study {
+namespace {
+
+// A short course keeps each run to a fraction of a second.
+StudySetup SmallSetup() {
+  StudySetup s;
+  s.eval.course.waypoints = {{0, 30}, {60, 30}, {60, 0}, {0, 0}};
+  s.eval.sim.sensor_noise = 0.02;
+  s.eval.seed = 5;
+  return s;
+}
+
+MakeController Classic(const StudySetup& s, std::vector<uint64_t>* seen = nullptr) {
+  return [&s, seen](uint64_t seed) {
+    if (seen) seen->push_back(seed);
+    return std::make_unique<control::ClassicLogicController>(s.settings.classic, s.body());
+  };
+}
+
+TEST(StudyTest, EvaluateSeedsRunsConsecutiveSeedsAndSummarisesThem) {
+  const StudySetup s = SmallSetup();
+  std::vector<uint64_t> seen;
+  const SeedRuns r = EvaluateSeeds(s.eval, 3, Classic(s, &seen), true);
+  EXPECT_EQ(seen, (std::vector<uint64_t>{5, 6, 7}));
+  ASSERT_EQ(r.runs.size(), 3u);
+  EXPECT_FALSE(r.runs[0].time.empty());  // the first recorded
+  EXPECT_TRUE(r.runs[1].time.empty());
+  int completed = 0;
+  std::vector<double> d;
+  for (const auto& run : r.runs) completed += run.completed, d.push_back(run.mean_distance);
+  EXPECT_EQ(r.completed, completed);
+  EXPECT_EQ(r.mean_distance(), Median(d));
+  EXPECT_TRUE(r.held_all());
+  // The same seeds give the same numbers.
+  EXPECT_EQ(EvaluateSeeds(s.eval, 3, Classic(s)).mean_distance(), r.mean_distance());
+  EXPECT_THROW(EvaluateSeeds(s.eval, 0, Classic(s)), std::invalid_argument);
+}
+
+TEST(StudyTest, JudgePassesTheReferenceAndFailsAFollowerThatStandsStill) {
+  const StudySetup s = SmallSetup();
+  const Judged ref = Judge(s.eval, 2, Classic(s), {});
+  EXPECT_TRUE(ref.ok);
+  EXPECT_TRUE(Judge(s.eval, 2, Classic(s), {ref.mean_distance, ref.course_diff}).ok);
+  // Held to a tenth of its own distance, the same follower fails.
+  EXPECT_FALSE(Judge(s.eval, 2, Classic(s), {0.1 * ref.mean_distance, ref.course_diff}).ok);
+}
+
+TEST(StudyTest, TableRowsAreTheRegistrysLearnersBetweenTheBaselines) {
+  const auto names = Table71Rows();
+  ASSERT_EQ(names.size(), 2 + learn::Learners().size() + 1);
+  EXPECT_EQ(names.front(), "classic logic");
+  EXPECT_EQ(names[2], "onboard estimation");
+  EXPECT_EQ(names.back(), "q-learning");
+}
+
+TEST(StudyTest, Table71JudgesEachFollowerOnEveryEvaluationSeed) {
+  const StudySetup s = SmallSetup();
+  ThreadPool pool(2);
+  TableParams p;
+  p.table_seeds = 2;
+  p.eval_seeds = 3;
+  p.only = {"classic logic"};
+  const auto rows = Table71(s, p, pool);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].learner, "classic logic");
+  EXPECT_EQ(rows[0].followers, 2);
+  EXPECT_EQ(rows[0].runs, 6);
+  EXPECT_EQ(rows[0].mean_distance.size(), 6u);
+  EXPECT_EQ(rows[0].runs_held, 6);
+  EXPECT_EQ(rows[0].followers_holding, 2);
+  p.only = {"no such row"};
+  EXPECT_THROW(Table71(s, p, pool), std::invalid_argument);
+  p.only = {};
+  p.eval_seeds = 0;
+  EXPECT_THROW(Table71(s, p, pool), std::invalid_argument);
+}
+
+TEST(StudyTest, PassedAtIsTheFirstPassingBudget) {
+  EfficiencyRow row;
+  EXPECT_FALSE(row.passed_at());
+  row.curve = {{5, {}}, {10, {}}, {20, {}}};
+  row.curve[1].judged.ok = row.curve[2].judged.ok = true;
+  EXPECT_EQ(row.passed_at(), 1u);
+}
+
+TEST(StudyTest, AmbiguityStudyCountsEachMemoryOnceAndRefusesBadInput) {
+  AmbiguityStudyInputs in;
+  in.explore.seconds = 40;
+  in.eval = SmallSetup().eval;
+  ThreadPool pool(2);
+  AmbiguityStudyParams p;
+  p.first = p.last = 2;
+  p.learners = {"reactive"};
+  p.eval_seeds = 1;
+  const auto rows = AmbiguityStudy(in, p, pool);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].memories, 1);
+  EXPECT_TRUE(rows[0].failures.empty());
+  EXPECT_LE(rows[0].fast_resolved, rows[0].fast_symmetric);
+  EXPECT_LE(rows[0].fast_symmetric + rows[0].slow_symmetric, 2);
+  EXPECT_EQ(rows[0].course_diff.size(), 1u);
+  p.learners = {"onboard-estimation"};
+  EXPECT_THROW(AmbiguityStudy(in, p, pool), std::invalid_argument);
+  p.learners = {"reactive"};
+  p.first = 3;
+  EXPECT_THROW(AmbiguityStudy(in, p, pool), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace shoal::study
