@@ -107,9 +107,9 @@ expect_error "goal cluster -5" "goal_cluster = -5: expected a cluster index >= 0
 grep -q 'paths=breadth-first' "$T/bfs.txtpb" && /usr/bin/python3 -c 'import json,sys; g=json.load(open(sys.argv[1])); assert g["nodes"][g["goals"][0]]["to_goal"] == 0' "$T/bfs.json" \
   && { echo "ok   --floyd-max-clusters 0: breadth-first paths, recorded"; passes=$((passes+1)); } || { echo "FAIL breadth-first paths"; fails=$((fails+1)); }
 expect_error "cluster graph stride 0" "stride = 0: expected >= 1" -- "$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/l8.pb" --stride 0 --quiet
-"$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/seedw.txtpb" --one-action-windows --quiet --generations 5 >"$T/seedw.out" 2>&1
-grep -q 'path_steps=0' "$T/seedw.txtpb" && grep -q 'path_steps=1' <("$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/steps.txtpb" --quiet --generations 5 >/dev/null 2>&1; cat "$T/steps.txtpb") \
-  && ! grep -q "path steps" "$T/seedw.out" \
+"$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/dissw.txtpb" --one-action-windows --quiet --generations 5 >"$T/dissw.out" 2>&1
+grep -q 'path_steps=0' "$T/dissw.txtpb" && grep -q 'path_steps=1' <("$SHOAL" learn --algorithm cluster-graph "$M" -o "$T/steps.txtpb" --quiet --generations 5 >/dev/null 2>&1; cat "$T/steps.txtpb") \
+  && ! grep -q "path steps" "$T/dissw.out" \
   && { echo "ok   --one-action-windows (the dissertation's windows) is taken and recorded"; passes=$((passes+1)); } \
   || { echo "FAIL --one-action-windows not recorded"; fails=$((fails+1)); }
 # The ambiguity table from scratch, one memory: it runs and its row adds up
@@ -126,7 +126,7 @@ check "a learned network is a controller" "$SHOAL" evaluate --controller "networ
 expect_error "threshold out of range" "threshold = 1.50*: expected 0 < threshold < 1" -- "$SHOAL" learn --algorithm reactive "$M" -o "$T/l1.pb" --threshold 1.5 --quiet
 "$SHOAL" explore --explorer purposeful --seconds 0.1 -o "$T/tiny" --no-plot >/dev/null 2>&1
 expect_error "memory shorter than a run" "principle parts needs at least 16" -- "$SHOAL" learn --algorithm principle-parts "$T/tiny/memory-purposeful.pb" -o "$T/l2.pb" --quiet
-# The seed's choices stay one flag away: reactive's count of all examples,
+# The dissertation's choices stay one flag away: reactive's count of all examples,
 # principle parts' one-action dropping runs; both are recorded in the network.
 "$SHOAL" learn --algorithm reactive "$M" -o "$T/share.txtpb" --fitness share --quiet --generations 5 >/dev/null 2>&1
 "$SHOAL" learn --algorithm principle-parts "$M" -o "$T/one.txtpb" --one-action-dropping --quiet --generations 5 >/dev/null 2>&1
@@ -134,9 +134,9 @@ expect_error "memory shorter than a run" "principle parts needs at least 16" -- 
 grep -q 'fitness=share' "$T/share.txtpb" && grep -q 'share of examples right' "$T/share.txtpb" \
   && grep -q 'dropping_any_action=0' "$T/one.txtpb" && grep -q 'dropping_any_action=1' "$T/any.txtpb" && grep -q 'fitness=per-class' "$T/any.txtpb" \
   && { echo "ok   --fitness share and --one-action-dropping are taken and recorded"; passes=$((passes+1)); } \
-  || { echo "FAIL seed-choice flags not recorded"; fails=$((fails+1)); }
+  || { echo "FAIL flags for the dissertation's choices not recorded"; fails=$((fails+1)); }
 expect_error "a fitness sensor prediction cannot take" "--fitness share: sensor prediction's fitness is the predicted energy gain" -- "$SHOAL" learn --algorithm sensor-prediction "$M" -o "$T/l7.pb" --fitness share --quiet
-expect_error "seed text format cannot hold the transform" "expected a .pb or .txtpb file .*cannot record the input transform" -- "$SHOAL" learn --algorithm reactive "$M" -o "$T/l3.txt" --quiet
+expect_error "dissertation's text format cannot hold the transform" "expected a .pb or .txtpb file .*cannot record the input transform" -- "$SHOAL" learn --algorithm reactive "$M" -o "$T/l3.txt" --quiet
 "$SHOAL" explore --explorer pattern --seconds 20 -o "$T/pat" --no-plot >/dev/null 2>&1
 "$SHOAL" learn --algorithm principle-parts "$T/pat/memory-pattern.pb" -o "$T/l4.pb" --no-mirror --quiet --generations 5 >/dev/null 2>"$T/warn"
 grep -q "warning: memory has no right turns: enable mirroring or explore longer" "$T/warn" \
@@ -156,11 +156,11 @@ grep -q "not by a teacher (shoal explore --teach)" "$T/warn" \
 expect_error "front sector too wide" "front_deg = 95.0*: expected 0 < front_deg < 90" -- "$SHOAL" explore --teach --front-deg 95 -o "$T/teach2"
 [ -e "$T/teach2/memory-teach.pb" ] && { echo "FAIL teach wrote a memory on bad input"; fails=$((fails+1)); }
 
-# Assumption 3 of the seed: a memory lacking right turns. With mirroring the
+# Assumption 3 of the dissertation: a memory lacking right turns. With mirroring the
 # learners still turn right and hold the course; without it they lose the
 # leader, and learn warns. (Sensor prediction is checked below for the
 # warning only: from these noise-free memories its mirrored networks do not
-# hold either — README, "Incomplete memories".)
+# hold either — common/learn/README.md, "Incomplete memories".)
 "$SHOAL" explore --explorer purposeful --seconds 100 -o "$T/full" --no-plot >/dev/null 2>&1
 check "memory drop right" "$SHOAL" memory drop "$T/full/memory-purposeful.pb" --action right -o "$T/noright.pb"
 grep -q "right 0 (0.0 %)" "$T/out" || { echo "FAIL drop: right turns left in"; cat "$T/out"; fails=$((fails+1)); }
@@ -172,7 +172,7 @@ for alg in principle-parts cluster-graph; do
     if [ "$mode" = mirror ]; then grep -q "memory has no" "$T/warn" && warned=1
     else grep -q "memory has no right turns: enable mirroring or explore longer" "$T/warn" && warned=1; fi
     "$SHOAL" evaluate --controller "network:$T/nr-$alg-$mode.pb" --seeds 3 -o "$T/ev-nr" --no-plot --json >"$T/nr.json" 2>/dev/null
-    /usr/bin/python3 - "$T/nr.json" "$mode" "$warned" <<'PY' && { echo "ok   $alg, memory without right turns, $mode: as the seed says"; passes=$((passes+1)); } || { echo "FAIL $alg $mode without right turns"; fails=$((fails+1)); }
+    /usr/bin/python3 - "$T/nr.json" "$mode" "$warned" <<'PY' && { echo "ok   $alg, memory without right turns, $mode: as the dissertation says"; passes=$((passes+1)); } || { echo "FAIL $alg $mode without right turns"; fails=$((fails+1)); }
 import json, sys
 m = json.load(open(sys.argv[1]))["runs"][0]["median"]
 mode, warned = sys.argv[2], sys.argv[3] == "1"

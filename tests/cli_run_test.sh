@@ -12,7 +12,7 @@ PY=/usr/bin/python3; [ -x $PY ] || PY=python3
 
 "$SHOAL" train-sim --sessions 2 --generations 15 --threads 1 -o "$T/a" --no-plot >"$T/a.log" 2>&1
 check "train-sim exits 0" "[ $? -eq 0 ]"
-check "network, seed-format copy, table and report written" "[ -s $T/a/network.pb ] && [ -s $T/a/network.txt ] && [ -s $T/a/train.csv ] && [ -s $T/a/train.json ]"
+check "network, dissertation-format copy, table and report written" "[ -s $T/a/network.pb ] && [ -s $T/a/network.txt ] && [ -s $T/a/train.csv ] && [ -s $T/a/train.json ]"
 check "report has one history per session and a mean curve" \
   "$PY -c \"import json,sys; j=json.load(open('$T/a/train.json')); sys.exit(0 if len(j['sessions'])==2 and len(j['mean_curve'])==15 else 1)\""
 "$SHOAL" train-sim --sessions 2 --generations 15 --threads 2 -o "$T/b" --no-plot >/dev/null 2>&1
@@ -25,7 +25,7 @@ check "formation exits 0" "[ $? -eq 0 ]"
 check "formation reports both controllers with per-pair statistics" \
   "$PY -c \"import json,sys; j=json.load(open('$T/f.json')); r=j['runs']; sys.exit(0 if [x['controller'] for x in r]==['network','classic'] and len(r[0]['pairs'])==5 else 1)\""
 "$SHOAL" formation --robots 6 --minutes 2 --network "$T/a/network.txt" --controller network -o "$T/g" --no-plot --json >"$T/g.json" 2>&1
-check "the seed-format network drives the same formation as the .pb" \
+check "the dissertation-format network drives the same formation as the .pb" \
   "$PY -c \"import json,sys; a=json.load(open('$T/f.json'))['runs'][0]; b=json.load(open('$T/g.json'))['runs'][0]; sys.exit(0 if a['mean_distance']==b['mean_distance'] and a['collisions']==b['collisions'] else 1)\""
 "$SHOAL" formation --kind tree --robots 7 --minutes 1 --controller classic -o "$T/t" --no-plot --json >"$T/t.json" 2>&1
 check "tree formation reports sibling separation" \
@@ -43,13 +43,13 @@ check "train-sim grows sibling-pair followers and chooses by the formation" \
   --controller network -o "$T/tree" --no-plot --json >"$T/tree.json" 2>&1
 check "8-robot tree holds: no lost leader, siblings > 1 m apart after settling" \
   "$PY -c \"import json,sys; r=json.load(open('$T/tree.json'))['runs'][0]; print('   ', r['lost_leader_events'], 'lost,', round(r['sibling_min_separation'],2), 'm'); sys.exit(0 if r['lost_leader_events']==0 and r['sibling_min_separation']>1.0 else 1)\""
-# The seed's own chirps and listener (acoustic4_seed): the same line heard
+# The dissertation's own chirps and listener (acoustic4_dissertation): the same line heard
 # through rendered sound and, with --analytic, through the model.
-"$SHOAL" formation --config "$SRC/config/scenarios/acoustic4_seed.txtpb" --minutes 2.5 --seed 3 --controller classic \
+"$SHOAL" formation --config "$SRC/config/scenarios/acoustic4_dissertation.txtpb" --minutes 2.5 --seed 3 --controller classic \
   -o "$T/ac" --no-plot --json >"$T/ac.json" 2>&1
-"$SHOAL" formation --config "$SRC/config/scenarios/acoustic4_seed.txtpb" --minutes 2.5 --seed 3 --controller classic \
+"$SHOAL" formation --config "$SRC/config/scenarios/acoustic4_dissertation.txtpb" --minutes 2.5 --seed 3 --controller classic \
   --analytic -o "$T/an" --no-plot --json >"$T/an.json" 2>&1
-check "the seed's listener holds the line, rendered and analytic alike" \
+check "the dissertation's listener holds the line, rendered and analytic alike" \
   "$PY -c \"import json,sys; a=json.load(open('$T/ac.json')); b=json.load(open('$T/an.json')); ra=a['runs'][0]; rb=b['runs'][0]; print('   ', a['sensors'], round(ra['mean_distance'],2), 'm,', ra['lost_leader_events'], 'lost;', b['sensors'], round(rb['mean_distance'],2), 'm,', rb['lost_leader_events'], 'lost'); sys.exit(0 if a['sensors']=='acoustic rendering' and b['sensors']=='analytic' and ra['lost_leader_events']==0 and rb['lost_leader_events']==0 and ra['max_distance']<8 and ra['mean_distance']!=rb['mean_distance'] else 1)\""
 for c in train-sim formation demo bench; do
   "$SHOAL" $c --help >/dev/null 2>&1

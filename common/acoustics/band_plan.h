@@ -4,7 +4,7 @@
 // robot's band, so a plan may keep every band `guard` away from every other
 // band *and* from every other band's harmonics. Bands are placed greedily
 // from the bottom of the range, each at the lowest start that keeps clear —
-// which is how the seed's tables were drawn.
+// which is how the dissertation's tables were drawn.
 #pragma once
 
 #include <string>

@@ -1,6 +1,6 @@
 // A robot's chirp (§4.1.4): a linear sweep across its band, 400 ms every
 // second by default, its amplitude ramped in and out with a raised cosine —
-// the seed's robots "bumped" because a speaker cone cannot start moving at
+// the dissertation's robots "bumped" because a speaker cone cannot start moving at
 // once — and made in floating point, never through a truncating integer
 // conversion.
 #pragma once

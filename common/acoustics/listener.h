@@ -1,4 +1,4 @@
-// The listening program (§4.1, SPEC §4): two microphone channels in, the
+// The listening program (§4.1): two microphone channels in, the
 // power in each leader's band out, for one band or many at once. Every
 // update (4 per second by default) takes the last half second of each
 // channel under a sine window — successive windows overlap by half, and

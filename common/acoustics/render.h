@@ -1,4 +1,4 @@
-// The acoustic rendering mode of the world (SPEC §4): instead of the
+// The acoustic rendering mode of the world (after §4.1): instead of the
 // analytic intensity, each follower's two microphones get the sound itself —
 // every robot's chirp in its own band of the plan, delayed by distance over
 // the speed of sound and attenuated by the spreading model per microphone,
@@ -10,7 +10,7 @@
 // that the same controllers run on either.
 //
 // By default the listener updates 4 times a second over the last second (the
-// seed's listening program, matched to chirps 400 ms a second), so a
+// dissertation's listening program, matched to chirps 400 ms a second), so a
 // follower's readings lag by most of a second; shorter, more frequent chirps
 // with a matching average lag less. Before the first tick the robots are
 // heard standing at their start for as long as the listener needs to fill

@@ -1,4 +1,4 @@
-// Transmission loss of sound spreading from a source (§4.1, SPEC §4):
+// Transmission loss of sound spreading from a source (§4.1):
 // spherical in open air or deep water, 20 log10(R / R0) dB; cylindrical
 // between two reflecting boundaries (shallow water), 10 log10(R / R0) dB.
 // Closer than R0 there is no gain: a microphone on the speaker hears R0.

@@ -299,6 +299,44 @@ evaluate::EvaluationParams ToEvaluationParams(const proto::EvaluateConfig& c, co
   return p;
 }
 
+learn::LearnerParams ToLearnerParams(const proto::LearnerConfig& c, const Source& src) {
+  learn::LearnerParams p;
+  p.mirror = c.mirror();
+  const proto::ReactiveConfig& r = c.reactive();
+  p.reactive.threshold = r.threshold();
+  p.reactive.step = r.step();
+  p.reactive.positives_only = r.positives_only();
+  src.Nested(c, "reactive").Checked(r, [&] { p.reactive.Validate(); });
+  const proto::PrinciplePartsConfig& pp = c.principle_parts();
+  p.principle_parts.history = pp.history();
+  p.principle_parts.min_run = pp.min_run();
+  p.principle_parts.trend_window = pp.trend_window();
+  p.principle_parts.stable_band = pp.stable_band();
+  p.principle_parts.borrow_gap = pp.borrow_gap();
+  p.principle_parts.dropping_any_action = pp.dropping_any_action();
+  p.principle_parts.stride = pp.stride();
+  src.Nested(c, "principle_parts").Checked(pp, [&] { p.principle_parts.Validate(); });
+  const proto::SensorPredictionConfig& sp = c.sensor_prediction();
+  p.sensor_prediction.codebook_size = sp.codebook_size();
+  p.sensor_prediction.situation_length = sp.situation_length();
+  p.sensor_prediction.step = sp.step();
+  p.sensor_prediction.epochs = sp.epochs();
+  p.sensor_prediction.learning_rate = sp.learning_rate();
+  p.sensor_prediction.neighbourhood = sp.neighbourhood();
+  src.Nested(c, "sensor_prediction").Checked(sp, [&] { p.sensor_prediction.Validate(); });
+  const proto::ClusterGraphConfig& cg = c.cluster_graph();
+  p.cluster_graph.situation_length = cg.situation_length();
+  p.cluster_graph.rbf_threshold = cg.rbf_threshold();
+  p.cluster_graph.path_steps = cg.path_steps();
+  p.cluster_graph.stride = cg.stride();
+  p.cluster_graph.floyd_max_clusters = cg.floyd_max_clusters();
+  p.cluster_graph.goal_cluster = cg.goal_cluster();
+  p.cluster_graph.goal_intensity = cg.goal_intensity();
+  p.cluster_graph.balance = cg.balance();
+  src.Nested(c, "cluster_graph").Checked(cg, [&] { p.cluster_graph.Validate(); });
+  return p;
+}
+
 evaluate::ExploreParams ToExploreParams(const proto::ExploreConfig& c, const Source& src) {
   evaluate::ExploreParams p;
   p.sim = ToSimParams(c.sim(), /*collisions_default=*/false, src.Nested(c, "sim"));

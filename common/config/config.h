@@ -20,6 +20,7 @@
 #include "common/evaluate/explore.h"
 #include "common/acoustics/band_plan.h"
 #include "common/formation/formation.h"
+#include "common/learn/registry.h"
 #include "common/sim/autopilot.h"
 #include "common/train/sim_task.h"
 #include "idl/proto/shoal/config.pb.h"
@@ -81,6 +82,7 @@ control::ClassicLogicParams ToClassicLogic(const proto::ClassicLogicConfig& c, c
 control::ControllerSettings ToControllerSettings(const proto::ControllerConfig& c, const Source& src);
 // Courses named in these are resolved against the scenario file's folder.
 evaluate::EvaluationParams ToEvaluationParams(const proto::EvaluateConfig& c, const Source& src);
+learn::LearnerParams ToLearnerParams(const proto::LearnerConfig& c, const Source& src);
 evaluate::ExploreParams ToExploreParams(const proto::ExploreConfig& c, const Source& src);
 evaluate::AmbiguityParams ToAmbiguityParams(const proto::AmbiguityConfig& c, const Source& src);
 
@@ -103,7 +105,7 @@ void ApplyOverrides(const std::string& overrides, LoadedScenario* s);
 // The scenario's leader plan (common/sim/autopilot.h).
 sim::LeaderPlan ToLeaderPlan(const proto::FormationConfig& c, const Source& src);
 
-// The formation's band plan rules: the acoustics section's, else the seed's
+// The formation's band plan rules: the acoustics section's, else the dissertation's
 // (Table 4.3). The console publishes each robot's band from it.
 acoustics::BandPlanParams ToBandPlan(const proto::FormationConfig& c);
 

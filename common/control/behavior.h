@@ -4,7 +4,7 @@
 //  - follow: the classic logic of §4.2.1, on-center zone and stop rule;
 //  - seek: classic logic with an on-center zone that narrows as the sound
 //    weakens (more freedom to turn toward a distant leader, and the
-//    oscillation the seed saw in figs 5.19-5.20);
+//    oscillation the dissertation saw in figs 5.19-5.20);
 //  - search: rotate in place one full turn listening, then turn back to the
 //    bearing where the sound was loudest; control then passes to seek and a
 //    hold-off timer keeps search from starting again for a while. A leader

@@ -1,4 +1,4 @@
-// The classic-logic (Braitenberg) follower of §4.2.1, the seed's baseline:
+// The classic-logic (Braitenberg) follower of §4.2.1, the dissertation's baseline:
 // stop if the leader is very loud; go straight if the two ears agree within
 // the on-center zone; otherwise turn toward the louder ear.
 #pragma once

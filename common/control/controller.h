@@ -1,5 +1,6 @@
-// The control layer of the robot's three-layer architecture (SPEC §2): one
-// interface for everything that turns what a robot hears into what it does.
+// The control layer of the robot's three-layer architecture
+// (services/README.md): one interface for everything that turns what a robot
+// hears into what it does.
 // A controller may keep internal state (an input window, timers); Reset()
 // forgets it. Controllers are not thread-safe; use one per robot.
 #pragma once

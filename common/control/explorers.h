@@ -1,12 +1,12 @@
 // The environment explorers of §5.2: controllers that know the goal (more
 // sound at both ears) but not how to reach it, used to record the recent
-// memory a learner learns from. All act in the seed's three discrete actions
+// memory a learner learns from. All act in the dissertation's three discrete actions
 // (left, straight, right) at a cruise speed.
 //
 //  - random: a random action held for a random time (the computer's
 //    "truly random" drive, which wanders off once past the source);
 //  - pattern: a preprogrammed sequence of timed actions, looped (fig 5.2);
-//  - purposeful but random: the seed's pseudo-code exactly. If both ears
+//  - purposeful but random: the dissertation's pseudo-code exactly. If both ears
 //    gain and the quieter is within 5 % of the louder (little * 1.05 >= big),
 //    go straight; else if either ear gains, keep the current action; else
 //    pick left, straight or right at random.
@@ -25,7 +25,7 @@ namespace shoal::control {
 struct ExplorerParams {
   double turn_fraction = 1.0;    // random and pattern: of the body's max turn per step, per turning step
   // Purposeful: slower, so that a robot turning while it drives can find both
-  // ears gaining (the seed's cue to go straight). At full rate (180 deg/s) an
+  // ears gaining (the dissertation's cue to go straight). At full rate (180 deg/s) an
   // ear 0.5 m out at 45 deg swings away from a source ahead at 1.11 m/s, more
   // than the 0.9 m/s cruise brings it in: every turn looks like a loss for one
   // ear, the robot never settles on a straight approach (principle parts found
@@ -37,11 +37,12 @@ struct ExplorerParams {
   double random_min_hold = 0.5;  // s a random action is held
   double random_max_hold = 2.0;
   double equal_margin = 0.05;    // purposeful: "little * 1.05 >= big"
-  int decide_every = 1;          // purposeful: ticks between decisions (the seed's 20 Hz = 2-3 at 50 Hz)
+  int decide_every = 1;          // purposeful: ticks between decisions (the dissertation's 20 Hz = 2-3 at 50 Hz)
   // Purposeful and random: random choices of left or straight only — a robot
-  // that never turns right, so its memory lacks right turns whole (the seed's
-  // assumption 3; `shoal memory drop` cuts them out and leaves holes). The
-  // pattern explorer refuses it: its pattern says which turns it makes.
+  // that never turns right, so its memory lacks right turns whole (the
+  // dissertation's assumption 3; `shoal memory drop` cuts them out and leaves
+  // holes). The pattern explorer refuses it: its pattern says which turns it
+  // makes.
   bool no_right_turns = false;
   // The pattern: "S4 L1 S4 R1.5" = straight 4 s, left 1 s, ...; looped.
   std::string pattern = "S3 L0.5 S3 L0.5 S6 L0.5 S6 L0.5 S9 L0.5 S9 L0.5";  // an expanding square at 180 deg/s

@@ -22,7 +22,7 @@ struct NetworkControllerParams {
   double degrees_per_turn = 5.0;  // winner-take-all nets only
   double cruise_fraction = 1.0;   // winner-take-all nets only
   double stop_intensity = 1.0;    // winner-take-all nets: stop when the mean ear is louder (§4.2.1's rule;
-                                  // the seed left speed to the operator)
+                                  // the dissertation left speed to the operator)
 };
 
 class NetworkController final : public Controller {

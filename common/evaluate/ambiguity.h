@@ -3,7 +3,7 @@
 // and on past it. Ears equidistant from the source hear the same, so a purely
 // reactive controller sees nothing to turn for, before or after the pass; a
 // controller that looks at the past can notice the sound falling once the
-// source has gone by, and turn round. Run fast and slow: the seed found its
+// source has gone by, and turn round. Run fast and slow: the dissertation found its
 // principle-parts network reacts only if the source moves fast enough for a
 // gradient to show in its input history.
 #pragma once

@@ -59,7 +59,7 @@ EvaluationResult Evaluate(const EvaluationParams& p, control::Controller& follow
   const double deadband = std::max(1e-12, p.reversal_deadband * p.sim.max_turn_per_step());
   const double deadband_deg = deadband * kDeg;
 
-  // The seed ends the test when the *pair* has rounded the start corner and
+  // The dissertation ends the test when the *pair* has rounded the start corner and
   // heads for the next: once the leader's course is done it drives straight
   // on until the follower has re-aligned after the last turn (or run_on ends).
   const auto run_on_steps = static_cast<uint64_t>(std::llround(p.run_on / p.sim.dt));

@@ -3,7 +3,7 @@
 // and the run ends when the pair has rounded the start corner at the end of
 // the last lap and heads for the next (the leader drives on straight after
 // its course until the follower has re-aligned, at most run_on seconds). What is measured is what the
-// seed plots in figs 5.12-5.20 and what it says about them:
+// dissertation plots in figs 5.12-5.20 and what it says about them:
 //
 //  - leader-follower distance over time: mean, max, per turn;
 //  - course difference (leader heading - follower heading) over time;
@@ -40,7 +40,7 @@ struct EvaluationParams {
   // A turn command (or a course-difference change per step) smaller than this
   // fraction of the body's max turn per step is "straight" when counting
   // reversals: a continuous controller's micro-corrections are not the
-  // oscillation the seed saw. Discrete controllers turn by whole steps.
+  // oscillation the dissertation saw. Discrete controllers turn by whole steps.
   double reversal_deadband = 0.1;
   double lost_distance = 10;     // m
   double sample_period = 0.1;    // s between recorded samples

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common/base/check.h"
+#include "common/control/explorers.h"
 #include "common/base/rng.h"
 #include "common/memory/recent_memory.h"
 
@@ -111,6 +112,14 @@ ExploreResult Explore(const ExploreParams& p, control::Controller& explorer) {
   out.mean_distance = steps ? sum / static_cast<double>(steps) : 0;
   out.final_distance = sim::Distance(world.robot(1).pos, world.robot(0).pos);
   return out;
+}
+
+std::vector<memory::SensorActionPair> PurposefulMemory(double seconds, uint64_t explorer_seed) {
+  ExploreParams ep;
+  ep.sim.collisions = false;
+  ep.seconds = seconds;
+  control::PurposefulRandomExplorer explorer({}, control::BodyLimits::From(ep.sim), Rng(explorer_seed));
+  return Explore(ep, explorer).pairs;
 }
 
 }  // namespace shoal::evaluate

@@ -53,4 +53,9 @@ struct ExploreResult {
 
 ExploreResult Explore(const ExploreParams& params, control::Controller& explorer);
 
+// `seconds` of the purposeful-but-random explorer (default settings, its
+// choices drawn from Rng(explorer_seed)) around a stationary source, at the
+// default world without collisions: the memory tests and benchmarks learn from.
+std::vector<memory::SensorActionPair> PurposefulMemory(double seconds, uint64_t explorer_seed = 1);
+
 }  // namespace shoal::evaluate

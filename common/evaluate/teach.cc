@@ -30,7 +30,7 @@ TeachResult Teach(const TeachParams& p) {
   const double front = p.front_deg * M_PI / 180;
   TeachResult out;
   uint64_t tick = 0;
-  // Sectors in the seed's order of actions: left, front, right. Behind the
+  // Sectors in the dissertation's order of actions: left, front, right. Behind the
   // robot counts as left or right: the robot has only these three answers.
   for (int sector = -1; sector <= 1; ++sector) {
     for (int k = 0; k < p.positions; ++k) {

@@ -4,8 +4,8 @@
 //
 //  - line: robot i follows i - 1; robot 0 is the leader.
 //  - tree: robot i follows i / 2 (integer division), and every robot is
-//    repelled by *all* robots on its own level of the tree (the seed's version
-//    missed some sibling pairs, e.g. 5-6; here no pair is skipped). Levels:
+//    repelled by *all* robots on its own level of the tree (the dissertation's
+//    version missed some sibling pairs, e.g. 5-6; here no pair is skipped). Levels:
 //    {1}, {2, 3}, {4..7}, ... A robot hears its siblings in their own bands;
 //    one louder than a robot at rest would be at `repel.distance` turns it
 //    away, in proportion to how much louder that sibling is in one ear than
@@ -14,7 +14,7 @@
 //    that cannot tell front from back that loses the parent.
 //
 // Robots start on a line behind the leader, `start_spacing` apart, with random
-// headings (the seed's "random directions"), and must find their leaders.
+// headings (the dissertation's "random directions"), and must find their leaders.
 #pragma once
 
 #include <functional>

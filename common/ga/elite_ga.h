@@ -1,12 +1,12 @@
-// The elite GA of the seed's §3.4: the best `elite_fraction` of each
+// The elite GA of the dissertation's §3.4: the best `elite_fraction` of each
 // generation passes unchanged to the next, and the rest of the next generation
 // is bred from those elites only (crossover + mutation). Each individual is a
 // weights chromosome in [-1, 1] plus an enumerated chromosome (for networks:
 // one transfer-function gene per hidden node).
 //
-// Every individual of every generation is evaluated afresh (the seed's fitness
+// Every individual of every generation is evaluated afresh (the dissertation's fitness
 // tests are random, so an elite's old score is not reused). Fitness is a cost
-// when `minimize` is set (the seed's follow distance), a score otherwise.
+// when `minimize` is set (the dissertation's follow distance), a score otherwise.
 //
 // Determinism: evaluation of individual i in generation g draws from
 // Rng::Derive(seed, g, i), breeding from one sequential stream; results are
@@ -56,7 +56,7 @@ struct GenerationStats {
 };
 
 struct GaResult {
-  Genome best;        // best individual of the last evaluated generation (the seed's rule)
+  Genome best;        // best individual of the last evaluated generation (the dissertation's rule)
   double best_score = 0;
   std::vector<GenerationStats> history;
   bool stalled = false;  // stopped by stall_generations

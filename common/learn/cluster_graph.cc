@@ -50,7 +50,7 @@ void ClusterGraphParams::Validate() const {
   SHOAL_THROW_UNLESS(balance >= 0 && balance < 1, "balance: expected [0, 1)");
   SHOAL_THROW_UNLESS(stride >= 1, "stride = " + std::to_string(stride) + ": expected >= 1");
   SHOAL_THROW_UNLESS(goal_cluster >= -1, "goal_cluster = " + std::to_string(goal_cluster) +
-                                           ": expected a cluster index >= 0 (or -1: the seed's rule)");
+                                           ": expected a cluster index >= 0 (or -1: the dissertation's rule)");
   SHOAL_THROW_UNLESS(goal_intensity == -1 || (std::isfinite(goal_intensity) && goal_intensity > 0),
                      "goal_intensity = " + std::to_string(goal_intensity) + ": expected > 0 (or -1: the memory's mean)");
   SHOAL_THROW_UNLESS(floyd_max_clusters >= 0,
@@ -75,7 +75,7 @@ ShortestPaths FloydWarshall(const std::vector<std::vector<int>>& adj) {
   s.next.assign(n, std::vector<int>(n, -1));
   for (size_t i = 0; i < n; ++i) {
     for (size_t j = 0; j < n; ++j) {
-      // No edge is infinitely far: the seed's m[i][j] = adj[i][j] only works read that way.
+      // No edge is infinitely far: the dissertation's m[i][j] = adj[i][j] only works read that way.
       if (i == j) s.length[i][j] = 0, s.next[i][j] = static_cast<int>(j);
       else if (adj[i][j] > 0) s.length[i][j] = 1, s.next[i][j] = static_cast<int>(j);
     }
@@ -189,7 +189,7 @@ TrainingSet ClusterGraphSet(std::span<const memory::SensorActionPair> m, const C
     g.goals.push_back(p.goal_cluster);
   } else {
     const double target = p.goal_intensity > 0 ? p.goal_intensity : mean_i;
-    // Straight throughout, as the seed asks; a memory at 50 Hz rarely holds
+    // Straight throughout, as the dissertation asks; a memory at 50 Hz rarely holds
     // one action for a whole situation near the goal, so failing that, mostly
     // straight.
     int best = -1;
@@ -270,7 +270,7 @@ TrainingSet ClusterGraphSet(std::span<const memory::SensorActionPair> m, const C
     // A step's label is the decision on the reading after the window, not on
     // its last one: that next situation's actions are part of what made it
     // nearer the goal (its cluster holds them), and the last one's labels
-    // resolved the ambiguity less often (README).
+    // resolved the ambiguity less often (common/learn/README.md).
     e.action = same ? m[at].action : m[at + len].action;
     e.set = same ? "path" : "path_step";
     set.examples.push_back(std::move(e));

@@ -2,23 +2,23 @@
 // situations. Situations are `situation_length` consecutive pairs, each as
 // (L, R relative to the louder ear; I over the memory's loudest; action);
 // RBF clustering (a new cluster whenever exp(-d^2) to every existing one is
-// below `rbf_threshold`, 0.9 in the seed) makes the codebook; compressing the
+// below `rbf_threshold`, 0.9 in the dissertation) makes the codebook; compressing the
 // memory with it gives the order in which situations followed each other, and
 // so a directed graph. Floyd-Warshall finds the shortest path from every
 // situation to the goal — straight, balanced ears, intensity near the
-// memory's mean (the seed's rule) or a cluster the user names — and the
+// memory's mean (the dissertation's rule) or a cluster the user names — and the
 // clusters on those paths filter the memory: windows whose action is constant
 // and whose nearest cluster lies on a path become the training set of a
 // non-reactive network. The graph is kept: an observer can use it later.
 //
 // Path steps (ours, on by default): the purposeful explorer draws a new
 // action every tick when neither ear gains — just where the source has been
-// passed — so the seed's one-action windows hold almost nothing of what
+// passed — so the dissertation's one-action windows hold almost nothing of what
 // followed a pass, and the network never learns to turn round there. The
 // graph itself says which of those mixed windows led somewhere: a window on a
 // path whose next situation in the memory is nearer the goal joins the set,
 // labelled with the first action of that next situation — the one that began
-// the step (the window's own last action labels worse: README).
+// the step (the window's own last action labels worse: common/learn/README.md).
 #pragma once
 
 #include <cstdint>
@@ -34,20 +34,22 @@ namespace shoal::learn {
 
 struct ClusterGraphParams {
   // §6.3 uses 4, at its memory's 20 Hz; at our 50 Hz, 4 pairs (80 ms) show
-  // too little of a trend for the front/back ambiguity (README: 4, 6, 8, 12).
+  // too little of a trend for the front/back ambiguity
+  // (common/learn/README.md: 4, 6, 8, 12).
   int situation_length = 6;
   double rbf_threshold = 0.9;  // §6.3.1
-  bool path_steps = true;      // also mixed windows the memory left along a shortest path (above); false: the seed's
+  bool path_steps = true;      // also mixed windows the memory left along a shortest path (above); false: the dissertation's
   int stride = 4;              // windows at every stride-th position (at 1, neighbours differ by one reading)
   // Floyd-Warshall is cubic in clusters (0.7 s at 1 000 on this machine):
   // above this many, BreadthFirstToGoal finds the same distances to the goal
   // in O(n^2), its own shortest path from each cluster, and no all-pairs matrix.
   int floyd_max_clusters = 1000;
-  int goal_cluster = -1;       // >= 0: the user's goal; -1: the seed's rule
+  int goal_cluster = -1;       // >= 0: the user's goal; -1: the dissertation's rule
   double goal_intensity = -1;  // > 0: the intensity the goal should have; -1: the memory's mean
   double balance = 0.05;       // |L - R| / max within this: "about equal"
   bool mirror = true;          // mirrored windows join the training set
   void Validate() const;
+  bool operator==(const ClusterGraphParams&) const = default;
 };
 
 inline constexpr int kNoPath = std::numeric_limits<int>::max();

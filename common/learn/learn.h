@@ -1,4 +1,4 @@
-// Learning a controller from a recent memory (SPEC §7, seed chapters 5-6):
+// Learning a controller from a recent memory (the dissertation's chapters 5-6):
 // a learner turns the memory into a training set, and the elite GA of §3.4
 // grows a winner-take-all network (left / straight / right) that scores well
 // on it. No candidate is ever tried on the robot: that is the point.
@@ -76,7 +76,7 @@ size_t AppendMirrors(TrainingSet& set);
 // The training set as CSV, one example per row: set,action,negative,mirrored,v0,v1,...
 std::string TrainingSetCsv(const TrainingSet& set);
 
-// Every learner's warnings about what its memory lacks (the seed's
+// Every learner's warnings about what its memory lacks (the dissertation's
 // assumption 3: the memory must hold a complete strategy): actions the memory
 // never took, when it is given, and then actions the training set has no
 // example of. Both are needed: a set can name an action the memory never took

@@ -2,7 +2,7 @@
 // samples a teacher labelled with the sector the source was in (shoal explore
 // --teach) are the training set as they stand — the reading, and the sector
 // as the action — and the network learns to name the sector, which is
-// the direction to turn. The seed's robots were steered by such networks
+// the direction to turn. The dissertation's robots were steered by such networks
 // before any automated learning existed.
 #pragma once
 
@@ -16,6 +16,7 @@ namespace shoal::learn {
 
 struct OnboardParams {
   bool mirror = true;  // a teacher who skipped a side is covered by the other (§5.4)
+  bool operator==(const OnboardParams&) const = default;
 };
 
 struct OnboardStats {

@@ -31,12 +31,12 @@ struct PrincipleParams {
   int trend_window = 5;   // pairs over which I's trend is judged at each position
   double stable_band = 0.01;  // relative change over trend_window within which I is stable
   // Pairs a dropping run may end before the rising run it borrows from. The
-  // explorer hunts for a good direction between the two (the seed's fig 5.8,
+  // explorer hunts for a good direction between the two (the dissertation's fig 5.8,
   // run 3-4), so "adjacent" has to step over a short fluctuating stretch: at
   // 2, none of the dropping runs of a 100 s memory found a rising run.
   int borrow_gap = 16;
   // Cut dropping runs by the trend alone, whatever the robot did while the
-  // level fell (the seed: one action throughout; false). That action is
+  // level fell (the dissertation: one action throughout; false). That action is
   // replaced by the borrowed one anyway, and an explorer that picks a new
   // action whenever things get worse (§5.2) seldom keeps one through a fall:
   // after it passes the source it jitters away from it, ears nearly equal, for
@@ -48,6 +48,7 @@ struct PrincipleParams {
   // learner needs (learners.cc) at a quarter of the cost.
   int stride = 4;
   void Validate() const;
+  bool operator==(const PrincipleParams&) const = default;
 };
 
 struct PartRun {

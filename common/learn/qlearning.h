@@ -3,7 +3,7 @@
 // the robot physically took, which is what the comparison counts.
 //
 //  - QTable: states x actions, the update Q(s, a) = (1 - alpha) Q(s, a) +
-//    alpha (r + gamma max_a' Q(s', a')) (alpha = 1: the seed's form).
+//    alpha (r + gamma max_a' Q(s', a')) (alpha = 1: the dissertation's form).
 //  - QStates: a follower's state, discretised: the ears' relative difference
 //    (L - R) / max(L, R) in `diff_bins` bins, and the mean ear intensity in
 //    `level_bins` logarithmic bins between level_lo and level_hi.

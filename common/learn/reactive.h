@@ -4,7 +4,7 @@
 // negative examples, another action would have been better. Pairs in between
 // say nothing and are dropped. The network sees the current reading only.
 //
-// The seed compares T(0) with T(1), one sample of its ~20 Hz listener apart;
+// The dissertation compares T(0) with T(1), one sample of its ~20 Hz listener apart;
 // here `step` pairs apart, and the action must have been held from T(0) to
 // T(1) for the change to be its effect.
 #pragma once
@@ -17,11 +17,12 @@
 namespace shoal::learn {
 
 struct ReactiveParams {
-  double threshold = 0.2;  // relative energy change that counts (the seed: 20-30 %)
+  double threshold = 0.2;  // relative energy change that counts (the dissertation: 20-30 %)
   int step = 10;           // pairs between T(0) and T(1)
   bool positives_only = false;
   bool mirror = true;      // §5.4
   void Validate() const;
+  bool operator==(const ReactiveParams&) const = default;
 };
 
 struct ReactiveStats {

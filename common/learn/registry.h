@@ -43,6 +43,7 @@ struct LearnerParams {
   ClusterGraphParams cluster_graph;
   OnboardParams onboard;
   bool mirror = true;  // mirrored examples for every learner (§5.4); overrides each part's own
+  bool operator==(const LearnerParams&) const = default;
 };
 
 // The input as a learner sees it: the pairs, and the file's header when they

@@ -1,7 +1,7 @@
 // Unsupervised learning by sensor prediction (§6.1-6.2, Tables 6.1-6.3). A
 // Kohonen self-organising map turns the memory into a codebook of
 // situations (`codebook_size` elements of `situation_length` pairs; 128 x 4
-// in the seed). A candidate network is asked, for every codebook situation,
+// in the dissertation). A candidate network is asked, for every codebook situation,
 // which action it would take at its last-but-one pair; the codebook element
 // nearest to the situation completed with that action predicts the sensor
 // values that follow — the candle/hand question of Table 6.3 — and the
@@ -11,7 +11,7 @@
 //
 // The predictions depend only on the codebook, so they are computed once per
 // (situation, action); the GA then scores a network by looking them up. The
-// network is reactive, as in the seed (§6.4).
+// network is reactive, as in the dissertation (§6.4).
 #pragma once
 
 #include <span>
@@ -33,6 +33,7 @@ struct SensorPredictionParams {
   bool mirror = true;              // codebook-level mirroring (§6.2)
   uint64_t seed = 1;
   void Validate() const;
+  bool operator==(const SensorPredictionParams&) const = default;
 };
 
 // A codebook element: the values of its pairs in order, `features` per pair.

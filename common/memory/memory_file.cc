@@ -195,4 +195,29 @@ std::string MemoryCsv(const MemoryFile& m) {
   return out;
 }
 
+MemoryFile MergeMemories(const std::vector<MemoryFile>& files, const std::vector<std::string>& names) {
+  if (files.empty() || names.size() != files.size())
+    throw std::invalid_argument("merge: expected one or more memories, each with a name");
+  MemoryFile m = files[0];
+  for (size_t i = 1; i < files.size(); ++i) {
+    const MemoryFile& next = files[i];
+    if (next.header.dt != m.header.dt)
+      throw std::invalid_argument(names[i] + ": dt " + std::to_string(next.header.dt) + " s differs from " + names[0] +
+                                  "'s " + std::to_string(m.header.dt) + " s");
+    const uint64_t tick0 = m.pairs.empty() ? 0 : m.pairs.back().tick + 2;
+    const double time0 = m.pairs.empty() ? 0 : m.pairs.back().time + 2 * m.header.dt;
+    const uint64_t first = next.pairs.empty() ? 0 : next.pairs.front().tick;
+    const double first_t = next.pairs.empty() ? 0 : next.pairs.front().time;
+    for (auto p : next.pairs) {
+      p.tick = p.tick - first + tick0;
+      p.time = p.time - first_t + time0;
+      m.pairs.push_back(p);
+    }
+    m.header.controller += " + " + next.header.controller;
+    m.header.scenario += " + " + next.header.scenario;
+  }
+  m.header.recorder += " (merged)";
+  return m;
+}
+
 }  // namespace shoal::memory

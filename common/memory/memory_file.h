@@ -1,4 +1,4 @@
-// Recent memories on disk (SPEC §7): Protobuf (idl/proto/shoal/memory.proto) in an
+// Recent memories (§5.2) on disk: Protobuf (idl/proto/shoal/memory.proto) in an
 // envelope that lets a reader refuse a damaged file with a reason:
 //
 //   bytes 0-7   "SHOALMEM"
@@ -50,6 +50,14 @@ MemoryFile DecodeMemory(const std::string& bytes, const std::string& name);
 
 void SaveMemory(const std::string& path, const MemoryFile& m);
 MemoryFile LoadMemory(const std::string& path);
+
+// The memories one after another as one (shoal memory merge): each later
+// one starts two ticks (and 2 dt) after the previous one's last pair, so
+// that the gap keeps every learner from joining across; the headers'
+// controllers and scenarios are joined with " + ". `names` (one per file)
+// are for messages. Throws std::invalid_argument for fewer than one file or
+// a dt that differs from the first's.
+MemoryFile MergeMemories(const std::vector<MemoryFile>& files, const std::vector<std::string>& names);
 
 // One row per pair: tick,time,left,intensity,right,action,turn,speed[,x,y,heading].
 std::string MemoryCsv(const MemoryFile& m);

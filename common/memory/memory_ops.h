@@ -30,13 +30,13 @@ SensorActionPair Mirror(const SensorActionPair& p);
 std::vector<SensorActionPair> WithMirrors(std::span<const SensorActionPair> pairs);
 
 // The memory without the pairs of one action: an incomplete memory (the
-// seed's assumption 3) made on purpose. The ticks stay, so learners see the
+// dissertation's assumption 3) made on purpose. The ticks stay, so learners see the
 // holes as gaps and never join across them.
 std::vector<SensorActionPair> WithoutAction(std::span<const SensorActionPair> pairs, int8_t action);
 
 struct MemoryStatsParams {
   // A pair has a usable left/right difference when |L - R| / max(L, R) is at
-  // least this; the seed's purposeful explorer treats 5 % as "about equal".
+  // least this; the dissertation's purposeful explorer treats 5 % as "about equal".
   double usable_difference = 0.05;
 };
 

@@ -1,6 +1,6 @@
-// A robot's recent memory (SPEC §7, seed §5.2): the last N sensor/action pairs
-// it lived through, oldest first, in a fixed-size ring that never allocates
-// after construction. Learners (the farm) are fed from it.
+// A robot's recent memory (the dissertation's §5.2): the last N
+// sensor/action pairs it lived through, oldest first, in a fixed-size ring
+// that never allocates after construction. Learners (the farm) are fed from it.
 #pragma once
 
 #include <cstddef>
@@ -9,13 +9,13 @@
 
 namespace shoal::memory {
 
-// The seed's {L, I, R, A}, plus the continuous action and when it happened.
+// The dissertation's {L, I, R, A}, plus the continuous action and when it happened.
 // L and R are what the ears heard, unnormalised: normalisation (§4.3) is a
 // learner's choice, and the raw values keep the range information it removes.
 // I is the goal parameter, the mean of the two ears.
 struct SensorActionPair {
   double left = 0, intensity = 0, right = 0;
-  int8_t action = 0;  // -1 left, 0 straight, +1 right (the seed's convention)
+  int8_t action = 0;  // -1 left, 0 straight, +1 right (the dissertation's convention)
   double turn = 0, speed = 0;  // what the body was asked for; turn > 0 is left
   uint64_t tick = 0;
   double time = 0;  // s since the memory's clock started

@@ -48,7 +48,7 @@ Network::Network(const NetworkShape& shape, std::vector<double> weights,
 
 namespace {
 
-// y = W x for a row-major rows x cols W. The seed's nets are tiny (2-4-2 ..
+// y = W x for a row-major rows x cols W. The dissertation's nets are tiny (2-4-2 ..
 // 18-8-3): Eigen's general matrix-vector kernel costs more in set-up than the
 // arithmetic there, so small layers use plain loops and large ones Eigen.
 void MatVec(const double* w, int rows, int cols, const double* x, double* y) {

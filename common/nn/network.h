@@ -1,10 +1,10 @@
-// The seed's controller network (§3.4, SPEC §6): fully connected, one hidden
+// The dissertation's controller network (§3.4): fully connected, one hidden
 // layer, a transfer function chosen per hidden node, inputs and outputs clamped
 // to fixed ranges, no bias terms (a discrete node fed by positive inputs acts as
 // one). Outputs are either continuous (heading and speed adjustment) or three
 // nodes read winner-take-all (left / straight / right, fig 4.13).
 //
-// Weights are stored flat in the seed's file order: input->hidden weights of
+// Weights are stored flat in the dissertation's file order: input->hidden weights of
 // hidden node 0, of node 1, ...; then hidden->output weights of output node 0,
 // of node 1, .... The GA's weights chromosome is exactly this vector.
 //

@@ -108,14 +108,14 @@ NetworkFormat FormatForPath(const std::string& path) {
   };
   if (ends(".pb")) return NetworkFormat::kProtoBinary;
   if (ends(".txtpb") || ends(".textpb")) return NetworkFormat::kProtoText;
-  return NetworkFormat::kSeedText;
+  return NetworkFormat::kDissertationText;
 }
 
-NetworkRecord ParseSeedNetwork(const std::string& text, const std::string& path, const NetworkShape& defaults) {
+NetworkRecord ParseDissertationNetwork(const std::string& text, const std::string& path, const NetworkShape& defaults) {
   LineReader in(text, path);
   in.Expect(kTitle);
   in.Expect("Network id");
-  SeedFileInfo info;
+  DissertationFileInfo info;
   info.network_id = in.Integer("network id", 0, 1 << 30);
   in.Expect(kTransferHeader);
   info.transfer_header = in.Integer("transfer function", 0, kTransferFunctionCount - 1);
@@ -155,7 +155,7 @@ NetworkRecord ParseSeedNetwork(const std::string& text, const std::string& path,
   }
 }
 
-std::string FormatSeedNetwork(const Network& net, const SeedFileInfo& info) {
+std::string FormatDissertationNetwork(const Network& net, const DissertationFileInfo& info) {
   const auto& s = net.shape();
   std::string out;
   auto line = [&](const std::string& l) { out += l + "\n"; };
@@ -258,11 +258,11 @@ NetworkRecord FromProto(const proto::Network& m, const std::string& path) {
   }
 }
 
-NetworkRecord LoadNetwork(const std::string& path, const NetworkShape& seed_defaults) {
+NetworkRecord LoadNetwork(const std::string& path, const NetworkShape& text_defaults) {
   const std::string text = ReadFile(path);
   switch (FormatForPath(path)) {
-    case NetworkFormat::kSeedText:
-      return ParseSeedNetwork(text, path, seed_defaults);
+    case NetworkFormat::kDissertationText:
+      return ParseDissertationNetwork(text, path, text_defaults);
     case NetworkFormat::kProtoBinary: {
       proto::Network m;
       if (!m.ParseFromString(text)) throw std::runtime_error(path + ": not a shoal network (binary protobuf parse failed; truncated?)");
@@ -285,14 +285,14 @@ NetworkRecord LoadNetwork(const std::string& path, const NetworkShape& seed_defa
   throw std::logic_error("unreachable");
 }
 
-void SaveNetwork(const std::string& path, const Network& net, const Provenance& prov, const SeedFileInfo& info) {
+void SaveNetwork(const std::string& path, const Network& net, const Provenance& prov, const DissertationFileInfo& info) {
   switch (FormatForPath(path)) {
-    case NetworkFormat::kSeedText:
-      // The seed's format has no field for it; a reader would feed raw ears
+    case NetworkFormat::kDissertationText:
+      // The dissertation's format has no field for it; a reader would feed raw ears
       // to a network trained on relative ones.
       if (net.shape().input_transform != InputTransform::kRaw)
-        throw std::runtime_error(path + ": the seed's text format cannot record a relative input transform; use .pb or .txtpb");
-      WriteFileAtomic(path, FormatSeedNetwork(net, info));
+        throw std::runtime_error(path + ": the dissertation's text format cannot record a relative input transform; use .pb or .txtpb");
+      WriteFileAtomic(path, FormatDissertationNetwork(net, info));
       return;
     case NetworkFormat::kProtoBinary: {
       std::string bytes;

@@ -1,6 +1,6 @@
-// Leader autopilots: what drives robot 0 when no operator does (SPEC §3).
+// Leader autopilots: what drives robot 0 when no operator does.
 //  - RandomAutopilot: random speed and heading changes held for random times
-//    (the seed's training leader, §3.5).
+//    (the dissertation's training leader, §3.5).
 //  - CourseAutopilot: follows a waypoint course such as the two-lap test
 //    rectangle of §5.6; courses are data (config/courses/).
 #pragma once

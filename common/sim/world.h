@@ -1,12 +1,13 @@
-// The simulated world of the seed's chapter 3 (SPEC §3): a 2-D plane stepped
+// The simulated world of the dissertation's chapter 3: a 2-D plane stepped
 // every dt, robots that turn in place and move up to a top speed with no
 // acceleration model, two omnidirectional ears per robot, inverse-square
 // sound from each robot whose volume is an ambient level plus a part that
 // grows with speed, and billiard collisions between round robots.
 //
 // Angles are radians, counter-clockwise from +x. A robot's front is its
-// heading; its ears sit at +/- sensor_angle from the front (the seed's 135 and
-// 45 degrees with the front at 90) at sensor_offset from the centre.
+// heading; its ears sit at +/- sensor_angle from the front (the
+// dissertation's 135 and 45 degrees with the front at 90) at sensor_offset
+// from the centre.
 //
 // Frequency-multiplexed identity is modelled by asking for one source at a
 // time: Hear(listener, source) is what the listener's ears pick up in the
@@ -66,6 +67,7 @@ struct SimParams {
   double collision_radius = 1.0;   // m; centres closer than this are in contact
 
   double max_turn_per_step() const { return max_turn_rate * dt; }
+  bool operator==(const SimParams&) const = default;
   // Throws std::invalid_argument naming the first bad field.
   void Validate() const;
 };

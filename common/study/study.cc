@@ -355,6 +355,8 @@ std::vector<AmbiguityRow> AmbiguityStudy(const AmbiguityStudyInputs& in, const A
       AmbiguityRow& row = rows[i];
       ++row.memories;
       learn::GrowParams gp = learners[i]->grow;
+      if (p.population) gp.ga.population = *p.population;
+      if (p.stall) gp.ga.stall_generations = *p.stall;
       learn::LearnerParams lp = p.learner;
       lp.sensor_prediction.seed = gp.ga.seed;  // as shoal learn: the GA's seed, 1 unless given
       std::shared_ptr<const nn::Network> net;

@@ -126,6 +126,7 @@ struct AmbiguityStudyParams {
   uint64_t first = 1, last = 10;  // memory seeds
   std::vector<std::string> learners = learn::LearnerNames(learn::LearnerInput::kMemory);
   learn::LearnerParams learner;   // as shoal learn takes them
+  std::optional<int> population, stall;  // the GA's, when not each learner's own
   int eval_seeds = 3;
 };
 struct AmbiguityStudyInputs {

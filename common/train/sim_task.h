@@ -17,7 +17,7 @@
 //    (its best spot is inside the collision radius), so two of them fight
 //    over one spot behind their parent; grown in pairs they learn to share.
 //
-// The seed's two-robot training cannot have had collisions on (its followers
+// The dissertation's two-robot training cannot have had collisions on (its followers
 // reach 0.5 m at 1 m collision radius), so collisions are off here unless the
 // caller turns them on.
 #pragma once
@@ -50,7 +50,7 @@ struct TaskParams {
   formation::TreeRepulsion repel;            // sibling_pair: how the two repel
   double contact_penalty = 0;                // sibling_pair: m per unit fraction of steps in contact
   // EvaluateNetworks turns its robots with shoal::SinCos, inline, which
-  // saves the GA time (README, benchmarks): within 1.1 units in the last
+  // saves the GA time (tools/bench/README.md): within 1.1 units in the last
   // place of the true sine and cosine and libm's bits for 9 in 10 headings,
   // but a last-bit difference can grow over a test, so a GA may grow another
   // network than with libm's. True turns them with libm's sincos, as a World

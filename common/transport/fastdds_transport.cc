@@ -1,7 +1,7 @@
 // Fast DDS 2.9 backend. Types come from fastddsgen (idl/shoal.idl) and are
 // converted to and from the msg:: mapping by expanding wire.h's field lists.
 // Type information is not sent, because Cyclone DDS 0.10 rejects endpoints
-// that carry it and then nothing matches (FACTS.md).
+// that carry it and then nothing matches.
 #include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
 #include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>

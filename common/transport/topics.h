@@ -1,6 +1,7 @@
-// Every topic's name and QoS, defined once (SPEC §2). Readers and writers of a
-// topic always use the same QoS, so a mismatch that DDS would silently refuse
-// (a volatile writer and a transient-local reader never match) cannot happen.
+// Every topic's name and QoS, defined once (services/README.md). Readers and
+// writers of a topic always use the same QoS, so a mismatch that DDS would
+// silently refuse (a volatile writer and a transient-local reader never
+// match) cannot happen.
 #pragma once
 
 #include "common/transport/wire.h"

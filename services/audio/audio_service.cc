@@ -59,7 +59,14 @@ void BandsFromAssignments(AudioOptions& o, transport::Participant& dds, const st
 
 }  // namespace
 
-AudioReport AudioService::Run(std::stop_token stop) {
+}  // namespace shoal::audio
+
+namespace shoal::service {
+
+using namespace shoal::audio;
+
+template <>
+audio::AudioReport Service<audio::AudioOptions, audio::AudioReport>::Run(std::stop_token stop) {
   AudioOptions o = options_;
   transport::Participant& dds = dds_;
   if (o.leader_band.hi <= 0 || o.own_band.hi <= 0) BandsFromAssignments(o, dds, stop);
@@ -171,4 +178,4 @@ AudioReport AudioService::Run(std::stop_token stop) {
   return report;
 }
 
-}  // namespace shoal::audio
+}  // namespace shoal::service

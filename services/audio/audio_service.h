@@ -1,8 +1,9 @@
-// shoal-audio, the hardware driver (SPEC §4): two microphone channels from
-// ALSA, the listener on them, and the leader's band power published as this
-// robot's sensor reading on the same topic the world publishes, tagged as
-// hardware — so a robot process runs unchanged whether the world or real
-// microphones feed it. It also plays this robot's own chirp once a period.
+// shoal-audio, the hardware driver (services/README.md, "Real microphones"):
+// two microphone channels from ALSA, the listener on them, and the leader's
+// band power published as this robot's sensor reading on the same topic the
+// world publishes, tagged as hardware — so a robot process runs unchanged
+// whether the world or real microphones feed it. It also plays this robot's
+// own chirp once a period.
 //
 // Readings are calibrated with the world's constant (ReferencePower), so
 // that rendered or recorded audio of a scene reads what the world would.
@@ -19,6 +20,7 @@
 #include "common/acoustics/chirp.h"
 #include "common/acoustics/listener.h"
 #include "common/transport/transport.h"
+#include "services/common/service.h"
 
 namespace shoal::audio {
 
@@ -49,16 +51,15 @@ struct AudioReport {
   unsigned rate = 0;
 };
 
-class AudioService {
- public:
-  AudioService(const AudioOptions& options, transport::Participant& dds) : options_(options), dds_(dds) {}
-  // Runs until stopped, `seconds` of audio or a stalled capture; throws
-  // std::runtime_error naming the device or the missing band plan.
-  AudioReport Run(std::stop_token stop);
-
- private:
-  AudioOptions options_;
-  transport::Participant& dds_;
-};
+// Run: Runs until stopped, `seconds` of audio or a stalled capture; throws
+// std::runtime_error naming the device or the missing band plan.
+using AudioService = service::Service<AudioOptions, AudioReport>;
 
 }  // namespace shoal::audio
+
+namespace shoal::service {
+
+template <>
+audio::AudioReport Service<audio::AudioOptions, audio::AudioReport>::Run(std::stop_token stop);
+
+}  // namespace shoal::service

@@ -49,6 +49,20 @@ class StopOnSignal {
   std::thread waiter_;
 };
 
+// A service: its options and the participant it runs on. Each service
+// declares and defines its own Run (explicit specializations in its header
+// and .cc), which returns when `stop` is requested or its work is done.
+template <class Options, class Result = int>
+class Service {
+ public:
+  Service(const Options& options, transport::Participant& dds) : options_(options), dds_(dds) {}
+  Result Run(std::stop_token stop);
+
+ private:
+  Options options_;
+  transport::Participant& dds_;
+};
+
 int64_t NowNs();         // CLOCK_REALTIME, ns (stamps on the wire)
 int64_t MonotonicNs();   // CLOCK_MONOTONIC, ns (intervals)
 // "host:pid:start" — tells two claimants of one robot id apart; call once per claimant.

@@ -266,9 +266,16 @@ class Console {
 
 }  // namespace
 
-int ConsoleService::Run(std::stop_token stop) {
+}  // namespace shoal::console
+
+namespace shoal::service {
+
+using namespace shoal::console;
+
+template <>
+int Service<console::ConsoleOptions>::Run(std::stop_token stop) {
   Console c(options_, dds_, std::move(stop));
   return c.Run();
 }
 
-}  // namespace shoal::console
+}  // namespace shoal::service

@@ -1,6 +1,6 @@
-// The leader console (SPEC §2): pilots the formation leader (robot 0), hands
-// every follower its formation assignment and, if given one, its first
-// network, and shows what the robots report.
+// The leader console (services/README.md): pilots the formation leader
+// (robot 0), hands every follower its formation assignment and, if given one,
+// its first network, and shows what the robots report.
 //  - scripted: --autopilot drives the leader along the scenario's course (or
 //    the random autopilot), answering each tick's pose of robot 0;
 //  - keyboard: a terminal UI with a live map; arrows steer and set the speed.
@@ -17,6 +17,7 @@
 #include "common/nn/network_file.h"
 #include "common/sim/autopilot.h"
 #include "common/transport/transport.h"
+#include "services/common/service.h"
 
 namespace shoal::console {
 
@@ -33,15 +34,14 @@ struct ConsoleOptions {
   std::vector<acoustics::Band> bands;
 };
 
-class ConsoleService {
- public:
-  ConsoleService(const ConsoleOptions& options, transport::Participant& dds) : options_(options), dds_(dds) {}
-  // Exit status 0 when stopped (or when the world finished, if asked).
-  int Run(std::stop_token stop);
-
- private:
-  ConsoleOptions options_;
-  transport::Participant& dds_;
-};
+// Run: Exit status 0 when stopped (or when the world finished, if asked).
+using ConsoleService = service::Service<ConsoleOptions>;
 
 }  // namespace shoal::console
+
+namespace shoal::service {
+
+template <>
+int Service<console::ConsoleOptions>::Run(std::stop_token stop);
+
+}  // namespace shoal::service

@@ -383,9 +383,16 @@ class RobotHost {
 
 }  // namespace
 
-int RobotService::Run(std::stop_token stop) {
+}  // namespace shoal::robot
+
+namespace shoal::service {
+
+using namespace shoal::robot;
+
+template <>
+int Service<robot::RobotOptions>::Run(std::stop_token stop) {
   RobotHost host(options_, dds_, std::move(stop));
   return host.Run();
 }
 
-}  // namespace shoal::robot
+}  // namespace shoal::service

@@ -22,6 +22,7 @@
 #include "common/control/make_controller.h"
 #include "common/nn/network.h"
 #include "common/transport/transport.h"
+#include "services/common/service.h"
 
 namespace shoal::robot {
 
@@ -47,16 +48,15 @@ struct RobotOptions {
   bool quiet = false;
 };
 
-class RobotService {
- public:
-  RobotService(const RobotOptions& options, transport::Participant& dds) : options_(options), dds_(dds) {}
-  // Exit status: 0 when stopped (or the world is gone), 2 if another process
-  // already runs one of the ids.
-  int Run(std::stop_token stop);
-
- private:
-  RobotOptions options_;
-  transport::Participant& dds_;
-};
+// Run: Exit status: 0 when stopped (or the world is gone), 2 if another process
+// already runs one of the ids.
+using RobotService = service::Service<RobotOptions>;
 
 }  // namespace shoal::robot
+
+namespace shoal::service {
+
+template <>
+int Service<robot::RobotOptions>::Run(std::stop_token stop);
+
+}  // namespace shoal::service

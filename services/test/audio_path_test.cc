@@ -1,4 +1,4 @@
-// The hardware path without sound hardware (FACTS: ALSA file-backed PCMs):
+// The hardware path without sound hardware (ALSA file-backed PCMs):
 // a follower's stereo audio is rendered to a raw file, shoal-audio captures
 // it through a file-backed PCM and publishes readings over real DDS; this
 // test (a separate participant) and an unchanged shoal-robot process receive

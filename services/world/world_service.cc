@@ -420,10 +420,17 @@ class WorldRunner {
 
 }  // namespace
 
-int WorldService::Run(std::stop_token stop) {
+}  // namespace shoal::world
+
+namespace shoal::service {
+
+using namespace shoal::world;
+
+template <>
+int Service<world::WorldOptions>::Run(std::stop_token stop) {
   options_.params.Validate();
   WorldRunner runner(options_, dds_, std::move(stop));
   return runner.Run();
 }
 
-}  // namespace shoal::world
+}  // namespace shoal::service

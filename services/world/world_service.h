@@ -1,6 +1,7 @@
-// The simulator as a DDS participant (SPEC §2): owns a sim::World, publishes
-// every follower's sensor reading and every robot's pose each tick, applies
-// the actions robots send back and the console's leader commands.
+// The simulator as a DDS participant (services/README.md): owns a
+// sim::World, publishes every follower's sensor reading and every robot's
+// pose each tick, applies the actions robots send back and the console's
+// leader commands.
 //
 // Clocks:
 //  - lockstep: tick k is stepped once every live robot has answered tick k's
@@ -22,6 +23,7 @@
 #include "common/formation/formation.h"
 #include "common/sim/autopilot.h"
 #include "common/transport/transport.h"
+#include "services/common/service.h"
 
 namespace shoal::world {
 
@@ -39,17 +41,16 @@ struct WorldOptions {
   bool quiet = false;
 };
 
-class WorldService {
- public:
-  WorldService(const WorldOptions& options, transport::Participant& dds) : options_(options), dds_(dds) {}
-  // Returns the process exit status: 0 when the scenario ran to its end, 2 if
-  // robots never became ready, 3 if stopped before the end. Throws
-  // std::invalid_argument for options that do not describe a formation.
-  int Run(std::stop_token stop);
-
- private:
-  WorldOptions options_;
-  transport::Participant& dds_;
-};
+// Run: Returns the process exit status: 0 when the scenario ran to its end, 2 if
+// robots never became ready, 3 if stopped before the end. Throws
+// std::invalid_argument for options that do not describe a formation.
+using WorldService = service::Service<WorldOptions>;
 
 }  // namespace shoal::world
+
+namespace shoal::service {
+
+template <>
+int Service<world::WorldOptions>::Run(std::stop_token stop);
+
+}  // namespace shoal::service

@@ -88,13 +88,7 @@ void BM_ListenerUpdate(benchmark::State& state) {
 BENCHMARK(BM_ListenerUpdate);
 
 const std::vector<memory::SensorActionPair>& Memory2000() {
-  static const auto m = [] {
-    evaluate::ExploreParams ep;
-    ep.sim.collisions = false;
-    ep.seconds = 40;  // 2 000 pairs at 50 Hz
-    control::PurposefulRandomExplorer explorer({}, control::BodyLimits::From(ep.sim), Rng(1));
-    return evaluate::Explore(ep, explorer).pairs;
-  }();
+  static const auto m = evaluate::PurposefulMemory(40);  // 2 000 pairs at 50 Hz
   return m;
 }
 

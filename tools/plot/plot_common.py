@@ -11,7 +11,9 @@ class PlotError(Exception):
     """A problem with the input or the output, reported as one line."""
 
 
-def load_json(path, kind):
+def load_json(path, kind, kind_required=True):
+    """The report at `path`, which must say it is of `kind` (or, unless
+    kind_required, say nothing of its kind)."""
     try:
         with open(path, "r", encoding="utf-8") as f:
             report = json.load(f)
@@ -19,15 +21,38 @@ def load_json(path, kind):
         raise PlotError(f"{path}: no such file") from None
     except json.JSONDecodeError as e:
         raise PlotError(f"{path}: bad JSON at line {e.lineno} column {e.colno}: {e.msg}") from None
-    if not isinstance(report, dict) or report.get("kind") != kind:
-        raise PlotError(f"{path}: expected a '{kind}' report")
+    except (OSError, UnicodeDecodeError) as e:
+        raise PlotError(f"{path}: cannot read: {e}") from None
+    if not isinstance(report, dict):
+        raise PlotError(f"{path}: expected a JSON object at the top level")
+    got = report.get("kind")
+    if (got is None and kind_required) or (got is not None and got != kind):
+        raise PlotError(f"{path}: kind is '{got}', expected '{kind}'")
     return report
 
 
 def need(obj, key, where):
-    if not isinstance(obj, dict) or key not in obj:
+    if not isinstance(obj, dict):
+        raise PlotError(f"{where}: expected an object, got {type(obj).__name__}")
+    if key not in obj:
         raise PlotError(f"{where}: missing key '{key}'")
     return obj[key]
+
+
+def need_list(obj, key, where):
+    value = need(obj, key, where)
+    if not isinstance(value, list):
+        raise PlotError(f"{where}.{key}: expected a list, got {type(value).__name__}")
+    return value
+
+
+def number(value, where):
+    """A JSON number as float; null (how the report writes NaN/inf) is NaN."""
+    if value is None:
+        return math.nan
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise PlotError(f"{where}: expected a number, got {json.dumps(value)[:40]}")
+    return float(value)
 
 
 def floats(values, where):
@@ -56,17 +81,31 @@ TREND_NAMES = ["rising", "stable", "dropping", "fluctuating"]
 
 
 def save(fig, path, dpi=110):
-    """Writes atomically: a reader never sees half a PNG."""
+    """Writes the figure to `path` atomically: a failure leaves no half file."""
     folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".plot-", suffix=".png", dir=folder)
-    os.close(fd)
+    if not os.path.isdir(folder):
+        raise PlotError(f"{folder}: no such folder for the plots")
+    fd, tmp = tempfile.mkstemp(prefix=".plot-", suffix=".png.tmp", dir=folder)
     try:
-        fig.savefig(tmp, dpi=dpi)
+        with os.fdopen(fd, "wb") as f:
+            fig.savefig(f, format="png", dpi=dpi)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
+    except BaseException:
+        try:
             os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def one_line(prog, e):
+    """How every script reports a failure: one line on stderr, never a traceback."""
+    if isinstance(e, PlotError):
+        return f"{prog}: {' '.join(str(e).split())}"
+    return f"{prog}: {type(e).__name__}: {' '.join(str(e).split())}"
 
 
 def main(prog, run):

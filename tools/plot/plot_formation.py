@@ -15,7 +15,7 @@ Writes two PNGs, the counterparts of figures in McDowell (2005), §3.3:
       panel per run side by side, the leader's path in green, the followers'
       paths thin and coloured by robot id, the final positions as dots (the
       leader a green square; in a tree every dot carries its robot id), on a
-      10 m grid like the seed's figure.
+      10 m grid like the dissertation's figure.
 
 Run with Debian's /usr/bin/python3 (it has matplotlib and numpy).  Prints
 nothing on success; on failure prints one line on stderr and exits non-zero.
@@ -25,8 +25,10 @@ import json
 import math
 import os
 import sys
-import tempfile
 import warnings
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from plot_common import PlotError, load_json, need, need_list, number, one_line, save  # noqa: E402
 
 PROG = "plot_formation.py"
 DPI = 110
@@ -35,32 +37,12 @@ MAX_PATH_POINTS = 1500   # per robot in the paths figure
 LEADER_GREEN = "#1a9641"
 
 
-class PlotError(Exception):
-    """A problem with the input or the output, reported as one line."""
 
 
-def need(obj, key, where):
-    if not isinstance(obj, dict):
-        raise PlotError(f"{where}: expected an object, got {type(obj).__name__}")
-    if key not in obj:
-        raise PlotError(f"{where}: missing key '{key}'")
-    return obj[key]
 
 
-def need_list(obj, key, where):
-    value = need(obj, key, where)
-    if not isinstance(value, list):
-        raise PlotError(f"{where}.{key}: expected a list, got {type(value).__name__}")
-    return value
 
 
-def number(value, where):
-    """A JSON number as float; null (how the report writes NaN/inf) is NaN."""
-    if value is None:
-        return math.nan
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise PlotError(f"{where}: expected a number, got {json.dumps(value)[:40]}")
-    return float(value)
 
 
 def series(np, values, where):
@@ -73,22 +55,6 @@ def series(np, values, where):
         raise PlotError(f"{where}: expected a list of numbers") from None
 
 
-def load_report(path):
-    try:
-        with open(path, "r", encoding="utf-8") as f:
-            report = json.load(f)
-    except FileNotFoundError:
-        raise PlotError(f"{path}: no such file") from None
-    except json.JSONDecodeError as e:
-        raise PlotError(f"{path}: bad JSON at line {e.lineno} column {e.colno}: {e.msg}") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise PlotError(f"{path}: cannot read: {e}") from None
-    if not isinstance(report, dict):
-        raise PlotError(f"{path}: expected a JSON object at the top level")
-    kind = report.get("kind")
-    if kind is not None and kind != "formation":
-        raise PlotError(f"{path}: kind is '{kind}', expected 'formation'")
-    return report
 
 
 def default_leader(formation, follower):
@@ -159,24 +125,6 @@ def parse(np, report):
     return r
 
 
-def save_atomic(fig, path):
-    folder = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(folder):
-        raise PlotError(f"{folder}: no such folder for the plots")
-    fd, tmp = tempfile.mkstemp(prefix=".plot-", suffix=".png.tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            fig.savefig(f, format="png", dpi=DPI)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
 
 
 def pair_label(leader, follower):
@@ -267,13 +215,13 @@ def plot_distance(np, plt, r, out_path):
                  f"{describe(r)}", fontsize=11.5)
     fig.tight_layout(rect=(0, (0.05 + 0.2 * legend_rows) / height, 1, 1))
     try:
-        save_atomic(fig, out_path)
+        save(fig, out_path, DPI)
     finally:
         plt.close(fig)
 
 
 def nice_grid_step(span):
-    """10 m like the seed's figure, coarser (a multiple of 10) for big areas."""
+    """10 m like the dissertation's figure, coarser (a multiple of 10) for big areas."""
     step = 10.0
     for s in (10, 20, 25, 50, 100, 200, 250, 500, 1000, 2000, 5000):
         step = float(s)
@@ -385,7 +333,7 @@ def plot_paths(np, plt, r, out_path):
         for ax, run in zip(axes, runs):
             label_final_positions(np, ax, run["paths"])
     try:
-        save_atomic(fig, out_path)
+        save(fig, out_path, DPI)
     finally:
         plt.close(fig)
 
@@ -432,7 +380,7 @@ def label_final_positions(np, ax, paths):
 def main(argv):
     if len(argv) != 3:
         raise PlotError("usage: plot_formation.py JSON_PATH OUT_PREFIX")
-    report = load_report(argv[1])
+    report = load_json(argv[1], "formation", kind_required=False)
     import numpy as np
     import matplotlib
     matplotlib.use("Agg")
@@ -450,9 +398,6 @@ if __name__ == "__main__":
     warnings.simplefilter("ignore")
     try:
         main(sys.argv)
-    except PlotError as e:
-        print(f"{PROG}: {' '.join(str(e).split())}", file=sys.stderr)
-        sys.exit(1)
     except Exception as e:  # one line, never a traceback
-        print(f"{PROG}: {type(e).__name__}: {' '.join(str(e).split())}", file=sys.stderr)
+        print(one_line(PROG, e), file=sys.stderr)
         sys.exit(1)

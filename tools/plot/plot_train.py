@@ -15,60 +15,25 @@ Run with Debian's /usr/bin/python3 (it has matplotlib and numpy).  Prints
 nothing on success; on failure prints one line on stderr and exits non-zero.
 """
 
-import json
 import math
 import os
 import sys
-import tempfile
 import warnings
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from plot_common import PlotError, load_json, need, need_list, number, one_line, save  # noqa: E402
 
 PROG = "plot_train.py"
 
 
-class PlotError(Exception):
-    """A problem with the input or the output, reported as one line."""
 
 
-def need(obj, key, where):
-    if not isinstance(obj, dict):
-        raise PlotError(f"{where}: expected an object, got {type(obj).__name__}")
-    if key not in obj:
-        raise PlotError(f"{where}: missing key '{key}'")
-    return obj[key]
 
 
-def need_list(obj, key, where):
-    value = need(obj, key, where)
-    if not isinstance(value, list):
-        raise PlotError(f"{where}.{key}: expected a list, got {type(value).__name__}")
-    return value
 
 
-def number(value, where):
-    """A JSON number as float; null (how the report writes NaN/inf) is NaN."""
-    if value is None:
-        return math.nan
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise PlotError(f"{where}: expected a number, got {json.dumps(value)[:40]}")
-    return float(value)
 
 
-def load_report(path):
-    try:
-        with open(path, "r", encoding="utf-8") as f:
-            report = json.load(f)
-    except FileNotFoundError:
-        raise PlotError(f"{path}: no such file") from None
-    except json.JSONDecodeError as e:
-        raise PlotError(f"{path}: bad JSON at line {e.lineno} column {e.colno}: {e.msg}") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise PlotError(f"{path}: cannot read: {e}") from None
-    if not isinstance(report, dict):
-        raise PlotError(f"{path}: expected a JSON object at the top level")
-    kind = report.get("kind")
-    if kind is not None and kind != "train-sim":
-        raise PlotError(f"{path}: kind is '{kind}', expected 'train-sim'")
-    return report
 
 
 def parse(report):
@@ -118,24 +83,6 @@ def parse(report):
     return r
 
 
-def save_atomic(fig, path):
-    folder = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(folder):
-        raise PlotError(f"{folder}: no such folder for the plots")
-    fd, tmp = tempfile.mkstemp(prefix=".plot-", suffix=".png.tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            fig.savefig(f, format="png", dpi=110)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
 
 
 def finite_max(values):
@@ -233,7 +180,7 @@ def plot(r, out_path):
 
     fig.tight_layout()
     try:
-        save_atomic(fig, out_path)
+        save(fig, out_path)
     finally:
         plt.close(fig)
 
@@ -241,7 +188,7 @@ def plot(r, out_path):
 def main(argv):
     if len(argv) != 3:
         raise PlotError("usage: plot_train.py JSON_PATH OUT_PREFIX")
-    report = load_report(argv[1])
+    report = load_json(argv[1], "train-sim", kind_required=False)
     try:
         r = parse(report)
     except PlotError as e:
@@ -253,9 +200,6 @@ if __name__ == "__main__":
     warnings.simplefilter("ignore")
     try:
         main(sys.argv)
-    except PlotError as e:
-        print(f"{PROG}: {' '.join(str(e).split())}", file=sys.stderr)
-        sys.exit(1)
     except Exception as e:  # one line, never a traceback
-        print(f"{PROG}: {type(e).__name__}: {' '.join(str(e).split())}", file=sys.stderr)
+        print(one_line(PROG, e), file=sys.stderr)
         sys.exit(1)

@@ -1,5 +1,5 @@
 // shoal bench: prints tables a reader compares; never fails on timing.
-//  ga   the seed's setup (population 50 x 200 generations x 200 steps, ~20 s
+//  ga   the dissertation's setup (population 50 x 200 generations x 200 steps, ~20 s
 //       in 2005) single-threaded and on all cores, and the same GA and
 //       fitness written with DEAP (tools/bench/deap_peer.py) run beside it;
 //  sim  robot-steps per second of line formations with collisions on;
@@ -81,7 +81,7 @@ int BenchGa(int repeats, bool peer, int population, int generations, int steps) 
   train::TrainParams p = SeedSetup(population, generations, steps);
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::cout << "GA benchmark: population " << population << " x " << generations << " generations x " << steps
-            << " steps (the seed's setup took ~20 s in 2005); " << cores << " core(s); median of " << repeats << "\n";
+            << " steps (the dissertation's setup took ~20 s in 2005); " << cores << " core(s); median of " << repeats << "\n";
   std::vector<std::vector<std::string>> rows = {{"implementation", "threads", "wall [s] (median)", "follower-steps/s",
                                                  "final best [m]", "vs shoal 1 thread"}};
   const double steps_total = static_cast<double>(population) * generations * steps;
@@ -197,14 +197,6 @@ int BenchSim(const std::vector<int>& sizes, double robot_steps_target) {
 using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-std::vector<memory::SensorActionPair> PurposefulMemory(double seconds) {
-  evaluate::ExploreParams ep;
-  ep.sim.collisions = false;
-  ep.seconds = seconds;
-  control::PurposefulRandomExplorer explorer({}, control::BodyLimits::From(ep.sim), Rng(1));
-  return evaluate::Explore(ep, explorer).pairs;
-}
-
 // The training set of `learner` from `m` with its default parameters, but
 // for the codebook size or RBF threshold under study.
 learn::TrainingSet LearnerSet(const std::string& learner, std::span<const memory::SensorActionPair> m,
@@ -219,6 +211,10 @@ learn::TrainingSet LearnerSet(const std::string& learner, std::span<const memory
   return std::move(b.set);
 }
 
+void BenchCodebook(const std::vector<memory::SensorActionPair>& m, int repeats);
+void BenchRbf(const std::vector<memory::SensorActionPair>& m, int repeats);
+void BenchPaths(int repeats);
+
 int BenchLearn(int repeats) {
   ThreadPool one(1);
   learn::GrowParams gp;
@@ -232,7 +228,7 @@ int BenchLearn(int repeats) {
       {"learner", "pairs", "examples", "set [s]", "GA [s]", "total [s]", "x per 2x pairs", "shoal learn total [s]"}};
   const std::vector<double> seconds = {20, 40, 80, 160};  // 1000 .. 8000 pairs at 50 Hz
   std::vector<std::vector<memory::SensorActionPair>> memories;
-  for (double t : seconds) memories.push_back(PurposefulMemory(t));
+  for (double t : seconds) memories.push_back(evaluate::PurposefulMemory(t));
   for (const std::string& learner : learn::LearnerNames(learn::LearnerInput::kMemory)) {
     double prev = 0;
     for (const auto& m : memories) {
@@ -263,6 +259,13 @@ int BenchLearn(int repeats) {
   }
   PrintTable(rows);
   const auto& m = memories[1];  // 2000 pairs
+  BenchCodebook(m, repeats);
+  BenchRbf(m, repeats);
+  BenchPaths(repeats);
+  return 0;
+}
+
+void BenchCodebook(const std::vector<memory::SensorActionPair>& m, int repeats) {
   std::cout << "\nsensor prediction on " << m.size() << " pairs: the Kohonen map is O(situations x codebook x epochs), "
             << "the prediction table O(codebook^2)\n";
   std::vector<std::vector<std::string>> sp = {{"codebook", "set [s]", "x per 2x codebook"}};
@@ -279,6 +282,9 @@ int BenchLearn(int repeats) {
     prev = Median(t);
   }
   PrintTable(sp);
+}
+
+void BenchRbf(const std::vector<memory::SensorActionPair>& m, int repeats) {
   std::cout << "\ncluster graph on " << m.size() << " pairs: the RBF threshold sets the cluster count; Floyd-Warshall is "
             << "cubic in it\n";
   std::vector<std::vector<std::string>> cg = {{"rbf threshold", "clusters", "set [s]"}};
@@ -297,10 +303,13 @@ int BenchLearn(int repeats) {
     cg.push_back({Fixed(rbf, 2), std::to_string(clusters), Fixed(Median(t), 3)});
   }
   PrintTable(cg);
+}
+
+void BenchPaths(int repeats) {
   std::cout << "\nFloyd-Warshall alone on a ring graph with chords (n clusters); last column: the breadth-first "
                "search toward one goal that replaces it above floyd_max_clusters (1000)\n";
   std::vector<std::vector<std::string>> fw = {{"clusters", "wall [s]", "x per 2x clusters", "breadth-first [s]"}};
-  prev = 0;
+  double prev = 0;
   for (int n : {125, 250, 500, 1000, 2000}) {
     std::vector<std::vector<int>> adj(static_cast<size_t>(n), std::vector<int>(static_cast<size_t>(n), 0));
     for (int i = 0; i < n; ++i) {
@@ -323,7 +332,6 @@ int BenchLearn(int repeats) {
     prev = Median(t);
   }
   PrintTable(fw);
-  return 0;
 }
 
 }  // namespace

@@ -134,6 +134,8 @@ double ProcessCpu(const LaunchResult& r, const std::string& name) {
 
 }  // namespace
 
+void BenchLockstep(const BenchDdsOptions& o);
+
 void BenchDds(const BenchDdsOptions& o) {
   std::cout << "machine: " << std::thread::hardware_concurrency() << " cores; real time at 50 Hz; latency = world "
             << "publishes a reading -> the robot's action for it is back in the world\n\n";
@@ -177,8 +179,11 @@ void BenchDds(const BenchDdsOptions& o) {
   PrintTable(rows);
   std::cout << "(missed ticks: robot-ticks stepped with the previous action because the new one was late; "
                "robot CPU is per robot process, over the whole run)\n\n";
+  BenchLockstep(o);
+}
 
-  // (c)
+// (c) lockstep: a round trip per tick, robots one per process or hosted together.
+void BenchLockstep(const BenchDdsOptions& o) {
   std::vector<std::vector<std::string>> lock = {{"setup", "robots", "robot procs", "ticks", "ticks/s", "robot-ticks/s",
                                                  "p50 [us]", "p99 [us]", "robot CPU [s/proc]", "robot RSS [MB/proc]"}};
   for (int procs : o.lockstep_procs) {

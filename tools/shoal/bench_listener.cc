@@ -55,6 +55,8 @@ double NaiveDftBand(std::span<const float> x, int first_bin, int last_bin, const
 
 }  // namespace
 
+void BenchListenerAccuracy(const acoustics::ListenerParams& lp, const acoustics::ChirpSource& chirp);
+
 int BenchListener(int repeats) {
   const acoustics::ListenerParams lp;
   const acoustics::ChirpSource chirp({});
@@ -107,7 +109,13 @@ int BenchListener(int repeats) {
   }
   PrintTable(rows);
   std::cout << "(" << k1 - k0 + 1 << " bins per 200 Hz band at " << n_fft << " points; the FFT's cost hardly grows with bands, "
-            << "the per-bin methods' grows linearly)\n\nAccuracy: a 300-500 Hz chirp (amplitude 0.5) with spherical spreading "
+            << "the per-bin methods' grows linearly)\n";
+  BenchListenerAccuracy(lp, chirp);
+  return 0;
+}
+
+void BenchListenerAccuracy(const acoustics::ListenerParams& lp, const acoustics::ChirpSource& chirp) {
+  std::cout << "\nAccuracy: a 300-500 Hz chirp (amplitude 0.5) with spherical spreading "
             << "from R0 = 0.5 m, the 1 s running average after 4 s\n";
   std::vector<std::vector<std::string>> acc = {{"range [m]", "model [dB]", "measured [dB]", "error [dB]"}};
   // The model's band power: (a g)^2 / 2 over the chirp's duty (0.4 s less
@@ -130,7 +138,6 @@ int BenchListener(int repeats) {
     acc.push_back({Fixed(range, 1), Fixed(model, 2), Fixed(measured, 2), Fixed(measured - model, 3)});
   }
   PrintTable(acc);
-  return 0;
 }
 
 }  // namespace shoal::cli

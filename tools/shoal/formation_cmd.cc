@@ -176,11 +176,11 @@ void AddFormation(CLI::App& app, RunFn* run) {
                 "Hear with the analytic sensor model even if the scenario renders sound (its acoustics { }), "
                 "to run the same formation both ways");
   cmd->add_option("--controller", o->controller, "network (--network FILE), classic, behavior, random, pattern, purposeful or network:FILE; several comma-separated run side by side");
-  cmd->add_option("--network", o->network, "Follower network (.pb, .txtpb or the seed's text format)");
+  cmd->add_option("--network", o->network, "Follower network (.pb, .txtpb or the dissertation's text format)");
   cmd->add_option("--collisions", o->collisions, "on or off (default on)")->check(CLI::IsMember({"on", "off"}));
   cmd->add_option("--seed", o->seed, "Seed of the start headings and the random autopilot");
   cmd->add_option("--start-heading-jitter", o->jitter,
-                  "Followers start facing the leader's heading +/- this many degrees (default 180: random, as the seed)");
+                  "Followers start facing the leader's heading +/- this many degrees (default 180: random, as the dissertation)");
   cmd->add_option("--trace", o->trace,
                   "Write every robot's pose after every tick to this file (one controller only); "
                   "a lockstep distributed run writes the same file");
@@ -217,73 +217,83 @@ void AddFormation(CLI::App& app, RunFn* run) {
   });
 }
 
+namespace {
+
+struct DemoOpts {
+  std::string out = "reports/demo", config, dds;
+  bool no_plot = false;
+  int threads = -1;
+};
+
+// The distributed run's verdict: it ran, and in lockstep it reproduced the
+// in-process run; the grown network never lost its leader. 0 or 1.
+int JudgeDistributed(const LaunchResult& dist, const formation::FormationResult& in_process, bool lockstep,
+                     const std::string& out) {
+  if (dist.exit_code != 0 || !dist.world.is_object()) {
+    std::cout << "demo: the distributed run failed: " << dist.error << "; exit status 1\n";
+    return 1;
+  }
+  int status = 0;
+  const double dmean = dist.world["mean_distance_m"].get<double>();
+  const int lost = dist.world["lost_leader_events"].get<int>();
+  if (lockstep) {
+    const bool same = dmean == in_process.mean_distance && lost == in_process.lost_leader_events;
+    std::cout << "distributed lockstep run " << (same ? "reproduces" : "DIFFERS FROM") << " the in-process run (mean "
+              << Fixed(dmean, 6) << " vs " << Fixed(in_process.mean_distance, 6) << " m)\n";
+    if (!same) status = 1;
+  }
+  std::cout << "reports in " << out << "/: train.json train.png network.pb formation.json formation_*.png "
+            << "distributed/{world.json,scenario.txtpb,*.log}\n";
+  if (lost != 0) {
+    std::cout << "demo: the grown network lost its leader " << lost << " time(s) in the distributed run; exit status 1\n";
+    status = 1;
+  }
+  return status;
+}
+
+int RunDemo(const DemoOpts& o) {
+  LoadedScenario s = LoadScenario(o.config);
+  const std::string name = s.msg.name().empty() ? "scenario" : s.msg.name();
+  std::cout << "shoal demo: scenario '" << name << "' (" << s.source->path() << ")\n"
+            << "1/3 growing a follower network with the elite GA (population " << s.msg.train().ga().population()
+            << ", " << s.msg.train().ga().generations() << " generations)...\n";
+  const config::Source fsrc = s.source->Nested(s.msg, "formation");
+  TrainOutcome t = RunTrainSessions(s.msg.train(), s.source->Nested(s.msg, "train"), o.out, "", o.threads, !o.no_plot,
+                                    false, s.msg.has_formation() ? &s.msg.formation() : nullptr, &fsrc);
+  std::cout << "    done in " << Fixed(t.wall_seconds, 2) << " s: best follower keeps " << Fixed(t.validation, 2)
+            << " m from a randomly driven leader (mean over 50 fresh tests)\n";
+  const auto& f = s.msg.formation();
+  const bool lockstep = s.msg.distributed().clock() == proto::LOCKSTEP;
+  std::cout << "2/3 " << (f.kind() == proto::TREE ? "tree" : "line") << " of " << f.robots() << " robots for "
+            << f.minutes() << " simulated minutes as separate processes: world, console (autopilot, pushes the "
+            << "network) and " << f.robots() - 1 << " robots, " << (lockstep ? "lockstep" : "real time") << "...\n";
+  LaunchOptions l;
+  l.scenario = o.config;
+  l.network = t.network_path;
+  l.out_dir = (std::filesystem::path(o.out) / "distributed").string();
+  l.dds = o.dds;
+  l.quiet = true;
+  const LaunchResult dist = Launch(l);
+  PrintLaunchSummary(dist);
+  std::cout << "3/3 the same formation in one process, grown network vs classic logic...\n";
+  auto net = std::make_shared<const nn::Network>(t.network);
+  const auto runs = RunFormations(f, fsrc, {{"network", net, t.network_path}, {"classic", nullptr, ""}});
+  Report(f, runs, o.out, !o.no_plot, false, f.sim().dt_s());
+  return JudgeDistributed(dist, runs[0].result, lockstep, o.out);
+}
+
+}  // namespace
+
 void AddDemo(CLI::App& app, RunFn* run) {
   auto* cmd = app.add_subcommand(
       "demo", "The main job on the built-in scenario: grow a follower, then lead a line with it as separate DDS processes");
-  struct Opts {
-    std::string out = "reports/demo", config, dds;
-    bool no_plot = false;
-    int threads = -1;
-  };
-  auto o = std::make_shared<Opts>();
+  auto o = std::make_shared<DemoOpts>();
   cmd->add_option("-o,--out", o->out, "Report folder");
   cmd->add_option("--config", o->config, "Scenario file instead of the built-in one");
   cmd->add_option("--threads", o->threads, "Fitness threads (0 = all cores)");
   cmd->add_option("--dds", o->dds, "fastdds or cyclonedds for the distributed run (default: $SHOAL_DDS, else the build's)");
   cmd->add_flag("--no-plot", o->no_plot, "Skip the PNG plots");
-  cmd->callback([o, run] {
-    *run = [o] {
-      LoadedScenario s = LoadScenario(o->config);
-      const std::string name = s.msg.name().empty() ? "scenario" : s.msg.name();
-      std::cout << "shoal demo: scenario '" << name << "' (" << s.source->path() << ")\n"
-                << "1/3 growing a follower network with the elite GA (population " << s.msg.train().ga().population()
-                << ", " << s.msg.train().ga().generations() << " generations)...\n";
-      const config::Source fsrc = s.source->Nested(s.msg, "formation");
-      TrainOutcome t = RunTrainSessions(s.msg.train(), s.source->Nested(s.msg, "train"), o->out, "", o->threads,
-                                        !o->no_plot, false, s.msg.has_formation() ? &s.msg.formation() : nullptr, &fsrc);
-      std::cout << "    done in " << Fixed(t.wall_seconds, 2) << " s: best follower keeps " << Fixed(t.validation, 2)
-                << " m from a randomly driven leader (mean over 50 fresh tests)\n";
-      const auto& f = s.msg.formation();
-      const bool lockstep = s.msg.distributed().clock() == proto::LOCKSTEP;
-      std::cout << "2/3 " << (f.kind() == proto::TREE ? "tree" : "line") << " of " << f.robots() << " robots for "
-                << f.minutes() << " simulated minutes as separate processes: world, console (autopilot, pushes the "
-                << "network) and " << f.robots() - 1 << " robots, " << (lockstep ? "lockstep" : "real time") << "...\n";
-      LaunchOptions l;
-      l.scenario = o->config;
-      l.network = t.network_path;
-      l.out_dir = (std::filesystem::path(o->out) / "distributed").string();
-      l.dds = o->dds;
-      l.quiet = true;
-      const LaunchResult dist = Launch(l);
-      PrintLaunchSummary(dist);
-      std::cout << "3/3 the same formation in one process, grown network vs classic logic...\n";
-      auto net = std::make_shared<const nn::Network>(t.network);
-      const auto runs = RunFormations(f, s.source->Nested(s.msg, "formation"),
-                                      {{"network", net, t.network_path}, {"classic", nullptr, ""}});
-      Report(f, runs, o->out, !o->no_plot, false, f.sim().dt_s());
-      int status = 0;
-      if (dist.exit_code != 0 || !dist.world.is_object()) {
-        std::cout << "demo: the distributed run failed: " << dist.error << "; exit status 1\n";
-        return 1;
-      }
-      const double dmean = dist.world["mean_distance_m"].get<double>();
-      if (lockstep) {
-        const bool same = dmean == runs[0].result.mean_distance &&
-                          dist.world["lost_leader_events"].get<int>() == runs[0].result.lost_leader_events;
-        std::cout << "distributed lockstep run " << (same ? "reproduces" : "DIFFERS FROM") << " the in-process run (mean "
-                  << Fixed(dmean, 6) << " vs " << Fixed(runs[0].result.mean_distance, 6) << " m)\n";
-        if (!same) status = 1;
-      }
-      std::cout << "reports in " << o->out << "/: train.json train.png network.pb formation.json formation_*.png "
-                << "distributed/{world.json,scenario.txtpb,*.log}\n";
-      if (dist.world["lost_leader_events"].get<int>() != 0) {
-        std::cout << "demo: the grown network lost its leader " << dist.world["lost_leader_events"].get<int>()
-                  << " time(s) in the distributed run; exit status 1\n";
-        status = 1;
-      }
-      return status;
-    };
-  });
+  cmd->callback([o, run] { *run = [o] { return RunDemo(*o); }; });
 }
 
 }  // namespace shoal::cli

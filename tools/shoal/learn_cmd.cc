@@ -19,7 +19,7 @@ namespace shoal::cli {
 namespace {
 
 struct LearnOpts {
-  std::string algorithm, memory, out, training_set, graph_out, fitness;
+  std::string algorithm, memory, out, training_set, graph_out, fitness, scenario;
   LearnerFlags learner;
   learn::GrowParams grow;  // population and stall: the learner's own unless given
   int threads = 0;
@@ -30,7 +30,7 @@ struct LearnOpts {
 // The learner's GA with what the command line gave; every check before the
 // memory is read, so a bad option costs no GA run and names the option.
 learn::GrowParams GrowFor(const LearnOpts& o, const learn::Learner& l) {
-  if (nn::FormatForPath(o.out) == nn::NetworkFormat::kSeedText)
+  if (nn::FormatForPath(o.out) == nn::NetworkFormat::kDissertationText)
     throw std::runtime_error("-o " + o.out + ": expected a .pb or .txtpb file (other names mean the dissertation's " +
                              "text format, which cannot record the input transform)");
   learn::GrowParams gp = l.grow;
@@ -96,7 +96,8 @@ int RunLearn(const LearnOpts& o) {
     throw std::invalid_argument("give --algorithm NAME, a memory file and -o NET.pb (or --list)");
   const learn::Learner& l = learn::FindLearner(o.algorithm);
   const learn::GrowParams gp = GrowFor(o, l);
-  learn::LearnerParams params = o.learner.Params();
+  LoadedScenario s = LoadScenario(o.scenario);
+  learn::LearnerParams params = o.learner.Params(config::ToLearnerParams(s.msg.learn(), s.source->Nested(s.msg, "learn")));
   params.sensor_prediction.seed = gp.ga.seed;
   l.validate(params);
   const memory::MemoryFile mem = memory::LoadMemory(o.memory);
@@ -136,6 +137,7 @@ void AddLearn(CLI::App& app, RunFn* run) {
   cmd->add_flag("--list", o->list, "List the learners: what each learns from, its section of the dissertation, its GA");
   cmd->add_option("memory", o->memory, "Memory file (shoal explore, shoal-robot --save-memory)");
   cmd->add_option("-o,--out", o->out, "Network file to write (.pb or .txtpb)");
+  cmd->add_option("--scenario", o->scenario, "Take the learners' settings from this scenario's learn { } section; flags given win");
   cmd->add_option("--graph", o->graph_out, "cluster graph: write the graph (nodes, edges, goal) as JSON");
   o->learner.AddTo(cmd);
   cmd->add_option("--population", o->grow.ga.population, "GA population (default: the learner's, shoal learn --list)");

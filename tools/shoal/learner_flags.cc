@@ -47,9 +47,9 @@ void LearnerFlags::AddTo(CLI::App* cmd) {
   }
 }
 
-learn::LearnerParams LearnerFlags::Params() const {
+learn::LearnerParams LearnerFlags::Params(const learn::LearnerParams& base) const {
   using Kind = learn::LearnerOption::Kind;
-  learn::LearnerParams p;
+  learn::LearnerParams p = base;
   for (const Bound& b : bound_) {
     if (b.cli->count() == 0) continue;
     const double v = b.option->kind == Kind::kInt      ? ints_[b.slot]

@@ -15,8 +15,9 @@ class LearnerFlags {
  public:
   // Adds every learner option to `cmd`, with help made from the registry.
   void AddTo(CLI::App* cmd);
-  // The defaults with the options given on the command line applied.
-  learn::LearnerParams Params() const;
+  // `base` (the defaults, or a scenario's learn { }) with the options given
+  // on the command line applied.
+  learn::LearnerParams Params(const learn::LearnerParams& base = {}) const;
 
  private:
   struct Bound {

@@ -62,6 +62,12 @@ bool Plot(const std::string& script, const std::string& json_path, const std::st
   return true;
 }
 
+nlohmann::json Points(const std::vector<sim::Vec2>& v) {
+  nlohmann::json x = nlohmann::json::array(), y = nlohmann::json::array();
+  for (const auto& p : v) x.push_back(p.x), y.push_back(p.y);
+  return {{"x", x}, {"y", y}};
+}
+
 nlohmann::json HistoryToJson(const std::vector<ga::GenerationStats>& h) {
   nlohmann::json a = nlohmann::json::array();
   for (const auto& s : h) a.push_back({{"generation", s.generation}, {"best", s.best}, {"mean", s.mean}, {"worst", s.worst}});

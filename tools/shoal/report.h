@@ -24,6 +24,8 @@ std::string DataFile(const std::string& relative);
 // stderr) if the plot could not be made. The report itself is never lost.
 bool Plot(const std::string& script, const std::string& json_path, const std::string& out_prefix);
 
+// Points as {"x": [...], "y": [...]}, as the plot scripts read them.
+nlohmann::json Points(const std::vector<sim::Vec2>& v);
 nlohmann::json HistoryToJson(const std::vector<ga::GenerationStats>& h);
 nlohmann::json FormationToJson(const formation::FormationResult& r, bool series);
 

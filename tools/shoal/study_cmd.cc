@@ -28,6 +28,8 @@ struct StudyOpts {
   std::string ambiguity_seeds = "1-10", source = "stationary";
   std::vector<std::string> learners;  // table: rows; ambiguity: learners
   LearnerFlags learner;
+  int population = 0, stall = 0;  // ambiguity: when given
+  std::set<std::string> given;
   int threads = 0;
 };
 
@@ -159,6 +161,14 @@ study::AmbiguityStudyParams AmbiguityParams(const StudyOpts& o) {
   if (p.first > p.last) throw std::invalid_argument("--ambiguity-seeds " + s + ": expected A-B with A <= B");
   if (!o.learners.empty()) p.learners = o.learners;
   p.learner = o.learner.Params();
+  if (o.given.count("--population")) {
+    if (o.population < 2) throw std::invalid_argument("--population " + std::to_string(o.population) + ": expected >= 2");
+    p.population = o.population;
+  }
+  if (o.given.count("--stall")) {
+    if (o.stall < 0) throw std::invalid_argument("--stall " + std::to_string(o.stall) + ": expected >= 0");
+    p.stall = o.stall;
+  }
   return p;
 }
 
@@ -242,9 +252,14 @@ void AddStudy(CLI::App& app, RunFn* run) {
   cmd->add_option("--source", o->source, "ambiguity: the memories' source, stationary or passing")
       ->check(CLI::IsMember({"stationary", "passing"}))->capture_default_str();
   o->learner.AddTo(cmd->add_option_group("learner", "ambiguity: every follower is learned with these (as shoal learn)"));
+  cmd->add_option("--population", o->population, "ambiguity: GA population (default: each learner's, shoal learn --list)");
+  cmd->add_option("--stall", o->stall, "ambiguity: generations without a better network before the GA stops (default: each learner's)");
   cmd->add_option("--threads", o->threads, "GA threads (0 = all cores)");
   cmd->add_option("-o,--out", o->out, "Report folder");
-  cmd->callback([o, run] { *run = [o] { return RunStudy(*o); }; });
+  cmd->callback([o, run, cmd] {
+    o->given = GivenOptions(*cmd);
+    *run = [o] { return RunStudy(*o); };
+  });
 }
 
 }  // namespace shoal::cli

@@ -1,4 +1,4 @@
-// shoal train-sim: grow a follower (or seeker) network by the seed's elite GA
+// shoal train-sim: grow a follower (or seeker) network by the dissertation's elite GA
 // in the simulator (§3.4-3.5, fig 3.8).
 #include <unistd.h>
 
@@ -148,11 +148,11 @@ void AddTrainSim(CLI::App& app, RunFn* run) {
   cmd->add_option("--seed", o->seed, "Seed of the first session");
   cmd->add_option("--population", o->population, "Population size n");
   cmd->add_option("--generations", o->generations, "Generations M");
-  cmd->add_option("--mutation-rate", o->mutation, "Per-gene mutation probability (seed: 0.3)");
+  cmd->add_option("--mutation-rate", o->mutation, "Per-gene mutation probability (the dissertation: 0.3)");
   cmd->add_option("--task", o->task, "follow or seek")->check(CLI::IsMember({"follow", "seek"}));
   cmd->add_option("--threads", o->threads, "Fitness threads (0 = all cores); results do not depend on it");
   cmd->add_option("-o,--out", o->out, "Report folder");
-  cmd->add_option("--network-out", o->network, "Where to write the network (.pb, .txtpb or seed .txt); default OUT/network.pb");
+  cmd->add_option("--network-out", o->network, "Where to write the network (.pb, .txtpb or the dissertation's .txt); default OUT/network.pb");
   cmd->add_flag("--json", o->json, "Print the summary as JSON");
   cmd->add_flag("--no-plot", o->no_plot, "Skip the PNG plot");
   *run = nullptr;

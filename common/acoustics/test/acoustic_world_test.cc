@@ -61,7 +61,7 @@ struct LineRun {
   std::vector<double> db;  // |rendered - analytic| reading of the first follower's left ear, each tick after settling
 };
 
-// Classic logic for the seed's listener, whose readings are up to a second
+// Classic logic for the dissertation's listener, whose readings are up to a second
 // old: a narrow on-center zone (at range 20 % of difference is a leader well
 // off to the side) and a slow turn (a fast one overshoots before the reading
 // catches up).
@@ -129,17 +129,18 @@ LineRun RunLine(bool acoustic, std::optional<Wall> wall, bool straight, bool fas
 
 // The same line of four on the rectangle, analytic and rendered: both hold
 // it when the listener keeps up — chirps 100 ms every 250 ms, 8 updates a
-// second over 250 ms. With the seed's listener (400 ms a second, 4 updates a
+// second over 250 ms. With the dissertation's listener (400 ms a second, 4 updates a
 // second over one second) classic logic at full turn acts on readings up to
 // a second old and loses its leader (printed beside the others); tuned for
 // slow readings it holds in both modes (next test).
 TEST(AcousticEars, ALineHoldsInBothModes) {
   const LineRun analytic = RunLine(false, std::nullopt, false);
   const LineRun fast = RunLine(true, std::nullopt, false, true);
-  const LineRun seed_listener = RunLine(true, std::nullopt, false);
-  std::printf("analytic %.2f m, %d lost; rendered, fast chirps %.2f m, %d lost; rendered, the seed's listener %.2f m, %d lost\n",
+  const LineRun dissertation_listener = RunLine(true, std::nullopt, false);
+  std::printf("analytic %.2f m, %d lost; rendered, fast chirps %.2f m, %d lost; rendered, the dissertation's listener %.2f m, %d lost\n",
               analytic.result.mean_distance, analytic.result.lost_leader_events, fast.result.mean_distance,
-              fast.result.lost_leader_events, seed_listener.result.mean_distance, seed_listener.result.lost_leader_events);
+              fast.result.lost_leader_events, dissertation_listener.result.mean_distance,
+              dissertation_listener.result.lost_leader_events);
   std::vector<double> db = fast.db;
   std::sort(db.begin(), db.end());
   const double median = db[db.size() / 2], p90 = db[db.size() * 9 / 10];
@@ -154,13 +155,13 @@ TEST(AcousticEars, ALineHoldsInBothModes) {
       << "analytic " << analytic.result.mean_distance << " m, rendered " << fast.result.mean_distance << " m";
 }
 
-TEST(AcousticEars, ALineHoldsOnTheSeedsListenerWithClassicLogicForSlowReadings) {
+TEST(AcousticEars, ALineHoldsOnTheDissertationsListenerWithClassicLogicForSlowReadings) {
   const LineRun analytic = RunLine(false, std::nullopt, false, false, ForSlowReadings());
   const LineRun rendered = RunLine(true, std::nullopt, false, false, ForSlowReadings());
   std::vector<double> db = rendered.db;
   std::sort(db.begin(), db.end());
   const double median = db[db.size() / 2], p90 = db[db.size() * 9 / 10];
-  std::printf("the seed's listener, classic logic for slow readings: analytic %.2f m (max %.2f), %d lost; rendered %.2f m "
+  std::printf("the dissertation's listener, classic logic for slow readings: analytic %.2f m (max %.2f), %d lost; rendered %.2f m "
               "(max %.2f), %d lost; rendered vs analytic reading: median %.2f dB, 90th percentile %.2f dB\n",
               analytic.result.mean_distance, analytic.result.max_distance, analytic.result.lost_leader_events,
               rendered.result.mean_distance, rendered.result.max_distance, rendered.result.lost_leader_events, median, p90);

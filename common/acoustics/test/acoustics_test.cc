@@ -11,7 +11,7 @@
 namespace shoal::acoustics {
 namespace {
 
-// Tables 4.3 and 4.4 of the seed: 300-4000 Hz, 200 Hz bands 200 Hz apart.
+// Tables 4.3 and 4.4 of the dissertation: 300-4000 Hz, 200 Hz bands 200 Hz apart.
 TEST(BandPlan, ReproducesTables4_3And4_4) {
   BandPlanParams p;
   const std::vector<Band> with = FitBands(p);

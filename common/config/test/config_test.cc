@@ -42,7 +42,7 @@ TEST(ConfigTest, EmbeddedDemoScenarioLoads) {
   EXPECT_EQ(c.waypoints.size(), 4u);
 }
 
-TEST(ConfigTest, SeedDefaultsWhenFieldsAreLeftOut) {
+TEST(ConfigTest, DissertationDefaultsWhenFieldsAreLeftOut) {
   proto::Scenario s;
   const Source src = ParseText("train { }", "s", &s);
   const train::TrainParams t = ToTrainParams(s.train(), src.Nested(s, "train"));
@@ -53,6 +53,41 @@ TEST(ConfigTest, SeedDefaultsWhenFieldsAreLeftOut) {
   EXPECT_DOUBLE_EQ(t.task.sim.top_speed, 1.8);
   EXPECT_DOUBLE_EQ(t.task.sim.dt, 0.02);
   EXPECT_DOUBLE_EQ(t.task.start_distance, 1.0);
+}
+
+// One source for defaults: a section left empty gives exactly what the
+// library's default-constructed parameters are, so a scenario and a program
+// that never reads one run the same.
+TEST(ConfigTest, EmptySectionsGiveTheLibrariesDefaults) {
+  proto::Scenario s;
+  const Source src = ParseText("learn { } formation { sim { } }", "s", &s);
+  EXPECT_TRUE(ToLearnerParams(s.learn(), src.Nested(s, "learn")) == learn::LearnerParams{});
+  EXPECT_TRUE(ToSimParams(s.formation().sim(), /*collisions_default=*/true, src) == sim::SimParams{});
+  // The registry's options start from the same defaults.
+  const learn::LearnerParams dflt;
+  for (const auto& o : learn::LearnerOptions())
+    for (const auto& l : o.learners) EXPECT_EQ(o.get(dflt, l), o.get(ToLearnerParams(s.learn(), src), l)) << o.flag;
+}
+
+TEST(ConfigTest, LearnSectionSetsEachLearnerAndRefusesOutOfRangeValuesWithTheirLine) {
+  proto::Scenario s;
+  const Source src = ParseText("learn {\n mirror: false\n cluster_graph { rbf_threshold: 0.8 path_steps: false }\n"
+                               " reactive { step: 12 }\n}\n", "s", &s);
+  const learn::LearnerParams p = ToLearnerParams(s.learn(), src.Nested(s, "learn"));
+  EXPECT_FALSE(p.mirror);
+  EXPECT_DOUBLE_EQ(p.cluster_graph.rbf_threshold, 0.8);
+  EXPECT_FALSE(p.cluster_graph.path_steps);
+  EXPECT_EQ(p.reactive.step, 12);
+  EXPECT_EQ(p.principle_parts, learn::PrincipleParams{});
+  proto::Scenario bad;
+  const Source bsrc = ParseText("learn {\n  reactive {\n    threshold: 1.5\n  }\n}\n", "bad.txtpb", &bad);
+  try {
+    ToLearnerParams(bad.learn(), bsrc.Nested(bad, "learn"));
+    FAIL();
+  } catch (const ConfigError& e) {
+    // The line and column of the field itself.
+    EXPECT_EQ(std::string(e.what()).rfind("bad.txtpb:3:5: threshold = 1.5", 0), 0u) << e.what();
+  }
 }
 
 TEST(ConfigTest, UnknownFieldNamesLineAndField) {

@@ -13,7 +13,7 @@ const BodyLimits kBody{1.8, M_PI * 0.02};
 
 int8_t ActionOf(const sim::Action& a) { return a.turn > 0 ? -1 : a.turn < 0 ? 1 : 0; }
 
-TEST(PurposefulRandom, FollowsTheSeedsPseudoCode) {
+TEST(PurposefulRandom, FollowsTheDissertationsPseudoCode) {
   PurposefulRandomExplorer e({}, kBody, Rng(7));
   // Both ears gain and agree within 5 %: straight.
   EXPECT_EQ(ActionOf(e.Act({1.0, 1.04})), 0);

@@ -141,7 +141,7 @@ TEST(Explore, PurposefulButRandomStaysInTheInformationRichZone) {
   EXPECT_GT(purposeful, 2 * median_in_zone("pattern"));
 }
 
-// The seed's cue to go straight is both ears gaining. Turning at full rate, the
+// The dissertation's cue to go straight is both ears gaining. Turning at full rate, the
 // ear that swings away from a source ahead loses faster than the drive brings
 // it in, so the robot never settles on a straight approach; at the default
 // turn it does, and the memory holds long straight runs towards the source.
@@ -159,7 +159,7 @@ TEST(Explore, PurposefulExplorerDrivesStraightInOnlyWhenItTurnsSlowEnough) {
       ex.purposeful_turn_fraction = turn_fraction;
       control::PurposefulRandomExplorer c(ex, body, Rng::Derive(seed, 1));
       const auto pairs = Explore(p, c).pairs;
-      // Runs of >= 16 straight pairs (the seed's shortest usable run) over which the level rose.
+      // Runs of >= 16 straight pairs (the dissertation's shortest usable run) over which the level rose.
       for (size_t i = 0; i < pairs.size();) {
         size_t j = i;
         while (j < pairs.size() && pairs[j].action == 0) ++j;

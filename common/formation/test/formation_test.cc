@@ -60,7 +60,7 @@ TEST(YieldSpeedTest, SlowsForACloseSiblingDeadAheadOrBehindOnly) {
 TEST(AssignmentTest, TreeFollowsHalfAndEverySiblingRepels) {
   const Assignment a = Assignment::Tree(8);
   EXPECT_EQ(a.leader_of, (std::vector<int>{-1, 0, 1, 1, 2, 2, 3, 3}));
-  // Level {4..7}: 5 and 6 are in different sub-trees but on one level (the seed missed this pair).
+  // Level {4..7}: 5 and 6 are in different sub-trees but on one level (the dissertation missed this pair).
   EXPECT_NE(std::find(a.repel[5].begin(), a.repel[5].end(), 6), a.repel[5].end());
   EXPECT_NE(std::find(a.repel[6].begin(), a.repel[6].end(), 5), a.repel[6].end());
   EXPECT_EQ(a.repel[4].size(), 3u);

@@ -37,9 +37,9 @@ PrincipleParams HandMadeParts(int min_run) {
   return p;
 }
 
-// Table 5.5 of the seed: energy at T+1 against T labels each row; row 1 is
-// the seed's example of a misleading negative (straight was right there).
-TEST(Reactive, LabelsTable5_5AsTheSeedDoes) {
+// Table 5.5 of the dissertation: energy at T+1 against T labels each row; row 1 is
+// the dissertation's example of a misleading negative (straight was right there).
+TEST(Reactive, LabelsTable5_5AsTheDissertationDoes) {
   const std::vector<memory::SensorActionPair> m = {Pair(10, 0, -1, 0), Pair(5, 6, 0, 1), Pair(5, 5, 0, 2),
                                                    Pair(7, 7, 0, 3)};
   ReactiveParams p;
@@ -81,8 +81,8 @@ TEST(PrincipleParts, ADroppingRunBorrowsTheNextRisingRunsAction) {
   const double intensity[] = {6, 5, 4, 3, 2, 1, 2, 3, 4, 5, 6};
   std::vector<memory::SensorActionPair> m;
   for (int t = 0; t < 11; ++t) m.push_back(Pair(intensity[t], intensity[t], static_cast<int8_t>(t < 6 ? 0 : -1), static_cast<uint64_t>(t)));
-  PrincipleParams p = HandMadeParts(5);  // the table is shorter than the seed's 16-pair runs
-  p.dropping_any_action = false;         // the seed's one-action runs, adjacent runs only
+  PrincipleParams p = HandMadeParts(5);  // the table is shorter than the dissertation's 16-pair runs
+  p.dropping_any_action = false;         // the dissertation's one-action runs, adjacent runs only
   p.borrow_gap = 2;
   std::vector<PartRun> runs;
   PrincipleStats st;
@@ -126,7 +126,7 @@ TEST(PrincipleParts, ADroppingRunBorrowsAcrossAShortSearchOnly) {
 }
 
 // An explorer that tries a new action whenever things get worse leaves a fall
-// of mixed actions: the seed's segmentation calls it fluctuating; cut by the
+// of mixed actions: the dissertation's segmentation calls it fluctuating; cut by the
 // trend alone it is one dropping run, taught the action that ended it.
 TEST(PrincipleParts, AFallOfMixedActionsBorrowsOnlyWhenCutByTheTrendAlone) {
   std::vector<memory::SensorActionPair> m;
@@ -239,14 +239,14 @@ TEST(Grow, WarnsWhenTheMemoryNeverTookATurn) {
 
 // Table 6.5 and Floyd's algorithm of §6.3.2: the compressed memory
 // {0,1,2,4,3,0,1,4,3,0} gives this adjacency, these shortest path lengths
-// (no edge = unreachable, as the seed's initialisation must be read) and
+// (no edge = unreachable, as the dissertation's initialisation must be read) and
 // these routes to cluster 0.
 TEST(ClusterGraph, Table6_5AdjacencyFloydAndPathsToTheGoal) {
   const std::vector<int> idx = {0, 1, 2, 4, 3, 0, 1, 4, 3, 0};
   const auto adj = Adjacency(idx, 5);
   const std::vector<std::vector<int>> want_adj = {
       {0, 2, 0, 0, 0}, {0, 0, 1, 0, 1}, {0, 0, 0, 0, 1}, {2, 0, 0, 0, 0}, {0, 0, 0, 2, 0}};
-  EXPECT_EQ(adj, want_adj);  // counts; the seed's 0/1 table is adj > 0
+  EXPECT_EQ(adj, want_adj);  // counts; the dissertation's 0/1 table is adj > 0
   const ShortestPaths sp = FloydWarshall(adj);
   const std::vector<std::vector<int>> want_len = {
       {0, 1, 2, 3, 2}, {3, 0, 1, 2, 1}, {3, 4, 0, 2, 1}, {1, 2, 3, 0, 3}, {2, 3, 4, 1, 0}};
@@ -323,12 +323,12 @@ TEST(ClusterGraph, MixedWindowsJoinOnlyWhenTheMemoryLeftThemAlongAShortestPath) 
   ClusterGraphSet(m, p, nullptr, &st);
   EXPECT_EQ(st.windows, m.size() - 1);
   p.stride = 2;
-  // The seed's rule: windows of one action only.
+  // The dissertation's rule: windows of one action only.
   p.path_steps = false;
-  const TrainingSet seed = ClusterGraphSet(m, p, nullptr, &st);
-  EXPECT_EQ(seed.examples.size(), 8u);
+  const TrainingSet one_action = ClusterGraphSet(m, p, nullptr, &st);
+  EXPECT_EQ(one_action.examples.size(), 8u);
   EXPECT_EQ(st.path_steps, 0u);
-  for (const auto& e : seed.examples) EXPECT_EQ(e.set, "path");
+  for (const auto& e : one_action.examples) EXPECT_EQ(e.set, "path");
   p.stride = 0;
   EXPECT_THROW(ClusterGraphSet(m, p), std::invalid_argument);
 }
@@ -423,8 +423,8 @@ TEST(ClusterGraph, AGoalClusterThatDoesNotExistIsRefused) {
 
 // Figs 2.5-2.6: the six-state world (two rows of three, goal G upper right,
 // reward 100 on entering it, discount 0.9). Deterministic moves and alpha = 1
-// give the seed's Q values exactly.
-TEST(QLearning, SixStateWorldReachesTheSeedsValues) {
+// give the dissertation's Q values exactly.
+TEST(QLearning, SixStateWorldReachesTheDissertationsValues) {
   enum { UL, UM, UR, LL, LM, LR };
   enum { kLeft, kRight, kUp, kDown };
   auto move = [](int s, int a) -> int {  // -1: no such move
@@ -448,7 +448,7 @@ TEST(QLearning, SixStateWorldReachesTheSeedsValues) {
   EXPECT_DOUBLE_EQ(q.at(UM, kDown), 81);
   EXPECT_DOUBLE_EQ(q.at(UM, kLeft), 81);
   EXPECT_DOUBLE_EQ(q.at(UL, kRight), 90);
-  EXPECT_DOUBLE_EQ(q.at(UL, kDown), 72.9);  // the seed prints 72 (0.9^3 * 100 = 72.9)
+  EXPECT_DOUBLE_EQ(q.at(UL, kDown), 72.9);  // the dissertation prints 72 (0.9^3 * 100 = 72.9)
   EXPECT_DOUBLE_EQ(q.at(LR, kUp), 100);
   EXPECT_DOUBLE_EQ(q.at(LR, kLeft), 81);
   EXPECT_DOUBLE_EQ(q.at(LM, kRight), 90);

@@ -11,14 +11,6 @@
 namespace shoal::learn {
 namespace {
 
-std::vector<memory::SensorActionPair> PurposefulMemory(double seconds) {
-  evaluate::ExploreParams ep;
-  ep.sim.collisions = false;
-  ep.seconds = seconds;
-  control::PurposefulRandomExplorer explorer({}, control::BodyLimits::From(ep.sim), Rng(1));
-  return evaluate::Explore(ep, explorer).pairs;
-}
-
 bool SameSet(const TrainingSet& a, const TrainingSet& b) {
   if (a.history != b.history || a.reading_size != b.reading_size || a.examples.size() != b.examples.size()) return false;
   for (size_t i = 0; i < a.examples.size(); ++i) {
@@ -54,7 +46,7 @@ TEST(RegistryTest, NamesAreUniqueAndFoundAndUnknownNamesListTheKnown) {
 // The registry adds nothing of its own to a set: each learner's is what the
 // learner's own function makes with its defaults.
 TEST(RegistryTest, BuildSetIsTheLearnersOwnSetAtItsDefaults) {
-  const auto m = PurposefulMemory(40);
+  const auto m = evaluate::PurposefulMemory(40);
   const LearnInput in{m};
   EXPECT_TRUE(SameSet(BuildSet(FindLearner("reactive"), in, {}).set, ReactiveSet(m, {})));
   EXPECT_TRUE(SameSet(BuildSet(FindLearner("principle-parts"), in, {}).set, PrincipleSet(m, {})));
@@ -68,7 +60,7 @@ TEST(RegistryTest, BuildSetIsTheLearnersOwnSetAtItsDefaults) {
 }
 
 TEST(RegistryTest, MirrorSwitchReachesEveryLearner) {
-  const auto m = PurposefulMemory(40);
+  const auto m = evaluate::PurposefulMemory(40);
   LearnerParams off;
   off.mirror = false;
   for (const std::string& name : LearnerNames(LearnerInput::kMemory)) {
@@ -85,7 +77,7 @@ TEST(RegistryTest, MirrorSwitchReachesEveryLearner) {
 }
 
 TEST(RegistryTest, BuildSetValidatesTheLearnersParameters) {
-  const auto m = PurposefulMemory(10);
+  const auto m = evaluate::PurposefulMemory(10);
   LearnerParams p;
   p.reactive.threshold = 1.5;
   EXPECT_THROW(BuildSet(FindLearner("reactive"), {m}, p), std::invalid_argument);
@@ -126,7 +118,7 @@ TEST(RegistryTest, OptionsSetWhatTheyGetAndTheirDefaultsAreTheStructs) {
 }
 
 TEST(RegistryTest, LearnFollowerGrowsWithProvenanceAndRefusesAnEmptySet) {
-  const auto m = PurposefulMemory(40);
+  const auto m = evaluate::PurposefulMemory(40);
   ThreadPool pool(2);
   const Learner& l = FindLearner("reactive");
   GrowParams gp = l.grow;
@@ -155,7 +147,7 @@ TEST(RegistryTest, LearnFollowerGrowsWithProvenanceAndRefusesAnEmptySet) {
 }
 
 TEST(RegistryTest, TeacherLearnerWarnsOfAMemoryNotRecordedByATeacher) {
-  const auto m = PurposefulMemory(10);
+  const auto m = evaluate::PurposefulMemory(10);
   memory::MemoryHeader h;
   h.controller = "purposeful";
   const Learner& l = FindLearner("onboard-estimation");

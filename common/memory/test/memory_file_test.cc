@@ -131,5 +131,29 @@ TEST(MemoryFile, CsvHasAHeaderAndOneRowPerPair) {
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 51);
 }
 
+TEST(MergeMemoriesTest, LaterMemoriesFollowAfterATwoTickGapAndADifferentDtIsRefused) {
+  MemoryFile a, b;
+  a.header.controller = "purposeful";
+  b.header.controller = "random";
+  a.header.recorder = "shoal explore";
+  for (uint64_t t = 0; t < 3; ++t) a.pairs.push_back({.left = 1, .tick = 10 + t, .time = 0.2 + 0.02 * static_cast<double>(t)});
+  for (uint64_t t = 0; t < 2; ++t) b.pairs.push_back({.left = 2, .tick = 500 + t, .time = 9 + 0.02 * static_cast<double>(t)});
+  const MemoryFile m = MergeMemories({a, b}, {"a.pb", "b.pb"});
+  ASSERT_EQ(m.pairs.size(), 5u);
+  EXPECT_EQ(m.pairs[3].tick, 12u + 2u);  // a gap of one missing tick
+  EXPECT_EQ(m.pairs[4].tick, 15u);
+  EXPECT_DOUBLE_EQ(m.pairs[3].time, 0.24 + 2 * 0.02);
+  EXPECT_EQ(m.pairs[3].left, 2);
+  EXPECT_EQ(m.header.controller, "purposeful + random");
+  EXPECT_EQ(m.header.recorder, "shoal explore (merged)");
+  b.header.dt = 0.05;
+  try {
+    MergeMemories({a, b}, {"a.pb", "b.pb"});
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("b.pb: dt 0.050000 s differs from a.pb's 0.020000 s", 0), 0u) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace shoal::memory

@@ -10,7 +10,7 @@
 namespace shoal::nn {
 namespace {
 
-const std::string kAppendix = std::string(SHOAL_NN_TESTDATA) + "/seed_appendix_network.txt";
+const std::string kAppendix = std::string(SHOAL_NN_TESTDATA) + "/appendix_network.txt";
 
 std::string TempPath(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / ("shoal_nnfile_" + std::to_string(::getpid()));
@@ -20,16 +20,16 @@ std::string TempPath(const std::string& name) {
 
 std::string ErrorOf(const std::string& text) {
   try {
-    ParseSeedNetwork(text, "net.txt");
+    ParseDissertationNetwork(text, "net.txt");
   } catch (const std::runtime_error& e) {
     return e.what();
   }
   return "";
 }
 
-TEST(SeedNetworkFileTest, ReadsTheAppendixNetwork) {
+TEST(DissertationNetworkFileTest, ReadsTheAppendixNetwork) {
   const NetworkRecord r = LoadNetwork(kAppendix);
-  EXPECT_EQ(r.seed_info.network_id, 2);
+  EXPECT_EQ(r.text_info.network_id, 2);
   EXPECT_EQ(r.network.shape().inputs, 2);
   EXPECT_EQ(r.network.shape().hidden, 4);
   EXPECT_EQ(r.network.shape().outputs, 2);
@@ -38,20 +38,20 @@ TEST(SeedNetworkFileTest, ReadsTheAppendixNetwork) {
   for (auto t : r.network.transfer()) EXPECT_EQ(t, TransferFunction::kDiscrete);
 }
 
-TEST(SeedNetworkFileTest, FileRoundTripIsByteExact) {
+TEST(DissertationNetworkFileTest, FileRoundTripIsByteExact) {
   const std::string text = ReadFile(kAppendix);
-  const NetworkRecord r = ParseSeedNetwork(text, kAppendix);
-  EXPECT_EQ(FormatSeedNetwork(r.network, r.seed_info), text);
+  const NetworkRecord r = ParseDissertationNetwork(text, kAppendix);
+  EXPECT_EQ(FormatDissertationNetwork(r.network, r.text_info), text);
 }
 
-TEST(SeedNetworkFileTest, NetworkRoundTripIsExactAtFullPrecision) {
+TEST(DissertationNetworkFileTest, NetworkRoundTripIsExactAtFullPrecision) {
   Rng rng(3);
   const Network net = Network::Random(NetworkShape{}, rng);
-  const NetworkRecord back = ParseSeedNetwork(FormatSeedNetwork(net, {}), "x");
+  const NetworkRecord back = ParseDissertationNetwork(FormatDissertationNetwork(net, {}), "x");
   EXPECT_TRUE(back.network == net);
 }
 
-TEST(SeedNetworkFileTest, TruncatedFileNamesLineAndWhatWasExpected) {
+TEST(DissertationNetworkFileTest, TruncatedFileNamesLineAndWhatWasExpected) {
   const std::string text = ReadFile(kAppendix);
   const std::string cut = text.substr(0, text.find("Weights from hidden layer to output layer node 1"));
   const std::string e = ErrorOf(cut);
@@ -60,7 +60,7 @@ TEST(SeedNetworkFileTest, TruncatedFileNamesLineAndWhatWasExpected) {
   EXPECT_NE(e.find("Weights from hidden layer to output layer node 1"), std::string::npos) << e;
 }
 
-TEST(SeedNetworkFileTest, MalformedValuesAreLocated) {
+TEST(DissertationNetworkFileTest, MalformedValuesAreLocated) {
   std::string text = ReadFile(kAppendix);
   std::string bad = text;
   bad.replace(bad.find("-0.279000"), 9, "-0.27x000");

@@ -9,7 +9,7 @@
 namespace shoal::nn {
 namespace {
 
-// The seed's appendix network: 2-4-2, all hidden nodes discrete.
+// The dissertation's appendix network: 2-4-2, all hidden nodes discrete.
 Network AppendixNetwork() {
   NetworkShape s;
   s.input_max = 10;
