@@ -213,10 +213,37 @@ train::TrainParams ToTrainParams(const proto::TrainConfig& c, const Source& src)
   p.shape.hidden = c.network().hidden();
   p.shape.input_max = c.network().input_max();
   const Source net_src = src.Nested(c, "network");
-  if (c.network().hidden() < 1 || c.network().hidden() > 64)
-    net_src.Fail(c.network(), "hidden", "hidden = " + std::to_string(c.network().hidden()) + ": expected 1..64");
+  // The network library's own range, reported at the field.
+  try {
+    p.shape.Validate();
+  } catch (const std::invalid_argument& e) {
+    net_src.Fail(c.network(), "hidden", std::string("hidden = ") + std::to_string(c.network().hidden()) + ": " + e.what());
+  }
   if (!(c.network().input_max() > 0))
     net_src.Fail(c.network(), "input_max", "input_max: expected > 0");
+  return p;
+}
+
+DistributedParams ToDistributedParams(const proto::DistributedConfig& c, const Source& src) {
+  DistributedParams p;
+  p.lockstep = c.clock() == proto::LOCKSTEP;
+  p.domain = c.domain();
+  if (p.domain < 0 || p.domain > 232) src.Fail(c, "domain", "domain = " + std::to_string(p.domain) + ": expected 0..232");
+  auto positive = [&](const char* field, double v) {
+    if (!(v > 0)) src.Fail(c, field, std::string(field) + ": expected > 0");
+    return v;
+  };
+  p.robot_timeout_s = positive("robot_timeout_s", c.robot_timeout_s());
+  p.resend_s = positive("resend_s", c.resend_s());
+  p.start_timeout_s = positive("start_timeout_s", c.start_timeout_s());
+  p.world_timeout_s = positive("world_timeout_s", c.world_timeout_s());
+  p.robots_per_process = c.robots_per_process();
+  if (p.robots_per_process < 1)
+    src.Fail(c, "robots_per_process", "robots_per_process = " + std::to_string(p.robots_per_process) + ": expected >= 1");
+  if (c.memory_length() == 0) src.Fail(c, "memory_length", "memory_length = 0: expected at least 1 pair");
+  p.memory_length = c.memory_length();
+  if (c.pose_every_ticks() == 0) src.Fail(c, "pose_every_ticks", "pose_every_ticks = 0: expected >= 1");
+  p.pose_every_ticks = c.pose_every_ticks();
   return p;
 }
 

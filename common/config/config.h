@@ -102,6 +102,18 @@ LoadedScenario LoadScenario(const std::string& path);
 // values on their own, then merges them into `s`.
 void ApplyOverrides(const std::string& overrides, LoadedScenario* s);
 
+// The distributed { } section, every range checked (file:line on failure):
+// what the world, the robots and shoal launch take from it.
+struct DistributedParams {
+  bool lockstep = true;
+  int domain = 0;
+  double robot_timeout_s = 1, resend_s = 0.2, start_timeout_s = 60, world_timeout_s = 1;
+  int robots_per_process = 1;
+  size_t memory_length = 3000;
+  uint32_t pose_every_ticks = 5;
+};
+DistributedParams ToDistributedParams(const proto::DistributedConfig& c, const Source& src);
+
 // The scenario's leader plan (common/sim/autopilot.h).
 sim::LeaderPlan ToLeaderPlan(const proto::FormationConfig& c, const Source& src);
 

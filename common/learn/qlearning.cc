@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/base/atomic_file.h"
 #include "common/base/check.h"
 
 namespace shoal::learn {
@@ -198,6 +199,26 @@ QTable ParseQTable(const std::string& text, const std::string& name, QLearnParam
   }
   *p = q;
   return t;
+}
+
+control::ControllerSpec ParseController(const std::string& text) {
+  if (text.rfind("qtable:", 0) != 0) return control::ParseControllerSpec(text);
+  const std::string path = text.substr(7);
+  std::string body;
+  try {
+    body = ReadFile(path);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(std::string("controller ") + e.what());
+  }
+  QLearnParams qp;
+  auto table = std::make_shared<const QTable>(ParseQTable(body, path, &qp));
+  control::ControllerSpec s;
+  s.kind = "qtable";
+  s.network_path = path;
+  s.custom = [table, qp](const control::BodyLimits& b) {
+    return std::make_unique<QPolicyController>(*table, qp.states, qp, b);
+  };
+  return s;
 }
 
 }  // namespace shoal::learn

@@ -21,6 +21,7 @@
 
 #include "common/base/rng.h"
 #include "common/control/controller.h"
+#include "common/control/make_controller.h"
 #include "common/sim/autopilot.h"
 #include "common/sim/world.h"
 
@@ -97,6 +98,12 @@ class QPolicyController final : public control::Controller {
 // parameters, then one row of Q values per state. Throws
 // std::runtime_error naming the file and line on a bad one.
 std::string FormatQTable(const QTable& t, const QLearnParams& p);
+
+// A controller by name as control::ParseControllerSpec takes it, and also
+// qtable:FILE, a Q-learning policy (made through ControllerSpec::custom:
+// control knows nothing of learning). Throws std::runtime_error naming the
+// file for an unreadable or bad table.
+control::ControllerSpec ParseController(const std::string& text);
 QTable ParseQTable(const std::string& text, const std::string& name, QLearnParams* p);
 
 }  // namespace shoal::learn

@@ -86,7 +86,7 @@ std::vector<RowMaker> RowMakers(const StudySetup& s, const TableParams& p, Threa
                   }});
   for (const learn::Learner& l : learn::Learners()) {
     const bool teacher = l.input == learn::LearnerInput::kTeacherSamples;
-    rows.push_back({teacher ? "onboard estimation" : l.name, l.learning, teacher ? "yes (teacher)" : "no", "no",
+    rows.push_back({l.name, l.learning, teacher ? "yes (teacher)" : "no", "no",
                     teacher ? "teacher's samples" : "purposeful but random", [&, teacher](uint64_t seed) {
                       std::vector<memory::SensorActionPair> pairs;
                       double robot_s = p.memory_seconds;
@@ -192,7 +192,7 @@ Judged Judge(const evaluate::EvaluationParams& base, int seeds, const MakeContro
 std::vector<std::string> Table71Rows() {
   std::vector<std::string> names = {"classic logic", "chapter-3 GA"};
   for (const learn::Learner& l : learn::Learners())
-    names.push_back(l.input == learn::LearnerInput::kTeacherSamples ? "onboard estimation" : l.name);
+    names.push_back(l.name);
   names.push_back("q-learning");
   return names;
 }
@@ -357,8 +357,9 @@ std::vector<AmbiguityRow> AmbiguityStudy(const AmbiguityStudyInputs& in, const A
       learn::GrowParams gp = learners[i]->grow;
       if (p.population) gp.ga.population = *p.population;
       if (p.stall) gp.ga.stall_generations = *p.stall;
+      gp.ga.seed = p.seed;
       learn::LearnerParams lp = p.learner;
-      lp.sensor_prediction.seed = gp.ga.seed;  // as shoal learn: the GA's seed, 1 unless given
+      lp.sensor_prediction.seed = p.seed;  // as shoal learn: the GA's seed
       std::shared_ptr<const nn::Network> net;
       try {
         net = std::make_shared<const nn::Network>(

@@ -127,6 +127,7 @@ struct AmbiguityStudyParams {
   std::vector<std::string> learners = learn::LearnerNames(learn::LearnerInput::kMemory);
   learn::LearnerParams learner;   // as shoal learn takes them
   std::optional<int> population, stall;  // the GA's, when not each learner's own
+  uint64_t seed = 1;                      // the GA's (and sensor prediction's map), as shoal learn --seed
   int eval_seeds = 3;
 };
 struct AmbiguityStudyInputs {

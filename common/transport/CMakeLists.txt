@@ -17,5 +17,5 @@ target_compile_definitions(shoal_transport PRIVATE
 
 shoal_cc_test(NAME transport_test
   SRCS test/transport_test.cc test/wire_test.cc
-  DEPS shoal::transport
+  DEPS shoal::transport shoal::base
   DEFINES SHOAL_IDL_FILE="${PROJECT_SOURCE_DIR}/idl/shoal.idl")

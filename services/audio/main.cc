@@ -92,23 +92,23 @@ int main(int argc, char** argv) {
                  "Take this robot's devices (audio.device), the chirp and listener (formation.acoustics) and the domain "
                  "from this scenario; flags given win");
   app.add_option("--capture", o.capture, "ALSA capture device (two channels: left, right ear), e.g. hw:1,0");
-  app.add_option("--left-channel", o.left_channel, "Capture channel of the left ear, from 1 (default 1)");
-  app.add_option("--right-channel", o.right_channel, "Capture channel of the right ear, from 1 (default 2)");
+  app.add_option("--left-channel", o.left_channel, "Capture channel of the left ear, from 1")->capture_default_str();
+  app.add_option("--right-channel", o.right_channel, "Capture channel of the right ear, from 1")->capture_default_str();
   app.add_option("--playback", o.playback, "ALSA playback device for this robot's chirp (default: none)");
-  app.add_option("--rate", o.sample_rate, "Sample rate, Hz (default 11025; the device's nearest is used and logged)");
+  app.add_option("--rate", o.sample_rate, "Sample rate, Hz (the device's nearest is used and logged)")->capture_default_str();
   app.add_option("--leader-band", leader, "The leader's band, LO-HI Hz (default: from the console's band plan)");
   app.add_option("--band", own, "This robot's own band, LO-HI Hz (default: from the console's band plan)");
-  app.add_option("--assignment-timeout", o.assignment_timeout_s, "Wait this long for the console's band plan, s (default 10)");
-  app.add_option("--chirp-s", o.chirp.duration, "Chirp length, s (default 0.4)");
-  app.add_option("--period-s", o.chirp.period, "Chirp period, s (default 1)");
-  app.add_option("--ramp-s", o.chirp.ramp, "Chirp fade in and out, s (default 0.02)");
-  app.add_option("--amplitude", o.chirp.amplitude, "Chirp amplitude, of full scale (default 0.5)");
-  app.add_option("--near-field", o.near_field, "The world's near_field_m, for the calibration (default 0.1)");
-  app.add_option("--update-hz", o.listener.update_hz, "Listener updates per second (default 4)");
-  app.add_option("--average-s", o.listener.average_s, "Listener running average, s (default 1)");
+  app.add_option("--assignment-timeout", o.assignment_timeout_s, "Wait this long for the console's band plan, s")->capture_default_str();
+  app.add_option("--chirp-s", o.chirp.duration, "Chirp length, s")->capture_default_str();
+  app.add_option("--period-s", o.chirp.period, "Chirp period, s")->capture_default_str();
+  app.add_option("--ramp-s", o.chirp.ramp, "Chirp fade in and out, s")->capture_default_str();
+  app.add_option("--amplitude", o.chirp.amplitude, "Chirp amplitude, of full scale")->capture_default_str();
+  app.add_option("--near-field", o.near_field, "The world's near_field_m, for the calibration")->capture_default_str();
+  app.add_option("--update-hz", o.listener.update_hz, "Listener updates per second")->capture_default_str();
+  app.add_option("--average-s", o.listener.average_s, "Listener running average, s")->capture_default_str();
   app.add_option("--seconds", o.seconds, "Stop after this much audio (default: run until stopped)");
   app.add_flag("--pace", o.pace, "Pace reads to real time (for devices without a clock, like files)");
-  app.add_option("--stall-timeout", o.stall_timeout_s, "Give up when the capture delivers nothing this long, s (default 2)");
+  app.add_option("--stall-timeout", o.stall_timeout_s, "Give up when the capture delivers nothing this long, s")->capture_default_str();
   app.add_flag("--quiet", o.quiet, "Log only errors");
   service::AddDdsOptions(app, &dds);
   return service::ServiceMain(app, argc, argv, [&] {

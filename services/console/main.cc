@@ -36,7 +36,8 @@ int main(int argc, char** argv) {
     if (!network.empty()) o.network = std::make_shared<const nn::NetworkRecord>(nn::LoadNetwork(network));
     o.exit_when_finished = exit_when_finished;
     o.quiet = quiet;
-    if (!app.count("--domain")) dds.domain = s.msg.distributed().domain();
+    if (!app.count("--domain"))
+      dds.domain = config::ToDistributedParams(s.msg.distributed(), s.source->Nested(s.msg, "distributed")).domain;
     service::StopOnSignal stop;
     auto participant = service::MakeParticipant(dds, "shoal-console");
     return console::ConsoleService(o, *participant).Run(stop.token());

@@ -64,14 +64,15 @@ int main(int argc, char** argv) {
       config::LoadedScenario s = config::LoadScenario(scenario);
       const auto f = config::ToFormationParams(s.msg.formation(), s.source->Nested(s.msg, "formation"));
       body = f.sim;
-      o.memory_length = s.msg.distributed().memory_length();
-      o.world_timeout_s = s.msg.distributed().world_timeout_s();
+      const config::DistributedParams d = config::ToDistributedParams(s.msg.distributed(), s.source->Nested(s.msg, "distributed"));
+      o.memory_length = d.memory_length;
+      o.world_timeout_s = d.world_timeout_s;
       const config::Source fsrc = s.source->Nested(s.msg, "formation");
       o.settings = config::ToControllerSettings(s.msg.formation().controller(), fsrc.Nested(s.msg.formation(), "controller"));
       if (s.msg.formation().has_classic())
         o.settings.classic = config::ToClassicLogic(s.msg.formation().classic(), fsrc.Nested(s.msg.formation(), "classic"));
       o.seed = s.msg.formation().seed();
-      if (!given("--domain")) dds.domain = s.msg.distributed().domain();
+      if (!given("--domain")) dds.domain = d.domain;
     }
     if (given("--top-speed")) body.top_speed = top_speed;
     if (given("--max-turn-rate-deg")) body.max_turn_rate = turn_rate * M_PI / 180;
@@ -87,7 +88,6 @@ int main(int argc, char** argv) {
       o.world_timeout_s = world_timeout;
     }
     body.Validate();
-    if (o.memory_length == 0) throw std::invalid_argument("memory_length = 0: expected at least 1 pair");
     o.body = control::BodyLimits::From(body);
     o.dt = body.dt;
     o.initial = controller;

@@ -9,6 +9,7 @@
 #include <set>
 #include <thread>
 
+#include "common/base/test/wait_until.h"
 #include "common/base/rng.h"
 #include "common/nn/network.h"
 #include "services/common/service.h"
@@ -25,15 +26,7 @@ std::unique_ptr<transport::Participant> Memory(int domain) {
   return transport::Participant::Create({transport::Backend::kInMemory, domain, "test"});
 }
 
-template <class Cond>
-bool WaitUntil(Cond cond, std::chrono::milliseconds limit = 5000ms) {
-  const auto end = std::chrono::steady_clock::now() + limit;
-  while (!cond()) {
-    if (std::chrono::steady_clock::now() > end) return false;
-    std::this_thread::sleep_for(2ms);
-  }
-  return true;
-}
+using testing::WaitUntil;
 
 msg::Controller Net(uint32_t robot, uint64_t version, nn::NetworkShape shape = {}) {
   Rng rng(version);

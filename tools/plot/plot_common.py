@@ -101,6 +101,18 @@ def save(fig, path, dpi=110):
         raise
 
 
+def run_main(prog, main):
+    """Runs main(sys.argv) as a script's entry point: warnings off, any
+    failure one line on stderr and exit 1."""
+    import warnings
+    warnings.simplefilter("ignore")
+    try:
+        main(sys.argv)
+    except Exception as e:  # one line, never a traceback
+        print(one_line(prog, e), file=sys.stderr)
+        sys.exit(1)
+
+
 def one_line(prog, e):
     """How every script reports a failure: one line on stderr, never a traceback."""
     if isinstance(e, PlotError):

@@ -25,10 +25,9 @@ import json
 import math
 import os
 import sys
-import warnings
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from plot_common import PlotError, load_json, need, need_list, number, one_line, save  # noqa: E402
+from plot_common import PlotError, load_json, need, need_list, number, run_main, save  # noqa: E402
 
 PROG = "plot_formation.py"
 DPI = 110
@@ -395,9 +394,4 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    warnings.simplefilter("ignore")
-    try:
-        main(sys.argv)
-    except Exception as e:  # one line, never a traceback
-        print(one_line(PROG, e), file=sys.stderr)
-        sys.exit(1)
+    run_main(PROG, main)

@@ -18,10 +18,9 @@ nothing on success; on failure prints one line on stderr and exits non-zero.
 import math
 import os
 import sys
-import warnings
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from plot_common import PlotError, load_json, need, need_list, number, one_line, save  # noqa: E402
+from plot_common import PlotError, load_json, need, need_list, number, run_main, save  # noqa: E402
 
 PROG = "plot_train.py"
 
@@ -197,9 +196,4 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    warnings.simplefilter("ignore")
-    try:
-        main(sys.argv)
-    except Exception as e:  # one line, never a traceback
-        print(one_line(PROG, e), file=sys.stderr)
-        sys.exit(1)
+    run_main(PROG, main)

@@ -20,10 +20,10 @@ void AddBands(CLI::App& app, RunFn* run) {
   auto o = std::make_shared<Opts>();
   cmd->add_option("--robots", o->robots, "Robots to place (default: as many as fit)")->check(CLI::PositiveNumber)->excludes(
       cmd->add_option("--check", o->check, "Check these bands instead, LO-HI each (e.g. 300-500 700-900)"));
-  cmd->add_option("--lo", o->p.range_lo, "Usable range from, Hz (default 300)");
-  cmd->add_option("--hi", o->p.range_hi, "Usable range to, Hz (default 4000)");
-  cmd->add_option("--width", o->p.width, "Band width, Hz (default 200)");
-  cmd->add_option("--guard", o->p.guard, "Gap to other bands and harmonics, Hz (default 200)");
+  cmd->add_option("--lo", o->p.range_lo, "Usable range from, Hz")->capture_default_str();
+  cmd->add_option("--hi", o->p.range_hi, "Usable range to, Hz")->capture_default_str();
+  cmd->add_option("--width", o->p.width, "Band width, Hz")->capture_default_str();
+  cmd->add_option("--guard", o->p.guard, "Gap to other bands and harmonics, Hz")->capture_default_str();
   cmd->add_option("--harmonics", o->p.harmonics, "Avoid harmonics up to: 1 (none, Table 4.4), 2 (Table 4.3), 3");
   cmd->add_flag("--json", o->json, "Print the plan as JSON");
   cmd->callback([o, run] {

@@ -353,13 +353,13 @@ void AddBench(CLI::App& app, RunFn* run) {
   cmd->add_option("--dds-seconds", o->dds.seconds, "dds: length of each real-time run");
   cmd->add_option("--dds-lockstep-procs", o->dds.lockstep_procs, "dds: robot process counts for the lockstep table");
   cmd->add_option("--dds-hosted", o->dds.hosted, "dds: robots hosted in one process (0 skips)");
-  cmd->add_option("--dds-network", o->dds.network, "dds: follower network (default tests/data/follower.txtpb)");
+  cmd->add_option("--dds-network", o->dds.network, "dds: follower network (default: the one shoal ships, share/shoal/data/follower.txtpb)");
   cmd->add_option("--dds-out", o->dds.out_dir, "dds: folder for the runs' logs");
   cmd->add_option("--dds-rt-priority", o->dds.rt_priority,
                   "dds: also run the real-time table under SCHED_FIFO at this priority (needs root)");
   cmd->add_option("--repeats", o->repeats, "Repetitions per GA measurement (median reported)");
-  cmd->add_option("--population", o->population);
-  cmd->add_option("--generations", o->generations);
+  cmd->add_option("--population", o->population, "ga: population (the dissertation's 50)")->capture_default_str();
+  cmd->add_option("--generations", o->generations, "ga: generations")->capture_default_str();
   cmd->add_option("--steps", o->steps, "Steps per fitness test");
   cmd->add_flag("--no-peer", o->no_peer, "Skip the DEAP peer");
   cmd->add_option("--robots", o->robots, "Formation sizes for the sim benchmark");

@@ -63,9 +63,8 @@ void AddLearn(CLI::App& app, RunFn* run);
 void AddQLearn(CLI::App& app, RunFn* run);
 void AddStudy(CLI::App& app, RunFn* run);
 void AddBands(CLI::App& app, RunFn* run);
-// A controller by name, including qtable:FILE (a Q-learning policy).
-control::ControllerSpec ParseAnyController(const std::string& text);
-// Several; throws std::runtime_error when none is given.
+// Controllers by name (learn::ParseController: qtable:FILE too); throws
+// std::runtime_error when none is given.
 std::vector<control::ControllerSpec> ParseControllers(const std::vector<std::string>& names);
 
 using config::LoadedScenario;

@@ -222,32 +222,12 @@ int RunAmbiguityCmd(const EvalOpts& o) {
 
 }  // namespace
 
-control::ControllerSpec ParseAnyController(const std::string& text) {
-  if (text.rfind("qtable:", 0) != 0) return control::ParseControllerSpec(text);
-  const std::string path = text.substr(7);
-  std::string body;
-  try {
-    body = ReadFile(path);
-  } catch (const std::exception& e) {
-    throw std::runtime_error(std::string("controller ") + e.what());
-  }
-  learn::QLearnParams qp;
-  auto table = std::make_shared<const learn::QTable>(learn::ParseQTable(body, path, &qp));
-  control::ControllerSpec s;
-  s.kind = "qtable";
-  s.network_path = path;
-  s.custom = [table, qp](const control::BodyLimits& b) {
-    return std::make_unique<learn::QPolicyController>(*table, qp.states, qp, b);
-  };
-  return s;
-}
-
 std::vector<control::ControllerSpec> ParseControllers(const std::vector<std::string>& names) {
   if (names.empty())
     throw std::runtime_error(std::string("give --controller (or --compare) with one or more of ") +
                              control::ControllerKinds() + " or qtable:FILE");
   std::vector<control::ControllerSpec> out;
-  for (const auto& n : names) out.push_back(ParseAnyController(n));
+  for (const auto& n : names) out.push_back(learn::ParseController(n));
   return out;
 }
 
@@ -259,7 +239,7 @@ void AddEvaluate(CLI::App& app, RunFn* run) {
                   std::string("Controllers to judge side by side: ") + control::ControllerKinds())
       ->expected(1, -1);
   cmd->add_option("--course", o->course, "Course: a built-in name (two_lap) or a course file");
-  cmd->add_option("--seeds", o->seeds, "Seeds per controller (default 10)");
+  cmd->add_option("--seeds", o->seeds, "Seeds per controller (default " + std::to_string(proto::EvaluateConfig::default_instance().seeds()) + ")");
   cmd->add_option("--seed", o->seed, "First seed");
   cmd->add_option("--noise", o->noise, "Relative sensor noise (s.d.)");
   cmd->add_option("--left-gain", o->left_gain, "Left microphone gain");

@@ -208,7 +208,7 @@ void AddExplore(CLI::App& app, RunFn* run) {
   cmd->add_option("--scenario", o->scenario, "Scenario file (its explore { } section); default built in");
   cmd->add_option("--explorer", o->explorers, std::string("One or several of ") + control::ControllerKinds())
       ->expected(1, -1);
-  cmd->add_option("--seconds", o->seconds, "Length of the drive, at most 3600 (default 100)");
+  cmd->add_option("--seconds", o->seconds, "Length of the drive, at most 3600 (default " + TextNumber(proto::ExploreConfig::default_instance().seconds()) + ")");
   cmd->add_option("--source", o->source, "stationary, moving, or passing (drives past a robot that may only turn)")
       ->check(CLI::IsMember({"stationary", "moving", "passing"}));
   cmd->add_option("--seed", o->seed, "Seed (start bearing and heading, random choices, noise)");
@@ -219,11 +219,11 @@ void AddExplore(CLI::App& app, RunFn* run) {
   cmd->add_flag("--json", o->json_out, "Print the summary as JSON");
   cmd->add_flag("--no-plot", o->no_plot, "Skip the PNG plot");
   cmd->add_flag("--teach", o->teach, "Record a teacher's sector-labelled samples instead (§4.2.3, onboard estimation)");
-  cmd->add_option("--positions", o->teacher.positions, "teach: source positions per sector (default 40)");
-  cmd->add_option("--samples", o->teacher.samples, "teach: readings at each position (default 5)");
-  cmd->add_option("--front-deg", o->teacher.front_deg, "teach: half-width of the front sector (default 15)");
-  cmd->add_option("--min-distance", o->teacher.min_distance, "teach: nearest the source is put [m] (default 0.5)");
-  cmd->add_option("--max-distance", o->teacher.max_distance, "teach: farthest the source is put [m] (default 5)");
+  cmd->add_option("--positions", o->teacher.positions, "teach: source positions per sector")->capture_default_str();
+  cmd->add_option("--samples", o->teacher.samples, "teach: readings at each position")->capture_default_str();
+  cmd->add_option("--front-deg", o->teacher.front_deg, "teach: half-width of the front sector")->capture_default_str();
+  cmd->add_option("--min-distance", o->teacher.min_distance, "teach: nearest the source is put [m]")->capture_default_str();
+  cmd->add_option("--max-distance", o->teacher.max_distance, "teach: farthest the source is put [m]")->capture_default_str();
   cmd->callback([o, run, cmd] {
     o->given = GivenOptions(*cmd);
     *run = [o] { return RunExploreCmd(*o); };

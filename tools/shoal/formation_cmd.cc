@@ -180,7 +180,9 @@ void AddFormation(CLI::App& app, RunFn* run) {
   cmd->add_option("--collisions", o->collisions, "on or off (default on)")->check(CLI::IsMember({"on", "off"}));
   cmd->add_option("--seed", o->seed, "Seed of the start headings and the random autopilot");
   cmd->add_option("--start-heading-jitter", o->jitter,
-                  "Followers start facing the leader's heading +/- this many degrees (default 180: random, as the dissertation)");
+                  "Followers start facing the leader's heading +/- this many degrees (default " +
+                      TextNumber(proto::FormationConfig::default_instance().start_heading_jitter_deg()) +
+                      ": random, as the dissertation)");
   cmd->add_option("--trace", o->trace,
                   "Write every robot's pose after every tick to this file (one controller only); "
                   "a lockstep distributed run writes the same file");

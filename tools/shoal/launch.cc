@@ -90,10 +90,9 @@ std::string PrepareScenario(const LaunchOptions& o, int* robots, int* per_proces
     f.set_course(fs::absolute(fs::path(s.source->dir()) / f.course()).lexically_normal().string());
   if (o.domain >= 0) s.msg.mutable_distributed()->set_domain(o.domain);
   if (o.robots_per_process > 0) s.msg.mutable_distributed()->set_robots_per_process(o.robots_per_process);
-  *per_process = s.msg.distributed().robots_per_process();
-  if (*per_process < 1)
-    throw std::invalid_argument("robots_per_process = " + std::to_string(*per_process) + ": expected >= 1");
-  *domain = static_cast<int>(s.msg.distributed().domain());
+  const config::DistributedParams d = config::ToDistributedParams(s.msg.distributed(), s.source->Nested(s.msg, "distributed"));
+  *per_process = d.robots_per_process;
+  *domain = d.domain;
   fs::create_directories(o.out_dir);
   const std::string path = (fs::path(o.out_dir) / "scenario.txtpb").string();
   std::string text;

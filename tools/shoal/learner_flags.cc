@@ -47,6 +47,13 @@ void LearnerFlags::AddTo(CLI::App* cmd) {
   }
 }
 
+std::vector<std::string> LearnerFlags::Given() const {
+  std::vector<std::string> given;
+  for (const Bound& b : bound_)
+    if (b.cli->count() > 0) given.push_back(b.option->flag);
+  return given;
+}
+
 learn::LearnerParams LearnerFlags::Params(const learn::LearnerParams& base) const {
   using Kind = learn::LearnerOption::Kind;
   learn::LearnerParams p = base;

@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 #include <deque>
+#include <string>
 #include <vector>
 
 #include "common/learn/registry.h"
@@ -18,6 +19,8 @@ class LearnerFlags {
   // `base` (the defaults, or a scenario's learn { }) with the options given
   // on the command line applied.
   learn::LearnerParams Params(const learn::LearnerParams& base = {}) const;
+  // The flags given on the command line, for refusing them where unused.
+  std::vector<std::string> Given() const;
 
  private:
   struct Bound {

@@ -161,6 +161,7 @@ study::AmbiguityStudyParams AmbiguityParams(const StudyOpts& o) {
   if (p.first > p.last) throw std::invalid_argument("--ambiguity-seeds " + s + ": expected A-B with A <= B");
   if (!o.learners.empty()) p.learners = o.learners;
   p.learner = o.learner.Params();
+  p.seed = o.table.seed;
   if (o.given.count("--population")) {
     if (o.population < 2) throw std::invalid_argument("--population " + std::to_string(o.population) + ": expected >= 2");
     p.population = o.population;
@@ -172,7 +173,24 @@ study::AmbiguityStudyParams AmbiguityParams(const StudyOpts& o) {
   return p;
 }
 
+// A flag of one part given to another would be dropped silently: refused.
+void RefuseOtherParts(const StudyOpts& o) {
+  const bool ambiguity = o.part == "ambiguity", table = o.part == "all" || o.part == "table",
+             efficiency = o.part == "all" || o.part == "efficiency";
+  std::vector<std::pair<std::string, bool>> used = {
+      {"--table-seeds", table}, {"--eval-seeds", table}, {"--memory-seconds", table}, {"--q-seconds", table},
+      {"--budgets", efficiency}, {"--q-budgets", efficiency}, {"--ga-generations", efficiency},
+      {"--seeds", efficiency}, {"--ambiguity-seeds", ambiguity}, {"--source", ambiguity},
+      {"--population", ambiguity}, {"--stall", ambiguity}};
+  for (const auto& [flag, here] : used)
+    if (!here && o.given.count(flag)) throw std::invalid_argument(flag + ": not used by --part " + o.part);
+  if (!ambiguity && !o.learner.Given().empty())
+    throw std::invalid_argument(o.learner.Given().front() + ": not used by --part " + o.part +
+                                " (the table and efficiency learn with each learner's defaults)");
+}
+
 int RunStudy(const StudyOpts& o) {
+  RefuseOtherParts(o);
   // Every setting is checked before any part runs.
   o.table.Validate();
   o.efficiency.Validate();
@@ -206,11 +224,11 @@ void AddQLearn(CLI::App& app, RunFn* run) {
     double noise = -1;
   };
   auto o = std::make_shared<Opts>();
-  cmd->add_option("--seconds", o->p.seconds, "Robot experience, s (default 100)");
-  cmd->add_option("--alpha", o->p.alpha, "Learning rate (default 0.2)");
-  cmd->add_option("--gamma", o->p.gamma, "Discount (default 0.9)");
-  cmd->add_option("--epsilon", o->p.epsilon, "Exploration probability (default 0.1)");
-  cmd->add_option("--decide-every", o->p.decide_every, "Ticks between decisions (default 5)");
+  cmd->add_option("--seconds", o->p.seconds, "Robot experience, s")->capture_default_str();
+  cmd->add_option("--alpha", o->p.alpha, "Learning rate")->capture_default_str();
+  cmd->add_option("--gamma", o->p.gamma, "Discount")->capture_default_str();
+  cmd->add_option("--epsilon", o->p.epsilon, "Exploration probability")->capture_default_str();
+  cmd->add_option("--decide-every", o->p.decide_every, "Ticks between decisions")->capture_default_str();
   cmd->add_option("--seed", o->p.seed, "Seed");
   cmd->add_option("--noise", o->noise, "Relative sensor noise");
   cmd->add_option("-o,--out", o->out, "Q table file (text)")->required();
@@ -243,11 +261,15 @@ void AddStudy(CLI::App& app, RunFn* run) {
   cmd->add_option("--eval-seeds", o->table.eval_seeds, "table: two-lap evaluations per follower")->capture_default_str();
   cmd->add_option("--memory-seconds", o->table.memory_seconds, "table: length of each purposeful-but-random memory")->capture_default_str();
   cmd->add_option("--q-seconds", o->table.q_seconds, "table: Q-learning's online experience")->capture_default_str();
-  cmd->add_option("--budgets", o->efficiency.budgets, "Exploration seconds tried for the memory learners")->capture_default_str();
-  cmd->add_option("--q-budgets", o->efficiency.q_budgets, "Experience seconds at which Q-learning is judged")->capture_default_str();
-  cmd->add_option("--ga-generations", o->efficiency.ga_generations, "Generations at which the chapter-3 GA is judged")->capture_default_str();
-  cmd->add_option("--seeds", o->efficiency.seeds, "Evaluation seeds per judgement")->capture_default_str();
-  cmd->add_option("--seed", o->table.seed, "Seed of exploration, learning and Q-learning")->capture_default_str();
+  cmd->add_option("--budgets", o->efficiency.budgets, "efficiency: exploration seconds tried for the memory learners")
+      ->delimiter(',')->capture_default_str();
+  cmd->add_option("--q-budgets", o->efficiency.q_budgets, "efficiency: experience seconds at which Q-learning is judged")
+      ->delimiter(',')->capture_default_str();
+  cmd->add_option("--ga-generations", o->efficiency.ga_generations, "efficiency: generations at which the chapter-3 GA is judged")
+      ->delimiter(',')->capture_default_str();
+  cmd->add_option("--seeds", o->efficiency.seeds, "efficiency: evaluation seeds per judgement")->capture_default_str();
+  cmd->add_option("--seed", o->table.seed, "Seed of learning (table, efficiency: of exploration and Q-learning too; "
+                                           "ambiguity: the GA's, memories are --ambiguity-seeds)")->capture_default_str();
   cmd->add_option("--ambiguity-seeds", o->ambiguity_seeds, "ambiguity: memory seeds A-B")->capture_default_str();
   cmd->add_option("--source", o->source, "ambiguity: the memories' source, stationary or passing")
       ->check(CLI::IsMember({"stationary", "passing"}))->capture_default_str();

@@ -1,20 +1,22 @@
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <array>
 #include <cmath>
 
+#include "common/base/atomic_file.h"
 #include "common/control/explorers.h"
 #include "common/control/network_controller.h"
 #include "common/evaluate/evaluate.h"
 #include "common/evaluate/explore.h"
+#include "common/evaluate/teach.h"
 #include "common/learn/cluster_graph.h"
 #include "common/learn/learn.h"
-#include "common/learn/registry.h"
 #include "common/learn/onboard.h"
-#include "common/evaluate/teach.h"
 #include "common/learn/principle_parts.h"
 #include "common/learn/qlearning.h"
 #include "common/learn/reactive.h"
+#include "common/learn/registry.h"
 #include "common/learn/sensor_prediction.h"
 
 namespace shoal::learn {
@@ -472,6 +474,25 @@ TEST(QLearning, OnlineLearningIsDeterministicAndItsTableRoundTrips) {
   EXPECT_THROW(ParseQTable(FormatQTable(a.table, p).substr(0, 120), "q.txt", &back), std::runtime_error);
   p.alpha = 0;
   EXPECT_THROW(QLearnOnline(p), std::invalid_argument);
+}
+
+TEST(QLearning, AQTableFileIsAControllerByName) {
+  QLearnParams p;
+  p.seconds = 5;
+  const std::string path = ::testing::TempDir() + "/q_" + std::to_string(getpid()) + ".txt";
+  WriteFileAtomic(path, FormatQTable(QLearnOnline(p).table, p));
+  const control::ControllerSpec s = ParseController("qtable:" + path);
+  EXPECT_EQ(s.kind, "qtable");
+  ASSERT_TRUE(s.custom);
+  EXPECT_NE(s.custom(control::BodyLimits::From(p.sim)), nullptr);
+  EXPECT_EQ(ParseController("classic").kind, "classic");  // the rest is control's
+  try {
+    ParseController("qtable:" + path + ".missing");
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ".missing"), std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
 }
 
 // Tables 6.1-6.3: the candle/hand memory (warmth, action), situations of 4

@@ -1,5 +1,6 @@
 // Each backend against the semantics the services rely on. The DDS backends
 // run two participants in this process, which talk over the real middleware.
+#include "common/base/test/wait_until.h"
 #include "common/transport/transport.h"
 
 #include <gtest/gtest.h>
@@ -37,15 +38,7 @@ int TestDomain() {
   return domain;
 }
 
-template <class Cond>
-bool WaitUntil(Cond cond, std::chrono::milliseconds limit = 5000ms) {
-  const auto end = std::chrono::steady_clock::now() + limit;
-  while (!cond()) {
-    if (std::chrono::steady_clock::now() > end) return false;
-    std::this_thread::sleep_for(2ms);
-  }
-  return true;
-}
+using testing::WaitUntil;
 
 msg::Controller SampleController(uint32_t robot, uint64_t version) {
   msg::Controller c;
