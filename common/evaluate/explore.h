@@ -30,6 +30,7 @@ struct PassingParams {
   double min_speed = 0.2;    // m/s (the ambiguity test's slow source)
   double max_speed = 1.5;    // m/s (its fast one)
   void Validate(const sim::SimParams& sim) const;
+  bool operator==(const PassingParams&) const = default;
 };
 
 struct ExploreParams {
@@ -42,6 +43,7 @@ struct ExploreParams {
   double info_radius = 3;     // m
   uint64_t seed = 1;
   void Validate() const;
+  bool operator==(const ExploreParams&) const = default;
 };
 
 struct ExploreResult {

@@ -24,6 +24,7 @@ struct RandomAutopilotParams {
   double max_hold = 2.0;
   double max_heading_change = M_PI / 2;  // rad per choice
   void Validate() const;
+  bool operator==(const RandomAutopilotParams&) const = default;
 };
 
 struct Course {

@@ -63,6 +63,11 @@ TEST(ConfigTest, EmptySectionsGiveTheLibrariesDefaults) {
   const Source src = ParseText("learn { } formation { sim { } }", "s", &s);
   EXPECT_TRUE(ToLearnerParams(s.learn(), src.Nested(s, "learn")) == learn::LearnerParams{});
   EXPECT_TRUE(ToSimParams(s.formation().sim(), /*collisions_default=*/true, src) == sim::SimParams{});
+  // Exploring is the one place whose world defaults to no collisions (a
+  // lone robot and its source), the config's collisions_default says so.
+  evaluate::ExploreParams explore;
+  explore.sim.collisions = false;
+  EXPECT_TRUE(ToExploreParams(s.explore(), src.Nested(s, "explore")) == explore);
   // The registry's options start from the same defaults.
   const learn::LearnerParams dflt;
   for (const auto& o : learn::LearnerOptions())
