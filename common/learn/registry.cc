@@ -1,6 +1,5 @@
 #include "common/learn/registry.h"
 
-#include <cmath>
 #include <cstdio>
 #include <sstream>
 #include <stdexcept>
@@ -362,6 +361,12 @@ Fitness ParseFitness(const std::string& name) {
   throw std::invalid_argument("fitness '" + name + "': expected per-class or share");
 }
 
+void RequireExamples(const LearnInput& input, const TrainingSet& set) {
+  if (set.examples.empty())
+    throw std::runtime_error(input.name + ": no training examples: the memory holds nothing this learner can use; "
+                             "explore longer");
+}
+
 nn::Provenance LearnedProvenance(const Learner& learner, const BuiltSet& built, const GrowParams& grow,
                                  const GrowResult& grown, bool mirrored) {
   std::ostringstream params;
@@ -384,9 +389,7 @@ nn::Provenance LearnedProvenance(const Learner& learner, const BuiltSet& built, 
 Learned LearnFollower(const Learner& learner, const LearnInput& input, const LearnerParams& params,
                       const GrowParams& grow, ThreadPool& pool, const ga::ProgressFn& progress) {
   BuiltSet built = BuildSet(learner, input, params);
-  if (built.set.examples.empty())
-    throw std::runtime_error(input.name + ": no training examples: the memory holds nothing this learner can use; "
-                             "explore longer");
+  RequireExamples(input, built.set);
   GrowResult grown = GrowNetwork(built.set, grow, pool, progress);
   nn::Provenance prov = LearnedProvenance(learner, built, grow, grown, params.mirror);
   return Learned{std::move(built), std::move(grown), std::move(prov)};

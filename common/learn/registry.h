@@ -23,7 +23,7 @@
 #include "common/learn/reactive.h"
 #include "common/learn/sensor_prediction.h"
 #include "common/memory/memory_file.h"
-#include "common/nn/network_file.h"
+#include "common/nn/network.h"
 
 namespace shoal::learn {
 
@@ -116,6 +116,9 @@ std::vector<std::string> InputWarnings(const Learner& learner, const LearnInput&
 // is sensor prediction's own) and throws std::invalid_argument otherwise.
 std::string FitnessName(Fitness f);
 Fitness ParseFitness(const std::string& name);
+
+// Throws std::runtime_error "NAME: no training examples ..." for an empty set.
+void RequireExamples(const LearnInput& input, const TrainingSet& set);
 
 // The network's provenance: the learner, its settings and the GA's, the score.
 nn::Provenance LearnedProvenance(const Learner& learner, const BuiltSet& built, const GrowParams& grow,

@@ -91,7 +91,6 @@ EvalSetup EvalFrom(const EvalOpts& o) {
   const config::Source src = s.source->Nested(s.msg, "evaluate");
   EvalSetup e;
   e.params = config::ToEvaluationParams(cfg, src);
-  e.params.seed = cfg.seed();
   e.settings = config::ToControllerSettings(cfg.controller(), src.Nested(cfg, "controller"));
   e.seeds = cfg.seeds();
   return e;

@@ -110,8 +110,7 @@ int RunLearn(const LearnOpts& o) {
   }
   PrintSet(o, mem, built);
   for (const auto& w : learn::InputWarnings(l, input, built.set, params.mirror)) std::cerr << "shoal: warning: " << w << "\n";
-  if (built.set.examples.empty())
-    throw std::runtime_error(o.memory + ": no training examples: the memory holds nothing this learner can use; explore longer");
+  learn::RequireExamples(input, built.set);
   ThreadPool pool(o.threads);
   const bool tty = !o.quiet && isatty(STDERR_FILENO);
   const auto t0 = std::chrono::steady_clock::now();

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <filesystem>
 #include <iostream>
+#include <regex>
 
 #include "common/base/atomic_file.h"
 #include "common/base/parallel.h"
@@ -149,16 +150,12 @@ json RenderAmbiguity(const std::vector<study::AmbiguityRow>& rows, const study::
 study::AmbiguityStudyParams AmbiguityParams(const StudyOpts& o) {
   study::AmbiguityStudyParams p;
   const std::string& s = o.ambiguity_seeds;
-  const size_t dash = s.find('-');
-  try {
-    size_t used = 0;
-    p.first = std::stoull(s.substr(0, dash), &used);
-    p.last = dash == std::string::npos ? p.first : std::stoull(s.substr(dash + 1));
-    if (s.empty() || s[0] == '-' || used != (dash == std::string::npos ? s.size() : dash)) throw std::invalid_argument(s);
-  } catch (const std::exception&) {
-    throw std::invalid_argument("--ambiguity-seeds " + s + ": expected A-B with A <= B");
-  }
-  if (p.first > p.last) throw std::invalid_argument("--ambiguity-seeds " + s + ": expected A-B with A <= B");
+  const std::invalid_argument bad("--ambiguity-seeds " + s + ": expected A-B with A <= B");
+  std::smatch m;
+  if (!std::regex_match(s, m, std::regex("([0-9]{1,9})(?:-([0-9]{1,9}))?"))) throw bad;
+  p.first = std::stoull(m[1]);
+  p.last = m[2].matched ? std::stoull(m[2]) : p.first;
+  if (p.first > p.last) throw bad;
   if (!o.learners.empty()) p.learners = o.learners;
   p.learner = o.learner.Params();
   p.seed = o.table.seed;
