@@ -6,7 +6,8 @@
 # ("idl/proto/shoal/config.pb.h", "idl/fastdds/shoal.h"): the project's
 # warnings hold for its own code, not for the generators'.
 set(SHOAL_GEN ${PROJECT_BINARY_DIR}/gen)
-add_library(shoal_proto proto/shoal/network.proto proto/shoal/config.proto proto/shoal/memory.proto)
+add_library(shoal_proto proto/shoal/network.proto proto/shoal/config.proto proto/shoal/memory.proto
+  proto/shoal/farm.proto)
 add_library(shoal::proto ALIAS shoal_proto)
 protobuf_generate(TARGET shoal_proto LANGUAGE cpp
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}

@@ -2,23 +2,27 @@
 # *_service library (testable on the in-memory transport), main.cc parses flags.
 shoal_cc_library(NAME service_common
   SRCS common/service.cc
-  DEPS shoal::transport shoal::nn CLI11::CLI11)
+  DEPS shoal::transport shoal::nn shoal::memory CLI11::CLI11)
 
 shoal_cc_library(NAME world_service
   SRCS world/world_service.cc
   DEPS shoal::service_common shoal::formation nlohmann_json::nlohmann_json)
 shoal_cc_library(NAME robot_service
   SRCS robot/robot_service.cc
-  DEPS shoal::service_common shoal::control shoal::formation shoal::memory)
+  DEPS shoal::service_common shoal::control shoal::formation shoal::memory shoal::anytime shoal::learn)
 shoal_cc_library(NAME console_service
   SRCS console/console_service.cc
   DEPS shoal::service_common shoal::formation shoal::acoustics)
+
+shoal_cc_library(NAME farm_service
+  SRCS farm/farm_service.cc
+  DEPS shoal::service_common shoal::farm)
 
 shoal_cc_library(NAME audio_service
   SRCS audio/audio_service.cc audio/alsa_pcm.cc
   DEPS shoal::service_common shoal::acoustics ALSA::ALSA)
 
-foreach(svc world robot console audio)
+foreach(svc world robot console audio farm)
   add_executable(shoal-${svc} ${svc}/main.cc)
   target_compile_options(shoal-${svc} PRIVATE ${SHOAL_WARNINGS})
   target_link_libraries(shoal-${svc} PRIVATE shoal::${svc}_service shoal::config)

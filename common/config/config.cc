@@ -224,6 +224,46 @@ train::TrainParams ToTrainParams(const proto::TrainConfig& c, const Source& src)
   return p;
 }
 
+anytime::DeliberatorParams ToDeliberatorParams(const proto::AnytimeConfig& c, const Source& src) {
+  anytime::DeliberatorParams p;
+  p.enabled = c.enabled();
+  p.goal.smoothing_s = c.smoothing_s();
+  p.goal.trend_s = c.trend_s();
+  p.low_level = c.low_level();
+  p.low_s = c.low_s();
+  p.lost_level = c.lost_level();
+  p.lost_s = c.lost_s();
+  p.warmup_s = c.warmup_s();
+  p.record_s = c.record_s();
+  p.explore = c.explore();
+  p.farm_timeout_s = c.farm_timeout_s();
+  p.onboard_fallback = c.onboard_fallback();
+  p.probation_s = c.probation_s();
+  p.probation_tolerance = c.probation_tolerance();
+  p.settle_s = c.settle_s();
+  p.learner = c.learner();
+  p.learner_parameters = c.learner_parameters();
+  p.onboard_learner = c.onboard_learner();
+  p.onboard_parameters = c.onboard_parameters();
+  p.lockstep_delay_s = c.lockstep_delay_s();
+  p.upload_retry_s = c.upload_retry_s();
+  p.hold_ack_s = c.hold_ack_s();
+  p.hold_max_s = c.hold_max_s();
+  src.Checked(c, [&] {
+    try {
+      p.Validate();
+    } catch (const std::invalid_argument& e) {
+      // "anytime.low_s: ..." -> "low_s: ...", so that the error points at the field.
+      const std::string what = e.what();
+      throw std::invalid_argument(what.rfind("anytime.", 0) == 0 ? what.substr(8) : what);
+    }
+    // The learners must exist, and their settings parse, before a robot starts.
+    learn::ParseSettings(learn::FindLearner(p.learner), p.learner_parameters, 1);
+    learn::ParseSettings(learn::FindLearner(p.onboard_learner), p.onboard_parameters, 1);
+  });
+  return p;
+}
+
 DistributedParams ToDistributedParams(const proto::DistributedConfig& c, const Source& src) {
   DistributedParams p;
   p.lockstep = c.clock() == proto::LOCKSTEP;
@@ -414,7 +454,17 @@ formation::FormationParams ToFormationParams(const proto::FormationConfig& c, co
   p.sample_period = c.sample_period_s();
   p.repel = ToTreeRepulsion(c.repel());
   p.seed = c.seed();
+  for (const proto::WorldEventConfig& e : c.events()) {
+    formation::WorldEvent w;
+    w.at_s = e.at_s();
+    w.robot = e.robot();
+    if (e.has_left_gain()) w.left_gain = e.left_gain();
+    if (e.has_right_gain()) w.right_gain = e.right_gain();
+    p.events.push_back(w);
+  }
   src.Checked(c, [&] { p.Validate(); });
+  if (c.has_acoustics() && c.events_size() > 0)
+    src.Fail(c, "events", "events: the acoustic rendering mode takes no events (they set the analytic ears' gains)");
   if (c.has_acoustics()) {
     const proto::AcousticsConfig& a = c.acoustics();
     acoustics::RenderParams r;

@@ -19,6 +19,7 @@
 #include "common/evaluate/evaluate.h"
 #include "common/evaluate/explore.h"
 #include "common/acoustics/band_plan.h"
+#include "common/anytime/deliberator.h"
 #include "common/formation/formation.h"
 #include "common/learn/registry.h"
 #include "common/sim/autopilot.h"
@@ -113,6 +114,9 @@ struct DistributedParams {
   uint32_t pose_every_ticks = 5;
 };
 DistributedParams ToDistributedParams(const proto::DistributedConfig& c, const Source& src);
+
+// The robots' anytime { } section (common/anytime/deliberator.h).
+anytime::DeliberatorParams ToDeliberatorParams(const proto::AnytimeConfig& c, const Source& src);
 
 // The scenario's leader plan (common/sim/autopilot.h).
 sim::LeaderPlan ToLeaderPlan(const proto::FormationConfig& c, const Source& src);

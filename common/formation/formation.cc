@@ -45,6 +45,31 @@ void FormationParams::Validate() const {
   SHOAL_THROW_UNLESS(settle_time >= 0, "settle_s: expected >= 0");
   SHOAL_THROW_UNLESS(sample_period > 0, "sample_period_s: expected > 0");
   repel.Validate();
+  double last = 0;
+  for (const WorldEvent& e : events) {
+    SHOAL_THROW_UNLESS(std::isfinite(e.at_s) && e.at_s >= last,
+                       "events: at_s = " + std::to_string(e.at_s) + ": expected >= 0 and in time order");
+    last = e.at_s;
+    SHOAL_THROW_UNLESS(e.robot >= 1 && e.robot < robots,
+                       "events: robot = " + std::to_string(e.robot) + ": expected a follower, 1.." + std::to_string(robots - 1));
+    for (const auto& g : {e.left_gain, e.right_gain})
+      SHOAL_THROW_UNLESS(!g || (std::isfinite(*g) && *g >= 0), "events: gain = " + std::to_string(g.value_or(0)) + ": expected >= 0");
+    SHOAL_THROW_UNLESS(e.left_gain || e.right_gain, "events: expected left_gain or right_gain");
+  }
+  SHOAL_THROW_UNLESS(events.empty() || !ears, "events: the acoustic rendering mode takes no events (the analytic ears only)");
+}
+
+std::vector<std::string> ApplyEvents(const std::vector<WorldEvent>& events, uint64_t k, sim::World& world) {
+  std::vector<std::string> applied;
+  const double dt = world.params().dt;
+  for (const WorldEvent& e : events) {
+    if (static_cast<uint64_t>(std::llround(e.at_s / dt)) != k) continue;
+    const double l = e.left_gain.value_or(world.left_gain(e.robot)), r = e.right_gain.value_or(world.right_gain(e.robot));
+    world.set_ear_gains(e.robot, l, r);
+    applied.push_back("tick " + std::to_string(k) + ": robot " + std::to_string(e.robot) + "'s ear gains now " +
+                      std::to_string(l) + " left, " + std::to_string(r) + " right");
+  }
+  return applied;
 }
 
 void TreeRepulsion::Validate() const {
@@ -235,6 +260,7 @@ FormationResult RunFormation(const FormationParams& p, sim::LeaderPilot& pilot, 
   auto hear = [&](int i, int j, Rng* rng) { return ears ? ears->Hear(world, i, j, rng) : world.Hear(i, j, rng); };
 
   for (uint64_t k = 0; k < steps && !finished; ++k) {
+    if (!p.events.empty()) ApplyEvents(p.events, k, world);
     actions[0] = pilot.Next(world.robot(0), p.sim, pilot_rng);
     if (ears) ears->Listen(world);
     for (int i = 1; i < n; ++i) {

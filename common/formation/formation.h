@@ -21,6 +21,7 @@
 #include <cmath>
 #include <memory>
 #include <span>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -54,6 +55,15 @@ struct TreeRepulsion {
   void Validate() const;
 };
 
+// A scripted change of the world (formation { events { } }): from tick
+// round(at_s / dt) on, robot `robot`'s ears have these gains (unset: kept).
+struct WorldEvent {
+  double at_s = 0;
+  int robot = 0;
+  std::optional<double> left_gain, right_gain;
+  bool operator==(const WorldEvent&) const = default;
+};
+
 struct FormationParams {
   Kind kind = Kind::kLine;
   int robots = 10;
@@ -70,8 +80,13 @@ struct FormationParams {
   // Unset: the world's analytic ears. Set: e.g. the acoustic rendering mode
   // (common/acoustics), made for the formation's assignment.
   sim::SensorModelFactory ears;
+  std::vector<WorldEvent> events;  // in time order
   void Validate() const;
 };
+
+// Applies the events due at tick k (before its readings); returns a line per
+// event applied, for logs.
+std::vector<std::string> ApplyEvents(const std::vector<WorldEvent>& events, uint64_t k, sim::World& world);
 
 struct PairStats {
   int follower = 0, leader = 0;

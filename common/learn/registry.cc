@@ -1,6 +1,9 @@
 #include "common/learn/registry.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 #include <stdexcept>
 
@@ -393,6 +396,68 @@ Learned LearnFollower(const Learner& learner, const LearnInput& input, const Lea
   GrowResult grown = GrowNetwork(built.set, grow, pool, progress);
   nn::Provenance prov = LearnedProvenance(learner, built, grow, grown, params.mirror);
   return Learned{std::move(built), std::move(grown), std::move(prov)};
+}
+
+Settings ParseSettings(const Learner& learner, const std::string& text, uint64_t seed) {
+  Settings out;
+  out.grow = learner.grow;
+  out.grow.ga.seed = seed;
+  std::istringstream in(text);
+  std::string item;
+  auto bad = [](const std::string& key, const std::string& why) {
+    return std::invalid_argument("parameters: '" + key + "': " + why);
+  };
+  while (in >> item) {
+    const size_t eq = item.find('=');
+    const std::string key = item.substr(0, eq);
+    const std::string value = eq == std::string::npos ? "" : item.substr(eq + 1);
+    auto number = [&](bool integral) {
+      char* end = nullptr;
+      const double v = std::strtod(value.c_str(), &end);
+      if (value.empty() || *end != '\0' || !std::isfinite(v) || (integral && v != std::floor(v)))
+        throw bad(key, "expected " + std::string(integral ? "an integer" : "a number") + ", got '" + value + "'");
+      return v;
+    };
+    auto count = [&](int lo) {
+      const double v = number(true);
+      if (v < lo || v > 1e6) throw bad(key, "expected " + std::to_string(lo) + "..1000000");
+      return static_cast<int>(v);
+    };
+    if (key == "population") {
+      out.grow.ga.population = count(2);
+    } else if (key == "generations") {
+      out.grow.ga.generations = count(1);
+    } else if (key == "stall") {
+      out.grow.ga.stall_generations = count(0);
+    } else if (key == "hidden") {
+      out.grow.hidden = count(1);
+    } else if (key == "fitness") {
+      if (out.grow.fitness == Fitness::kReward) throw bad(key, "sensor prediction's fitness is its own");
+      out.grow.fitness = ParseFitness(value);
+    } else {
+      const LearnerOption* option = nullptr;
+      bool negated = false;
+      for (const LearnerOption& o : LearnerOptions()) {
+        if (o.flag == "--" + key) option = &o;
+        if (o.negation == "--" + key) option = &o, negated = true;
+      }
+      if (option == nullptr) throw bad(key, "not a setting of any learner (shoal learn --help)");
+      if (!option->learners.empty() &&
+          std::find(option->learners.begin(), option->learners.end(), learner.name) == option->learners.end())
+        throw bad(key, "not a setting of " + learner.name + " (it is " + JoinNames(option->learners) + "'s)");
+      double v = 1;
+      if (option->kind != LearnerOption::Kind::kFlag) {
+        v = number(option->kind == LearnerOption::Kind::kInt);
+      } else if (!value.empty()) {
+        if (value != "0" && value != "1") throw bad(key, "expected no value, 0 or 1");
+        v = value == "1" ? 1 : 0;
+      }
+      option->set(out.params, negated ? 1 - v : v);
+    }
+  }
+  if (learner.validate) learner.validate(out.params);
+  out.grow.ga.Validate();
+  return out;
 }
 
 }  // namespace shoal::learn

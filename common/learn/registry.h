@@ -124,6 +124,19 @@ void RequireExamples(const LearnInput& input, const TrainingSet& set);
 nn::Provenance LearnedProvenance(const Learner& learner, const BuiltSet& built, const GrowParams& grow,
                                  const GrowResult& grown, bool mirrored);
 
+// A learner's settings and GA as one line of text, "key=value ..." (a farm
+// request's parameters, a robot's anytime { learner_parameters }): the keys
+// are the learner options' flags without "--" (a flag alone, or key=0/1),
+// and population, generations, stall, hidden and fitness for the GA. The
+// GA is the learner's own (`learner.grow`) with what is given; its seed is
+// `seed`. Throws std::invalid_argument "parameters: 'key': ..." naming the
+// key and what was expected.
+struct Settings {
+  LearnerParams params;
+  GrowParams grow;
+};
+Settings ParseSettings(const Learner& learner, const std::string& text, uint64_t seed);
+
 // The whole job without the I/O: build the set and grow a network on it.
 // Throws std::invalid_argument for bad parameters and std::runtime_error
 // "NAME: no training examples ..." for an input this learner cannot use.

@@ -39,12 +39,21 @@ World::World(const SimParams& params, std::vector<RobotState> robots)
   sin_ear_ = std::sin(params_.sensor_angle);
   cos_h_.resize(robots_.size());
   sin_h_.resize(robots_.size());
+  left_gain_.assign(robots_.size(), params_.left_gain);
+  right_gain_.assign(robots_.size(), params_.right_gain);
   for (int i = 0; i < size(); ++i) set_robot(i, robots_[i]);
 }
 
 void World::set_robot(int i, const RobotState& s) {
   robots_[i] = s;
   body::Place(robots_[i], cos_h_[i], sin_h_[i]);
+}
+
+void World::set_ear_gains(int i, double left, double right) {
+  SHOAL_THROW_UNLESS(std::isfinite(left) && left >= 0 && std::isfinite(right) && right >= 0,
+                     "ear gains " + std::to_string(left) + "/" + std::to_string(right) + ": expected >= 0");
+  left_gain_[i] = left;
+  right_gain_[i] = right;
 }
 
 Vec2 World::LeftEar(int i) const {
@@ -58,8 +67,8 @@ Vec2 World::RightEar(int i) const {
 SensorReading World::Hear(int listener, int source, Rng* rng) const {
   const Vec2 src = robots_[source].pos;
   const double vol = Volume(source);
-  SensorReading r{body::Intensity(LeftEar(listener), src, vol, params_.left_gain, params_),
-                  body::Intensity(RightEar(listener), src, vol, params_.right_gain, params_)};
+  SensorReading r{body::Intensity(LeftEar(listener), src, vol, left_gain_[listener], params_),
+                  body::Intensity(RightEar(listener), src, vol, right_gain_[listener], params_)};
   if (params_.sensor_noise > 0) {
     SHOAL_DEMAND(rng != nullptr);
     body::AddNoise(r, params_, *rng);

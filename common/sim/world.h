@@ -167,6 +167,13 @@ class World {
   // collisions if enabled. actions.size() == size().
   void Step(std::span<const Action> actions);
 
+  // Robot i's ear gains from now on (a fouled or replaced microphone);
+  // params().left_gain / right_gain until set. Throws std::invalid_argument
+  // for a negative or non-finite gain.
+  void set_ear_gains(int i, double left, double right);
+  double left_gain(int i) const { return left_gain_[i]; }
+  double right_gain(int i) const { return right_gain_[i]; }
+
   // Contacts resolved so far (pairs that met while approaching).
   uint64_t collisions() const { return collisions_; }
   // Pairs (i < j) in contact during the last Step, before resolution.
@@ -179,6 +186,7 @@ class World {
   SimParams params_;
   std::vector<RobotState> robots_;
   std::vector<double> cos_h_, sin_h_;
+  std::vector<double> left_gain_, right_gain_;
   double cos_ear_, sin_ear_;
   uint64_t tick_ = 0;
   uint64_t collisions_ = 0;

@@ -40,9 +40,15 @@ inline constexpr Topic<msg::FormationAssignment> kFormation{"shoal/formation",
                                                             {R::kReliable, D::kTransientLocal, 1}};
 inline constexpr Topic<msg::Controller> kController{"shoal/controller", {R::kReliable, D::kTransientLocal, 1}};
 inline constexpr Topic<msg::RobotStatus> kRobotStatus{"shoal/robot_status", {R::kReliable, D::kVolatile, 2}};
+// The learning farm's topics are volatile on purpose: a robot re-sends its
+// memory and request until a worker acknowledges it (a farm that is down
+// loses nothing), and a worker's durable state is its spool, not a writer's
+// history. Controllers are transient local (above): a restarted robot gets
+// the newest version from every writer that pushed it one.
 inline constexpr Topic<msg::RecentMemory> kMemory{"shoal/memory", {R::kReliable, D::kVolatile, 4}};
 inline constexpr Topic<msg::LearnRequest> kLearnRequest{"shoal/learn_request", {R::kReliable, D::kVolatile, 8}};
 inline constexpr Topic<msg::LearnStatus> kLearnStatus{"shoal/learn_status", {R::kReliable, D::kVolatile, 8}};
+inline constexpr Topic<msg::FarmWorker> kFarmWorker{"shoal/farm_worker", {R::kBestEffort, D::kVolatile, 1}};
 }  // namespace topics
 
 }  // namespace shoal::transport

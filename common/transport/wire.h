@@ -26,7 +26,7 @@ enum class ActionKind : uint32_t { kContinuous, kDiscrete, kStop };
 enum class ClockMode : uint32_t { kRealTime, kLockstep };
 enum class WorldState : uint32_t { kWaiting, kRunning, kFinished };
 enum class FormationKind : uint32_t { kLine, kTree };
-enum class ObserverState : uint32_t { kIdle, kWatching, kExploring, kWaiting };
+enum class ObserverState : uint32_t { kIdle, kWatching, kExploring, kWaiting, kRecording, kAsking, kLearningOnboard, kProbation };
 enum class LearnState : uint32_t { kQueued, kRunning, kDone, kFailed };
 
 #define SHOAL_WIRE_BandReading(V, S, Q, N) \
@@ -97,6 +97,8 @@ enum class LearnState : uint32_t { kQueued, kRunning, kDone, kFailed };
 #define SHOAL_WIRE_Controller(V, S, Q, N) \
   V(uint32_t, robot_id)                   \
   V(uint64_t, version)                    \
+  V(uint64_t, request_id)                 \
+  V(uint64_t, effective_tick)             \
   V(uint32_t, inputs)                     \
   V(uint32_t, hidden)                     \
   V(uint32_t, outputs)                    \
@@ -128,7 +130,14 @@ enum class LearnState : uint32_t { kQueued, kRunning, kDone, kFailed };
   V(uint64_t, refused_controllers)         \
   V(uint64_t, refused_readings)            \
   V(uint32_t, memory_size)                 \
-  S(message)
+  S(message)                               \
+  V(uint64_t, learn_request_id)            \
+  V(uint64_t, previous_version)            \
+  V(uint32_t, noticed)                     \
+  V(uint32_t, kept)                        \
+  V(uint32_t, rolled_back)                 \
+  V(uint32_t, learned_onboard)             \
+  V(double, goal_trend)
 
 #define SHOAL_WIRE_SensorActionPair(V, S, Q, N) \
   V(double, left)                               \
@@ -146,22 +155,38 @@ enum class LearnState : uint32_t { kQueued, kRunning, kDone, kFailed };
   N(SensorActionPair, pairs)
 
 #define SHOAL_WIRE_LearnRequest(V, S, Q, N) \
-  V(uint64_t, request_id)                   \
   V(uint32_t, robot_id)                     \
+  V(uint64_t, request_id)                   \
   V(uint64_t, memory_id)                    \
   S(algorithm)                              \
   S(parameters)                             \
-  V(uint64_t, seed)
+  V(uint64_t, seed)                         \
+  V(uint64_t, version)                      \
+  V(uint64_t, base_version)                 \
+  V(uint64_t, effective_tick)               \
+  V(uint64_t, restore_version)
 
 #define SHOAL_WIRE_LearnStatus(V, S, Q, N) \
-  V(uint64_t, request_id)                  \
   V(uint32_t, robot_id)                    \
+  V(uint64_t, request_id)                  \
   V(LearnState, state)                     \
   V(uint32_t, generation)                  \
   V(double, best_fitness)                  \
   V(uint64_t, controller_version)          \
   S(worker)                                \
   S(message)
+
+#define SHOAL_WIRE_FarmWorker(V, S, Q, N) \
+  V(uint32_t, worker_id)                  \
+  S(instance)                             \
+  V(uint64_t, beat)                       \
+  V(uint32_t, spooled)                    \
+  V(uint32_t, owned)                      \
+  V(uint64_t, running_request)            \
+  V(uint32_t, generation)                 \
+  V(uint64_t, done)                       \
+  V(uint64_t, failed)                     \
+  V(bool, stopping)
 
 // Every top-level (topic) type, then the nested ones: X(Name).
 #define SHOAL_WIRE_TOPIC_TYPES(X) \
@@ -175,7 +200,8 @@ enum class LearnState : uint32_t { kQueued, kRunning, kDone, kFailed };
   X(RobotStatus)                  \
   X(RecentMemory)                 \
   X(LearnRequest)                 \
-  X(LearnStatus)
+  X(LearnStatus)                  \
+  X(FarmWorker)
 #define SHOAL_WIRE_NESTED_TYPES(X) \
   X(BandReading)                   \
   X(SensorActionPair)
@@ -225,5 +251,6 @@ inline uint64_t KeyOf(const RobotStatus& s) { return s.robot_id; }
 inline uint64_t KeyOf(const RecentMemory& s) { return (uint64_t{s.robot_id} << 40) ^ s.memory_id; }
 inline uint64_t KeyOf(const LearnRequest& s) { return s.request_id; }
 inline uint64_t KeyOf(const LearnStatus& s) { return s.request_id; }
+inline uint64_t KeyOf(const FarmWorker& s) { return s.worker_id; }
 
 }  // namespace shoal::msg

@@ -1,5 +1,7 @@
 #include "services/common/service.h"
 
+#include "common/base/utc.h"
+
 #include <pthread.h>
 #include <sched.h>
 #include <unistd.h>
@@ -186,6 +188,32 @@ nn::Network FromWire(const msg::Controller& c) {
     transfer.push_back(static_cast<nn::TransferFunction>(t));
   }
   return nn::Network(s, c.weights, std::move(transfer));
+}
+
+msg::RecentMemory ToWire(const memory::MemoryFile& m, uint64_t memory_id, uint64_t controller_version) {
+  msg::RecentMemory w;
+  w.robot_id = m.header.robot;
+  w.memory_id = memory_id;
+  w.controller_version = controller_version;
+  w.pairs.reserve(m.pairs.size());
+  for (const memory::SensorActionPair& p : m.pairs)
+    w.pairs.push_back({p.left, p.intensity, p.right, p.action, p.turn, p.speed, p.tick});
+  return w;
+}
+
+// The wire carries ticks, not times: a memory's clock is its ticks at 50 Hz
+// (the world's dt), which is what every recorder here uses.
+memory::MemoryFile FromWire(const msg::RecentMemory& m) {
+  memory::MemoryFile f;
+  f.header.robot = m.robot_id;
+  f.header.controller = "v" + std::to_string(m.controller_version);
+  f.header.recorder = "shoal-robot via shoal/memory";
+  f.header.created_utc = NowUtc();
+  f.pairs.reserve(m.pairs.size());
+  for (const msg::SensorActionPair& p : m.pairs)
+    f.pairs.push_back({.left = p.left, .intensity = p.intensity, .right = p.right, .action = p.action, .turn = p.turn,
+                       .speed = p.speed, .tick = p.tick, .time = static_cast<double>(p.tick) * f.header.dt});
+  return f;
 }
 
 }  // namespace shoal::service

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "common/memory/memory_file.h"
 #include "common/nn/network.h"
 #include "common/transport/transport.h"
 #include "common/transport/wire.h"
@@ -78,5 +79,9 @@ std::vector<uint32_t> ParseIds(const std::string& text);
 msg::Controller ToWire(const nn::Network& net, const nn::Provenance& prov, uint32_t robot_id, uint64_t version);
 // Throws std::invalid_argument naming what is wrong with the sample.
 nn::Network FromWire(const msg::Controller& c);
+
+// A recent memory on the wire and in a file (the farm spools what robots send).
+msg::RecentMemory ToWire(const memory::MemoryFile& m, uint64_t memory_id, uint64_t controller_version);
+memory::MemoryFile FromWire(const msg::RecentMemory& m);
 
 }  // namespace shoal::service

@@ -72,6 +72,7 @@ int main(int argc, char** argv) {
       if (s.msg.formation().has_classic())
         o.settings.classic = config::ToClassicLogic(s.msg.formation().classic(), fsrc.Nested(s.msg.formation(), "classic"));
       o.seed = s.msg.formation().seed();
+      o.anytime = config::ToDeliberatorParams(s.msg.anytime(), s.source->Nested(s.msg, "anytime"));
       if (!given("--domain")) dds.domain = d.domain;
     }
     if (given("--top-speed")) body.top_speed = top_speed;

@@ -12,8 +12,10 @@
 #include <memory>
 #include <unordered_map>
 
+#include "common/base/parallel.h"
 #include "common/control/network_controller.h"
 #include "common/formation/formation.h"
+#include "common/learn/registry.h"
 #include "common/memory/recent_memory.h"
 #include "services/common/service.h"
 
@@ -43,8 +45,39 @@ struct Robot {
   msg::ActionCommand last_action;
   int64_t last_reading = 0;
   bool world_lost = false;
+  // sequencer
+  std::shared_ptr<const nn::Network> network;  // the active one (null: the initial controller)
+  struct Previous {
+    bool valid = false;
+    std::shared_ptr<const nn::Network> network;  // null: the initial controller
+    uint64_t version = 0;
+    std::string kind;
+  } previous;                 // what a rollback returns to
+  uint64_t max_version = 0;   // the newest version seen or given: the robot numbers its controllers
+  struct Staged {
+    msg::Controller wire;
+    std::shared_ptr<const nn::Network> network;
+  };
+  std::optional<Staged> staged;  // lockstep: takes effect at its effective_tick
   // deliberator
-  double goal_metric = 0;
+  std::unique_ptr<anytime::Deliberator> delib;
+  std::unique_ptr<control::Controller> parked;  // the controller while the explorer records
+  struct Ask {
+    msg::LearnRequest request;
+    msg::RecentMemory memory;  // empty for a rollback's re-issue
+    bool acked = false, resolved = false;
+    int64_t last_sent = 0;
+    std::string worker;
+  };
+  std::optional<Ask> ask;      // learning under way
+  std::optional<Ask> restore;  // a rollback, made durable through the farm
+  std::optional<msg::SensorReading> held;  // lockstep: held until a promised controller is here
+  int64_t held_since = 0;
+  bool onboard_due = false;
+  uint64_t onboard_version = 0;
+  std::vector<memory::SensorActionPair> onboard_pairs;
+  uint32_t seq = 0, noticed = 0, kept = 0, rolled_back = 0, learned_onboard = 0;
+  uint64_t last_request_id = 0;
   uint64_t refused_controllers = 0, refused_readings = 0;
   std::string message = "starting";
   memory::RecentMemory memory;
@@ -64,7 +97,10 @@ class RobotHost {
         signal_(std::make_shared<transport::Signal>()),
         mine_(transport::RobotFilter::Of(o.ids)),
         action_w_(dds.CreateWriter(transport::topics::kAction)),
-        status_w_(dds.CreateWriter(transport::topics::kRobotStatus)) {
+        status_w_(dds.CreateWriter(transport::topics::kRobotStatus)),
+        memory_w_(dds.CreateWriter(transport::topics::kMemory)),
+        request_w_(dds.CreateWriter(transport::topics::kLearnRequest)),
+        boot_(static_cast<uint64_t>(service::NowNs() / 1'000'000'000) & 0xfffff) {
     for (uint32_t id : o.ids) {
       auto r = std::make_unique<Robot>(o.memory_length);
       r->id = id;
@@ -76,6 +112,7 @@ class RobotHost {
                                                 Rng::Derive(o.seed, 0x6374726cULL, id));
         r->controller_kind = o.initial;
       }
+      r->delib = std::make_unique<anytime::Deliberator>(o.anytime, o.dt);
       index_[id] = robots_.size();
       robots_.push_back(std::move(r));
     }
@@ -87,6 +124,7 @@ class RobotHost {
     controller_r_ = dds.CreateReader(transport::topics::kController, signal_, &mine_);
     formation_r_ = dds.CreateReader(transport::topics::kFormation, signal_, &mine_);
     clock_r_ = dds.CreateReader(transport::topics::kWorldClock, signal_);
+    learn_r_ = dds.CreateReader(transport::topics::kLearnStatus, signal_, &mine_);
   }
 
   ~RobotHost() { sensor_r_ = {}; }  // no handler may run into a half-destroyed host
@@ -101,22 +139,31 @@ class RobotHost {
     int64_t last_status = 0;
     while (!stop_.stop_requested()) {
       signal_->WaitFor(std::chrono::milliseconds(20));
-      std::lock_guard lock(mu_);
+      std::unique_lock lock(mu_);
       const int64_t now = MonotonicNs();
       controller_r_.ForEach([&](const msg::Controller& c) { OnController(c); });
       formation_r_.ForEach([&](const msg::FormationAssignment& a) { OnAssignment(a); });
       clock_r_.ForEach([&](const msg::WorldClock& c) {
+        lockstep_ = c.mode == msg::ClockMode::kLockstep;
         if (c.state == msg::WorldState::kFinished && !world_finished_) {
           world_finished_ = true;
           if (!o_.quiet) Log(Who(), "the world finished at tick " + std::to_string(c.tick));
         }
       });
       status_r_.ForEach([&](const msg::RobotStatus&) {});  // only read at start-up
+      learn_r_.ForEach([&](const msg::LearnStatus& st) { OnLearnStatus(st); });
+      for (auto& r : robots_) {
+        SendAsks(*r, now);
+        CheckHold(*r, now);
+        ReleaseHeld(*r, now);
+      }
       CheckWorld(now);
       if (now - last_status > static_cast<int64_t>(o_.status_period_s * 1e9)) {
         for (auto& r : robots_) PublishStatus(*r);
         last_status = now;
       }
+      for (auto& r : robots_)
+        if (r->onboard_due) LearnOnboard(*r, lock);
     }
     std::lock_guard lock(mu_);
     acting_ = false;
@@ -207,15 +254,41 @@ class RobotHost {
     return found;
   }
 
+  std::string Misfit(const Robot& r, const nn::NetworkShape& s) const {
+    if (o_.history > 0 && s.history != o_.history)
+      return "history " + std::to_string(s.history) + ", this robot reads " + std::to_string(o_.history);
+    if (o_.output_kind && s.output_kind != *o_.output_kind) {
+      const auto name = [](nn::OutputKind k) { return k == nn::OutputKind::kWinnerTakeAll ? "winner-take-all" : "continuous"; };
+      return std::string("outputs are ") + name(s.output_kind) + ", this robot expects " + name(*o_.output_kind);
+    }
+    if (r.have_interface && !r.interface.SameInterface(s))
+      return "shape " + std::to_string(s.inputs) + " in/" + std::to_string(s.history) + " history/" +
+             std::to_string(s.outputs) + " out does not match the active " + std::to_string(r.interface.inputs) + "/" +
+             std::to_string(r.interface.history) + "/" + std::to_string(r.interface.outputs);
+    return "";
+  }
+
+  void Note(Robot& r, const std::string& message) {
+    r.message = message;
+    if (!o_.quiet) Log(r.who, message);
+  }
+
   void OnController(const msg::Controller& c) {
     Robot* r = Find(c.robot_id);
     if (r == nullptr) return;
+    r->max_version = std::max(r->max_version, c.version);
     if (c.version == r->controller_version && r->controller_kind == "network") return;  // already active
+    if (r->staged && r->staged->wire.version == c.version) return;                        // already staged
     auto refuse = [&](const std::string& why) {
       ++r->refused_controllers;
       r->message = "refused controller v" + std::to_string(c.version) + ": " + why + "; keeping " +
                    r->controller_kind + " v" + std::to_string(r->controller_version);
       Log(r->who, r->message);
+      // The answer to the request under way does not fit: the request is over.
+      if (r->ask && c.request_id != 0 && r->ask->request.request_id == c.request_id && !r->ask->resolved) {
+        r->ask->resolved = r->ask->acked = true;
+        r->delib->GaveUp(r->held ? r->held->tick : r->answered_tick);
+      }
     };
     if (c.version < r->controller_version) return refuse("older than the active one");
     std::shared_ptr<const nn::Network> net;
@@ -224,30 +297,44 @@ class RobotHost {
     } catch (const std::exception& e) {
       return refuse(e.what());
     }
-    const nn::NetworkShape& s = net->shape();
-    if (o_.history > 0 && s.history != o_.history)
-      return refuse("history " + std::to_string(s.history) + ", this robot reads " + std::to_string(o_.history));
-    if (o_.output_kind && s.output_kind != *o_.output_kind) {
-      const auto name = [](nn::OutputKind k) { return k == nn::OutputKind::kWinnerTakeAll ? "winner-take-all" : "continuous"; };
-      return refuse(std::string("outputs are ") + name(s.output_kind) + ", this robot expects " + name(*o_.output_kind));
+    if (const std::string why = Misfit(*r, net->shape()); !why.empty()) return refuse(why);
+    if (r->ask && r->ask->request.request_id == c.request_id && c.request_id != 0) r->ask->resolved = r->ask->acked = true;
+    // Lockstep: the controller takes effect at the tick it names, however early it came.
+    if (c.effective_tick > 0 && lockstep_ && (!r->answered || c.effective_tick > r->answered_tick)) {
+      r->staged = Robot::Staged{c, net};
+      Note(*r, "controller v" + std::to_string(c.version) + " (" + c.learner + ") staged for tick " +
+                   std::to_string(c.effective_tick));
+      return;
     }
-    if (r->have_interface && !r->interface.SameInterface(s))
-      return refuse("shape " + std::to_string(s.inputs) + " in/" + std::to_string(s.history) + " history/" +
-                    std::to_string(s.outputs) + " out does not match the active " + std::to_string(r->interface.inputs) +
-                    "/" + std::to_string(r->interface.history) + "/" + std::to_string(r->interface.outputs));
+    Install(*r, net, c.version, c.learner.empty() ? "?" : c.learner, r->answered_tick);
+  }
+
+  // The swap happens between two readings; a controller replacing another
+  // runs on probation.
+  void Install(Robot& r, std::shared_ptr<const nn::Network> net, uint64_t version, const std::string& learner,
+               uint64_t tick) {
     std::unique_ptr<control::Controller> next;
     try {
       next = std::make_unique<control::NetworkController>(net, o_.body);
     } catch (const std::exception& e) {
-      return refuse(e.what());
+      ++r.refused_controllers;
+      Note(r, "refused controller v" + std::to_string(version) + ": " + e.what());
+      return;
     }
-    r->controller = std::move(next);  // the swap happens between two readings
-    r->controller_kind = "network";
-    r->controller_version = c.version;
-    r->interface = s;
-    r->have_interface = true;
-    r->message = "controller v" + std::to_string(c.version) + " (" + (c.learner.empty() ? "?" : c.learner) + ") active";
-    if (!o_.quiet) Log(r->who, r->message);
+    const bool had = r.controller != nullptr;
+    if (had) r.previous = {true, r.network, r.controller_version, r.controller_kind};
+    r.parked.reset();  // an explorer's recording ends with a new controller
+    r.controller = std::move(next);
+    r.network = std::move(net);
+    r.controller_kind = "network";
+    r.controller_version = version;
+    r.max_version = std::max(r.max_version, version);
+    r.interface = r.network->shape();
+    r.have_interface = true;
+    r.delib->Applied(tick, had);
+    const bool probation = r.delib->phase() == anytime::Phase::kProbation;
+    Note(r, "controller v" + std::to_string(version) + " (" + learner + ") active at tick " + std::to_string(tick) +
+                (probation ? ", on probation for " + std::to_string(o_.anytime.probation_s) + " s" : ""));
   }
 
   void OnAssignment(const msg::FormationAssignment& a) {
@@ -283,6 +370,20 @@ class RobotHost {
     }
     if (r->answered && s.tick < r->answered_tick) return;
     r->last_reading = now;
+    if (MustHold(*r, s.tick)) {
+      if (!r->held) {
+        r->held = s;
+        r->held_since = now;
+        Note(*r, "holding tick " + std::to_string(s.tick) + " for " +
+                     (r->onboard_due ? std::string("onboard learning") : "request " + std::to_string(r->ask->request.request_id)));
+      }
+      return;
+    }
+    if (r->staged && s.tick >= r->staged->wire.effective_tick) {
+      Robot::Staged st = std::move(*r->staged);
+      r->staged.reset();
+      Install(*r, st.network, st.wire.version, st.wire.learner, s.tick);
+    }
     if (r->world_lost) {
       r->world_lost = false;
       r->message = "world back at tick " + std::to_string(s.tick);
@@ -319,12 +420,221 @@ class RobotHost {
       r->memory.Record({.left = s.left, .intensity = 0.5 * (s.left + s.right), .right = s.right,
                         .action = a.discrete, .turn = act.turn, .speed = act.speed, .tick = s.tick,
                         .time = static_cast<double>(s.tick) * o_.dt});
-      r->goal_metric += 0.01 * (0.5 * (s.left + s.right) - r->goal_metric);
     }
     action_w_.Write(a);
     r->last_action = a;
     r->answered = true;
     r->answered_tick = s.tick;
+    if (finite && r->controller && r->assigned) Deliberate(*r, s);
+  }
+
+  // Lockstep: a tick is not answered while a controller promised for it is
+  // still being learned, so that the run does not depend on the farm's speed.
+  bool MustHold(const Robot& r, uint64_t tick) const {
+    if (!lockstep_) return false;
+    if (r.onboard_due) return true;
+    return r.ask && !r.ask->resolved && r.ask->request.effective_tick > 0 && tick >= r.ask->request.effective_tick;
+  }
+
+  void Deliberate(Robot& r, const msg::SensorReading& s) {
+    const anytime::Step step = r.delib->OnReading(s.tick, s.left, s.right);
+    const std::string why = r.delib->last_reason();
+    switch (step) {
+      case anytime::Step::kNone: return;
+      case anytime::Step::kNoticed:
+        ++r.noticed;
+        Note(r, "noticed goal failure at tick " + std::to_string(s.tick) + " (" + why + "); recording" +
+                    (o_.anytime.explore ? " with the purposeful explorer" : ""));
+        if (o_.anytime.explore) {
+          r.parked = std::move(r.controller);
+          r.controller = control::MakeController(control::ParseControllerSpec("purposeful"), o_.body, o_.dt, o_.settings,
+                                                 Rng::Derive(o_.seed, 0x6578706cULL, r.id * 4096ull + r.noticed));
+        }
+        return;
+      case anytime::Step::kAsk: return Ask(r, s.tick);
+      case anytime::Step::kLearnOnboard:
+        Note(r, why + ": learning onboard (" + o_.anytime.onboard_learner + ")");
+        return StartOnboard(r, s.tick);
+      case anytime::Step::kKeep:
+        ++r.kept;
+        r.previous.valid = false;
+        Note(r, "kept v" + std::to_string(r.controller_version) + " after probation: " + why);
+        return;
+      case anytime::Step::kRollBack: return RollBack(r, s.tick, why);
+    }
+  }
+
+  std::vector<memory::SensorActionPair> MemorySince(const Robot& r, uint64_t tick) const {
+    std::vector<memory::SensorActionPair> pairs;
+    for (size_t i = 0; i < r.memory.size(); ++i)
+      if (r.memory[i].tick >= tick) pairs.push_back(r.memory[i]);
+    return pairs;
+  }
+
+  void Ask(Robot& r, uint64_t tick) {
+    if (r.parked) r.controller = std::move(r.parked);
+    Robot::Ask a;
+    ++r.seq;
+    msg::LearnRequest& q = a.request;
+    q.robot_id = r.id;
+    // Unique across restarts (the boot's seconds), numbered within one.
+    q.request_id = (uint64_t{r.id} << 40) | (boot_ << 20) | r.seq;
+    q.memory_id = q.request_id;
+    q.algorithm = o_.anytime.learner;
+    q.parameters = o_.anytime.learner_parameters;
+    q.seed = Rng::Derive(o_.seed, 0x6c726e71ULL, r.id * 65536ull + r.seq).NextU64() >> 11;
+    q.version = ++r.max_version;
+    q.base_version = r.controller_version;
+    q.effective_tick = lockstep_ ? tick + static_cast<uint64_t>(std::llround(o_.anytime.lockstep_delay_s / o_.dt)) : 0;
+    memory::MemoryFile m;
+    m.header.robot = r.id;
+    m.pairs = MemorySince(r, r.delib->record_start_tick());
+    a.memory = service::ToWire(m, q.memory_id, r.controller_version);
+    r.last_request_id = q.request_id;
+    r.delib->Asked(tick);
+    Note(r, "asking the farm: request " + std::to_string(q.request_id) + " (" + q.algorithm + ", " +
+                std::to_string(m.pairs.size()) + " pairs since tick " + std::to_string(r.delib->record_start_tick()) +
+                ") for v" + std::to_string(q.version) +
+                (q.effective_tick ? ", to take effect at tick " + std::to_string(q.effective_tick) : ""));
+    r.ask = std::move(a);
+  }
+
+  void StartOnboard(Robot& r, uint64_t tick) {
+    r.onboard_due = true;
+    if (r.ask) {
+      r.ask->resolved = true;  // given up: whatever the farm sends later is older than what is learned here
+      r.onboard_version = r.ask->request.version;
+      r.onboard_pairs.clear();
+      for (const auto& p : r.ask->memory.pairs)
+        r.onboard_pairs.push_back({.left = p.left, .intensity = p.intensity, .right = p.right, .action = p.action,
+                                   .turn = p.turn, .speed = p.speed, .tick = p.tick,
+                                   .time = static_cast<double>(p.tick) * o_.dt});
+    } else {
+      r.onboard_version = ++r.max_version;
+      r.onboard_pairs = MemorySince(r, r.delib->record_start_tick());
+    }
+    r.delib->LearningOnboard(tick);
+  }
+
+  // The learning runs without the lock, so that readings go on being answered
+  // in real time; in lockstep the next reading is held until it is done.
+  void LearnOnboard(Robot& r, std::unique_lock<std::mutex>& lock) {
+    std::vector<memory::SensorActionPair> pairs = std::move(r.onboard_pairs);
+    const uint64_t version = r.onboard_version, seed = Rng::Derive(o_.seed, 0x6f6e6264ULL, r.id * 65536ull + version).NextU64() >> 11;
+    const std::string name = r.who + "'s memory";
+    lock.unlock();
+    std::shared_ptr<const nn::Network> net;
+    std::string failure, summary;
+    try {
+      const learn::Learner& l = learn::FindLearner(o_.anytime.onboard_learner);
+      const learn::Settings st = learn::ParseSettings(l, o_.anytime.onboard_parameters, seed);
+      learn::Learned got = learn::LearnFollower(l, {pairs, nullptr, name}, st.params, st.grow, pool_);
+      summary = "score " + std::to_string(got.grown.score);
+      net = std::make_shared<const nn::Network>(std::move(got.grown.network));
+    } catch (const std::exception& e) {
+      failure = e.what();
+    }
+    lock.lock();
+    r.onboard_due = false;
+    const uint64_t tick = r.held ? r.held->tick : r.answered_tick;
+    if (net && Misfit(r, net->shape()).empty()) {
+      ++r.learned_onboard;
+      Install(r, net, version, o_.anytime.onboard_learner + " onboard, " + summary, tick);
+    } else {
+      r.delib->GaveUp(tick);
+      Note(r, "onboard learning gave nothing: " + (failure.empty() ? Misfit(r, net->shape()) : failure) + "; keeping v" +
+                  std::to_string(r.controller_version));
+    }
+    ReleaseHeld(r, MonotonicNs());
+  }
+
+  void RollBack(Robot& r, uint64_t tick, const std::string& why) {
+    ++r.rolled_back;
+    const uint64_t rejected = r.controller_version;
+    const Robot::Previous prev = r.previous;
+    r.previous.valid = false;
+    if (prev.network) {
+      r.controller = std::make_unique<control::NetworkController>(prev.network, o_.body);
+    } else {
+      r.controller = o_.initial == "none" ? nullptr
+                                           : control::MakeController(control::ParseControllerSpec(o_.initial), o_.body, o_.dt,
+                                                                     o_.settings, Rng::Derive(o_.seed, 0x6374726cULL, r.id));
+    }
+    r.network = prev.network;
+    r.controller_kind = prev.kind;
+    // A new version for the old network: a restarted robot or a late joiner
+    // never re-applies the rejected one.
+    r.controller_version = ++r.max_version;
+    Note(r, "rolled back v" + std::to_string(rejected) + " at tick " + std::to_string(tick) + " (" + why + "): v" +
+                std::to_string(prev.version) + "'s " + prev.kind + " runs again as v" + std::to_string(r.controller_version));
+    if (!prev.network) return;  // nothing the farm could re-issue: the initial controller is the robot's own
+    Robot::Ask a;
+    a.request.robot_id = r.id;
+    a.request.request_id = (uint64_t{r.id} << 40) | (boot_ << 20) | ++r.seq;
+    a.request.algorithm = "rollback";
+    a.request.version = r.controller_version;
+    a.request.base_version = rejected;
+    a.request.restore_version = prev.version;
+    r.restore = std::move(a);
+  }
+
+  void OnLearnStatus(const msg::LearnStatus& st) {
+    Robot* r = Find(st.robot_id);
+    if (r == nullptr) return;
+    for (std::optional<Robot::Ask>* slot : {&r->ask, &r->restore}) {
+      std::optional<Robot::Ask>& a = *slot;
+      if (!a || a->request.request_id != st.request_id) continue;
+      if (!a->acked && !o_.quiet) Log(r->who, "request " + std::to_string(st.request_id) + " acknowledged by " + st.worker);
+      a->acked = true;
+      a->worker = st.worker;
+      if (st.state == msg::LearnState::kRunning)
+        r->message = "farm: " + st.worker + " at generation " + std::to_string(st.generation) + ", best " +
+                     std::to_string(st.best_fitness);
+      if (st.state == msg::LearnState::kFailed && !a->resolved) {
+        a->resolved = true;
+        if (slot == &r->ask) r->delib->GaveUp(r->answered_tick);
+        Note(*r, "the farm failed request " + std::to_string(st.request_id) + ": " + st.message + "; keeping v" +
+                     std::to_string(r->controller_version));
+      }
+      if (st.state == msg::LearnState::kDone && slot == &r->restore) a->resolved = true;
+    }
+  }
+
+  void SendAsks(Robot& r, int64_t now) {
+    for (std::optional<Robot::Ask>* slot : {&r.ask, &r.restore}) {
+      std::optional<Robot::Ask>& a = *slot;
+      if (!a || a->acked || a->resolved) continue;
+      if (a->last_sent != 0 && now - a->last_sent < static_cast<int64_t>(o_.anytime.upload_retry_s * 1e9)) continue;
+      // Kept until a worker acknowledges it: a farm that is down loses nothing.
+      if (!a->memory.pairs.empty()) memory_w_.Write(a->memory);
+      request_w_.Write(a->request);
+      a->last_sent = now;
+    }
+  }
+
+  void CheckHold(Robot& r, int64_t now) {
+    if (!r.held || !r.ask || r.ask->resolved || r.onboard_due) return;
+    const double held_s = static_cast<double>(now - r.held_since) * 1e-9;
+    if (!r.ask->acked && held_s > o_.anytime.hold_ack_s) {
+      Note(r, "no farm worker acknowledged request " + std::to_string(r.ask->request.request_id) + " in " +
+                  std::to_string(o_.anytime.hold_ack_s) + " s");
+      if (o_.anytime.onboard_fallback) return StartOnboard(r, r.held->tick);
+      r.ask->resolved = true;
+      r.delib->GaveUp(r.held->tick);
+    } else if (held_s > o_.anytime.hold_max_s) {
+      r.ask->resolved = true;
+      r.delib->GaveUp(r.held->tick);
+      Note(r, "waited " + std::to_string(o_.anytime.hold_max_s) + " s for request " +
+                  std::to_string(r.ask->request.request_id) + "; going on with v" + std::to_string(r.controller_version) +
+                  " (this run no longer reproduces)");
+    }
+  }
+
+  void ReleaseHeld(Robot& r, int64_t now) {
+    if (!r.held || MustHold(r, r.held->tick)) return;
+    const msg::SensorReading s = *r.held;
+    r.held.reset();
+    OnReading(s, now);
   }
 
   void CheckWorld(int64_t now) {
@@ -353,13 +663,34 @@ class RobotHost {
     s.controller_version = r.controller_version;
     s.has_assignment = r.assigned;
     s.leader_id = r.leader;
-    s.goal_metric = r.goal_metric;
-    s.observer = r.world_lost || !r.controller ? msg::ObserverState::kWaiting : msg::ObserverState::kWatching;
+    s.goal_metric = r.delib->goal().level();
+    s.observer = ObserverOf(r);
     s.refused_controllers = r.refused_controllers;
     s.refused_readings = r.refused_readings;
     s.memory_size = static_cast<uint32_t>(r.memory.size());
     s.message = r.message;
+    s.learn_request_id = r.ask && !r.ask->resolved ? r.ask->request.request_id : r.last_request_id;
+    s.previous_version = r.previous.valid ? r.previous.version : 0;
+    s.noticed = r.noticed;
+    s.kept = r.kept;
+    s.rolled_back = r.rolled_back;
+    s.learned_onboard = r.learned_onboard;
+    s.goal_trend = r.delib->goal().trend();
     status_w_.Write(s);
+  }
+
+  msg::ObserverState ObserverOf(const Robot& r) const {
+    if (r.world_lost || !r.controller) return msg::ObserverState::kWaiting;
+    switch (r.delib->phase()) {
+      case anytime::Phase::kWaiting: return msg::ObserverState::kWaiting;
+      case anytime::Phase::kWatching: return msg::ObserverState::kWatching;
+      case anytime::Phase::kRecording:
+        return o_.anytime.explore ? msg::ObserverState::kExploring : msg::ObserverState::kRecording;
+      case anytime::Phase::kAsking: return msg::ObserverState::kAsking;
+      case anytime::Phase::kLearningOnboard: return msg::ObserverState::kLearningOnboard;
+      case anytime::Phase::kProbation: return msg::ObserverState::kProbation;
+    }
+    return msg::ObserverState::kWatching;
   }
 
   const RobotOptions& o_;
@@ -368,6 +699,11 @@ class RobotHost {
   transport::RobotFilter mine_;  // this process reads only its robots' samples
   transport::Writer<msg::ActionCommand> action_w_;
   transport::Writer<msg::RobotStatus> status_w_;
+  transport::Writer<msg::RecentMemory> memory_w_;
+  transport::Writer<msg::LearnRequest> request_w_;
+  uint64_t boot_;
+  ThreadPool pool_{1};  // onboard learning: one thread, beside the control path
+  std::atomic<bool> lockstep_{false};
   std::mutex mu_;                // robots_ and the readers' draining
   std::atomic<bool> acting_{false};
   transport::Reader<msg::SensorReading> sensor_r_;
@@ -375,6 +711,7 @@ class RobotHost {
   transport::Reader<msg::Controller> controller_r_;
   transport::Reader<msg::FormationAssignment> formation_r_;
   transport::Reader<msg::WorldClock> clock_r_;
+  transport::Reader<msg::LearnStatus> learn_r_;
   std::vector<std::unique_ptr<Robot>> robots_;
   std::unordered_map<uint32_t, size_t> index_;
   std::vector<sim::SensorReading> siblings_;

@@ -1,12 +1,17 @@
-// One robot (or several, for scale runs) as a DDS participant. Per robot:
-//  - the active controller turns each sensor reading into an action (plus
-//    the tree's sibling repulsion), on the middleware's thread as the
-//    reading arrives;
-//  - a pushed controller is swapped in when it fits the robot and refused
-//    with a logged reason when it does not;
-//  - status (goal metric, controller version) is published a few times a
-//    second. Nothing here learns yet: the punctuated anytime loop (notice,
-//    record, upload, try, keep or roll back) is the learning farm's issue.
+// One robot (or several, for scale runs) as a DDS participant. Per robot,
+// three layers:
+//  - control: the active controller turns each sensor reading into an
+//    action (plus the tree's sibling repulsion), on the middleware's thread
+//    as the reading arrives;
+//  - sequencer: a pushed controller is swapped in when it fits the robot
+//    (at the tick it names, in lockstep) and refused with a logged reason
+//    when it does not;
+//  - deliberator (common/anytime): the punctuated anytime loop. It notices
+//    goal failure from the robot's own ears, records, uploads the memory and
+//    asks the farm (re-sending until a worker acknowledges), learns onboard
+//    when no answer comes, runs each new controller on probation and keeps
+//    it or rolls back. Every transition is logged and in the status, which
+//    goes out a few times a second.
 // A robot knows nothing but its sensor topic: the world's simulated readings
 // and the audio driver's real ones look the same to it. It records a recent
 // memory of what it sensed and did.
@@ -18,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "common/anytime/deliberator.h"
 #include "common/control/controller.h"
 #include "common/control/make_controller.h"
 #include "common/nn/network.h"
@@ -45,6 +51,7 @@ struct RobotOptions {
   double world_timeout_s = 1.0;
   double claim_wait_s = 1.5;  // listen this long for another process with the same id
   double status_period_s = 0.25;
+  anytime::DeliberatorParams anytime;  // off by default: the robot only watches
   bool quiet = false;
 };
 

@@ -23,4 +23,4 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/ DESTINATION share/shoal/config)
 # The binary sits at the top of the build tree, where tools/demo and tests look for it.
 set_target_properties(shoal PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 # shoal launch starts these; they sit beside the shoal binary.
-add_dependencies(shoal shoal-world shoal-robot shoal-console)
+add_dependencies(shoal shoal-world shoal-robot shoal-console shoal-farm)

@@ -220,6 +220,13 @@ std::vector<ProcessPlan> PlanProcesses(const LaunchOptions& o, int robots, int p
   if (!o.network.empty()) console.insert(console.end(), {"--network", fs::absolute(o.network).string()});
   for (auto& a : dds_args(o.console_dds)) console.push_back(a);
   plan.push_back({"console", console, o.keyboard ? "" : log("console")});
+  for (int w = 1; w <= o.farm_workers; ++w) {
+    const std::string name = "farm-" + std::to_string(w);
+    std::vector<std::string> farm = {bin + "/shoal-farm", "--worker", std::to_string(w), "--spool",
+                                     (fs::path(o.out_dir) / name).string(), "--scenario", scenario_path};
+    for (auto& a : dds_args(o.dds)) farm.push_back(a);
+    plan.push_back({name, farm, log(name)});
+  }
   for (int first = 1; first < robots; first += per_process) {
     const int last = std::min(robots - 1, first + per_process - 1);
     const std::string ids = first == last ? std::to_string(first) : std::to_string(first) + "-" + std::to_string(last);
@@ -244,7 +251,8 @@ LaunchResult Launch(const LaunchOptions& o) {
     Supervisor sup(o, &res);
     for (const ProcessPlan& p : plan) sup.Start(p);
     if (!o.quiet)
-      std::cerr << "launch: world, console and " << sup.size() - 2 << " robot process(es) for " << robots
+      std::cerr << "launch: world, console, " << o.farm_workers << " farm worker(s) and "
+                << sup.size() - 2 - static_cast<size_t>(o.farm_workers) << " robot process(es) for " << robots
                 << " robots; logs in " << o.out_dir << "/\n";
     sup.Watch();
   }

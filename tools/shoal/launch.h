@@ -22,6 +22,7 @@ struct LaunchOptions {
   std::string fast_transport;
   std::string robot_controller = "none";  // before a network arrives: none, classic, behavior, an explorer
   bool save_memories = false;  // robots write OUT/memory-robot{id}.pb on shutdown
+  int farm_workers = 0;        // learning farm workers (shoal-farm), spools in OUT/farm-N
   int robots_per_process = 0;  // 0: the scenario's
   int domain = -1;             // -1: the scenario's
   int rt_priority = 0;         // > 0: every process under SCHED_FIFO
@@ -54,8 +55,8 @@ struct ProcessPlan {
   std::vector<std::string> argv;
   std::string log;
 };
-// The processes a run starts, world first, then the console, then the
-// robots `robots_per_process` at a time (ids 1 .. robots - 1; 0 is the
+// The processes a run starts, world first, then the console, the farm's
+// workers, then the robots `robots_per_process` at a time (ids 1 .. robots - 1; 0 is the
 // leader, which the console pilots). `bin` holds the service binaries;
 // `scenario_path` is the scenario as written for the run.
 std::vector<ProcessPlan> PlanProcesses(const LaunchOptions& o, int robots, int robots_per_process, int domain,

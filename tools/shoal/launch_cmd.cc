@@ -46,6 +46,10 @@ void AddLaunch(CLI::App& app, RunFn* run) {
       ->check(CLI::IsMember({"none", "classic", "behavior", "random", "pattern", "purposeful"}));
   cmd->add_flag("--save-memories", o->save_memories, "Robots write OUT/memory-robot{id}.pb (their recent memory) on shutdown");
   cmd->add_option("--robots-per-process", o->robots_per_process, "Robots hosted by each robot process");
+  cmd->add_option("--farm", o->farm_workers,
+                  "Start this many learning farm workers (shoal-farm; spools in OUT/farm-N); robots ask them when "
+                  "anytime { enabled: true }")
+      ->check(CLI::Range(0, 64));
   cmd->add_option("--domain", o->domain, "DDS domain id (default: the scenario's)");
   cmd->add_option("--rt-priority", o->rt_priority, "Every process under SCHED_FIFO at this priority (needs root)");
   cmd->add_flag("--trace", o->trace, "The world writes every pose of every tick to OUT/world.trace");

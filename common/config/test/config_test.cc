@@ -68,6 +68,7 @@ TEST(ConfigTest, EmptySectionsGiveTheLibrariesDefaults) {
   evaluate::ExploreParams explore;
   explore.sim.collisions = false;
   EXPECT_TRUE(ToExploreParams(s.explore(), src.Nested(s, "explore")) == explore);
+  EXPECT_TRUE(ToDeliberatorParams(s.anytime(), src.Nested(s, "anytime")) == anytime::DeliberatorParams{});
   // The registry's options start from the same defaults.
   const learn::LearnerParams dflt;
   for (const auto& o : learn::LearnerOptions())
@@ -92,6 +93,35 @@ TEST(ConfigTest, LearnSectionSetsEachLearnerAndRefusesOutOfRangeValuesWithTheirL
   } catch (const ConfigError& e) {
     // The line and column of the field itself.
     EXPECT_EQ(std::string(e.what()).rfind("bad.txtpb:3:5: threshold = 1.5", 0), 0u) << e.what();
+  }
+}
+
+TEST(ConfigTest, AnytimeAndEventsAreCheckedWithTheirLine) {
+  proto::Scenario s;
+  Source src = ParseText("anytime {\n  enabled: true\n  probation_s: 0\n}\n", "a.txtpb", &s);
+  try {
+    ToDeliberatorParams(s.anytime(), src.Nested(s, "anytime"));
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("a.txtpb:3:3: probation_s", 0), 0u) << e.what();
+  }
+  s.Clear();
+  src = ParseText("anytime { learner: \"gradient\" }", "a.txtpb", &s);
+  EXPECT_THROW(ToDeliberatorParams(s.anytime(), src.Nested(s, "anytime")), ConfigError);
+  s.Clear();
+  src = ParseText("formation {\n robots: 6\n events { at_s: 120 robot: 5 left_gain: 0.5 }\n}\n", "e.txtpb", &s);
+  const formation::FormationParams f = ToFormationParams(s.formation(), src.Nested(s, "formation"));
+  ASSERT_EQ(f.events.size(), 1u);
+  EXPECT_EQ(f.events[0].robot, 5);
+  EXPECT_EQ(f.events[0].left_gain, 0.5);
+  EXPECT_FALSE(f.events[0].right_gain);
+  s.Clear();
+  src = ParseText("formation {\n robots: 5\n events { at_s: 120 robot: 5 left_gain: 0.5 }\n}\n", "e.txtpb", &s);
+  try {
+    ToFormationParams(s.formation(), src.Nested(s, "formation"));
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("robot = 5: expected a follower, 1..4"), std::string::npos) << e.what();
   }
 }
 

@@ -168,3 +168,42 @@ TEST(RegistryTest, FitnessNamesRoundTrip) {
 
 }  // namespace
 }  // namespace shoal::learn
+
+namespace shoal::learn {
+namespace {
+
+TEST(ParseSettings, TakesLearnerOptionsAndTheGa) {
+  const Learner& cg = FindLearner("cluster-graph");
+  const Settings s = ParseSettings(cg, "situation-length=8 one-action-windows population=40 stall=7 hidden=3", 9);
+  EXPECT_EQ(s.params.cluster_graph.situation_length, 8);
+  EXPECT_FALSE(s.params.cluster_graph.path_steps);
+  EXPECT_EQ(s.grow.ga.population, 40);
+  EXPECT_EQ(s.grow.ga.stall_generations, 7);
+  EXPECT_EQ(s.grow.hidden, 3);
+  EXPECT_EQ(s.grow.ga.seed, 9u);
+  const Settings d = ParseSettings(cg, "", 1);
+  EXPECT_EQ(d.params, LearnerParams{});
+  EXPECT_EQ(d.grow.ga.population, cg.grow.ga.population);
+  EXPECT_FALSE(ParseSettings(FindLearner("reactive"), "no-mirror", 1).params.mirror);
+}
+
+TEST(ParseSettings, NamesTheKeyThatIsWrong) {
+  const Learner& r = FindLearner("reactive");
+  for (const auto& [text, words] : std::vector<std::pair<std::string, std::string>>{
+           {"colour=3", "'colour': not a setting of any learner"},
+           {"situation-length=4", "'situation-length': not a setting of reactive"},
+           {"threshold=x", "'threshold': expected a number, got 'x'"},
+           {"population=1", "'population': expected 2..1000000"},
+           {"step=2.5", "'step': expected an integer"},
+           {"positives-only=2", "'positives-only': expected no value, 0 or 1"}}) {
+    try {
+      ParseSettings(r, text, 1);
+      ADD_FAILURE() << text;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace shoal::learn

@@ -53,7 +53,7 @@ TEST(Wire, FieldListsMatchTheIdl) {
 TEST(Wire, RobotIdComesFirstWhereverItIsTheKey) {
   for (const auto& [name, fields] : IdlStructs(SHOAL_IDL_FILE)) {
     const bool has = std::find(fields.begin(), fields.end(), "robot_id") != fields.end();
-    if (has && name != "LearnRequest" && name != "LearnStatus") {
+    if (has) {
       EXPECT_EQ(fields.front(), "robot_id") << name;
     }
   }

@@ -1,0 +1,211 @@
+#include "common/anytime/deliberator.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace shoal::anytime {
+namespace {
+
+constexpr double kDt = 0.02;
+
+DeliberatorParams Enabled() {
+  DeliberatorParams p;
+  p.enabled = true;
+  p.warmup_s = 1;
+  p.low_s = 2;
+  p.record_s = 3;
+  p.farm_timeout_s = 4;
+  p.probation_s = 5;
+  p.settle_s = 1;
+  return p;
+}
+
+// Feeds `level` for `seconds`, returning the first step that is not kNone (and its tick).
+struct Feed {
+  Deliberator& d;
+  uint64_t tick = 0;
+  std::pair<Step, uint64_t> Run(double level, double seconds) {
+    const uint64_t end = tick + static_cast<uint64_t>(seconds / kDt + 0.5);
+    while (tick < end) {
+      const Step s = d.OnReading(tick, level, level);
+      ++tick;
+      if (s != Step::kNone) return {s, tick - 1};
+    }
+    return {Step::kNone, tick};
+  }
+};
+
+TEST(GoalMetric, FollowsTheLevelAndItsTrend) {
+  GoalMetric g({.smoothing_s = 0.5, .trend_s = 0.5}, kDt);
+  for (int i = 0; i < 500; ++i) g.Add(0.4, 0.2);
+  EXPECT_NEAR(g.level(), 0.3, 1e-9);
+  EXPECT_NEAR(g.trend(), 0.0, 1e-6);
+  for (int i = 0; i < 500; ++i) g.Add(0.3 + 0.01 * i * kDt, 0.3 + 0.01 * i * kDt);  // rising 0.01 per s
+  EXPECT_NEAR(g.trend(), 0.01, 1e-3);
+}
+
+TEST(Deliberator, DisabledOnlyWatches) {
+  DeliberatorParams p = Enabled();
+  p.enabled = false;
+  Deliberator d(p, kDt);
+  Feed f{d};
+  EXPECT_EQ(f.Run(0.0, 60).first, Step::kNone);
+  EXPECT_EQ(d.phase(), Phase::kWatching);
+  d.Applied(f.tick, true);
+  EXPECT_EQ(d.phase(), Phase::kWatching);  // no probation when it may not roll back
+}
+
+TEST(Deliberator, NoticesALowLevelAfterItsDurationNotBefore) {
+  Deliberator d(Enabled(), kDt);
+  Feed f{d};
+  EXPECT_EQ(f.Run(0.3, 10).first, Step::kNone);
+  const uint64_t drop = f.tick;
+  auto [step, at] = f.Run(0.05, 10);  // below low_level 0.08, above lost_level 0.02
+  EXPECT_EQ(step, Step::kNoticed);
+  // The level smoothed over 2 s crosses 0.08 after 2 ln(0.25 / 0.03) = 4.24 s,
+  // then stays below it for low_s = 2 s.
+  EXPECT_GE(at, drop + 212 + 100 - 2);
+  EXPECT_LE(at, drop + 212 + 100 + 2);
+  EXPECT_EQ(d.phase(), Phase::kRecording);
+  EXPECT_GE(d.record_start_tick(), drop);
+  EXPECT_LT(d.record_start_tick(), at);
+}
+
+TEST(Deliberator, NoticesALostLeaderSoonerThanALowLevel) {
+  DeliberatorParams p = Enabled();
+  p.low_s = 30;
+  Deliberator d(p, kDt);
+  Feed f{d};
+  f.Run(0.3, 10);
+  auto [step, at] = f.Run(0.0, 10);
+  EXPECT_EQ(step, Step::kNoticed);
+  EXPECT_NE(d.last_reason().find("leader lost"), std::string::npos) << d.last_reason();
+}
+
+TEST(Deliberator, IgnoresALowLevelDuringWarmUp) {
+  DeliberatorParams p = Enabled();
+  p.warmup_s = 20;
+  Deliberator d(p, kDt);
+  Feed f{d};
+  auto [step, at] = f.Run(0.0, 30);
+  EXPECT_EQ(step, Step::kNoticed);
+  EXPECT_EQ(at, 1000u);  // the first tick after the warm-up: it had been failing all along
+}
+
+TEST(Deliberator, RecordsThenAsksThenLearnsOnboardWhenTheFarmIsSilent) {
+  Deliberator d(Enabled(), kDt);
+  Feed f{d};
+  f.Run(0.3, 5);
+  auto [noticed, t0] = f.Run(0.0, 10);
+  ASSERT_EQ(noticed, Step::kNoticed);
+  auto [ask, t1] = f.Run(0.0, 10);
+  ASSERT_EQ(ask, Step::kAsk);
+  EXPECT_EQ(t1 - t0, 150u);  // record_s = 3
+  d.Asked(t1);
+  EXPECT_EQ(d.phase(), Phase::kAsking);
+  auto [onboard, t2] = f.Run(0.0, 10);
+  ASSERT_EQ(onboard, Step::kLearnOnboard);
+  EXPECT_EQ(t2 - t1, 200u);  // farm_timeout_s = 4
+  d.LearningOnboard(t2);
+  EXPECT_EQ(f.Run(0.0, 10).first, Step::kNone);  // waits for the result however long
+  EXPECT_EQ(d.phase(), Phase::kLearningOnboard);
+}
+
+TEST(Deliberator, WithoutFallbackGoesBackToWatching) {
+  DeliberatorParams p = Enabled();
+  p.onboard_fallback = false;
+  Deliberator d(p, kDt);
+  Feed f{d};
+  f.Run(0.3, 5);
+  f.Run(0.0, 10);
+  auto [ask, t1] = f.Run(0.0, 10);
+  ASSERT_EQ(ask, Step::kAsk);
+  d.Asked(t1);
+  f.Run(0.0, 4.1);
+  EXPECT_EQ(d.phase(), Phase::kWatching);
+}
+
+TEST(Deliberator, KeepsABetterControllerAndRollsBackAWorseOne) {
+  for (const double after : {0.30, 0.10}) {
+    Deliberator d(Enabled(), kDt);
+    Feed f{d};
+    f.Run(0.3, 5);
+    f.Run(0.2, 15);  // the baseline: the 5 s (probation_s) before the switch
+    d.Applied(f.tick, true);
+    EXPECT_EQ(d.phase(), Phase::kProbation);
+    EXPECT_NEAR(d.baseline(), 0.2, 0.01);
+    auto [step, at] = f.Run(after, 10);
+    EXPECT_EQ(step, after > 0.2 ? Step::kKeep : Step::kRollBack) << d.last_reason();
+    EXPECT_EQ(d.phase(), Phase::kWatching);
+  }
+}
+
+TEST(Deliberator, ToleratesASmallDropOnProbation) {
+  Deliberator d(Enabled(), kDt);
+  Feed f{d};
+  f.Run(0.2, 10);
+  d.Applied(f.tick, true);
+  EXPECT_EQ(f.Run(0.195, 10).first, Step::kKeep);  // 2.5 % worse, tolerance 5 %
+}
+
+TEST(Deliberator, RollsBackAtOnceWhenTheLeaderIsLostOnProbation) {
+  DeliberatorParams p = Enabled();
+  p.probation_s = 20;
+  Deliberator d(p, kDt);
+  Feed f{d};
+  f.Run(0.3, 10);
+  const uint64_t applied = f.tick;
+  d.Applied(applied, true);
+  auto [step, at] = f.Run(0.0, 30);
+  EXPECT_EQ(step, Step::kRollBack);
+  // The smoothed level is below 0.02 after 2 ln(15) = 5.4 s, then 1 s (lost_s): well inside 20 s.
+  EXPECT_LE(at - applied, 325u);
+}
+
+TEST(Deliberator, TheFirstControllerNeedsNoProbation) {
+  Deliberator d(Enabled(), kDt);
+  d.Applied(0, false);
+  EXPECT_EQ(d.phase(), Phase::kWaiting);
+  Feed f{d};
+  f.Run(0.3, 1);
+  d.Applied(f.tick, false);
+  EXPECT_EQ(d.phase(), Phase::kWatching);
+}
+
+TEST(Deliberator, SameReadingsSameSteps) {
+  auto run = [] {
+    Deliberator d(Enabled(), kDt);
+    std::vector<std::pair<uint64_t, Step>> steps;
+    for (uint64_t t = 0; t < 3000; ++t) {
+      const double level = 0.3 * (1 + std::sin(static_cast<double>(t) * 0.003)) / 2;
+      const Step s = d.OnReading(t, level, level * 0.9);
+      if (s == Step::kAsk) d.Asked(t);
+      if (s == Step::kLearnOnboard) d.Applied(t, true);
+      if (s != Step::kNone) steps.emplace_back(t, s);
+    }
+    return steps;
+  };
+  const auto a = run();
+  EXPECT_FALSE(a.empty());
+  EXPECT_EQ(a, run());
+}
+
+TEST(DeliberatorParams, RefusesOutOfRangeValuesByName) {
+  DeliberatorParams p;
+  p.probation_s = 0;
+  try {
+    p.Validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("anytime.probation_s"), std::string::npos) << e.what();
+  }
+  p = {};
+  p.lost_level = 0.5;  // above low_level
+  EXPECT_THROW(p.Validate(), std::invalid_argument);
+  EXPECT_THROW(Deliberator(DeliberatorParams{}, 0), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace shoal::anytime

@@ -1,0 +1,95 @@
+#include "common/farm/job.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "common/evaluate/explore.h"
+
+namespace shoal::farm {
+namespace {
+
+Spool MakeSpool(const std::string& name) {
+  const std::string d = testing::TempDir() + "/job-" + name + "-" + std::to_string(getpid());
+  std::filesystem::remove_all(d);
+  return Spool(d);
+}
+
+memory::MemoryFile Explored(double seconds, uint64_t seed) {
+  memory::MemoryFile m;
+  m.header.robot = 4;
+  m.pairs = evaluate::PurposefulMemory(seconds, seed);
+  return m;
+}
+
+Job Request(const std::string& learner, const std::string& parameters = "population=20 generations=30") {
+  return {.request_id = 11, .robot_id = 4, .memory_id = 1, .learner = learner, .parameters = parameters, .seed = 3,
+          .version = 2};
+}
+
+TEST(RunJob, LearnsWithTheRegistrysLearnerTheSameWhateverTheThreads) {
+  Spool s = MakeSpool("learn");
+  s.SaveMemory(4, 1, Explored(60, 1));
+  ThreadPool one(1), two(2);
+  int progress = 0;
+  const JobResult a = RunJob(Request("reactive"), s, one, [&](const ga::GenerationStats&) { ++progress; });
+  ASSERT_TRUE(a.ok()) << a.message;
+  EXPECT_GT(progress, 0);
+  EXPECT_EQ(a.provenance.learner, "reactive");
+  EXPECT_EQ(a.provenance.seed, 3u);
+  const JobResult b = RunJob(Request("reactive"), s, two);
+  ASSERT_TRUE(b.ok()) << b.message;
+  EXPECT_EQ(a.network, b.network);  // a second worker pushes the same network for the request
+}
+
+TEST(RunJob, EachFaultIsTheOneLineShoalLearnWouldPrint) {
+  Spool s = MakeSpool("faults");
+  memory::MemoryFile straight;
+  for (uint64_t t = 0; t < 500; ++t)
+    straight.pairs.push_back({.left = 0.2, .intensity = 0.2, .right = 0.2, .tick = t, .time = 0.02 * static_cast<double>(t)});
+  s.SaveMemory(4, 1, straight);
+  ThreadPool pool(1);
+  const std::vector<std::pair<Job, std::string>> cases = {
+      {Request("gradient-descent"), "learner 'gradient-descent': expected"},
+      {Request("onboard-estimation"), "needs a teacher's samples: it stays onboard"},
+      {Request("reactive", "colour=3"), "parameters: 'colour'"},
+      {Request("reactive"), "no training examples"},
+      {[] {
+         Job j = Request("reactive");
+         j.memory_id = 9;
+         return j;
+       }(),
+       "no such memory in the spool"},
+      {[] {
+         Job j = Request("reactive");
+         j.restore_version = 1;
+         return j;
+       }(),
+       "never saw that version"}};
+  for (const auto& [job, words] : cases) {
+    const JobResult r = RunJob(job, s, pool);
+    EXPECT_FALSE(r.ok()) << words;
+    EXPECT_NE(r.message.find(words), std::string::npos) << r.message;
+    EXPECT_EQ(r.message.find('\n'), std::string::npos) << r.message;
+  }
+}
+
+TEST(RunJob, ARollbackReissuesTheStoredNetwork) {
+  Spool s = MakeSpool("restore");
+  s.SaveMemory(4, 1, Explored(60, 2));
+  ThreadPool pool(1);
+  const JobResult learned = RunJob(Request("reactive"), s, pool);
+  ASSERT_TRUE(learned.ok()) << learned.message;
+  s.SaveNetwork(4, 1, *learned.network, learned.provenance);
+  Job j = Request("reactive");
+  j.restore_version = 1;
+  j.version = 5;
+  const JobResult r = RunJob(j, s, pool);
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_EQ(r.network, learned.network);
+  EXPECT_NE(r.message.find("v1 re-issued as v5"), std::string::npos) << r.message;
+}
+
+}  // namespace
+}  // namespace shoal::farm

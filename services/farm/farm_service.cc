@@ -1,0 +1,379 @@
+#include "services/farm/farm_service.h"
+
+#include <atomic>
+#include <deque>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <thread>
+
+#include "common/base/parallel.h"
+#include "common/base/utc.h"
+#include "common/farm/job.h"
+#include "common/farm/ownership.h"
+#include "services/common/service.h"
+
+namespace shoal::farm {
+namespace {
+
+using service::Log;
+using service::MonotonicNs;
+
+int64_t Ns(double s) { return static_cast<int64_t>(s * 1e9); }
+
+// A job given up because the worker that ran it learned that another
+// finished it, or because the worker stops.
+struct Cancelled : std::exception {
+  const char* what() const noexcept override { return "cancelled"; }
+};
+
+// The job under way, on a thread of its own so that heartbeats and acks go on.
+struct Running {
+  Job job;
+  std::atomic<int> generation{0};
+  std::atomic<double> best{0};
+  std::atomic<bool> cancel{false}, finished{false};
+  JobResult result;
+  std::jthread thread;
+};
+
+class Worker {
+ public:
+  Worker(const FarmOptions& o, transport::Participant& dds, std::stop_token stop)
+      : o_(o),
+        stop_(std::move(stop)),
+        who_("worker " + std::to_string(o.worker_id)),
+        instance_(service::InstanceId()),
+        spool_(o.spool, o.limits),
+        members_(o.worker_id, Ns(o.deadline_s)),
+        pool_(o.threads),
+        signal_(std::make_shared<transport::Signal>()),
+        status_w_(dds.CreateWriter(transport::topics::kLearnStatus)),
+        controller_w_(dds.CreateWriter(transport::topics::kController)),
+        beat_w_(dds.CreateWriter(transport::topics::kFarmWorker)),
+        memory_r_(dds.CreateReader(transport::topics::kMemory, signal_)),
+        request_r_(dds.CreateReader(transport::topics::kLearnRequest, signal_)),
+        status_r_(dds.CreateReader(transport::topics::kLearnStatus, signal_)),
+        controller_r_(dds.CreateReader(transport::topics::kController, signal_)),
+        beat_r_(dds.CreateReader(transport::topics::kFarmWorker, signal_)) {}
+
+  int Run() {
+    std::vector<std::string> errors;
+    for (Job& j : spool_.LoadJobs(&errors)) jobs_[j.request_id] = std::move(j);
+    for (const std::string& e : errors) Log(who_, "set aside a bad spool file: " + e);
+    size_t open = 0;
+    for (const auto& [id, j] : jobs_) open += j.state == Job::State::kQueued;
+    if (!o_.quiet)
+      Log(who_, "up (" + instance_ + "), spool " + spool_.dir() + ": " + std::to_string(jobs_.size()) + " jobs, " +
+                    std::to_string(open) + " not done");
+    const int64_t start = MonotonicNs();
+    int64_t last_beat = 0, last_progress = 0;
+    while (!stop_.stop_requested()) {
+      signal_->WaitFor(std::chrono::milliseconds(20));
+      const int64_t now = MonotonicNs();
+      Drain(now);
+      if (now - last_beat >= Ns(o_.heartbeat_s)) {
+        Beat(false);
+        last_beat = now;
+      }
+      CheckPending(now);
+      if (running_ && running_->finished) Finish();
+      if (running_ && now - last_progress >= Ns(o_.progress_period_s)) {
+        PublishRunning();
+        last_progress = now;
+      }
+      if (!running_ && now - start >= Ns(o_.startup_s)) StartNext(now);
+    }
+    if (running_) {
+      running_->cancel = true;
+      running_->thread.join();
+      running_.reset();  // its job stays queued in the spool: the next owner runs it
+    }
+    Beat(true);
+    if (!o_.quiet) Log(who_, "stopped: " + std::to_string(done_) + " done, " + std::to_string(failed_) + " failed");
+    return 0;
+  }
+
+ private:
+  void Drain(int64_t now) {
+    beat_r_.ForEach([&](const msg::FarmWorker& b) {
+      if (b.worker_id == o_.worker_id && b.instance != instance_ && !b.stopping && b.instance != twin_) {
+        twin_ = b.instance;
+        Log(who_, "warning: another process (" + b.instance + ") also runs as worker " + std::to_string(b.worker_id) +
+                      "; give each worker its own --worker id");
+      }
+      members_.Heard(b.worker_id, now, b.stopping);
+    });
+    controller_r_.ForEach([&](const msg::Controller& c) { OnController(c); });
+    status_r_.ForEach([&](const msg::LearnStatus& s) { OnStatus(s); });
+    memory_r_.ForEach([&](const msg::RecentMemory& m) { OnMemory(m); });
+    request_r_.ForEach([&](const msg::LearnRequest& r) { OnRequest(r, now); });
+  }
+
+  // Every network pushed to a robot is kept by version: what a rollback re-issues.
+  void OnController(const msg::Controller& c) {
+    uint64_t& newest = pushed_[c.robot_id];
+    newest = std::max(newest, c.version);
+    // Another worker finished a request this one also holds.
+    if (c.request_id != 0) MarkDone(c.request_id, "done by another worker (controller v" + std::to_string(c.version) + " seen)");
+    if (!kept_.insert({c.robot_id, c.version}).second || spool_.LoadNetwork(c.robot_id, c.version)) return;
+    try {
+      nn::Provenance prov{c.learner, c.parameters, c.seed, c.fitness, c.fitness_kind, c.version, ""};
+      spool_.SaveNetwork(c.robot_id, c.version, service::FromWire(c), prov);
+    } catch (const std::exception& e) {
+      Log(who_, "controller v" + std::to_string(c.version) + " of robot " + std::to_string(c.robot_id) +
+                    " not kept: " + e.what());
+    }
+  }
+
+  void OnStatus(const msg::LearnStatus& s) {
+    if (s.worker == who_) return;
+    if (s.state == msg::LearnState::kDone) MarkDone(s.request_id, "done by " + s.worker);
+    if (s.state == msg::LearnState::kFailed) {
+      auto it = jobs_.find(s.request_id);
+      if (it != jobs_.end() && it->second.state == Job::State::kQueued) {
+        it->second.state = Job::State::kFailed;
+        it->second.message = s.message;
+        it->second.worker = s.worker;
+        Save(it->second);
+      }
+    }
+  }
+
+  void MarkDone(uint64_t request_id, const std::string& why) {
+    auto it = jobs_.find(request_id);
+    if (it == jobs_.end() || it->second.state != Job::State::kQueued) return;
+    it->second.state = Job::State::kDone;
+    it->second.message = why;
+    Save(it->second);
+    if (running_ && running_->job.request_id == request_id) running_->cancel = true;
+  }
+
+  void OnMemory(const msg::RecentMemory& m) {
+    const auto key = std::make_pair(m.robot_id, m.memory_id);
+    if (refused_.contains(key) || spool_.HasMemory(m.robot_id, m.memory_id)) return;
+    memory::MemoryFile f = service::FromWire(m);
+    try {
+      spool_.SaveMemory(m.robot_id, m.memory_id, f);
+    } catch (const std::exception& e) {
+      refused_[key] = e.what();
+      Log(who_, std::string("refused a memory: ") + e.what());
+    }
+  }
+
+  void OnRequest(const msg::LearnRequest& r, int64_t now) {
+    if (auto it = jobs_.find(r.request_id); it != jobs_.end()) {
+      Acknowledge(it->second);  // the robot missed the answer: say it again
+      return;
+    }
+    Job j;
+    j.request_id = r.request_id;
+    j.robot_id = r.robot_id;
+    j.memory_id = r.memory_id;
+    j.learner = r.algorithm;
+    j.parameters = r.parameters;
+    j.seed = r.seed;
+    j.version = r.version;
+    j.base_version = r.base_version;
+    j.effective_tick = r.effective_tick;
+    j.restore_version = r.restore_version;
+    j.received_utc = NowUtc();
+    if (auto it = refused_.find({r.robot_id, r.memory_id}); it != refused_.end() && r.restore_version == 0)
+      return Fail(j, it->second);
+    uint32_t queued = 0;
+    for (const auto& [id, q] : jobs_) queued += q.robot_id == r.robot_id && q.state == Job::State::kQueued;
+    if (queued >= o_.max_queued_per_robot)
+      return Fail(j, "robot " + std::to_string(r.robot_id) + " has " + std::to_string(queued) +
+                         " requests queued already (at most " + std::to_string(o_.max_queued_per_robot) + ")");
+    if (r.restore_version == 0 && !spool_.HasMemory(r.robot_id, r.memory_id)) {
+      pending_.try_emplace(r.request_id, Pending{j, now});  // its memory may still be on the way
+      return;
+    }
+    Queue(j);
+  }
+
+  void Queue(Job j) {
+    pending_.erase(j.request_id);
+    Save(j);  // on disk before the robot hears it was taken
+    Acknowledge(jobs_[j.request_id] = j);
+  }
+
+  void CheckPending(int64_t now) {
+    for (auto it = pending_.begin(); it != pending_.end();) {
+      Pending& p = it->second;
+      ++it;  // Queue and Fail erase from pending_
+      if (spool_.HasMemory(p.job.robot_id, p.job.memory_id)) {
+        Queue(p.job);
+      } else if (now - p.since >= Ns(o_.memory_wait_s)) {
+        Fail(p.job, "robot " + std::to_string(p.job.robot_id) + " has no memory " + std::to_string(p.job.memory_id) +
+                        " in " + who_ + "'s spool (waited " + std::to_string(o_.memory_wait_s) + " s for it)");
+      }
+    }
+  }
+
+  void Fail(Job j, const std::string& why) {
+    pending_.erase(j.request_id);
+    j.state = Job::State::kFailed;
+    j.message = why;
+    j.worker = who_;
+    Save(j);
+    jobs_[j.request_id] = j;
+    ++failed_;
+    Publish(j, msg::LearnState::kFailed, 0, 0, why);
+    Log(who_, "request " + std::to_string(j.request_id) + " of robot " + std::to_string(j.robot_id) + " failed: " + why);
+  }
+
+  void Acknowledge(const Job& j) {
+    switch (j.state) {
+      case Job::State::kQueued:
+        if (running_ && running_->job.request_id == j.request_id) return PublishRunning();
+        return Publish(j, msg::LearnState::kQueued, 0, 0, "spooled by " + who_);
+      case Job::State::kDone: return Publish(j, msg::LearnState::kDone, 0, 0, j.message);
+      case Job::State::kFailed: return Publish(j, msg::LearnState::kFailed, 0, 0, j.message);
+    }
+  }
+
+  void Publish(const Job& j, msg::LearnState state, uint32_t generation, double best, const std::string& message) {
+    msg::LearnStatus s;
+    s.robot_id = j.robot_id;
+    s.request_id = j.request_id;
+    s.state = state;
+    s.generation = generation;
+    s.best_fitness = best;
+    s.controller_version = state == msg::LearnState::kDone ? j.version : 0;
+    s.worker = who_;
+    s.message = message;
+    status_w_.Write(s);
+  }
+
+  void PublishRunning() {
+    Publish(running_->job, msg::LearnState::kRunning, static_cast<uint32_t>(running_->generation.load()),
+            running_->best.load(), running_->job.learner + " on " + who_);
+  }
+
+  void Save(const Job& j) {
+    try {
+      spool_.SaveJob(j);
+    } catch (const std::exception& e) {
+      Log(who_, std::string("error: cannot spool a job: ") + e.what());
+    }
+  }
+
+  void StartNext(int64_t now) {
+    for (auto& [id, j] : jobs_) {
+      if (j.state != Job::State::kQueued || !members_.Owns(id, now)) continue;
+      // A version the robot already runs (pushed while this worker was down) needs no work.
+      if (auto it = pushed_.find(j.robot_id); it != pushed_.end() && it->second >= j.version) {
+        MarkDone(id, "robot " + std::to_string(j.robot_id) + " already has v" + std::to_string(it->second));
+        continue;
+      }
+      running_ = std::make_unique<Running>();
+      running_->job = j;
+      Running* r = running_.get();
+      if (!o_.quiet)
+        Log(who_, "request " + std::to_string(id) + ": " + (j.restore_version ? "rollback" : j.learner) + " for robot " +
+                      std::to_string(j.robot_id) + " -> v" + std::to_string(j.version));
+      r->thread = std::jthread([this, r] {
+        r->result = RunJob(r->job, spool_, pool_, [r](const ga::GenerationStats& st) {
+          r->generation = st.generation + 1;
+          r->best = st.best;
+          if (r->cancel) throw Cancelled();
+        });
+        r->finished = true;
+        signal_->Notify();
+      });
+      PublishRunning();
+      return;
+    }
+  }
+
+  void Finish() {
+    running_->thread.join();
+    std::unique_ptr<Running> r = std::move(running_);
+    auto it = jobs_.find(r->job.request_id);
+    if (r->cancel || it == jobs_.end() || it->second.state != Job::State::kQueued) return;  // finished elsewhere
+    Job& j = it->second;
+    if (!r->result.ok()) return Fail(j, r->result.message);
+    nn::Provenance prov = r->result.provenance;
+    prov.version = j.version;
+    msg::Controller c = service::ToWire(*r->result.network, prov, j.robot_id, j.version);
+    c.request_id = j.request_id;
+    c.effective_tick = j.effective_tick;
+    try {
+      spool_.SaveNetwork(j.robot_id, j.version, *r->result.network, prov);
+    } catch (const std::exception& e) {
+      Log(who_, std::string("warning: network not kept in the spool: ") + e.what());
+    }
+    controller_w_.Write(c);
+    pushed_[j.robot_id] = std::max(pushed_[j.robot_id], j.version);
+    j.state = Job::State::kDone;
+    j.worker = who_;
+    j.message = r->result.message;
+    Save(j);
+    ++done_;
+    Publish(j, msg::LearnState::kDone, static_cast<uint32_t>(r->result.generations), r->result.score, j.message);
+    if (!o_.quiet) Log(who_, "request " + std::to_string(j.request_id) + " done: v" + std::to_string(j.version) + " pushed to robot " +
+                                 std::to_string(j.robot_id) + " (" + j.message + ")");
+  }
+
+  void Beat(bool stopping) {
+    msg::FarmWorker b;
+    b.worker_id = o_.worker_id;
+    b.instance = instance_;
+    b.beat = ++beats_;
+    const int64_t now = MonotonicNs();
+    for (const auto& [id, j] : jobs_) {
+      if (j.state != Job::State::kQueued) continue;
+      ++b.spooled;
+      b.owned += members_.Owns(id, now);
+    }
+    b.running_request = running_ ? running_->job.request_id : 0;
+    b.generation = running_ ? static_cast<uint32_t>(running_->generation.load()) : 0;
+    b.done = done_;
+    b.failed = failed_;
+    b.stopping = stopping;
+    beat_w_.Write(b);
+  }
+
+  struct Pending {
+    Job job;
+    int64_t since;
+  };
+
+  const FarmOptions& o_;
+  std::stop_token stop_;
+  std::string who_, instance_, twin_;
+  Spool spool_;
+  Membership members_;
+  ThreadPool pool_;
+  std::shared_ptr<transport::Signal> signal_;
+  transport::Writer<msg::LearnStatus> status_w_;
+  transport::Writer<msg::Controller> controller_w_;
+  transport::Writer<msg::FarmWorker> beat_w_;
+  transport::Reader<msg::RecentMemory> memory_r_;
+  transport::Reader<msg::LearnRequest> request_r_;
+  transport::Reader<msg::LearnStatus> status_r_;
+  transport::Reader<msg::Controller> controller_r_;
+  transport::Reader<msg::FarmWorker> beat_r_;
+  std::map<uint64_t, Job> jobs_;
+  std::map<uint64_t, Pending> pending_;
+  std::map<std::pair<uint32_t, uint64_t>, std::string> refused_;
+  std::map<uint32_t, uint64_t> pushed_;  // newest version seen per robot
+  std::set<std::pair<uint32_t, uint64_t>> kept_;  // (robot, version) in the spool's networks/
+  std::unique_ptr<Running> running_;
+  uint64_t beats_ = 0, done_ = 0, failed_ = 0;
+};
+
+}  // namespace
+}  // namespace shoal::farm
+
+namespace shoal::service {
+
+template <>
+int Service<farm::FarmOptions>::Run(std::stop_token stop) {
+  farm::Worker w(options_, dds_, std::move(stop));
+  return w.Run();
+}
+
+}  // namespace shoal::service
