@@ -19,6 +19,8 @@ add_test(NAME integration_lockstep_robots_on_cyclonedds_world_on_fastdds
 add_test(NAME integration_realtime_hold COMMAND ${IT}/realtime_hold_test.sh ${PROJECT_BINARY_DIR})
 add_test(NAME integration_robot_restart COMMAND ${IT}/robot_restart_test.sh ${PROJECT_BINARY_DIR})
 add_test(NAME integration_faults COMMAND ${IT}/faults_test.sh ${PROJECT_BINARY_DIR})
+add_test(NAME integration_farm COMMAND ${IT}/farm_test.sh ${PROJECT_BINARY_DIR})
+add_test(NAME integration_anytime_loop COMMAND ${IT}/anytime_loop_test.sh ${PROJECT_BINARY_DIR})
 add_test(NAME integration_acoustic_lockstep COMMAND ${IT}/acoustic_lockstep_test.sh ${PROJECT_BINARY_DIR})
 add_test(NAME integration_console_keyboard COMMAND ${IT}/console_keyboard_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(integration_console_keyboard PROPERTIES SKIP_RETURN_CODE 77 LABELS "integration" TIMEOUT 120)
@@ -28,6 +30,7 @@ set_tests_properties(integration_several_hosts_netns PROPERTIES SKIP_RETURN_CODE
   TIMEOUT 300 RUN_SERIAL TRUE)
 set_tests_properties(integration_lockstep_fastdds integration_lockstep_cyclonedds
   integration_lockstep_robots_on_cyclonedds_world_on_fastdds integration_realtime_hold
-  integration_robot_restart integration_faults integration_acoustic_lockstep PROPERTIES LABELS "integration" TIMEOUT 300)
+  integration_robot_restart integration_faults integration_acoustic_lockstep integration_farm integration_anytime_loop
+  PROPERTIES LABELS "integration" TIMEOUT 300)
 # Real-time runs measure the machine as much as the code: give them the machine.
 set_tests_properties(integration_realtime_hold integration_robot_restart PROPERTIES RUN_SERIAL TRUE)

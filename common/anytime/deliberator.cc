@@ -33,6 +33,8 @@ void DeliberatorParams::Validate() const {
   Check(low_level >= 0 && std::isfinite(low_level), "low_level", "a level >= 0");
   Check(lost_level >= 0 && lost_level <= low_level, "lost_level", "0 <= lost_level <= low_level");
   Check(low_s > 0 && low_s <= 3600, "low_s", "0 < s <= 3600");
+  Check(low_fraction >= 0 && low_fraction < 1, "low_fraction", "0 <= f < 1 (0: no relative rule)");
+  Check(reference_s > 0 && reference_s <= 3600, "reference_s", "0 < s <= 3600");
   Check(lost_s > 0 && lost_s <= 3600, "lost_s", "0 < s <= 3600");
   Check(warmup_s >= 0 && warmup_s <= 86400, "warmup_s", "0 <= s <= 86400");
   Check(record_s > 0 && record_s <= 3600, "record_s", "0 < s <= 3600");
@@ -76,6 +78,7 @@ Deliberator::Deliberator(const DeliberatorParams& p, double dt) : p_(p), dt_(dt)
   if (!(dt > 0)) throw std::invalid_argument("anytime: dt must be > 0");
   p_.Validate();
   recent_.assign(std::max<uint64_t>(1, Ticks(p.probation_s)), 0.0);
+  reference_alpha_ = 1.0 - std::exp(-dt / p.reference_s);
 }
 
 uint64_t Deliberator::Ticks(double s) const { return static_cast<uint64_t>(std::llround(s / dt_)); }
@@ -94,8 +97,19 @@ Step Deliberator::OnReading(uint64_t tick, double left, double right) {
   }
   goal_.Add(left, right);
   const double level = goal_.level();
-  low_since_ = level < p_.low_level ? (low_since_ == UINT64_MAX ? tick : low_since_) : UINT64_MAX;
+  const bool low = level < p_.low_level || (have_reference_ && level < p_.low_fraction * reference_);
+  low_since_ = low ? (low_since_ == UINT64_MAX ? tick : low_since_) : UINT64_MAX;
+  // The reference follows the level while the robot watches and all is
+  // well, so a slow change of the world is the new normal, a fast one a failure.
+  if ((phase_ == Phase::kWatching || phase_ == Phase::kWaiting) && !low) {
+    reference_ = have_reference_ ? reference_ + reference_alpha_ * (level - reference_) : level;
+    have_reference_ = true;
+  }
   lost_since_ = level < p_.lost_level ? (lost_since_ == UINT64_MAX ? tick : lost_since_) : UINT64_MAX;
+  if (phase_ == Phase::kRecording || phase_ == Phase::kAsking || phase_ == Phase::kLearningOnboard) {
+    failing_sum_ += level;
+    ++failing_n_;
+  }
   if (phase_ != Phase::kProbation) {
     recent_sum_ += level - recent_[recent_next_];
     recent_[recent_next_] = level;
@@ -109,12 +123,17 @@ Step Deliberator::OnReading(uint64_t tick, double left, double right) {
       if (tick < quiet_until_ || !Failing(tick)) return Step::kNone;
       phase_ = Phase::kRecording;
       since_ = tick;
+      failing_sum_ = 0;
+      failing_n_ = 0;
       // What it lived since the failure began is the experience to learn from.
       record_start_ = std::min(low_since_, lost_since_);
       reason_ = lost_since_ != UINT64_MAX && tick - lost_since_ >= Ticks(p_.lost_s)
                     ? "leader lost: level " + std::to_string(level) + " below " + std::to_string(p_.lost_level)
-                    : "level " + std::to_string(level) + " below " + std::to_string(p_.low_level) + " for " +
-                          std::to_string(p_.low_s) + " s";
+                    : "level " + std::to_string(level) + " below " +
+                          (level < p_.low_level ? std::to_string(p_.low_level)
+                                                : std::to_string(p_.low_fraction) + " x its reference " +
+                                                      std::to_string(reference_)) +
+                          " for " + std::to_string(p_.low_s) + " s";
       return Step::kNoticed;
     case Phase::kRecording:
       if (tick - since_ < Ticks(p_.record_s)) return Step::kNone;
@@ -135,12 +154,19 @@ Step Deliberator::OnReading(uint64_t tick, double left, double right) {
       probation_sum_ += level;
       ++probation_n_;
       probation_mean_ = probation_sum_ / static_cast<double>(probation_n_);
-      const bool lost = lost_since_ != UINT64_MAX && tick - lost_since_ >= Ticks(p_.lost_s) && baseline_ > p_.lost_level;
+      const bool lost =
+          lost_since_ != UINT64_MAX && tick - lost_since_ >= Ticks(p_.lost_s) && level_at_switch_ >= p_.lost_level;
+      // Far below what the robot had before the switch: as much a failure as
+      // one noticed while watching, and not worth the rest of the probation.
+      worse_since_ = level < p_.low_fraction * baseline_ ? std::min(worse_since_, tick) : UINT64_MAX;
+      const bool worse = worse_since_ != UINT64_MAX && tick - worse_since_ >= Ticks(p_.low_s);
       const bool over = tick - since_ >= Ticks(p_.probation_s);
-      if (!lost && !over) return Step::kNone;
-      const bool keep = !lost && probation_mean_ >= (1.0 - p_.probation_tolerance) * baseline_;
-      reason_ = lost ? "leader lost on probation (level " + std::to_string(level) + ")"
-                     : "probation mean level " + std::to_string(probation_mean_) + (keep ? " >= " : " < ") +
+      if (!lost && !worse && !over) return Step::kNone;
+      const bool keep = !lost && !worse && probation_mean_ >= (1.0 - p_.probation_tolerance) * baseline_;
+      reason_ = lost    ? "leader lost on probation (level " + std::to_string(level) + ")"
+                : worse ? "level " + std::to_string(level) + " on probation, below " + std::to_string(p_.low_fraction) +
+                              " x " + std::to_string(baseline_) + " before, for " + std::to_string(p_.low_s) + " s"
+                        : "probation mean level " + std::to_string(probation_mean_) + (keep ? " >= " : " < ") +
                            std::to_string(1.0 - p_.probation_tolerance) + " x " + std::to_string(baseline_) +
                            " before";
       phase_ = Phase::kWatching;
@@ -176,7 +202,13 @@ void Deliberator::Applied(uint64_t tick, bool had_previous) {
     low_since_ = lost_since_ = UINT64_MAX;
     return;
   }
-  baseline_ = recent_size_ ? recent_sum_ / static_cast<double>(recent_size_) : 0.0;
+  const bool requested = phase_ == Phase::kAsking || phase_ == Phase::kLearningOnboard;
+  if (requested && failing_n_ > 0)
+    baseline_ = failing_sum_ / static_cast<double>(failing_n_);
+  else
+    baseline_ = recent_size_ ? recent_sum_ / static_cast<double>(recent_size_) : 0.0;
+  level_at_switch_ = goal_.level();
+  worse_since_ = UINT64_MAX;
   phase_ = Phase::kProbation;
   since_ = tick;
   probation_sum_ = 0;

@@ -48,12 +48,19 @@ class GoalMetric {
 
 struct DeliberatorParams {
   bool enabled = false;  // off: the robot only watches and reports
-  GoalParams goal;
-  // Goal failure: the level below `low_level` for `low_s`, or below
-  // `lost_level` (the leader lost) for `lost_s`. Levels are the band's
-  // intensity: about 1.75 / d^2 for a leader at d m cruising at 1.5 m/s.
+  GoalParams goal{.smoothing_s = 1.0, .trend_s = 5.0};
+  // Goal failure: the level below `low_level`, or below `low_fraction` of
+  // its reference (its mean over `reference_s` while all was well), for
+  // `low_s`; or below `lost_level` (the leader lost) for `lost_s`. Levels
+  // are the band's intensity: about 1.75 / d^2 for a leader d m away
+  // cruising at 1.5 m/s, so 0.3 of the level is the leader 1.8 times as far.
+  // Measured (10 robots, 10 min, healthy line): 0.5 of the reference for 1 s
+  // raised 22 false alarms, 0.3 none; a fouled ear (0.3 gain) is noticed
+  // 2.5 s after the fault at 0.3.
   double low_level = 0.08;
-  double low_s = 5.0;
+  double low_fraction = 0.3;
+  double reference_s = 30.0;
+  double low_s = 1.0;
   double lost_level = 0.02;
   double lost_s = 1.0;
   double warmup_s = 10.0;  // of readings before anything is noticed: the formation forming
@@ -64,13 +71,17 @@ struct DeliberatorParams {
   double probation_s = 20.0;
   // Kept when the probation's mean level is at least (1 - tolerance) x the
   // mean of the `probation_s` before the switch; rolled back at once if the
-  // leader is lost (the lost rule above) during probation.
+  // leader is lost (the lost rule above) or the level stays below
+  // low_fraction x that mean for low_s.
   double probation_tolerance = 0.05;
   double settle_s = 10.0;  // after keeping or rolling back, watch this long before noticing again
-  std::string learner = "reactive";          // asked of the farm
+  // ga-sim fits the controller a robot runs by default (the chapter-3
+  // follower: continuous outputs); the memory learners grow winner-take-all
+  // networks, which a robot takes only if it runs one already.
+  std::string learner = "ga-sim";            // asked of the farm
   std::string learner_parameters;            // "key=value ..." for the farm's learner
-  std::string onboard_learner = "reactive";  // cheap: it runs on the robot
-  std::string onboard_parameters = "population=30 stall=30";
+  std::string onboard_learner = "ga-sim";    // cheap: it runs on the robot
+  std::string onboard_parameters = "population=20 generations=50";
   // How the robot carries the steps out (services/robot):
   double lockstep_delay_s = 5.0;  // lockstep: the farm's controller takes effect this long after asking
   double upload_retry_s = 1.0;    // a request no worker acknowledged is sent again this often
@@ -105,7 +116,11 @@ class Deliberator {
   // The robot uploaded and asked (after kAsk).
   void Asked(uint64_t tick);
   // A new controller now runs, replacing another (probation follows) or
-  // replacing none (nothing to roll back to: straight to watching).
+  // replacing none (nothing to roll back to: straight to watching). Its
+  // baseline is the level since the failure was noticed when it answers the
+  // deliberator's own request (what the old controller achieved there), else
+  // the last probation_s. The lost-leader rule rolls back at once only a
+  // controller that lost a leader the robot still had at the switch.
   void Applied(uint64_t tick, bool had_previous);
   // The request failed or onboard learning gave nothing: back to watching.
   void GaveUp(uint64_t tick);
@@ -117,6 +132,7 @@ class Deliberator {
   const DeliberatorParams& params() const { return p_; }
   uint64_t record_start_tick() const { return record_start_; }
   double baseline() const { return baseline_; }          // of the probation under way
+  double reference() const { return reference_; }        // the level while all was well
   double probation_level() const { return probation_mean_; }  // its mean so far
   std::string last_reason() const { return reason_; }    // why the last step, for the log
 
@@ -131,12 +147,17 @@ class Deliberator {
   uint64_t first_tick_ = 0, since_ = 0, quiet_until_ = 0;
   bool started_ = false;
   uint64_t low_since_ = UINT64_MAX, lost_since_ = UINT64_MAX;
+  double reference_ = 0, reference_alpha_ = 0;
+  bool have_reference_ = false;
   uint64_t record_start_ = 0;
   // The level over the last probation_s (a ring), the baseline of the next probation.
   std::vector<double> recent_;
   size_t recent_next_ = 0, recent_size_ = 0;
   double recent_sum_ = 0;
-  double baseline_ = 0, probation_sum_ = 0, probation_mean_ = 0;
+  double baseline_ = 0, probation_sum_ = 0, probation_mean_ = 0, level_at_switch_ = 0;
+  uint64_t worse_since_ = UINT64_MAX;
+  double failing_sum_ = 0;  // levels since record_start_, while a request is under way
+  uint64_t failing_n_ = 0;
   uint64_t probation_n_ = 0;
   std::string reason_;
 };

@@ -230,6 +230,8 @@ anytime::DeliberatorParams ToDeliberatorParams(const proto::AnytimeConfig& c, co
   p.goal.smoothing_s = c.smoothing_s();
   p.goal.trend_s = c.trend_s();
   p.low_level = c.low_level();
+  p.low_fraction = c.low_fraction();
+  p.reference_s = c.reference_s();
   p.low_s = c.low_s();
   p.lost_level = c.lost_level();
   p.lost_s = c.lost_s();

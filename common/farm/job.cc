@@ -21,23 +21,54 @@ JobResult Restore(const Job& job, const Spool& spool) {
   return r;
 }
 
+// ga-sim: the robot's model fitted to its memory, the GA started from the
+// network it runs (when this worker has it).
+JobResult InSim(const learn::Learner& learner, const Job& job, const Spool& spool, ThreadPool& pool,
+                const ga::ProgressFn& progress, const train::TrainParams& base) {
+  const learn::Settings settings = learn::ParseSettings(learner, job.parameters, job.seed);
+  const memory::MemoryFile m = spool.LoadMemory(job.robot_id, job.memory_id);
+  learn::SimInput in{learn::FitRobotModel(m.pairs), base, nullptr};
+  const auto current = job.base_version ? spool.LoadNetwork(job.robot_id, job.base_version) : std::nullopt;
+  if (current) in.start = &current->first;
+  learn::SimLearned l = learner.grow_in_sim(in, settings, pool, progress);
+  JobResult r;
+  r.network = std::move(l.network);
+  r.provenance = std::move(l.provenance);
+  r.generations = static_cast<int>(l.ga.history.size());
+  r.score = l.ga.best_score;
+  r.message = "ga-sim on " + in.model.Text() + ": mean distance " + std::to_string(r.score) + " m after " +
+              std::to_string(r.generations) + " generations" + (in.start ? ", from v" + std::to_string(job.base_version) : "");
+  return r;
+}
+
 }  // namespace
 
-JobResult RunJob(const Job& job, const Spool& spool, ThreadPool& pool, const ga::ProgressFn& progress) {
+JobResult RunJob(const Job& job, const Spool& spool, ThreadPool& pool, const ga::ProgressFn& progress,
+                 const train::TrainParams& sim_base) {
   if (job.restore_version > 0) return Restore(job, spool);
   JobResult r;
   try {
     const learn::Learner& learner = learn::FindLearner(job.learner);
+    if (learner.input == learn::LearnerInput::kSimModel) return InSim(learner, job, spool, pool, progress, sim_base);
     if (learner.input != learn::LearnerInput::kMemory)
       throw std::invalid_argument("learner '" + job.learner + "' does not learn from a memory (" +
                                   (learner.input == learn::LearnerInput::kTeacherSamples
                                        ? std::string("it needs a teacher's samples: it stays onboard")
-                                       : std::string("not offered by the farm yet")) +
-                                  "); the farm's are " + learn::JoinNames(learn::LearnerNames(learn::LearnerInput::kMemory)));
+                                       : std::string("?")) +
+                                  "); the farm's are " + learn::JoinNames(learn::LearnerNames(learn::LearnerInput::kMemory)) +
+                                  " and ga-sim");
     const learn::Settings settings = learn::ParseSettings(learner, job.parameters, job.seed);
     const memory::MemoryFile m = spool.LoadMemory(job.robot_id, job.memory_id);
     const learn::LearnInput input{m.pairs, &m.header, spool.MemoryPath(job.robot_id, job.memory_id)};
     learn::Learned l = learn::LearnFollower(learner, input, settings.params, settings.grow, pool, progress);
+    // A follower that never turns one way is no controller to push: shoal
+    // learn warns of it, the farm refuses it.
+    const auto per = l.built.set.per_action();
+    if (per[0] == 0 || per[2] == 0)
+      throw std::runtime_error(job.learner + ": the memory has no usable " +
+                               (per[0] == 0 && per[2] == 0 ? std::string("turns") : per[0] == 0 ? "left turns" : "right turns") +
+                               " (" + std::to_string(per[0]) + " left, " + std::to_string(per[1]) + " straight, " +
+                               std::to_string(per[2]) + " right examples); no controller pushed");
     r.network = std::move(l.grown.network);
     r.provenance = std::move(l.provenance);
     r.generations = static_cast<int>(l.grown.ga.history.size());

@@ -12,6 +12,7 @@
 #include "common/farm/spool.h"
 #include "common/ga/elite_ga.h"
 #include "common/nn/network.h"
+#include "common/train/sim_task.h"
 
 namespace shoal::farm {
 
@@ -27,6 +28,8 @@ struct JobResult {
 // Never throws for the job's own faults (an unknown learner, bad
 // parameters, a memory missing, corrupt or too big, no training examples):
 // they come back as !ok with the reason shoal learn would print.
-JobResult RunJob(const Job& job, const Spool& spool, ThreadPool& pool, const ga::ProgressFn& progress = {});
+// `sim_base` is the chapter-3 training ga-sim varies (the scenario's train { }).
+JobResult RunJob(const Job& job, const Spool& spool, ThreadPool& pool, const ga::ProgressFn& progress = {},
+                 const train::TrainParams& sim_base = {});
 
 }  // namespace shoal::farm

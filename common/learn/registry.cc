@@ -142,6 +142,27 @@ BuiltSet BuildPrincipleParts(const LearnInput& in, const LearnerParams& lp) {
   return b;
 }
 
+SimLearned GrowInSim(const SimInput& in, const Settings& st, ThreadPool& pool, const ga::ProgressFn& progress) {
+  train::TrainParams tp = in.base;
+  tp.task.sim.left_gain = in.model.left_gain;
+  tp.task.sim.right_gain = in.model.right_gain;
+  tp.task.sim.sensor_noise = in.model.sensor_noise;
+  tp.task.sim.top_speed = in.model.top_speed;
+  tp.ga = st.grow.ga;
+  tp.ga.minimize = true;  // a mean distance
+  tp.shape.hidden = st.grow.hidden;
+  std::optional<nn::Network> start;
+  if (in.start != nullptr && in.start->shape() == tp.shape) start = *in.start;
+  train::TrainResult r = train::GrowController(tp, pool, start, progress);
+  SimLearned out{std::move(r.best), std::move(r.ga), {}};
+  std::ostringstream params;
+  params << "model: " << in.model.Text() << "; population=" << tp.ga.population << " generations=" << tp.ga.generations
+         << " stall=" << tp.ga.stall_generations << " hidden=" << tp.shape.hidden
+         << (start ? "; started from the robot's network" : "");
+  out.provenance = {"ga-sim", params.str(), tp.ga.seed, out.ga.best_score, "mean distance m", 0, NowUtc()};
+  return out;
+}
+
 std::vector<Learner> MakeLearners() {
   std::vector<Learner> l;
   l.push_back({"onboard-estimation", "§4.2.3",
@@ -164,6 +185,12 @@ std::vector<Learner> MakeLearners() {
                "RBF clusters of situations as a graph; windows on shortest paths to the goal cluster",
                "unsupervised", LearnerInput::kMemory, Grow(100, 100, Fitness::kPercentPerClass),
                [](const LearnerParams& p) { p.cluster_graph.Validate(); }, BuildClusterGraph});
+  Learner sim{"ga-sim", "§3.4-3.5",
+              "the chapter-3 GA, following a random leader in a simulated model of the robot fitted to its memory",
+              "evolutionary (simulation)", LearnerInput::kSimModel, Grow(30, 50, Fitness::kFraction),
+              [](const LearnerParams&) {}, nullptr, GrowInSim};
+  sim.grow.ga.generations = 100;
+  l.push_back(std::move(sim));
   return l;
 }
 
@@ -331,6 +358,9 @@ const std::vector<LearnerOption>& LearnerOptions() {
 }
 
 BuiltSet BuildSet(const Learner& learner, const LearnInput& input, const LearnerParams& params) {
+  if (!learner.build)
+    throw std::invalid_argument("learner '" + learner.name + "' learns in a simulated model of the robot, not from a " +
+                                "training set (the farm runs it; shoal train-sim is the same GA)");
   learner.validate(params);
   return learner.build(input, params);
 }

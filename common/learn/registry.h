@@ -21,9 +21,11 @@
 #include "common/learn/onboard.h"
 #include "common/learn/principle_parts.h"
 #include "common/learn/reactive.h"
+#include "common/learn/robot_model.h"
 #include "common/learn/sensor_prediction.h"
 #include "common/memory/memory_file.h"
 #include "common/nn/network.h"
+#include "common/train/sim_task.h"
 
 namespace shoal::learn {
 
@@ -31,7 +33,7 @@ namespace shoal::learn {
 enum class LearnerInput {
   kMemory,          // a robot's recent memory of sensor/action pairs (shoal explore, shoal-robot --save-memory)
   kTeacherSamples,  // readings a teacher labelled with the source's sector (shoal explore --teach)
-  kSimModel,        // a simulated model of the robot, tried in the simulator (the farm's coming ga-sim)
+  kSimModel,        // a simulated model of the robot, tried in the simulator (the farm's ga-sim)
 };
 
 // Every learner's own settings side by side; each learner reads its part and
@@ -62,6 +64,24 @@ struct BuiltSet {
   std::optional<ClusterGraph> graph;  // the cluster graph's graph, kept for an observer
 };
 
+// What a learner of a simulated model gets: the model fitted to the robot,
+// the chapter-3 training it varies (the scenario's train { }), and the
+// network the robot runs, which the GA starts from when it has the shape
+// `base` asks for (anytime learning: the population starts from what works).
+struct SimInput {
+  RobotModel model;
+  train::TrainParams base;
+  const nn::Network* start = nullptr;
+};
+
+struct SimLearned {
+  nn::Network network;
+  ga::GaResult ga;
+  nn::Provenance provenance;
+};
+
+struct Settings;
+
 struct Learner {
   std::string name;         // as `shoal learn --algorithm` takes it
   std::string section;      // of the dissertation
@@ -72,8 +92,10 @@ struct Learner {
   GrowParams grow;
   // Throws std::invalid_argument naming the parameter and its range.
   std::function<void(const LearnerParams&)> validate;
-  // Throws std::invalid_argument for an input it cannot use.
+  // kMemory, kTeacherSamples: the training set. Throws std::invalid_argument for an input it cannot use.
   std::function<BuiltSet(const LearnInput&, const LearnerParams&)> build;
+  // kSimModel: the whole job.
+  std::function<SimLearned(const SimInput&, const Settings&, ThreadPool&, const ga::ProgressFn&)> grow_in_sim{};
 };
 
 // Every learner, in the order of Table 7.1.

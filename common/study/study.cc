@@ -85,6 +85,7 @@ std::vector<RowMaker> RowMakers(const StudySetup& s, const TableParams& p, Threa
                     return Made{NetworkFollower(s, net), TrialSeconds(tp, r.ga), Since(t0)};
                   }});
   for (const learn::Learner& l : learn::Learners()) {
+    if (l.input == learn::LearnerInput::kSimModel) continue;  // the chapter-3 GA row above is its algorithm
     const bool teacher = l.input == learn::LearnerInput::kTeacherSamples;
     rows.push_back({l.name, l.learning, teacher ? "yes (teacher)" : "no", "no",
                     teacher ? "teacher's samples" : "purposeful but random", [&, teacher](uint64_t seed) {
@@ -192,7 +193,7 @@ Judged Judge(const evaluate::EvaluationParams& base, int seeds, const MakeContro
 std::vector<std::string> Table71Rows() {
   std::vector<std::string> names = {"classic logic", "chapter-3 GA"};
   for (const learn::Learner& l : learn::Learners())
-    names.push_back(l.name);
+    if (l.input != learn::LearnerInput::kSimModel) names.push_back(l.name);
   names.push_back("q-learning");
   return names;
 }

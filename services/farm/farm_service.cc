@@ -12,6 +12,7 @@
 #include "common/base/utc.h"
 #include "common/farm/job.h"
 #include "common/farm/ownership.h"
+#include "common/learn/registry.h"
 #include "services/common/service.h"
 
 namespace shoal::farm {
@@ -52,6 +53,8 @@ class Worker {
         status_w_(dds.CreateWriter(transport::topics::kLearnStatus)),
         controller_w_(dds.CreateWriter(transport::topics::kController)),
         beat_w_(dds.CreateWriter(transport::topics::kFarmWorker)),
+        memory_w_(dds.CreateWriter(transport::topics::kMemory)),
+        request_w_(dds.CreateWriter(transport::topics::kLearnRequest)),
         memory_r_(dds.CreateReader(transport::topics::kMemory, signal_)),
         request_r_(dds.CreateReader(transport::topics::kLearnRequest, signal_)),
         status_r_(dds.CreateReader(transport::topics::kLearnStatus, signal_)),
@@ -78,6 +81,7 @@ class Worker {
         last_beat = now;
       }
       CheckPending(now);
+      HandOn(now);
       if (running_ && running_->finished) Finish();
       if (running_ && now - last_progress >= Ns(o_.progress_period_s)) {
         PublishRunning();
@@ -104,6 +108,16 @@ class Worker {
                       "; give each worker its own --worker id");
       }
       members_.Heard(b.worker_id, now, b.stopping);
+      // A worker new to this one (started, or restarted with another spool)
+      // may lack requests made while it was down; hand them on, so that
+      // whoever comes to own one has it.
+      if (b.worker_id != o_.worker_id && !b.stopping) {
+        std::string& known = instances_[b.worker_id];
+        if (known != b.instance) {
+          known = b.instance;
+          Resync(b.worker_id);
+        }
+      }
     });
     controller_r_.ForEach([&](const msg::Controller& c) { OnController(c); });
     status_r_.ForEach([&](const msg::LearnStatus& s) { OnStatus(s); });
@@ -181,6 +195,17 @@ class Worker {
     j.received_utc = NowUtc();
     if (auto it = refused_.find({r.robot_id, r.memory_id}); it != refused_.end() && r.restore_version == 0)
       return Fail(j, it->second);
+    if (r.restore_version == 0) {
+      // A learner that does not exist, or settings it does not take, fail now, not after a queue.
+      try {
+        const learn::Learner& l = learn::FindLearner(r.algorithm);
+        if (l.input == learn::LearnerInput::kTeacherSamples)
+          throw std::invalid_argument("learner '" + r.algorithm + "' needs a teacher's samples: it stays onboard");
+        learn::ParseSettings(l, r.parameters, r.seed);
+      } catch (const std::exception& e) {
+        return Fail(j, e.what());
+      }
+    }
     uint32_t queued = 0;
     for (const auto& [id, q] : jobs_) queued += q.robot_id == r.robot_id && q.state == Job::State::kQueued;
     if (queued >= o_.max_queued_per_robot)
@@ -197,13 +222,27 @@ class Worker {
     pending_.erase(j.request_id);
     Save(j);  // on disk before the robot hears it was taken
     Acknowledge(jobs_[j.request_id] = j);
+    // The robot stops sending once one worker acknowledged: a worker that
+    // matched it late would lack the request. Hand it on once, a moment
+    // later, so that every live worker spools it and any can finish it.
+    hand_on_.emplace_back(MonotonicNs() + Ns(o_.hand_on_s), j.request_id);
+  }
+
+  void HandOn(int64_t now) {
+    while (!hand_on_.empty() && hand_on_.front().first <= now) {
+      auto it = jobs_.find(hand_on_.front().second);
+      hand_on_.pop_front();
+      if (it != jobs_.end() && it->second.state == Job::State::kQueued) SendRequest(it->second);
+    }
   }
 
   void CheckPending(int64_t now) {
     for (auto it = pending_.begin(); it != pending_.end();) {
       Pending& p = it->second;
       ++it;  // Queue and Fail erase from pending_
-      if (spool_.HasMemory(p.job.robot_id, p.job.memory_id)) {
+      if (auto r = refused_.find({p.job.robot_id, p.job.memory_id}); r != refused_.end()) {
+        Fail(p.job, r->second);
+      } else if (spool_.HasMemory(p.job.robot_id, p.job.memory_id)) {
         Queue(p.job);
       } else if (now - p.since >= Ns(o_.memory_wait_s)) {
         Fail(p.job, "robot " + std::to_string(p.job.robot_id) + " has no memory " + std::to_string(p.job.memory_id) +
@@ -265,8 +304,9 @@ class Worker {
       if (j.state != Job::State::kQueued || !members_.Owns(id, now)) continue;
       // A version the robot already runs (pushed while this worker was down) needs no work.
       if (auto it = pushed_.find(j.robot_id); it != pushed_.end() && it->second >= j.version) {
-        MarkDone(id, "robot " + std::to_string(j.robot_id) + " already has v" + std::to_string(it->second));
-        continue;
+        Fail(j, "robot " + std::to_string(j.robot_id) + " was pushed v" + std::to_string(it->second) +
+                    " already, not older than this request's v" + std::to_string(j.version));
+        return;  // Fail changed jobs_: look again on the next pass
       }
       running_ = std::make_unique<Running>();
       running_->job = j;
@@ -275,11 +315,14 @@ class Worker {
         Log(who_, "request " + std::to_string(id) + ": " + (j.restore_version ? "rollback" : j.learner) + " for robot " +
                       std::to_string(j.robot_id) + " -> v" + std::to_string(j.version));
       r->thread = std::jthread([this, r] {
-        r->result = RunJob(r->job, spool_, pool_, [r](const ga::GenerationStats& st) {
-          r->generation = st.generation + 1;
-          r->best = st.best;
-          if (r->cancel) throw Cancelled();
-        });
+        r->result = RunJob(
+            r->job, spool_, pool_,
+            [r](const ga::GenerationStats& st) {
+              r->generation = st.generation + 1;
+              r->best = st.best;
+              if (r->cancel) throw Cancelled();
+            },
+            o_.sim_base);
         r->finished = true;
         signal_->Notify();
       });
@@ -317,6 +360,39 @@ class Worker {
                                  std::to_string(j.robot_id) + " (" + j.message + ")");
   }
 
+  // The request (and its memory) on the farm's topics again, for peers.
+  bool SendRequest(const Job& j) {
+    if (j.restore_version == 0) {
+      try {
+        memory_w_.Write(service::ToWire(spool_.LoadMemory(j.robot_id, j.memory_id), j.memory_id, j.base_version));
+      } catch (const std::exception& e) {
+        Log(who_, std::string("cannot hand on a memory: ") + e.what());
+        return false;
+      }
+    }
+    msg::LearnRequest r;
+    r.robot_id = j.robot_id;
+    r.request_id = j.request_id;
+    r.memory_id = j.memory_id;
+    r.algorithm = j.learner;
+    r.parameters = j.parameters;
+    r.seed = j.seed;
+    r.version = j.version;
+    r.base_version = j.base_version;
+    r.effective_tick = j.effective_tick;
+    r.restore_version = j.restore_version;
+    request_w_.Write(r);
+    return true;
+  }
+
+  void Resync(uint32_t newcomer) {
+    size_t sent = 0;
+    for (const auto& [id, j] : jobs_)
+      if (j.state == Job::State::kQueued) sent += SendRequest(j);
+    if (sent && !o_.quiet)
+      Log(who_, "handed " + std::to_string(sent) + " queued request(s) on to worker " + std::to_string(newcomer));
+  }
+
   void Beat(bool stopping) {
     msg::FarmWorker b;
     b.worker_id = o_.worker_id;
@@ -351,6 +427,8 @@ class Worker {
   transport::Writer<msg::LearnStatus> status_w_;
   transport::Writer<msg::Controller> controller_w_;
   transport::Writer<msg::FarmWorker> beat_w_;
+  transport::Writer<msg::RecentMemory> memory_w_;
+  transport::Writer<msg::LearnRequest> request_w_;
   transport::Reader<msg::RecentMemory> memory_r_;
   transport::Reader<msg::LearnRequest> request_r_;
   transport::Reader<msg::LearnStatus> status_r_;
@@ -360,7 +438,9 @@ class Worker {
   std::map<uint64_t, Pending> pending_;
   std::map<std::pair<uint32_t, uint64_t>, std::string> refused_;
   std::map<uint32_t, uint64_t> pushed_;  // newest version seen per robot
+  std::map<uint32_t, std::string> instances_;  // the other workers' processes, as last heard
   std::set<std::pair<uint32_t, uint64_t>> kept_;  // (robot, version) in the spool's networks/
+  std::deque<std::pair<int64_t, uint64_t>> hand_on_;  // (when, request)
   std::unique_ptr<Running> running_;
   uint64_t beats_ = 0, done_ = 0, failed_ = 0;
 };

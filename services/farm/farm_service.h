@@ -14,6 +14,7 @@
 #include <string>
 
 #include "common/farm/spool.h"
+#include "common/train/sim_task.h"
 #include "common/transport/transport.h"
 #include "services/common/service.h"
 
@@ -28,8 +29,10 @@ struct FarmOptions {
   double deadline_s = 1.5;      // a worker not heard for this long is gone
   double progress_period_s = 0.5;
   double memory_wait_s = 5.0;   // a request whose memory has not arrived by then fails
+  double hand_on_s = 1.0;       // a newly spooled request goes to the other workers this long after
   double startup_s = 1.0;       // listen this long (for other workers and pushed versions) before running spooled jobs
   uint32_t max_queued_per_robot = 4;  // more queued requests from one robot are refused (a flood)
+  train::TrainParams sim_base;        // ga-sim's chapter-3 training (the scenario's train { })
   bool quiet = false;
 };
 

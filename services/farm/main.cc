@@ -15,7 +15,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(1u, 1000000u));
   app.add_option("--spool", o.spool, "This worker's own spool folder (default: farm-spool/worker-ID)");
-  app.add_option("--scenario", scenario, "Scenario file (its distributed { domain })");
+  app.add_option("--scenario", scenario, "Scenario file: its distributed { domain } and train { } (ga-sim's chapter-3 training); default: the built-in demo");
   app.add_option("--threads", o.threads, "GA fitness threads (0 = all cores; the result does not depend on it)")
       ->capture_default_str()
       ->check(CLI::Range(0, 256));
@@ -35,10 +35,11 @@ int main(int argc, char** argv) {
   service::AddDdsOptions(app, &dds);
   return service::ServiceMain(app, argc, argv, [&] {
     if (o.spool.empty()) o.spool = "farm-spool/worker-" + std::to_string(o.worker_id);
-    if (!app.count("--domain") && !scenario.empty()) {
-      config::LoadedScenario s = config::LoadScenario(scenario);
+    // The built-in demo when no scenario is given: its train { } is ga-sim's.
+    config::LoadedScenario s = config::LoadScenario(scenario);
+    if (!app.count("--domain"))
       dds.domain = config::ToDistributedParams(s.msg.distributed(), s.source->Nested(s.msg, "distributed")).domain;
-    }
+    o.sim_base = config::ToTrainParams(s.msg.train(), s.source->Nested(s.msg, "train"));
     service::StopOnSignal stop;
     auto participant = service::MakeParticipant(dds, "shoal-farm-" + std::to_string(o.worker_id));
     return farm::FarmService(o, *participant).Run(stop.token());

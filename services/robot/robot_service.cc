@@ -520,7 +520,9 @@ class RobotHost {
   // in real time; in lockstep the next reading is held until it is done.
   void LearnOnboard(Robot& r, std::unique_lock<std::mutex>& lock) {
     std::vector<memory::SensorActionPair> pairs = std::move(r.onboard_pairs);
-    const uint64_t version = r.onboard_version, seed = Rng::Derive(o_.seed, 0x6f6e6264ULL, r.id * 65536ull + version).NextU64() >> 11;
+    const uint64_t version = r.onboard_version;
+    const uint64_t seed = Rng::Derive(o_.seed, 0x6f6e6264ULL, r.id * 65536ull + version).NextU64() >> 11;
+    const std::shared_ptr<const nn::Network> current = r.network;
     const std::string name = r.who + "'s memory";
     lock.unlock();
     std::shared_ptr<const nn::Network> net;
@@ -528,21 +530,29 @@ class RobotHost {
     try {
       const learn::Learner& l = learn::FindLearner(o_.anytime.onboard_learner);
       const learn::Settings st = learn::ParseSettings(l, o_.anytime.onboard_parameters, seed);
-      learn::Learned got = learn::LearnFollower(l, {pairs, nullptr, name}, st.params, st.grow, pool_);
-      summary = "score " + std::to_string(got.grown.score);
-      net = std::make_shared<const nn::Network>(std::move(got.grown.network));
+      if (l.input == learn::LearnerInput::kSimModel) {
+        const learn::SimInput in{learn::FitRobotModel(pairs), o_.sim_base, current.get()};
+        learn::SimLearned got = l.grow_in_sim(in, st, pool_, {});
+        summary = in.model.Text();
+        net = std::make_shared<const nn::Network>(std::move(got.network));
+      } else {
+        learn::Learned got = learn::LearnFollower(l, {pairs, nullptr, name}, st.params, st.grow, pool_);
+        summary = "score " + std::to_string(got.grown.score);
+        net = std::make_shared<const nn::Network>(std::move(got.grown.network));
+      }
     } catch (const std::exception& e) {
       failure = e.what();
     }
     lock.lock();
     r.onboard_due = false;
     const uint64_t tick = r.held ? r.held->tick : r.answered_tick;
-    if (net && Misfit(r, net->shape()).empty()) {
+    const std::string misfit = net ? Misfit(r, net->shape()) : "";
+    if (net && misfit.empty()) {
       ++r.learned_onboard;
       Install(r, net, version, o_.anytime.onboard_learner + " onboard, " + summary, tick);
     } else {
       r.delib->GaveUp(tick);
-      Note(r, "onboard learning gave nothing: " + (failure.empty() ? Misfit(r, net->shape()) : failure) + "; keeping v" +
+      Note(r, "onboard learning gave nothing: " + (failure.empty() ? misfit : failure) + "; keeping v" +
                   std::to_string(r.controller_version));
     }
     ReleaseHeld(r, MonotonicNs());

@@ -27,6 +27,7 @@
 #include "common/control/controller.h"
 #include "common/control/make_controller.h"
 #include "common/nn/network.h"
+#include "common/train/sim_task.h"
 #include "common/transport/transport.h"
 #include "services/common/service.h"
 
@@ -52,6 +53,7 @@ struct RobotOptions {
   double claim_wait_s = 1.5;  // listen this long for another process with the same id
   double status_period_s = 0.25;
   anytime::DeliberatorParams anytime;  // off by default: the robot only watches
+  train::TrainParams sim_base;         // onboard ga-sim's chapter-3 training (the scenario's train { })
   bool quiet = false;
 };
 

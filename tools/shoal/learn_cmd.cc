@@ -56,7 +56,9 @@ int ListLearners() {
   std::vector<std::vector<std::string>> rows = {{"learner", "section", "learns from", "GA population", "fitness", "what it does"}};
   for (const learn::Learner& l : learn::Learners())
     rows.push_back({l.name, l.section,
-                    l.input == learn::LearnerInput::kTeacherSamples ? "teacher's samples" : "recent memory",
+                    l.input == learn::LearnerInput::kTeacherSamples ? "teacher's samples"
+                    : l.input == learn::LearnerInput::kSimModel     ? "a fitted model (farm only)"
+                                                                    : "recent memory",
                     std::to_string(l.grow.ga.population), learn::FitnessName(l.grow.fitness), l.description});
   PrintTable(rows);
   return 0;
@@ -131,7 +133,8 @@ void AddLearn(CLI::App& app, RunFn* run) {
   auto o = std::make_shared<LearnOpts>();
   o->grow.ga.generations = 200;
   std::vector<std::string> names;
-  for (const auto& l : learn::Learners()) names.push_back(l.name);
+  for (const auto& l : learn::Learners())
+    if (l.input != learn::LearnerInput::kSimModel) names.push_back(l.name);  // ga-sim runs on the farm
   cmd->add_option("--algorithm", o->algorithm, learn::JoinNames(names))->check(CLI::IsMember(names));
   cmd->add_flag("--list", o->list, "List the learners: what each learns from, its section of the dissertation, its GA");
   cmd->add_option("memory", o->memory, "Memory file (shoal explore, shoal-robot --save-memory)");

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   shoal::cli::AddQLearn(app, &run);
   shoal::cli::AddStudy(app, &run);
   shoal::cli::AddBands(app, &run);
+  shoal::cli::AddFarm(app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -14,6 +14,7 @@ DeliberatorParams Enabled() {
   DeliberatorParams p;
   p.enabled = true;
   p.warmup_s = 1;
+  p.low_fraction = 0.5;
   p.low_s = 2;
   p.record_s = 3;
   p.farm_timeout_s = 4;
@@ -57,20 +58,51 @@ TEST(Deliberator, DisabledOnlyWatches) {
   EXPECT_EQ(d.phase(), Phase::kWatching);  // no probation when it may not roll back
 }
 
-TEST(Deliberator, NoticesALowLevelAfterItsDurationNotBefore) {
+// The level smoothed over 1 s falls from 0.6 toward 0.2 (never below the
+// absolute 0.08); the failure is noticed low_s = 2 s after it crosses half
+// its reference.
+TEST(Deliberator, NoticesALevelBelowHalfItsReferenceAfterItsDuration) {
   Deliberator d(Enabled(), kDt);
   Feed f{d};
-  EXPECT_EQ(f.Run(0.3, 10).first, Step::kNone);
+  EXPECT_EQ(f.Run(0.6, 10).first, Step::kNone);
+  EXPECT_NEAR(d.reference(), 0.6, 1e-6);
   const uint64_t drop = f.tick;
-  auto [step, at] = f.Run(0.05, 10);  // below low_level 0.08, above lost_level 0.02
+  auto [step, at] = f.Run(0.2, 10);
   EXPECT_EQ(step, Step::kNoticed);
-  // The level smoothed over 2 s crosses 0.08 after 2 ln(0.25 / 0.03) = 4.24 s,
-  // then stays below it for low_s = 2 s.
-  EXPECT_GE(at, drop + 212 + 100 - 2);
-  EXPECT_LE(at, drop + 212 + 100 + 2);
+  // Below 0.3 after ln(0.4 / 0.1) = 1.39 s.
+  EXPECT_GE(at, drop + 69 + 100 - 2);
+  EXPECT_LE(at, drop + 69 + 100 + 2);
   EXPECT_EQ(d.phase(), Phase::kRecording);
   EXPECT_GE(d.record_start_tick(), drop);
   EXPECT_LT(d.record_start_tick(), at);
+  EXPECT_NE(d.last_reason().find("x its reference"), std::string::npos) << d.last_reason();
+}
+
+TEST(Deliberator, NoticesALevelBelowTheAbsoluteLine) {
+  DeliberatorParams p = Enabled();
+  p.low_fraction = 0;  // the absolute rule only
+  Deliberator d(p, kDt);
+  Feed f{d};
+  f.Run(0.3, 10);
+  const uint64_t drop = f.tick;
+  auto [step, at] = f.Run(0.05, 10);
+  EXPECT_EQ(step, Step::kNoticed);
+  // Below 0.08 after ln(0.25 / 0.03) = 2.12 s.
+  EXPECT_GE(at, drop + 106 + 100 - 2);
+  EXPECT_LE(at, drop + 106 + 100 + 2);
+}
+
+TEST(Deliberator, ASlowChangeIsTheNewNormalNotAFailure) {
+  Deliberator d(Enabled(), kDt);
+  Feed f{d};
+  f.Run(0.6, 10);
+  // Down to a third over 10 minutes: the reference (30 s) keeps up, 30 s x
+  // the slope behind.
+  for (int i = 0; i < 30000; ++i) {
+    const double level = 0.6 - 0.4 * i / 30000.0;
+    ASSERT_EQ(d.OnReading(f.tick++, level, level), Step::kNone) << i;
+  }
+  EXPECT_NEAR(d.reference(), 0.2 + 30 * 0.4 / 600, 0.005);
 }
 
 TEST(Deliberator, NoticesALostLeaderSoonerThanALowLevel) {
@@ -142,6 +174,38 @@ TEST(Deliberator, KeepsABetterControllerAndRollsBackAWorseOne) {
   }
 }
 
+TEST(Deliberator, AnAnswerIsJudgedAgainstWhatTheOldControllerDidSinceTheFailure) {
+  DeliberatorParams p = Enabled();
+  p.probation_s = 10;
+  Deliberator d(p, kDt);
+  Feed f{d};
+  f.Run(0.3, 20);
+  auto [noticed, t0] = f.Run(0.01, 10);  // the leader lost
+  ASSERT_EQ(noticed, Step::kNoticed);
+  auto [ask, t1] = f.Run(0.01, 10);
+  ASSERT_EQ(ask, Step::kAsk);
+  d.Asked(t1);
+  f.Run(0.01, 1);
+  d.Applied(f.tick, true);
+  EXPECT_LT(d.baseline(), 0.02);  // not the 0.3 of before the failure
+  // Lost at the switch: no instant roll-back; a little better is kept.
+  EXPECT_EQ(f.Run(0.015, 15).first, Step::kKeep) << d.last_reason();
+}
+
+TEST(Deliberator, RollsBackAtOnceWhenTheLevelFallsFarBelowItsBaseline) {
+  DeliberatorParams p = Enabled();
+  p.probation_s = 60;
+  Deliberator d(p, kDt);
+  Feed f{d};
+  f.Run(0.6, 70);
+  const uint64_t applied = f.tick;
+  d.Applied(applied, true);
+  auto [step, at] = f.Run(0.2, 60);  // a third of before, above every absolute line
+  EXPECT_EQ(step, Step::kRollBack);
+  EXPECT_NE(d.last_reason().find("on probation, below 0.5"), std::string::npos) << d.last_reason();
+  EXPECT_LE(at - applied, 69u + 100u + 2u);  // below 0.3 after 1.39 s, then low_s = 2 s
+}
+
 TEST(Deliberator, ToleratesASmallDropOnProbation) {
   Deliberator d(Enabled(), kDt);
   Feed f{d};
@@ -153,6 +217,7 @@ TEST(Deliberator, ToleratesASmallDropOnProbation) {
 TEST(Deliberator, RollsBackAtOnceWhenTheLeaderIsLostOnProbation) {
   DeliberatorParams p = Enabled();
   p.probation_s = 20;
+  p.goal.smoothing_s = 2;
   Deliberator d(p, kDt);
   Feed f{d};
   f.Run(0.3, 10);

@@ -75,6 +75,37 @@ TEST(RunJob, EachFaultIsTheOneLineShoalLearnWouldPrint) {
   }
 }
 
+TEST(RunJob, AMemoryWithoutTurnsGivesNoController) {
+  Spool s = MakeSpool("noturns");
+  memory::MemoryFile m = Explored(60, 4);
+  std::erase_if(m.pairs, [](const memory::SensorActionPair& p) { return p.action != 0; });
+  for (size_t i = 0; i < m.pairs.size(); ++i) m.pairs[i].tick = i, m.pairs[i].time = 0.02 * static_cast<double>(i);
+  s.SaveMemory(4, 1, m);
+  ThreadPool pool(1);
+  const JobResult r = RunJob(Request("reactive"), s, pool);
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(r.message.find("the memory has no usable turns (0 left"), std::string::npos) << r.message;
+}
+
+TEST(RunJob, GaSimRunsTheChapter3GaOnTheModelFittedToTheMemory) {
+  Spool s = MakeSpool("gasim");
+  memory::MemoryFile m = Explored(60, 3);
+  for (auto& p : m.pairs) p.left *= 0.5;  // a fouled left microphone
+  s.SaveMemory(4, 1, m);
+  ThreadPool pool(1);
+  const JobResult r = RunJob(Request("ga-sim", "population=10 generations=5"), s, pool);
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_EQ(r.network->shape().output_kind, nn::OutputKind::kContinuous);
+  EXPECT_EQ(r.provenance.learner, "ga-sim");
+  // An explorer's memory is not a follower's (its source is not ahead on
+  // average), so the fit is near, not at, the halved gain.
+  const size_t at = r.message.find("on left ");
+  ASSERT_NE(at, std::string::npos) << r.message;
+  EXPECT_NEAR(std::stod(r.message.substr(at + 8)), 0.5, 0.05) << r.message;
+  EXPECT_NE(r.message.find(" right 1 "), std::string::npos) << r.message;
+  EXPECT_EQ(r.generations, 5);
+}
+
 TEST(RunJob, ARollbackReissuesTheStoredNetwork) {
   Spool s = MakeSpool("restore");
   s.SaveMemory(4, 1, Explored(60, 2));

@@ -28,7 +28,7 @@ TEST(RegistryTest, NamesAreUniqueAndFoundAndUnknownNamesListTheKnown) {
     EXPECT_TRUE(names.insert(l.name).second) << l.name;
     EXPECT_EQ(&FindLearner(l.name), &l);
     EXPECT_FALSE(l.description.empty()) << l.name;
-    EXPECT_TRUE(l.build && l.validate) << l.name;
+    EXPECT_TRUE(l.validate && (l.input == LearnerInput::kSimModel ? l.grow_in_sim != nullptr : l.build != nullptr)) << l.name;
   }
   try {
     FindLearner("hebbian");
@@ -203,6 +203,43 @@ TEST(ParseSettings, NamesTheKeyThatIsWrong) {
       EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
     }
   }
+}
+
+}  // namespace
+}  // namespace shoal::learn
+
+namespace shoal::learn {
+namespace {
+
+std::vector<memory::SensorActionPair> Heard(double left_gain, double noise, uint64_t seed) {
+  Rng rng(seed);
+  std::vector<memory::SensorActionPair> pairs;
+  for (uint64_t t = 0; t < 2000; ++t) {
+    // A leader that swings from side to side, symmetric on average.
+    const double bearing = 0.6 * std::sin(static_cast<double>(t) * 2 * M_PI / 500);  // 4 whole swings
+    const double l = 0.3 * (1 + 0.5 * std::sin(bearing)) * left_gain * (1 + noise * rng.Normal());
+    const double r = 0.3 * (1 - 0.5 * std::sin(bearing)) * (1 + noise * rng.Normal());
+    pairs.push_back({.left = l, .intensity = 0.5 * (l + r), .right = r, .speed = 1.2, .tick = t});
+  }
+  return pairs;
+}
+
+TEST(RobotModel, FitsAFouledEarAndTheNoise) {
+  const RobotModel healthy = FitRobotModel(Heard(1.0, 0.0, 1));
+  EXPECT_NEAR(healthy.left_gain, 1.0, 0.02);
+  EXPECT_NEAR(healthy.right_gain, 1.0, 0.02);
+  EXPECT_EQ(healthy.sensor_noise, 0.0);
+  const RobotModel fouled = FitRobotModel(Heard(0.5, 0.0, 1));
+  EXPECT_NEAR(fouled.left_gain, 0.5, 0.02);
+  EXPECT_EQ(fouled.right_gain, 1.0);
+  const RobotModel noisy = FitRobotModel(Heard(1.0, 0.04, 2));
+  EXPECT_NEAR(noisy.sensor_noise, 0.04, 0.01);
+  EXPECT_EQ(noisy.pairs, 2000u);
+  // Too little to go on: the prior.
+  RobotModel prior;
+  prior.left_gain = 0.7;
+  const auto few = Heard(0.5, 0, 1);
+  EXPECT_EQ(FitRobotModel(std::span(few).first(50), prior), prior);
 }
 
 }  // namespace

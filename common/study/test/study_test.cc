@@ -54,7 +54,7 @@ TEST(StudyTest, JudgePassesTheReferenceAndFailsAFollowerThatStandsStill) {
 
 TEST(StudyTest, TableRowsAreTheRegistrysLearnersBetweenTheBaselines) {
   const auto names = Table71Rows();
-  ASSERT_EQ(names.size(), 2 + learn::Learners().size() + 1);
+  ASSERT_EQ(names.size(), 2 + learn::Learners().size() - 1 + 1);  // ga-sim is the chapter-3 GA's row
   EXPECT_EQ(names.front(), "classic logic");
   EXPECT_EQ(names[2], "onboard-estimation");  // the registry's names, as --part ambiguity takes them
   EXPECT_EQ(names.back(), "q-learning");
