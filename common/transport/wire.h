@@ -164,7 +164,8 @@ enum class LearnState : uint32_t { kQueued, kRunning, kDone, kFailed };
   V(uint64_t, version)                      \
   V(uint64_t, base_version)                 \
   V(uint64_t, effective_tick)               \
-  V(uint64_t, restore_version)
+  V(uint64_t, restore_version)              \
+  V(bool, handed_on)
 
 #define SHOAL_WIRE_LearnStatus(V, S, Q, N) \
   V(uint32_t, robot_id)                    \

@@ -206,9 +206,12 @@ class Worker {
         return Fail(j, e.what());
       }
     }
+    // A flood is judged where the robot's request arrives; one handed on was
+    // admitted by a worker already, and refusing it here would fail a job
+    // that worker runs.
     uint32_t queued = 0;
     for (const auto& [id, q] : jobs_) queued += q.robot_id == r.robot_id && q.state == Job::State::kQueued;
-    if (queued >= o_.max_queued_per_robot)
+    if (!r.handed_on && queued >= o_.max_queued_per_robot)
       return Fail(j, "robot " + std::to_string(r.robot_id) + " has " + std::to_string(queued) +
                          " requests queued already (at most " + std::to_string(o_.max_queued_per_robot) + ")");
     if (r.restore_version == 0 && !spool_.HasMemory(r.robot_id, r.memory_id)) {
@@ -381,6 +384,7 @@ class Worker {
     r.base_version = j.base_version;
     r.effective_tick = j.effective_tick;
     r.restore_version = j.restore_version;
+    r.handed_on = true;
     request_w_.Write(r);
     return true;
   }

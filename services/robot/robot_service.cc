@@ -458,7 +458,8 @@ class RobotHost {
       case anytime::Step::kKeep:
         ++r.kept;
         r.previous.valid = false;
-        Note(r, "kept v" + std::to_string(r.controller_version) + " after probation: " + why);
+        Note(r, "kept v" + std::to_string(r.controller_version) + " at tick " + std::to_string(s.tick) +
+                    " after probation: " + why);
         return;
       case anytime::Step::kRollBack: return RollBack(r, s.tick, why);
     }

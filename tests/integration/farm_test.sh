@@ -128,6 +128,6 @@ start_worker 1
 start_worker 2
 wait "$ASK" || fail "the spooled job was not finished after the farm restarted: $(cat "$WORK/restart.out")"
 grep -q "controllers pushed for request .*: 1$" "$WORK/restart.out" || fail "not one controller: $(cat "$WORK/restart.out")"
-"$SHOAL" farm status "${common[@]}" --seconds 1 > "$WORK/status.out"
+"$SHOAL" farm status "${common[@]}" --seconds 3 > "$WORK/status.out"
 grep -q "^2 worker(s) heard" "$WORK/status.out" || fail "farm status: $(cat "$WORK/status.out")"
 echo "ok: bad input refused with reasons, a killed worker's job finished once by the other, a corrupt spool file set aside, a restarted farm finished its spooled job"

@@ -72,28 +72,57 @@ struct AskOpts {
   bool no_memory = false;
 };
 
-// Uploads, asks, re-sends until acknowledged, and waits for the end: what a
-// robot does. Prints every state change and each controller pushed for the
-// request; exit 0 when done, 2 when failed or out of time.
-int Ask(const AskOpts& o) {
-  std::cout << std::unitbuf;  // each state change as it happens, also into a file that a script watches
-  msg::RecentMemory mem;
-  if (!o.no_memory) {
-    memory::MemoryFile m = memory::LoadMemory(o.memory);
-    m.header.robot = o.robot;
-    mem = service::ToWire(m, 0, o.base_version);
-  }
+msg::LearnRequest MakeRequest(const AskOpts& o) {
   msg::LearnRequest q;
   q.robot_id = o.robot;
-  q.request_id = o.request_id ? o.request_id : (uint64_t{o.robot} << 40) | static_cast<uint64_t>(service::NowNs() / 1000 & 0xffffffffffULL);
+  q.request_id = o.request_id ? o.request_id
+                              : (uint64_t{o.robot} << 40) | static_cast<uint64_t>(service::NowNs() / 1000 & 0xffffffffffULL);
   q.memory_id = q.request_id;
-  mem.robot_id = o.robot;
-  mem.memory_id = q.memory_id;
   q.algorithm = o.learner;
   q.parameters = o.parameters;
   q.seed = o.seed;
   q.version = o.version;
   q.base_version = o.base_version;
+  return q;
+}
+
+// What the farm says of one request, as it says it.
+struct Watch {
+  const msg::LearnRequest& q;
+  bool acked = false;
+  int controllers = 0, result = -1;  // -1: no answer yet
+  msg::LearnState last = msg::LearnState::kQueued;
+  std::string last_worker{};
+
+  void Status(const msg::LearnStatus& s) {
+    if (s.request_id != q.request_id) return;
+    acked = true;
+    if (s.state != last || s.worker != last_worker || s.state == msg::LearnState::kFailed)
+      std::cout << "  " << StateName(s.state) << " (" << s.worker << ")" << (s.message.empty() ? "" : ": " + s.message) << "\n";
+    last = s.state;
+    last_worker = s.worker;
+    if (s.state == msg::LearnState::kDone) result = 0;
+    if (s.state == msg::LearnState::kFailed) result = service::kExitFailure;
+  }
+  void Pushed(const msg::Controller& c) {
+    if (c.request_id != q.request_id) return;
+    ++controllers;
+    std::cout << "  controller v" << c.version << " (" << c.learner << ") pushed for it\n";
+  }
+};
+
+// Uploads, asks, re-sends until acknowledged, and waits for the end: what a
+// robot does. Prints every state change and each controller pushed for the
+// request; exit 0 when done, 2 when failed or out of time.
+int Ask(const AskOpts& o) {
+  std::cout << std::unitbuf;  // each state change as it happens, also into a file that a script watches
+  const msg::LearnRequest q = MakeRequest(o);
+  msg::RecentMemory mem;
+  if (!o.no_memory) {
+    memory::MemoryFile m = memory::LoadMemory(o.memory);
+    m.header.robot = o.robot;
+    mem = service::ToWire(m, q.memory_id, o.base_version);
+  }
   auto dds = service::MakeParticipant(o.dds, "shoal-farm-ask");
   auto memory_w = dds->CreateWriter(transport::topics::kMemory);
   auto request_w = dds->CreateWriter(transport::topics::kLearnRequest);
@@ -101,55 +130,31 @@ int Ask(const AskOpts& o) {
   auto controller_r = dds->CreateReader(transport::topics::kController);
   std::cout << "request " << q.request_id << ": " << q.algorithm << " for robot " << q.robot_id << " -> v" << q.version
             << " (" << mem.pairs.size() << " pairs)\n";
-  const auto end = Clock::now() + std::chrono::duration<double>(o.wait_s);
+  Watch w{q};
+  const Clock::time_point end =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.wait_s));
   auto last_sent = Clock::time_point{};
-  bool acked = false;
-  int controllers = 0, result = -1;
-  msg::LearnState last = msg::LearnState::kQueued;
-  std::string last_worker;
-  while (Clock::now() < end && (result < 0 || controllers == 0) ) {
-    if (!acked && Clock::now() - last_sent > std::chrono::duration<double>(o.retry_s)) {
+  // A pushed controller may follow LEARN_DONE on its own topic: listen a moment longer.
+  auto linger = Clock::time_point::max();
+  while (Clock::now() < std::min(end, linger) && w.result != service::kExitFailure) {
+    if (!w.acked && Clock::now() - last_sent > std::chrono::duration<double>(o.retry_s)) {
       if (!o.no_memory) memory_w.Write(mem);
       request_w.Write(q);
       last_sent = Clock::now();
     }
-    status_r.ForEach([&](const msg::LearnStatus& s) {
-      if (s.request_id != q.request_id) return;
-      acked = true;
-      if (s.state != last || s.worker != last_worker || s.state == msg::LearnState::kFailed)
-        std::cout << "  " << StateName(s.state) << " (" << s.worker << ")" << (s.message.empty() ? "" : ": " + s.message)
-                  << "\n";
-      last = s.state;
-      last_worker = s.worker;
-      if (s.state == msg::LearnState::kDone) result = 0;
-      if (s.state == msg::LearnState::kFailed) result = service::kExitFailure;
-    });
-    controller_r.ForEach([&](const msg::Controller& c) {
-      if (c.request_id != q.request_id) return;
-      ++controllers;
-      std::cout << "  controller v" << c.version << " (" << c.learner << ") pushed for it\n";
-    });
-    if (result == service::kExitFailure) break;
+    status_r.ForEach([&](const msg::LearnStatus& s) { w.Status(s); });
+    controller_r.ForEach([&](const msg::Controller& c) { w.Pushed(c); });
+    if (w.result == 0 && w.controllers > 0 && linger == Clock::time_point::max())
+      linger = Clock::now() + std::chrono::milliseconds(500);
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  // A pushed controller may follow LEARN_DONE on its own topic: a moment for more.
-  const auto linger = Clock::now() + std::chrono::milliseconds(500);
-  while (Clock::now() < linger) {
-    controller_r.ForEach([&](const msg::Controller& c) {
-      if (c.request_id == q.request_id) {
-        ++controllers;
-        std::cout << "  controller v" << c.version << " (" << c.learner << ") pushed for it\n";
-      }
-    });
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  std::cout << "controllers pushed for request " << q.request_id << ": " << controllers << "\n";
-  if (result < 0) {
+  std::cout << "controllers pushed for request " << q.request_id << ": " << w.controllers << "\n";
+  if (w.result < 0) {
     std::cerr << "shoal: request " << q.request_id << ": no answer in " << o.wait_s << " s"
-              << (acked ? "" : " (no worker acknowledged it)") << "\n";
+              << (w.acked ? "" : " (no worker acknowledged it)") << "\n";
     return service::kExitFailure;
   }
-  return result;
+  return w.result;
 }
 
 struct PushOpts {

@@ -1,8 +1,10 @@
-// shoal memory inspect|mirror|drop|merge|csv: look at, extend, cut, join and
-//   export memory files (the operations are common/memory's).
+// shoal memory inspect|mirror|drop|merge|csv|notices: look at, extend, cut,
+//   join and export memory files (the operations are common/memory's), and
+//   replay them through the robot's deliberator (common/anytime).
 #include <filesystem>
 #include <iostream>
 
+#include "common/anytime/deliberator.h"
 #include "common/base/atomic_file.h"
 #include "common/learn/principle_parts.h"
 #include "common/memory/memory_file.h"
@@ -145,10 +147,53 @@ void AddCsv(CLI::App* cmd, const Opts& o, RunFn* run) {
   });
 }
 
+struct NoticeOpts {
+  std::vector<std::string> files;
+  std::string scenario, overrides;
+};
+
+// The goal failures the deliberator would notice in each memory, as if the
+// robot had lived it (the steps after noticing are skipped: it watches on).
+// For choosing anytime { } thresholds: false alarms on healthy memories,
+// delay on faulty ones.
+int Notices(const NoticeOpts& o) {
+  config::LoadedScenario s = config::LoadScenario(o.scenario);
+  ApplyOverrides(o.overrides, &s);
+  anytime::DeliberatorParams p = config::ToDeliberatorParams(s.msg.anytime(), s.source->Nested(s.msg, "anytime"));
+  p.enabled = true;
+  std::vector<std::vector<std::string>> rows = {{"memory", "pairs", "noticed", "first at tick", "why"}};
+  size_t total = 0;
+  for (const std::string& f : o.files) {
+    const memory::MemoryFile m = memory::LoadMemory(f);
+    anytime::Deliberator d(p, m.header.dt);
+    size_t n = 0;
+    std::string first_tick = "-", why;
+    for (const auto& q : m.pairs) {
+      const anytime::Step st = d.OnReading(q.tick, q.left, q.right);
+      if (st == anytime::Step::kNoticed && n++ == 0) first_tick = std::to_string(q.tick), why = d.last_reason();
+      if (st == anytime::Step::kAsk) d.GaveUp(q.tick);
+    }
+    total += n;
+    rows.push_back({f, std::to_string(m.pairs.size()), std::to_string(n), first_tick, why});
+  }
+  PrintTable(rows);
+  std::cout << total << " goal failure(s) noticed in " << o.files.size() << " memories\n";
+  return 0;
+}
+
+void AddNotices(CLI::App* cmd, RunFn* run) {
+  auto* n = cmd->add_subcommand("notices", "Replay memories through the robot's deliberator: the goal failures it would notice");
+  auto o = std::make_shared<NoticeOpts>();
+  n->add_option("files", o->files, "Memory files")->required();
+  n->add_option("--scenario", o->scenario, "Its anytime { } thresholds (default: the built-in demo's, i.e. the defaults)");
+  n->add_option("--set", o->overrides, "Fields to override, text format: 'anytime { low_fraction: 0.5 }'");
+  n->callback([o, run] { *run = [o] { return Notices(*o); }; });
+}
+
 }  // namespace
 
 void AddMemory(CLI::App& app, RunFn* run) {
-  auto* cmd = app.add_subcommand("memory", "Recent-memory files: inspect, mirror, drop, merge, csv");
+  auto* cmd = app.add_subcommand("memory", "Recent-memory files: inspect, mirror, drop, merge, csv, notices");
   cmd->require_subcommand(1);
   auto o = std::make_shared<MemoryOpts>();
   AddInspect(cmd, o, run);
@@ -156,6 +201,7 @@ void AddMemory(CLI::App& app, RunFn* run) {
   AddDrop(cmd, o, run);
   AddMerge(cmd, o, run);
   AddCsv(cmd, o, run);
+  AddNotices(cmd, run);
 }
 
 }  // namespace shoal::cli
