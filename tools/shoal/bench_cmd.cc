@@ -24,6 +24,7 @@
 #include "common/learn/registry.h"
 #include "common/learn/sensor_prediction.h"
 #include "tools/shoal/bench_dds.h"
+#include "tools/shoal/bench_farm.h"
 #include "tools/shoal/commands.h"
 #include "tools/shoal/report.h"
 
@@ -337,7 +338,7 @@ void BenchPaths(int repeats) {
 }  // namespace
 
 void AddBench(CLI::App& app, RunFn* run) {
-  auto* cmd = app.add_subcommand("bench", "Benchmarks (print tables; no pass/fail): ga, sim, evaluate, learn, listener, dds");
+  auto* cmd = app.add_subcommand("bench", "Benchmarks (print tables; no pass/fail): ga, sim, evaluate, learn, listener, dds, farm");
   struct Opts {
     std::string what = "all";
     int repeats = 3, population = 50, generations = 200, steps = 200;
@@ -345,10 +346,12 @@ void AddBench(CLI::App& app, RunFn* run) {
     std::vector<int> robots = {10, 100, 1000, 10000};
     double robot_steps = 2e7;
     BenchDdsOptions dds;
+    BenchFarmOptions farm;
   };
   auto o = std::make_shared<Opts>();
-  cmd->add_option("what", o->what, "ga, sim, evaluate, learn, listener, all (= all of these) or dds (the distributed system; minutes)")
-      ->check(CLI::IsMember({"ga", "sim", "evaluate", "learn", "listener", "all", "dds"}));
+  cmd->add_option("what", o->what, "ga, sim, evaluate, learn, listener, all (= all of these), dds (the distributed system; minutes) or farm "
+                  "(the learning farm's latency and throughput; minutes)")
+      ->check(CLI::IsMember({"ga", "sim", "evaluate", "learn", "listener", "all", "dds", "farm"}));
   cmd->add_option("--dds-robots", o->dds.robots, "dds: follower processes in the real-time runs");
   cmd->add_option("--dds-seconds", o->dds.seconds, "dds: length of each real-time run");
   cmd->add_option("--dds-lockstep-procs", o->dds.lockstep_procs, "dds: robot process counts for the lockstep table");
@@ -357,7 +360,12 @@ void AddBench(CLI::App& app, RunFn* run) {
   cmd->add_option("--dds-out", o->dds.out_dir, "dds: folder for the runs' logs");
   cmd->add_option("--dds-rt-priority", o->dds.rt_priority,
                   "dds: also run the real-time table under SCHED_FIFO at this priority (needs root)");
-  cmd->add_option("--repeats", o->repeats, "Repetitions per GA measurement (median reported)");
+  cmd->add_option("--farm-robots", o->farm.robots, "farm: robots asking at once")->capture_default_str()->check(CLI::Range(1, 1000));
+  cmd->add_option("--farm-workers", o->farm.workers, "farm: worker counts for the throughput table")->capture_default_str();
+  cmd->add_option("--farm-learner", o->farm.learner, "farm: the throughput table's learner")->capture_default_str();
+  cmd->add_option("--farm-pairs", o->farm.pairs, "farm: pairs per uploaded memory")->capture_default_str()->check(CLI::Range(100, 200000));
+  cmd->add_option("--farm-out", o->farm.out_dir, "farm: folder for the workers' logs and spools")->capture_default_str();
+  cmd->add_option("--repeats", o->repeats, "Repetitions per GA measurement (median reported); farm: requests per learner");
   cmd->add_option("--population", o->population, "ga: population (the dissertation's 50)")->capture_default_str();
   cmd->add_option("--generations", o->generations, "ga: generations")->capture_default_str();
   cmd->add_option("--steps", o->steps, "Steps per fitness test");
@@ -375,6 +383,10 @@ void AddBench(CLI::App& app, RunFn* run) {
       if (o->what == "dds") {
         if (o->dds.network.empty()) o->dds.network = DataFile("data/follower.txtpb");
         BenchDds(o->dds);
+      }
+      if (o->what == "farm") {
+        o->farm.repeats = std::max(1, o->repeats);
+        BenchFarm(o->farm);
       }
       return 0;
     };
