@@ -70,6 +70,7 @@ const char* StepName(Step s) {
     case Step::kLearnOnboard: return "learn onboard";
     case Step::kKeep: return "keep";
     case Step::kRollBack: return "roll back";
+    case Step::kGaveUp: return "gave up";
   }
   return "?";
 }
@@ -144,7 +145,7 @@ Step Deliberator::OnReading(uint64_t tick, double left, double right) {
       if (!p_.onboard_fallback) {
         reason_ = "no controller from the farm in " + std::to_string(p_.farm_timeout_s) + " s; watching again";
         GaveUp(tick);
-        return Step::kNone;
+        return Step::kGaveUp;
       }
       reason_ = "no controller from the farm in " + std::to_string(p_.farm_timeout_s) + " s";
       return Step::kLearnOnboard;
@@ -188,7 +189,10 @@ void Deliberator::LearningOnboard(uint64_t tick) {
   since_ = tick;
 }
 
+void Deliberator::Reset() { *this = Deliberator(p_, dt_); }
+
 void Deliberator::GaveUp(uint64_t tick) {
+  if (phase_ != Phase::kAsking && phase_ != Phase::kLearningOnboard) return;
   phase_ = Phase::kWatching;
   quiet_until_ = tick + Ticks(p_.settle_s);
   low_since_ = lost_since_ = UINT64_MAX;

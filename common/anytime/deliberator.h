@@ -103,6 +103,7 @@ enum class Step {
   kLearnOnboard,  // the farm did not answer in time: learn from the same memory here
   kKeep,          // probation passed
   kRollBack,      // probation failed: restore the previous controller
+  kGaveUp,        // asked, no answer in farm_timeout_s and no onboard fallback: watching again
 };
 const char* StepName(Step s);
 
@@ -123,7 +124,11 @@ class Deliberator {
   // controller that lost a leader the robot still had at the switch.
   void Applied(uint64_t tick, bool had_previous);
   // The request failed or onboard learning gave nothing: back to watching.
+  // Only while asking or learning onboard; otherwise (a probation under way
+  // for a controller that came another way) nothing changes.
   void GaveUp(uint64_t tick);
+  // A new world (its ticks start again): everything forgotten but the parameters.
+  void Reset();
   // Started onboard learning (after kLearnOnboard).
   void LearningOnboard(uint64_t tick);
 

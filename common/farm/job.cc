@@ -45,9 +45,9 @@ JobResult InSim(const learn::Learner& learner, const Job& job, const Spool& spoo
 
 JobResult RunJob(const Job& job, const Spool& spool, ThreadPool& pool, const ga::ProgressFn& progress,
                  const train::TrainParams& sim_base) {
-  if (job.restore_version > 0) return Restore(job, spool);
   JobResult r;
   try {
+    if (job.restore_version > 0) return Restore(job, spool);
     const learn::Learner& learner = learn::FindLearner(job.learner);
     if (learner.input == learn::LearnerInput::kSimModel) return InSim(learner, job, spool, pool, progress, sim_base);
     if (learner.input != learn::LearnerInput::kMemory)

@@ -147,6 +147,10 @@ void Spool::SaveNetwork(uint32_t robot, uint64_t version, const nn::Network& net
   nn::SaveNetwork(dir_ + "/networks/" + std::to_string(robot) + "-v" + std::to_string(version) + ".pb", net, prov);
 }
 
+bool Spool::HasNetwork(uint32_t robot, uint64_t version) const {
+  return fs::exists(dir_ + "/networks/" + std::to_string(robot) + "-v" + std::to_string(version) + ".pb");
+}
+
 std::optional<std::pair<nn::Network, nn::Provenance>> Spool::LoadNetwork(uint32_t robot, uint64_t version) const {
   const std::string path = dir_ + "/networks/" + std::to_string(robot) + "-v" + std::to_string(version) + ".pb";
   if (!fs::exists(path)) return std::nullopt;

@@ -74,7 +74,8 @@ class Spool {
   std::vector<Job> LoadJobs(std::vector<std::string>* errors) const;
 
   void SaveNetwork(uint32_t robot, uint64_t version, const nn::Network& net, const nn::Provenance& prov);
-  // nullopt when this worker never saw that version.
+  bool HasNetwork(uint32_t robot, uint64_t version) const;
+  // nullopt when this worker never saw that version; throws for a bad file.
   std::optional<std::pair<nn::Network, nn::Provenance>> LoadNetwork(uint32_t robot, uint64_t version) const;
 
  private:

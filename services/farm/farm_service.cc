@@ -31,6 +31,7 @@ struct Cancelled : std::exception {
 
 // The job under way, on a thread of its own so that heartbeats and acks go on.
 struct Running {
+  ~Running() { cancel = true; }  // an unwinding worker must not wait for a whole GA in ~jthread
   Job job;
   std::atomic<int> generation{0};
   std::atomic<double> best{0};
@@ -87,7 +88,9 @@ class Worker {
         PublishRunning();
         last_progress = now;
       }
-      if (!running_ && now - start >= Ns(o_.startup_s)) StartNext(now);
+      // A worker just heard may still be delivering its transient-local
+      // controllers (what it finished while this one was down): wait for them.
+      if (!running_ && now - start >= Ns(o_.startup_s) && now - newcomer_ns_ >= Ns(o_.startup_s)) StartNext(now);
     }
     if (running_) {
       running_->cancel = true;
@@ -115,6 +118,7 @@ class Worker {
         std::string& known = instances_[b.worker_id];
         if (known != b.instance) {
           known = b.instance;
+          newcomer_ns_ = now;
           Resync(b.worker_id);
         }
       }
@@ -131,7 +135,7 @@ class Worker {
     newest = std::max(newest, c.version);
     // Another worker finished a request this one also holds.
     if (c.request_id != 0) MarkDone(c.request_id, "done by another worker (controller v" + std::to_string(c.version) + " seen)");
-    if (!kept_.insert({c.robot_id, c.version}).second || spool_.LoadNetwork(c.robot_id, c.version)) return;
+    if (!kept_.insert({c.robot_id, c.version}).second || spool_.HasNetwork(c.robot_id, c.version)) return;
     try {
       nn::Provenance prov{c.learner, c.parameters, c.seed, c.fitness, c.fitness_kind, c.version, ""};
       spool_.SaveNetwork(c.robot_id, c.version, service::FromWire(c), prov);
@@ -144,8 +148,12 @@ class Worker {
   void OnStatus(const msg::LearnStatus& s) {
     if (s.worker == who_) return;
     if (s.state == msg::LearnState::kDone) MarkDone(s.request_id, "done by " + s.worker);
-    if (s.state == msg::LearnState::kFailed) {
+    // Only the owner's failure is the request's: another worker's may be its
+    // own (a memory it missed, its queue for the flood rule).
+    const std::vector<uint32_t> live = members_.Live(MonotonicNs());
+    if (s.state == msg::LearnState::kFailed && s.worker == "worker " + std::to_string(OwnerOf(s.request_id, live))) {
       auto it = jobs_.find(s.request_id);
+      if (running_ && running_->job.request_id == s.request_id) running_->cancel = true;
       if (it != jobs_.end() && it->second.state == Job::State::kQueued) {
         it->second.state = Job::State::kFailed;
         it->second.message = s.message;
@@ -156,6 +164,7 @@ class Worker {
   }
 
   void MarkDone(uint64_t request_id, const std::string& why) {
+    pending_.erase(request_id);
     auto it = jobs_.find(request_id);
     if (it == jobs_.end() || it->second.state != Job::State::kQueued) return;
     it->second.state = Job::State::kDone;
@@ -223,7 +232,9 @@ class Worker {
 
   void Queue(Job j) {
     pending_.erase(j.request_id);
-    Save(j);  // on disk before the robot hears it was taken
+    // On disk before the robot hears it was taken; unsaved, it is not taken
+    // (the robot sends it again).
+    if (!Save(j)) return;
     Acknowledge(jobs_[j.request_id] = j);
     // The robot stops sending once one worker acknowledged: a worker that
     // matched it late would lack the request. Hand it on once, a moment
@@ -294,11 +305,13 @@ class Worker {
             running_->best.load(), running_->job.learner + " on " + who_);
   }
 
-  void Save(const Job& j) {
+  bool Save(const Job& j) {
     try {
       spool_.SaveJob(j);
+      return true;
     } catch (const std::exception& e) {
       Log(who_, std::string("error: cannot spool a job: ") + e.what());
+      return false;
     }
   }
 
@@ -318,14 +331,19 @@ class Worker {
         Log(who_, "request " + std::to_string(id) + ": " + (j.restore_version ? "rollback" : j.learner) + " for robot " +
                       std::to_string(j.robot_id) + " -> v" + std::to_string(j.version));
       r->thread = std::jthread([this, r] {
-        r->result = RunJob(
-            r->job, spool_, pool_,
-            [r](const ga::GenerationStats& st) {
-              r->generation = st.generation + 1;
-              r->best = st.best;
-              if (r->cancel) throw Cancelled();
-            },
-            o_.sim_base);
+        try {
+          r->result = RunJob(
+              r->job, spool_, pool_,
+              [r](const ga::GenerationStats& st) {
+                r->generation = st.generation + 1;
+                r->best = st.best;
+                if (r->cancel) throw Cancelled();
+              },
+              o_.sim_base);
+        } catch (...) {
+          r->result = {};
+          r->result.message = "the job ended in an unexpected error";  // RunJob reports its own; this keeps the worker up
+        }
         r->finished = true;
         signal_->Notify();
       });
@@ -447,6 +465,7 @@ class Worker {
   std::deque<std::pair<int64_t, uint64_t>> hand_on_;  // (when, request)
   std::unique_ptr<Running> running_;
   uint64_t beats_ = 0, done_ = 0, failed_ = 0;
+  int64_t newcomer_ns_ = 0;
 };
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "services/robot/robot_service.h"
 
+#include <unistd.h>
+
 #include "common/control/make_controller.h"
 #include "common/base/utc.h"
 #include "common/memory/memory_file.h"
@@ -100,7 +102,8 @@ class RobotHost {
         status_w_(dds.CreateWriter(transport::topics::kRobotStatus)),
         memory_w_(dds.CreateWriter(transport::topics::kMemory)),
         request_w_(dds.CreateWriter(transport::topics::kLearnRequest)),
-        boot_(static_cast<uint64_t>(service::NowNs() / 1'000'000'000) & 0xfffff) {
+        // Request ids stay unique across restarts: the start time's ms and the pid, mixed into 20 bits.
+        boot_((static_cast<uint64_t>(service::NowNs() / 1'000'000) ^ (static_cast<uint64_t>(getpid()) << 7)) & 0xfffff) {
     for (uint32_t id : o.ids) {
       auto r = std::make_unique<Robot>(o.memory_length);
       r->id = id;
@@ -319,10 +322,14 @@ class RobotHost {
     } catch (const std::exception& e) {
       ++r.refused_controllers;
       Note(r, "refused controller v" + std::to_string(version) + ": " + e.what());
+      r.delib->GaveUp(tick);
       return;
     }
     const bool had = r.controller != nullptr;
-    if (had) r.previous = {true, r.network, r.controller_version, r.controller_kind};
+    // During a probation the one to go back to is still the vetted one.
+    if (had && r.delib->phase() != anytime::Phase::kProbation)
+      r.previous = {true, r.network, r.controller_version, r.controller_kind};
+    if (r.ask) r.ask->resolved = true;  // whatever it asked for, a newer controller runs now
     r.parked.reset();  // an explorer's recording ends with a new controller
     r.controller = std::move(next);
     r.network = std::move(net);
@@ -363,10 +370,16 @@ class RobotHost {
       r->message = "a new world started (tick " + std::to_string(s.tick) + " after " +
                    std::to_string(r->answered_tick) + ")";
       Log(r->who, r->message);
+      if (r->parked) r->controller = std::move(r->parked);
       if (r->controller) r->controller->Reset();
       // What it lived in the old world is another episode: a memory keeps one,
-      // in time order.
+      // in time order; the deliberator's ticks start again too.
       r->memory.Clear();
+      r->delib->Reset();
+      r->held.reset();
+      r->staged.reset();
+      r->ask.reset();
+      r->onboard_due = false;
     }
     if (r->answered && s.tick < r->answered_tick) return;
     r->last_reading = now;
@@ -462,6 +475,10 @@ class RobotHost {
                     " after probation: " + why);
         return;
       case anytime::Step::kRollBack: return RollBack(r, s.tick, why);
+      case anytime::Step::kGaveUp:
+        if (r.ask) r.ask->resolved = true;
+        Note(r, why + " (no onboard fallback)");
+        return;
     }
   }
 
@@ -502,16 +519,15 @@ class RobotHost {
 
   void StartOnboard(Robot& r, uint64_t tick) {
     r.onboard_due = true;
+    r.onboard_version = ++r.max_version;  // newer than whatever the farm may still push for the request
     if (r.ask) {
-      r.ask->resolved = true;  // given up: whatever the farm sends later is older than what is learned here
-      r.onboard_version = r.ask->request.version;
+      r.ask->resolved = true;
       r.onboard_pairs.clear();
       for (const auto& p : r.ask->memory.pairs)
         r.onboard_pairs.push_back({.left = p.left, .intensity = p.intensity, .right = p.right, .action = p.action,
                                    .turn = p.turn, .speed = p.speed, .tick = p.tick,
                                    .time = static_cast<double>(p.tick) * o_.dt});
     } else {
-      r.onboard_version = ++r.max_version;
       r.onboard_pairs = MemorySince(r, r.delib->record_start_tick());
     }
     r.delib->LearningOnboard(tick);
@@ -645,7 +661,11 @@ class RobotHost {
     if (!r.held || MustHold(r, r.held->tick)) return;
     const msg::SensorReading s = *r.held;
     r.held.reset();
-    OnReading(s, now);
+    try {
+      OnReading(s, now);
+    } catch (const std::exception& e) {
+      Log(r.who, std::string("error answering a held reading: ") + e.what());
+    }
   }
 
   void CheckWorld(int64_t now) {

@@ -59,8 +59,9 @@ diff <(grep -o "active at tick [0-9]*" "$WORK/a/robot-2.log") <(grep -o "active 
 run "$WORK/c" --farm 0
 R=$WORK/c/robot-2.log
 grep -q "no farm worker acknowledged request" "$R" || fail "robot 2 did not give up on the absent farm"
-grep -q "controller v2 (ga-sim onboard, .*) active at tick $EFF" "$R" ||
-  fail "robot 2 did not learn onboard at tick $EFF: $(grep 'v2' "$R")"
+# v2 was the unanswered request's; what is learned onboard is newer.
+grep -q "controller v3 (ga-sim onboard, .*) active at tick $EFF" "$R" ||
+  fail "robot 2 did not learn onboard at tick $EFF: $(grep 'v[23]' "$R")"
 
 # 4. A bad network pushed by hand (it goes straight whatever it hears) runs on
 #    probation and is rolled back; the farm re-issues v1's network as v51.

@@ -68,11 +68,19 @@ for i in 1 2 3 4 5; do
   FLOOD+=($!)
 done
 for j in "${FLOOD[@]}"; do wait "$j" || true; done
-refused=$(grep -l "requests queued already (at most 2)" "$WORK"/flood*.out | wc -l)
-served=$(grep -l "controllers pushed for request .*: 1$" "$WORK"/flood*.out | wc -l)
+# One robot's versions only increase: a request whose version was overtaken
+# by a later one's push is refused as stale, whichever order they ran in.
+refused=0 served=0 stale=0
+for f in "$WORK"/flood*.out; do
+  if grep -q "controllers pushed for request .*: 1$" "$f"; then served=$((served + 1))
+  elif grep -q "requests queued already (at most 2)" "$f"; then refused=$((refused + 1))
+  elif grep -q "was pushed v[0-9]* already, not older than this request's" "$f"; then stale=$((stale + 1))
+  fi
+done
 [ "$refused" -ge 1 ] || fail "no request of the flood was refused: $(cat "$WORK"/flood*.out)"
-[ "$served" -ge 2 ] || fail "the flood left fewer than 2 served: $(cat "$WORK"/flood*.out)"
-echo "flood of 5: $refused refused, $served served"
+[ "$served" -ge 1 ] || fail "the flood left none served: $(cat "$WORK"/flood*.out)"
+[ $((refused + served + stale)) -ge 5 ] || fail "a request of the flood got no answer: $(cat "$WORK"/flood*.out)"
+echo "flood of 5: $refused refused as a flood, $stale as stale, $served served"
 ask after --robot 3 --memory "$MEM" --learner reactive --parameters "population=20 generations=20" --version 20 --wait 60
 [ "$(cat "$WORK/after.rc")" = 0 ] || fail "the farm stopped serving after bad input: $(cat "$WORK/after.out")"
 

@@ -155,8 +155,19 @@ TEST(Deliberator, WithoutFallbackGoesBackToWatching) {
   auto [ask, t1] = f.Run(0.0, 10);
   ASSERT_EQ(ask, Step::kAsk);
   d.Asked(t1);
-  f.Run(0.0, 4.1);
+  EXPECT_EQ(f.Run(0.0, 4.1).first, Step::kGaveUp);
   EXPECT_EQ(d.phase(), Phase::kWatching);
+}
+
+TEST(Deliberator, GivingUpLeavesAProbationAlone) {
+  Deliberator d(Enabled(), kDt);
+  Feed f{d};
+  f.Run(0.3, 10);
+  d.Applied(f.tick, true);
+  d.GaveUp(f.tick);  // a late failure of an older request
+  EXPECT_EQ(d.phase(), Phase::kProbation);
+  d.Reset();
+  EXPECT_EQ(d.phase(), Phase::kWaiting);
 }
 
 TEST(Deliberator, KeepsABetterControllerAndRollsBackAWorseOne) {
