@@ -630,10 +630,14 @@ class RobotHost {
   void SendAsks(Robot& r, int64_t now) {
     for (std::optional<Robot::Ask>* slot : {&r.ask, &r.restore}) {
       std::optional<Robot::Ask>& a = *slot;
-      if (!a || a->acked || a->resolved) continue;
-      if (a->last_sent != 0 && now - a->last_sent < static_cast<int64_t>(o_.anytime.upload_retry_s * 1e9)) continue;
-      // Kept until a worker acknowledges it: a farm that is down loses nothing.
-      if (!a->memory.pairs.empty()) memory_w_.Write(a->memory);
+      if (!a || a->resolved) continue;
+      // Until acknowledged, memory and request every upload_retry_s: a farm
+      // that is down loses nothing. After, the request alone now and then:
+      // learn status is volatile, and a worker that answered before this
+      // robot's reader matched it answers again.
+      const double every = a->acked ? 5 * o_.anytime.upload_retry_s : o_.anytime.upload_retry_s;
+      if (a->last_sent != 0 && now - a->last_sent < static_cast<int64_t>(every * 1e9)) continue;
+      if (!a->acked && !a->memory.pairs.empty()) memory_w_.Write(a->memory);
       request_w_.Write(a->request);
       a->last_sent = now;
     }

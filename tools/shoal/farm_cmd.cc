@@ -137,8 +137,12 @@ int Ask(const AskOpts& o) {
   // A pushed controller may follow LEARN_DONE on its own topic: listen a moment longer.
   auto linger = Clock::time_point::max();
   while (Clock::now() < std::min(end, linger) && w.result != service::kExitFailure) {
-    if (!w.acked && Clock::now() - last_sent > std::chrono::duration<double>(o.retry_s)) {
-      if (!o.no_memory) memory_w.Write(mem);
+    // As a robot does: memory and request until acknowledged, then the
+    // request alone now and then (a final status sent before this reader
+    // matched its worker is sent again in answer).
+    const double every = w.acked ? 5 * o.retry_s : o.retry_s;
+    if (Clock::now() - last_sent > std::chrono::duration<double>(every)) {
+      if (!w.acked && !o.no_memory) memory_w.Write(mem);
       request_w.Write(q);
       last_sent = Clock::now();
     }
