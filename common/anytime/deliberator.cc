@@ -92,7 +92,6 @@ bool Deliberator::Failing(uint64_t tick) const {
 Step Deliberator::OnReading(uint64_t tick, double left, double right) {
   if (!started_) {
     started_ = true;
-    first_tick_ = tick;
     quiet_until_ = tick + Ticks(p_.warmup_s);
     phase_ = Phase::kWatching;
   }

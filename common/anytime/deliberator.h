@@ -149,7 +149,7 @@ class Deliberator {
   double dt_;
   GoalMetric goal_;
   Phase phase_ = Phase::kWaiting;
-  uint64_t first_tick_ = 0, since_ = 0, quiet_until_ = 0;
+  uint64_t since_ = 0, quiet_until_ = 0;
   bool started_ = false;
   uint64_t low_since_ = UINT64_MAX, lost_since_ = UINT64_MAX;
   double reference_ = 0, reference_alpha_ = 0;

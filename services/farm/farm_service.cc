@@ -29,6 +29,37 @@ struct Cancelled : std::exception {
   const char* what() const noexcept override { return "cancelled"; }
 };
 
+// A request and its spooled job carry the same fields, one way and back.
+Job JobOf(const msg::LearnRequest& r) {
+  Job j;
+  j.request_id = r.request_id;
+  j.robot_id = r.robot_id;
+  j.memory_id = r.memory_id;
+  j.learner = r.algorithm;
+  j.parameters = r.parameters;
+  j.seed = r.seed;
+  j.version = r.version;
+  j.base_version = r.base_version;
+  j.effective_tick = r.effective_tick;
+  j.restore_version = r.restore_version;
+  return j;
+}
+
+msg::LearnRequest RequestOf(const Job& j) {
+  msg::LearnRequest r;
+  r.robot_id = j.robot_id;
+  r.request_id = j.request_id;
+  r.memory_id = j.memory_id;
+  r.algorithm = j.learner;
+  r.parameters = j.parameters;
+  r.seed = j.seed;
+  r.version = j.version;
+  r.base_version = j.base_version;
+  r.effective_tick = j.effective_tick;
+  r.restore_version = j.restore_version;
+  return r;
+}
+
 // The job under way, on a thread of its own so that heartbeats and acks go on.
 struct Running {
   ~Running() { cancel = true; }  // an unwinding worker must not wait for a whole GA in ~jthread
@@ -190,17 +221,7 @@ class Worker {
       Acknowledge(it->second);  // the robot missed the answer: say it again
       return;
     }
-    Job j;
-    j.request_id = r.request_id;
-    j.robot_id = r.robot_id;
-    j.memory_id = r.memory_id;
-    j.learner = r.algorithm;
-    j.parameters = r.parameters;
-    j.seed = r.seed;
-    j.version = r.version;
-    j.base_version = r.base_version;
-    j.effective_tick = r.effective_tick;
-    j.restore_version = r.restore_version;
+    Job j = JobOf(r);
     j.received_utc = NowUtc();
     if (auto it = refused_.find({r.robot_id, r.memory_id}); it != refused_.end() && r.restore_version == 0)
       return Fail(j, it->second);
@@ -391,17 +412,7 @@ class Worker {
         return false;
       }
     }
-    msg::LearnRequest r;
-    r.robot_id = j.robot_id;
-    r.request_id = j.request_id;
-    r.memory_id = j.memory_id;
-    r.algorithm = j.learner;
-    r.parameters = j.parameters;
-    r.seed = j.seed;
-    r.version = j.version;
-    r.base_version = j.base_version;
-    r.effective_tick = j.effective_tick;
-    r.restore_version = j.restore_version;
+    msg::LearnRequest r = RequestOf(j);
     r.handed_on = true;
     request_w_.Write(r);
     return true;
