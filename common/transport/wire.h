@@ -187,7 +187,9 @@ enum class LearnState : uint32_t { kQueued, kRunning, kDone, kFailed };
   V(uint32_t, generation)                 \
   V(uint64_t, done)                       \
   V(uint64_t, failed)                     \
-  V(bool, stopping)
+  V(bool, stopping)                       \
+  V(bool, ready)                          \
+  Q(uint64_t, done_requests)
 
 // Every top-level (topic) type, then the nested ones: X(Name).
 #define SHOAL_WIRE_TOPIC_TYPES(X) \

@@ -95,14 +95,18 @@ class Worker {
 
   int Run() {
     std::vector<std::string> errors;
-    for (Job& j : spool_.LoadJobs(&errors)) jobs_[j.request_id] = std::move(j);
+    for (Job& j : spool_.LoadJobs(&errors)) {
+      if (j.state == Job::State::kDone && j.worker == who_) done_requests_.push_back(j.request_id);
+      jobs_[j.request_id] = std::move(j);
+    }
+    while (done_requests_.size() > kDoneInBeat) done_requests_.pop_front();
     for (const std::string& e : errors) Log(who_, "set aside a bad spool file: " + e);
     size_t open = 0;
     for (const auto& [id, j] : jobs_) open += j.state == Job::State::kQueued;
     if (!o_.quiet)
       Log(who_, "up (" + instance_ + "), spool " + spool_.dir() + ": " + std::to_string(jobs_.size()) + " jobs, " +
                     std::to_string(open) + " not done");
-    const int64_t start = MonotonicNs();
+    start_ns_ = MonotonicNs();
     int64_t last_beat = 0, last_progress = 0;
     while (!stop_.stop_requested()) {
       signal_->WaitFor(std::chrono::milliseconds(20));
@@ -121,7 +125,7 @@ class Worker {
       }
       // A worker just heard may still be delivering its transient-local
       // controllers (what it finished while this one was down): wait for them.
-      if (!running_ && now - start >= Ns(o_.startup_s) && now - newcomer_ns_ >= Ns(o_.startup_s)) StartNext(now);
+      if (!running_ && Ready(now) && now - newcomer_ns_ >= Ns(o_.newcomer_s)) StartNext(now);
     }
     if (running_) {
       running_->cancel = true;
@@ -142,6 +146,8 @@ class Worker {
                       "; give each worker its own --worker id");
       }
       members_.Heard(b.worker_id, now, b.stopping);
+      if (b.worker_id != o_.worker_id)
+        for (uint64_t id : b.done_requests) MarkDone(id, "done by worker " + std::to_string(b.worker_id));
       // A worker new to this one (started, or restarted with another spool)
       // may lack requests made while it was down; hand them on, so that
       // whoever comes to own one has it.
@@ -397,6 +403,8 @@ class Worker {
     j.message = r->result.message;
     Save(j);
     ++done_;
+    done_requests_.push_back(j.request_id);
+    if (done_requests_.size() > kDoneInBeat) done_requests_.pop_front();
     Publish(j, msg::LearnState::kDone, static_cast<uint32_t>(r->result.generations), r->result.score, j.message);
     if (!o_.quiet) Log(who_, "request " + std::to_string(j.request_id) + " done: v" + std::to_string(j.version) + " pushed to robot " +
                                  std::to_string(j.robot_id) + " (" + j.message + ")");
@@ -442,8 +450,12 @@ class Worker {
     b.done = done_;
     b.failed = failed_;
     b.stopping = stopping;
+    b.ready = Ready(now);
+    b.done_requests.assign(done_requests_.begin(), done_requests_.end());
     beat_w_.Write(b);
   }
+
+  bool Ready(int64_t now) const { return now - start_ns_ >= Ns(o_.startup_s); }
 
   struct Pending {
     Job job;
@@ -474,9 +486,11 @@ class Worker {
   std::map<uint32_t, std::string> instances_;  // the other workers' processes, as last heard
   std::set<std::pair<uint32_t, uint64_t>> kept_;  // (robot, version) in the spool's networks/
   std::deque<std::pair<int64_t, uint64_t>> hand_on_;  // (when, request)
+  static constexpr size_t kDoneInBeat = 128;
+  std::deque<uint64_t> done_requests_;  // what this process pushed, for its beat
   std::unique_ptr<Running> running_;
   uint64_t beats_ = 0, done_ = 0, failed_ = 0;
-  int64_t newcomer_ns_ = 0;
+  int64_t start_ns_ = 0, newcomer_ns_ = 0;
 };
 
 }  // namespace

@@ -30,7 +30,14 @@ struct FarmOptions {
   double progress_period_s = 0.5;
   double memory_wait_s = 5.0;   // a request whose memory has not arrived by then fails
   double hand_on_s = 1.0;       // a newly spooled request goes to the other workers this long after
-  double startup_s = 1.0;       // listen this long (for other workers and pushed versions) before running spooled jobs
+  // Listen this long (for other workers, what they did while this one was
+  // down, pushed versions) before running jobs. Longer than the DDS
+  // discovery's announcement period (3 s in Fast DDS after its first burst):
+  // on a loaded machine a peer missed in the burst is heard only then.
+  double startup_s = 3.5;
+  // Pause this long when a worker is heard for the first time (or restarted),
+  // for the controllers it pushed while this one did not hear it.
+  double newcomer_s = 1.0;
   uint32_t max_queued_per_robot = 4;  // more queued requests from one robot are refused (a flood)
   train::TrainParams sim_base;        // ga-sim's chapter-3 training (the scenario's train { })
   bool quiet = false;

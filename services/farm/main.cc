@@ -25,6 +25,9 @@ int main(int argc, char** argv) {
   app.add_option("--deadline", o.deadline_s, "A worker not heard for this long (s) is gone; its requests move")
       ->capture_default_str()
       ->check(CLI::Range(0.1, 600.0));
+  app.add_option("--startup", o.startup_s, "Listen this long (s) for the other workers before running jobs")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 600.0));
   app.add_option("--memory-wait", o.memory_wait_s, "A request whose memory has not arrived after this long (s) fails")
       ->capture_default_str()
       ->check(CLI::Range(0.1, 3600.0));

@@ -105,7 +105,9 @@ grep -q "request_id: $REQ" "$WORK/spool-$OWNER/jobs/$REQ.job" || fail "the kille
 echo "worker $OWNER killed mid-GA: worker $OTHER finished in $(echo "$t_done - $t_kill" | bc) s after the kill"
 
 # 4. The killed worker restarts: it sees the job was done elsewhere (the
-#    pushed controller names the request) and does not run it again.
+#    other's heartbeat lists it, and the pushed controller names it) and
+#    does not run it again. Under load the controllers can arrive after the
+#    startup wait; the heartbeat cannot, since it is what ends the wait.
 start_worker "$OWNER"
 wait_for_log "$WORK/farm-$OWNER.log" 20 "up (.*not done" || fail "worker $OWNER did not restart"
 sleep 2.5
@@ -136,6 +138,6 @@ start_worker 1
 start_worker 2
 wait "$ASK" || fail "the spooled job was not finished after the farm restarted: $(cat "$WORK/restart.out")"
 grep -q "controllers pushed for request .*: 1$" "$WORK/restart.out" || fail "not one controller: $(cat "$WORK/restart.out")"
-"$SHOAL" farm status "${common[@]}" --seconds 3 > "$WORK/status.out"
+"$SHOAL" farm status "${common[@]}" > "$WORK/status.out"
 grep -q "^2 worker(s) heard" "$WORK/status.out" || fail "farm status: $(cat "$WORK/status.out")"
 echo "ok: bad input refused with reasons, a killed worker's job finished once by the other, a corrupt spool file set aside, a restarted farm finished its spooled job"

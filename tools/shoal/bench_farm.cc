@@ -73,10 +73,12 @@ class Asker {
     // Volatile writers: a sample written before a reader matched never reaches it.
     while ((heard.size() < n || memory_w_.matched() < static_cast<int>(n) || request_w_.matched() < static_cast<int>(n)) &&
            Clock::now() < end) {
-      beat_r_.ForEach([&](const msg::FarmWorker& b) { heard.insert(b.worker_id); });
+      // Ready: past its startup listening, so the first job's figure is not that wait.
+      beat_r_.ForEach([&](const msg::FarmWorker& b) {
+        if (b.ready) heard.insert(b.worker_id);
+      });
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    std::this_thread::sleep_for(std::chrono::seconds(1));  // the workers' own discovery of each other
     return heard.size() >= n;
   }
 

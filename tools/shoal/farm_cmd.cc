@@ -31,7 +31,9 @@ const char* StateName(msg::LearnState s) {
 
 struct StatusOpts {
   service::DdsOptions dds;
-  double seconds = 2;
+  // Past the DDS discovery's 3 s announcement period: a worker whose first
+  // announcements were missed (a loaded machine) is heard by then.
+  double seconds = 4;
 };
 
 int Status(const StatusOpts& o) {
@@ -48,7 +50,7 @@ int Status(const StatusOpts& o) {
   }
   std::vector<std::vector<std::string>> w = {{"worker", "instance", "spooled", "owned", "running", "generation", "done", "failed"}};
   for (const auto& [id, b] : workers)
-    w.push_back({std::to_string(id) + (b.stopping ? " (stopping)" : ""), b.instance, std::to_string(b.spooled),
+    w.push_back({std::to_string(id) + (b.stopping ? " (stopping)" : b.ready ? "" : " (starting)"), b.instance, std::to_string(b.spooled),
                  std::to_string(b.owned), b.running_request ? std::to_string(b.running_request) : "-",
                  std::to_string(b.generation), std::to_string(b.done), std::to_string(b.failed)});
   std::cout << workers.size() << " worker(s) heard in " << o.seconds << " s\n";
