@@ -69,6 +69,9 @@ expect_error "explore --seconds 3601" "seconds = 3601.0*: expected 0 < seconds <
 expect_error "evaluate --ambiguity --seeds" "--seeds: not used by --ambiguity" -- "$SHOAL" evaluate --ambiguity --controller classic --seeds 3 -o "$T/o24" --no-plot
 expect_error "train-sim --threads -1" "--threads -1: expected >= 0" -- "$SHOAL" train-sim --threads -1 -o "$T/o25" --no-plot
 expect_error "study: another part's flag" "--budgets: not used by --part table" -- "$SHOAL" study --part table --budgets 5 -o "$T/o26"
+expect_error "study model: a bad ear gain" "left_gain = 0.000000: expected 0 < gain <= 10" -- "$SHOAL" study --part model --ears 0,1 -o "$T/o31"
+expect_error "study model: no matched ears among the candidates" "candidate_gains: expected 1 among them" -- "$SHOAL" study --part model --candidate-gains 0.5,0.7 -o "$T/o32"
+expect_error "study model: flags of its own only" "--ears: not used by --part table" -- "$SHOAL" study --part table --ears 0.5,1 -o "$T/o33"
 expect_error "study: a learner flag outside ambiguity" "--rbf-threshold: not used by --part efficiency" -- "$SHOAL" study --part efficiency --rbf-threshold 0.8 -o "$T/o27"
 expect_error "learn: a bad learn { } in the scenario" "bad-learn.txtpb:1:.*threshold = 1.5" -- "$SHOAL" learn --algorithm reactive "$T/none.pb" -o "$T/o28.pb" --scenario "$T/bad-learn.txtpb"
 expect_error "explore --seed -3" "--seed -3: expected >= 0" -- "$SHOAL" explore --seed -3 -o "$T/o15" --no-plot
@@ -83,7 +86,7 @@ expect_error "a choice not offered" "^shoal: --algorithm: cluster-grap not in" -
 expect_error "study ambiguity learner" "learner 'cluster-grap': expected onboard-estimation, reactive" -- "$SHOAL" study --part ambiguity --learners cluster-grap -o "$T/o22"
 
 # Nothing half-written: failed runs created no report folders...
-for d in o1 o2 o3 o4 o5 o6 o7 o7b o8 o9 o10 o11 o13 o14 o15 o16 o17 o18 o19 o20 o21.pb o22 o23 o24 o25 o26 o27 o28.pb; do
+for d in o1 o2 o3 o4 o5 o6 o7 o7b o8 o9 o10 o11 o13 o14 o15 o16 o17 o18 o19 o20 o21.pb o22 o23 o24 o25 o26 o27 o28.pb o31 o32 o33; do
   if [ -e "$T/$d" ]; then echo "FAIL output left behind by a failed run: $d"; fails=$((fails+1)); fi
 done
 # ...and a failing run does not replace an existing network.

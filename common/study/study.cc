@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <map>
 #include <stdexcept>
 
@@ -12,6 +13,7 @@
 #include "common/control/network_controller.h"
 #include "common/evaluate/teach.h"
 #include "common/learn/qlearning.h"
+#include "common/memory/recent_memory.h"
 
 namespace shoal::study {
 namespace {
@@ -386,6 +388,153 @@ std::vector<AmbiguityRow> AmbiguityStudy(const AmbiguityStudyInputs& in, const A
     }
   }
   return rows;
+}
+
+namespace {
+
+// Passes every reading to `inner` and keeps what was heard and done, as a robot's memory does.
+class Recording : public control::Controller {
+ public:
+  Recording(control::Controller& inner, double dt, double straight_band)
+      : inner_(inner), dt_(dt), straight_band_(straight_band) {}
+  sim::Action Act(const sim::SensorReading& r) override {
+    const sim::Action a = inner_.Act(r);
+    pairs.push_back({.left = r.left,
+                     .intensity = 0.5 * (r.left + r.right),
+                     .right = r.right,
+                     .action = memory::DiscreteAction(a.turn, straight_band_),
+                     .turn = a.turn,
+                     .speed = a.speed,
+                     .tick = pairs.size(),
+                     .time = static_cast<double>(pairs.size()) * dt_});
+    return a;
+  }
+  void Reset() override { inner_.Reset(); }
+  std::string name() const override { return inner_.name(); }
+  std::vector<memory::SensorActionPair> pairs;
+
+ private:
+  control::Controller& inner_;
+  double dt_, straight_band_;
+};
+
+std::vector<double> Ranks(const std::vector<double>& v) {
+  std::vector<size_t> order(v.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return v[a] < v[b]; });
+  std::vector<double> rank(v.size());
+  for (size_t i = 0; i < order.size();) {
+    size_t j = i;
+    while (j + 1 < order.size() && v[order[j + 1]] == v[order[i]]) ++j;
+    for (size_t k = i; k <= j; ++k) rank[order[k]] = 0.5 * static_cast<double>(i + j);
+    i = j + 1;
+  }
+  return rank;
+}
+
+}  // namespace
+
+double Spearman(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != b.size() || a.size() < 2)
+    throw std::invalid_argument("Spearman: expected two lists of one length >= 2, got " + std::to_string(a.size()) +
+                                " and " + std::to_string(b.size()));
+  const std::vector<double> ra = Ranks(a), rb = Ranks(b);
+  const double n = static_cast<double>(a.size()), mean = 0.5 * (n - 1);
+  double sab = 0, saa = 0, sbb = 0;
+  for (size_t i = 0; i < ra.size(); ++i) {
+    sab += (ra[i] - mean) * (rb[i] - mean);
+    saa += (ra[i] - mean) * (ra[i] - mean);
+    sbb += (rb[i] - mean) * (rb[i] - mean);
+  }
+  return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0.0;
+}
+
+void ModelRankParams::Validate() const {
+  auto gain = [](double g, const char* field) {
+    if (!(g > 0 && g <= 10)) throw std::invalid_argument(std::string(field) + " = " + std::to_string(g) + ": expected 0 < gain <= 10");
+  };
+  gain(left_gain, "left_gain");
+  gain(right_gain, "right_gain");
+  for (double g : candidate_gains) gain(g, "candidate_gains");
+  if (std::find(candidate_gains.begin(), candidate_gains.end(), 1.0) == candidate_gains.end())
+    throw std::invalid_argument("candidate_gains: expected 1 among them (the robot's controller before the fault)");
+  if (candidates_per_gain < 1) throw std::invalid_argument("candidates_per_gain: expected >= 1");
+  if (candidate_gains.size() * static_cast<size_t>(candidates_per_gain) < 3)
+    throw std::invalid_argument("candidate_gains x candidates_per_gain: expected >= 3 candidates to rank");
+  if (generations < 1) throw std::invalid_argument("generations: expected >= 1");
+  if (eval_seeds < 1) throw std::invalid_argument("eval_seeds: expected >= 1");
+  if (model_tests < 1) throw std::invalid_argument("model_tests: expected >= 1");
+  if (!(memory_seconds >= 10 && memory_seconds <= 3600)) throw std::invalid_argument("memory_seconds: expected 10..3600");
+}
+
+ModelRank RankModels(const StudySetup& setup, const ModelRankParams& p, ThreadPool& pool) {
+  p.Validate();
+  ModelRank out;
+  std::vector<std::shared_ptr<const nn::Network>> nets;
+  for (double g : p.candidate_gains)
+    for (int j = 0; j < p.candidates_per_gain; ++j) {
+      train::TrainParams tp = setup.train;
+      tp.task.sim.left_gain = g;
+      tp.ga.generations = p.generations;
+      tp.ga.seed = p.seed + static_cast<uint64_t>(j);
+      nets.push_back(std::make_shared<const nn::Network>(train::GrowController(tp, pool).best));
+      out.candidates.push_back({.grown_for = g, .seed = tp.ga.seed});
+    }
+  // The robot's memory, with its true ears.
+  evaluate::EvaluationParams robot = setup.eval;
+  robot.sim.left_gain = p.left_gain;
+  robot.sim.right_gain = p.right_gain;
+  std::vector<memory::SensorActionPair> memory;
+  if (p.explore) {
+    StudySetup fouled = setup;
+    fouled.eval.sim = robot.sim;
+    memory = fouled.Memory(p.memory_seconds, p.seed);
+  } else {
+    size_t before = 0;
+    while (out.candidates[before].grown_for != 1.0) ++before;
+    control::NetworkController controller(nets[before], setup.body(), setup.settings.network);
+    Recording rec(controller, robot.sim.dt, 0.25 * setup.body().max_turn_per_step);
+    evaluate::EvaluationParams e = robot;
+    e.record = false;
+    e.max_duration = p.memory_seconds;
+    e.seed = p.seed;
+    evaluate::Evaluate(e, rec);
+    memory = std::move(rec.pairs);
+  }
+  out.prior.top_speed = setup.train.task.sim.top_speed;
+  out.prior.sensor_noise = setup.train.task.sim.sensor_noise;
+  out.fitted = learn::FitRobotModel(memory, out.prior);
+  auto on_model = [&](const learn::RobotModel& m, const nn::Network& net) {
+    train::TaskParams tp = setup.train.task;
+    tp.sim.left_gain = m.left_gain;
+    tp.sim.right_gain = m.right_gain;
+    tp.sim.sensor_noise = m.sensor_noise;
+    tp.sim.top_speed = m.top_speed;
+    tp.tests = p.model_tests;
+    Rng rng = Rng::Derive(p.seed, 0x72616e6bULL);  // the same tests for every candidate
+    return train::EvaluateNetwork(net, tp, rng);
+  };
+  std::vector<double> robot_s, prior_s, fitted_s;
+  for (size_t i = 0; i < nets.size(); ++i) {
+    RankedCandidate& c = out.candidates[i];
+    const SeedRuns runs = EvaluateSeeds(robot, p.eval_seeds, NetworkFollower(setup, nets[i]));
+    c.robot = runs.mean_distance();
+    c.robot_lost = runs.lost;
+    c.prior = on_model(out.prior, *nets[i]);
+    c.fitted = on_model(out.fitted, *nets[i]);
+    robot_s.push_back(c.robot);
+    prior_s.push_back(c.prior);
+    fitted_s.push_back(c.fitted);
+  }
+  out.rho_prior = Spearman(robot_s, prior_s);
+  out.rho_fitted = Spearman(robot_s, fitted_s);
+  auto robot_of_best = [&](const std::vector<double>& model) {
+    return robot_s[static_cast<size_t>(std::min_element(model.begin(), model.end()) - model.begin())];
+  };
+  out.robot_of_prior_best = robot_of_best(prior_s);
+  out.robot_of_fitted_best = robot_of_best(fitted_s);
+  out.robot_best = *std::min_element(robot_s.begin(), robot_s.end());
+  return out;
 }
 
 }  // namespace shoal::study

@@ -2,7 +2,9 @@
 // evaluation seeds, Table 7.1 of the dissertation measured (every learner
 // from its own input, judged on the two-lap course), sample efficiency
 // (robot-seconds each way of learning needs before its follower matches
-// classic logic) and the front/back ambiguity of learned followers. Each
+// classic logic), the front/back ambiguity of learned followers, and
+// whether the farm's fitted model of a robot ranks controllers as the robot
+// does. Each
 // protocol is a plain function of its parameters: the command line only
 // parses and renders, and a test can run a protocol small.
 //
@@ -24,6 +26,7 @@
 #include "common/evaluate/evaluate.h"
 #include "common/evaluate/explore.h"
 #include "common/learn/registry.h"
+#include "common/learn/robot_model.h"
 #include "common/train/sim_task.h"
 
 namespace shoal::study {
@@ -148,5 +151,49 @@ struct AmbiguityRow {
 };
 std::vector<AmbiguityRow> AmbiguityStudy(const AmbiguityStudyInputs& in, const AmbiguityStudyParams& p,
                                          ThreadPool& pool);
+
+// --- Does the farm's fitted model rank controllers as the robot does? ---
+// Parker's fitness biasing: a GA on a model can only find what the robot
+// needs if the model orders controllers as the robot's own runs do.
+// Candidates are grown in the simulator for several left-ear gains (GA
+// seeds seed, seed + 1, ...). Each is judged on the robot: the two-lap test
+// with the robot's true ears (another task than the GA's: a course, not a
+// random leader); and on two models, by the GA's own follow task with the
+// same random tests for every candidate: the prior (matched ears) and the
+// model fitted (learn::FitRobotModel) to a memory the robot recorded with its
+// true ears, running the first candidate grown for matched ears (its
+// controller before the fault) or, with `explore`, the purposeful-but-random
+// explorer. Spearman's rank correlation of each model's scores with the
+// robot's says how well it ranks.
+struct ModelRankParams {
+  double left_gain = 0.5, right_gain = 1.0;                      // the robot's true ears
+  std::vector<double> candidate_gains = {0.35, 0.5, 0.7, 1.0, 1.4};  // left ear; 1 must be among them
+  int candidates_per_gain = 2;  // GA seeds per gain
+  int generations = 40;         // each candidate's GA
+  int eval_seeds = 3;           // the robot's two-lap runs per candidate (median)
+  int model_tests = 30;         // the follow task's random tests per candidate on each model
+  double memory_seconds = 120;  // the memory the model is fitted to
+  bool explore = false;
+  uint64_t seed = 1;
+  void Validate() const;  // throws std::invalid_argument naming the field
+};
+struct RankedCandidate {
+  double grown_for = 0;  // left-ear gain
+  uint64_t seed = 0;
+  double robot = 0;      // median mean distance over the two-lap runs, m (lower is better)
+  int robot_lost = 0;    // lost-leader events over those runs
+  double prior = 0, fitted = 0;  // mean distance on each model's follow task, m
+};
+struct ModelRank {
+  learn::RobotModel prior, fitted;
+  std::vector<RankedCandidate> candidates;
+  double rho_prior = 0, rho_fitted = 0;  // Spearman's, with the robot's scores
+  // The robot's score of the candidate each model thinks best.
+  double robot_of_prior_best = 0, robot_of_fitted_best = 0, robot_best = 0;
+};
+ModelRank RankModels(const StudySetup& setup, const ModelRankParams& p, ThreadPool& pool);
+// Spearman's rank correlation (ties get their mean rank); 0 when either side
+// has no spread. Throws std::invalid_argument for lengths that differ or < 2.
+double Spearman(const std::vector<double>& a, const std::vector<double>& b);
 
 }  // namespace shoal::study

@@ -30,6 +30,8 @@ struct StudyOpts {
   std::vector<std::string> learners;  // table: rows; ambiguity: learners
   LearnerFlags learner;
   int population = 0, stall = 0;  // ambiguity: when given
+  study::ModelRankParams model;
+  std::vector<double> ears = {0.5, 1.0};
   std::set<std::string> given;
   int threads = 0;
 };
@@ -173,9 +175,11 @@ study::AmbiguityStudyParams AmbiguityParams(const StudyOpts& o) {
 // A flag of one part given to another would be dropped silently: refused.
 void RefuseOtherParts(const StudyOpts& o) {
   const bool ambiguity = o.part == "ambiguity", table = o.part == "all" || o.part == "table",
-             efficiency = o.part == "all" || o.part == "efficiency";
+             efficiency = o.part == "all" || o.part == "efficiency", model = o.part == "model";
   std::vector<std::pair<std::string, bool>> used = {
-      {"--table-seeds", table}, {"--eval-seeds", table}, {"--memory-seconds", table}, {"--q-seconds", table},
+      {"--table-seeds", table}, {"--eval-seeds", table || model}, {"--memory-seconds", table}, {"--q-seconds", table},
+      {"--ears", model}, {"--candidate-gains", model}, {"--per-gain", model}, {"--generations", model},
+      {"--model-tests", model}, {"--fit-seconds", model}, {"--fit-explore", model},
       {"--budgets", efficiency}, {"--q-budgets", efficiency}, {"--ga-generations", efficiency},
       {"--seeds", efficiency}, {"--ambiguity-seeds", ambiguity}, {"--source", ambiguity},
       {"--population", ambiguity}, {"--stall", ambiguity}};
@@ -186,8 +190,55 @@ void RefuseOtherParts(const StudyOpts& o) {
                                 " (the table and efficiency learn with each learner's defaults)");
 }
 
+study::ModelRankParams ModelParams(const StudyOpts& o) {
+  study::ModelRankParams p = o.model;
+  if (o.ears.size() != 2) throw std::invalid_argument("--ears: expected LEFT,RIGHT (two gains)");
+  p.left_gain = o.ears[0];
+  p.right_gain = o.ears[1];
+  if (o.given.count("--eval-seeds")) p.eval_seeds = o.table.eval_seeds;
+  p.seed = o.table.seed;
+  p.Validate();
+  return p;
+}
+
+json RenderModelRank(const study::ModelRank& r, const study::ModelRankParams& p) {
+  std::cout << "Does the farm's model rank controllers as the robot does? The robot's ears: left " << Fixed(p.left_gain, 2)
+            << " right " << Fixed(p.right_gain, 2) << "; " << r.candidates.size() << " candidates (GA, "
+            << p.generations << " generations, grown for left-ear gains";
+  for (double g : p.candidate_gains) std::cout << " " << Fixed(g, 2);
+  std::cout << "); robot: two-lap test, median of " << p.eval_seeds << " seeds; models: the GA's follow task, "
+            << p.model_tests << " random tests, the same for every candidate\n"
+            << "prior model:  " << r.prior.Text() << "\nfitted model: " << r.fitted.Text() << "  (from "
+            << Fixed(p.memory_seconds, 0) << " s "
+            << (p.explore ? "explored with the purposeful-but-random explorer" : "of the robot following with its controller grown for matched ears")
+            << ")\n";
+  std::vector<std::vector<std::string>> t = {
+      {"grown for left gain", "GA seed", "robot: mean d [m]", "robot: lost-leader events", "prior model [m]", "fitted model [m]"}};
+  json cands = json::array();
+  for (const auto& c : r.candidates) {
+    t.push_back({Fixed(c.grown_for, 2), std::to_string(c.seed), Fixed(c.robot, 3),
+                 std::to_string(c.robot_lost) + "/" + std::to_string(p.eval_seeds), Fixed(c.prior, 3), Fixed(c.fitted, 3)});
+    cands.push_back({{"grown_for_left_gain", c.grown_for}, {"seed", c.seed}, {"robot_mean_distance_m", c.robot},
+                     {"robot_lost_leader_events", c.robot_lost}, {"prior_model_m", c.prior}, {"fitted_model_m", c.fitted}});
+  }
+  PrintTable(t);
+  std::cout << "Spearman rank correlation with the robot's scores: prior model " << Fixed(r.rho_prior, 3)
+            << ", fitted model " << Fixed(r.rho_fitted, 3) << "\nthe robot's mean distance with each model's pick: prior "
+            << Fixed(r.robot_of_prior_best, 3) << " m, fitted " << Fixed(r.robot_of_fitted_best, 3) << " m (best of all "
+            << Fixed(r.robot_best, 3) << " m)\n";
+  auto model = [](const learn::RobotModel& m) {
+    return json{{"left_gain", m.left_gain}, {"right_gain", m.right_gain}, {"sensor_noise", m.sensor_noise},
+                {"top_speed", m.top_speed}, {"pairs", m.pairs}};
+  };
+  return {{"ears", {p.left_gain, p.right_gain}}, {"explore", p.explore}, {"prior", model(r.prior)},
+          {"fitted", model(r.fitted)}, {"candidates", cands}, {"spearman_prior", r.rho_prior},
+          {"spearman_fitted", r.rho_fitted}, {"robot_of_prior_best_m", r.robot_of_prior_best},
+          {"robot_of_fitted_best_m", r.robot_of_fitted_best}, {"robot_best_m", r.robot_best}};
+}
+
 int RunStudy(const StudyOpts& o) {
   RefuseOtherParts(o);
+  if (o.part == "model") ModelParams(o);  // checked before anything runs
   // Every setting is checked before any part runs.
   o.table.Validate();
   o.efficiency.Validate();
@@ -205,6 +256,7 @@ int RunStudy(const StudyOpts& o) {
     report.update(RenderEfficiency(study::SampleEfficiency(setup, ep, pool), ep.seeds));
   }
   if (ap) report["ambiguity"] = RenderAmbiguity(study::AmbiguityStudy(AmbiguityInputs(o.source), *ap, pool), *ap);
+  if (o.part == "model") report["model_rank"] = RenderModelRank(study::RankModels(setup, ModelParams(o), pool), ModelParams(o));
   const std::string path = (std::filesystem::path(o.out) / "study.json").string();
   WriteJson(path, report);
   std::cout << "report: " << path << "\n";
@@ -251,8 +303,18 @@ void AddStudy(CLI::App& app, RunFn* run) {
   auto* cmd = app.add_subcommand("study", "Every learner side by side (Table 7.1 measured), sample efficiency (robot-seconds "
                                           "each needs to match classic logic), the front/back ambiguity of learned followers");
   auto o = std::make_shared<StudyOpts>();
-  cmd->add_option("--part", o->part, "all (table and efficiency), table, efficiency or ambiguity")
-      ->check(CLI::IsMember({"all", "table", "efficiency", "ambiguity"}));
+  cmd->add_option("--part", o->part, "all (table and efficiency), table, efficiency, ambiguity, or model (does the "
+                                     "farm's fitted model rank controllers as the robot does)")
+      ->check(CLI::IsMember({"all", "table", "efficiency", "ambiguity", "model"}));
+  cmd->add_option("--ears", o->ears, "model: the robot's true ear gains LEFT,RIGHT")->delimiter(',')->capture_default_str();
+  cmd->add_option("--candidate-gains", o->model.candidate_gains, "model: left-ear gains the candidates are grown for (1 among them)")
+      ->delimiter(',')->capture_default_str();
+  cmd->add_option("--per-gain", o->model.candidates_per_gain, "model: candidates (GA seeds) per gain")->capture_default_str();
+  cmd->add_option("--generations", o->model.generations, "model: each candidate's GA generations")->capture_default_str();
+  cmd->add_option("--model-tests", o->model.model_tests, "model: random follow-task tests per candidate on each model")->capture_default_str();
+  cmd->add_option("--fit-seconds", o->model.memory_seconds, "model: seconds of the memory the model is fitted to")->capture_default_str();
+  cmd->add_flag("--fit-explore", o->model.explore, "model: record that memory with the purposeful-but-random explorer "
+                                                   "(default: the robot following with its controller)");
   cmd->add_option("--table-seeds", o->table.table_seeds, "table: memories (and GA, teacher, Q-learning runs) per learner")->capture_default_str();
   cmd->add_option("--learners", o->learners, "table: only these rows (names as in the table); ambiguity: these learners")->delimiter(',');
   cmd->add_option("--eval-seeds", o->table.eval_seeds, "table: two-lap evaluations per follower")->capture_default_str();

@@ -113,5 +113,56 @@ TEST(StudyTest, AmbiguityStudyCountsEachMemoryOnceAndRefusesBadInput) {
   EXPECT_THROW(AmbiguityStudy(in, p, pool), std::invalid_argument);
 }
 
+TEST(StudyTest, SpearmanRanksWithTies) {
+  EXPECT_DOUBLE_EQ(Spearman({1, 2, 3, 4}, {10, 20, 30, 40}), 1.0);
+  EXPECT_DOUBLE_EQ(Spearman({1, 2, 3, 4}, {4, 3, 2, 1}), -1.0);
+  EXPECT_NEAR(Spearman({1, 2, 2, 3}, {1, 2, 3, 4}), 0.9486833, 1e-6);  // tied ranks share 1.5
+  EXPECT_EQ(Spearman({1, 1, 1}, {1, 2, 3}), 0.0);
+  EXPECT_THROW(Spearman({1, 2}, {1, 2, 3}), std::invalid_argument);
+}
+
+// Parker's fitness biasing, checked: a model fitted to an explored memory of
+// a robot with a fouled ear finds the fault and ranks candidate controllers
+// more as the robot's own runs do than the matched-ears prior. (On shoal
+// study's two laps with the scenario's GA the gap is wide: services/README.md;
+// this short noisy course with the library's lighter GA is a case kept aside,
+// where it is narrower.)
+TEST(StudyTest, TheFittedModelRanksControllersMoreAsTheRobotDoesThanThePrior) {
+  const StudySetup s = SmallSetup();
+  ThreadPool pool(2);
+  ModelRankParams p;
+  p.generations = 200;
+  p.explore = true;
+  for (const double left : {0.5, 0.3}) {
+    p.left_gain = left;
+    const ModelRank r = RankModels(s, p, pool);
+    SCOPED_TRACE("left gain " + std::to_string(left) + ": fitted " + r.fitted.Text() + ", rho prior " +
+                 std::to_string(r.rho_prior) + " fitted " + std::to_string(r.rho_fitted));
+    ASSERT_EQ(r.candidates.size(), 10u);
+    EXPECT_NEAR(r.fitted.left_gain / r.fitted.right_gain, left, 0.1);
+    EXPECT_EQ(r.prior.left_gain, 1.0);
+    EXPECT_GT(r.rho_fitted, 0.0);
+    EXPECT_GT(r.rho_fitted, r.rho_prior);
+  }
+  // Deterministic for its seed, whatever the thread count.
+  ThreadPool one(1);
+  p.left_gain = 0.5;
+  EXPECT_EQ(RankModels(s, p, one).rho_fitted, RankModels(s, p, pool).rho_fitted);
+}
+
+TEST(StudyTest, ModelRankRefusesBadParametersByName) {
+  ModelRankParams p;
+  p.candidate_gains = {0.5, 0.7};
+  EXPECT_THROW(p.Validate(), std::invalid_argument);  // no matched ears among them
+  p = {};
+  p.left_gain = 0;
+  try {
+    p.Validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("left_gain"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace shoal::study
