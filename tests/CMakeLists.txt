@@ -25,9 +25,10 @@ add_test(NAME integration_acoustic_lockstep COMMAND ${IT}/acoustic_lockstep_test
 add_test(NAME integration_console_keyboard COMMAND ${IT}/console_keyboard_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(integration_console_keyboard PROPERTIES SKIP_RETURN_CODE 77 LABELS "integration" TIMEOUT 120)
 add_test(NAME integration_several_hosts_netns COMMAND ${IT}/netns_test.sh ${PROJECT_BINARY_DIR})
+add_test(NAME integration_farm_several_hosts_netns COMMAND ${IT}/farm_netns_test.sh ${PROJECT_BINARY_DIR})
 # Exit 77: not root, so no network namespaces; ctest reports it as skipped.
-set_tests_properties(integration_several_hosts_netns PROPERTIES SKIP_RETURN_CODE 77 LABELS "integration"
-  TIMEOUT 300 RUN_SERIAL TRUE)
+set_tests_properties(integration_several_hosts_netns integration_farm_several_hosts_netns PROPERTIES
+  SKIP_RETURN_CODE 77 LABELS "integration" TIMEOUT 300 RUN_SERIAL TRUE)
 set_tests_properties(integration_lockstep_fastdds integration_lockstep_cyclonedds
   integration_lockstep_robots_on_cyclonedds_world_on_fastdds integration_realtime_hold
   integration_robot_restart integration_faults integration_acoustic_lockstep integration_farm integration_anytime_loop
