@@ -28,6 +28,20 @@ enum class WorldState : uint32_t { kWaiting, kRunning, kFinished };
 enum class FormationKind : uint32_t { kLine, kTree };
 enum class ObserverState : uint32_t { kIdle, kWatching, kExploring, kWaiting, kRecording, kAsking, kLearningOnboard, kProbation };
 enum class LearnState : uint32_t { kQueued, kRunning, kDone, kFailed };
+// For people: "watching", "learning onboard", ...
+inline const char* ObserverStateName(ObserverState s) {
+  switch (s) {
+    case ObserverState::kIdle: return "idle";
+    case ObserverState::kWatching: return "watching";
+    case ObserverState::kExploring: return "exploring";
+    case ObserverState::kWaiting: return "waiting";
+    case ObserverState::kRecording: return "recording";
+    case ObserverState::kAsking: return "asking";
+    case ObserverState::kLearningOnboard: return "learning onboard";
+    case ObserverState::kProbation: return "probation";
+  }
+  return "?";
+}
 
 #define SHOAL_WIRE_BandReading(V, S, Q, N) \
   V(uint32_t, source_id)                   \

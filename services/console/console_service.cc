@@ -86,7 +86,9 @@ class Console {
       const int64_t now = MonotonicNs();
       pose_r_.ForEach([&](const msg::Pose& p) { OnPose(p); });
       status_r_.ForEach([&](const msg::RobotStatus& s) {
-        if (s.robot_id < static_cast<uint32_t>(n_)) status_[s.robot_id] = {s, now};
+        if (s.robot_id >= static_cast<uint32_t>(n_)) return;
+        if (auto it = status_.find(s.robot_id); it != status_.end()) ReportLearning(it->second.status, s);
+        status_[s.robot_id] = {s, now};
       });
       clock_r_.ForEach([&](const msg::WorldClock& c) {
         clock_ = c;
@@ -189,23 +191,51 @@ class Console {
     return true;
   }
 
+  // A robot's new controller version or learning state, as it happens (the
+  // punctuated anytime loop seen from the console).
+  void ReportLearning(const msg::RobotStatus& was, const msg::RobotStatus& now) const {
+    if (o_.quiet || o_.keyboard) return;
+    if (was.controller_version == now.controller_version && was.observer == now.observer) return;
+    if (was.controller_version == now.controller_version && !Learning(now.observer) && !Learning(was.observer)) return;
+    Log("console", "robot " + std::to_string(now.robot_id) + ": " + Learned(now));
+  }
+  static bool Learning(msg::ObserverState s) {
+    return s == msg::ObserverState::kRecording || s == msg::ObserverState::kExploring ||
+           s == msg::ObserverState::kAsking || s == msg::ObserverState::kLearningOnboard ||
+           s == msg::ObserverState::kProbation;
+  }
+  // "v4 probation (noticed 1, kept 0, rolled back 0, learned onboard 0)"
+  static std::string Learned(const msg::RobotStatus& s) {
+    return "v" + std::to_string(s.controller_version) + " " + msg::ObserverStateName(s.observer) + " (noticed " +
+           std::to_string(s.noticed) + ", kept " + std::to_string(s.kept) + ", rolled back " +
+           std::to_string(s.rolled_back) + ", learned onboard " + std::to_string(s.learned_onboard) + ")";
+  }
+
   std::string Summary(int64_t now) const {
     int ready = 0, live = 0;
-    uint64_t refused = 0;
+    uint64_t refused = 0, kept = 0, rolled_back = 0;
     std::map<uint64_t, int> versions;
+    std::map<std::string, int> learning;
     for (const auto& [id, s] : status_) {
       if (now - s.at > 2'000'000'000) continue;
       ++live;
       if (s.status.has_assignment && s.status.controller != "none") ++ready;
       versions[s.status.controller_version]++;
+      if (Learning(s.status.observer)) learning[msg::ObserverStateName(s.status.observer)]++;
       refused += s.status.refused_controllers + s.status.refused_readings;
+      kept += s.status.kept;
+      rolled_back += s.status.rolled_back;
     }
-    std::string v;
+    std::string v, l;
     for (auto [ver, count] : versions) v += (v.empty() ? "" : ", ") + std::to_string(count) + "x v" + std::to_string(ver);
-    char buf[256];
-    std::snprintf(buf, sizeof buf, "tick %llu: %d/%d robots reporting, %d ready, controllers %s, refused %llu",
+    for (const auto& [state, count] : learning) l += (l.empty() ? "" : ", ") + std::to_string(count) + " " + state;
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "tick %llu: %d/%d robots reporting, %d ready, controllers %s, learning %s, kept %llu, rolled back "
+                  "%llu, refused %llu",
                   static_cast<unsigned long long>(clock_.tick), live, n_ - 1, ready, v.empty() ? "-" : v.c_str(),
-                  static_cast<unsigned long long>(refused));
+                  l.empty() ? "-" : l.c_str(), static_cast<unsigned long long>(kept),
+                  static_cast<unsigned long long>(rolled_back), static_cast<unsigned long long>(refused));
     return buf;
   }
 
@@ -237,8 +267,9 @@ class Console {
     out += buf;
     out += " " + Summary(now) + "\n";
     for (const auto& [id, s] : status_)
-      if (now - s.at < 2'000'000'000 && !s.status.message.empty())
-        out += "  robot " + std::to_string(id) + ": " + s.status.message + "\n";
+      if (now - s.at < 2'000'000'000)
+        out += "  robot " + std::to_string(id) + ": " + Learned(s.status) +
+               (s.status.message.empty() ? "" : "; " + s.status.message) + "\n";
     std::fputs(out.c_str(), stdout);
     std::fflush(stdout);
   }

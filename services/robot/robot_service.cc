@@ -79,6 +79,7 @@ struct Robot {
   uint64_t onboard_version = 0;
   std::vector<memory::SensorActionPair> onboard_pairs;
   uint32_t seq = 0, noticed = 0, kept = 0, rolled_back = 0, learned_onboard = 0;
+  bool status_due = false;  // something notable since the last status
   uint64_t last_request_id = 0;
   uint64_t refused_controllers = 0, refused_readings = 0;
   std::string message = "starting";
@@ -161,10 +162,12 @@ class RobotHost {
         ReleaseHeld(*r, now);
       }
       CheckWorld(now);
-      if (now - last_status > static_cast<int64_t>(o_.status_period_s * 1e9)) {
-        for (auto& r : robots_) PublishStatus(*r);
-        last_status = now;
-      }
+      // Periodically, and soon after anything notable: a probation in a fast
+      // lockstep run can be over before the next period.
+      const bool period = now - last_status > static_cast<int64_t>(o_.status_period_s * 1e9);
+      for (auto& r : robots_)
+        if (period || r->status_due) PublishStatus(*r);
+      if (period) last_status = now;
       for (auto& r : robots_)
         if (r->onboard_due) LearnOnboard(*r, lock);
     }
@@ -273,6 +276,7 @@ class RobotHost {
 
   void Note(Robot& r, const std::string& message) {
     r.message = message;
+    r.status_due = true;
     if (!o_.quiet) Log(r.who, message);
   }
 
@@ -689,7 +693,8 @@ class RobotHost {
     }
   }
 
-  void PublishStatus(const Robot& r) {
+  void PublishStatus(Robot& r) {
+    r.status_due = false;
     msg::RobotStatus s;
     s.robot_id = r.id;
     s.instance = instance_;
