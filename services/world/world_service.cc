@@ -139,6 +139,7 @@ class WorldRunner {
         return;
       }
       console_seen_ = now;
+      console_gone_ = false;
       if (!started_ || c.tick > tick) return;
       if (c.tick == tick) {
         leader_tick_ = tick;
@@ -244,6 +245,12 @@ class WorldRunner {
 
   bool LockstepWait(uint64_t k) {
     int64_t last_send = MonotonicNs();
+    // The console says nothing between ticks: it is gone when it has not
+    // answered within the timeout of being asked, not of its last answer.
+    // (Measured from its last answer, a tick held longer than the timeout
+    // for a robot's learning made the next tick step without the leader's
+    // command whenever the followers answered first: another run.)
+    const int64_t asked = last_send;
     const auto resend = static_cast<int64_t>(o_.resend_s * 1e9);
     const auto timeout = static_cast<int64_t>(o_.robot_timeout_s * 1e9);
     while (!stop_.stop_requested()) {
@@ -259,8 +266,9 @@ class WorldRunner {
         }
         all = false;
       }
-      const bool console_live = now - console_seen_ < timeout;
-      if (leader_tick_ != k && console_live) all = false;
+      // Once gone, it is not waited for again until it answers.
+      if (!console_gone_ && leader_tick_ != k && now - std::max(console_seen_, asked) >= timeout) console_gone_ = true;
+      if (leader_tick_ != k && !console_gone_) all = false;
       if (all) return true;
       if (now - last_send > resend) {
         for (int i = 1; i < n_; ++i)
@@ -411,6 +419,7 @@ class WorldRunner {
   bool started_ = false;
   static constexpr uint64_t kPublishRing = 256;
   int64_t start_ns_ = 0, console_seen_ = 0;
+  bool console_gone_ = false;  // lockstep: timed out once, not waited for until it answers again
   std::vector<int64_t> published_ns_ = std::vector<int64_t>(kPublishRing, 0);
   uint64_t leader_tick_ = UINT64_MAX, leader_cmd_tick_ = UINT64_MAX;
   sim::Action leader_action_;

@@ -55,13 +55,17 @@ cmp -s "$WORK/a/world.trace" "$WORK/b/world.trace" || fail "two lockstep runs wi
 diff <(grep -o "active at tick [0-9]*" "$WORK/a/robot-2.log") <(grep -o "active at tick [0-9]*" "$WORK/b/robot-2.log") ||
   fail "the controllers took effect at other ticks"
 
-# 3. No farm: held at the promised tick, nobody acknowledges, the robot learns onboard.
+# 3. No farm: held at the promised tick, nobody acknowledges, the robot learns onboard (twice).
 run "$WORK/c" --farm 0
 R=$WORK/c/robot-2.log
 grep -q "no farm worker acknowledged request" "$R" || fail "robot 2 did not give up on the absent farm"
 # v2 was the unanswered request's; what is learned onboard is newer.
 grep -q "controller v3 (ga-sim onboard, .*) active at tick $EFF" "$R" ||
   fail "robot 2 did not learn onboard at tick $EFF: $(grep 'v[23]' "$R")"
+# Held 3 s and more (longer than the world's 1 s timeout), the next tick still
+# waits for the leader's command: again, the same poses.
+run "$WORK/c2" --farm 0
+cmp -s "$WORK/c/world.trace" "$WORK/c2/world.trace" || fail "two lockstep runs with onboard learning differ"
 
 # 4. A bad network pushed by hand (it goes straight whatever it hears) runs on
 #    probation and is rolled back; the farm re-issues v1's network as v51.

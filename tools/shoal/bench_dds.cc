@@ -107,7 +107,7 @@ LaunchResult RunOnce(const BenchDdsOptions& o, const std::string& name, int robo
   std::snprintf(over, sizeof over,
                 "formation { kind: LINE robots: %d minutes: %.6f course: \"two_lap\" loop_course: true seed: 1 }",
                 robots, seconds / 60.0);
-  l.overrides = over;
+  l.overrides = {over};
   std::cerr << "bench dds: " << name << " (" << robots - 1 << " followers, " << clock << ", " << seconds
             << " s simulated)...\n";
   return Launch(l);

@@ -81,7 +81,7 @@ namespace {
 // starts, and writes the one every process reads. Returns its path.
 std::string PrepareScenario(const LaunchOptions& o, int* robots, int* per_process, int* domain) {
   config::LoadedScenario s = config::LoadScenario(o.scenario);
-  config::ApplyOverrides(o.overrides, &s);
+  for (const std::string& text : o.overrides) config::ApplyOverrides(text, &s);
   const config::Source fsrc = s.source->Nested(s.msg, "formation");
   *robots = config::ToFormationParams(s.msg.formation(), fsrc).robots;
   (void)config::ToLeaderPlan(s.msg.formation(), fsrc);

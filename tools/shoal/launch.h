@@ -13,7 +13,7 @@ namespace shoal::cli {
 
 struct LaunchOptions {
   std::string scenario;       // file; empty: the built-in demo scenario
-  std::string overrides;      // text format of a Scenario, merged over the file
+  std::vector<std::string> overrides;  // text format of a Scenario each, merged over the file in order
   std::string network;        // pushed by the console to every follower
   std::string out_dir = "reports/launch";
   std::string clock;          // "", "lockstep" or "real-time"

@@ -35,7 +35,9 @@ void AddLaunch(CLI::App& app, RunFn* run) {
   cmd->add_option("--network", o->network, "Follower network the console pushes to every robot (v1)");
   cmd->add_option("--clock", o->clock, "lockstep or real-time (default: the scenario's distributed.clock)")
       ->check(CLI::IsMember({"lockstep", "real-time"}));
-  cmd->add_option("--set", o->overrides, "Scenario fields to override, text format: 'formation { robots: 5 }'");
+  cmd->add_option("--set", o->overrides, "Scenario fields to override, text format: 'formation { robots: 5 }' (again: merged over the last)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   cmd->add_option("--dds", o->dds, "fastdds or cyclonedds for every process (default: $SHOAL_DDS, else the build's)");
   cmd->add_option("--world-dds", o->world_dds, "DDS of the world process only");
   cmd->add_option("--console-dds", o->console_dds, "DDS of the console process only");
