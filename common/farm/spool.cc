@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 #include "common/base/atomic_file.h"
@@ -77,7 +79,7 @@ Job ParseJob(const std::string& path, uint64_t max_bytes) {
 
 Spool::Spool(std::string dir, SpoolLimits limits) : dir_(std::move(dir)), limits_(limits) {
   std::error_code ec;
-  for (const char* sub : {"memories", "jobs", "networks"}) {
+  for (const char* sub : {"memories", "jobs", "networks", "results"}) {
     fs::create_directories(fs::path(dir_) / sub, ec);
     if (ec) throw std::runtime_error("spool " + dir_ + ": cannot create " + sub + "/: " + ec.message());
   }
@@ -156,6 +158,47 @@ std::optional<std::pair<nn::Network, nn::Provenance>> Spool::LoadNetwork(uint32_
   if (!fs::exists(path)) return std::nullopt;
   nn::NetworkRecord r = nn::LoadNetwork(path);
   return std::make_pair(std::move(r.network), std::move(r.provenance));
+}
+
+namespace {
+
+std::string ResultPath(const std::string& dir, uint32_t robot, uint64_t version) {
+  return dir + "/results/" + std::to_string(robot) + "-v" + std::to_string(version) + ".txt";
+}
+
+}  // namespace
+
+void Spool::SaveResult(const ProbationResult& r) {
+  std::ostringstream out;
+  out.precision(17);
+  out << "robot " << r.robot_id << " version " << r.version << " tick " << r.tick << " kept " << r.kept << " level "
+      << r.level << " baseline " << r.baseline << "\n";
+  WriteFileAtomic(ResultPath(dir_, r.robot_id, r.version), out.str());
+}
+
+bool Spool::HasResult(uint32_t robot, uint64_t version) const { return fs::exists(ResultPath(dir_, robot, version)); }
+
+std::vector<ProbationResult> Spool::LoadResults(uint32_t robot, std::vector<std::string>* errors) const {
+  std::vector<ProbationResult> out;
+  const std::string prefix = std::to_string(robot) + "-v";
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(fs::path(dir_) / "results", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(prefix, 0) != 0 || e.path().extension() != ".txt") continue;
+    std::ifstream in(e.path());
+    ProbationResult r;
+    std::string k[6];
+    if (!(in >> k[0] >> r.robot_id >> k[1] >> r.version >> k[2] >> r.tick >> k[3] >> r.kept >> k[4] >> r.level >> k[5] >>
+          r.baseline) ||
+        k[0] != "robot" || k[1] != "version" || k[2] != "tick" || k[3] != "kept" || k[4] != "level" ||
+        k[5] != "baseline" || r.robot_id != robot) {
+      if (errors) errors->push_back(e.path().string() + ": not a probation result (robot R version V tick T kept 0|1 level L baseline B)");
+      continue;
+    }
+    out.push_back(r);
+  }
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.version < b.version; });
+  return out;
 }
 
 }  // namespace shoal::farm

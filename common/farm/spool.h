@@ -7,6 +7,8 @@
 //   DIR/jobs/Q.job         learn request Q and its state (idl/proto/shoal/farm.proto, text)
 //   DIR/networks/R-vV.pb   every controller robot R was pushed, by version:
 //                          what a rollback re-issues
+//   DIR/results/R-vV.txt   how version V did on robot R's probation, as the
+//                          robot reported it (its own goal metric)
 //
 // Every file is written atomically, so a worker killed at any moment leaves
 // each file whole or absent. A memory is spooled before its request is
@@ -43,6 +45,15 @@ struct Job {
 };
 const char* StateName(Job::State s);
 
+// A robot's own result for one controller: its probation, kept or rolled back.
+struct ProbationResult {
+  uint32_t robot_id = 0;
+  uint64_t version = 0, tick = 0;
+  bool kept = false;
+  double level = 0, baseline = 0;  // the mean goal metric on probation, and what it was compared with
+  bool operator==(const ProbationResult&) const = default;
+};
+
 struct SpoolLimits {
   // A memory of more pairs is refused (3000 is a robot's minute; this is
   // over an hour at 50 Hz).
@@ -77,6 +88,11 @@ class Spool {
   bool HasNetwork(uint32_t robot, uint64_t version) const;
   // nullopt when this worker never saw that version; throws for a bad file.
   std::optional<std::pair<nn::Network, nn::Provenance>> LoadNetwork(uint32_t robot, uint64_t version) const;
+  void SaveResult(const ProbationResult& r);
+  bool HasResult(uint32_t robot, uint64_t version) const;
+  // Robot `robot`'s results by version; a file that does not parse is named
+  // in `errors` and skipped.
+  std::vector<ProbationResult> LoadResults(uint32_t robot, std::vector<std::string>* errors) const;
 
  private:
   std::string dir_;

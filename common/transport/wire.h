@@ -151,7 +151,12 @@ inline const char* ObserverStateName(ObserverState s) {
   V(uint32_t, kept)                        \
   V(uint32_t, rolled_back)                 \
   V(uint32_t, learned_onboard)             \
-  V(double, goal_trend)
+  V(double, goal_trend)                    \
+  V(uint64_t, judged_version)              \
+  V(bool, judged_kept)                     \
+  V(double, judged_level)                  \
+  V(double, judged_baseline)               \
+  V(uint64_t, judged_tick)
 
 #define SHOAL_WIRE_SensorActionPair(V, S, Q, N) \
   V(double, left)                               \

@@ -91,7 +91,8 @@ class Worker {
         request_r_(dds.CreateReader(transport::topics::kLearnRequest, signal_)),
         status_r_(dds.CreateReader(transport::topics::kLearnStatus, signal_)),
         controller_r_(dds.CreateReader(transport::topics::kController, signal_)),
-        beat_r_(dds.CreateReader(transport::topics::kFarmWorker, signal_)) {}
+        beat_r_(dds.CreateReader(transport::topics::kFarmWorker, signal_)),
+        robot_r_(dds.CreateReader(transport::topics::kRobotStatus, signal_)) {}
 
   int Run() {
     std::vector<std::string> errors;
@@ -161,6 +162,7 @@ class Worker {
       }
     });
     controller_r_.ForEach([&](const msg::Controller& c) { OnController(c); });
+    robot_r_.ForEach([&](const msg::RobotStatus& r) { OnRobotStatus(r); });
     status_r_.ForEach([&](const msg::LearnStatus& s) { OnStatus(s); });
     memory_r_.ForEach([&](const msg::RecentMemory& m) { OnMemory(m); });
     request_r_.ForEach([&](const msg::LearnRequest& r) { OnRequest(r, now); });
@@ -178,6 +180,30 @@ class Worker {
       spool_.SaveNetwork(c.robot_id, c.version, service::FromWire(c), prov);
     } catch (const std::exception& e) {
       Log(who_, "controller v" + std::to_string(c.version) + " of robot " + std::to_string(c.robot_id) +
+                    " not kept: " + e.what());
+    }
+  }
+
+  // The robot's own result for a controller it ran on probation: kept in the
+  // spool beside the network (what a model's ranking is checked against).
+  void OnRobotStatus(const msg::RobotStatus& r) {
+    if (r.judged_version == 0 || !judged_.insert({r.robot_id, r.judged_version}).second ||
+        spool_.HasResult(r.robot_id, r.judged_version))
+      return;
+    try {
+      spool_.SaveResult({.robot_id = r.robot_id,
+                         .version = r.judged_version,
+                         .tick = r.judged_tick,
+                         .kept = r.judged_kept,
+                         .level = r.judged_level,
+                         .baseline = r.judged_baseline});
+      if (!o_.quiet)
+        Log(who_, "robot " + std::to_string(r.robot_id) + " " + (r.judged_kept ? "kept" : "rolled back") + " v" +
+                      std::to_string(r.judged_version) + " at tick " + std::to_string(r.judged_tick) +
+                      ": probation level " + std::to_string(r.judged_level) + " against " +
+                      std::to_string(r.judged_baseline) + " before");
+    } catch (const std::exception& e) {
+      Log(who_, "robot " + std::to_string(r.robot_id) + "'s result for v" + std::to_string(r.judged_version) +
                     " not kept: " + e.what());
     }
   }
@@ -479,12 +505,14 @@ class Worker {
   transport::Reader<msg::LearnStatus> status_r_;
   transport::Reader<msg::Controller> controller_r_;
   transport::Reader<msg::FarmWorker> beat_r_;
+  transport::Reader<msg::RobotStatus> robot_r_;
   std::map<uint64_t, Job> jobs_;
   std::map<uint64_t, Pending> pending_;
   std::map<std::pair<uint32_t, uint64_t>, std::string> refused_;
   std::map<uint32_t, uint64_t> pushed_;  // newest version seen per robot
   std::map<uint32_t, std::string> instances_;  // the other workers' processes, as last heard
   std::set<std::pair<uint32_t, uint64_t>> kept_;  // (robot, version) in the spool's networks/
+  std::set<std::pair<uint32_t, uint64_t>> judged_;  // (robot, version) in the spool's results/
   std::deque<std::pair<int64_t, uint64_t>> hand_on_;  // (when, request)
   static constexpr size_t kDoneInBeat = 128;
   std::deque<uint64_t> done_requests_;  // what this process pushed, for its beat

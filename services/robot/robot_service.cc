@@ -80,6 +80,11 @@ struct Robot {
   std::vector<memory::SensorActionPair> onboard_pairs;
   uint32_t seq = 0, noticed = 0, kept = 0, rolled_back = 0, learned_onboard = 0;
   bool status_due = false;  // something notable since the last status
+  struct Judged {
+    uint64_t version = 0, tick = 0;
+    bool kept = false;
+    double level = 0, baseline = 0;
+  } judged;  // the last probation's result, for the farm
   uint64_t last_request_id = 0;
   uint64_t refused_controllers = 0, refused_readings = 0;
   std::string message = "starting";
@@ -473,12 +478,15 @@ class RobotHost {
         Note(r, why + ": learning onboard (" + o_.anytime.onboard_learner + ")");
         return StartOnboard(r, s.tick);
       case anytime::Step::kKeep:
+        Judge(r, s.tick, true);
         ++r.kept;
         r.previous.valid = false;
         Note(r, "kept v" + std::to_string(r.controller_version) + " at tick " + std::to_string(s.tick) +
                     " after probation: " + why);
         return;
-      case anytime::Step::kRollBack: return RollBack(r, s.tick, why);
+      case anytime::Step::kRollBack:
+        Judge(r, s.tick, false);
+        return RollBack(r, s.tick, why);
       case anytime::Step::kGaveUp:
         if (r.ask) r.ask->resolved = true;
         Note(r, why + " (no onboard fallback)");
@@ -577,6 +585,14 @@ class RobotHost {
                   std::to_string(r.controller_version));
     }
     ReleaseHeld(r, MonotonicNs());
+  }
+
+  void Judge(Robot& r, uint64_t tick, bool kept) {
+    r.judged = {.version = r.controller_version,
+                .tick = tick,
+                .kept = kept,
+                .level = r.delib->probation_level(),
+                .baseline = r.delib->baseline()};
   }
 
   void RollBack(Robot& r, uint64_t tick, const std::string& why) {
@@ -715,6 +731,11 @@ class RobotHost {
     s.kept = r.kept;
     s.rolled_back = r.rolled_back;
     s.learned_onboard = r.learned_onboard;
+    s.judged_version = r.judged.version;
+    s.judged_kept = r.judged.kept;
+    s.judged_level = r.judged.level;
+    s.judged_baseline = r.judged.baseline;
+    s.judged_tick = r.judged.tick;
     s.goal_trend = r.delib->goal().trend();
     status_w_.Write(s);
   }

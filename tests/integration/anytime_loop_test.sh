@@ -90,6 +90,9 @@ off=$(grep -m1 -o "rolled back v50 at tick [0-9]*" "$R" | grep -o "[0-9]*$")
 [ $((off - on)) -le 1000 ] || fail "the rollback took $((off - on)) ticks, more than the 20 s probation"
 wait_for_log "$WORK/d/farm-1.log" 1 "rollback for robot 2 -> v51" || fail "the farm did not re-issue the rollback"
 [ "$(grep -c 'controller v50 (.*) active' "$R")" = 1 ] || fail "v50 ran twice"
+# The robot's own result for v50 reached the farm, which keeps it by version.
+grep -q "^robot 2 version 50 tick $off kept 0 level" "$WORK/d/farm-1/results/2-v50.txt" ||
+  fail "the farm did not keep robot 2's result for v50: $(cat "$WORK/d/farm-1/results/"* 2>&1)"
 # The console shows each robot's version and learning state as they change.
 C=$WORK/d/console.log
 grep -q "robot 2: v50 probation" "$C" || fail "the console did not show v50 on probation: $(grep 'robot 2' "$C" | tail -5)"

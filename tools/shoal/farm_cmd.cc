@@ -40,12 +40,17 @@ int Status(const StatusOpts& o) {
   auto dds = service::MakeParticipant(o.dds, "shoal-farm-status");
   auto beats = dds->CreateReader(transport::topics::kFarmWorker);
   auto statuses = dds->CreateReader(transport::topics::kLearnStatus);
+  auto robots = dds->CreateReader(transport::topics::kRobotStatus);
   std::map<uint32_t, msg::FarmWorker> workers;
   std::map<uint64_t, msg::LearnStatus> jobs;
+  std::map<uint32_t, msg::RobotStatus> judged;
   const auto end = Clock::now() + std::chrono::duration<double>(o.seconds);
   while (Clock::now() < end) {
     beats.ForEach([&](const msg::FarmWorker& b) { workers[b.worker_id] = b; });
     statuses.ForEach([&](const msg::LearnStatus& s) { jobs[s.request_id] = s; });
+    robots.ForEach([&](const msg::RobotStatus& r) {
+      if (r.judged_version) judged[r.robot_id] = r;
+    });
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   std::vector<std::vector<std::string>> w = {{"worker", "instance", "spooled", "owned", "running", "generation", "done", "failed"}};
@@ -62,6 +67,13 @@ int Status(const StatusOpts& o) {
                  s.worker, s.message});
   std::cout << "\n" << jobs.size() << " request(s) heard of\n";
   PrintTable(j);
+  std::vector<std::vector<std::string>> r = {{"robot", "runs", "last judged", "on probation", "level", "before", "at tick"}};
+  for (const auto& [id, st] : judged)
+    r.push_back({std::to_string(id), "v" + std::to_string(st.controller_version), "v" + std::to_string(st.judged_version),
+                 st.judged_kept ? "kept" : "rolled back", std::to_string(st.judged_level),
+                 std::to_string(st.judged_baseline), std::to_string(st.judged_tick)});
+  std::cout << "\n" << judged.size() << " robot(s) reported a probation (their own goal metric)\n";
+  PrintTable(r);
   return 0;
 }
 

@@ -121,6 +121,24 @@ TEST(Spool, ABadJobFileIsSetAsideAndTheRestServed) {
   EXPECT_FALSE(fs::exists(dir + "/jobs/3.job"));
 }
 
+TEST(Spool, KeepsTheRobotsProbationResultsByVersion) {
+  const std::string dir = TempDir("results");
+  Spool s(dir);
+  const ProbationResult kept{.robot_id = 5, .version = 4, .tick = 9322, .kept = true, .level = 0.1 / 3, .baseline = 0.02};
+  const ProbationResult rolled{.robot_id = 5, .version = 2, .tick = 8572, .kept = false, .level = 0.0198, .baseline = 0.095};
+  s.SaveResult(kept);
+  s.SaveResult(rolled);
+  s.SaveResult({.robot_id = 6, .version = 3});
+  EXPECT_TRUE(s.HasResult(5, 4));
+  EXPECT_FALSE(s.HasResult(5, 3));
+  { std::ofstream(dir + "/results/5-v9.txt") << "robot 5 version nine"; }
+  std::vector<std::string> errors;
+  const auto results = Spool(dir).LoadResults(5, &errors);  // a restarted worker reads them back
+  EXPECT_EQ(results, (std::vector<ProbationResult>{rolled, kept}));  // by version, every bit kept
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_NE(errors[0].find("5-v9.txt: not a probation result"), std::string::npos) << errors[0];
+}
+
 TEST(Spool, AnUnwritableFolderIsOneLine) {
   EXPECT_THROW(Spool("/proc/shoal-spool"), std::runtime_error);
 }
