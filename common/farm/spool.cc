@@ -191,7 +191,8 @@ std::vector<ProbationResult> Spool::LoadResults(uint32_t robot, std::vector<std:
     if (!(in >> k[0] >> r.robot_id >> k[1] >> r.version >> k[2] >> r.tick >> k[3] >> r.kept >> k[4] >> r.level >> k[5] >>
           r.baseline) ||
         k[0] != "robot" || k[1] != "version" || k[2] != "tick" || k[3] != "kept" || k[4] != "level" ||
-        k[5] != "baseline" || r.robot_id != robot) {
+        k[5] != "baseline" || r.robot_id != robot || name != std::to_string(robot) + "-v" + std::to_string(r.version) + ".txt" ||
+        !(in >> std::ws).eof()) {
       if (errors) errors->push_back(e.path().string() + ": not a probation result (robot R version V tick T kept 0|1 level L baseline B)");
       continue;
     }

@@ -1,6 +1,8 @@
 #include "services/farm/farm_service.h"
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <deque>
 #include <map>
 #include <memory>
@@ -96,11 +98,14 @@ class Worker {
 
   int Run() {
     std::vector<std::string> errors;
+    std::vector<std::pair<std::string, uint64_t>> mine;  // (received, request): what this worker pushed, oldest first
     for (Job& j : spool_.LoadJobs(&errors)) {
-      if (j.state == Job::State::kDone && j.worker == who_) done_requests_.push_back(j.request_id);
+      if (j.state == Job::State::kDone && j.worker == who_) mine.emplace_back(j.received_utc, j.request_id);
       jobs_[j.request_id] = std::move(j);
     }
-    while (done_requests_.size() > kDoneInBeat) done_requests_.pop_front();
+    std::sort(mine.begin(), mine.end());
+    for (size_t i = mine.size() > kDoneInBeat ? mine.size() - kDoneInBeat : 0; i < mine.size(); ++i)
+      done_requests_.push_back(mine[i].second);
     for (const std::string& e : errors) Log(who_, "set aside a bad spool file: " + e);
     size_t open = 0;
     for (const auto& [id, j] : jobs_) open += j.state == Job::State::kQueued;
@@ -187,8 +192,8 @@ class Worker {
   // The robot's own result for a controller it ran on probation: kept in the
   // spool beside the network (what a model's ranking is checked against).
   void OnRobotStatus(const msg::RobotStatus& r) {
-    if (r.judged_version == 0 || !judged_.insert({r.robot_id, r.judged_version}).second ||
-        spool_.HasResult(r.robot_id, r.judged_version))
+    if (r.judged_version == 0 || !std::isfinite(r.judged_level) || !std::isfinite(r.judged_baseline) ||
+        !judged_.insert({r.robot_id, r.judged_version}).second || spool_.HasResult(r.robot_id, r.judged_version))
       return;
     try {
       spool_.SaveResult({.robot_id = r.robot_id,

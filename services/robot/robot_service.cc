@@ -554,6 +554,17 @@ class RobotHost {
     const std::shared_ptr<const nn::Network> current = r.network;
     const std::string name = r.who + "'s memory";
     lock.unlock();
+    // The world counts a robot silent for its timeout (1 s) as gone; a held
+    // robot sends no actions, so its status must go on while it learns, or a
+    // slow GA (a loaded machine) makes the run depend on wall time.
+    int64_t last_status = MonotonicNs();
+    const ga::ProgressFn alive = [&](const ga::GenerationStats&) {
+      const int64_t now = MonotonicNs();
+      if (now - last_status < static_cast<int64_t>(o_.status_period_s * 1e9)) return;
+      std::lock_guard relock(*lock.mutex());
+      PublishStatus(r);
+      last_status = now;
+    };
     std::shared_ptr<const nn::Network> net;
     std::string failure, summary;
     try {
@@ -561,11 +572,11 @@ class RobotHost {
       const learn::Settings st = learn::ParseSettings(l, o_.anytime.onboard_parameters, seed);
       if (l.input == learn::LearnerInput::kSimModel) {
         const learn::SimInput in{learn::FitRobotModel(pairs), o_.sim_base, current.get()};
-        learn::SimLearned got = l.grow_in_sim(in, st, pool_, {});
+        learn::SimLearned got = l.grow_in_sim(in, st, pool_, alive);
         summary = in.model.Text();
         net = std::make_shared<const nn::Network>(std::move(got.network));
       } else {
-        learn::Learned got = learn::LearnFollower(l, {pairs, nullptr, name}, st.params, st.grow, pool_);
+        learn::Learned got = learn::LearnFollower(l, {pairs, nullptr, name}, st.params, st.grow, pool_, alive);
         summary = "score " + std::to_string(got.grown.score);
         net = std::make_shared<const nn::Network>(std::move(got.grown.network));
       }

@@ -104,13 +104,16 @@ grep -q "request_id: $REQ" "$WORK/spool-$OWNER/jobs/$REQ.job" || fail "the kille
 [ -f "$WORK/spool-$OWNER/memories/6-$REQ.mem" ] || fail "the killed worker's spool lost the memory"
 echo "worker $OWNER killed mid-GA: worker $OTHER finished in $(echo "$t_done - $t_kill" | bc) s after the kill"
 
-# 4. The killed worker restarts: it sees the job was done elsewhere (the
-#    other's heartbeat lists it, and the pushed controller names it) and
-#    does not run it again. Under load the controllers can arrive after the
-#    startup wait; the heartbeat cannot, since it is what ends the wait.
+# 4. The killed worker restarts: it learns the job was done elsewhere (the
+#    other's heartbeat lists it, and the pushed controller names it) while it
+#    listens (3.5 s) before running anything, marks it done in its spool and
+#    does not run it again.
 start_worker "$OWNER"
 wait_for_log "$WORK/farm-$OWNER.log" 20 "up (.*not done" || fail "worker $OWNER did not restart"
-sleep 2.5
+for k in $(seq 100); do grep -q "state: DONE" "$WORK/spool-$OWNER/jobs/$REQ.job" && break; sleep 0.1; done
+grep -q "state: DONE" "$WORK/spool-$OWNER/jobs/$REQ.job" ||
+  fail "the restarted worker did not learn that request $REQ was done: $(cat "$WORK/spool-$OWNER/jobs/$REQ.job")"
+sleep 5  # past its startup listening and a newcomer's pause: it would have started the job by now
 [ "$(grep -c "request $REQ: ga-sim" "$WORK/farm-$OWNER.log")" = 1 ] || fail "the restarted worker ran the finished job again"
 grep -c "request $REQ done" "$WORK"/farm-*.log | grep -q ":1$" || fail "request $REQ done more than once"
 

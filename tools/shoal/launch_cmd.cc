@@ -37,6 +37,7 @@ void AddLaunch(CLI::App& app, RunFn* run) {
       ->check(CLI::IsMember({"lockstep", "real-time"}));
   cmd->add_option("--set", o->overrides, "Scenario fields to override, text format: 'formation { robots: 5 }' (again: merged over the last)")
       ->expected(1)
+      ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   cmd->add_option("--dds", o->dds, "fastdds or cyclonedds for every process (default: $SHOAL_DDS, else the build's)");
   cmd->add_option("--world-dds", o->world_dds, "DDS of the world process only");

@@ -132,11 +132,12 @@ TEST(Spool, KeepsTheRobotsProbationResultsByVersion) {
   EXPECT_TRUE(s.HasResult(5, 4));
   EXPECT_FALSE(s.HasResult(5, 3));
   { std::ofstream(dir + "/results/5-v9.txt") << "robot 5 version nine"; }
+  { std::ofstream(dir + "/results/5-v7.txt") << "robot 5 version 8 tick 1 kept 1 level 0.1 baseline 0.1\n"; }
   std::vector<std::string> errors;
   const auto results = Spool(dir).LoadResults(5, &errors);  // a restarted worker reads them back
   EXPECT_EQ(results, (std::vector<ProbationResult>{rolled, kept}));  // by version, every bit kept
-  ASSERT_EQ(errors.size(), 1u);
-  EXPECT_NE(errors[0].find("5-v9.txt: not a probation result"), std::string::npos) << errors[0];
+  ASSERT_EQ(errors.size(), 2u);  // one that does not parse, one whose name says another version
+  for (const std::string& e : errors) EXPECT_NE(e.find(": not a probation result"), std::string::npos) << e;
 }
 
 TEST(Spool, AnUnwritableFolderIsOneLine) {
