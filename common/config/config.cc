@@ -462,6 +462,7 @@ formation::FormationParams ToFormationParams(const proto::FormationConfig& c, co
     w.robot = e.robot();
     if (e.has_left_gain()) w.left_gain = e.left_gain();
     if (e.has_right_gain()) w.right_gain = e.right_gain();
+    if (e.has_sensor_noise()) w.sensor_noise = e.sensor_noise();
     p.events.push_back(w);
   }
   src.Checked(c, [&] { p.Validate(); });

@@ -50,11 +50,13 @@ void FormationParams::Validate() const {
     SHOAL_THROW_UNLESS(std::isfinite(e.at_s) && e.at_s >= last,
                        "events: at_s = " + std::to_string(e.at_s) + ": expected >= 0 and in time order");
     last = e.at_s;
-    SHOAL_THROW_UNLESS(e.robot >= 1 && e.robot < robots,
+    SHOAL_THROW_UNLESS(!(e.left_gain || e.right_gain) || (e.robot >= 1 && e.robot < robots),
                        "events: robot = " + std::to_string(e.robot) + ": expected a follower, 1.." + std::to_string(robots - 1));
     for (const auto& g : {e.left_gain, e.right_gain})
       SHOAL_THROW_UNLESS(!g || (std::isfinite(*g) && *g >= 0), "events: gain = " + std::to_string(g.value_or(0)) + ": expected >= 0");
-    SHOAL_THROW_UNLESS(e.left_gain || e.right_gain, "events: expected left_gain or right_gain");
+    SHOAL_THROW_UNLESS(!e.sensor_noise || (*e.sensor_noise >= 0 && *e.sensor_noise < 1),
+                       "events: sensor_noise = " + std::to_string(e.sensor_noise.value_or(0)) + ": expected 0 <= noise < 1");
+    SHOAL_THROW_UNLESS(e.left_gain || e.right_gain || e.sensor_noise, "events: expected left_gain, right_gain or sensor_noise");
   }
   SHOAL_THROW_UNLESS(events.empty() || !ears, "events: the acoustic rendering mode takes no events (the analytic ears only)");
 }
@@ -64,6 +66,11 @@ std::vector<std::string> ApplyEvents(const std::vector<WorldEvent>& events, uint
   const double dt = world.params().dt;
   for (const WorldEvent& e : events) {
     if (static_cast<uint64_t>(std::llround(e.at_s / dt)) != k) continue;
+    if (e.sensor_noise) {
+      world.set_sensor_noise(*e.sensor_noise);
+      applied.push_back("tick " + std::to_string(k) + ": every ear's noise now " + std::to_string(*e.sensor_noise));
+    }
+    if (!e.left_gain && !e.right_gain) continue;
     const double l = e.left_gain.value_or(world.left_gain(e.robot)), r = e.right_gain.value_or(world.right_gain(e.robot));
     world.set_ear_gains(e.robot, l, r);
     applied.push_back("tick " + std::to_string(k) + ": robot " + std::to_string(e.robot) + "'s ear gains now " +
@@ -250,7 +257,6 @@ FormationResult RunFormation(const FormationParams& p, sim::LeaderPilot& pilot, 
 
   const auto steps = static_cast<uint64_t>(std::llround(p.duration / p.sim.dt));
   const double repel_level = RepelLevel(p), yield_level = YieldLevel(p.sim, p.repel);
-  const bool noisy = p.sim.sensor_noise > 0;
   const bool tree = p.kind == Kind::kTree;
   FormationObserver observer(p, assign);
   std::vector<sim::Action> actions(n);
@@ -261,6 +267,7 @@ FormationResult RunFormation(const FormationParams& p, sim::LeaderPilot& pilot, 
 
   for (uint64_t k = 0; k < steps && !finished; ++k) {
     if (!p.events.empty()) ApplyEvents(p.events, k, world);
+    const bool noisy = world.params().sensor_noise > 0;  // as the world service draws: an event may change it
     actions[0] = pilot.Next(world.robot(0), p.sim, pilot_rng);
     if (ears) ears->Listen(world);
     for (int i = 1; i < n; ++i) {

@@ -56,11 +56,13 @@ struct TreeRepulsion {
 };
 
 // A scripted change of the world (formation { events { } }): from tick
-// round(at_s / dt) on, robot `robot`'s ears have these gains (unset: kept).
+// round(at_s / dt) on, robot `robot`'s ears have these gains (unset: kept),
+// and every ear has this multiplicative noise (unset: kept; a noisier world).
 struct WorldEvent {
   double at_s = 0;
   int robot = 0;
   std::optional<double> left_gain, right_gain;
+  std::optional<double> sensor_noise;
   bool operator==(const WorldEvent&) const = default;
 };
 

@@ -49,6 +49,11 @@ void World::set_robot(int i, const RobotState& s) {
   body::Place(robots_[i], cos_h_[i], sin_h_[i]);
 }
 
+void World::set_sensor_noise(double noise) {
+  SHOAL_THROW_UNLESS(noise >= 0 && noise < 1, "sensor_noise = " + std::to_string(noise) + ": expected 0 <= noise < 1");
+  params_.sensor_noise = noise;
+}
+
 void World::set_ear_gains(int i, double left, double right) {
   SHOAL_THROW_UNLESS(std::isfinite(left) && left >= 0 && std::isfinite(right) && right >= 0,
                      "ear gains " + std::to_string(left) + "/" + std::to_string(right) + ": expected >= 0");

@@ -171,6 +171,8 @@ class World {
   // params().left_gain / right_gain until set. Throws std::invalid_argument
   // for a negative or non-finite gain.
   void set_ear_gains(int i, double left, double right);
+  // Every ear's multiplicative noise from now on (a noisier world); 0 <= noise < 1.
+  void set_sensor_noise(double noise);
   double left_gain(int i) const { return left_gain_[i]; }
   double right_gain(int i) const { return right_gain_[i]; }
 

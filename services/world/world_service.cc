@@ -201,9 +201,9 @@ class WorldRunner {
 
   // ---- one tick ---------------------------------------------------------------
   void PrepareTick(uint64_t k) {
-    const bool noisy = o_.params.sim.sensor_noise > 0;
     if (!o_.params.events.empty())
       for (const std::string& e : formation::ApplyEvents(o_.params.events, k, world_)) Log("world", "event: " + e);
+    const bool noisy = world_.params().sensor_noise > 0;  // after the events: one may change it
     if (ears_) ears_->Listen(world_);
     auto hear = [&](int i, int j, Rng* rng) { return ears_ ? ears_->Hear(world_, i, j, rng) : world_.Hear(i, j, rng); };
     for (int i = 1; i < n_; ++i) {

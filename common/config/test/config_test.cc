@@ -123,6 +123,20 @@ TEST(ConfigTest, AnytimeAndEventsAreCheckedWithTheirLine) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("robot = 5: expected a follower, 1..4"), std::string::npos) << e.what();
   }
+  // A noisier world: every ear, no robot named.
+  s.Clear();
+  src = ParseText("formation {\n robots: 5\n events { at_s: 60 sensor_noise: 0.1 }\n}\n", "e.txtpb", &s);
+  const formation::FormationParams noisy = ToFormationParams(s.formation(), src.Nested(s, "formation"));
+  ASSERT_EQ(noisy.events.size(), 1u);
+  EXPECT_EQ(noisy.events[0].sensor_noise, 0.1);
+  s.Clear();
+  src = ParseText("formation {\n robots: 5\n events { at_s: 60 sensor_noise: 1.5 }\n}\n", "e.txtpb", &s);
+  try {
+    ToFormationParams(s.formation(), src.Nested(s, "formation"));
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("sensor_noise = 1.500000: expected 0 <= noise < 1"), std::string::npos) << e.what();
+  }
 }
 
 TEST(ConfigTest, UnknownFieldNamesLineAndField) {

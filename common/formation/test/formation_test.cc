@@ -110,6 +110,29 @@ TEST(FormationTest, AFollowerThatCannotHearIsLost) {
   EXPECT_EQ(r.followers_ever_lost, 1);  // only robot 1 (robot 2's leader, 1, stays put)
 }
 
+// A noisier world from 60 s on: the same poses as a quiet run until then,
+// others after, and the same again for the same seed.
+TEST(FormationTest, ANoiseEventChangesTheWorldFromItsTickOn) {
+  FormationParams p;
+  p.robots = 4;
+  p.duration = 120;
+  p.start_heading_jitter = 0;
+  const FormationResult quiet = RunClassic(p);
+  WorldEvent louder;
+  louder.at_s = 60;
+  louder.sensor_noise = 0.2;
+  p.events.push_back(louder);
+  p.Validate();
+  const FormationResult noisy = RunClassic(p), again = RunClassic(p);
+  const size_t at = static_cast<size_t>(59 / p.sample_period);  // a sample a second before the event
+  ASSERT_GT(noisy.trajectory[3].size(), at + 10);
+  EXPECT_EQ(noisy.trajectory[3][at].x, quiet.trajectory[3][at].x);
+  EXPECT_NE(noisy.trajectory[3].back().x, quiet.trajectory[3].back().x);
+  EXPECT_EQ(noisy.trajectory[3].back().x, again.trajectory[3].back().x);
+  p.events.back().sensor_noise = 1.0;
+  EXPECT_THROW(p.Validate(), std::invalid_argument);
+}
+
 // Noisy ears reach the sibling readings too (they used to abort a noisy tree),
 // and the run stays a function of the seed.
 TEST(FormationTest, NoisyTreeRunsAndIsDeterministic) {
