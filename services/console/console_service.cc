@@ -195,8 +195,9 @@ class Console {
   // punctuated anytime loop seen from the console).
   void ReportLearning(const msg::RobotStatus& was, const msg::RobotStatus& now) const {
     if (o_.quiet || o_.keyboard) return;
-    if (was.controller_version == now.controller_version && was.observer == now.observer) return;
-    if (was.controller_version == now.controller_version && !Learning(now.observer) && !Learning(was.observer)) return;
+    const bool new_version = was.controller_version != now.controller_version;
+    const bool learning = was.observer != now.observer && (Learning(was.observer) || Learning(now.observer));
+    if (!new_version && !learning) return;
     Log("console", "robot " + std::to_string(now.robot_id) + ": " + Learned(now));
   }
   static bool Learning(msg::ObserverState s) {

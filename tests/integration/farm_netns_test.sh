@@ -36,13 +36,7 @@ for id in 1 2; do
   [ -f "$WORK/spool-$id/jobs/$REQ.job" ] || fail "worker $id's own spool never held request $REQ"
   [ -f "$WORK/spool-$id/memories/6-$REQ.mem" ] || fail "worker $id's own spool never held the memory"
 done
-sleep 1
-t_kill=$(date +%s.%N)
-kill -KILL "$(eval echo \$W$OWNER)"
-wait "$ASK" || fail "the job was not finished after its worker's host lost it: $(cat "$WORK/ask.out")"
-t_done=$(date +%s.%N)
-grep -q "done (worker $OTHER)" "$WORK/ask.out" || fail "worker $OTHER did not finish it: $(cat "$WORK/ask.out")"
-grep -q "controllers pushed for request .*: 1$" "$WORK/ask.out" || fail "not one controller: $(cat "$WORK/ask.out")"
+kill_owner_mid_job "$WORK/ask.out" "$ASK"
 grep -q "controller v30 (ga-sim) pushed for it" "$WORK/ask.out" || fail "not v30: $(cat "$WORK/ask.out")"
 echo "ok: 3 namespaces, UDP only; worker $OWNER killed mid-GA, worker $OTHER finished from its own spool" \
-  "$(echo "$t_done - $t_kill" | bc) s after the kill, one controller"
+  "$KILL_S s after the kill, one controller"

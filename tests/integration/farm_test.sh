@@ -92,17 +92,11 @@ ASK=$!
 wait_for_log "$WORK/kill.out" 30 "running (worker" || fail "the slow job never ran: $(cat "$WORK/kill.out")"
 OWNER=$(grep -m1 -o "running (worker [0-9]*" "$WORK/kill.out" | grep -o "[0-9]*$")
 OTHER=$((3 - OWNER))
-sleep 1
-t_kill=$(date +%s.%N)
-kill -KILL "$(eval echo \$W$OWNER)"
-wait "$ASK" || fail "the job was not finished after its worker died: $(cat "$WORK/kill.out")"
-t_done=$(date +%s.%N)
-grep -q "done (worker $OTHER)" "$WORK/kill.out" || fail "worker $OTHER did not finish it: $(cat "$WORK/kill.out")"
-grep -q "controllers pushed for request .*: 1$" "$WORK/kill.out" || fail "not one controller: $(cat "$WORK/kill.out")"
+kill_owner_mid_job "$WORK/kill.out" "$ASK"
 REQ=$(head -1 "$WORK/kill.out" | grep -o "request [0-9]*" | grep -o "[0-9]*")
 grep -q "request_id: $REQ" "$WORK/spool-$OWNER/jobs/$REQ.job" || fail "the killed worker's spool lost the job"
 [ -f "$WORK/spool-$OWNER/memories/6-$REQ.mem" ] || fail "the killed worker's spool lost the memory"
-echo "worker $OWNER killed mid-GA: worker $OTHER finished in $(echo "$t_done - $t_kill" | bc) s after the kill"
+echo "worker $OWNER killed mid-GA: worker $OTHER finished in $KILL_S s after the kill"
 
 # 4. The killed worker restarts: it learns the job was done elsewhere (the
 #    other's heartbeat lists it, and the pushed controller names it) while it

@@ -55,6 +55,21 @@ wait_for_log() {
   return 1
 }
 
+# The farm tests' kill: OWNER's worker (pid in W1 or W2) is SIGKILLed a
+# second into the job that `shoal farm ask` (pid ASK-PID) waits for in OUT;
+# OTHER must finish it with one controller. Sets KILL_S: kill to done, s.
+kill_owner_mid_job() {  # out ask-pid
+  local out=$1 ask=$2 t0 t1
+  sleep 1
+  t0=$(date +%s.%N)
+  kill -KILL "$(eval echo \$W$OWNER)"
+  wait "$ask" || fail "the job was not finished after worker $OWNER was killed: $(cat "$out")"
+  t1=$(date +%s.%N)
+  grep -q "done (worker $OTHER)" "$out" || fail "worker $OTHER did not finish it: $(cat "$out")"
+  grep -q "controllers pushed for request .*: 1$" "$out" || fail "not one controller: $(cat "$out")"
+  KILL_S=$(echo "$t1 - $t0" | bc)
+}
+
 # Fast DDS shared-memory files (segments and their lock files) that no live
 # process maps or holds open. Port files, which Fast DDS keeps and reuses, are
 # not counted.

@@ -238,12 +238,12 @@ json RenderModelRank(const study::ModelRank& r, const study::ModelRankParams& p)
 
 int RunStudy(const StudyOpts& o) {
   RefuseOtherParts(o);
-  if (o.part == "model") ModelParams(o);  // checked before anything runs
   // Every setting is checked before any part runs.
   o.table.Validate();
   o.efficiency.Validate();
   const std::optional<study::AmbiguityStudyParams> ap =
       o.part == "ambiguity" ? std::optional(AmbiguityParams(o)) : std::nullopt;
+  const std::optional<study::ModelRankParams> mp = o.part == "model" ? std::optional(ModelParams(o)) : std::nullopt;
   json report = {{"kind", "study"}, {"seed", o.table.seed}, {"created_utc", NowUtc()}};
   ThreadPool pool(o.threads);
   const study::StudySetup setup = Setup();
@@ -256,7 +256,7 @@ int RunStudy(const StudyOpts& o) {
     report.update(RenderEfficiency(study::SampleEfficiency(setup, ep, pool), ep.seeds));
   }
   if (ap) report["ambiguity"] = RenderAmbiguity(study::AmbiguityStudy(AmbiguityInputs(o.source), *ap, pool), *ap);
-  if (o.part == "model") report["model_rank"] = RenderModelRank(study::RankModels(setup, ModelParams(o), pool), ModelParams(o));
+  if (mp) report["model_rank"] = RenderModelRank(study::RankModels(setup, *mp, pool), *mp);
   const std::string path = (std::filesystem::path(o.out) / "study.json").string();
   WriteJson(path, report);
   std::cout << "report: " << path << "\n";
