@@ -27,6 +27,10 @@ set_tests_properties(integration_console_keyboard PROPERTIES SKIP_RETURN_CODE 77
 add_test(NAME integration_several_hosts_netns COMMAND ${IT}/netns_test.sh ${PROJECT_BINARY_DIR})
 add_test(NAME integration_farm_several_hosts_netns COMMAND ${IT}/farm_netns_test.sh ${PROJECT_BINARY_DIR})
 # Exit 77: not root, so no network namespaces; ctest reports it as skipped.
+# The fleet in docker-compose (label "compose"): starts dockerd if none runs,
+# builds the images once (tools/fleet image), skips (77) without root.
+add_test(NAME compose_fleet COMMAND ${IT}/compose_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(compose_fleet PROPERTIES SKIP_RETURN_CODE 77 LABELS "compose" TIMEOUT 900 RUN_SERIAL TRUE)
 set_tests_properties(integration_several_hosts_netns integration_farm_several_hosts_netns PROPERTIES
   SKIP_RETURN_CODE 77 LABELS "integration" TIMEOUT 300 RUN_SERIAL TRUE)
 set_tests_properties(integration_lockstep_fastdds integration_lockstep_cyclonedds

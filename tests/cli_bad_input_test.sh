@@ -59,6 +59,11 @@ sed 's/^\(-\?[0-9.]*\) /\1x /' "$T/net/network.txt" | sed -n '1,40p' >"$T/malfor
 expect_error "malformed network file" "malformed.txt:13:.*not a finite number" -- "$SHOAL" formation --network "$T/malformed.txt" --minutes 1 -o "$T/o9" --no-plot
 head -c 40 "$T/net/network.pb" >"$T/cut.pb"
 expect_error "truncated binary network" "cut.pb: .*truncated" -- "$SHOAL" formation --network "$T/cut.pb" --minutes 1 -o "$T/o10" --no-plot
+BIN=$(dirname "$SHOAL")
+expect_error "robot claim range upside down" "claim range '5-2': the first id is above the last" -- "$BIN/shoal-robot" --claim 5-2
+expect_error "robot claim range with the leader" "claim range '0-3': robot 0 is the leader" -- "$BIN/shoal-robot" --claim 0-3
+expect_error "robot claim and a fixed id" "--id excludes --claim" -- "$BIN/shoal-robot" --claim 1-3 --id 2
+expect_error "service scenario override that does not parse" "command line:1:.*Expected integer, got: x" -- "$BIN/shoal-world" --set 'formation { robots: x }'
 expect_error "network input count does not match the ears" "four_inputs.txt: network reads 4 inputs.*gives 2 .*or 3" -- "$SHOAL" formation --network "$(dirname "$0")/data/four_inputs.txt" --minutes 1 -o "$T/o11" --no-plot
 # A flag given an out-of-range value is refused, never taken for "not given"
 # (each once fell back to the scenario's value), and the parser's own errors

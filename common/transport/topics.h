@@ -49,6 +49,8 @@ inline constexpr Topic<msg::RecentMemory> kMemory{"shoal/memory", {R::kReliable,
 inline constexpr Topic<msg::LearnRequest> kLearnRequest{"shoal/learn_request", {R::kReliable, D::kVolatile, 8}};
 inline constexpr Topic<msg::LearnStatus> kLearnStatus{"shoal/learn_status", {R::kReliable, D::kVolatile, 8}};
 inline constexpr Topic<msg::FarmWorker> kFarmWorker{"shoal/farm_worker", {R::kBestEffort, D::kVolatile, 1}};
+// Claims stay readable for a late claimant while their writer lives.
+inline constexpr Topic<msg::RobotClaim> kRobotClaim{"shoal/robot_claim", {R::kReliable, D::kTransientLocal, 1}};
 }  // namespace topics
 
 }  // namespace shoal::transport

@@ -196,6 +196,13 @@ inline const char* ObserverStateName(ObserverState s) {
   S(worker)                                \
   S(message)
 
+#define SHOAL_WIRE_RobotClaim(V, S, Q, N) \
+  V(uint64_t, claimant)                   \
+  S(instance)                             \
+  V(uint32_t, first_id)                   \
+  V(uint32_t, last_id)                    \
+  V(uint32_t, robot_id)
+
 #define SHOAL_WIRE_FarmWorker(V, S, Q, N) \
   V(uint32_t, worker_id)                  \
   S(instance)                             \
@@ -223,7 +230,8 @@ inline const char* ObserverStateName(ObserverState s) {
   X(RecentMemory)                 \
   X(LearnRequest)                 \
   X(LearnStatus)                  \
-  X(FarmWorker)
+  X(FarmWorker)                   \
+  X(RobotClaim)
 #define SHOAL_WIRE_NESTED_TYPES(X) \
   X(BandReading)                   \
   X(SensorActionPair)
@@ -274,5 +282,6 @@ inline uint64_t KeyOf(const RecentMemory& s) { return (uint64_t{s.robot_id} << 4
 inline uint64_t KeyOf(const LearnRequest& s) { return s.request_id; }
 inline uint64_t KeyOf(const LearnStatus& s) { return s.request_id; }
 inline uint64_t KeyOf(const FarmWorker& s) { return s.worker_id; }
+inline uint64_t KeyOf(const RobotClaim& s) { return s.claimant; }
 
 }  // namespace shoal::msg

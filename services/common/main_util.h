@@ -10,6 +10,8 @@
 #include <cstdio>
 #include <exception>
 #include <functional>
+#include <string>
+#include <vector>
 
 namespace shoal::service {
 
@@ -33,6 +35,16 @@ inline int ServiceMain(CLI::App& app, int argc, char** argv, const std::function
     std::fprintf(stderr, "%s: error: %s\n", app.get_name().c_str(), e.what());
     return kExitFailure;
   }
+}
+
+// --set TEXT, repeatable: a textproto fragment merged over the scenario
+// (config::ApplyOverrides), so that one scenario file serves a fleet of any
+// size: a container passes 'formation { robots: 20 }'.
+inline CLI::Option* AddSetOption(CLI::App& app, std::vector<std::string>* sets) {
+  return app
+      .add_option("--set", *sets,
+                  "Override the scenario with a textproto fragment, e.g. 'formation { robots: 20 }' (repeatable)")
+      ->allow_extra_args(false);
 }
 
 }  // namespace shoal::service

@@ -18,9 +18,12 @@ int main(int argc, char** argv) {
   app.add_option("--network", network, "Push this network (.pb, .txtpb or the dissertation's text format) to every follower as v1");
   app.add_flag("--exit-when-finished", exit_when_finished, "Exit when the world says the scenario is over");
   app.add_flag("--quiet", quiet, "Log only errors");
+  std::vector<std::string> sets;
+  service::AddSetOption(app, &sets);
   service::AddDdsOptions(app, &dds);
   return service::ServiceMain(app, argc, argv, [&] {
     config::LoadedScenario s = config::LoadScenario(scenario);
+    for (const std::string& text : sets) config::ApplyOverrides(text, &s);
     const config::Source src = s.source->Nested(s.msg, "formation");
     console::ConsoleOptions o;
     o.params = config::ToFormationParams(s.msg.formation(), src);

@@ -35,11 +35,14 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(1u, 10000u));
   app.add_flag("--quiet", o.quiet, "Log only errors");
+  std::vector<std::string> sets;
+  service::AddSetOption(app, &sets);
   service::AddDdsOptions(app, &dds);
   return service::ServiceMain(app, argc, argv, [&] {
     if (o.spool.empty()) o.spool = "farm-spool/worker-" + std::to_string(o.worker_id);
     // The built-in demo when no scenario is given: its train { } is ga-sim's.
     config::LoadedScenario s = config::LoadScenario(scenario);
+    for (const std::string& text : sets) config::ApplyOverrides(text, &s);
     if (!app.count("--domain"))
       dds.domain = config::ToDistributedParams(s.msg.distributed(), s.source->Nested(s.msg, "distributed")).domain;
     o.sim_base = config::ToTrainParams(s.msg.train(), s.source->Nested(s.msg, "train"));

@@ -27,7 +27,13 @@ int main(int argc, char** argv) {
   service::DdsOptions dds;
   auto* id_opt = app.add_option("--id", id, "This robot's id (1 and up; 0 is the leader, piloted by the console)")
                      ->check(CLI::Range(1, 1 << 30));
-  app.add_option("--ids", ids, "Host several robots in this process: 1-99, 1-4,7")->excludes(id_opt);
+  auto* ids_opt = app.add_option("--ids", ids, "Host several robots in this process: 1-99, 1-4,7")->excludes(id_opt);
+  std::string claim;
+  app.add_option("--claim", claim,
+                 "Take one free id from this range (1-10), agreed with the other claimants: for scaled containers. "
+                 "With every id taken, stand by until one is free")
+      ->excludes(id_opt)
+      ->excludes(ids_opt);
   app.add_option("--scenario", scenario, "Take the body (formation.sim) and memory settings from this scenario");
   app.add_option("--controller", controller,
                  "Controller until a network arrives: none (stand still), classic, behavior, random, pattern or purposeful")
@@ -51,17 +57,25 @@ int main(int argc, char** argv) {
   std::string memory_out;
   app.add_option("--save-memory", memory_out,
                  "On shutdown write each robot's recent memory to this file ({id} = the robot's id)");
+  std::vector<std::string> sets;
+  service::AddSetOption(app, &sets);
   service::AddDdsOptions(app, &dds);
   return service::ServiceMain(app, argc, argv, [&] {
     robot::RobotOptions o;
     auto given = [&](const char* flag) { return app.count(flag) > 0; };
-    if (!given("--id") && !given("--ids")) throw std::invalid_argument("give --id N or --ids LIST");
-    o.ids = given("--id") ? std::vector<uint32_t>{static_cast<uint32_t>(id)} : service::ParseIds(ids);
+    if (!given("--id") && !given("--ids") && !given("--claim")) throw std::invalid_argument("give --id N, --ids LIST or --claim RANGE");
+    if (given("--claim")) {
+      o.claim = fleet::ParseClaimRange(claim);
+      o.ids = {o.claim->first};  // replaced by the id the claim takes
+    } else {
+      o.ids = given("--id") ? std::vector<uint32_t>{static_cast<uint32_t>(id)} : service::ParseIds(ids);
+    }
     for (uint32_t i : o.ids)
       if (i == 0) throw std::invalid_argument("ids = '" + ids + "': robot 0 is the leader, piloted by the console");
     sim::SimParams body;
-    if (!scenario.empty()) {
+    if (!scenario.empty() || !sets.empty()) {  // no scenario: the built-in demo
       config::LoadedScenario s = config::LoadScenario(scenario);
+      for (const std::string& text : sets) config::ApplyOverrides(text, &s);
       const auto f = config::ToFormationParams(s.msg.formation(), s.source->Nested(s.msg, "formation"));
       body = f.sim;
       const config::DistributedParams d = config::ToDistributedParams(s.msg.distributed(), s.source->Nested(s.msg, "distributed"));
@@ -99,7 +113,7 @@ int main(int argc, char** argv) {
     o.memory_out = memory_out;
     o.scenario = scenario.empty() ? "(no scenario)" : scenario;
     service::StopOnSignal stop;
-    const std::string name = "shoal-robot-" + std::to_string(o.ids.front());
+    const std::string name = o.claim ? "shoal-robot-claimant" : "shoal-robot-" + std::to_string(o.ids.front());
     auto participant = service::MakeParticipant(dds, name);
     return robot::RobotService(o, *participant).Run(stop.token());
   });

@@ -92,16 +92,24 @@ struct Robot {
   explicit Robot(size_t memory_length) : memory(memory_length) {}
 };
 
+// A claimed robot that found a twin running its id (see Run).
+constexpr int kExitTwin = 3;
+
 // A reading this many ticks behind the last one answered comes from a new world.
 constexpr uint64_t kNewWorldTicks = 50;
 
 class RobotHost {
   std::stop_token stop_;  // first: set before the readers whose handlers may check it
  public:
-  RobotHost(const RobotOptions& o, transport::Participant& dds, std::stop_token stop)
+  // `instance`: the claimant's, when the id came from a claim (its status
+  // must name the instance the claim did); `claimed`: the claim already
+  // listened for a twin.
+  RobotHost(const RobotOptions& o, transport::Participant& dds, std::stop_token stop, std::string instance = {},
+            bool claimed = false)
       : stop_(std::move(stop)),
         o_(o),
-        instance_(service::InstanceId()),
+        instance_(instance.empty() ? service::InstanceId() : std::move(instance)),
+        claimed_(claimed),
         signal_(std::make_shared<transport::Signal>()),
         mine_(transport::RobotFilter::Of(o.ids)),
         action_w_(dds.CreateWriter(transport::topics::kAction)),
@@ -139,7 +147,7 @@ class RobotHost {
   ~RobotHost() { sensor_r_ = {}; }  // no handler may run into a half-destroyed host
 
   int Run() {
-    if (const std::string other = FindClaimant(); !other.empty()) {
+    if (const std::string other = claimed_ ? std::string() : FindClaimant(); !other.empty()) {
       Log(Who(), "error: " + other);
       return 2;
     }
@@ -159,7 +167,21 @@ class RobotHost {
           if (!o_.quiet) Log(Who(), "the world finished at tick " + std::to_string(c.tick));
         }
       });
-      status_r_.ForEach([&](const msg::RobotStatus&) {});  // only read at start-up
+      // A claimed id can still meet a twin that discovery hid during the
+      // claim: the higher instance gives way, and its container (restart:
+      // on-failure) claims again.
+      bool twin = false;
+      status_r_.ForEach([&](const msg::RobotStatus& s) {
+        if (claimed_ && !twin && s.instance != instance_ && s.message != "shut down" && s.instance < instance_ &&
+            Find(s.robot_id) != nullptr) {
+          twin = true;
+          Log(Who(), "error: " + s.instance + " runs this robot too (claimed at the same time); giving way (exit 3)");
+        }
+      });
+      if (twin) {
+        acting_ = false;
+        return kExitTwin;
+      }
       learn_r_.ForEach([&](const msg::LearnStatus& st) { OnLearnStatus(st); });
       for (auto& r : robots_) {
         SendAsks(*r, now);
@@ -767,6 +789,7 @@ class RobotHost {
 
   const RobotOptions& o_;
   std::string instance_;
+  bool claimed_ = false;
   std::shared_ptr<transport::Signal> signal_;
   transport::RobotFilter mine_;  // this process reads only its robots' samples
   transport::Writer<msg::ActionCommand> action_w_;
@@ -798,9 +821,159 @@ namespace shoal::service {
 
 using namespace shoal::robot;
 
+namespace {
+
+// The claim protocol of common/fleet/claim.h on shoal/robot_claim, with
+// running robots heard on shoal/robot_status. Entries not heard for
+// `expiry` are dropped: a claimant or robot that died frees its id.
+class Claimant {
+ public:
+  Claimant(const RobotOptions& o, transport::Participant& dds, std::string instance)
+      : o_(o),
+        range_(*o.claim),
+        me_(std::move(instance)),
+        signal_(std::make_shared<transport::Signal>()),
+        claim_w_(dds.CreateWriter(transport::topics::kRobotClaim)),
+        claim_r_(dds.CreateReader(transport::topics::kRobotClaim, signal_)),
+        status_r_(dds.CreateReader(transport::topics::kRobotStatus, signal_)),
+        expiry_ns_(static_cast<int64_t>(std::max(2.0, 8 * o.status_period_s) * 1e9)) {}
+
+  // The id taken, or nothing when stopped first.
+  std::optional<uint32_t> Claim(const std::stop_token& stop) {
+    const std::string range = std::to_string(range_.first) + "-" + std::to_string(range_.last);
+    // Past one of Fast DDS's 3 s discovery announcements: a robot missed in
+    // the first burst (containers starting on a loaded host) is heard by
+    // then, so the first choice is rarely wrong; the check below catches it
+    // when it is.
+    Listen(stop, std::max(o_.claim_wait_s, 3.5), 0);
+    bool said_standby = false;
+    while (!stop.stop_requested()) {
+      const std::optional<uint32_t> id = fleet::ChooseId(range_, me_, View());
+      if (!id) {
+        if (!said_standby && !o_.quiet)
+          Log("claimant " + me_, "every robot id in " + range + " is taken; standing by as a spare until one is free");
+        said_standby = true;
+        Listen(stop, 0.5, 0);
+        continue;
+      }
+      // Long enough for a claim made at the same moment to arrive: reliable
+      // and transient local, it comes within a discovery round.
+      if (Listen(stop, 1.5, *id)) {
+        if (!o_.quiet)
+          Log("robot " + std::to_string(*id), "claimed this id from " + range + (said_standby ? " after standing by" : "") +
+                                                  " (" + me_ + ")");
+        return id;
+      }
+      if (!o_.quiet) Log("claimant " + me_, "robot " + std::to_string(*id) + " was claimed by another at the same time; choosing again");
+      Listen(stop, 0.25, 0);
+    }
+    return std::nullopt;
+  }
+
+ private:
+  // Announce `id` (0: choosing) and listen for `seconds`, longer once a new
+  // peer matched. For a decided id: false as soon as it must be given up.
+  bool Listen(const std::stop_token& stop, double seconds, uint32_t id) {
+    int64_t end = MonotonicNs() + static_cast<int64_t>(seconds * 1e9);
+    int64_t last_announce = 0;
+    while (MonotonicNs() < end && !stop.stop_requested()) {
+      const int64_t now = MonotonicNs();
+      if (now - last_announce > 250'000'000) {
+        msg::RobotClaim c;
+        c.claimant = fleet::ClaimantKey(me_);
+        c.instance = me_;
+        c.first_id = range_.first;
+        c.last_id = range_.last;
+        c.robot_id = id;
+        claim_w_.Write(c);
+        last_announce = now;
+      }
+      signal_->WaitFor(std::chrono::milliseconds(20));
+      if (const int m = claim_r_.matched() + status_r_.matched(); m > matched_) {
+        matched_ = m;
+        end = std::max(end, MonotonicNs() + 1'000'000'000);
+      }
+      Drain();
+      if (id != 0 && fleet::MustYield(id, me_, View())) return false;
+    }
+    return true;
+  }
+
+  void Drain() {
+    const int64_t now = MonotonicNs();
+    claim_r_.ForEach([&](const msg::RobotClaim& c) {
+      if (c.instance == me_) return;
+      // A choosing claimant of another range does not share my ids out.
+      if (c.robot_id == 0 && (c.first_id != range_.first || c.last_id != range_.last)) return;
+      claims_[c.instance] = {c.robot_id, now};
+    });
+    status_r_.ForEach([&](const msg::RobotStatus& s) {
+      if (s.instance == me_) return;
+      if (s.message == "shut down")
+        running_.erase(s.robot_id);
+      else
+        running_[s.robot_id] = {s.instance, now};
+    });
+  }
+
+  fleet::ClaimView View() {
+    const int64_t now = MonotonicNs();
+    fleet::ClaimView v;
+    for (auto it = claims_.begin(); it != claims_.end();)
+      if (now - it->second.heard > expiry_ns_) {
+        it = claims_.erase(it);
+      } else {
+        v.claims[it->first] = it->second.id;
+        ++it;
+      }
+    for (auto it = running_.begin(); it != running_.end();)
+      if (now - it->second.heard > expiry_ns_) {
+        it = running_.erase(it);
+      } else {
+        v.running[it->first] = it->second.instance;
+        ++it;
+      }
+    return v;
+  }
+
+  struct HeardClaim {
+    uint32_t id;
+    int64_t heard;
+  };
+  struct HeardRobot {
+    std::string instance;
+    int64_t heard;
+  };
+  const RobotOptions& o_;
+  fleet::ClaimRange range_;
+  std::string me_;
+  std::shared_ptr<transport::Signal> signal_;
+  transport::Writer<msg::RobotClaim> claim_w_;
+  transport::Reader<msg::RobotClaim> claim_r_;
+  transport::Reader<msg::RobotStatus> status_r_;
+  int64_t expiry_ns_;
+  int matched_ = 0;
+  std::map<std::string, HeardClaim> claims_;
+  std::map<uint32_t, HeardRobot> running_;
+};
+
+}  // namespace
+
 template <>
 int Service<robot::RobotOptions>::Run(std::stop_token stop) {
-  RobotHost host(options_, dds_, std::move(stop));
+  if (!options_.claim) {
+    RobotHost host(options_, dds_, std::move(stop));
+    return host.Run();
+  }
+  // The claim's writer stays up while the robot starts: its last sample
+  // keeps the id taken until the robot's first status says so.
+  const std::string instance = InstanceId();
+  Claimant claimant(options_, dds_, instance);
+  const std::optional<uint32_t> id = claimant.Claim(stop);
+  if (!id) return 0;
+  RobotOptions o = options_;
+  o.ids = {*id};
+  RobotHost host(o, dds_, std::move(stop), instance, true);
   return host.Run();
 }
 

@@ -27,6 +27,7 @@
 #include "common/control/controller.h"
 #include "common/control/make_controller.h"
 #include "common/nn/network.h"
+#include "common/fleet/claim.h"
 #include "common/train/sim_task.h"
 #include "common/transport/transport.h"
 #include "services/common/service.h"
@@ -35,6 +36,10 @@ namespace shoal::robot {
 
 struct RobotOptions {
   std::vector<uint32_t> ids;
+  // Take one free id from this range instead (common/fleet/claim.h): for
+  // containers scaled by docker-compose, which have no index. `ids` is then
+  // ignored.
+  std::optional<fleet::ClaimRange> claim;
   control::BodyLimits body{1.8, 3.14159265358979323846 * 0.02};
   // Controller before a network arrives: none (stand still), or classic,
   // behavior, random, pattern, purposeful (control/make_controller.h).
@@ -58,7 +63,9 @@ struct RobotOptions {
 };
 
 // Run: Exit status: 0 when stopped (or the world is gone), 2 if another process
-// already runs one of the ids.
+// already runs one of the ids. A claimant never exits for a taken id: it
+// stands by until one of its range is free; it exits 3 if, once running, it
+// hears a twin with a lower instance (discovery hid it during the claim).
 using RobotService = service::Service<RobotOptions>;
 
 }  // namespace shoal::robot

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <thread>
 
@@ -208,6 +209,57 @@ TEST_F(RobotServiceTest, ASecondProcessForTheSameIdRefusesToStart) {
   twin.quiet = true;
   auto p = Memory(4);
   EXPECT_EQ(robot::RobotService(twin, *p).Run({}), 2);
+}
+
+// Three processes given the range 1-2 and no id: two take 1 and 2, one
+// each, and the third stands by; when robot 2's process stops, the spare
+// takes id 2.
+TEST_F(RobotServiceTest, ClaimantsTakeDistinctIdsAndASpareTakesOverAStoppedOne) {
+  Peer t(5);
+  robot::RobotOptions o;
+  o.claim = fleet::ClaimRange{1, 2};
+  o.quiet = true;
+  std::stop_source first_two;
+  std::vector<std::thread> claimants;
+  for (int i = 0; i < 2; ++i)
+    claimants.emplace_back([o, token = first_two.get_token()] {
+      auto p = Memory(5);
+      robot::RobotService(o, *p).Run(token);
+    });
+  std::map<uint32_t, std::set<std::string>> instances;
+  auto heard = [&](size_t ids) {
+    return WaitUntil(
+        [&] {
+          t.status.ForEach([&](const msg::RobotStatus& s) {
+            if (s.message != "shut down") instances[s.robot_id].insert(s.instance);
+          });
+          return instances.size() >= ids;
+        },
+        20s);
+  };
+  ASSERT_TRUE(heard(2));
+  EXPECT_EQ(instances.size(), 2u);
+  EXPECT_EQ(instances.count(1), 1u);
+  EXPECT_EQ(instances.count(2), 1u);
+  EXPECT_EQ(instances[1].size(), 1u);
+  EXPECT_EQ(instances[2].size(), 1u);
+  Start(o, 5);  // the spare
+  std::this_thread::sleep_for(6s);  // past its claim: it must not take 1 or 2 now
+  t.status.ForEach([&](const msg::RobotStatus& s) { instances[s.robot_id].insert(s.instance); });
+  EXPECT_EQ(instances.size(), 2u);
+  EXPECT_EQ(instances[1].size(), 1u);
+  EXPECT_EQ(instances[2].size(), 1u);
+  first_two.request_stop();  // both stop; the spare takes one of their ids
+  for (auto& th : claimants) th.join();
+  const size_t before = instances[1].size() + instances[2].size();
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        t.status.ForEach([&](const msg::RobotStatus& s) {
+          if (s.message != "shut down") instances[s.robot_id].insert(s.instance);
+        });
+        return instances[1].size() + instances[2].size() > before;
+      },
+      20s));
 }
 
 TEST(WorldServiceTest, IgnoresAndCountsActionsForUnknownRobotsAndNonFiniteOnes) {

@@ -17,9 +17,12 @@ int main(int argc, char** argv) {
   app.add_option("--trace", trace, "Write every robot's pose after every tick here (compare with shoal formation --trace)");
   app.add_option("--report", report, "Write the run's JSON summary here");
   app.add_flag("--quiet", quiet, "Log only errors");
+  std::vector<std::string> sets;
+  service::AddSetOption(app, &sets);
   service::AddDdsOptions(app, &dds);
   return service::ServiceMain(app, argc, argv, [&] {
     config::LoadedScenario s = config::LoadScenario(scenario);
+    for (const std::string& text : sets) config::ApplyOverrides(text, &s);
     const config::Source src = s.source->Nested(s.msg, "formation");
     const config::Source dsrc = s.source->Nested(s.msg, "distributed");
     const config::DistributedParams d = config::ToDistributedParams(s.msg.distributed(), dsrc);
