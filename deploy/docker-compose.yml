@@ -1,5 +1,6 @@
 # A shoal fleet: world, console (autopilot), robots (one service, scaled) and
-# two learning-farm workers. Discovery is Fast DDS's multicast on the
+# two learning-farm workers. Each appends what it does to /out/events/ (the
+# fleet's history: shoal history check OUT/events). Discovery is Fast DDS's multicast on the
 # project's bridge network; docker-compose.ds.yml switches it to a discovery
 # server. Use tools/fleet (deploy/README.md), or docker-compose by hand:
 #   SHOAL_ROBOTS=20 SHOAL_FOLLOWERS=19 docker-compose -f deploy/docker-compose.yml up -d --scale robot=19
@@ -29,7 +30,7 @@ services:
     command: >-
       shoal-console --scenario ${SHOAL_SCENARIO:-/usr/local/share/shoal/config/scenarios/fleet.txtpb}
       --domain ${SHOAL_DOMAIN:-0} --autopilot
-      --network ${SHOAL_NETWORK:-/usr/local/share/shoal/data/follower.txtpb}
+      --network ${SHOAL_NETWORK:-/usr/local/share/shoal/data/follower.txtpb} --event-log /out/events/console.jsonl
       --set "formation { robots: ${SHOAL_ROBOTS:-10} }" ${SHOAL_SET:-}
 
   # Scaled: every container claims a free id in 1..SHOAL_FOLLOWERS (the
@@ -39,17 +40,17 @@ services:
     <<: *shoal
     restart: on-failure
     command: >-
-      shoal-robot --claim 1-${SHOAL_FOLLOWERS:-9}
+      shoal-robot --claim 1-${SHOAL_FOLLOWERS:-9} --event-log /out/events/robot-{host}.jsonl
       --scenario ${SHOAL_SCENARIO:-/usr/local/share/shoal/config/scenarios/fleet.txtpb}
       --domain ${SHOAL_DOMAIN:-0} ${SHOAL_SET:-}
 
   farm-1:
     <<: *shoal
     command: >-
-      shoal-farm --worker 1 --spool /out/farm-1
+      shoal-farm --worker 1 --spool /out/farm-1 --event-log /out/events/farm-1.jsonl
       --scenario ${SHOAL_SCENARIO:-/usr/local/share/shoal/config/scenarios/fleet.txtpb} --domain ${SHOAL_DOMAIN:-0} ${SHOAL_SET:-}
   farm-2:
     <<: *shoal
     command: >-
-      shoal-farm --worker 2 --spool /out/farm-2
+      shoal-farm --worker 2 --spool /out/farm-2 --event-log /out/events/farm-2.jsonl
       --scenario ${SHOAL_SCENARIO:-/usr/local/share/shoal/config/scenarios/fleet.txtpb} --domain ${SHOAL_DOMAIN:-0} ${SHOAL_SET:-}

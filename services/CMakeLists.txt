@@ -12,11 +12,11 @@ shoal_cc_library(NAME robot_service
   DEPS shoal::service_common shoal::control shoal::formation shoal::memory shoal::anytime shoal::learn shoal::fleet)
 shoal_cc_library(NAME console_service
   SRCS console/console_service.cc
-  DEPS shoal::service_common shoal::formation shoal::acoustics)
+  DEPS shoal::service_common shoal::formation shoal::acoustics shoal::fleet)
 
 shoal_cc_library(NAME farm_service
   SRCS farm/farm_service.cc
-  DEPS shoal::service_common shoal::farm)
+  DEPS shoal::service_common shoal::farm shoal::fleet)
 
 shoal_cc_library(NAME audio_service
   SRCS audio/audio_service.cc audio/alsa_pcm.cc

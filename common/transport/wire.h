@@ -201,7 +201,7 @@ inline const char* ObserverStateName(ObserverState s) {
   S(instance)                             \
   V(uint32_t, first_id)                   \
   V(uint32_t, last_id)                    \
-  V(uint32_t, robot_id)
+  V(uint32_t, claimed_id)
 
 #define SHOAL_WIRE_FarmWorker(V, S, Q, N) \
   V(uint32_t, worker_id)                  \

@@ -47,4 +47,12 @@ inline CLI::Option* AddSetOption(CLI::App& app, std::vector<std::string>* sets) 
       ->allow_extra_args(false);
 }
 
+// --event-log FILE: append what the process does, one JSON event a line,
+// to the fleet's history (`shoal history check`, common/fleet/history.h);
+// "{host}" is the host name.
+inline CLI::Option* AddEventLogOption(CLI::App& app, std::string* path) {
+  return app.add_option("--event-log", *path,
+                        "Append what this process does to FILE, for shoal history check (JSON lines; {host}: the host name)");
+}
+
 }  // namespace shoal::service

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <map>
 
+#include "common/fleet/history.h"
 #include "common/sim/autopilot.h"
 #include "services/common/service.h"
 
@@ -73,9 +74,11 @@ class Console {
         leader_w_(dds.CreateWriter(transport::topics::kLeaderCommand)),
         formation_w_(dds.CreateWriter(transport::topics::kFormation)),
         controller_w_(dds.CreateWriter(transport::topics::kController)),
+        history_(o.event_log, "console", service::InstanceId()),
         poses_(static_cast<size_t>(n_)) {}
 
   int Run() {
+    history_.Record({.event = "start"});
     PublishAssignments();
     if (o_.network) PublishControllers();
     std::unique_ptr<RawTerminal> term;
@@ -140,8 +143,10 @@ class Console {
   }
 
   void PublishControllers() {
-    for (int i = 1; i < n_; ++i)
+    for (int i = 1; i < n_; ++i) {
       controller_w_.Write(service::ToWire(o_.network->network, o_.network->provenance, static_cast<uint32_t>(i), 1));
+      history_.Record({.event = "sent", .robot = static_cast<uint32_t>(i), .version = 1});
+    }
     if (!o_.quiet && !o_.keyboard) Log("console", "network v1 published for robots 1-" + std::to_string(n_ - 1));
   }
 
@@ -288,6 +293,7 @@ class Console {
   transport::Writer<msg::LeaderCommand> leader_w_;
   transport::Writer<msg::FormationAssignment> formation_w_;
   transport::Writer<msg::Controller> controller_w_;
+  fleet::HistoryLog history_;
   std::vector<msg::Pose> poses_;
   std::map<uint32_t, Seen> status_;
   msg::WorldClock clock_;

@@ -29,6 +29,7 @@ struct ConsoleOptions {
   double status_period_s = 5.0;   // headless: a status line this often
   bool exit_when_finished = false;
   bool quiet = false;
+  std::string event_log;  // append what the console does here (common/fleet/history.h); empty: nothing
   // One band per robot (robot 0 first), published with the assignments for
   // the audio drivers; empty: the plan does not fit, bands published as 0.
   std::vector<acoustics::Band> bands;

@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
   app.add_flag("--quiet", quiet, "Log only errors");
   std::vector<std::string> sets;
   service::AddSetOption(app, &sets);
+  std::string event_log;
+  service::AddEventLogOption(app, &event_log);
   service::AddDdsOptions(app, &dds);
   return service::ServiceMain(app, argc, argv, [&] {
     config::LoadedScenario s = config::LoadScenario(scenario);
@@ -39,6 +41,7 @@ int main(int argc, char** argv) {
     if (!network.empty()) o.network = std::make_shared<const nn::NetworkRecord>(nn::LoadNetwork(network));
     o.exit_when_finished = exit_when_finished;
     o.quiet = quiet;
+    o.event_log = event_log;
     if (!app.count("--domain"))
       dds.domain = config::ToDistributedParams(s.msg.distributed(), s.source->Nested(s.msg, "distributed")).domain;
     service::StopOnSignal stop;

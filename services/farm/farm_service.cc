@@ -14,6 +14,7 @@
 #include "common/base/utc.h"
 #include "common/farm/job.h"
 #include "common/farm/ownership.h"
+#include "common/fleet/history.h"
 #include "common/learn/registry.h"
 #include "services/common/service.h"
 
@@ -80,6 +81,7 @@ class Worker {
         stop_(std::move(stop)),
         who_("worker " + std::to_string(o.worker_id)),
         instance_(service::InstanceId()),
+        history_(o.event_log, who_, instance_),
         spool_(o.spool, o.limits),
         members_(o.worker_id, Ns(o.deadline_s)),
         pool_(o.threads),
@@ -113,6 +115,7 @@ class Worker {
       Log(who_, "up (" + instance_ + "), spool " + spool_.dir() + ": " + std::to_string(jobs_.size()) + " jobs, " +
                     std::to_string(open) + " not done");
     start_ns_ = MonotonicNs();
+    history_.Record({.event = "start"});
     int64_t last_beat = 0, last_progress = 0;
     while (!stop_.stop_requested()) {
       signal_->WaitFor(std::chrono::milliseconds(20));
@@ -293,6 +296,7 @@ class Worker {
     // On disk before the robot hears it was taken; unsaved, it is not taken
     // (the robot sends it again).
     if (!Save(j)) return;
+    history_.Record({.event = "spooled", .worker = who_, .robot = j.robot_id, .request = j.request_id});
     Acknowledge(jobs_[j.request_id] = j);
     // The robot stops sending once one worker acknowledged: a worker that
     // matched it late would lack the request. Hand it on once, a moment
@@ -428,6 +432,7 @@ class Worker {
       Log(who_, std::string("warning: network not kept in the spool: ") + e.what());
     }
     controller_w_.Write(c);
+    history_.Record({.event = "sent", .worker = who_, .robot = j.robot_id, .version = j.version, .request = j.request_id});
     pushed_[j.robot_id] = std::max(pushed_[j.robot_id], j.version);
     j.state = Job::State::kDone;
     j.worker = who_;
@@ -496,6 +501,7 @@ class Worker {
   const FarmOptions& o_;
   std::stop_token stop_;
   std::string who_, instance_, twin_;
+  fleet::HistoryLog history_;
   Spool spool_;
   Membership members_;
   ThreadPool pool_;

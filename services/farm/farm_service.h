@@ -41,6 +41,7 @@ struct FarmOptions {
   uint32_t max_queued_per_robot = 4;  // more queued requests from one robot are refused (a flood)
   train::TrainParams sim_base;        // ga-sim's chapter-3 training (the scenario's train { })
   bool quiet = false;
+  std::string event_log;  // append what this worker does here (common/fleet/history.h); empty: nothing
 };
 
 // Run: 0 when stopped; throws std::runtime_error if the spool cannot be made.

@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(1u, 10000u));
   app.add_flag("--quiet", o.quiet, "Log only errors");
+  service::AddEventLogOption(app, &o.event_log);
   std::vector<std::string> sets;
   service::AddSetOption(app, &sets);
   service::AddDdsOptions(app, &dds);

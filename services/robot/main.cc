@@ -59,6 +59,8 @@ int main(int argc, char** argv) {
                  "On shutdown write each robot's recent memory to this file ({id} = the robot's id)");
   std::vector<std::string> sets;
   service::AddSetOption(app, &sets);
+  std::string event_log;
+  service::AddEventLogOption(app, &event_log);
   service::AddDdsOptions(app, &dds);
   return service::ServiceMain(app, argc, argv, [&] {
     robot::RobotOptions o;
@@ -110,6 +112,7 @@ int main(int argc, char** argv) {
     if (given("--history")) o.history = history;
     if (!outputs.empty()) o.output_kind = outputs == "wta" ? nn::OutputKind::kWinnerTakeAll : nn::OutputKind::kContinuous;
     o.quiet = quiet;
+    o.event_log = event_log;
     o.memory_out = memory_out;
     o.scenario = scenario.empty() ? "(no scenario)" : scenario;
     service::StopOnSignal stop;

@@ -18,6 +18,7 @@
 #include "common/control/network_controller.h"
 #include "common/formation/formation.h"
 #include "common/learn/registry.h"
+#include "common/fleet/history.h"
 #include "common/memory/recent_memory.h"
 #include "services/common/service.h"
 
@@ -68,6 +69,7 @@ struct Robot {
     msg::LearnRequest request;
     msg::RecentMemory memory;  // empty for a rollback's re-issue
     bool acked = false, resolved = false;
+    bool end_recorded = false;  // its "ended" is in the history
     int64_t last_sent = 0;
     std::string worker;
   };
@@ -110,6 +112,7 @@ class RobotHost {
         o_(o),
         instance_(instance.empty() ? service::InstanceId() : std::move(instance)),
         claimed_(claimed),
+        history_(o.event_log, "robot", instance_),
         signal_(std::make_shared<transport::Signal>()),
         mine_(transport::RobotFilter::Of(o.ids)),
         action_w_(dds.CreateWriter(transport::topics::kAction)),
@@ -152,6 +155,7 @@ class RobotHost {
       return 2;
     }
     if (!o_.quiet) Log(Who(), "up (" + instance_ + "), waiting for a formation assignment and a controller");
+    for (auto& r : robots_) Record(*r, "start", 0);
     acting_ = true;
     int64_t last_status = 0;
     while (!stop_.stop_requested()) {
@@ -184,6 +188,8 @@ class RobotHost {
       }
       learn_r_.ForEach([&](const msg::LearnStatus& st) { OnLearnStatus(st); });
       for (auto& r : robots_) {
+        RecordEnd(*r, r->ask);
+        RecordEnd(*r, r->restore);
         SendAsks(*r, now);
         CheckHold(*r, now);
         ReleaseHeld(*r, now);
@@ -301,6 +307,18 @@ class RobotHost {
     return "";
   }
 
+  void Record(const Robot& r, const char* event, uint64_t version, uint64_t request = 0, std::string detail = {},
+              std::string worker = {}) {
+    history_.Record({.event = event, .who = r.who, .worker = std::move(worker), .detail = std::move(detail),
+                     .robot = r.id, .version = version, .request = request});
+  }
+  // An acknowledged request ends once, in the history, however it ended.
+  void RecordEnd(const Robot& r, std::optional<Robot::Ask>& a) {
+    if (!a || !a->acked || !a->resolved || a->end_recorded) return;
+    a->end_recorded = true;
+    Record(r, "ended", 0, a->request.request_id);
+  }
+
   void Note(Robot& r, const std::string& message) {
     r.message = message;
     r.status_due = true;
@@ -318,6 +336,7 @@ class RobotHost {
       r->message = "refused controller v" + std::to_string(c.version) + ": " + why + "; keeping " +
                    r->controller_kind + " v" + std::to_string(r->controller_version);
       Log(r->who, r->message);
+      Record(*r, "refused", c.version, c.request_id, why);
       // The answer to the request under way does not fit: the request is over.
       if (r->ask && c.request_id != 0 && r->ask->request.request_id == c.request_id && !r->ask->resolved) {
         r->ask->resolved = r->ask->acked = true;
@@ -340,18 +359,19 @@ class RobotHost {
                    std::to_string(c.effective_tick));
       return;
     }
-    Install(*r, net, c.version, c.learner.empty() ? "?" : c.learner, r->answered_tick);
+    Install(*r, net, c.version, c.learner.empty() ? "?" : c.learner, r->answered_tick, c.request_id);
   }
 
   // The swap happens between two readings; a controller replacing another
   // runs on probation.
   void Install(Robot& r, std::shared_ptr<const nn::Network> net, uint64_t version, const std::string& learner,
-               uint64_t tick) {
+               uint64_t tick, uint64_t request = 0) {
     std::unique_ptr<control::Controller> next;
     try {
       next = std::make_unique<control::NetworkController>(net, o_.body);
     } catch (const std::exception& e) {
       ++r.refused_controllers;
+      Record(r, "refused", version, request, e.what());
       Note(r, "refused controller v" + std::to_string(version) + ": " + e.what());
       r.delib->GaveUp(tick);
       return;
@@ -370,6 +390,7 @@ class RobotHost {
     r.interface = r.network->shape();
     r.have_interface = true;
     r.delib->Applied(tick, had);
+    Record(r, "applied", version, request);
     const bool probation = r.delib->phase() == anytime::Phase::kProbation;
     Note(r, "controller v" + std::to_string(version) + " (" + learner + ") active at tick " + std::to_string(tick) +
                 (probation ? ", on probation for " + std::to_string(o_.anytime.probation_s) + " s" : ""));
@@ -426,7 +447,7 @@ class RobotHost {
     if (r->staged && s.tick >= r->staged->wire.effective_tick) {
       Robot::Staged st = std::move(*r->staged);
       r->staged.reset();
-      Install(*r, st.network, st.wire.version, st.wire.learner, s.tick);
+      Install(*r, st.network, st.wire.version, st.wire.learner, s.tick, st.wire.request_id);
     }
     if (r->world_lost) {
       r->world_lost = false;
@@ -503,6 +524,7 @@ class RobotHost {
         Judge(r, s.tick, true);
         ++r.kept;
         r.previous.valid = false;
+        Record(r, "kept", r.controller_version);
         Note(r, "kept v" + std::to_string(r.controller_version) + " at tick " + std::to_string(s.tick) +
                     " after probation: " + why);
         return;
@@ -548,6 +570,8 @@ class RobotHost {
                 std::to_string(m.pairs.size()) + " pairs since tick " + std::to_string(r.delib->record_start_tick()) +
                 ") for v" + std::to_string(q.version) +
                 (q.effective_tick ? ", to take effect at tick " + std::to_string(q.effective_tick) : ""));
+    RecordEnd(r, r.ask);
+    Record(r, "uploaded", 0, a.request.request_id);
     r.ask = std::move(a);
   }
 
@@ -611,6 +635,7 @@ class RobotHost {
     const std::string misfit = net ? Misfit(r, net->shape()) : "";
     if (net && misfit.empty()) {
       ++r.learned_onboard;
+      Record(r, "sent", version, 0, "learned onboard");  // the robot is its own source
       Install(r, net, version, o_.anytime.onboard_learner + " onboard, " + summary, tick);
     } else {
       r.delib->GaveUp(tick);
@@ -645,6 +670,9 @@ class RobotHost {
     // A new version for the old network: a restarted robot or a late joiner
     // never re-applies the rejected one.
     r.controller_version = ++r.max_version;
+    Record(r, "rolled_back", rejected);
+    Record(r, "sent", r.controller_version, 0, "rollback to v" + std::to_string(prev.version));
+    Record(r, "applied", r.controller_version);
     Note(r, "rolled back v" + std::to_string(rejected) + " at tick " + std::to_string(tick) + " (" + why + "): v" +
                 std::to_string(prev.version) + "'s " + prev.kind + " runs again as v" + std::to_string(r.controller_version));
     if (!prev.network) return;  // nothing the farm could re-issue: the initial controller is the robot's own
@@ -655,6 +683,8 @@ class RobotHost {
     a.request.version = r.controller_version;
     a.request.base_version = rejected;
     a.request.restore_version = prev.version;
+    RecordEnd(r, r.restore);
+    Record(r, "uploaded", 0, a.request.request_id);
     r.restore = std::move(a);
   }
 
@@ -664,7 +694,10 @@ class RobotHost {
     for (std::optional<Robot::Ask>* slot : {&r->ask, &r->restore}) {
       std::optional<Robot::Ask>& a = *slot;
       if (!a || a->request.request_id != st.request_id) continue;
-      if (!a->acked && !o_.quiet) Log(r->who, "request " + std::to_string(st.request_id) + " acknowledged by " + st.worker);
+      if (!a->acked) {
+        Record(*r, "acked", 0, st.request_id, {}, st.worker);
+        if (!o_.quiet) Log(r->who, "request " + std::to_string(st.request_id) + " acknowledged by " + st.worker);
+      }
       a->acked = true;
       a->worker = st.worker;
       if (st.state == msg::LearnState::kRunning)
@@ -790,6 +823,7 @@ class RobotHost {
   const RobotOptions& o_;
   std::string instance_;
   bool claimed_ = false;
+  fleet::HistoryLog history_;
   std::shared_ptr<transport::Signal> signal_;
   transport::RobotFilter mine_;  // this process reads only its robots' samples
   transport::Writer<msg::ActionCommand> action_w_;
@@ -884,7 +918,7 @@ class Claimant {
         c.instance = me_;
         c.first_id = range_.first;
         c.last_id = range_.last;
-        c.robot_id = id;
+        c.claimed_id = id;
         claim_w_.Write(c);
         last_announce = now;
       }
@@ -904,8 +938,8 @@ class Claimant {
     claim_r_.ForEach([&](const msg::RobotClaim& c) {
       if (c.instance == me_) return;
       // A choosing claimant of another range does not share my ids out.
-      if (c.robot_id == 0 && (c.first_id != range_.first || c.last_id != range_.last)) return;
-      claims_[c.instance] = {c.robot_id, now};
+      if (c.claimed_id == 0 && (c.first_id != range_.first || c.last_id != range_.last)) return;
+      claims_[c.instance] = {c.claimed_id, now};
     });
     status_r_.ForEach([&](const msg::RobotStatus& s) {
       if (s.instance == me_) return;

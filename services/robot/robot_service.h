@@ -60,6 +60,7 @@ struct RobotOptions {
   anytime::DeliberatorParams anytime;  // off by default: the robot only watches
   train::TrainParams sim_base;         // onboard ga-sim's chapter-3 training (the scenario's train { })
   bool quiet = false;
+  std::string event_log;  // append what this process does here (common/fleet/history.h); empty: nothing
 };
 
 // Run: Exit status: 0 when stopped (or the world is gone), 2 if another process

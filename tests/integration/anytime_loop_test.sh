@@ -28,7 +28,7 @@ run() {  # out-dir [launch flags]
 }
 
 # 1. The loop, with a farm of two workers.
-run "$WORK/a" --farm 2
+run "$WORK/a" --farm 2 --event-logs
 R=$WORK/a/robot-2.log
 grep -q "noticed goal failure at tick" "$R" || fail "robot 2 never noticed the fouled ear"
 grep -q "asking the farm: request .* (ga-sim, .* pairs since tick" "$R" || fail "robot 2 never asked the farm"
@@ -46,6 +46,10 @@ for f in "$WORK"/a/robot-*.log; do
   grep -E -o "controller v[0-9]+ \(.*\) active" "$f" | grep -E -o "^controller v[0-9]+" | grep -o "[0-9]*$" | sort -nc ||
     fail "$f: versions went back"
 done
+# The same from the run's history: every request acknowledged was spooled and
+# ended once, each got one controller, versions only increased.
+"$SHOAL" history check "$WORK/a/events" > "$WORK/a.history" || fail "history: $(grep -m3 violation "$WORK/a.history")"
+grep -q "[1-9][0-9]* request(s) acknowledged" "$WORK/a.history" || fail "history: no request acknowledged: $(head -1 "$WORK/a.history")"
 asked=$(grep -c "asking the farm" "$R")
 echo "robot 2: $asked request(s), $(grep -c ' active at tick' "$R") controller(s) run, $(grep -c 'rolled back' "$R") rollback(s)"
 
@@ -56,8 +60,9 @@ diff <(grep -o "active at tick [0-9]*" "$WORK/a/robot-2.log") <(grep -o "active 
   fail "the controllers took effect at other ticks"
 
 # 3. No farm: held at the promised tick, nobody acknowledges, the robot learns onboard (twice).
-run "$WORK/c" --farm 0
+run "$WORK/c" --farm 0 --event-logs
 R=$WORK/c/robot-2.log
+"$SHOAL" history check "$WORK/c/events" > "$WORK/c.history" || fail "history (onboard): $(grep -m3 violation "$WORK/c.history")"
 grep -q "no farm worker acknowledged request" "$R" || fail "robot 2 did not give up on the absent farm"
 # v2 was the unanswered request's; what is learned onboard is newer.
 grep -q "controller v3 (ga-sim onboard, .*) active at tick $EFF" "$R" ||
@@ -76,11 +81,12 @@ distributed { clock: LOCKSTEP }
 anytime { enabled: true }
 SCEN
 sed 's/^weights: .*/weights: 0/' "$NET" > "$WORK/straight.txtpb"
-timeout 240 "$SHOAL" launch --scenario "$B" --network "$NET" --domain "$DOMAIN" -o "$WORK/d" --farm 1 \
+timeout 240 "$SHOAL" launch --scenario "$B" --network "$NET" --domain "$DOMAIN" -o "$WORK/d" --farm 1 --event-logs \
   > "$WORK/d.summary" 2>&1 & PIDS+=($!); L=$!
 wait_for_log "$WORK/d/robot-2.log" 30 "controller v1 .* active" || fail "the robots never started"
 sleep 1
-"$SHOAL" farm push --domain "$DOMAIN" --robot 2 --network "$WORK/straight.txtpb" --version 50 --linger 1 > "$WORK/push.out"
+"$SHOAL" farm push --domain "$DOMAIN" --robot 2 --network "$WORK/straight.txtpb" --version 50 --linger 1 \
+  --event-log "$WORK/d/events/push.jsonl" > "$WORK/push.out"
 wait "$L" || fail "the run with a bad push failed: $(cat "$WORK/d.summary")"
 R=$WORK/d/robot-2.log
 grep -q "controller v50 (.*) active at tick .*, on probation" "$R" || fail "v50 never ran on probation"
@@ -90,6 +96,7 @@ off=$(grep -m1 -o "rolled back v50 at tick [0-9]*" "$R" | grep -o "[0-9]*$")
 [ $((off - on)) -le 1000 ] || fail "the rollback took $((off - on)) ticks, more than the 20 s probation"
 wait_for_log "$WORK/d/farm-1.log" 1 "rollback for robot 2 -> v51" || fail "the farm did not re-issue the rollback"
 [ "$(grep -c 'controller v50 (.*) active' "$R")" = 1 ] || fail "v50 ran twice"
+"$SHOAL" history check "$WORK/d/events" > "$WORK/d.history" || fail "history (rollback): $(grep -m3 violation "$WORK/d.history")"
 # The robot's own result for v50 reached the farm, which keeps it by version.
 grep -q "^robot 2 version 50 tick $off kept 0 level" "$WORK/d/farm-1/results/2-v50.txt" ||
   fail "the farm did not keep robot 2's result for v50: $(cat "$WORK/d/farm-1/results/"* 2>&1)"

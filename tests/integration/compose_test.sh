@@ -7,7 +7,8 @@
 #      the in-process run's bit for bit (the line held exactly as it does
 #      in one process); each id 1-9 was claimed once, and each robot
 #      followed its leader and ran the console's v1. Both farm workers are
-#      heard from a container on the fleet's network.
+#      heard from a container on the fleet's network. The fleet's history
+#      (every service's --event-log) passes shoal history check.
 #   2. The container holding robot 4 is SIGKILLed: the spare takes over id 4.
 #   3. The same run through a Fast DDS discovery server (docker-compose.ds.yml):
 #      same poses.
@@ -27,9 +28,19 @@ FLEET=$SRC/tools/fleet
 STARTED_ENGINE=0
 compose_files=(-f "$SRC/deploy/docker-compose.yml")
 dc() { docker-compose -p "$SHOAL_FLEET" "${compose_files[@]}" "$@"; }
+# FORWARD's policy before an engine this test starts sets it to DROP.
+FORWARD_POLICY=$(iptables -S FORWARD 2> /dev/null | awk '$1 == "-P" {print $3}')
 compose_cleanup() {
   dc down -v --remove-orphans --timeout 2 > /dev/null 2>&1 || true
-  if [ "$STARTED_ENGINE" = 1 ] && [ -f /var/run/docker.pid ]; then kill "$(cat /var/run/docker.pid)" 2> /dev/null || true; fi
+  if [ "$STARTED_ENGINE" = 1 ] && [ -f /var/run/docker.pid ]; then
+    local pid
+    pid=$(cat /var/run/docker.pid)
+    kill "$pid" 2> /dev/null || true
+    for _ in $(seq 1 50); do kill -0 "$pid" 2> /dev/null || break; sleep 0.2; done
+    # The host as it was: other tests bridge network namespaces.
+    [ -n "$FORWARD_POLICY" ] && iptables -P FORWARD "$FORWARD_POLICY" 2> /dev/null
+  fi
+  return 0
 }
 trap 'compose_cleanup; cleanup' EXIT
 
@@ -97,6 +108,9 @@ grep -q "lockstep, 10 robots" "$WORK/world.log" || fail "the world should run 10
 dc run --rm --no-deps -T console shoal farm status --seconds 4 > "$WORK/farm-status.log" 2>&1 ||
   fail "shoal farm status in a container failed"
 grep -q "^2 worker(s) heard" "$WORK/farm-status.log" || fail "both farm workers should be heard: $(head -1 "$WORK/farm-status.log")"
+"$BUILD/shoal" history check "$SHOAL_OUT/events" > "$WORK/history.log" 2>&1 ||
+  fail "the fleet's history breaks an invariant: $(grep -m3 'violation\|error' "$WORK/history.log")"
+grep -q "9 robot(s) applied 9 controller(s)" "$WORK/history.log" || fail "history: expected 9 robots applying 9 controllers: $(head -1 "$WORK/history.log")"
 echo "ok: 10 robot containers (2 scaled up late) claimed ids 1-9 once each and a spare; lockstep run identical to in-process; 2 farm workers heard (up to world done: ${first_to_done} ms)"
 
 # 2. Kill robot 4's container: the spare takes over its id.
@@ -112,12 +126,15 @@ for ((i = 0; i < 40; i++)); do
   sleep 0.5
 done
 grep -q "\[robot 4\] claimed this id from 1-9 after standing by" "$WORK/robot.log" || fail "the spare did not take over robot 4 within 20 s of its container's SIGKILL"
+sleep 1
+"$BUILD/shoal" history check "$SHOAL_OUT/events" > "$WORK/history2.log" 2>&1 ||
+  fail "after the takeover the history breaks an invariant: $(grep -m3 'violation\|error' "$WORK/history2.log")"
 echo "ok: robot 4's container SIGKILLed; the spare took over id 4"
 dc down -v --remove-orphans --timeout 2 > /dev/null 2>&1
 
 # 3. The same run through a discovery server.
 compose_files+=(-f "$SRC/deploy/docker-compose.ds.yml")
-rm -f "$SHOAL_OUT/world.json" "$SHOAL_OUT/world.trace"
+rm -rf "$SHOAL_OUT/world.json" "$SHOAL_OUT/world.trace" "$SHOAL_OUT/events"
 dc up -d --scale robot=9 > "$WORK/up-ds.log" 2>&1 || fail "docker-compose up (discovery server): $(tail -3 "$WORK/up-ds.log")"
 wait_world 120 || fail "discovery server: the world did not finish within 120 s"
 logs_of world

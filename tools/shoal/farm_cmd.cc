@@ -7,6 +7,7 @@
 #include <map>
 #include <thread>
 
+#include "common/fleet/history.h"
 #include "common/memory/memory_file.h"
 #include "common/nn/network_file.h"
 #include "services/common/main_util.h"
@@ -181,6 +182,7 @@ struct PushOpts {
   std::string network;
   uint64_t version = 100;
   double linger_s = 3;
+  std::string event_log;
 };
 
 // Transient local: the sample stays with this writer while it lives, so
@@ -195,6 +197,8 @@ int Push(const PushOpts& o) {
   const auto end = Clock::now() + std::chrono::seconds(10);
   while (w.matched() == 0 && Clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   w.Write(c);
+  fleet::HistoryLog(o.event_log, "shoal farm push", service::InstanceId())
+      .Record({.event = "sent", .detail = "pushed by hand", .robot = o.robot, .version = o.version});
   std::cout << "pushed " << o.network << " to robot " << o.robot << " as v" << o.version << " (" << w.matched()
             << " reader(s) matched)\n";
   std::this_thread::sleep_for(std::chrono::duration<double>(o.linger_s));
@@ -238,6 +242,7 @@ void AddFarm(CLI::App& app, RunFn* run) {
   push->add_option("--network", po->network, "Network file (.pb, .txtpb or the dissertation's text format)")->required();
   push->add_option("--version", po->version, "Version (must be newer than the robot's)")->capture_default_str();
   push->add_option("--linger", po->linger_s, "Keep the sample this long for robots that match late")->capture_default_str();
+  service::AddEventLogOption(*push, &po->event_log);
   service::AddDdsOptions(*push, &po->dds);
   push->callback([po, run] { *run = [po] { return Push(*po); }; });
 }

@@ -218,12 +218,17 @@ std::vector<ProcessPlan> PlanProcesses(const LaunchOptions& o, int robots, int p
   std::vector<std::string> console = {bin + "/shoal-console", "--scenario", scenario_path};
   if (!o.keyboard) console.push_back("--autopilot");
   if (!o.network.empty()) console.insert(console.end(), {"--network", fs::absolute(o.network).string()});
+  auto event_log = [&](std::vector<std::string>& args, const std::string& name) {
+    if (o.event_logs) args.insert(args.end(), {"--event-log", (fs::path(o.out_dir) / "events" / (name + ".jsonl")).string()});
+  };
+  event_log(console, "console");
   for (auto& a : dds_args(o.console_dds)) console.push_back(a);
   plan.push_back({"console", console, o.keyboard ? "" : log("console")});
   for (int w = 1; w <= o.farm_workers; ++w) {
     const std::string name = "farm-" + std::to_string(w);
     std::vector<std::string> farm = {bin + "/shoal-farm", "--worker", std::to_string(w), "--spool",
                                      (fs::path(o.out_dir) / name).string(), "--scenario", scenario_path};
+    event_log(farm, name);
     for (auto& a : dds_args(o.dds)) farm.push_back(a);
     plan.push_back({name, farm, log(name)});
   }
@@ -233,6 +238,7 @@ std::vector<ProcessPlan> PlanProcesses(const LaunchOptions& o, int robots, int p
     std::vector<std::string> robot = {bin + "/shoal-robot", "--ids", ids, "--scenario", scenario_path,
                                       "--controller", o.robot_controller};
     if (o.save_memories) robot.insert(robot.end(), {"--save-memory", (fs::path(o.out_dir) / "memory-robot{id}.pb").string()});
+    event_log(robot, "robot-" + ids);
     for (auto& a : dds_args(o.robot_dds)) robot.push_back(a);
     plan.push_back({"robot-" + ids, robot, log("robot-" + ids)});
   }
@@ -245,6 +251,7 @@ LaunchResult Launch(const LaunchOptions& o) {
   const std::string scenario_path = PrepareScenario(o, &robots, &per_process, &domain);
   res.report_path = (fs::path(o.out_dir) / "world.json").string();
   fs::remove(res.report_path);
+  if (o.event_logs) fs::remove_all(fs::path(o.out_dir) / "events");  // one run's history, not a merge of runs
   const auto plan = PlanProcesses(o, robots, per_process, domain, SelfDir(), scenario_path, res.report_path);
   const auto t0 = std::chrono::steady_clock::now();
   {

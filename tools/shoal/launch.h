@@ -22,6 +22,7 @@ struct LaunchOptions {
   std::string fast_transport;
   std::string robot_controller = "none";  // before a network arrives: none, classic, behavior, an explorer
   bool save_memories = false;  // robots write OUT/memory-robot{id}.pb on shutdown
+  bool event_logs = false;     // console, farm workers and robots append to OUT/events/NAME.jsonl (the fleet's history)
   int farm_workers = 0;        // learning farm workers (shoal-farm), spools in OUT/farm-N
   int robots_per_process = 0;  // 0: the scenario's
   int domain = -1;             // -1: the scenario's

@@ -48,6 +48,8 @@ void AddLaunch(CLI::App& app, RunFn* run) {
                   "What robots run before a network arrives: none, classic, behavior, random, pattern or purposeful")
       ->check(CLI::IsMember({"none", "classic", "behavior", "random", "pattern", "purposeful"}));
   cmd->add_flag("--save-memories", o->save_memories, "Robots write OUT/memory-robot{id}.pb (their recent memory) on shutdown");
+  cmd->add_flag("--event-logs", o->event_logs,
+                "Console, farm workers and robots append what they do to OUT/events/ (check: shoal history check OUT/events)");
   cmd->add_option("--robots-per-process", o->robots_per_process, "Robots hosted by each robot process");
   cmd->add_option("--farm", o->farm_workers,
                   "Start this many learning farm workers (shoal-farm; spools in OUT/farm-N); robots ask them when "

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   shoal::cli::AddStudy(app, &run);
   shoal::cli::AddBands(app, &run);
   shoal::cli::AddFarm(app, &run);
+  shoal::cli::AddHistory(app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
