@@ -1,2 +1,3 @@
 add_subdirectory(shoal)
 add_subdirectory(bench)
+add_subdirectory(netdelay)

@@ -1,0 +1,183 @@
+#!/usr/bin/env bash
+# Network and process faults against a 5-robot line on "hosts" of their own
+# (network namespaces on one bridge, Fast DDS over UDP), one run per fault:
+# loss of every UDP datagram a robot sends or receives (iptables' statistic
+# match: the kernel here has no netem), a delay of each of them
+# (shoal-netdelay on NFQUEUE), a partition between the robots and
+# the world healed after 10 s, SIGSTOP/SIGCONT and SIGKILL of a robot and of
+# the world. Each row: the formation's mean and worst distance, lost-leader
+# events, ticks per second, missing and late actions, resends, the fleet's
+# history (shoal history check) and, in lockstep, whether the poses equal the
+# in-process run's.
+#   fault_matrix.sh BUILD            every row; prints the table (deploy/README.md)
+#   fault_matrix.sh BUILD --quick    lockstep at 40 % loss, real time at 20 % loss
+#                                    and at 50 ± 20 ms delay, asserted
+#                                    (ctest: integration_faults_netns)
+# Needs root (ip netns); exits 77 (ctest: skipped) saying why otherwise.
+QUICK=0
+[ "${2:-}" = --quick ] && QUICK=1
+. "$(dirname "$0")/lib.sh" "$1"
+. "$(dirname "$0")/netns_lib.sh"
+command -v iptables > /dev/null || skip "no iptables (loss is injected with its statistic match)"
+[ -x "$BUILD/shoal-netdelay" ] || skip "no shoal-netdelay in $BUILD (built when libnetfilter-queue-dev is installed: tools/install-deps)"
+netns_setup
+ROBOTS=(robot1 robot2 robot3 robot4)
+lan world console "${ROBOTS[@]}"
+IP_world=10.77.0.1
+S=$WORK/scenario.txtpb
+cat > "$S" <<'SCEN'
+formation { kind: LINE robots: 5 minutes: 1.5 course: "two_lap" loop_course: true seed: 5 }
+distributed { start_timeout_s: 60 }
+SCEN
+[ $QUICK = 1 ] && sed -i 's/minutes: 1.5/minutes: 0.25/' "$S"  # lockstep at 40 % loss: 750 ticks
+"$BUILD/shoal" formation --config "$S" --network "$NET" --controller network --trace "$WORK/inproc.trace" \
+  --no-plot -o "$WORK/inproc" > "$WORK/inproc.log" 2>&1 || fail "in-process run failed"
+
+# loss NS P: drop a fraction P of the UDP datagrams into and out of namespace NS.
+loss() {
+  local ns=$TAG-$1 chain
+  for chain in INPUT OUTPUT; do
+    ip netns exec "$ns" iptables -A "$chain" -p udp -m statistic --mode random --probability "$2" -j DROP
+  done
+}
+# delay NS MS JITTER: hold every UDP datagram into and out of NS for MS ± JITTER
+# ms (shoal-netdelay on an NFQUEUE queue of the namespace's own).
+DELAYERS=()
+delay() {
+  local ns=$TAG-$1 chain
+  for chain in INPUT OUTPUT; do
+    ip netns exec "$ns" iptables -A "$chain" -p udp -j NFQUEUE --queue-num 5 --queue-bypass
+  done
+  ip netns exec "$ns" "$BUILD/shoal-netdelay" --queue 5 --delay-ms "$2" --jitter-ms "$3" --seed "${#DELAYERS[@]}" \
+    > "$WORK/netdelay-$1.log" 2>&1 & DELAYERS+=($!)
+}
+clear_rules() {
+  local h p
+  for p in "${DELAYERS[@]:-}"; do [ -n "$p" ] && { kill -INT "$p" 2> /dev/null; wait "$p" 2> /dev/null || true; }; done
+  DELAYERS=()
+  for h in world console "${ROBOTS[@]}"; do
+    ip netns exec "$TAG-$h" iptables -F INPUT
+    ip netns exec "$TAG-$h" iptables -F OUTPUT
+  done
+}
+# partition ON|OFF: the world's namespace drops everything to and from the robots.
+partition() {
+  local op=-A i
+  [ "$1" = off ] && op=-D
+  for i in 3 4 5 6; do
+    ip netns exec "$TAG-world" iptables $op INPUT -s "10.77.0.$i" -j DROP
+    ip netns exec "$TAG-world" iptables $op OUTPUT -d "10.77.0.$i" -j DROP
+  done
+}
+
+ROWS=()
+# run NAME CLOCK [ACTION]: one formation, every process in its namespace;
+# ACTION (a function name) runs in the background once the world ticks.
+run() {
+  local name=$1 clock=$2 action=${3:-} dir=$WORK/$1 w i
+  mkdir -p "$dir/events"
+  local common=(--scenario "$S" --domain "$DOMAIN" --dds fastdds --fastdds-transport udp)
+  # Under loss in lockstep the world re-sends a tick's readings every tick
+  # (not every 0.2 s), and a robot whose statuses come late is not yet gone.
+  local world_set=()
+  [ "$clock" = lockstep ] && [ "$name" != none ] && world_set=(--set 'distributed { resend_s: 0.02 robot_timeout_s: 5 }')
+  ip netns exec "$TAG-world" "$BUILD/shoal-world" "${common[@]}" "${world_set[@]}" --clock "$clock" --trace "$dir/world.trace" \
+    --report "$dir/world.json" > "$dir/world.log" 2>&1 & w=$!
+  ip netns exec "$TAG-console" "$BUILD/shoal-console" "${common[@]}" --autopilot --network "$NET" \
+    --event-log "$dir/events/console.jsonl" > "$dir/console.log" 2>&1 & PIDS+=($!)
+  for i in 1 2 3 4; do
+    ip netns exec "$TAG-robot$i" "$BUILD/shoal-robot" --id $i "${common[@]}" \
+      --event-log "$dir/events/robot$i.jsonl" > "$dir/robot$i.log" 2>&1 & PIDS+=($!)
+    eval "R$i=\$!"
+  done
+  W=$w
+  local a=""
+  if [ -n "$action" ]; then
+    wait_for_log "$dir/world.log" 60 "running" && { "$action" "$dir" & a=$!; }
+  fi
+  local rc=0
+  wait $w || rc=$?
+  [ -n "$a" ] && { kill "$a" 2> /dev/null || true; wait "$a" 2> /dev/null || true; }
+  [ -f "$dir/restarted.pid" ] && PIDS+=("$(cat "$dir/restarted.pid")")
+  local p
+  for p in "${PIDS[@]}"; do kill -CONT "$p" 2> /dev/null || true; kill -INT "$p" 2> /dev/null || true; done
+  for p in "${PIDS[@]}"; do wait "$p" 2> /dev/null || true; done
+  PIDS=()
+  clear_rules
+  local verdict exact="-"
+  if "$BUILD/shoal" history check "$dir/events" > "$dir/history.txt" 2>&1; then verdict=ok; else verdict="FAILED ($(grep -c '^violation' "$dir/history.txt"))"; fi
+  if [ "$clock" = lockstep ]; then
+    if cmp -s "$WORK/inproc.trace" "$dir/world.trace"; then exact=yes; else exact=no; fi
+  fi
+  if [ ! -f "$dir/world.json" ]; then
+    ROWS+=("| $name | $clock | world exited $rc, no report | | | | | | | $verdict | $exact |")
+    return 0
+  fi
+  ROWS+=("$(/usr/bin/python3 - "$dir/world.json" "$name" "$clock" "$verdict" "$exact" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+name, clock, verdict, exact = sys.argv[2:6]
+worst = max(p['max'] for p in d['pairs'])
+print(f"| {name} | {clock} | {d['mean_distance_m']:.2f} | {worst:.2f} | {d['lost_leader_events']} | "
+      f"{d['ticks_per_second']:.0f} | {d['missing_actions']} | {d['late_actions']} | {d['resends']} | {verdict} | {exact} |")
+PY
+)")
+}
+
+# Fault actions (run once the world ticks; $1 is the run's folder).
+partition_10s() { sleep 10; partition on; echo "partition on at $(date +%T.%N)" > "$1/fault.txt"; sleep 10; partition off; }
+stop_robot_3s() { sleep 10; kill -STOP "$R2"; sleep 3; kill -CONT "$R2"; }
+stop_world_3s() { sleep 10; kill -STOP "$W"; sleep 3; kill -CONT "$W"; }
+kill_robot() {
+  sleep 10
+  kill -KILL "$R2"
+  sleep 2
+  ip netns exec "$TAG-robot2" "$BUILD/shoal-robot" --id 2 --scenario "$S" --domain "$DOMAIN" --dds fastdds \
+    --fastdds-transport udp --event-log "$1/events/robot2.jsonl" > "$1/robot2-restarted.log" 2>&1 &
+  echo $! > "$1/restarted.pid"
+  sleep 30
+}
+
+if [ $QUICK = 1 ]; then
+  for h in "${ROBOTS[@]}"; do loss "$h" 0.4; done
+  run "loss 40 %" lockstep
+  sed -i 's/minutes: 0.25/minutes: 1/' "$S"  # real time: 30 s measured after the 30 s settling
+  for h in "${ROBOTS[@]}"; do loss "$h" 0.2; done
+  run "loss 20 %" real-time
+  for h in "${ROBOTS[@]}"; do delay "$h" 50 20; done
+  run "delay 50 ± 20 ms" real-time
+else
+  run "none" lockstep
+  run "none" real-time
+  for p in 10 20 40; do
+    for h in "${ROBOTS[@]}"; do loss "$h" "0.$p"; done
+    run "loss $p %" lockstep
+    for h in "${ROBOTS[@]}"; do loss "$h" "0.$p"; done
+    run "loss $p %" real-time
+  done
+  for h in "${ROBOTS[@]}"; do delay "$h" 50 20; done
+  run "delay 50 ± 20 ms" real-time
+  for h in "${ROBOTS[@]}"; do delay "$h" 50 20; done
+  run "delay 50 ± 20 ms" lockstep
+  run "partition robots / world 10 s" real-time partition_10s
+  run "partition robots / world 10 s" lockstep partition_10s
+  run "SIGSTOP robot 2 for 3 s" real-time stop_robot_3s
+  run "SIGSTOP world for 3 s" real-time stop_world_3s
+  run "SIGKILL robot 2, restarted 2 s later" real-time kill_robot
+fi
+
+echo "| fault | clock | mean d [m] | worst d [m] | lost-leader | ticks/s | missing actions | late actions | resends | history | poses = in-process |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|"
+printf '%s\n' "${ROWS[@]}"
+if [ $QUICK = 1 ]; then
+  [ "$(json "$WORK/loss 40 %/world.json" "d['complete']")" = True ] || fail "lockstep at 40 % loss did not complete"
+  cmp -s "$WORK/inproc.trace" "$WORK/loss 40 %/world.trace" || fail "lockstep at 40 % loss: poses differ from the in-process run"
+  [ "$(json "$WORK/loss 40 %/world.json" "d['resends'] > 0")" = True ] || fail "40 % loss but no resend: was the loss applied?"
+  [ "$(json "$WORK/loss 20 %/world.json" "d['lost_leader_events']")" = 0 ] || fail "real time at 20 % loss: a robot lost its leader"
+  [ "$(json "$WORK/delay 50 ± 20 ms/world.json" "d['lost_leader_events']")" = 0 ] || fail "real time at 50 ms delay: a robot lost its leader"
+  grep -q "packets delayed, mean 5[0-9]\.\|packets delayed, mean 4[5-9]\." "$WORK"/netdelay-robot1.log || fail "the delayer did not delay: $(cat "$WORK"/netdelay-robot1.log)"
+  for d in "$WORK/loss 40 %" "$WORK/loss 20 %" "$WORK/delay 50 ± 20 ms"; do
+    "$BUILD/shoal" history check "$d/events" > /dev/null || fail "$d: the history breaks an invariant: $(cat "$d/history.txt")"
+  done
+  echo "ok: lockstep exact at 40 % loss; real time at 20 % loss and at 50 ± 20 ms delay, no lost leader; histories hold"
+fi

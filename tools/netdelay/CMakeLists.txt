@@ -1,0 +1,10 @@
+# A packet delayer on NFQUEUE, for the fault runs (this kernel has no netem).
+pkg_check_modules(NFQ IMPORTED_TARGET libnetfilter_queue)
+if(NFQ_FOUND)
+  add_executable(shoal-netdelay netdelay.cc)
+  target_compile_options(shoal-netdelay PRIVATE ${SHOAL_WARNINGS})
+  target_link_libraries(shoal-netdelay PRIVATE PkgConfig::NFQ shoal::base CLI11::CLI11)
+  set_target_properties(shoal-netdelay PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+else()
+  message(STATUS "libnetfilter-queue not found: no shoal-netdelay (tools/install-deps installs it)")
+endif()
