@@ -1,6 +1,7 @@
 #include "common/fleet/claim.h"
 
 #include <algorithm>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <vector>
@@ -54,6 +55,18 @@ bool MustYield(uint32_t id, const std::string& me, const ClaimView& view) {
   for (const auto& [instance, claimed] : view.claims)
     if (instance != me && claimed == id && instance < me) return true;
   return false;
+}
+
+bool StartedBefore(const std::string& a, const std::string& b) {
+  const auto start = [](const std::string& s) -> std::optional<uint64_t> {
+    const size_t colon = s.rfind(':');
+    if (colon == std::string::npos || colon + 1 == s.size() || colon + 21 < s.size()) return std::nullopt;
+    if (s.find_first_not_of("0123456789", colon + 1) != std::string::npos) return std::nullopt;
+    return std::stoull(s.substr(colon + 1));
+  };
+  const auto sa = start(a), sb = start(b);
+  if (sa && sb && *sa != *sb) return *sa < *sb;
+  return a < b;
 }
 
 uint64_t ClaimantKey(const std::string& instance) {

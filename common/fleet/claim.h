@@ -12,7 +12,8 @@
 // robot with the lower instance keeps it and the other chooses again. When
 // every id is taken the claimant stands by and chooses again later, so a
 // spare container takes over the id of a robot that stops, and never exits
-// into a restart loop.
+// into a restart loop. Should two robots still run one id (discovery hid
+// one from the other), the younger gives way (StartedBefore).
 #pragma once
 
 #include <cstdint>
@@ -44,6 +45,11 @@ std::optional<uint32_t> ChooseId(const ClaimRange& range, const std::string& me,
 // Whether `me`, having decided on `id`, must give it up: another instance
 // runs it, or decided on it too and its instance orders first.
 bool MustYield(uint32_t id, const std::string& me, const ClaimView& view);
+
+// Whether instance `a` ("host:pid:start_ns") started before `b`: the older of
+// two robots running one id keeps it. Instances without a start time
+// compare as text.
+bool StartedBefore(const std::string& a, const std::string& b);
 
 // The claim topic's key: 64-bit FNV-1a of the instance string.
 uint64_t ClaimantKey(const std::string& instance);

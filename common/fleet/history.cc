@@ -46,8 +46,14 @@ HistoryLog::HistoryLog(const std::string& path_pattern, std::string who, std::st
   const std::string path = ExpandHistoryPath(path_pattern);
   std::error_code ec;  // a missing folder is made; a failure shows as the open's
   if (const auto dir = std::filesystem::path(path).parent_path(); !dir.empty()) std::filesystem::create_directories(dir, ec);
-  file_ = std::fopen(path.c_str(), "a");
+  file_ = std::fopen(path.c_str(), "a+");
   if (file_ == nullptr) throw std::runtime_error("history file " + path + ": cannot open for appending");
+  // A predecessor killed mid-line left it without a newline: end that line
+  // first, so the torn event stays one bad line and is not glued to ours.
+  if (std::fseek(file_, -1, SEEK_END) == 0 && std::fgetc(file_) != '\n') {
+    std::fputc('\n', file_);
+    std::fflush(file_);
+  }
 }
 
 HistoryLog::~HistoryLog() {
@@ -91,7 +97,12 @@ std::vector<HistoryEvent> ReadHistory(const std::string& path, int* torn) {
     if (lines[i].empty()) continue;
     nlohmann::json j = nlohmann::json::parse(lines[i], nullptr, false);
     if (j.is_discarded()) {
-      if (i + 1 == lines.size() && !ends_in_newline) {
+      // A kill cuts the last line; a restart that appended after it ended
+      // that line first, so a cut event is also a line whose next one
+      // starts a process.
+      const bool last = i + 1 == lines.size() && !ends_in_newline;
+      const bool before_restart = i + 1 < lines.size() && lines[i + 1].find("\"event\":\"start\"") != std::string::npos;
+      if (last || before_restart) {
         if (torn) ++*torn;
         continue;
       }
@@ -196,11 +207,14 @@ HistoryVerdict CheckHistory(const std::vector<HistoryEvent>& events, bool open_o
     std::vector<const Run*> order;
     for (const auto& [instance, r] : by_instance) order.push_back(&r);
     std::sort(order.begin(), order.end(), [](const Run* a, const Run* b) { return a->first_utc < b->first_utc; });
-    for (size_t i = 1; i < order.size(); ++i)
-      if (order[i]->first < order[i - 1]->last)
-        v.violations.push_back(order[i]->last_where + ": robot " + std::to_string(robot) + " restarted at v" +
-                               std::to_string(order[i]->first) + ", below the v" + std::to_string(order[i - 1]->last) +
-                               " it ran before (" + order[i - 1]->last_where + ")");
+    const Run* highest = nullptr;  // of every earlier process of this robot
+    for (const Run* run : order) {
+      if (highest && run->first < highest->last)
+        v.violations.push_back(run->last_where + ": robot " + std::to_string(robot) + " restarted at v" +
+                               std::to_string(run->first) + ", below the v" + std::to_string(highest->last) +
+                               " it ran before (" + highest->last_where + ")");
+      if (!highest || run->last > highest->last) highest = run;
+    }
   }
   for (const auto& [key, where] : acked) {
     const auto it = ends.find(key);

@@ -12,7 +12,8 @@
 //   uploaded     a robot asked the farm: robot, request
 //   acked        a farm worker acknowledged a robot's request: robot, request, worker
 //   spooled      a worker wrote a request and its memory to its spool: robot, request, worker
-//   ended        a robot saw its request end: robot, request, detail "done" or "failed"
+//   ended        a robot's acknowledged request is over (answered, failed or
+//                given up; detail says why when it was dropped unanswered): robot, request
 //   kept, rolled_back   a probation's outcome: robot, version
 #pragma once
 
@@ -59,7 +60,8 @@ std::string ExpandHistoryPath(std::string path);
 
 // Reads one history file. A line that is not an event (bad JSON, no "event",
 // a field of the wrong type) throws std::invalid_argument naming file:line;
-// a last line cut short by a kill is skipped (and counted in *torn).
+// a line cut short by a kill (the last one, or one a restarted process's
+// "start" follows) is skipped and counted in *torn.
 std::vector<HistoryEvent> ReadHistory(const std::string& path, int* torn = nullptr);
 
 struct HistoryVerdict {
@@ -68,7 +70,8 @@ struct HistoryVerdict {
   bool ok() const { return violations.empty(); }
 };
 
-// The invariants, over the events of every file:
+// The invariants, over the events of every file. Hosts' clocks differ, so
+// 1 and 3 ask that the other event exists, not that it came first:
 //  1. a robot applies only a version that was sent to it;
 //  2. a robot's versions only increase: strictly within one process, and a
 //     restarted robot starts at or above where it was;

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <thread>
 #include <unordered_map>
 
 #include "common/base/parallel.h"
@@ -172,14 +173,14 @@ class RobotHost {
         }
       });
       // A claimed id can still meet a twin that discovery hid during the
-      // claim: the higher instance gives way, and its container (restart:
+      // claim: the younger process gives way, and its container (restart:
       // on-failure) claims again.
       bool twin = false;
       status_r_.ForEach([&](const msg::RobotStatus& s) {
-        if (claimed_ && !twin && s.instance != instance_ && s.message != "shut down" && s.instance < instance_ &&
-            Find(s.robot_id) != nullptr) {
+        if (claimed_ && !twin && s.instance != instance_ && s.message != "shut down" &&
+            fleet::StartedBefore(s.instance, instance_) && Find(s.robot_id) != nullptr) {
           twin = true;
-          Log(Who(), "error: " + s.instance + " runs this robot too (claimed at the same time); giving way (exit 3)");
+          Log(Who(), "error: " + s.instance + ", older, runs this robot too; giving way (exit 3)");
         }
       });
       if (twin) {
@@ -207,6 +208,8 @@ class RobotHost {
     std::lock_guard lock(mu_);
     acting_ = false;
     for (auto& r : robots_) {
+      RecordEnd(*r, r->ask);
+      RecordEnd(*r, r->restore);
       r->message = "shut down";
       PublishStatus(*r);
     }
@@ -312,11 +315,12 @@ class RobotHost {
     history_.Record({.event = event, .who = r.who, .worker = std::move(worker), .detail = std::move(detail),
                      .robot = r.id, .version = version, .request = request});
   }
-  // An acknowledged request ends once, in the history, however it ended.
-  void RecordEnd(const Robot& r, std::optional<Robot::Ask>& a) {
-    if (!a || !a->acked || !a->resolved || a->end_recorded) return;
+  // An acknowledged request ends once, in the history, however it ended:
+  // answered, failed, given up, or (`dropped`) replaced or forgotten.
+  void RecordEnd(const Robot& r, std::optional<Robot::Ask>& a, const char* dropped = nullptr) {
+    if (!a || !a->acked || a->end_recorded || (!a->resolved && dropped == nullptr)) return;
     a->end_recorded = true;
-    Record(r, "ended", 0, a->request.request_id);
+    Record(r, "ended", 0, a->request.request_id, a->resolved ? "" : dropped);
   }
 
   void Note(Robot& r, const std::string& message) {
@@ -430,6 +434,7 @@ class RobotHost {
       r->delib->Reset();
       r->held.reset();
       r->staged.reset();
+      RecordEnd(*r, r->ask, "dropped: a new world");
       r->ask.reset();
       r->onboard_due = false;
     }
@@ -570,7 +575,7 @@ class RobotHost {
                 std::to_string(m.pairs.size()) + " pairs since tick " + std::to_string(r.delib->record_start_tick()) +
                 ") for v" + std::to_string(q.version) +
                 (q.effective_tick ? ", to take effect at tick " + std::to_string(q.effective_tick) : ""));
-    RecordEnd(r, r.ask);
+    RecordEnd(r, r.ask, "replaced by a newer request");
     Record(r, "uploaded", 0, a.request.request_id);
     r.ask = std::move(a);
   }
@@ -683,7 +688,7 @@ class RobotHost {
     a.request.version = r.controller_version;
     a.request.base_version = rejected;
     a.request.restore_version = prev.version;
-    RecordEnd(r, r.restore);
+    RecordEnd(r, r.restore, "replaced by a newer rollback");
     Record(r, "uploaded", 0, a.request.request_id);
     r.restore = std::move(a);
   }
@@ -694,7 +699,9 @@ class RobotHost {
     for (std::optional<Robot::Ask>* slot : {&r->ask, &r->restore}) {
       std::optional<Robot::Ask>& a = *slot;
       if (!a || a->request.request_id != st.request_id) continue;
-      if (!a->acked) {
+      // A refusal (failed without being queued) is an answer, not an
+      // acknowledgement: nothing was spooled for it.
+      if (!a->acked && st.state != msg::LearnState::kFailed) {
         Record(*r, "acked", 0, st.request_id, {}, st.worker);
         if (!o_.quiet) Log(r->who, "request " + std::to_string(st.request_id) + " acknowledged by " + st.worker);
       }
@@ -872,6 +879,22 @@ class Claimant {
         status_r_(dds.CreateReader(transport::topics::kRobotStatus, signal_)),
         expiry_ns_(static_cast<int64_t>(std::max(2.0, 8 * o.status_period_s) * 1e9)) {}
 
+  // After Claim: go on announcing the id until this robot's own status has
+  // been heard for a second, so that a late status never leaves the id
+  // looking free (claims expire when unheard). Runs on its own thread.
+  void HoldUntilStatusHeard(uint32_t id, const std::stop_token& stop) {
+    int64_t heard_at = 0;
+    while (!stop.stop_requested()) {
+      Announce(id);
+      std::this_thread::sleep_for(std::chrono::milliseconds(250));
+      status_r_.ForEach([&](const msg::RobotStatus& s) {
+        if (s.instance == me_ && s.robot_id == id && heard_at == 0) heard_at = MonotonicNs();
+      });
+      claim_r_.ForEach([](const msg::RobotClaim&) {});
+      if (heard_at != 0 && MonotonicNs() - heard_at > 1'000'000'000) return;
+    }
+  }
+
   // The id taken, or nothing when stopped first.
   std::optional<uint32_t> Claim(const std::stop_token& stop) {
     const std::string range = std::to_string(range_.first) + "-" + std::to_string(range_.last);
@@ -913,13 +936,7 @@ class Claimant {
     while (MonotonicNs() < end && !stop.stop_requested()) {
       const int64_t now = MonotonicNs();
       if (now - last_announce > 250'000'000) {
-        msg::RobotClaim c;
-        c.claimant = fleet::ClaimantKey(me_);
-        c.instance = me_;
-        c.first_id = range_.first;
-        c.last_id = range_.last;
-        c.claimed_id = id;
-        claim_w_.Write(c);
+        Announce(id);
         last_announce = now;
       }
       signal_->WaitFor(std::chrono::milliseconds(20));
@@ -931,6 +948,16 @@ class Claimant {
       if (id != 0 && fleet::MustYield(id, me_, View())) return false;
     }
     return true;
+  }
+
+  void Announce(uint32_t id) {
+    msg::RobotClaim c;
+    c.claimant = fleet::ClaimantKey(me_);
+    c.instance = me_;
+    c.first_id = range_.first;
+    c.last_id = range_.last;
+    c.claimed_id = id;
+    claim_w_.Write(c);
   }
 
   void Drain() {
@@ -999,15 +1026,15 @@ int Service<robot::RobotOptions>::Run(std::stop_token stop) {
     RobotHost host(options_, dds_, std::move(stop));
     return host.Run();
   }
-  // The claim's writer stays up while the robot starts: its last sample
-  // keeps the id taken until the robot's first status says so.
   const std::string instance = InstanceId();
   Claimant claimant(options_, dds_, instance);
   const std::optional<uint32_t> id = claimant.Claim(stop);
   if (!id) return 0;
+  // The claim goes on being announced until the robot's own status is out.
+  std::jthread hold([&](std::stop_token t) { claimant.HoldUntilStatusHeard(*id, t); });
   RobotOptions o = options_;
   o.ids = {*id};
-  RobotHost host(o, dds_, std::move(stop), instance, true);
+  RobotHost host(o, dds_, stop, instance, true);
   return host.Run();
 }
 

@@ -38,7 +38,7 @@ compose_cleanup() {
     kill "$pid" 2> /dev/null || true
     for _ in $(seq 1 50); do kill -0 "$pid" 2> /dev/null || break; sleep 0.2; done
     # The host as it was: other tests bridge network namespaces.
-    [ -n "$FORWARD_POLICY" ] && iptables -P FORWARD "$FORWARD_POLICY" 2> /dev/null
+    [ -n "$FORWARD_POLICY" ] && { iptables -P FORWARD "$FORWARD_POLICY" 2> /dev/null || true; }
   fi
   return 0
 }
@@ -116,7 +116,8 @@ echo "ok: 10 robot containers (2 scaled up late) claimed ids 1-9 once each and a
 # 2. Kill robot 4's container: the spare takes over its id.
 holder=""
 for c in $(dc ps -q robot); do
-  "$DOCKER" logs "$c" 2>&1 | grep -q "\[robot 4\] claimed this id" && holder=$c
+  # grep -c reads to the end: an early exit (grep -q) could SIGPIPE docker logs under pipefail.
+  if [ "$("$DOCKER" logs "$c" 2>&1 | grep -c "\[robot 4\] claimed this id")" != 0 ]; then holder=$c; fi
 done
 [ -n "$holder" ] || fail "no container holds robot 4"
 "$DOCKER" kill -s KILL "$holder" > /dev/null

@@ -10,12 +10,14 @@
 # history (shoal history check) and, in lockstep, whether the poses equal the
 # in-process run's.
 #   fault_matrix.sh BUILD            every row; prints the table (deploy/README.md)
+#   fault_matrix.sh BUILD --only P   the rows whose fault name contains P
 #   fault_matrix.sh BUILD --quick    lockstep at 40 % loss, real time at 20 % loss
 #                                    and at 50 ± 20 ms delay, asserted
 #                                    (ctest: integration_faults_netns)
 # Needs root (ip netns); exits 77 (ctest: skipped) saying why otherwise.
-QUICK=0
+QUICK=0 ONLY=""
 [ "${2:-}" = --quick ] && QUICK=1
+[ "${2:-}" = --only ] && ONLY=${3:?--only needs a pattern}
 . "$(dirname "$0")/lib.sh" "$1"
 . "$(dirname "$0")/netns_lib.sh"
 command -v iptables > /dev/null || skip "no iptables (loss is injected with its statistic match)"
@@ -24,13 +26,19 @@ netns_setup
 ROBOTS=(robot1 robot2 robot3 robot4)
 lan world console "${ROBOTS[@]}"
 IP_world=10.77.0.1
-S=$WORK/scenario.txtpb
-cat > "$S" <<'SCEN'
-formation { kind: LINE robots: 5 minutes: 1.5 course: "two_lap" loop_course: true seed: 5 }
+# Real time: 30 s measured after the first 30 s. Lockstep under loss or delay
+# runs at ~10 ticks/s: its runs are shorter, compared with an in-process run
+# of the same length.
+S_rt=$WORK/real-time.txtpb
+S_ls=$WORK/lockstep.txtpb
+cat > "$S_rt" <<'SCEN'
+formation { kind: LINE robots: 5 minutes: 1 course: "two_lap" loop_course: true seed: 5 }
 distributed { start_timeout_s: 60 }
 SCEN
-[ $QUICK = 1 ] && sed -i 's/minutes: 1.5/minutes: 0.25/' "$S"  # lockstep at 40 % loss: 750 ticks
-"$BUILD/shoal" formation --config "$S" --network "$NET" --controller network --trace "$WORK/inproc.trace" \
+lockstep_minutes=0.75
+[ $QUICK = 1 ] && lockstep_minutes=0.25
+sed "s/minutes: 1 /minutes: $lockstep_minutes /" "$S_rt" > "$S_ls"
+"$BUILD/shoal" formation --config "$S_ls" --network "$NET" --controller network --trace "$WORK/inproc.trace" \
   --no-plot -o "$WORK/inproc" > "$WORK/inproc.log" 2>&1 || fail "in-process run failed"
 
 # loss NS P: drop a fraction P of the UDP datagrams into and out of namespace NS.
@@ -53,7 +61,8 @@ delay() {
 }
 clear_rules() {
   local h p
-  for p in "${DELAYERS[@]:-}"; do [ -n "$p" ] && { kill -INT "$p" 2> /dev/null; wait "$p" 2> /dev/null || true; }; done
+  # TERM, not INT: a background job of a script starts with SIGINT ignored.
+  for p in "${DELAYERS[@]:-}"; do [ -n "$p" ] && { kill -TERM "$p" 2> /dev/null; wait "$p" 2> /dev/null || true; }; done
   DELAYERS=()
   for h in world console "${ROBOTS[@]}"; do
     ip netns exec "$TAG-$h" iptables -F INPUT
@@ -74,7 +83,10 @@ ROWS=()
 # run NAME CLOCK [ACTION]: one formation, every process in its namespace;
 # ACTION (a function name) runs in the background once the world ticks.
 run() {
-  local name=$1 clock=$2 action=${3:-} dir=$WORK/$1 w i
+  local name=$1 clock=$2 action=${3:-} dir="$WORK/${1//\//-} ($2)" w i S=$S_rt
+  if [ -n "$ONLY" ] && [[ $name != *"$ONLY"* ]]; then clear_rules; return 0; fi
+  [ "$clock" = lockstep ] && S=$S_ls
+  rm -rf "$dir"
   mkdir -p "$dir/events"
   local common=(--scenario "$S" --domain "$DOMAIN" --dds fastdds --fastdds-transport udp)
   # Under loss in lockstep the world re-sends a tick's readings every tick
@@ -105,7 +117,11 @@ run() {
   PIDS=()
   clear_rules
   local verdict exact="-"
-  if "$BUILD/shoal" history check "$dir/events" > "$dir/history.txt" 2>&1; then verdict=ok; else verdict="FAILED ($(grep -c '^violation' "$dir/history.txt"))"; fi
+  if "$BUILD/shoal" history check "$dir/events" > "$dir/history.txt" 2>&1; then
+    verdict=ok
+  else
+    verdict="FAILED ($(grep -c '^violation' "$dir/history.txt" || true) violations)"
+  fi
   if [ "$clock" = lockstep ]; then
     if cmp -s "$WORK/inproc.trace" "$dir/world.trace"; then exact=yes; else exact=no; fi
   fi
@@ -125,14 +141,20 @@ PY
 }
 
 # Fault actions (run once the world ticks; $1 is the run's folder).
-partition_10s() { sleep 10; partition on; echo "partition on at $(date +%T.%N)" > "$1/fault.txt"; sleep 10; partition off; }
+# In lockstep the whole run takes about a second: the partition starts at once.
+partition_10s() {
+  if [[ $1 == *lockstep* ]]; then sleep 0.2; else sleep 10; fi
+  partition on
+  sleep 10
+  partition off
+}
 stop_robot_3s() { sleep 10; kill -STOP "$R2"; sleep 3; kill -CONT "$R2"; }
 stop_world_3s() { sleep 10; kill -STOP "$W"; sleep 3; kill -CONT "$W"; }
 kill_robot() {
   sleep 10
   kill -KILL "$R2"
   sleep 2
-  ip netns exec "$TAG-robot2" "$BUILD/shoal-robot" --id 2 --scenario "$S" --domain "$DOMAIN" --dds fastdds \
+  ip netns exec "$TAG-robot2" "$BUILD/shoal-robot" --id 2 --scenario "$S_rt" --domain "$DOMAIN" --dds fastdds \
     --fastdds-transport udp --event-log "$1/events/robot2.jsonl" > "$1/robot2-restarted.log" 2>&1 &
   echo $! > "$1/restarted.pid"
   sleep 30
@@ -141,7 +163,6 @@ kill_robot() {
 if [ $QUICK = 1 ]; then
   for h in "${ROBOTS[@]}"; do loss "$h" 0.4; done
   run "loss 40 %" lockstep
-  sed -i 's/minutes: 0.25/minutes: 1/' "$S"  # real time: 30 s measured after the 30 s settling
   for h in "${ROBOTS[@]}"; do loss "$h" 0.2; done
   run "loss 20 %" real-time
   for h in "${ROBOTS[@]}"; do delay "$h" 50 20; done
@@ -170,13 +191,14 @@ echo "| fault | clock | mean d [m] | worst d [m] | lost-leader | ticks/s | missi
 echo "|---|---|---|---|---|---|---|---|---|---|---|"
 printf '%s\n' "${ROWS[@]}"
 if [ $QUICK = 1 ]; then
-  [ "$(json "$WORK/loss 40 %/world.json" "d['complete']")" = True ] || fail "lockstep at 40 % loss did not complete"
-  cmp -s "$WORK/inproc.trace" "$WORK/loss 40 %/world.trace" || fail "lockstep at 40 % loss: poses differ from the in-process run"
-  [ "$(json "$WORK/loss 40 %/world.json" "d['resends'] > 0")" = True ] || fail "40 % loss but no resend: was the loss applied?"
-  [ "$(json "$WORK/loss 20 %/world.json" "d['lost_leader_events']")" = 0 ] || fail "real time at 20 % loss: a robot lost its leader"
-  [ "$(json "$WORK/delay 50 ± 20 ms/world.json" "d['lost_leader_events']")" = 0 ] || fail "real time at 50 ms delay: a robot lost its leader"
+  L40="$WORK/loss 40 % (lockstep)" L20="$WORK/loss 20 % (real-time)" D50="$WORK/delay 50 ± 20 ms (real-time)"
+  [ "$(json "$L40/world.json" "d['complete']")" = True ] || fail "lockstep at 40 % loss did not complete"
+  cmp -s "$WORK/inproc.trace" "$L40/world.trace" || fail "lockstep at 40 % loss: poses differ from the in-process run"
+  [ "$(json "$L40/world.json" "d['resends'] > 0")" = True ] || fail "40 % loss but no resend: was the loss applied?"
+  [ "$(json "$L20/world.json" "d['lost_leader_events']")" = 0 ] || fail "real time at 20 % loss: a robot lost its leader"
+  [ "$(json "$D50/world.json" "d['lost_leader_events']")" = 0 ] || fail "real time at 50 ms delay: a robot lost its leader"
   grep -q "packets delayed, mean 5[0-9]\.\|packets delayed, mean 4[5-9]\." "$WORK"/netdelay-robot1.log || fail "the delayer did not delay: $(cat "$WORK"/netdelay-robot1.log)"
-  for d in "$WORK/loss 40 %" "$WORK/loss 20 %" "$WORK/delay 50 ± 20 ms"; do
+  for d in "$L40" "$L20" "$D50"; do
     "$BUILD/shoal" history check "$d/events" > /dev/null || fail "$d: the history breaks an invariant: $(cat "$d/history.txt")"
   done
   echo "ok: lockstep exact at 40 % loss; real time at 20 % loss and at 50 ± 20 ms delay, no lost leader; histories hold"

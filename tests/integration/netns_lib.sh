@@ -11,7 +11,7 @@ netns_cleanup() {
   for ns in "${NSS[@]:-}"; do [ -n "$ns" ] && ip netns pids "$ns" 2>/dev/null | xargs -r kill -KILL 2>/dev/null; done
   for ns in "${NSS[@]:-}"; do [ -n "$ns" ] && ip netns del "$ns" 2>/dev/null; done
   ip link del "$BR" 2>/dev/null || true
-  [ "${BR_ACCEPT:-0}" = 1 ] && iptables -D FORWARD -i "$BR" -o "$BR" -j ACCEPT 2>/dev/null
+  if [ "${BR_ACCEPT:-0}" = 1 ]; then iptables -D FORWARD -i "$BR" -o "$BR" -j ACCEPT 2>/dev/null || true; fi
   cleanup
 }
 netns_setup() {
@@ -26,7 +26,7 @@ netns_setup() {
   # Docker, which also sets FORWARD's policy to DROP), the bridge's own
   # traffic must be let through, or no namespace hears another.
   if [ "$(cat /proc/sys/net/bridge/bridge-nf-call-iptables 2>/dev/null)" = 1 ] && command -v iptables > /dev/null; then
-    iptables -I FORWARD -i "$BR" -o "$BR" -j ACCEPT && BR_ACCEPT=1
+    if iptables -I FORWARD -i "$BR" -o "$BR" -j ACCEPT; then BR_ACCEPT=1; fi
   fi
 }
 lan() {

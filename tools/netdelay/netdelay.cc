@@ -10,6 +10,7 @@
 #include <libnetfilter_queue/libnetfilter_queue.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <time.h>
 
 #include <CLI/CLI.hpp>
@@ -97,9 +98,18 @@ int main(int argc, char** argv) {
   }
   nfq_set_mode(qh, NFQNL_COPY_META, 0);
   nfq_set_queue_maxlen(qh, 65536);
+  // Past the queue's length the kernel lets packets through rather than
+  // dropping them: this tool delays, it must not add loss of its own.
+  nfq_set_queue_flags(qh, NFQA_CFG_F_FAIL_OPEN, NFQA_CFG_F_FAIL_OPEN);
   signal(SIGINT, OnSignal);
   signal(SIGTERM, OnSignal);
   const int fd = nfq_fd(h);
+  // A burst larger than the socket's buffer would lose queue messages, and
+  // their packets would never get a verdict: a big buffer, and no ENOBUFS
+  // error (a lost message's packet is then failed open by the kernel).
+  const int rcvbuf = 8 << 20, one = 1;
+  setsockopt(fd, SOL_SOCKET, SO_RCVBUFFORCE, &rcvbuf, sizeof rcvbuf);
+  setsockopt(fd, SOL_NETLINK, NETLINK_NO_ENOBUFS, &one, sizeof one);
   std::vector<char> buf(1 << 16);
   std::fprintf(stderr, "shoal-netdelay: queue %d, delay %g ms ± %g ms\n", queue, delay_ms, jitter_ms);
   while (!g_stop) {
@@ -112,8 +122,11 @@ int main(int argc, char** argv) {
         d.held.empty() ? 100 : static_cast<int>(std::clamp<int64_t>((d.held.top().due - now + 999'999) / 1'000'000, 0, 100));
     pollfd p{fd, POLLIN, 0};
     if (poll(&p, 1, timeout_ms) > 0 && (p.revents & POLLIN)) {
-      const ssize_t n = recv(fd, buf.data(), buf.size(), MSG_DONTWAIT);
-      if (n > 0) nfq_handle_packet(h, buf.data(), static_cast<int>(n));
+      for (int k = 0; k < 64; ++k) {  // what arrived meanwhile, without starving the releases
+        const ssize_t n = recv(fd, buf.data(), buf.size(), MSG_DONTWAIT);
+        if (n <= 0) break;
+        nfq_handle_packet(h, buf.data(), static_cast<int>(n));
+      }
     }
   }
   while (!d.held.empty()) {

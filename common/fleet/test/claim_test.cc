@@ -89,6 +89,13 @@ TEST(MustYield, ARunningRobotAlwaysKeepsItsId) {
   EXPECT_FALSE(MustYield(4, "a", v));
 }
 
+TEST(StartedBefore, TheOlderStartTimeWinsWhateverTheHostName) {
+  EXPECT_TRUE(StartedBefore("zeta:7:100", "alpha:7:200"));
+  EXPECT_FALSE(StartedBefore("alpha:7:200", "zeta:7:100"));
+  EXPECT_TRUE(StartedBefore("a:1:5", "b:1:5"));  // a tie: as text
+  EXPECT_TRUE(StartedBefore("no-start", "z:1:1") == (std::string("no-start") < "z:1:1"));
+}
+
 TEST(ClaimantKey, IsStableAndSpreads) {
   EXPECT_EQ(ClaimantKey("host:1:2"), ClaimantKey("host:1:2"));
   EXPECT_NE(ClaimantKey("host:1:2"), ClaimantKey("host:1:3"));

@@ -63,6 +63,10 @@ TEST(CheckHistory, ARestartedRobotBelowWhereItWasIsCaughtAndOneAtItIsNot) {
   h.push_back(Ev("applied", 3, 2, 0, "r2", "2026-01-01T00:01:01Z"));  // the newest again: fine
   EXPECT_TRUE(CheckHistory(h).ok());
   EXPECT_EQ(CheckHistory(h).restarts, 1u);
+  // Against the highest of every earlier process, not only the one before.
+  auto third = h;
+  third.push_back(Ev("applied", 3, 1, 0, "r3", "2026-01-01T00:02:01Z"));
+  EXPECT_FALSE(CheckHistory(third).ok());
   auto bad = Clean();
   bad.push_back(Ev("applied", 3, 1, 0, "r2", "2026-01-01T00:01:01Z"));
   const HistoryVerdict v = CheckHistory(bad);
@@ -117,9 +121,23 @@ TEST(History, WrittenEventsReadBackAndATornLastLineIsSkipped) {
     std::ofstream out(path, std::ios::app);
     out << "{\"event\":\"appl";  // a kill mid-line
   }
+  {
+    // A restart appends: the cut line is ended first and stays one bad line.
+    HistoryLog again(path, "robot 3", "host:1:9");
+    HistoryEvent st;
+    st.event = "start";
+    again.Record(st);
+  }
+  {
+    std::ofstream out(path, std::ios::app);
+    out << "{\"event\":\"appl";  // and a second kill mid-line
+  }
   int torn = -1;
-  const auto back = ReadHistory(path, &torn);
-  EXPECT_EQ(torn, 1);
+  const auto back_all = ReadHistory(path, &torn);
+  EXPECT_EQ(torn, 2);
+  ASSERT_EQ(back_all.size(), Clean().size() + 1);
+  EXPECT_EQ(back_all.back().event, "start");
+  const std::vector<HistoryEvent> back(back_all.begin(), back_all.end() - 1);
   ASSERT_EQ(back.size(), Clean().size());
   EXPECT_EQ(back[2].event, "applied");
   EXPECT_EQ(back[2].who, "robot 3");
