@@ -980,20 +980,13 @@ class Claimant {
   fleet::ClaimView View() {
     const int64_t now = MonotonicNs();
     fleet::ClaimView v;
-    for (auto it = claims_.begin(); it != claims_.end();)
-      if (now - it->second.heard > expiry_ns_) {
-        it = claims_.erase(it);
-      } else {
-        v.claims[it->first] = it->second.id;
-        ++it;
-      }
-    for (auto it = running_.begin(); it != running_.end();)
-      if (now - it->second.heard > expiry_ns_) {
-        it = running_.erase(it);
-      } else {
-        v.running[it->first] = it->second.instance;
-        ++it;
-      }
+    // What was not heard within the expiry is forgotten: its owner died.
+    const auto fresh = [&](auto& heard, auto& into, auto value) {
+      std::erase_if(heard, [&](const auto& e) { return now - e.second.heard > expiry_ns_; });
+      for (const auto& [key, e] : heard) into[key] = value(e);
+    };
+    fresh(claims_, v.claims, [](const HeardClaim& e) { return e.id; });
+    fresh(running_, v.running, [](const HeardRobot& e) { return e.instance; });
     return v;
   }
 
