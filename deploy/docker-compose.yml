@@ -23,7 +23,7 @@ services:
       shoal-world --scenario ${SHOAL_SCENARIO:-/usr/local/share/shoal/config/scenarios/fleet.txtpb}
       --domain ${SHOAL_DOMAIN:-0} --clock ${SHOAL_CLOCK:-lockstep}
       --set "formation { robots: ${SHOAL_ROBOTS:-10} }" ${SHOAL_SET:-}
-      --report /out/world.json --trace /out/world.trace
+      --report /out/world.json --trace /out/world.trace --event-log /out/events/world-{host}.jsonl
 
   console:
     <<: *shoal

@@ -6,7 +6,7 @@ shoal_cc_library(NAME service_common
 
 shoal_cc_library(NAME world_service
   SRCS world/world_service.cc
-  DEPS shoal::service_common shoal::formation nlohmann_json::nlohmann_json)
+  DEPS shoal::service_common shoal::formation shoal::fleet nlohmann_json::nlohmann_json)
 shoal_cc_library(NAME robot_service
   SRCS robot/robot_service.cc
   DEPS shoal::service_common shoal::control shoal::formation shoal::memory shoal::anytime shoal::learn shoal::fleet)
@@ -32,7 +32,7 @@ endforeach()
 
 shoal_cc_test(NAME services_test
   SRCS test/services_test.cc
-  DEPS shoal::world_service shoal::robot_service shoal::console_service nlohmann_json::nlohmann_json)
+  DEPS shoal::world_service shoal::robot_service shoal::console_service shoal::fleet nlohmann_json::nlohmann_json)
 
 # The hardware path through ALSA file-backed PCMs and real DDS (spawns shoal-audio),
 # and through a test sound card (an ALSA ioplug plugin) that refuses rates and

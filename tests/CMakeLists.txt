@@ -26,6 +26,8 @@ add_test(NAME integration_console_keyboard COMMAND ${IT}/console_keyboard_test.s
 set_tests_properties(integration_console_keyboard PROPERTIES SKIP_RETURN_CODE 77 LABELS "integration" TIMEOUT 120)
 add_test(NAME integration_several_hosts_netns COMMAND ${IT}/netns_test.sh ${PROJECT_BINARY_DIR})
 add_test(NAME integration_farm_several_hosts_netns COMMAND ${IT}/farm_netns_test.sh ${PROJECT_BINARY_DIR})
+# A discovery server back on a new address: the fleet follows it by name.
+add_test(NAME integration_discovery_server_netns COMMAND ${IT}/discovery_server_test.sh ${PROJECT_BINARY_DIR})
 # Loss on every robot's UDP: lockstep exact at 40 %, real time holds at 20 %
 # (the full table: tests/integration/fault_matrix.sh build).
 add_test(NAME integration_faults_netns COMMAND ${IT}/fault_matrix.sh ${PROJECT_BINARY_DIR} --quick)
@@ -34,7 +36,8 @@ add_test(NAME integration_faults_netns COMMAND ${IT}/fault_matrix.sh ${PROJECT_B
 # builds the images once (tools/fleet image), skips (77) without root.
 add_test(NAME compose_fleet COMMAND ${IT}/compose_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(compose_fleet PROPERTIES SKIP_RETURN_CODE 77 LABELS "compose" TIMEOUT 900 RUN_SERIAL TRUE)
-set_tests_properties(integration_several_hosts_netns integration_farm_several_hosts_netns integration_faults_netns PROPERTIES
+set_tests_properties(integration_several_hosts_netns integration_farm_several_hosts_netns integration_faults_netns
+  integration_discovery_server_netns PROPERTIES
   SKIP_RETURN_CODE 77 LABELS "integration" TIMEOUT 300 RUN_SERIAL TRUE)
 set_tests_properties(integration_faults_netns PROPERTIES TIMEOUT 420)
 set_tests_properties(integration_lockstep_fastdds integration_lockstep_cyclonedds

@@ -161,8 +161,11 @@ HistoryVerdict CheckHistory(const std::vector<HistoryEvent>& events, bool open_o
     }
   }
   std::map<std::string, int> starts;
-  for (const HistoryEvent& e : events)
+  for (const HistoryEvent& e : events) {
     if (e.event == "start") ++starts[e.who];
+    if (e.event == "gone") ++v.gone;
+    if (e.event == "reading_refused") ++v.refused_readings;
+  }
   for (const auto& [who, n] : starts) v.restarts += static_cast<size_t>(n - 1);
 
   // Per robot, its processes in the order they started (utc is ISO 8601: sorts as text).

@@ -67,6 +67,7 @@ std::vector<HistoryEvent> ReadHistory(const std::string& path, int* torn = nullp
 struct HistoryVerdict {
   std::vector<std::string> violations;  // each names the event's file:line
   size_t events = 0, robots = 0, requests = 0, restarts = 0, applied = 0;
+  size_t gone = 0, refused_readings = 0;  // told, not checked: the world's "gone", the robots' "reading_refused"
   bool ok() const { return violations.empty(); }
 };
 

@@ -16,14 +16,25 @@
 #include <fastdds/dds/topic/IContentFilter.hpp>
 #include <fastdds/dds/topic/IContentFilterFactory.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 
+#include <arpa/inet.h>
+#include <netdb.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+
+#include <algorithm>
+#include <condition_variable>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <mutex>
 #include <stdexcept>
+#include <stop_token>
+#include <thread>
 #include <type_traits>
 
 #include "common/transport/transport.h"
@@ -262,6 +273,62 @@ class FastReader final : public RawReader {
   T out_;
 };
 
+// ---- discovery server by name ---------------------------------------------
+// Every IPv4 address the name has now, sorted; empty when it has none (a
+// fleet's DNS drops a stopped container's name until it is back).
+std::vector<std::string> ResolveIPv4(const std::string& host, std::string* error) {
+  addrinfo hints{};
+  hints.ai_family = AF_INET;
+  hints.ai_socktype = SOCK_DGRAM;
+  addrinfo* res = nullptr;
+  if (const int rc = getaddrinfo(host.c_str(), nullptr, &hints, &res); rc != 0) {
+    if (error != nullptr) *error = gai_strerror(rc);
+    return {};
+  }
+  std::vector<std::string> out;
+  for (const addrinfo* a = res; a != nullptr; a = a->ai_next) {
+    char text[INET_ADDRSTRLEN] = {};
+    const auto* in = reinterpret_cast<const sockaddr_in*>(a->ai_addr);
+    if (inet_ntop(AF_INET, &in->sin_addr, text, sizeof text) != nullptr) out.emplace_back(text);
+  }
+  freeaddrinfo(res);
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+std::string Joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+// The server's id is the last byte of its address (deploy/ starts
+// fast-discovery-server so), which gives a server on a new address a new GUID
+// prefix. Fast DDS 2.9 can add a server to a running client but not move one:
+// it re-matches a known server at the locators that server announced before.
+int ServerId(const std::string& address) {
+  in_addr a{};
+  inet_pton(AF_INET, address.c_str(), &a);
+  return static_cast<int>(ntohl(a.s_addr) & 0xFF);
+}
+
+eprosima::fastdds::rtps::RemoteServerList_t Servers(const DiscoveryServer& ds,
+                                                    const std::vector<std::string>& addresses) {
+  eprosima::fastdds::rtps::RemoteServerList_t list;
+  for (const auto& a : addresses) {
+    eprosima::fastdds::rtps::RemoteServerAttributes server;
+    eprosima::fastdds::rtps::get_server_client_default_guidPrefix(ServerId(a), server.guidPrefix);
+    eprosima::fastrtps::rtps::Locator_t l;
+    l.kind = LOCATOR_KIND_UDPv4;
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(l, a);
+    l.port = ds.port;
+    server.metatrafficUnicastLocatorList.push_back(l);
+    list.push_back(server);
+  }
+  return list;
+}
+
 class FastParticipant final : public Participant {
  public:
   explicit FastParticipant(const ParticipantOptions& o) : core_(std::make_shared<Core>()) {
@@ -279,6 +346,24 @@ class FastParticipant final : public Participant {
     }
     dds::DomainParticipantQos pq = factory->get_default_participant_qos();
     pq.name(o.name);
+    if (o.discovery_server) {
+      // A container's name appears in the fleet's DNS as it starts: give the
+      // server's name a few seconds before calling it wrong.
+      std::string error;
+      const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(o.discovery_resolve_wait_ms);
+      while (true) {
+        server_addresses_ = ResolveIPv4(o.discovery_server->host, &error);
+        if (!server_addresses_.empty() || std::chrono::steady_clock::now() >= until) break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
+      if (server_addresses_.empty())
+        throw std::runtime_error("discovery server '" + o.discovery_server->host + "': cannot resolve it (" + error +
+                                 ")");
+      auto& dc = pq.wire_protocol().builtin.discovery_config;
+      dc.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
+      dc.m_DiscoveryServers = Servers(*o.discovery_server, server_addresses_);
+      known_addresses_ = server_addresses_;
+    }
     if (o.fast_transport != FastTransport::kBuiltin) {
       pq.transport().use_builtin_transports = false;
       if (o.fast_transport == FastTransport::kUdp) {
@@ -300,6 +385,9 @@ class FastParticipant final : public Participant {
     core_->subscriber = core_->participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
     if (core_->publisher == nullptr || core_->subscriber == nullptr)
       throw std::runtime_error("fastdds: cannot create a publisher or subscriber");
+    if (o.discovery_server)
+      watcher_ = std::jthread([this, ds = *o.discovery_server, every = std::chrono::milliseconds(o.discovery_recheck_ms),
+                               notice = o.notice](std::stop_token stop) { FollowServer(stop, ds, every, notice); });
   }
   Backend backend() const override { return Backend::kFastDds; }
 
@@ -317,7 +405,73 @@ class FastParticipant final : public Participant {
   }
 
  private:
+  // Fast DDS keeps a discovery client's server list as it was given; a
+  // server back on a new address is reached only once the list holds it.
+  // Already matched endpoints talk directly and go on meanwhile. A lookup
+  // cannot be interrupted: with the name gone and the resolver's upstream
+  // unreachable, stopping waits out the resolver's timeout.
+  void FollowServer(std::stop_token stop, const DiscoveryServer& ds, std::chrono::milliseconds every,
+                    const std::function<void(const std::string&)>& notice) {
+    const auto say = [&](const std::string& line) {
+      if (notice) notice(line);
+    };
+    const std::string name = ds.host + ":" + std::to_string(ds.port);
+    bool unresolved = false;
+    std::mutex mu;
+    std::condition_variable_any cv;
+    while (!stop.stop_requested()) {
+      {
+        std::unique_lock lock(mu);
+        cv.wait_for(lock, stop, every, [] { return false; });
+      }
+      if (stop.stop_requested()) return;
+      std::string error;
+      const auto now = ResolveIPv4(ds.host, &error);
+      if (now.empty()) {
+        if (!unresolved) say("discovery server " + name + ": cannot resolve it (" + error + "); keeping " +
+                             Joined(server_addresses_));
+        unresolved = true;
+        continue;
+      }
+      unresolved = false;
+      if (now == server_addresses_) continue;
+      // Every address ever seen stays on the list: Fast DDS refuses to drop one.
+      bool clash = false;
+      for (const auto& a : now) {
+        if (std::find(known_addresses_.begin(), known_addresses_.end(), a) != known_addresses_.end()) continue;
+        for (const auto& k : known_addresses_)
+          if (ServerId(k) == ServerId(a)) {
+            say("discovery server " + name + " is now at " + a + ", whose id " + std::to_string(ServerId(a)) +
+                " (its last byte) " + k + " had: Fast DDS cannot move a server, so peers that join from now on "
+                "are not found (keep the servers' network a /24)");
+            clash = true;
+          }
+        known_addresses_.push_back(a);
+      }
+      if (clash) {
+        server_addresses_ = now;  // said once, not every second
+        continue;
+      }
+      dds::DomainParticipantQos q;
+      core_->participant->get_qos(q);
+      q.wire_protocol().builtin.discovery_config.m_DiscoveryServers = Servers(ds, known_addresses_);
+      if (const auto rc = core_->participant->set_qos(q); rc != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+        say("discovery server " + name + " is now at " + Joined(now) + " (was " + Joined(server_addresses_) +
+            "): Fast DDS refused the new server list (set_qos returned " + std::to_string(rc()) +
+            "); peers that join from now on are not found");
+        server_addresses_ = now;  // said once; the next new address is tried afresh
+        continue;
+      }
+      say("discovery server " + name + " is now at " + Joined(now) + " (was " + Joined(server_addresses_) +
+          "); discovering through it");
+      server_addresses_ = now;
+    }
+  }
+
   std::shared_ptr<Core> core_;
+  std::vector<std::string> server_addresses_;  // the name's now; the watcher's own once it runs
+  std::vector<std::string> known_addresses_;   // every address it has had, in order
+  std::jthread watcher_;  // last: stopped before the participant goes
 };
 
 }  // namespace

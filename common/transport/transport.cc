@@ -1,6 +1,7 @@
 #include "common/transport/transport.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cstdint>
 #include <cstdlib>
 #include <stdexcept>
@@ -48,6 +49,25 @@ FastTransport ParseFastTransport(std::string_view name) {
   if (name == "shm") return FastTransport::kShm;
   if (name == "builtin") return FastTransport::kBuiltin;
   throw std::invalid_argument("fastdds transport = '" + std::string(name) + "': expected udp, shm or builtin");
+}
+
+DiscoveryServer ParseDiscoveryServer(std::string_view text) {
+  const auto bad = [&](const std::string& why) {
+    return std::invalid_argument("discovery server '" + std::string(text) + "': " + why);
+  };
+  DiscoveryServer ds;
+  const size_t colon = text.rfind(':');
+  ds.host = std::string(text.substr(0, colon));
+  if (ds.host.empty()) throw bad("expected HOST[:PORT]");
+  if (colon != std::string_view::npos) {
+    const std::string_view port = text.substr(colon + 1);
+    int v = 0;
+    const auto [end, ec] = std::from_chars(port.data(), port.data() + port.size(), v);
+    if (ec != std::errc() || end != port.data() + port.size() || v < 1 || v > 65535)
+      throw bad("PORT must be 1-65535");
+    ds.port = static_cast<uint16_t>(v);
+  }
+  return ds;
 }
 
 RobotFilter RobotFilter::Of(std::vector<uint32_t> ids) {
@@ -100,6 +120,10 @@ RobotFilter RobotFilter::Parse(std::string_view text) {
 }
 
 std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& options) {
+  if (options.discovery_server && options.backend != Backend::kFastDds)
+    throw std::invalid_argument(std::string("discovery server '") + options.discovery_server->host +
+                                "' (--discovery-server or $SHOAL_DISCOVERY_SERVER) needs dds = fastdds, not " +
+                                BackendName(options.backend));
   switch (options.backend) {
     case Backend::kFastDds: return CreateFastDdsParticipant(options);
     case Backend::kCycloneDds: return CreateCycloneParticipant(options);

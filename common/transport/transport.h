@@ -17,9 +17,11 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -50,11 +52,39 @@ enum class FastTransport { kUdp, kShm, kBuiltin };
 // Throws std::invalid_argument naming the value and what was expected.
 FastTransport ParseFastTransport(std::string_view name);
 
+// A Fast DDS discovery server named by host, as a fleet's DNS gives it. Fast
+// DDS itself (ROS_DISCOVERY_SERVER) resolves a name once, when the participant
+// starts: a server that comes back on a new address is then never found again,
+// and no newcomer meets the participants that were already running.
+// Each address the name has is one server, whose id (fast-discovery-server
+// -i) is the address's last byte: a server back on a new address is a new
+// server to Fast DDS, which can add one to a running participant but not move
+// one.
+struct DiscoveryServer {
+  std::string host;  // a name or a dotted IPv4 address
+  uint16_t port = 11811;
+};
+// "HOST[:PORT]"; throws std::invalid_argument naming the value and what was expected.
+DiscoveryServer ParseDiscoveryServer(std::string_view text);
+
 struct ParticipantOptions {
+  ParticipantOptions() = default;
+  ParticipantOptions(Backend b, int d, std::string n) : backend(b), domain(d), name(std::move(n)) {}
   Backend backend = Backend::kFastDds;
   int domain = 0;
   std::string name = "shoal";
   FastTransport fast_transport = FastTransport::kUdp;
+  // Set: the participant is a Fast DDS discovery client of this server (no
+  // multicast discovery) and re-resolves its host every
+  // `discovery_recheck_ms`; when the name has a new address it adds that
+  // server and says so through `notice`. Fast DDS only.
+  std::optional<DiscoveryServer> discovery_server;
+  int discovery_recheck_ms = 1000;
+  // How long a name unknown at start is waited for before the participant fails.
+  int discovery_resolve_wait_ms = 5000;
+  // Lines for the owner's log (from the middleware's side of things; may be
+  // called on a thread of the transport's own).
+  std::function<void(const std::string&)> notice;
 };
 
 // Set when data arrives at any reader it is attached to; WaitFor() sleeps

@@ -24,6 +24,10 @@ void AddDdsOptions(CLI::App& app, DdsOptions* o) {
   app.add_option("--rt-priority", o->rt_priority,
                  "Run under SCHED_FIFO at this priority (1-99; needs root or CAP_SYS_NICE), the middleware's threads too")
       ->check(CLI::Range(0, 99));
+  app.add_option("--discovery-server", o->discovery_server,
+                 "Find peers through this Fast DDS discovery server, HOST[:PORT] (port 11811 by default), instead of "
+                 "multicast; the name is looked up again every second, so a server back on a new address is followed")
+      ->envname("SHOAL_DISCOVERY_SERVER");
 }
 
 std::unique_ptr<transport::Participant> MakeParticipant(const DdsOptions& o, const std::string& name) {
@@ -40,6 +44,11 @@ std::unique_ptr<transport::Participant> MakeParticipant(const DdsOptions& o, con
   p.domain = o.domain;
   p.name = name;
   p.fast_transport = transport::ParseFastTransport(o.fast_transport);
+  if (!o.discovery_server.empty()) p.discovery_server = transport::ParseDiscoveryServer(o.discovery_server);
+  // The participant's name without the program's prefix, so that the
+  // transport's lines sit beside the service's own ("[world] ...").
+  const std::string who = name.rfind("shoal-", 0) == 0 ? name.substr(6) : name;
+  p.notice = [who](const std::string& line) { Log(who, line); };
   return transport::Participant::Create(p);
 }
 

@@ -25,6 +25,7 @@ struct DdsOptions {
   int domain = 0;
   std::string fast_transport = "udp";
   int rt_priority = 0;             // > 0: SCHED_FIFO at this priority (needs CAP_SYS_NICE)
+  std::string discovery_server;    // HOST[:PORT]; empty: multicast discovery (or Fast DDS's own ROS_DISCOVERY_SERVER)
 };
 void AddDdsOptions(CLI::App& app, DdsOptions* o);
 // Throws std::invalid_argument / std::runtime_error with a one-line reason.

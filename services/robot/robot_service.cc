@@ -90,6 +90,7 @@ struct Robot {
   } judged;  // the last probation's result, for the farm
   uint64_t last_request_id = 0;
   uint64_t refused_controllers = 0, refused_readings = 0;
+  bool refusing_readings = false;  // the last reading was refused: a run of them is one history event
   std::string message = "starting";
   memory::RecentMemory memory;
   explicit Robot(size_t memory_length) : memory(memory_length) {}
@@ -466,10 +467,16 @@ class RobotHost {
     a.controller_version = r->controller_version;
     bool finite = std::isfinite(s.left) && std::isfinite(s.right);
     for (const auto& n : s.neighbours) finite = finite && std::isfinite(n.left) && std::isfinite(n.right);
+    const bool was_refusing = r->refusing_readings;
+    r->refusing_readings = !finite;
     if (!finite || !r->controller || !r->assigned) {
       if (!finite) {
         ++r->refused_readings;
         r->message = "refused a non-finite reading at tick " + std::to_string(s.tick);
+        if (!was_refusing)
+          Record(*r, "reading_refused", r->controller_version, 0,
+                 "non-finite from tick " + std::to_string(s.tick) + "; " + std::to_string(r->refused_readings) +
+                     " refused so far");
       }
       // Hold still (no controller) or keep doing the last thing (bad reading).
       a.kind = r->controller && r->answered ? r->last_action.kind : msg::ActionKind::kStop;

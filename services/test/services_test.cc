@@ -12,6 +12,7 @@
 
 #include "common/base/test/wait_until.h"
 #include "common/base/rng.h"
+#include "common/fleet/history.h"
 #include "common/nn/network.h"
 #include "services/common/service.h"
 #include "services/robot/robot_service.h"
@@ -151,6 +152,10 @@ TEST_F(RobotServiceTest, RefusesNonFiniteReadingsAndCountsThem) {
   Peer t(2);
   robot::RobotOptions o;
   o.ids = {1};
+  const std::string history = (std::filesystem::temp_directory_path() /
+                               ("shoal-refused-" + std::to_string(::getpid()) + ".jsonl")).string();
+  std::filesystem::remove(history);
+  o.event_log = history;
   Start(o, 2);
   t.Assign(1, 0);
   t.controllers.Write(Net(1, 1));
@@ -173,6 +178,16 @@ TEST_F(RobotServiceTest, RefusesNonFiniteReadingsAndCountsThem) {
   }
   ASSERT_TRUE(StatusWhere(t.status, 1, [](auto& s) { return s.refused_readings == 2; }, &s));
   EXPECT_EQ(s.memory_size, 1u);  // refused readings are not remembered
+  // A good reading ends the run of refusals; the next bad one starts another:
+  // two runs, two events in the history, not one per reading.
+  t.sensors.Write(Reading(1, 3));
+  t.sensors.Write(Reading(1, 4, std::nan(""), 0.3));
+  ASSERT_TRUE(StatusWhere(t.status, 1, [](auto& s) { return s.refused_readings == 3; }, &s));
+  int runs = 0;
+  for (const auto& e : fleet::ReadHistory(history))
+    if (e.event == "reading_refused") ++runs;
+  EXPECT_EQ(runs, 2);
+  std::filesystem::remove(history);
 }
 
 TEST_F(RobotServiceTest, OneProcessHostsSeveralRobots) {

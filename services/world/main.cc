@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
   app.add_option("--trace", trace, "Write every robot's pose after every tick here (compare with shoal formation --trace)");
   app.add_option("--report", report, "Write the run's JSON summary here");
   app.add_flag("--quiet", quiet, "Log only errors");
+  std::string event_log;
+  service::AddEventLogOption(app, &event_log);
   std::vector<std::string> sets;
   service::AddSetOption(app, &sets);
   service::AddDdsOptions(app, &dds);
@@ -37,6 +39,7 @@ int main(int argc, char** argv) {
     if (!app.count("--domain")) dds.domain = d.domain;
     o.trace_path = trace;
     o.report_path = report;
+    o.event_log = event_log;
     o.quiet = quiet;
     service::StopOnSignal stop;
     auto participant = service::MakeParticipant(dds, "shoal-world");

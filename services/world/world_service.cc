@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "common/base/atomic_file.h"
+#include "common/fleet/history.h"
 #include "common/sim/world.h"
 #include "services/common/service.h"
 
@@ -56,8 +57,10 @@ class WorldRunner {
         followers_(static_cast<size_t>(n_)),
         readings_(static_cast<size_t>(n_)),
         actions_(static_cast<size_t>(n_)),
-        observer_(o.params, formation::Assignment::For(o.params.kind, n_)) {
+        observer_(o.params, formation::Assignment::For(o.params.kind, n_)),
+        history_(o.event_log, "world", service::InstanceId()) {
     steps_ = static_cast<uint64_t>(std::llround(o.params.duration / o.params.sim.dt));
+    history_.Record({.event = "start"});
     // The acoustic rendering mode listens to every band, so the console may reassign leaders.
     if (o.params.ears) ears_ = o.params.ears(formation::Assignment::For(o.params.kind, n_).leader_of);
   }
@@ -92,8 +95,10 @@ class WorldRunner {
       if (s.robot_id == 0 || s.robot_id >= static_cast<uint32_t>(n_)) return;
       Follower& f = followers_[s.robot_id];
       const bool ready = s.has_assignment && s.controller != "none";
-      if (ready && f.gone_logged && started_)
+      if (ready && f.gone_logged && started_) {
         Log("world", "robot " + std::to_string(s.robot_id) + " (re)joined at tick " + std::to_string(tick));
+        history_.Record({.event = "rejoined", .detail = "tick " + std::to_string(tick), .robot = s.robot_id});
+      }
       if (ready) f.gone_logged = false;
       f.ready = ready;
       f.last_seen = now;
@@ -158,6 +163,7 @@ class WorldRunner {
     const std::string why = f.ready ? "no status for " + Fixed(o_.robot_timeout_s) + " s"
                                     : "it reports no controller or no assignment";
     Log("world", "robot " + std::to_string(i) + " is gone (" + why + "); it stands still until it rejoins");
+    history_.Record({.event = "gone", .detail = why, .robot = static_cast<uint32_t>(i)});
     f.gone_logged = true;
   }
 
@@ -389,6 +395,10 @@ class WorldRunner {
     j["pairs"] = pairs;
     if (!o_.trace_path.empty()) WriteFileAtomic(o_.trace_path, trace_);
     if (!o_.report_path.empty()) WriteFileAtomic(o_.report_path, j.dump(1) + "\n");
+    history_.Record({.event = complete ? "finished" : "stopped",
+                     .detail = std::to_string(ticks_) + " ticks, missing " + std::to_string(missing_) + ", late " +
+                               std::to_string(late_) + ", refused " + std::to_string(refused_) + ", resends " +
+                               std::to_string(resends_)});
     if (!o_.quiet)
       Log("world", std::string(complete ? "finished" : "stopped") + " after " + std::to_string(ticks_) + " ticks (" +
                        Fixed(world_.time()) + " s simulated, " + Fixed(wall, 2) + " s wall): mean distance " +
@@ -427,6 +437,7 @@ class WorldRunner {
   uint64_t late_ = 0, late_arrivals_ = 0, missing_ = 0, refused_ = 0, resends_ = 0, leader_missing_ = 0, overruns_ = 0;
   std::vector<float> latency_us_;
   std::string trace_;
+  fleet::HistoryLog history_;
 };
 
 }  // namespace

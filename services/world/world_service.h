@@ -38,6 +38,7 @@ struct WorldOptions {
   uint32_t pose_every_ticks = 5;  // followers' poses; the console pilots from the leader's, sent every tick
   std::string trace_path;      // poses after every tick (formation::AppendTrace)
   std::string report_path;     // JSON summary
+  std::string event_log;       // the world's part of the fleet's history (common/fleet/history.h); empty: none
   bool quiet = false;
 };
 

@@ -11,7 +11,18 @@
 #      (every service's --event-log) passes shoal history check.
 #   2. The container holding robot 4 is SIGKILLed: the spare takes over id 4.
 #   3. The same run through a Fast DDS discovery server (docker-compose.ds.yml):
-#      same poses.
+#      same poses. Then a shorter one with 20 % of every robot container's
+#      UDP datagrams dropped (iptables in the container's namespace): the
+#      same poses as in one process, only slower.
+#   4. In one real-time run through the discovery server (2.5 min), hostile
+#      conditions: the server's container is replaced and comes back on a new
+#      address, and every container says it follows it there; robot 3's
+#      container is restarted 10 times in a minute, and its last start claims
+#      id 3 again while no other container claims anything; a container
+#      scaled up after both, knowing only the new server, hears ids 1-9 held
+#      and stands by. Meanwhile robot 5's ear is fouled at 20 s with the
+#      anytime loop on: it asks the farm workers, one acknowledges and pushes,
+#      and the robot runs what it got. The run completes and its history holds.
 # Starts dockerd when none answers (and stops it after); builds or reuses the
 # images (tools/fleet image). Needs root, docker.io, docker-compose and
 # debootstrap (tools/install-deps); exits 77 (ctest: skipped) saying which is
@@ -30,7 +41,9 @@ compose_files=(-f "$SRC/deploy/docker-compose.yml")
 dc() { docker-compose -p "$SHOAL_FLEET" "${compose_files[@]}" "$@"; }
 # FORWARD's policy before an engine this test starts sets it to DROP.
 FORWARD_POLICY=$(iptables -S FORWARD 2> /dev/null | awk '$1 == "-P" {print $3}')
+PLACEHOLDER=""
 compose_cleanup() {
+  [ -n "$PLACEHOLDER" ] && { "$DOCKER" rm -f "$PLACEHOLDER" > /dev/null 2>&1 || true; }
   dc down -v --remove-orphans --timeout 2 > /dev/null 2>&1 || true
   if [ "$STARTED_ENGINE" = 1 ] && [ -f /var/run/docker.pid ]; then
     local pid
@@ -135,7 +148,7 @@ dc down -v --remove-orphans --timeout 2 > /dev/null 2>&1
 
 # 3. The same run through a discovery server.
 compose_files+=(-f "$SRC/deploy/docker-compose.ds.yml")
-rm -rf "$SHOAL_OUT/world.json" "$SHOAL_OUT/world.trace" "$SHOAL_OUT/events"
+rm -rf "$SHOAL_OUT/world.json" "$SHOAL_OUT/world.trace" "$SHOAL_OUT/events" "$SHOAL_OUT/ds"
 dc up -d --scale robot=9 > "$WORK/up-ds.log" 2>&1 || fail "docker-compose up (discovery server): $(tail -3 "$WORK/up-ds.log")"
 wait_world 120 || fail "discovery server: the world did not finish within 120 s"
 logs_of world
@@ -143,3 +156,145 @@ code=$("$DOCKER" inspect -f '{{.State.ExitCode}}' "$(dc ps -q world)")
 [ "$code" = 0 ] || fail "discovery server: the world exited $code"
 cmp "$WORK/inproc.trace" "$SHOAL_OUT/world.trace" || fail "discovery server: poses differ from the in-process run's"
 echo "ok: through the discovery server, 9 robot containers: run identical to in-process"
+
+# 3b. Loss inside compose: 20 % of every UDP datagram into and out of each
+# robot container dropped (iptables' statistic match in the container's own
+# network namespace). Lockstep stays exact, only slower.
+dc down -v --remove-orphans --timeout 2 > /dev/null 2>&1
+command -v nsenter > /dev/null || fail "no nsenter (util-linux) to reach the containers' network namespaces"
+sed 's/minutes: 10$/minutes: 0.25/' "$SC" > "$SHOAL_OUT/fleet-short.txtpb"
+grep -q "minutes: 0.25" "$SHOAL_OUT/fleet-short.txtpb" || fail "could not shorten $SC"
+"$BUILD/shoal" formation --config "$SHOAL_OUT/fleet-short.txtpb" --network "$NET" --controller network \
+  --trace "$WORK/inproc-short.trace" --no-plot -o "$WORK/inproc-short" > "$WORK/inproc-short.log" 2>&1 ||
+  fail "in-process short run failed"
+rm -rf "$SHOAL_OUT/world.json" "$SHOAL_OUT/world.trace" "$SHOAL_OUT/events" "$SHOAL_OUT/ds"
+SHOAL_SCENARIO=/out/fleet-short.txtpb SHOAL_SET="--set 'distributed { resend_s: 0.02 robot_timeout_s: 5 }'" \
+  dc up -d --scale robot=9 > "$WORK/up-loss.log" 2>&1 || fail "docker-compose up (loss): $(tail -3 "$WORK/up-loss.log")"
+for c in $(dc ps -q robot); do
+  pid=$("$DOCKER" inspect -f '{{.State.Pid}}' "$c")
+  for chain in INPUT OUTPUT; do
+    nsenter -t "$pid" -n iptables -A "$chain" -p udp -m statistic --mode random --probability 0.2 -j DROP ||
+      fail "could not add the loss rule in container $c"
+  done
+done
+wait_world 240 || fail "loss: the world did not finish within 240 s"
+logs_of world
+code=$("$DOCKER" inspect -f '{{.State.ExitCode}}' "$(dc ps -q world)")
+[ "$code" = 0 ] || fail "loss: the world exited $code: $(tail -2 "$WORK/world.log")"
+[ "$(json "$SHOAL_OUT/world.json" "d['resends'] > 0")" = True ] || fail "loss: no resend: was the loss applied?"
+cmp "$WORK/inproc-short.trace" "$SHOAL_OUT/world.trace" || fail "loss: poses differ from the in-process run's"
+echo "ok: 20 % loss on every robot container, lockstep: poses identical to in-process; $(json "$SHOAL_OUT/world.json" "f\"{d['ticks_per_second']:.0f} ticks/s, {d['resends']} resends\"")"
+
+# 4 and 5, in one real-time run through the discovery server (2.5 min):
+# the server comes back on a new address, robot 3's container is restarted
+# 10 times in a minute, and a robot container scaled up after all that must
+# find the fleet through the new server alone.
+dc down -v --remove-orphans --timeout 2 > /dev/null 2>&1
+rm -rf "$SHOAL_OUT/world.json" "$SHOAL_OUT/world.trace" "$SHOAL_OUT/events" "$SHOAL_OUT/ds"
+# Robot 5's left ear is fouled at 20 s and the anytime loop is on: it
+# notices, records and asks the farm workers while all the above goes on.
+# Exported: every later `up` of this run (ds, the late robot) must see the same configuration.
+export SHOAL_CLOCK=real-time
+export SHOAL_SET="--set 'formation { minutes: 2.5 events { at_s: 20 robot: 5 left_gain: 0.3 } } anytime { enabled: true record_s: 4 }'"
+dc up -d --scale robot=9 > "$WORK/up-rt.log" 2>&1 ||
+  fail "docker-compose up (real time, discovery server): $(tail -3 "$WORK/up-rt.log")"
+for ((i = 0; i < 120; i++)); do
+  logs_of world
+  grep -q "running" "$WORK/world.log" && break
+  sleep 0.5
+done
+grep -q "running" "$WORK/world.log" || fail "real time: the world did not start within 60 s: $(tail -2 "$WORK/world.log")"
+
+# 4. The discovery server comes back on a new address.
+ds_ip() { "$DOCKER" inspect -f '{{range .NetworkSettings.Networks}}{{.IPAddress}}{{end}}' "$(dc ps -q ds)"; }
+old_ip=$(ds_ip)
+net=$("$DOCKER" inspect -f '{{range $k, $v := .NetworkSettings.Networks}}{{$k}}{{end}}' "$(dc ps -q console)")
+dc rm -f -s ds > /dev/null 2>&1
+# The next address the engine hands out goes to a placeholder, so that the
+# server cannot come back where it was.
+PLACEHOLDER=$SHOAL_FLEET-placeholder
+"$DOCKER" run -d --rm --name "$PLACEHOLDER" --network "$net" --entrypoint sleep "${SHOAL_IMAGE:-shoal:latest}" 600 > /dev/null ||
+  fail "could not start the placeholder container"
+dc up -d --no-deps ds > "$WORK/up-ds2.log" 2>&1 || fail "could not bring the discovery server back: $(tail -3 "$WORK/up-ds2.log")"
+new_ip=$(ds_ip)
+[ -n "$new_ip" ] && [ "$new_ip" != "$old_ip" ] || fail "the discovery server came back on the same address ($old_ip)"
+moved="discovery server ds:11811 is now at $new_ip (was $old_ip)"
+for ((i = 0; i < 20; i++)); do
+  logs_of robot
+  [ "$(count "$WORK/robot.log" "$moved")" -ge 9 ] && break
+  sleep 0.5
+done
+[ "$(count "$WORK/robot.log" "$moved")" = 9 ] || fail "9 robots should follow ds to $new_ip, $(count "$WORK/robot.log" "$moved") did"
+for svc in world console farm-1 farm-2; do
+  logs_of $svc
+  grep -q -- "$moved" "$WORK/$svc.log" || fail "$svc did not follow ds to $new_ip"
+done
+echo "ok: ds back on a new address ($old_ip -> $new_ip): the world, the console, both workers and 9 robots followed it"
+
+# 5. Robot 3's container restarted 10 times in a minute.
+r3=""
+for c in $(dc ps -q robot); do
+  # grep -c reads to the end (see above).
+  if [ "$("$DOCKER" logs "$c" 2>&1 | grep -c "\\[robot 3\\] claimed this id")" != 0 ]; then r3=$c; fi
+done
+[ -n "$r3" ] || fail "no container holds robot 3"
+claims3() { "$DOCKER" logs "$r3" 2>&1 | grep -c "\\[robot 3\\] claimed this id" || true; }
+# The claims of the container's current start only.
+claims3_last() {
+  "$DOCKER" logs --since "$("$DOCKER" inspect -f '{{.State.StartedAt}}' "$r3")" "$r3" 2>&1 |
+    grep -c "\\[robot 3\\] claimed this id" || true
+}
+# One restart every 6 s, whether or not the last one has claimed yet (a claim
+# takes 5 s): a container in a restart loop.
+t0=$(date +%s%N)
+for k in $(seq 10); do
+  before=$(claims3)
+  "$DOCKER" restart -t 1 "$r3" > /dev/null || fail "docker restart $k failed"
+  while (( $(date +%s%N) - t0 < k * 6000000000 )); do sleep 0.1; done
+done
+restart_s=$(( ($(date +%s%N) - t0) / 1000000000 ))
+for ((i = 0; i < 40; i++)); do
+  [ "$(claims3_last)" -ge 1 ] && break
+  sleep 0.5
+done
+[ "$(claims3_last)" = 1 ] || fail "robot 3's container did not claim id 3 (once) after its last restart"
+others=$("$DOCKER" logs "$r3" 2>&1 | grep "\\] claimed this id" | grep -vc "\\[robot 3\\]" || true)
+[ "$others" = 0 ] || fail "robot 3's container claimed another id $others time(s) while restarting"
+for c in $(dc ps -q robot); do
+  [ "$c" = "$r3" ] && continue
+  n=$("$DOCKER" logs "$c" 2>&1 | grep -c "\\] claimed this id" || true)
+  [ "$n" = 1 ] || fail "container $c claimed $n times while robot 3 restarted (expected once)"
+done
+echo "ok: robot 3's container restarted 10 times in $restart_s s: $(claims3) claims over 11 starts, all of id 3, the last start's included; no other robot moved"
+
+# A newcomer, knowing only the new server: every id is held, so it stands by.
+earlier=$(dc ps -q robot)
+dc up -d --no-recreate --scale robot=10 > "$WORK/up-late.log" 2>&1 || fail "scaling up a tenth robot container failed"
+late=""
+for c in $(dc ps -q robot); do grep -q "$c" <<< "$earlier" || late=$c; done
+[ -n "$late" ] || fail "no new robot container after scaling up"
+for ((i = 0; i < 30; i++)); do
+  [ "$("$DOCKER" logs "$late" 2>&1 | grep -c "standing by as a spare")" -ge 1 ] && break
+  sleep 0.5
+done
+[ "$("$DOCKER" logs "$late" 2>&1 | grep -c "standing by as a spare")" = 1 ] ||
+  fail "the container scaled up after the move should see ids 1-9 held and stand by: $("$DOCKER" logs "$late" 2>&1 | tail -3)"
+wait_world 150 || fail "real time: the world did not finish"
+logs_of world
+code=$("$DOCKER" inspect -f '{{.State.ExitCode}}' "$(dc ps -q world)")
+[ "$code" = 0 ] || fail "real time: the world exited $code: $(tail -2 "$WORK/world.log")"
+[ "$(json "$SHOAL_OUT/world.json" "d['complete']")" = True ] || fail "real time: the run is not complete"
+"$BUILD/shoal" history check "$SHOAL_OUT/events" > "$WORK/history5.log" 2>&1 ||
+  fail "the real-time run's history breaks an invariant: $(grep -m3 'violation\|error' "$WORK/history5.log")"
+# The learning loop in containers: robot 5 asked, a worker acknowledged and
+# pushed, and the robot ran what it got.
+logs_of robot
+logs_of farm-1
+logs_of farm-2
+grep -q "\[robot 5\] asking the farm: request" "$WORK/robot.log" || fail "robot 5 never asked the farm after its ear was fouled"
+grep -q "\[robot 5\] request [0-9]* acknowledged by worker [12]" "$WORK/robot.log" || fail "no worker acknowledged robot 5's request"
+grep -Eq "\[robot 5\] controller v([2-9]|[1-9][0-9]+) " "$WORK/robot.log" || fail "robot 5 never ran a controller after v1"
+grep -q "request [0-9]* done: v[0-9]* pushed to robot 5" "$WORK/farm-1.log" "$WORK/farm-2.log" ||
+  fail "no worker pushed a controller to robot 5"
+grep -q "[1-9][0-9]* request(s) acknowledged" "$WORK/history5.log" || fail "the history holds no acknowledged request"
+echo "ok: a container scaled up after the move found the fleet through the new server and stood by; robot 5 asked the farm and ran what it pushed; the real-time run completed: $(json "$SHOAL_OUT/world.json" "f\"mean {d['mean_distance_m']:.2f} m, worst {max(p['max'] for p in d['pairs']):.2f} m, lost-leader {d['lost_leader_events']}, missing {d['missing_actions']}, late {d['late_actions']}\""); history: $(head -1 "$WORK/history5.log")"

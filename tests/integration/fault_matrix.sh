@@ -4,8 +4,9 @@
 # loss of every UDP datagram a robot sends or receives (iptables' statistic
 # match: the kernel here has no netem), a delay of each of them
 # (shoal-netdelay on NFQUEUE), a partition between the robots and
-# the world healed after 10 s, SIGSTOP/SIGCONT and SIGKILL of a robot and of
-# the world. Each row: the formation's mean and worst distance, lost-leader
+# the world, or the robots and the farm, healed after 10 s, SIGSTOP/SIGCONT
+# and SIGKILL of a robot, the world, the console, a farm worker and the
+# discovery server, and a discovery server back on a new address. Each row: the formation's mean and worst distance, lost-leader
 # events, ticks per second, missing and late actions, resends, the fleet's
 # history (shoal history check) and, in lockstep, whether the poses equal the
 # in-process run's.
@@ -23,9 +24,11 @@ QUICK=0 ONLY=""
 command -v iptables > /dev/null || skip "no iptables (loss is injected with its statistic match)"
 [ -x "$BUILD/shoal-netdelay" ] || skip "no shoal-netdelay in $BUILD (built when libnetfilter-queue-dev is installed: tools/install-deps)"
 netns_setup
+[ $QUICK = 1 ] || command -v fast-discovery-server > /dev/null ||
+  skip "no fast-discovery-server for the discovery server's rows (fastdds-tools; tools/install-deps installs it)"
 ROBOTS=(robot1 robot2 robot3 robot4)
-lan world console "${ROBOTS[@]}"
-IP_world=10.77.0.1
+# world .1, console .2, robots .3-.6, farm .7, ds .8, ds2 .9
+lan world console "${ROBOTS[@]}" farm ds ds2
 # Real time: 30 s measured after the first 30 s. Lockstep under loss or delay
 # runs at ~10 ticks/s: its runs are shorter, compared with an in-process run
 # of the same length.
@@ -38,6 +41,17 @@ SCEN
 lockstep_minutes=0.75
 [ $QUICK = 1 ] && lockstep_minutes=0.25
 sed "s/minutes: 1 /minutes: $lockstep_minutes /" "$S_rt" > "$S_ls"
+# The farm's rows: robot 2's left ear fouled at 10 s; it notices, records 4 s
+# and asks the farm (a worker in a namespace of its own) while it goes on.
+S_farm=$WORK/farm.txtpb
+cat > "$S_farm" <<'SCEN'
+formation {
+  kind: LINE robots: 5 minutes: 1 course: "two_lap" loop_course: true seed: 5
+  events { at_s: 10 robot: 2 left_gain: 0.3 }
+}
+distributed { start_timeout_s: 60 }
+anytime { enabled: true record_s: 4 warmup_s: 5 }
+SCEN
 "$BUILD/shoal" formation --config "$S_ls" --network "$NET" --controller network --trace "$WORK/inproc.trace" \
   --no-plot -o "$WORK/inproc" > "$WORK/inproc.log" 2>&1 || fail "in-process run failed"
 
@@ -64,39 +78,70 @@ clear_rules() {
   # TERM, not INT: a background job of a script starts with SIGINT ignored.
   for p in "${DELAYERS[@]:-}"; do [ -n "$p" ] && { kill -TERM "$p" 2> /dev/null; wait "$p" 2> /dev/null || true; }; done
   DELAYERS=()
-  for h in world console "${ROBOTS[@]}"; do
+  for h in world console "${ROBOTS[@]}" farm; do
     ip netns exec "$TAG-$h" iptables -F INPUT
     ip netns exec "$TAG-$h" iptables -F OUTPUT
   done
 }
-# partition ON|OFF: the world's namespace drops everything to and from the robots.
+# partition ON|OFF [HOST]: HOST's namespace (the world's by default) drops
+# everything to and from the robots.
 partition() {
-  local op=-A i
+  local op=-A i h=${2:-world}
   [ "$1" = off ] && op=-D
   for i in 3 4 5 6; do
-    ip netns exec "$TAG-world" iptables $op INPUT -s "10.77.0.$i" -j DROP
-    ip netns exec "$TAG-world" iptables $op OUTPUT -d "10.77.0.$i" -j DROP
+    ip netns exec "$TAG-$h" iptables $op INPUT -s "10.77.0.$i" -j DROP
+    ip netns exec "$TAG-$h" iptables $op OUTPUT -d "10.77.0.$i" -j DROP
   done
+}
+
+# start_ds DIR LOG: the discovery server on ds (.8), id 8 (its address's last
+# byte). DS_BACKUP=1: a backup server, which keeps what it has discovered in
+# a file in DIR/ds-state and reads it back when it is started there again.
+# Backgrounded by the caller; exec, so that $! is the server.
+start_ds() {
+  local backup=()
+  mkdir -p "$1/ds-state"
+  cd "$1/ds-state"
+  [ "${DS_BACKUP:-0}" = 1 ] && backup=(-b)
+  exec ip netns exec "$TAG-ds" fast-discovery-server -i 8 -l 10.77.0.8 -p 11811 "${backup[@]}" > "$1/$2" 2>&1
 }
 
 ROWS=()
 # run NAME CLOCK [ACTION]: one formation, every process in its namespace;
 # ACTION (a function name) runs in the background once the world ticks.
+# VIA_DS=1: every process finds the others through a discovery server (ds,
+# by name); WITH_FARM=1: the farm's scenario, and a farm worker.
 run() {
   local name=$1 clock=$2 action=${3:-} dir="$WORK/${1//\//-} ($2)" w i S=$S_rt
   if [ -n "$ONLY" ] && [[ $name != *"$ONLY"* ]]; then clear_rules; return 0; fi
   [ "$clock" = lockstep ] && S=$S_ls
+  [ "${WITH_FARM:-0}" = 1 ] && S=$S_farm
   rm -rf "$dir"
   mkdir -p "$dir/events"
+  RUN_S=$S
   local common=(--scenario "$S" --domain "$DOMAIN" --dds fastdds --fastdds-transport udp)
+  if [ "${VIA_DS:-0}" = 1 ]; then
+    name_ip ds 10.77.0.8
+    start_ds "$dir" ds.log & DSP=$!
+    PIDS+=($DSP)
+    export SHOAL_DISCOVERY_SERVER=ds
+  fi
+  if [ "${WITH_FARM:-0}" = 1 ]; then
+    ip netns exec "$TAG-farm" "$BUILD/shoal-farm" --worker 1 --spool "$dir/spool" "${common[@]}" \
+      --event-log "$dir/events/farm-1.jsonl" > "$dir/farm.log" 2>&1 & F=$!
+    PIDS+=($F)
+  fi
   # Under loss in lockstep the world re-sends a tick's readings every tick
   # (not every 0.2 s), and a robot whose statuses come late is not yet gone.
   local world_set=()
   [ "$clock" = lockstep ] && [ "$name" != none ] && world_set=(--set 'distributed { resend_s: 0.02 robot_timeout_s: 5 }')
+  # Across a 10 s partition the lockstep world waits longer than the partition lasts.
+  [ "$clock" = lockstep ] && [[ $name == partition* ]] && world_set=(--set 'distributed { resend_s: 0.02 robot_timeout_s: 20 }')
   ip netns exec "$TAG-world" "$BUILD/shoal-world" "${common[@]}" "${world_set[@]}" --clock "$clock" --trace "$dir/world.trace" \
-    --report "$dir/world.json" > "$dir/world.log" 2>&1 & w=$!
+    --report "$dir/world.json" --event-log "$dir/events/world.jsonl" > "$dir/world.log" 2>&1 & w=$!
   ip netns exec "$TAG-console" "$BUILD/shoal-console" "${common[@]}" --autopilot --network "$NET" \
-    --event-log "$dir/events/console.jsonl" > "$dir/console.log" 2>&1 & PIDS+=($!)
+    --event-log "$dir/events/console.jsonl" > "$dir/console.log" 2>&1 & C=$!
+  PIDS+=($C)
   for i in 1 2 3 4; do
     ip netns exec "$TAG-robot$i" "$BUILD/shoal-robot" --id $i "${common[@]}" \
       --event-log "$dir/events/robot$i.jsonl" > "$dir/robot$i.log" 2>&1 & PIDS+=($!)
@@ -110,20 +155,43 @@ run() {
   local rc=0
   wait $w || rc=$?
   [ -n "$a" ] && { kill "$a" 2> /dev/null || true; wait "$a" 2> /dev/null || true; }
-  [ -f "$dir/restarted.pid" ] && PIDS+=("$(cat "$dir/restarted.pid")")
+  [ -f "$dir/restarted.pid" ] && PIDS+=($(cat "$dir/restarted.pid"))
   local p
   for p in "${PIDS[@]}"; do kill -CONT "$p" 2> /dev/null || true; kill -INT "$p" 2> /dev/null || true; done
   for p in "${PIDS[@]}"; do wait "$p" 2> /dev/null || true; done
   PIDS=()
   clear_rules
+  unset SHOAL_DISCOVERY_SERVER
+  rm -f "$dir/restarted.pid"
   local verdict exact="-"
   if "$BUILD/shoal" history check "$dir/events" > "$dir/history.txt" 2>&1; then
     verdict=ok
+    # The farm's rows: what the loop did, from the history's summary.
+    [ "${WITH_FARM:-0}" = 1 ] && verdict="ok: $(head -1 "$dir/history.txt" | sed 's/^[0-9]* event log(s), [0-9]* events: //')"
   else
     verdict="FAILED ($(grep -c '^violation' "$dir/history.txt" || true) violations)"
   fi
   if [ "$clock" = lockstep ]; then
     if cmp -s "$WORK/inproc.trace" "$dir/world.trace"; then exact=yes; else exact=no; fi
+  fi
+  # What the history cannot say: whether a restarted robot 2 found the
+  # others again, and how many processes followed the server to .9.
+  # Rejoined: it got its assignment and its controller again; its distance
+  # at the end says whether its readings and actions flowed again too.
+  if [ -f "$dir/robot2-restarted.log" ]; then
+    local d2="?"
+    [ -f "$dir/world.json" ] && d2=$(json "$dir/world.json" "'%.1f' % [p['final'] for p in d['pairs'] if p['follower'] == 2][0]")
+    local r2=$dir/robot2-restarted.log
+    if grep -q "follows robot 1" "$r2" && grep -q "controller v[0-9]* .* active" "$r2"; then
+      verdict+="; robot 2 rejoined, $d2 m behind at the end"
+    elif grep -q "follows robot 1" "$r2"; then
+      verdict+="; robot 2 got its assignment but NO controller, $d2 m behind at the end"
+    else
+      verdict+="; robot 2 did NOT rejoin"
+    fi
+  fi
+  if [ -f "$dir/ds2.log" ]; then
+    verdict+="; $(cat "$dir"/*.log | grep -c "discovery server ds:11811 is now at 10.77.0.9" || true)/6 followed ds to .9"
   fi
   if [ ! -f "$dir/world.json" ]; then
     ROWS+=("| $name | $clock | world exited $rc, no report | | | | | | | $verdict | $exact |")
@@ -150,14 +218,61 @@ partition_10s() {
 }
 stop_robot_3s() { sleep 10; kill -STOP "$R2"; sleep 3; kill -CONT "$R2"; }
 stop_world_3s() { sleep 10; kill -STOP "$W"; sleep 3; kill -CONT "$W"; }
-kill_robot() {
-  sleep 10
+# restart_robot2 DIR: robot 2 SIGKILLed and started again 2 s later.
+restart_robot2() {
   kill -KILL "$R2"
   sleep 2
-  ip netns exec "$TAG-robot2" "$BUILD/shoal-robot" --id 2 --scenario "$S_rt" --domain "$DOMAIN" --dds fastdds \
+  ip netns exec "$TAG-robot2" "$BUILD/shoal-robot" --id 2 --scenario "$RUN_S" --domain "$DOMAIN" --dds fastdds \
     --fastdds-transport udp --event-log "$1/events/robot2.jsonl" > "$1/robot2-restarted.log" 2>&1 &
-  echo $! > "$1/restarted.pid"
+  echo $! >> "$1/restarted.pid"
+}
+kill_robot() { sleep 10; restart_robot2 "$1"; sleep 30; }
+stop_console_3s() { sleep 10; kill -STOP "$C"; sleep 3; kill -CONT "$C"; }
+kill_console() {
+  sleep 10
+  kill -KILL "$C"
+  sleep 2
+  ip netns exec "$TAG-console" "$BUILD/shoal-console" --scenario "$RUN_S" --domain "$DOMAIN" --dds fastdds \
+    --fastdds-transport udp --autopilot --network "$NET" --event-log "$1/events/console.jsonl" \
+    > "$1/console-restarted.log" 2>&1 &
+  echo $! >> "$1/restarted.pid"
   sleep 30
+}
+# The farm's faults: robot 2 notices at ~13 s and asks at ~17 s.
+partition_farm_10s() { sleep 12; partition on farm; sleep 10; partition off farm; }
+stop_farm_3s() { sleep 16; kill -STOP "$F"; sleep 3; kill -CONT "$F"; }
+kill_farm() {
+  sleep 16
+  kill -KILL "$F"
+  sleep 2
+  ip netns exec "$TAG-farm" "$BUILD/shoal-farm" --worker 1 --spool "$1/spool" --scenario "$RUN_S" --domain "$DOMAIN" \
+    --dds fastdds --fastdds-transport udp --event-log "$1/events/farm-1.jsonl" > "$1/farm-restarted.log" 2>&1 &
+  echo $! >> "$1/restarted.pid"
+  sleep 30
+}
+# The discovery server's faults; 10 s later robot 2 is restarted, and can
+# find the others only through the server as it is then.
+stop_ds_3s() { sleep 10; kill -STOP "$DSP"; sleep 3; kill -CONT "$DSP"; sleep 7; restart_robot2 "$1"; sleep 20; }
+kill_ds() {
+  sleep 10
+  kill -KILL "$DSP"
+  sleep 2
+  start_ds "$1" ds-restarted.log &
+  echo $! >> "$1/restarted.pid"
+  sleep 8
+  restart_robot2 "$1"
+  sleep 20
+}
+move_ds() {
+  sleep 10
+  kill -KILL "$DSP"
+  sleep 2
+  ip netns exec "$TAG-ds2" fast-discovery-server -i 9 -l 10.77.0.9 -p 11811 > "$1/ds2.log" 2>&1 &
+  echo $! >> "$1/restarted.pid"
+  name_ip ds 10.77.0.9
+  sleep 8
+  restart_robot2 "$1"
+  sleep 20
 }
 
 if [ $QUICK = 1 ]; then
@@ -185,6 +300,17 @@ else
   run "SIGSTOP robot 2 for 3 s" real-time stop_robot_3s
   run "SIGSTOP world for 3 s" real-time stop_world_3s
   run "SIGKILL robot 2, restarted 2 s later" real-time kill_robot
+  run "SIGSTOP console for 3 s" real-time stop_console_3s
+  run "SIGKILL console, restarted 2 s later" real-time kill_console
+  WITH_FARM=1 run "farm: no fault" real-time
+  WITH_FARM=1 run "farm: partition robots / farm 10 s" real-time partition_farm_10s
+  WITH_FARM=1 run "farm: SIGSTOP the worker for 3 s" real-time stop_farm_3s
+  WITH_FARM=1 run "farm: SIGKILL the worker, restarted 2 s later" real-time kill_farm
+  VIA_DS=1 run "ds: no fault" real-time
+  VIA_DS=1 run "ds: SIGSTOP for 3 s, robot 2 restarted after" real-time stop_ds_3s
+  VIA_DS=1 run "ds: SIGKILL, restarted 2 s later, robot 2 restarted after" real-time kill_ds
+  VIA_DS=1 DS_BACKUP=1 run "ds (backup): SIGKILL, restarted 2 s later, robot 2 restarted after" real-time kill_ds
+  VIA_DS=1 run "ds: back on a new address, robot 2 restarted after" real-time move_ds
 fi
 
 echo "| fault | clock | mean d [m] | worst d [m] | lost-leader | ticks/s | missing actions | late actions | resends | history | poses = in-process |"

@@ -2,6 +2,9 @@
 # lib.sh): netns_setup checks for root and a bridge, or exits 77 (ctest:
 # skipped) saying why; lan NAME... puts each name in a namespace $TAG-NAME at
 # 10.77.0.N on that bridge; every namespace and its processes go on exit.
+# name_ip NAME IP makes every namespace's /etc/hosts say that NAME is IP
+# (and localhost; ip netns exec mounts /etc/netns/NS/hosts over /etc/hosts):
+# the namespaces' DNS, one name.
 skip() { echo "SKIP: $*"; exit 77; }
 TAG=s$(( $$ % 10000 ))
 BR=br$TAG
@@ -11,6 +14,8 @@ netns_cleanup() {
   for ns in "${NSS[@]:-}"; do [ -n "$ns" ] && ip netns pids "$ns" 2>/dev/null | xargs -r kill -KILL 2>/dev/null; done
   for ns in "${NSS[@]:-}"; do [ -n "$ns" ] && ip netns del "$ns" 2>/dev/null; done
   ip link del "$BR" 2>/dev/null || true
+  rm -rf /etc/netns/"$TAG"-*
+  rmdir --ignore-fail-on-non-empty /etc/netns 2> /dev/null || true
   if [ "${BR_ACCEPT:-0}" = 1 ]; then iptables -D FORWARD -i "$BR" -o "$BR" -j ACCEPT 2>/dev/null || true; fi
   cleanup
 }
@@ -42,5 +47,14 @@ lan() {
     ip -n "$ns" link set eth0 up
     ip -n "$ns" route add 224.0.0.0/4 dev eth0
     n=$((n + 1))
+  done
+}
+name_ip() {
+  local ns
+  for ns in "${NSS[@]:-}"; do
+    [ -n "$ns" ] || continue
+    mkdir -p "/etc/netns/$ns"
+    # Rewritten in place: the file is bind-mounted into running processes' view.
+    printf '127.0.0.1 localhost\n%s %s\n' "$2" "$1" > "/etc/netns/$ns/hosts"
   done
 }

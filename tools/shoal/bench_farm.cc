@@ -55,12 +55,18 @@ void Stop(std::vector<pid_t>& pids) {
   pids.clear();
 }
 
+service::DdsOptions BenchDds(int domain) {
+  service::DdsOptions d;
+  d.domain = domain;
+  return d;
+}
+
 // One participant in the robots' place: uploads, asks, and notes when each
 // request's controller arrives and which worker ran it.
 class Asker {
  public:
   explicit Asker(const BenchFarmOptions& o)
-      : dds_(service::MakeParticipant({.dds = "", .domain = o.domain}, "shoal-bench-farm")),
+      : dds_(service::MakeParticipant(BenchDds(o.domain), "shoal-bench-farm")),
         memory_w_(dds_->CreateWriter(transport::topics::kMemory)),
         request_w_(dds_->CreateWriter(transport::topics::kLearnRequest)),
         status_r_(dds_->CreateReader(transport::topics::kLearnStatus)),

@@ -47,7 +47,8 @@ int Check(const CheckOpts& o) {
   const fleet::HistoryVerdict v = fleet::CheckHistory(all, o.open_ok);
   std::cout << files.size() << " event log(s), " << v.events << " events: " << v.robots << " robot(s) applied "
             << v.applied << " controller(s), " << v.requests << " request(s) acknowledged, " << v.restarts
-            << " restart(s), " << torn_total << " line(s) cut by a kill\n";
+            << " restart(s), " << torn_total << " line(s) cut by a kill, " << v.gone << " robot(s) counted gone by the world, "
+            << v.refused_readings << " run(s) of refused readings\n";
   for (const std::string& s : v.violations) std::cout << "violation: " << s << "\n";
   std::cout << (v.ok() ? "ok: every invariant holds\n" : "FAILED: " + std::to_string(v.violations.size()) + " violation(s)\n");
   return v.ok() ? 0 : 1;

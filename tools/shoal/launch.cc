@@ -213,14 +213,15 @@ std::vector<ProcessPlan> PlanProcesses(const LaunchOptions& o, int robots, int p
   std::vector<std::string> world = {bin + "/shoal-world", "--scenario", scenario_path, "--report", report_path};
   if (!o.clock.empty()) world.insert(world.end(), {"--clock", o.clock});
   if (o.trace) world.insert(world.end(), {"--trace", (fs::path(o.out_dir) / "world.trace").string()});
+  auto event_log = [&](std::vector<std::string>& args, const std::string& name) {
+    if (o.event_logs) args.insert(args.end(), {"--event-log", (fs::path(o.out_dir) / "events" / (name + ".jsonl")).string()});
+  };
   for (auto& a : dds_args(o.world_dds)) world.push_back(a);
+  event_log(world, "world");
   plan.push_back({"world", world, log("world")});
   std::vector<std::string> console = {bin + "/shoal-console", "--scenario", scenario_path};
   if (!o.keyboard) console.push_back("--autopilot");
   if (!o.network.empty()) console.insert(console.end(), {"--network", fs::absolute(o.network).string()});
-  auto event_log = [&](std::vector<std::string>& args, const std::string& name) {
-    if (o.event_logs) args.insert(args.end(), {"--event-log", (fs::path(o.out_dir) / "events" / (name + ".jsonl")).string()});
-  };
   event_log(console, "console");
   for (auto& a : dds_args(o.console_dds)) console.push_back(a);
   plan.push_back({"console", console, o.keyboard ? "" : log("console")});

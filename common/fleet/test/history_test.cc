@@ -41,6 +41,19 @@ TEST(CheckHistory, ACleanLoopPasses) {
   EXPECT_EQ(v.applied, 2u);
 }
 
+TEST(CheckHistory, TheWorldsGoneAndTheRobotsRefusedReadingsAreCountedNotJudged) {
+  std::vector<HistoryEvent> h = Clean();
+  HistoryEvent gone = Ev("gone", 3, 0);
+  gone.who = "world";
+  h.push_back(gone);
+  h.push_back(Ev("reading_refused", 3, 2));
+  h.push_back(Ev("reading_refused", 3, 2));
+  const HistoryVerdict v = CheckHistory(h);
+  EXPECT_TRUE(v.ok()) << v.violations.front();
+  EXPECT_EQ(v.gone, 1u);
+  EXPECT_EQ(v.refused_readings, 2u);
+}
+
 TEST(CheckHistory, AVersionNoOneSentIsCaught) {
   auto h = Clean();
   h.push_back(Ev("applied", 3, 9));

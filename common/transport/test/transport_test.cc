@@ -65,11 +65,18 @@ msg::Controller SampleController(uint32_t robot, uint64_t version) {
 
 class TransportTest : public ::testing::TestWithParam<std::pair<Backend, Backend>> {
  protected:
+  static ParticipantOptions Options(Backend backend, const char* name) {
+    ParticipantOptions o;
+    o.backend = backend;
+    o.domain = TestDomain();
+    o.name = name;
+    return o;
+  }
   void SetUp() override {
     auto [a, b] = GetParam();
     if (!BackendAvailable(a) || !BackendAvailable(b)) GTEST_SKIP() << "backend not built";
-    pub_ = Participant::Create({a, TestDomain(), "pub"});
-    sub_ = Participant::Create({b, TestDomain(), "sub"});
+    pub_ = Participant::Create(Options(a, "pub"));
+    sub_ = Participant::Create(Options(b, "sub"));
   }
   std::unique_ptr<Participant> pub_, sub_;
 };
@@ -193,6 +200,45 @@ TEST(Backend, NamesRoundTripAndBadNamesAreRefused) {
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(e.what(), "dds = 'opendds': expected fastdds, cyclonedds or memory");
   }
+}
+
+TEST(DiscoveryServer, HostAndPortAreParsedAndBadOnesNamed) {
+  DiscoveryServer ds = ParseDiscoveryServer("ds");
+  EXPECT_EQ(ds.host, "ds");
+  EXPECT_EQ(ds.port, 11811);
+  ds = ParseDiscoveryServer("10.0.0.7:5000");
+  EXPECT_EQ(ds.host, "10.0.0.7");
+  EXPECT_EQ(ds.port, 5000);
+  for (const char* bad : {":11811", "ds:", "ds:0", "ds:70000", "ds:12x"}) {
+    try {
+      ParseDiscoveryServer(bad);
+      FAIL() << bad;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("'") + bad + "'"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(DiscoveryServer, AnUnknownNameFailsTheParticipantNamingIt) {
+  if (!BackendAvailable(Backend::kFastDds)) GTEST_SKIP() << "no Fast DDS in this build";
+  ParticipantOptions o;
+  o.backend = Backend::kFastDds;
+  o.domain = 0;
+  o.discovery_server = ParseDiscoveryServer("no-such-host.invalid");
+  o.discovery_resolve_wait_ms = 0;
+  try {
+    Participant::Create(o);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("'no-such-host.invalid': cannot resolve it"), std::string::npos) << e.what();
+  }
+}
+
+TEST(DiscoveryServer, IsRefusedForOtherBackends) {
+  ParticipantOptions o;
+  o.backend = Backend::kInMemory;
+  o.discovery_server = ParseDiscoveryServer("ds");
+  EXPECT_THROW(Participant::Create(o), std::invalid_argument);
 }
 
 }  // namespace
