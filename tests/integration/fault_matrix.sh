@@ -154,6 +154,8 @@ run() {
   fi
   local rc=0
   wait $w || rc=$?
+  # A killed world's replacement runs inside the action: its run is the row's.
+  [ "$action" = kill_world ] && [ -n "$a" ] && { wait "$a" || rc=$?; }
   [ -n "$a" ] && { kill "$a" 2> /dev/null || true; wait "$a" 2> /dev/null || true; }
   [ -f "$dir/restarted.pid" ] && PIDS+=($(cat "$dir/restarted.pid"))
   local p
@@ -218,6 +220,17 @@ partition_10s() {
 }
 stop_robot_3s() { sleep 10; kill -STOP "$R2"; sleep 3; kill -CONT "$R2"; }
 stop_world_3s() { sleep 10; kill -STOP "$W"; sleep 3; kill -CONT "$W"; }
+# The world SIGKILLed 10 s in and started again 2 s later: a new world, from
+# tick 0, which the running robots and console must take up; the row is its run.
+kill_world() {
+  sleep 10
+  kill -KILL "$W"
+  sleep 2
+  ip netns exec "$TAG-world" "$BUILD/shoal-world" --scenario "$RUN_S" --domain "$DOMAIN" --dds fastdds \
+    --fastdds-transport udp --clock real-time --trace "$1/world.trace" --report "$1/world.json" \
+    --event-log "$1/events/world.jsonl" > "$1/world-restarted.log" 2>&1 &
+  wait $!
+}
 # restart_robot2 DIR: robot 2 SIGKILLed and started again 2 s later.
 restart_robot2() {
   kill -KILL "$R2"
@@ -299,6 +312,7 @@ else
   run "partition robots / world 10 s" lockstep partition_10s
   run "SIGSTOP robot 2 for 3 s" real-time stop_robot_3s
   run "SIGSTOP world for 3 s" real-time stop_world_3s
+  run "SIGKILL world, restarted 2 s later" real-time kill_world
   run "SIGKILL robot 2, restarted 2 s later" real-time kill_robot
   run "SIGSTOP console for 3 s" real-time stop_console_3s
   run "SIGKILL console, restarted 2 s later" real-time kill_console
