@@ -6,10 +6,11 @@
 # (shoal-netdelay on NFQUEUE), a partition between the robots and
 # the world, or the robots and the farm, healed after 10 s, SIGSTOP/SIGCONT
 # and SIGKILL of a robot, the world, the console, a farm worker and the
-# discovery server, and a discovery server back on a new address. Each row: the formation's mean and worst distance, lost-leader
-# events, ticks per second, missing and late actions, resends, the fleet's
-# history (shoal history check) and, in lockstep, whether the poses equal the
-# in-process run's.
+# discovery server, and a discovery server back on a new address. Each row:
+# the formation's mean and worst distance, lost-leader events, ticks per
+# second, missing and late actions, resends, the fleet's history (shoal
+# history check) and, in lockstep, whether the poses equal the in-process
+# run's.
 #   fault_matrix.sh BUILD            every row; prints the table (deploy/README.md)
 #   fault_matrix.sh BUILD --only P   the rows whose fault name contains P
 #   fault_matrix.sh BUILD --quick    lockstep at 40 % loss, real time at 20 % loss
