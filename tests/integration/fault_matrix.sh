@@ -119,8 +119,8 @@ run() {
   [ "${WITH_FARM:-0}" = 1 ] && S=$S_farm
   rm -rf "$dir"
   mkdir -p "$dir/events"
-  RUN_S=$S
   local common=(--scenario "$S" --domain "$DOMAIN" --dds fastdds --fastdds-transport udp)
+  RUN_COMMON=("${common[@]}")  # the fault actions' restarts
   if [ "${VIA_DS:-0}" = 1 ]; then
     name_ip ds 10.77.0.8
     start_ds "$dir" ds.log & DSP=$!
@@ -219,54 +219,53 @@ partition_10s() {
   sleep 10
   partition off
 }
-stop_robot_3s() { sleep 10; kill -STOP "$R2"; sleep 3; kill -CONT "$R2"; }
-stop_world_3s() { sleep 10; kill -STOP "$W"; sleep 3; kill -CONT "$W"; }
+# pause_3s AFTER PID: PID stopped AFTER seconds in, continued 3 s later.
+pause_3s() { sleep "$1"; kill -STOP "$2"; sleep 3; kill -CONT "$2"; }
+# respawn DIR PID HOST LOG CMD...: PID SIGKILLed, and CMD started in HOST's
+# namespace 2 s later (output in DIR/LOG, its pid noted for the run's end).
+respawn() {
+  local dir=$1 pid=$2 host=$3 log=$4
+  shift 4
+  kill -KILL "$pid"
+  sleep 2
+  ip netns exec "$TAG-$host" "$@" > "$dir/$log" 2>&1 &
+  echo $! >> "$dir/restarted.pid"
+}
+stop_robot_3s() { pause_3s 10 "$R2"; }
+stop_world_3s() { pause_3s 10 "$W"; }
 # The world SIGKILLed 10 s in and started again 2 s later: a new world, from
 # tick 0, which the running robots and console must take up; the row is its run.
 kill_world() {
   sleep 10
-  kill -KILL "$W"
-  sleep 2
-  ip netns exec "$TAG-world" "$BUILD/shoal-world" --scenario "$RUN_S" --domain "$DOMAIN" --dds fastdds \
-    --fastdds-transport udp --clock real-time --trace "$1/world.trace" --report "$1/world.json" \
-    --event-log "$1/events/world.jsonl" > "$1/world-restarted.log" 2>&1 &
-  wait $!
+  respawn "$1" "$W" world world-restarted.log "$BUILD/shoal-world" "${RUN_COMMON[@]}" --clock real-time \
+    --trace "$1/world.trace" --report "$1/world.json" --event-log "$1/events/world.jsonl"
+  wait
 }
 # restart_robot2 DIR: robot 2 SIGKILLed and started again 2 s later.
 restart_robot2() {
-  kill -KILL "$R2"
-  sleep 2
-  ip netns exec "$TAG-robot2" "$BUILD/shoal-robot" --id 2 --scenario "$RUN_S" --domain "$DOMAIN" --dds fastdds \
-    --fastdds-transport udp --event-log "$1/events/robot2.jsonl" > "$1/robot2-restarted.log" 2>&1 &
-  echo $! >> "$1/restarted.pid"
+  respawn "$1" "$R2" robot2 robot2-restarted.log "$BUILD/shoal-robot" --id 2 "${RUN_COMMON[@]}" \
+    --event-log "$1/events/robot2.jsonl"
 }
 kill_robot() { sleep 10; restart_robot2 "$1"; sleep 30; }
-stop_console_3s() { sleep 10; kill -STOP "$C"; sleep 3; kill -CONT "$C"; }
+stop_console_3s() { pause_3s 10 "$C"; }
 kill_console() {
   sleep 10
-  kill -KILL "$C"
-  sleep 2
-  ip netns exec "$TAG-console" "$BUILD/shoal-console" --scenario "$RUN_S" --domain "$DOMAIN" --dds fastdds \
-    --fastdds-transport udp --autopilot --network "$NET" --event-log "$1/events/console.jsonl" \
-    > "$1/console-restarted.log" 2>&1 &
-  echo $! >> "$1/restarted.pid"
+  respawn "$1" "$C" console console-restarted.log "$BUILD/shoal-console" "${RUN_COMMON[@]}" --autopilot --network "$NET" \
+    --event-log "$1/events/console.jsonl"
   sleep 30
 }
 # The farm's faults: robot 2 notices at ~13 s and asks at ~17 s.
 partition_farm_10s() { sleep 12; partition on farm; sleep 10; partition off farm; }
-stop_farm_3s() { sleep 16; kill -STOP "$F"; sleep 3; kill -CONT "$F"; }
+stop_farm_3s() { pause_3s 16 "$F"; }
 kill_farm() {
   sleep 16
-  kill -KILL "$F"
-  sleep 2
-  ip netns exec "$TAG-farm" "$BUILD/shoal-farm" --worker 1 --spool "$1/spool" --scenario "$RUN_S" --domain "$DOMAIN" \
-    --dds fastdds --fastdds-transport udp --event-log "$1/events/farm-1.jsonl" > "$1/farm-restarted.log" 2>&1 &
-  echo $! >> "$1/restarted.pid"
+  respawn "$1" "$F" farm farm-restarted.log "$BUILD/shoal-farm" --worker 1 --spool "$1/spool" "${RUN_COMMON[@]}" \
+    --event-log "$1/events/farm-1.jsonl"
   sleep 30
 }
 # The discovery server's faults; 10 s later robot 2 is restarted, and can
 # find the others only through the server as it is then.
-stop_ds_3s() { sleep 10; kill -STOP "$DSP"; sleep 3; kill -CONT "$DSP"; sleep 7; restart_robot2 "$1"; sleep 20; }
+stop_ds_3s() { pause_3s 10 "$DSP"; sleep 7; restart_robot2 "$1"; sleep 20; }
 kill_ds() {
   sleep 10
   kill -KILL "$DSP"
@@ -279,10 +278,7 @@ kill_ds() {
 }
 move_ds() {
   sleep 10
-  kill -KILL "$DSP"
-  sleep 2
-  ip netns exec "$TAG-ds2" fast-discovery-server -i 9 -l 10.77.0.9 -p 11811 > "$1/ds2.log" 2>&1 &
-  echo $! >> "$1/restarted.pid"
+  respawn "$1" "$DSP" ds2 ds2.log fast-discovery-server -i 9 -l 10.77.0.9 -p 11811
   name_ip ds 10.77.0.9
   sleep 8
   restart_robot2 "$1"
