@@ -24,6 +24,17 @@ if(SHOAL_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# libFuzzer targets (tests/fuzz), for clang only: every library is
+# instrumented for coverage and checked by ASan and UBSan.
+option(SHOAL_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; tools/fuzz)" OFF)
+if(SHOAL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SHOAL_FUZZ needs clang (CXX=clang++), not ${CMAKE_CXX_COMPILER_ID}: tools/fuzz configures it")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
@@ -85,4 +96,5 @@ add_subdirectory(tools)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
+add_subdirectory(tests/fuzz)
 shoal_check_layering()

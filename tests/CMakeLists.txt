@@ -22,6 +22,14 @@ add_test(NAME integration_faults COMMAND ${IT}/faults_test.sh ${PROJECT_BINARY_D
 add_test(NAME integration_farm COMMAND ${IT}/farm_test.sh ${PROJECT_BINARY_DIR})
 add_test(NAME integration_anytime_loop COMMAND ${IT}/anytime_loop_test.sh ${PROJECT_BINARY_DIR})
 add_test(NAME integration_acoustic_lockstep COMMAND ${IT}/acoustic_lockstep_test.sh ${PROJECT_BINARY_DIR})
+# A short libFuzzer run of every parser (tests/fuzz/README.md): builds a
+# clang tree of its own in build/fuzz/ the first time (some minutes).
+add_test(NAME fuzz_short COMMAND ${PROJECT_SOURCE_DIR}/tools/fuzz --seconds 20)
+set_tests_properties(fuzz_short PROPERTIES LABELS "fuzz" TIMEOUT 1800
+  ENVIRONMENT "SHOAL_FUZZ_BUILD_DIR=${PROJECT_BINARY_DIR}/fuzz")
+# DDS-Security: who may push a controller, and faulty keystores (tools/make-certs).
+add_test(NAME integration_security COMMAND ${IT}/security_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(integration_security PROPERTIES SKIP_RETURN_CODE 77 LABELS "integration" TIMEOUT 300)
 add_test(NAME integration_console_keyboard COMMAND ${IT}/console_keyboard_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(integration_console_keyboard PROPERTIES SKIP_RETURN_CODE 77 LABELS "integration" TIMEOUT 120)
 add_test(NAME integration_several_hosts_netns COMMAND ${IT}/netns_test.sh ${PROJECT_BINARY_DIR})

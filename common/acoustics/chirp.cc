@@ -15,15 +15,18 @@ void Require(bool ok, const std::string& what) {
 }  // namespace
 
 void ChirpParams::Validate() const {
-  Require(std::isfinite(sample_rate) && sample_rate >= 1000,
-          "sample_rate = " + std::to_string(sample_rate) + ": expected >= 1000 Hz");
+  // The upper bounds keep one period's samples (allocated whole) small: a
+  // fuzzed scenario with a 5725 s period asked for gigabytes.
+  Require(std::isfinite(sample_rate) && sample_rate >= 1000 && sample_rate <= 384000,
+          "sample_rate = " + std::to_string(sample_rate) + ": expected 1000 to 384000 Hz");
   const double nyquist = sample_rate / 2;
   Require(f_start > 0 && f_end > f_start, "chirp band " + std::to_string(f_start) + "-" + std::to_string(f_end) +
                                               " Hz: expected 0 < start < end");
   Require(f_end < nyquist, "chirp band ends at " + std::to_string(f_end) + " Hz: above the Nyquist frequency " +
                                std::to_string(nyquist) + " Hz of sample_rate " + std::to_string(sample_rate));
-  Require(duration > 0 && period >= duration, "chirp duration " + std::to_string(duration) + " s, period " +
-                                                  std::to_string(period) + " s: expected 0 < duration <= period");
+  Require(duration > 0 && period >= duration && period <= 60,
+          "chirp duration " + std::to_string(duration) + " s, period " + std::to_string(period) +
+              " s: expected 0 < duration <= period <= 60 s");
   Require(ramp >= 0 && 2 * ramp <= duration, "chirp ramp " + std::to_string(ramp) + " s: expected 0 <= 2 ramp <= duration");
   Require(amplitude > 0 && amplitude <= 1, "chirp amplitude " + std::to_string(amplitude) + ": expected (0, 1]");
 }

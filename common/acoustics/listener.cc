@@ -49,13 +49,15 @@ struct Listener::Fft {
 };
 
 void ListenerParams::Validate() const {
-  if (!(std::isfinite(sample_rate) && sample_rate >= 1000))
-    throw std::invalid_argument("sample_rate = " + std::to_string(sample_rate) + ": expected >= 1000 Hz");
-  if (!(update_hz > 0 && update_hz <= sample_rate / 64))
-    throw std::invalid_argument("update_hz = " + std::to_string(update_hz) + ": expected 0 < rate <= sample_rate / 64");
-  if (!(average_s >= 1 / update_hz))
-    throw std::invalid_argument("average_s = " + std::to_string(average_s) + ": expected >= one update (" +
-                                std::to_string(1 / update_hz) + " s)");
+  // The upper bounds keep what the listener allocates (a frame of two
+  // updates, a window of averages) small; fuzzed scenarios found both.
+  if (!(std::isfinite(sample_rate) && sample_rate >= 1000 && sample_rate <= 384000))
+    throw std::invalid_argument("sample_rate = " + std::to_string(sample_rate) + ": expected 1000 to 384000 Hz");
+  if (!(update_hz >= 0.1 && update_hz <= sample_rate / 64))
+    throw std::invalid_argument("update_hz = " + std::to_string(update_hz) + ": expected 0.1 <= rate <= sample_rate / 64");
+  if (!(average_s >= 1 / update_hz && average_s <= 60))
+    throw std::invalid_argument("average_s = " + std::to_string(average_s) + ": expected one update (" +
+                                std::to_string(1 / update_hz) + " s) to 60 s");
 }
 
 Listener::Listener(const ListenerParams& p, std::vector<Band> bands) : p_(p), bands_(std::move(bands)) {

@@ -1,6 +1,6 @@
 # The one library that includes DDS headers (see transport.h).
 set(srcs transport.cc memory_transport.cc)
-set(deps Threads::Threads)
+set(deps Threads::Threads shoal::security)
 if(SHOAL_HAVE_FASTDDS)
   list(APPEND srcs fastdds_transport.cc)
   list(APPEND deps shoal_idl_fastdds)

@@ -135,6 +135,14 @@ struct Core {
   std::mutex mu;
   std::map<std::string, dds::Topic*> topics;
   int filters = 0;
+  std::string enclave;  // "robot-3 of /keys", when secure
+
+  // Why the middleware may have refused an endpoint on `topic`.
+  std::string Refusal(const char* topic) const {
+    if (enclave.empty()) return "";
+    return " (with DDS-Security: enclave " + enclave + " may not, by its permissions, or the governance has no rule for " +
+           topic + ")";
+  }
 
   ~Core() {
     if (participant == nullptr) return;
@@ -186,7 +194,8 @@ class FastWriter final : public RawWriter {
     // Writer-side filtering for up to this many filtered readers (robot processes).
     wq.writer_resource_limits().reader_filters_allocation = eprosima::fastrtps::ResourceLimitedContainerConfig(0, 256, 1);
     writer_ = core_->publisher->create_datawriter(core_->TopicFor<T>(topic), wq);
-    if (writer_ == nullptr) throw std::runtime_error(std::string("fastdds: cannot create a writer on ") + topic);
+    if (writer_ == nullptr)
+      throw std::runtime_error(std::string("fastdds: cannot create a writer on ") + topic + core_->Refusal(topic));
   }
   ~FastWriter() override { core_->publisher->delete_datawriter(writer_); }
   bool Write(const void* sample) override {
@@ -240,7 +249,8 @@ class FastReader final : public RawReader {
     reader_ = core_->subscriber->create_datareader(description, rq, listener_.get(),
                                                    listener_ ? dds::StatusMask::data_available()
                                                              : dds::StatusMask::none());
-    if (reader_ == nullptr) throw std::runtime_error(std::string("fastdds: cannot create a reader on ") + topic);
+    if (reader_ == nullptr)
+      throw std::runtime_error(std::string("fastdds: cannot create a reader on ") + topic + core_->Refusal(topic));
   }
   ~FastReader() override {
     reader_->set_listener(nullptr);
@@ -329,6 +339,22 @@ eprosima::fastdds::rtps::RemoteServerList_t Servers(const DiscoveryServer& ds,
   return list;
 }
 
+// The builtin plugins, given the enclave's files (which LoadEnclave has
+// already checked, since Fast DDS would not say what is wrong with them).
+void AddSecurity(const security::Enclave& e, dds::DomainParticipantQos& pq) {
+  auto& p = pq.properties().properties();
+  const auto uri = [](const std::string& path) { return "file://" + path; };
+  p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", uri(e.identity_ca));
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", uri(e.identity_certificate));
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", uri(e.private_key));
+  p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", uri(e.permissions_ca));
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", uri(e.governance));
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", uri(e.permissions));
+  p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
 class FastParticipant final : public Participant {
  public:
   explicit FastParticipant(const ParticipantOptions& o) : core_(std::make_shared<Core>()) {
@@ -375,9 +401,16 @@ class FastParticipant final : public Participant {
         pq.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
       }
     }
+    if (o.security) {
+      AddSecurity(*o.security, pq);
+      core_->enclave = o.security->name + " of " + o.security->keystore;
+    }
     core_->participant = factory->create_participant(static_cast<dds::DomainId_t>(o.domain), pq);
     if (core_->participant == nullptr)
-      throw std::runtime_error("fastdds: cannot create a participant on domain " + std::to_string(o.domain));
+      throw std::runtime_error("fastdds: cannot create a participant on domain " + std::to_string(o.domain) +
+                               (o.security ? " with enclave " + o.security->name + " of " + o.security->keystore +
+                                                 " (the security plugins refused it; Fast DDS's lines above say why)"
+                                           : std::string()));
     if (core_->participant->register_content_filter_factory(kRobotFilterClass, &FilterFactory()) !=
         eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
       throw std::runtime_error("fastdds: cannot register the robot-id content filter");

@@ -27,6 +27,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/security/keystore.h"
 #include "common/transport/topics.h"
 #include "common/transport/wire.h"
 
@@ -82,6 +83,10 @@ struct ParticipantOptions {
   int discovery_recheck_ms = 1000;
   // How long a name unknown at start is waited for before the participant fails.
   int discovery_resolve_wait_ms = 5000;
+  // Set: DDS-Security with this identity (common/security/README.md):
+  // authentication, access control by the enclave's signed permissions, and
+  // the governance's protection per topic. Fast DDS only.
+  std::optional<security::Enclave> security;
   // Lines for the owner's log (from the middleware's side of things; may be
   // called on a thread of the transport's own).
   std::function<void(const std::string&)> notice;

@@ -1,6 +1,7 @@
 #include "services/common/service.h"
 
 #include "common/base/utc.h"
+#include "common/security/keystore.h"
 
 #include <pthread.h>
 #include <sched.h>
@@ -28,9 +29,18 @@ void AddDdsOptions(CLI::App& app, DdsOptions* o) {
                  "Find peers through this Fast DDS discovery server, HOST[:PORT] (port 11811 by default), instead of "
                  "multicast; the name is looked up again every second, so a server back on a new address is followed")
       ->envname("SHOAL_DISCOVERY_SERVER");
+  app.add_option("--security", o->security,
+                 "DDS-Security keystore (tools/make-certs): authenticate, and publish and read only what this "
+                 "process's enclave permits")
+      ->envname("SHOAL_SECURITY");
+  app.add_option("--enclave", o->enclave,
+                 "The identity to use from the --security keystore (default: the process's role, e.g. world, "
+                 "robot-3, farm-1)")
+      ->envname("SHOAL_ENCLAVE");
 }
 
-std::unique_ptr<transport::Participant> MakeParticipant(const DdsOptions& o, const std::string& name) {
+std::unique_ptr<transport::Participant> MakeParticipant(const DdsOptions& o, const std::string& name,
+                                                        const std::string& default_enclave) {
   if (o.rt_priority > 0) {
     // Before the participant exists, so that every thread it starts inherits the policy.
     sched_param sp{};
@@ -48,6 +58,12 @@ std::unique_ptr<transport::Participant> MakeParticipant(const DdsOptions& o, con
   // The participant's name without the program's prefix, so that the
   // transport's lines sit beside the service's own ("[world] ...").
   const std::string who = name.rfind("shoal-", 0) == 0 ? name.substr(6) : name;
+  if (!o.enclave.empty() && o.security.empty())
+    throw std::invalid_argument("--enclave " + o.enclave + ": needs --security KEYSTORE");
+  if (!o.security.empty())
+    p.security = security::LoadEnclave(o.security,
+                                       !o.enclave.empty() ? o.enclave : !default_enclave.empty() ? default_enclave : who,
+                                       std::time(nullptr));
   p.notice = [who](const std::string& line) { Log(who, line); };
   return transport::Participant::Create(p);
 }

@@ -26,10 +26,16 @@ struct DdsOptions {
   std::string fast_transport = "udp";
   int rt_priority = 0;             // > 0: SCHED_FIFO at this priority (needs CAP_SYS_NICE)
   std::string discovery_server;    // HOST[:PORT]; empty: multicast discovery (or Fast DDS's own ROS_DISCOVERY_SERVER)
+  std::string security;            // keystore (tools/make-certs); empty: no DDS-Security
+  std::string enclave;             // the identity in it; empty: the process's own (MakeParticipant)
 };
 void AddDdsOptions(CLI::App& app, DdsOptions* o);
 // Throws std::invalid_argument / std::runtime_error with a one-line reason.
-std::unique_ptr<transport::Participant> MakeParticipant(const DdsOptions& o, const std::string& name);
+// With a keystore, the participant's identity is `o.enclave`, else
+// `default_enclave`, else its name without "shoal-" (world, console,
+// robot-3, farm-2, audio).
+std::unique_ptr<transport::Participant> MakeParticipant(const DdsOptions& o, const std::string& name,
+                                                        const std::string& default_enclave = "");
 
 // SIGINT and SIGTERM become a stop request instead of killing the process,
 // so that services leave DDS cleanly (no shared-memory segments left
@@ -64,6 +70,14 @@ class Service {
   Options options_;
   transport::Participant& dds_;
 };
+
+// A service's Run returns this when it wants a fresh participant: with
+// DDS-Security, Fast DDS 2.9.1 now and then never matches a secure pair of
+// participants (common/security/README.md), and a new participant shakes
+// hands anew. main() then makes a new participant and runs again.
+inline constexpr int kExitRejoin = 4;
+// How long a secure robot or world hears no one before it rejoins.
+inline constexpr double kSecureRejoinS = 8;
 
 int64_t NowNs();         // CLOCK_REALTIME, ns (stamps on the wire)
 int64_t MonotonicNs();   // CLOCK_MONOTONIC, ns (intervals)

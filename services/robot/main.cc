@@ -115,9 +115,13 @@ int main(int argc, char** argv) {
     o.event_log = event_log;
     o.memory_out = memory_out;
     o.scenario = scenario.empty() ? "(no scenario)" : scenario;
+    if (!dds.security.empty()) o.rejoin_s = service::kSecureRejoinS;
     service::StopOnSignal stop;
     const std::string name = o.claim ? "shoal-robot-claimant" : "shoal-robot-" + std::to_string(o.ids.front());
-    auto participant = service::MakeParticipant(dds, name);
-    return robot::RobotService(o, *participant).Run(stop.token());
+    while (true) {
+      auto participant = service::MakeParticipant(dds, name);
+      const int rc = robot::RobotService(o, *participant).Run(stop.token());
+      if (rc != service::kExitRejoin || stop.token().stop_requested()) return rc;
+    }
   });
 }

@@ -16,6 +16,7 @@
 #include <unordered_map>
 
 #include "common/base/parallel.h"
+#include "common/base/text.h"
 #include "common/control/network_controller.h"
 #include "common/formation/formation.h"
 #include "common/learn/registry.h"
@@ -160,6 +161,8 @@ class RobotHost {
     for (auto& r : robots_) Record(*r, "start", 0);
     acting_ = true;
     int64_t last_status = 0;
+    const int64_t started = MonotonicNs();
+    int64_t world_heard = 0;
     while (!stop_.stop_requested()) {
       signal_->WaitFor(std::chrono::milliseconds(20));
       std::unique_lock lock(mu_);
@@ -167,6 +170,7 @@ class RobotHost {
       controller_r_.ForEach([&](const msg::Controller& c) { OnController(c); });
       formation_r_.ForEach([&](const msg::FormationAssignment& a) { OnAssignment(a); });
       clock_r_.ForEach([&](const msg::WorldClock& c) {
+        world_heard = now;
         lockstep_ = c.mode == msg::ClockMode::kLockstep;
         if (c.state == msg::WorldState::kFinished && !world_finished_) {
           world_finished_ = true;
@@ -197,6 +201,20 @@ class RobotHost {
         ReleaseHeld(*r, now);
       }
       CheckWorld(now);
+      if (o_.rejoin_s > 0 && !claimed_ && now - started > static_cast<int64_t>(o_.rejoin_s * 1e9) &&
+          std::all_of(robots_.begin(), robots_.end(), [](const auto& r) { return r->last_reading == 0; })) {
+        const bool world_silent = now - world_heard > static_cast<int64_t>(o_.rejoin_s * 1e9);
+        const bool unassigned =
+            std::any_of(robots_.begin(), robots_.end(), [](const auto& r) { return !r->assigned || !r->controller; });
+        if (world_silent || unassigned) {
+          Log(Who(), std::string(world_silent ? "no world heard" : "no assignment and controller") + " for " +
+                         Fixed(o_.rejoin_s, 1) +
+                         " s before the first reading: joining again on a new participant (a secure pair Fast DDS "
+                         "never matched is shaken hands anew)");
+          acting_ = false;
+          return service::kExitRejoin;
+        }
+      }
       // Periodically, and soon after anything notable: a probation in a fast
       // lockstep run can be over before the next period.
       const bool period = now - last_status > static_cast<int64_t>(o_.status_period_s * 1e9);

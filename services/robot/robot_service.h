@@ -44,6 +44,11 @@ struct RobotOptions {
   // Controller before a network arrives: none (stand still), or classic,
   // behavior, random, pattern, purposeful (control/make_controller.h).
   std::string initial = "none";
+  // > 0: before its first reading, a robot that has heard no world clock, or
+  // has no assignment and controller, for this long returns
+  // service::kExitRejoin (set with DDS-Security). A world or console that is
+  // not up yet costs a new participant every period, nothing else.
+  double rejoin_s = 0;
   control::ControllerSettings settings;
   uint64_t seed = 1;  // explorers' random choices
   std::string memory_out;  // save each robot's recent memory here on shutdown ("{id}" = its id)

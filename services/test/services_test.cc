@@ -1,6 +1,8 @@
 // The services' logic on the in-memory transport: each service runs in a
 // thread of this process and the test plays the other participants.
 #include <gtest/gtest.h>
+
+#include <atomic>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -226,6 +228,74 @@ TEST_F(RobotServiceTest, ASecondProcessForTheSameIdRefusesToStart) {
   EXPECT_EQ(robot::RobotService(twin, *p).Run({}), 2);
 }
 
+// What a hostile or broken writer may send: sizes that disagree with the
+// sequences, a network too large to allocate. Each is refused with a reason,
+// before anything the size claims is allocated.
+TEST(WireTest, ControllersWhoseSizesDisagreeAreRefused) {
+  const msg::Controller good = Net(1, 1);
+  EXPECT_NO_THROW(service::FromWire(good));
+  msg::Controller c = good;
+  c.weights.pop_back();
+  EXPECT_THROW(service::FromWire(c), std::invalid_argument);
+  c = good;
+  c.hidden = 1'000'000'000;
+  try {
+    service::FromWire(c);
+    ADD_FAILURE() << "a network of 10^9 hidden nodes was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("hidden"), std::string::npos) << e.what();
+  }
+  c = good;
+  c.transfer.push_back(7);
+  EXPECT_THROW(service::FromWire(c), std::invalid_argument);
+  c = good;
+  c.output_kind = 9;
+  EXPECT_THROW(service::FromWire(c), std::invalid_argument);
+}
+
+// With rejoin_s (set with DDS-Security), a robot that hears no world clock,
+// or has no assignment and controller, before its first reading asks for a
+// new participant; one that hears the world and has both goes on waiting.
+TEST_F(RobotServiceTest, AsksForANewParticipantOnlyWhileNoWorldIsHeard) {
+  robot::RobotOptions o;
+  o.ids = {6};
+  o.rejoin_s = 0.3;
+  o.quiet = true;
+  auto alone = Memory(16);
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(robot::RobotService(o, *alone).Run({}), service::kExitRejoin);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(3));
+
+  {
+    Peer assigner(18);  // assigned and given a controller, but no world
+    assigner.Assign(6, 0);
+    assigner.controllers.Write(Net(6, 1));
+    auto p = Memory(18);
+    EXPECT_EQ(robot::RobotService(o, *p).Run({}), service::kExitRejoin);
+  }
+
+  std::atomic<int> rc{-1};
+  threads_.emplace_back([o, &rc, token = stop_.get_token()] {
+    auto p = Memory(17);
+    rc = robot::RobotService(o, *p).Run(token);
+  });
+  Peer console(17);
+  console.Assign(6, 0);
+  console.controllers.Write(Net(6, 1));
+  auto clock = console.p->CreateWriter(transport::topics::kWorldClock);
+  for (int i = 0; i < 30; ++i) {  // 1.5 s, five times rejoin_s
+    msg::WorldClock c;
+    c.state = msg::WorldState::kWaiting;
+    clock.Write(c);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_EQ(rc.load(), -1) << "the robot left although it heard the world";
+  stop_.request_stop();  // rc lives in this scope: join here, not in TearDown
+  threads_.back().join();
+  threads_.pop_back();
+  EXPECT_EQ(rc.load(), 0);
+}
+
 // Three processes given the range 1-2 and no id: two take 1 and 2, one
 // each, and the third stands by; when robot 2's process stops, the spare
 // takes id 2.
@@ -275,6 +345,27 @@ TEST_F(RobotServiceTest, ClaimantsTakeDistinctIdsAndASpareTakesOverAStoppedOne) 
         return instances[1].size() + instances[2].size() > before;
       },
       20s));
+}
+
+// With rejoin_s (set with DDS-Security), a world that hears no one while it
+// waits asks for a new participant; one that hears a robot's assignment
+// waits on (until its start timeout).
+TEST(WorldServiceTest, AsksForANewParticipantOnlyWhileItHearsNoOne) {
+  world::WorldOptions o;
+  o.params.robots = 2;
+  o.params.duration = 0.1;
+  o.rejoin_s = 0.3;
+  o.start_timeout_s = 1.5;
+  o.quiet = true;
+  auto alone = Memory(19);
+  EXPECT_EQ(world::WorldService(o, *alone).Run({}), service::kExitRejoin);
+  auto heard = Memory(20);
+  auto t = Memory(20);
+  auto formation = t->CreateWriter(topics::kFormation);
+  msg::FormationAssignment a;
+  a.robot_id = 1;
+  formation.Write(a);
+  EXPECT_EQ(world::WorldService(o, *heard).Run({}), 2) << "robot 1 never got ready: the start timeout, not a rejoin";
 }
 
 TEST(WorldServiceTest, IgnoresAndCountsActionsForUnknownRobotsAndNonFiniteOnes) {

@@ -41,8 +41,15 @@ int main(int argc, char** argv) {
     o.report_path = report;
     o.event_log = event_log;
     o.quiet = quiet;
+    if (!dds.security.empty()) o.rejoin_s = service::kSecureRejoinS;
     service::StopOnSignal stop;
-    auto participant = service::MakeParticipant(dds, "shoal-world");
-    return world::WorldService(o, *participant).Run(stop.token());
+    while (true) {
+      auto participant = service::MakeParticipant(dds, "shoal-world");
+      const int rc = world::WorldService(o, *participant).Run(stop.token());
+      if (rc != service::kExitRejoin || stop.token().stop_requested()) return rc;
+      // The start timeout counts from the first start, not from each rejoin.
+      o.start_timeout_s -= o.rejoin_s;
+      if (o.start_timeout_s <= o.rejoin_s) o.rejoin_s = 0;
+    }
   });
 }

@@ -66,7 +66,7 @@ class WorldRunner {
   }
 
   int Run() {
-    if (!WaitForRobots()) return stop_.stop_requested() ? 3 : 2;
+    if (!WaitForRobots()) return rejoin_ ? service::kExitRejoin : stop_.stop_requested() ? 3 : 2;
     start_ns_ = MonotonicNs();
     bool finished = false;
     uint64_t k = 0;
@@ -187,8 +187,19 @@ class WorldRunner {
         missing += std::string(missing.empty() ? "" : ",") + "console";
       if (missing.empty()) {
         started_ = true;
+        start_wait_s_ = static_cast<double>(now - t0) / 1e9;
         if (!o_.quiet) Log("world", "all robots ready after " + Fixed(static_cast<double>(now - t0) / 1e9) + " s; running");
         return true;
+      }
+      const bool heard_anyone = console_seen_ != 0 || std::any_of(followers_.begin(), followers_.end(), [](const auto& f) {
+                                  return f.assigned || f.last_seen != 0;
+                                });
+      if (o_.rejoin_s > 0 && !heard_anyone && now - t0 > static_cast<int64_t>(o_.rejoin_s * 1e9)) {
+        Log("world", "no console and no robot heard for " + Fixed(o_.rejoin_s, 1) +
+                         " s: starting again on a new participant (a secure pair Fast DDS never matched is shaken "
+                         "hands anew)");
+        rejoin_ = true;
+        return false;
       }
       if (now - t0 > static_cast<int64_t>(o_.start_timeout_s * 1e9)) {
         Log("world", "error: " + missing + " not ready after " + Fixed(o_.start_timeout_s) +
@@ -371,6 +382,7 @@ class WorldRunner {
         {"simulated_seconds", world_.time()},
         {"wall_seconds", wall},
         {"ticks_per_second", wall > 0 ? static_cast<double>(ticks_) / wall : 0.0},
+        {"start_wait_seconds", start_wait_s_},
         {"leader_finished", leader_finished},
         {"mean_distance_m", r.mean_distance},
         {"max_distance_m", r.max_distance},
@@ -436,6 +448,8 @@ class WorldRunner {
   bool leader_finished_cmd_ = false, leader_finished_ = false;
   uint64_t late_ = 0, late_arrivals_ = 0, missing_ = 0, refused_ = 0, resends_ = 0, leader_missing_ = 0, overruns_ = 0;
   std::vector<float> latency_us_;
+  double start_wait_s_ = 0;  // from the world's start until every robot was ready
+  bool rejoin_ = false;
   std::string trace_;
   fleet::HistoryLog history_;
 };

@@ -34,6 +34,10 @@ struct WorldOptions {
   double robot_timeout_s = 1.0;
   double resend_s = 0.2;
   double start_timeout_s = 60.0;
+  // > 0: a world that has heard no one (no console, no robot) for this long
+  // while it waits to start returns service::kExitRejoin (set with
+  // DDS-Security: a world whose inbound Fast DDS never set up).
+  double rejoin_s = 0;
   uint32_t world_id = 0;
   uint32_t pose_every_ticks = 5;  // followers' poses; the console pilots from the leader's, sent every tick
   std::string trace_path;      // poses after every tick (formation::AppendTrace)

@@ -15,13 +15,7 @@
 netns_setup
 lan ds world console robot1 robot2 ds2
 name_ip ds 10.77.0.1
-S=$WORK/line.txtpb
-cat > "$S" <<'SCEN'
-formation { kind: LINE robots: 3 minutes: 0.5 course: "two_lap" seed: 3 }
-distributed { clock: LOCKSTEP start_timeout_s: 40 }
-SCEN
-"$BUILD/shoal" formation --config "$S" --network "$NET" --controller network --trace "$WORK/inproc.trace" \
-  --no-plot -o "$WORK/inproc" > "$WORK/inproc.log" 2>&1 || fail "in-process run failed"
+inproc_line 40
 export SHOAL_DISCOVERY_SERVER=ds
 common=(--scenario "$S" --domain "$DOMAIN" --dds fastdds --fastdds-transport udp)
 command -v fast-discovery-server > /dev/null || skip "no fast-discovery-server (fastdds-tools; tools/install-deps installs it)"

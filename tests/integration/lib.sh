@@ -45,6 +45,19 @@ fail() {
 # json FILE EXPR: evaluates a Python expression over the parsed file as d.
 json() { /usr/bin/python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))' "$1" "$2"; }
 
+# A 3-robot lockstep line on the two-lap course, written to $S, and its poses
+# in one process in $WORK/inproc.trace, which a distributed run of it must
+# equal bit for bit. $1: the world's start timeout, s.
+inproc_line() {
+  S=$WORK/line.txtpb
+  cat > "$S" << SCEN
+formation { kind: LINE robots: 3 minutes: 0.5 course: "two_lap" seed: 3 }
+distributed { clock: LOCKSTEP start_timeout_s: $1 }
+SCEN
+  "$BUILD/shoal" formation --config "$S" --network "$NET" --controller network --trace "$WORK/inproc.trace" \
+    --no-plot -o "$WORK/inproc" > "$WORK/inproc.log" 2>&1 || fail "in-process run failed"
+}
+
 # Waits up to $2 seconds for file $1 to contain the pattern $3.
 wait_for_log() {
   local i

@@ -338,7 +338,7 @@ void BenchPaths(int repeats) {
 }  // namespace
 
 void AddBench(CLI::App& app, RunFn* run) {
-  auto* cmd = app.add_subcommand("bench", "Benchmarks (print tables; no pass/fail): ga, sim, evaluate, learn, listener, dds, farm");
+  auto* cmd = app.add_subcommand("bench", "Benchmarks (print tables; no pass/fail): ga, sim, evaluate, learn, listener, dds, farm, security");
   struct Opts {
     std::string what = "all";
     int repeats = 3, population = 50, generations = 200, steps = 200;
@@ -347,11 +347,16 @@ void AddBench(CLI::App& app, RunFn* run) {
     double robot_steps = 2e7;
     BenchDdsOptions dds;
     BenchFarmOptions farm;
+    BenchSecurityOptions security;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("what", o->what, "ga, sim, evaluate, learn, listener, all (= all of these), dds (the distributed system; minutes) or farm "
-                  "(the learning farm's latency and throughput; minutes)")
-      ->check(CLI::IsMember({"ga", "sim", "evaluate", "learn", "listener", "all", "dds", "farm"}));
+                  "(the learning farm's latency and throughput; minutes), security (DDS-Security's cost; minutes)")
+      ->check(CLI::IsMember({"ga", "sim", "evaluate", "learn", "listener", "all", "dds", "farm", "security"}));
+  cmd->add_option("--security-robots", o->security.robots, "security: follower processes")->capture_default_str()->check(CLI::Range(1, 100));
+  cmd->add_option("--security-seconds", o->security.seconds, "security: each real-time run")->capture_default_str()->check(CLI::Range(1.0, 3600.0));
+  cmd->add_option("--security-rounds", o->security.rounds, "security: interleaved rounds (medians over them)")->capture_default_str()->check(CLI::Range(1, 100));
+  cmd->add_option("--security-out", o->security.out_dir, "security: folder for the keystores and the runs' logs")->capture_default_str();
   cmd->add_option("--dds-robots", o->dds.robots, "dds: follower processes in the real-time runs");
   cmd->add_option("--dds-seconds", o->dds.seconds, "dds: length of each real-time run");
   cmd->add_option("--dds-lockstep-procs", o->dds.lockstep_procs, "dds: robot process counts for the lockstep table");
@@ -383,6 +388,10 @@ void AddBench(CLI::App& app, RunFn* run) {
       if (o->what == "dds") {
         if (o->dds.network.empty()) o->dds.network = DataFile("data/follower.txtpb");
         BenchDds(o->dds);
+      }
+      if (o->what == "security") {
+        o->security.network = DataFile("data/follower.txtpb");
+        BenchSecurity(o->security);
       }
       if (o->what == "farm") {
         o->farm.repeats = std::max(1, o->repeats);

@@ -92,8 +92,9 @@ std::pair<Lat, int> TimerFloor(int ticks) {
 
 LaunchResult RunOnce(const BenchDdsOptions& o, const std::string& name, int robots, int per_process,
                      const std::string& clock, double seconds, const std::string& dds, const std::string& transport,
-                     int rt_priority = 0) {
+                     int rt_priority = 0, const std::string& security = "") {
   LaunchOptions l;
+  l.security = security;
   l.rt_priority = rt_priority;
   l.network = o.network;
   l.out_dir = (std::filesystem::path(o.out_dir) / name).string();
@@ -210,6 +211,61 @@ void BenchLockstep(const BenchDdsOptions& o) {
   }
   PrintTable(lock);
   std::cout << "(lockstep on Fast DDS over UDP, the default transport; latency here is the same round trip, measured per robot)\n";
+}
+
+void BenchSecurity(const BenchSecurityOptions& o) {
+  namespace fs = std::filesystem;
+  const std::string make_certs = DataFile("bin/make-certs");
+  struct Mode {
+    std::string name, keystore;
+    std::vector<double> p50 = {}, p99 = {}, tps = {}, late = {}, ready = {};
+  };
+  std::vector<Mode> modes = {{"off", ""}};
+  for (const char* p : {"sign", "mixed", "encrypt"}) {
+    const std::string dir = (fs::path(o.out_dir) / (std::string("keys-") + p)).string();
+    const std::string cmd = make_certs + " '" + dir + "' --robots " + std::to_string(o.robots) + " --farm 0 --protection " +
+                            p + " > /dev/null";
+    if (std::system(cmd.c_str()) != 0) throw std::runtime_error("bench security: " + cmd + " failed");
+    modes.push_back({p, dir});
+  }
+  BenchDdsOptions d;
+  d.network = o.network;
+  d.out_dir = o.out_dir;
+  d.domain = o.domain;
+  for (int round = 1; round <= o.rounds; ++round)
+    for (Mode& m : modes) {
+      const std::string tag = m.name + "-" + std::to_string(round);
+      const LaunchResult rt = RunOnce(d, "rt-" + tag, o.robots + 1, 1, "real-time", o.seconds, "fastdds", "udp", 0, m.keystore);
+      if (rt.world.is_object()) {
+        m.p50.push_back(rt.world["latency_us"]["p50"].get<double>());
+        m.p99.push_back(rt.world["latency_us"]["p99"].get<double>());
+        m.late.push_back(static_cast<double>(rt.world["late_actions"].get<uint64_t>()));
+      }
+      const LaunchResult ls =
+          RunOnce(d, "lock-" + tag, o.robots + 1, 1, "lockstep", o.lockstep_seconds, "fastdds", "udp", 0, m.keystore);
+      if (ls.world.is_object()) {
+        m.tps.push_back(ls.world["ticks_per_second"].get<double>());
+        if (ls.world.contains("start_wait_seconds")) m.ready.push_back(ls.world["start_wait_seconds"].get<double>());
+      }
+    }
+  std::cout << "machine: " << std::thread::hardware_concurrency() << " cores; " << o.robots
+            << " follower processes, Fast DDS over UDP; medians over " << o.rounds
+            << " interleaved rounds (each setting once per round)\n\n";
+  std::vector<std::vector<std::string>> rows = {{"security", "runs", "real-time p50 [us]", "p99 [us]", "p50 / off",
+                                                 "late actions", "lockstep ticks/s", "ticks/s / off", "start wait [s]"}};
+  const auto med = [](std::vector<double> v) { return v.empty() ? 0.0 : Median(v); };
+  const double off_p50 = med(modes[0].p50), off_tps = med(modes[0].tps);
+  for (Mode& m : modes) {
+    const double p50 = med(m.p50), tps = med(m.tps);
+    rows.push_back({m.name == "off" ? "off" : m.name + " (" + m.keystore + ")", std::to_string(m.p50.size()) + "+" +
+                    std::to_string(m.tps.size()), Fixed(p50, 0), Fixed(med(m.p99), 0),
+                    off_p50 > 0 ? Fixed(p50 / off_p50, 2) : "-", Fixed(med(m.late), 0), Fixed(tps, 0),
+                    off_tps > 0 ? Fixed(tps / off_tps, 2) : "-", m.ready.empty() ? "-" : Fixed(med(m.ready), 2)});
+  }
+  PrintTable(rows);
+  std::cout << "(latency = the world publishes a reading -> the robot's action for it is back in the world, at 50 Hz; "
+               "sign: every topic's submessages signed; mixed: controllers and memories encrypted, the rest signed; "
+               "encrypt: every topic encrypted)\n";
 }
 
 }  // namespace shoal::cli

@@ -20,4 +20,18 @@ struct BenchDdsOptions {
 
 void BenchDds(const BenchDdsOptions& o);
 
+struct BenchSecurityOptions {
+  std::string network;
+  std::string out_dir = "reports/bench-security";
+  int robots = 5;                // followers, one process each
+  double seconds = 30;           // each real-time run
+  double lockstep_seconds = 60;  // each lockstep run, simulated
+  int rounds = 3;                // every setting once per round, interleaved; medians over rounds
+  int domain = 61;
+};
+// DDS-Security's cost: the same runs with security off and with keystores
+// (tools/make-certs) that sign every topic, encrypt the learning loop's
+// (mixed, the default) and encrypt every topic.
+void BenchSecurity(const BenchSecurityOptions& o);
+
 }  // namespace shoal::cli

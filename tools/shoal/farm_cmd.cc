@@ -38,7 +38,7 @@ struct StatusOpts {
 };
 
 int Status(const StatusOpts& o) {
-  auto dds = service::MakeParticipant(o.dds, "shoal-farm-status");
+  auto dds = service::MakeParticipant(o.dds, "shoal-farm-status", "observer");
   auto beats = dds->CreateReader(transport::topics::kFarmWorker);
   auto statuses = dds->CreateReader(transport::topics::kLearnStatus);
   auto robots = dds->CreateReader(transport::topics::kRobotStatus);
@@ -138,7 +138,7 @@ int Ask(const AskOpts& o) {
     m.header.robot = o.robot;
     mem = service::ToWire(m, q.memory_id, o.base_version);
   }
-  auto dds = service::MakeParticipant(o.dds, "shoal-farm-ask");
+  auto dds = service::MakeParticipant(o.dds, "shoal-farm-ask", "robot-" + std::to_string(o.robot));
   auto memory_w = dds->CreateWriter(transport::topics::kMemory);
   auto request_w = dds->CreateWriter(transport::topics::kLearnRequest);
   auto status_r = dds->CreateReader(transport::topics::kLearnStatus);
@@ -182,6 +182,7 @@ struct PushOpts {
   std::string network;
   uint64_t version = 100;
   double linger_s = 3;
+  double match_s = 10;
   std::string event_log;
 };
 
@@ -192,9 +193,9 @@ int Push(const PushOpts& o) {
   nn::Provenance prov = rec.provenance;
   if (prov.learner.empty()) prov.learner = "pushed by hand";
   msg::Controller c = service::ToWire(rec.network, prov, o.robot, o.version);
-  auto dds = service::MakeParticipant(o.dds, "shoal-farm-push");
+  auto dds = service::MakeParticipant(o.dds, "shoal-farm-push", "console");
   auto w = dds->CreateWriter(transport::topics::kController);
-  const auto end = Clock::now() + std::chrono::seconds(10);
+  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.match_s));
   while (w.matched() == 0 && Clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   w.Write(c);
   fleet::HistoryLog(o.event_log, "shoal farm push", service::InstanceId())
@@ -242,6 +243,9 @@ void AddFarm(CLI::App& app, RunFn* run) {
   push->add_option("--network", po->network, "Network file (.pb, .txtpb or the dissertation's text format)")->required();
   push->add_option("--version", po->version, "Version (must be newer than the robot's)")->capture_default_str();
   push->add_option("--linger", po->linger_s, "Keep the sample this long for robots that match late")->capture_default_str();
+  push->add_option("--match-wait", po->match_s, "Wait this long for a reader to match before writing")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 600.0));
   service::AddEventLogOption(*push, &po->event_log);
   service::AddDdsOptions(*push, &po->dds);
   push->callback([po, run] { *run = [po] { return Push(*po); }; });

@@ -204,6 +204,7 @@ std::vector<ProcessPlan> PlanProcesses(const LaunchOptions& o, int robots, int p
     const std::string& d = which.empty() ? o.dds : which;
     if (!d.empty()) a.insert(a.end(), {"--dds", d});
     if (!o.fast_transport.empty()) a.insert(a.end(), {"--fastdds-transport", o.fast_transport});
+    if (!o.security.empty()) a.insert(a.end(), {"--security", fs::absolute(o.security).string()});
     a.insert(a.end(), {"--domain", std::to_string(domain)});
     if (o.rt_priority > 0) a.insert(a.end(), {"--rt-priority", std::to_string(o.rt_priority)});
     return a;

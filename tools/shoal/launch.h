@@ -20,6 +20,7 @@ struct LaunchOptions {
   std::string dds;            // every process, unless one of the next three says otherwise
   std::string world_dds, console_dds, robot_dds;
   std::string fast_transport;
+  std::string security;       // DDS-Security keystore for every process (each its own enclave)
   std::string robot_controller = "none";  // before a network arrives: none, classic, behavior, an explorer
   bool save_memories = false;  // robots write OUT/memory-robot{id}.pb on shutdown
   bool event_logs = false;     // console, farm workers and robots append to OUT/events/NAME.jsonl (the fleet's history)

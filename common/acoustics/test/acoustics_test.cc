@@ -71,6 +71,13 @@ TEST(Chirp, SweepsItsBandWithoutClicks) {
   EXPECT_EQ(ToPcm16(0.5f), 16384);
   p.f_end = 6000;
   EXPECT_THROW(ChirpPeriod(p), std::invalid_argument);
+  // A period is allocated whole: found by fuzzing, 5725 s asked for gigabytes.
+  ChirpParams long_period;
+  long_period.period = 5725;
+  EXPECT_THROW(ChirpPeriod(long_period), std::invalid_argument);
+  ChirpParams fast;
+  fast.sample_rate = 1e9;
+  EXPECT_THROW(ChirpPeriod(fast), std::invalid_argument);
 }
 
 // What the listener reads, second after second, for `seconds` of audio made
@@ -180,6 +187,14 @@ TEST(Listener, NonFiniteSamplesAreCountedAndTheirReadingsHeldBack) {
   EXPECT_THROW(l.Push(left, shorter, [](const ListenerUpdate&) {}), std::invalid_argument);
   EXPECT_THROW(Listener({}, {{300, 6000}}), std::invalid_argument);  // above Nyquist
   EXPECT_THROW(Listener({}, {}), std::invalid_argument);
+  // Found by fuzzing: windows and rates that asked for gigabytes.
+  ListenerParams huge;
+  huge.average_s = 5.2e5;
+  EXPECT_THROW(Listener(huge, {{300, 500}}), std::invalid_argument);
+  ListenerParams slow;
+  slow.update_hz = 1e-6;
+  slow.average_s = 1e7;
+  EXPECT_THROW(Listener(slow, {{300, 500}}), std::invalid_argument);
 }
 
 }  // namespace

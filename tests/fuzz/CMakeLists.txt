@@ -1,0 +1,24 @@
+# Fuzz targets (tests/fuzz/README.md). Each is built twice over:
+#  - always, linked with replay_main.cc: ctest runs it on its corpus and its
+#    regressions (label "unit"), so what fuzzing found stays fixed;
+#  - with SHOAL_FUZZ=ON (clang; tools/fuzz makes that build in build-fuzz/)
+#    as a libFuzzer binary, shoal-fuzz-NAME.
+set(SHOAL_FUZZ_TARGETS network memory scenario wire)
+set(dep_network shoal::nn)
+set(dep_memory shoal::memory)
+set(dep_scenario shoal::config)
+set(dep_wire shoal::service_common)
+foreach(name ${SHOAL_FUZZ_TARGETS})
+  if(SHOAL_FUZZ)
+    add_executable(shoal-fuzz-${name} ${name}_fuzz.cc)
+    target_link_libraries(shoal-fuzz-${name} PRIVATE ${dep_${name}})
+    target_link_options(shoal-fuzz-${name} PRIVATE -fsanitize=fuzzer)
+  elseif(BUILD_TESTING)
+    add_executable(fuzz_replay_${name} ${name}_fuzz.cc replay_main.cc)
+    target_compile_options(fuzz_replay_${name} PRIVATE ${SHOAL_WARNINGS})
+    target_link_libraries(fuzz_replay_${name} PRIVATE ${dep_${name}})
+    add_test(NAME fuzz_corpus_${name}
+      COMMAND fuzz_replay_${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name} ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name})
+    set_tests_properties(fuzz_corpus_${name} PROPERTIES LABELS "unit" TIMEOUT 120)
+  endif()
+endforeach()

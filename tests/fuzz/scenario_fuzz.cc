@@ -1,0 +1,34 @@
+// Scenario text, as a service reads it: merged over the built-in scenario
+// (ApplyOverrides, as --set does) and turned into every section's
+// parameters, each range checked. A refusal is an exception with a reason.
+#include <google/protobuf/stubs/logging.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <exception>
+#include <string>
+
+#include "common/config/config.h"
+
+// Protobuf logs every refused message; at thousands of inputs a second that
+// is most of the run's time and all of its log.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  google::protobuf::SetLogHandler(nullptr);
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  using namespace shoal::config;
+  try {
+    LoadedScenario s = LoadScenario("");
+    ApplyOverrides(std::string(reinterpret_cast<const char*>(data), size), &s);
+    const Source& src = *s.source;
+    ToFormationParams(s.msg.formation(), src.Nested(s.msg, "formation"));
+    ToTrainParams(s.msg.train(), src.Nested(s.msg, "train"));
+    ToDistributedParams(s.msg.distributed(), src.Nested(s.msg, "distributed"));
+    ToDeliberatorParams(s.msg.anytime(), src.Nested(s.msg, "anytime"));
+    ToLeaderPlan(s.msg.formation(), src.Nested(s.msg, "formation"));
+  } catch (const std::exception&) {
+  }
+  return 0;
+}
