@@ -69,7 +69,7 @@ std::string Subject(X509* cert) {
 Store StoreOf(const std::string& ca_file) {
   Cert ca = ReadCert(ca_file);
   Store store(X509_STORE_new());
-  X509_STORE_add_cert(store.get(), ca.get());
+  if (!store || X509_STORE_add_cert(store.get(), ca.get()) != 1) Fail(ca_file, "cannot use it as a CA" + OpenSslReason());
   return store;
 }
 
@@ -161,7 +161,8 @@ Enclave LoadEnclave(const std::string& keystore, const std::string& name, std::t
   {
     Store store = StoreOf(e.identity_ca);
     StoreCtx ctx(X509_STORE_CTX_new());
-    X509_STORE_CTX_init(ctx.get(), store.get(), cert.get(), nullptr);
+    if (!ctx || X509_STORE_CTX_init(ctx.get(), store.get(), cert.get(), nullptr) != 1)
+      Fail(e.identity_certificate, "cannot check it" + OpenSslReason());
     X509_STORE_CTX_set_time(ctx.get(), 0, now);
     if (X509_verify_cert(ctx.get()) != 1)
       Fail(e.identity_certificate, std::string("not a valid identity from ") + e.identity_ca + " (" +
@@ -179,18 +180,18 @@ Enclave LoadEnclave(const std::string& keystore, const std::string& name, std::t
   VerifiedContent(e.governance, e.permissions_ca);
   const std::string permissions = VerifiedContent(e.permissions, e.permissions_ca);
   // The grant for this identity: Fast DDS looks it up by subject, exactly.
-  size_t at = 0;
-  std::string grant_subject, not_before, not_after;
-  while ((at = permissions.find("<grant", at)) != std::string::npos) {
-    grant_subject = Element(permissions, "subject_name", at);
-    if (grant_subject == e.subject) {
-      not_before = Element(permissions, "not_before", at);
-      not_after = Element(permissions, "not_after", at);
-      break;
-    }
-    ++at;
+  std::string not_before, not_after;
+  bool found = false;
+  for (size_t at = 0; !found && (at = permissions.find("<grant", at)) != std::string::npos; ++at) {
+    // Each grant on its own: a field missing from one must not be read from the next.
+    const size_t end = permissions.find("</grant>", at);
+    const std::string grant = permissions.substr(at, end == std::string::npos ? std::string::npos : end - at);
+    if (Element(grant, "subject_name") != e.subject) continue;
+    not_before = Element(grant, "not_before");
+    not_after = Element(grant, "not_after");
+    found = true;
   }
-  if (at == std::string::npos)
+  if (!found)
     Fail(e.permissions, "no grant for " + e.subject + " (the subject of " + e.identity_certificate + ")");
   std::time_t from = 0;
   try {

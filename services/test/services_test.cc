@@ -226,6 +226,10 @@ TEST_F(RobotServiceTest, ASecondProcessForTheSameIdRefusesToStart) {
   twin.quiet = true;
   auto p = Memory(4);
   EXPECT_EQ(robot::RobotService(twin, *p).Run({}), 2);
+  // `first` lives in this scope: the thread that writes it is joined here.
+  stop_.request_stop();
+  for (auto& t : threads_) t.join();
+  threads_.clear();
 }
 
 // What a hostile or broken writer may send: sizes that disagree with the
@@ -260,39 +264,60 @@ TEST_F(RobotServiceTest, AsksForANewParticipantOnlyWhileNoWorldIsHeard) {
   robot::RobotOptions o;
   o.ids = {6};
   o.rejoin_s = 0.3;
+  o.claim_wait_s = 0.1;
+  o.status_period_s = 0.02;
   o.quiet = true;
-  auto alone = Memory(16);
-  const auto t0 = std::chrono::steady_clock::now();
-  EXPECT_EQ(robot::RobotService(o, *alone).Run({}), service::kExitRejoin);
-  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(3));
-
-  {
-    Peer assigner(18);  // assigned and given a controller, but no world
+  // The world's clock every 50 ms for `s` seconds on `peer`'s participant.
+  const auto clocks = [](Peer& peer, double s) {
+    auto clock = peer.p->CreateWriter(transport::topics::kWorldClock);
+    for (int i = 0; i < static_cast<int>(s / 0.05); ++i) {
+      msg::WorldClock c;
+      c.state = msg::WorldState::kWaiting;
+      clock.Write(c);
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  };
+  {  // nobody at all
+    auto alone = Memory(16);
+    const auto t0 = std::chrono::steady_clock::now();
+    EXPECT_EQ(robot::RobotService(o, *alone).Run({}), service::kExitRejoin);
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(3));
+  }
+  {  // assigned and given a controller, but no world
+    Peer assigner(18);
     assigner.Assign(6, 0);
     assigner.controllers.Write(Net(6, 1));
     auto p = Memory(18);
     EXPECT_EQ(robot::RobotService(o, *p).Run({}), service::kExitRejoin);
   }
-
+  {  // a world, but no assignment
+    Peer world(21);
+    std::atomic<int> rc{-1};
+    std::thread robot([&] {
+      auto p = Memory(21);
+      rc = robot::RobotService(o, *p).Run({});
+    });
+    clocks(world, 1.0);
+    EXPECT_EQ(rc.load(), service::kExitRejoin) << "a robot that heard the world but got no assignment waited on";
+    robot.join();
+  }
+  // The world, an assignment and a controller: it waits, past many rejoin_s.
   std::atomic<int> rc{-1};
-  threads_.emplace_back([o, &rc, token = stop_.get_token()] {
+  std::stop_source stop;
+  std::thread robot([&] {
     auto p = Memory(17);
-    rc = robot::RobotService(o, *p).Run(token);
+    rc = robot::RobotService(o, *p).Run(stop.get_token());
   });
   Peer console(17);
   console.Assign(6, 0);
   console.controllers.Write(Net(6, 1));
-  auto clock = console.p->CreateWriter(transport::topics::kWorldClock);
-  for (int i = 0; i < 30; ++i) {  // 1.5 s, five times rejoin_s
-    msg::WorldClock c;
-    c.state = msg::WorldState::kWaiting;
-    clock.Write(c);
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  EXPECT_EQ(rc.load(), -1) << "the robot left although it heard the world";
-  stop_.request_stop();  // rc lives in this scope: join here, not in TearDown
-  threads_.back().join();
-  threads_.pop_back();
+  msg::RobotStatus st;
+  ASSERT_TRUE(StatusWhere(console.status, 6, [](const msg::RobotStatus& s) { return s.has_assignment; }, &st))
+      << "the robot never reported its assignment";
+  clocks(console, 1.5);  // five times rejoin_s
+  EXPECT_EQ(rc.load(), -1) << "the robot left although it heard the world and had its assignment";
+  stop.request_stop();
+  robot.join();
   EXPECT_EQ(rc.load(), 0);
 }
 

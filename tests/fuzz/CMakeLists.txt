@@ -1,7 +1,8 @@
 # Fuzz targets (tests/fuzz/README.md). Each is built twice over:
 #  - always, linked with replay_main.cc: ctest runs it on its corpus and its
 #    regressions (label "unit"), so what fuzzing found stays fixed;
-#  - with SHOAL_FUZZ=ON (clang; tools/fuzz makes that build in build-fuzz/)
+#  - with SHOAL_FUZZ=ON (clang; tools/fuzz makes that build, in build-fuzz/
+#    or $SHOAL_FUZZ_BUILD_DIR: build/fuzz/ under ctest)
 #    as a libFuzzer binary, shoal-fuzz-NAME.
 set(SHOAL_FUZZ_TARGETS network memory scenario wire)
 set(dep_network shoal::nn)
@@ -17,8 +18,12 @@ foreach(name ${SHOAL_FUZZ_TARGETS})
     add_executable(fuzz_replay_${name} ${name}_fuzz.cc replay_main.cc)
     target_compile_options(fuzz_replay_${name} PRIVATE ${SHOAL_WARNINGS})
     target_link_libraries(fuzz_replay_${name} PRIVATE ${dep_${name}})
-    add_test(NAME fuzz_corpus_${name}
-      COMMAND fuzz_replay_${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name} ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name})
+    # A target's regressions folder exists once fuzzing has found something.
+    set(inputs ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name})
+      list(APPEND inputs ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name})
+    endif()
+    add_test(NAME fuzz_corpus_${name} COMMAND fuzz_replay_${name} ${inputs})
     set_tests_properties(fuzz_corpus_${name} PROPERTIES LABELS "unit" TIMEOUT 120)
   endif()
 endforeach()

@@ -23,6 +23,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     // What loads must write back and load again.
     shoal::memory::DecodeMemory(shoal::memory::EncodeMemory(m), "fuzz-again.pb");
   } catch (const shoal::memory::MemoryFileError&) {
-  }
+  }  // anything else, std::bad_alloc included, is a finding
   return 0;
 }

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <exception>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         break;
       }
     }
+  } catch (const std::bad_alloc&) {
+    throw;  // asking for what the input merely claims is a finding, not a refusal
   } catch (const std::exception&) {
     // A refusal with a reason is the right answer to bad input.
   }

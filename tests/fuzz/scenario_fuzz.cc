@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <exception>
+#include <new>
 #include <string>
 
 #include "common/config/config.h"
@@ -28,6 +29,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     ToDistributedParams(s.msg.distributed(), src.Nested(s.msg, "distributed"));
     ToDeliberatorParams(s.msg.anytime(), src.Nested(s.msg, "anytime"));
     ToLeaderPlan(s.msg.formation(), src.Nested(s.msg, "formation"));
+  } catch (const std::bad_alloc&) {
+    throw;  // asking for what the input merely claims is a finding, not a refusal
   } catch (const std::exception&) {
   }
   return 0;

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <new>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -100,6 +101,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       const memory::MemoryFile f = service::FromWire(m);
       memory::DecodeMemory(memory::EncodeMemory(f), "wire");  // what the farm spools must load again
     }
+  } catch (const std::bad_alloc&) {
+    throw;  // asking for what the input merely claims is a finding, not a refusal
   } catch (const std::exception& e) {
     if (std::getenv("SHOAL_FUZZ_VERBOSE") != nullptr) std::fprintf(stderr, "refused: %s\n", e.what());
   }

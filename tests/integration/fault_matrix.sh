@@ -41,7 +41,10 @@ distributed { start_timeout_s: 60 }
 SCEN
 lockstep_minutes=0.75
 [ $QUICK = 1 ] && lockstep_minutes=0.25
-sed "s/minutes: 1 /minutes: $lockstep_minutes /" "$S_rt" > "$S_ls"
+# A start under 40 % loss is slow: a reliable transient-local sample may take
+# most of a minute (robot 4's assignment once took 59 s), and lockstep must
+# wait for every robot; the row is about exactness, not the start.
+sed "s/minutes: 1 /minutes: $lockstep_minutes /; s/start_timeout_s: 60/start_timeout_s: 150/" "$S_rt" > "$S_ls"
 # The farm's rows: robot 2's left ear fouled at 10 s; it notices, records 4 s
 # and asks the farm (a worker in a namespace of its own) while it goes on.
 S_farm=$WORK/farm.txtpb

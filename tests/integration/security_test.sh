@@ -20,7 +20,7 @@
 command -v openssl > /dev/null || { echo "SKIP: no openssl (tools/install-deps installs it)"; exit 77; }
 KS=$WORK/keys
 "$SRC/tools/make-certs" "$KS" --robots 3 --farm 1 > "$WORK/make-certs.log" 2>&1 || fail "make-certs failed"
-inproc_line 60
+inproc_line 150
 common=(--scenario "$S" --domain "$DOMAIN" --dds fastdds --fastdds-transport udp)
 secure=("${common[@]}" --security "$KS")
 
@@ -45,7 +45,7 @@ grep -q "(0 reader(s) matched)" "$WORK/insecure-push.log" ||
 
 rc=0
 push robot2-push 501 --security "$KS" --enclave robot-2 || rc=$?
-[ $rc != 0 ] || fail "robot 2's identity was allowed to write shoal/controller"
+[ $rc = 2 ] || fail "robot 2's identity writing shoal/controller: exit $rc, not 2 (refused)"
 grep -q "cannot create a writer on shoal/controller (with DDS-Security: enclave robot-2" "$WORK/robot2-push.log" ||
   fail "the local refusal does not say why: $(cat "$WORK/robot2-push.log")"
 
@@ -86,7 +86,7 @@ for v in 500 501 502; do
   grep -q "controller v$v" "$WORK/robot1.log" && fail "robot 1 heard controller v$v"
 done
 grep -q "follows robot" "$WORK/insecure-robot2.log" && fail "the insecure robot 2 got an assignment"
-kill -0 "$W" 2> /dev/null || fail "the world stopped: it counted the insecure robot 2 in"
+grep -q "all robots ready" "$WORK/world.log" && fail "the world started: it counted the insecure robot 2 in"
 kill -INT "$R2"
 wait "$R2" 2> /dev/null || true
 
@@ -94,7 +94,7 @@ wait "$R2" 2> /dev/null || true
 bad() {  # NAME EXPECTED KEYSTORE
   local rc=0
   "$BUILD/shoal-robot" --id 2 "${common[@]}" --security "$3" > "$WORK/$1.log" 2>&1 || rc=$?
-  [ $rc != 0 ] || fail "$1: robot 2 started"
+  [ $rc = 2 ] || fail "$1: robot 2 exited $rc, not 2 (bad input)"
   grep -q -- "$2" "$WORK/$1.log" || fail "$1: expected '$2', got: $(cat "$WORK/$1.log")"
   [ "$(grep -c . "$WORK/$1.log")" = 1 ] || fail "$1: more than one line: $(cat "$WORK/$1.log")"
 }
@@ -110,6 +110,8 @@ rc=0
 wait "$W" || rc=$?
 [ $rc = 0 ] || fail "the secure world exited $rc"
 cmp -s "$WORK/inproc.trace" "$WORK/world.trace" || fail "the secure run's poses differ from the in-process run"
-[ "$(grep -c "controller v[0-9]* .*active" "$WORK/robot1.log")" = 1 ] || fail "robot 1 ran more than one controller"
+# Distinct versions: a robot that joined again gets v1 once more.
+[ "$(grep -o "controller v[0-9]* .*active" "$WORK/robot1.log" | cut -d' ' -f2 | sort -u)" = v1 ] ||
+  fail "robot 1 ran another controller than the console's v1"
 echo "ok: secure lockstep exact; a secure farm job; no certificates: no match; robot identity: refused locally; rogue CA: refused by" \
   "robot 1; expired and tampered keystores: one line each"

@@ -223,6 +223,8 @@ void BenchSecurity(const BenchSecurityOptions& o) {
   std::vector<Mode> modes = {{"off", ""}};
   for (const char* p : {"sign", "mixed", "encrypt"}) {
     const std::string dir = (fs::path(o.out_dir) / (std::string("keys-") + p)).string();
+    if (dir.find('\'') != std::string::npos)
+      throw std::invalid_argument("--security-out " + o.out_dir + ": expected a folder name without a single quote");
     const std::string cmd = make_certs + " '" + dir + "' --robots " + std::to_string(o.robots) + " --farm 0 --protection " +
                             p + " > /dev/null";
     if (std::system(cmd.c_str()) != 0) throw std::runtime_error("bench security: " + cmd + " failed");
@@ -264,8 +266,9 @@ void BenchSecurity(const BenchSecurityOptions& o) {
   }
   PrintTable(rows);
   std::cout << "(latency = the world publishes a reading -> the robot's action for it is back in the world, at 50 Hz; "
-               "sign: every topic's submessages signed; mixed: controllers and memories encrypted, the rest signed; "
-               "encrypt: every topic encrypted)\n";
+               "sign: every RTPS message signed; mixed: that, and the payloads of controllers and memories encrypted; "
+               "encrypt: every RTPS message encrypted; start wait: since the world's last start, so a world that "
+               "joined again counts from then)\n";
 }
 
 }  // namespace shoal::cli

@@ -7,6 +7,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdlib>
+
 #include <google/protobuf/text_format.h>
 
 #include <chrono>
@@ -255,6 +257,9 @@ LaunchResult Launch(const LaunchOptions& o) {
   fs::remove(res.report_path);
   if (o.event_logs) fs::remove_all(fs::path(o.out_dir) / "events");  // one run's history, not a merge of runs
   const auto plan = PlanProcesses(o, robots, per_process, domain, SelfDir(), scenario_path, res.report_path);
+  // Each process takes the enclave of its own role; one exported for a
+  // process run by hand would give them all one identity.
+  unsetenv("SHOAL_ENCLAVE");
   const auto t0 = std::chrono::steady_clock::now();
   {
     Supervisor sup(o, &res);
