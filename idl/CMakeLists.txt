@@ -7,7 +7,7 @@
 # warnings hold for its own code, not for the generators'.
 set(SHOAL_GEN ${PROJECT_BINARY_DIR}/gen)
 add_library(shoal_proto proto/shoal/network.proto proto/shoal/config.proto proto/shoal/memory.proto
-  proto/shoal/farm.proto)
+  proto/shoal/farm.proto proto/shoal/samples.proto proto/shoal/recording.proto)
 add_library(shoal::proto ALIAS shoal_proto)
 protobuf_generate(TARGET shoal_proto LANGUAGE cpp
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}

@@ -30,6 +30,9 @@ set_tests_properties(fuzz_short PROPERTIES LABELS "fuzz" TIMEOUT 1800
 # DDS-Security: who may push a controller, and faulty keystores (tools/make-certs).
 add_test(NAME integration_security COMMAND ${IT}/security_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(integration_security PROPERTIES SKIP_RETURN_CODE 77 LABELS "integration" TIMEOUT 300)
+# shoal record / replay: a lockstep session replayed into a fresh robot, bit for bit; a cut recording.
+add_test(NAME integration_record_replay COMMAND ${IT}/record_replay_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(integration_record_replay PROPERTIES LABELS "integration" TIMEOUT 180)
 add_test(NAME integration_console_keyboard COMMAND ${IT}/console_keyboard_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(integration_console_keyboard PROPERTIES SKIP_RETURN_CODE 77 LABELS "integration" TIMEOUT 120)
 add_test(NAME integration_several_hosts_netns COMMAND ${IT}/netns_test.sh ${PROJECT_BINARY_DIR})

@@ -108,7 +108,7 @@ void ApplyOverrides(const std::string& overrides, LoadedScenario* s);
 struct DistributedParams {
   bool lockstep = true;
   int domain = 0;
-  double robot_timeout_s = 1, resend_s = 0.2, start_timeout_s = 60, world_timeout_s = 1;
+  double robot_timeout_s = 1, resend_s = 0.2, start_timeout_s = 60, world_timeout_s = 1, start_delay_s = 0;
   int robots_per_process = 1;
   size_t memory_length = 3000;
   uint32_t pose_every_ticks = 5;

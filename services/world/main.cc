@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
     o.robot_timeout_s = d.robot_timeout_s;
     o.resend_s = d.resend_s;
     o.start_timeout_s = d.start_timeout_s;
+    o.start_delay_s = d.start_delay_s;
     o.pose_every_ticks = d.pose_every_ticks;
     if (!app.count("--domain")) dds.domain = d.domain;
     o.trace_path = trace;

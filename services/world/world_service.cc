@@ -173,7 +173,7 @@ class WorldRunner {
 
   bool WaitForRobots() {
     const int64_t t0 = MonotonicNs();
-    int64_t last_clock = 0;
+    int64_t last_clock = 0, ready_at = 0;
     if (!o_.quiet)
       Log("world", std::string(o_.lockstep ? "lockstep" : "real-time") + ", " + std::to_string(n_) +
                        " robots, waiting for followers 1-" + std::to_string(n_ - 1));
@@ -185,7 +185,10 @@ class WorldRunner {
         if (!followers_[i].assigned || !Live(followers_[i], now)) missing += (missing.empty() ? "" : ",") + std::to_string(i);
       if (now - console_seen_ > static_cast<int64_t>(o_.robot_timeout_s * 1e9))
         missing += std::string(missing.empty() ? "" : ",") + "console";
-      if (missing.empty()) {
+      if (!missing.empty()) ready_at = 0;
+      else if (ready_at == 0) ready_at = now;
+      // Ready: once the start delay has passed (time for a recorder to match).
+      if (missing.empty() && now - ready_at >= static_cast<int64_t>(o_.start_delay_s * 1e9)) {
         started_ = true;
         start_wait_s_ = static_cast<double>(now - t0) / 1e9;
         if (!o_.quiet) Log("world", "all robots ready after " + Fixed(static_cast<double>(now - t0) / 1e9) + " s; running");

@@ -34,6 +34,7 @@ struct WorldOptions {
   double robot_timeout_s = 1.0;
   double resend_s = 0.2;
   double start_timeout_s = 60.0;
+  double start_delay_s = 0;  // after every robot is ready, before tick 0
   // > 0: a world that has heard no one (no console, no robot) for this long
   // while it waits to start returns service::kExitRejoin (set with
   // DDS-Security: a world whose inbound Fast DDS never set up).

@@ -65,6 +65,7 @@ void AddStudy(CLI::App& app, RunFn* run);
 void AddBands(CLI::App& app, RunFn* run);
 void AddFarm(CLI::App& app, RunFn* run);
 void AddHistory(CLI::App& app, RunFn* run);
+void AddRecord(CLI::App& app, RunFn* run);  // shoal record, record inspect, replay
 // Controllers by name (learn::ParseController: qtable:FILE too); throws
 // std::runtime_error when none is given.
 std::vector<control::ControllerSpec> ParseControllers(const std::vector<std::string>& names);

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   shoal::cli::AddBands(app, &run);
   shoal::cli::AddFarm(app, &run);
   shoal::cli::AddHistory(app, &run);
+  shoal::cli::AddRecord(app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,122 @@
+#!/usr/bin/env bash
+# shoal record / replay (common/record) on real processes:
+#  1. `shoal record` takes every topic of a 4-robot lockstep tree run
+#     (readings carry the siblings' bands, so repulsion is in the actions)
+#     from tick 0 to the end, losing no reading and no action.
+#  2. `shoal replay --step --check` plays the readings, clock, assignment and
+#     controller back as a hardware source to an unchanged shoal-robot
+#     hosting robots 1-3: every action it makes is the recorded one, bit for
+#     bit. A second recorder hears the replayed readings, marked hardware.
+#     Without the recorded controller (classic logic instead) the check fails.
+#  3. At the recorded pace (--rate 4: four times as fast) the replay takes a
+#     quarter of the recorded span, and the actions are again the same.
+#  4. The recording cut mid-sample replays up to there: one line names the
+#     cut, exit 2, and the samples before it still play and match.
+#  5. Bad input: a file that is no recording, an existing output.
+. "$(dirname "$0")/lib.sh"
+S=$WORK/tree.txtpb
+cat > "$S" << SCEN
+formation { kind: TREE robots: 4 minutes: 0.4 course: "two_lap" seed: 5 }
+distributed { clock: LOCKSTEP start_timeout_s: 60 start_delay_s: 1 }
+SCEN
+REC=$WORK/session.rec
+"$BUILD/shoal" record --domain "$DOMAIN" --until-finished -o "$REC" > "$WORK/record.log" 2>&1 &
+R=$!
+PIDS+=($R)
+wait_for_log "$WORK/record.log" 10 "recording 13 topic(s)" || fail "the recorder did not start"
+"$BUILD/shoal" launch --scenario "$S" --network "$NET" --domain "$DOMAIN" -o "$WORK/run" > "$WORK/launch.log" 2>&1 ||
+  fail "launch failed: $(tail -1 "$WORK/launch.log")"
+wait "$R" || fail "the recorder failed: $(cat "$WORK/record.log")"
+[ -f "$REC" ] && [ ! -e "$REC.part" ] || fail "no finished recording at $REC"
+"$BUILD/shoal" record inspect "$REC" > "$WORK/inspect.txt" 2>&1 || fail "inspect: $(cat "$WORK/inspect.txt")"
+ticks=$(json "$WORK/run/world.json" 'd["ticks"]')
+last=$((ticks - 1))
+for topic in sensor action; do
+  row=$(grep "^shoal/$topic " "$WORK/inspect.txt") || fail "no shoal/$topic in the recording: $(cat "$WORK/inspect.txt")"
+  read -r _ _ samples _ _ _ span missing robots <<< "$row"
+  [ "$span" = "0-$last" ] && [ "$missing" = 0 ] && [ "$robots" = 1-3 ] && [ "$samples" = $((3 * ticks)) ] ||
+    fail "shoal/$topic: expected ticks 0-$last of robots 1-3, none missing: $row"
+done
+grep -q "^shoal/controller .* 1-3$" "$WORK/inspect.txt" || fail "the controllers were not recorded: $(cat "$WORK/inspect.txt")"
+
+# 2. Lockstep replay into a fresh robot process, and a recorder of what it sends.
+robot() {  # LOG [ARGS]: robots 1-3 in one unchanged shoal-robot, on this test's domain (pid in RP)
+  local log=$1
+  shift
+  "$BUILD/shoal-robot" --ids 1-3 --domain "$DOMAIN" --world-timeout 3 "$@" > "$WORK/$log.log" 2>&1 &
+  RP=$!
+  PIDS+=($RP)
+}
+stop_robot() {  # LOG: a robot stays up for a next world once this one finished; stop it
+  wait_for_log "$WORK/$1.log" 10 "the world finished; stopped" || fail "the robot of $1 did not see the world finish"
+  kill -INT "$RP"
+  wait "$RP" || fail "the robot of $1 did not stop cleanly"
+}
+robot replay-robot
+"$BUILD/shoal" record --domain "$DOMAIN" --topics sensor -o "$WORK/heard.rec" > "$WORK/heard.log" 2>&1 &
+H=$!
+PIDS+=($H)
+wait_for_log "$WORK/heard.log" 10 "recording 1 topic(s)" || fail "the second recorder did not start"
+"$BUILD/shoal" replay "$REC" --domain "$DOMAIN" --step --check > "$WORK/replay.txt" 2>&1 ||
+  fail "lockstep replay: $(cat "$WORK/replay.txt")"
+grep -q "check: $((3 * ticks)) recorded actions; $((3 * ticks)) identical bit for bit, 0 differ, 0 not answered" \
+  "$WORK/replay.txt" || fail "lockstep replay: $(cat "$WORK/replay.txt")"
+sleep 0.5
+kill -INT "$H"
+wait "$H" || fail "the second recorder failed: $(cat "$WORK/heard.log")"
+"$BUILD/shoal" record inspect "$WORK/heard.rec" --samples 100000 > "$WORK/heard.txt" 2>&1 || fail "inspect heard.rec"
+# Protobuf's text leaves out a zero enum (SOURCE_SIM): every reading must say hardware.
+readings=$(grep -c "^[0-9.]* shoal/sensor " "$WORK/heard.txt" || true)
+hw=$(grep -c "^[0-9.]* shoal/sensor .*source: SOURCE_HARDWARE" "$WORK/heard.txt" || true)
+[ "$readings" -ge $((3 * ticks)) ] && [ "$hw" = "$readings" ] ||
+  fail "the replayed readings are not all marked hardware ($hw of $readings heard, $((3 * ticks)) played)"
+stop_robot replay-robot
+
+# The check can fail: without the recorded controller, a robot that runs
+# classic logic answers otherwise.
+robot classic-robot --controller classic
+rc=0
+"$BUILD/shoal" replay "$REC" --domain "$DOMAIN" --step --check --topics sensor,world_clock,formation \
+  > "$WORK/classic.txt" 2>&1 || rc=$?
+[ $rc = 1 ] && grep -q "identical bit for bit, [1-9][0-9]* differ" "$WORK/classic.txt" ||
+  fail "classic logic passed for the recorded network: exit $rc: $(tail -1 "$WORK/classic.txt")"
+stop_robot classic-robot
+
+# 3. At four times the recorded pace.
+robot paced-robot
+"$BUILD/shoal" replay "$REC" --domain "$DOMAIN" --rate 4 --check > "$WORK/paced.txt" 2>&1 || true
+grep -q "0 differ" "$WORK/paced.txt" || fail "paced replay: $(cat "$WORK/paced.txt")"
+span_s=$(awk '/^[0-9]+ samples over/ {print $4}' "$WORK/inspect.txt")
+took=$(sed -n 's/.* in \([0-9.]*\) s.*/\1/p' "$WORK/paced.txt" | head -1)
+# The replay also waits for the robot to match and be ready (up to ~2 s here).
+python3 -c "import sys; s,t=float(sys.argv[1]),float(sys.argv[2]); sys.exit(0 if s/4*0.9 <= t <= s/4 + 4 else 1)" "$span_s" "$took" ||
+  fail "paced replay took $took s for a $span_s s recording at --rate 4"
+stop_robot paced-robot
+
+# 4. Cut mid-sample.
+size=$(stat -c %s "$REC")
+head -c $((size * 6 / 10)) "$REC" > "$WORK/cut.rec"
+robot cut-robot
+rc=0
+"$BUILD/shoal" replay "$WORK/cut.rec" --domain "$DOMAIN" --step --check > "$WORK/cut.txt" 2> "$WORK/cut.err" || rc=$?
+[ $rc = 2 ] || fail "a cut recording: exit $rc, not 2: $(cat "$WORK/cut.txt" "$WORK/cut.err")"
+[ "$(wc -l < "$WORK/cut.err")" = 1 ] && grep -q "^shoal: $WORK/cut.rec: cut in sample [0-9]* at byte [0-9]*" "$WORK/cut.err" ||
+  fail "the cut is not one line naming it: $(cat "$WORK/cut.err")"
+played=$(sed -n 's/.* \([0-9]*\) identical bit for bit, 0 differ, 0 not answered.*/\1/p' "$WORK/cut.txt")
+[ -n "$played" ] && [ "$played" -gt $ticks ] || fail "the samples before the cut did not play and match: $(cat "$WORK/cut.txt")"
+rc=0
+"$BUILD/shoal" record inspect "$WORK/cut.rec" > /dev/null 2>&1 || rc=$?
+[ $rc = 2 ] || fail "inspect of a cut recording: exit $rc, not 2"
+
+# 5. Bad input.
+echo "not a recording" > "$WORK/junk.rec"
+rc=0
+"$BUILD/shoal" replay "$WORK/junk.rec" --domain "$DOMAIN" > "$WORK/junk.txt" 2>&1 || rc=$?
+[ $rc = 2 ] && grep -qx "shoal: $WORK/junk.rec: not a shoal recording (expected it to start with SHOALREC)" "$WORK/junk.txt" ||
+  fail "a file that is no recording: exit $rc: $(cat "$WORK/junk.txt")"
+before=$(md5sum < "$REC")
+rc=0
+"$BUILD/shoal" record --domain "$DOMAIN" --seconds 1 -o "$REC" > "$WORK/again.txt" 2>&1 || rc=$?
+[ $rc = 2 ] && grep -q "exists; give another file or --force" "$WORK/again.txt" && [ "$(md5sum < "$REC")" = "$before" ] ||
+  fail "recording over an existing file: exit $rc: $(cat "$WORK/again.txt")"
+echo "ok: $((3 * ticks)) actions replayed bit for bit in lockstep and at --rate 4 ($took s for $span_s s); the cut file played $played before its cut"
