@@ -121,6 +121,43 @@ void RecordingWriter::Close() {
 RecordingReader::RecordingReader(const std::string& path) : path_(path) {
   f_ = std::fopen(path.c_str(), "rb");
   if (f_ == nullptr) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
+  ReadHeader();
+}
+
+// What is left to read, so that a length is checked against the file before
+// anything that size is allocated (a corrupt length would otherwise ask for
+// up to kMaxSampleBytes). Unknown (a pipe): as much as a length may claim.
+uint64_t RecordingReader::Left() {
+  if (size_ == 0) {
+    const long at = std::ftell(f_);
+    if (at >= 0 && std::fseek(f_, 0, SEEK_END) == 0) {
+      const long end = std::ftell(f_);
+      size_ = end >= 0 ? static_cast<uint64_t>(end) : UINT64_MAX;
+      std::fseek(f_, at, SEEK_SET);
+    } else {
+      size_ = UINT64_MAX;
+    }
+  }
+  return size_ == UINT64_MAX ? UINT64_MAX : size_ - std::min(size_, offset_);
+}
+
+RecordingReader::RecordingReader(std::FILE* f, std::string name) : path_(std::move(name)), f_(f) {
+  if (f_ == nullptr) throw std::runtime_error(path_ + ": no stream to read");
+  ReadHeader();
+}
+
+void RecordingReader::ReadHeader() {
+  try {
+    ReadHeaderOrThrow();
+  } catch (...) {
+    std::fclose(f_);  // no destructor runs for a constructor that throws
+    f_ = nullptr;
+    throw;
+  }
+}
+
+void RecordingReader::ReadHeaderOrThrow() {
+  const std::string& path = path_;
   char magic[sizeof kMagic];
   if (std::fread(magic, 1, sizeof magic, f_) != sizeof magic || std::memcmp(magic, kMagic, sizeof magic) != 0)
     throw std::runtime_error(path + ": not a shoal recording (expected it to start with SHOALREC)");
@@ -129,8 +166,10 @@ RecordingReader::RecordingReader(const std::string& path) : path_(path) {
   bool end = false;
   if (!ReadVarint(&n, &end) || n > kMaxHeaderBytes)
     throw std::runtime_error(path + ": the header's length is cut or over " + std::to_string(kMaxHeaderBytes) + " bytes");
+  if (n > Left()) throw std::runtime_error(path + ": cut inside the header");
   std::string body(n, '\0');
   if (std::fread(body.data(), 1, n, f_) != n) throw std::runtime_error(path + ": cut inside the header");
+
   offset_ += n;
   if (!header_.ParseFromString(body)) throw std::runtime_error(path + ": the header does not parse (RecordingHeader)");
   if (header_.format_version() == 0 || header_.format_version() > kFormatVersion)
@@ -179,6 +218,12 @@ bool RecordingReader::Next(Sample* out) {
   if (n > kMaxSampleBytes) {
     cut_ = path_ + ": " + which + " declares " + std::to_string(n) + " bytes (at most " +
            std::to_string(kMaxSampleBytes) + "): corrupt from here";
+    return false;
+  }
+  const uint64_t left = Left();
+  if (n > left) {
+    cut_ = path_ + ": cut in " + which + " (" + std::to_string(n) + " bytes declared, " + std::to_string(left) +
+           " there)";
     return false;
   }
   std::string body(n, '\0');

@@ -82,6 +82,9 @@ class RecordingReader {
   // file: missing, not a recording, a header that does not parse, a newer
   // format, a topic type this shoal does not know.
   explicit RecordingReader(const std::string& path);
+  // Reads from an open stream (fmemopen'd bytes), which it then owns; `name`
+  // stands for the file in messages.
+  RecordingReader(std::FILE* f, std::string name);
   ~RecordingReader();
   RecordingReader(const RecordingReader&) = delete;
   RecordingReader& operator=(const RecordingReader&) = delete;
@@ -96,11 +99,14 @@ class RecordingReader {
   const std::string& path() const { return path_; }
 
  private:
+  void ReadHeader();
+  void ReadHeaderOrThrow();
+  uint64_t Left();
   // False at a clean end; throws nothing: sets cut_ instead.
   bool ReadVarint(uint64_t* v, bool* clean_end);
   std::string path_;
   std::FILE* f_ = nullptr;
-  uint64_t offset_ = 0, read_ = 0;
+  uint64_t offset_ = 0, read_ = 0, size_ = 0;
   proto::RecordingHeader header_;
   std::vector<RecordedTopic> topics_;
   std::optional<std::string> cut_;

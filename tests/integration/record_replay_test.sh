@@ -13,6 +13,9 @@
 #  4. The recording cut mid-sample replays up to there: one line names the
 #     cut, exit 2, and the samples before it still play and match.
 #  5. Bad input: a file that is no recording, an existing output.
+#  6. With DDS-Security the replay's identity plays readings and the clock
+#     (the console the rest) with the same result, and may not write
+#     shoal/controller; the observer's identity records it.
 . "$(dirname "$0")/lib.sh"
 S=$WORK/tree.txtpb
 cat > "$S" << SCEN
@@ -119,4 +122,40 @@ rc=0
 "$BUILD/shoal" record --domain "$DOMAIN" --seconds 1 -o "$REC" > "$WORK/again.txt" 2>&1 || rc=$?
 [ $rc = 2 ] && grep -q "exists; give another file or --force" "$WORK/again.txt" && [ "$(md5sum < "$REC")" = "$before" ] ||
   fail "recording over an existing file: exit $rc: $(cat "$WORK/again.txt")"
-echo "ok: $((3 * ticks)) actions replayed bit for bit in lockstep and at --rate 4 ($took s for $span_s s); the cut file played $played before its cut"
+# 6. DDS-Security: the replay's own identity may publish readings and the
+# clock, nothing else; the console sends the formation and the controller as
+# it would live, and the actions are again the recorded ones.
+secure="no openssl: the secure replay not tried"
+if command -v openssl > /dev/null; then
+  KS=$WORK/keys
+  "$SRC/tools/make-certs" "$KS" --robots 3 --farm 0 > "$WORK/make-certs.log" 2>&1 || fail "make-certs failed"
+  robot secure-robot --security "$KS"
+  "$BUILD/shoal-console" --scenario "$S" --autopilot --network "$NET" --domain "$DOMAIN" --security "$KS" \
+    > "$WORK/secure-console.log" 2>&1 &
+  C=$!
+  PIDS+=($C)
+  "$BUILD/shoal" record --domain "$DOMAIN" --security "$KS" --topics sensor,action -o "$WORK/secure.rec" \
+    > "$WORK/secure-record.log" 2>&1 &
+  H=$!
+  PIDS+=($H)
+  wait_for_log "$WORK/secure-record.log" 20 "recording 2 topic(s)" || fail "the secure recorder did not start"
+  "$BUILD/shoal" replay "$REC" --domain "$DOMAIN" --security "$KS" --step --check --match-wait 30 \
+    > "$WORK/secure.txt" 2>&1 || fail "secure replay: $(cat "$WORK/secure.txt")"
+  grep -q "replayed .* of 2 topic(s)" "$WORK/secure.txt" && \
+    grep -q "check: $((3 * ticks)) recorded actions; $((3 * ticks)) identical bit for bit, 0 differ" "$WORK/secure.txt" ||
+    fail "secure replay: $(cat "$WORK/secure.txt")"
+  stop_robot secure-robot
+  kill -INT "$C" "$H"
+  wait "$H" || fail "the secure recorder failed: $(cat "$WORK/secure-record.log")"
+  "$BUILD/shoal" record inspect "$WORK/secure.rec" > "$WORK/secure-inspect.txt" 2>&1 || fail "inspect secure.rec"
+  # A robot may say an answer twice (it repeats one when it hears a reading again).
+  read -r _ _ samples _ _ _ span missing robots <<< "$(grep "^shoal/action " "$WORK/secure-inspect.txt")"
+  [ "$span" = "0-$last" ] && [ "$missing" = 0 ] && [ "$robots" = 1-3 ] && [ "$samples" -ge $((3 * ticks)) ] ||
+    fail "the secure recorder (observer) did not hear every action: $(cat "$WORK/secure-inspect.txt")"
+  rc=0
+  "$BUILD/shoal" replay "$REC" --domain "$DOMAIN" --security "$KS" --topics controller > "$WORK/secure-push.txt" 2>&1 || rc=$?
+  [ $rc = 2 ] && grep -q "cannot create a writer on shoal/controller (with DDS-Security: enclave replay" "$WORK/secure-push.txt" ||
+    fail "the replay's identity wrote shoal/controller: exit $rc: $(cat "$WORK/secure-push.txt")"
+  secure="secure too (recorded as observer), and refused shoal/controller"
+fi
+echo "ok: $((3 * ticks)) actions replayed bit for bit in lockstep and at --rate 4 ($took s for $span_s s); the cut file played $played before its cut; $secure"

@@ -338,7 +338,7 @@ void BenchPaths(int repeats) {
 }  // namespace
 
 void AddBench(CLI::App& app, RunFn* run) {
-  auto* cmd = app.add_subcommand("bench", "Benchmarks (print tables; no pass/fail): ga, sim, evaluate, learn, listener, dds, farm, security");
+  auto* cmd = app.add_subcommand("bench", "Benchmarks (print tables; no pass/fail): ga, sim, evaluate, learn, listener, dds, farm, security, record");
   struct Opts {
     std::string what = "all";
     int repeats = 3, population = 50, generations = 200, steps = 200;
@@ -348,11 +348,17 @@ void AddBench(CLI::App& app, RunFn* run) {
     BenchDdsOptions dds;
     BenchFarmOptions farm;
     BenchSecurityOptions security;
+    BenchRecordOptions record;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("what", o->what, "ga, sim, evaluate, learn, listener, all (= all of these), dds (the distributed system; minutes) or farm "
-                  "(the learning farm's latency and throughput; minutes), security (DDS-Security's cost; minutes)")
-      ->check(CLI::IsMember({"ga", "sim", "evaluate", "learn", "listener", "all", "dds", "farm", "security"}));
+                  "(the learning farm's latency and throughput; minutes), security (DDS-Security's cost; minutes), "
+                  "record (a recorder's cost; a minute)")
+      ->check(CLI::IsMember({"ga", "sim", "evaluate", "learn", "listener", "all", "dds", "farm", "security", "record"}));
+  cmd->add_option("--record-rounds", o->record.rounds, "record: interleaved rounds (medians over them)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
+  cmd->add_option("--record-out", o->record.out_dir, "record: folder for the runs and their recordings")->capture_default_str();
   cmd->add_option("--security-robots", o->security.robots, "security: follower processes")->capture_default_str()->check(CLI::Range(1, 100));
   cmd->add_option("--security-seconds", o->security.seconds, "security: each real-time run")->capture_default_str()->check(CLI::Range(1.0, 3600.0));
   cmd->add_option("--security-rounds", o->security.rounds, "security: interleaved rounds (medians over them)")->capture_default_str()->check(CLI::Range(1, 100));
@@ -392,6 +398,10 @@ void AddBench(CLI::App& app, RunFn* run) {
       if (o->what == "security") {
         o->security.network = DataFile("data/follower.txtpb");
         BenchSecurity(o->security);
+      }
+      if (o->what == "record") {
+        o->record.network = DataFile("data/follower.txtpb");
+        BenchRecord(o->record);
       }
       if (o->what == "farm") {
         o->farm.repeats = std::max(1, o->repeats);

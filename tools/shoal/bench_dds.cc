@@ -18,6 +18,7 @@
 #include <iostream>
 #include <thread>
 
+#include "common/record/recording.h"
 #include "tools/shoal/bench_dds.h"
 #include "tools/shoal/launch.h"
 #include "tools/shoal/report.h"
@@ -269,6 +270,76 @@ void BenchSecurity(const BenchSecurityOptions& o) {
                "sign: every RTPS message signed; mixed: that, and the payloads of controllers and memories encrypted; "
                "encrypt: every RTPS message encrypted; start wait: since the world's last start, so a world that "
                "joined again counts from then)\n";
+}
+
+void BenchRecord(const BenchRecordOptions& o) {
+  struct Mode {
+    std::string name;
+    std::vector<std::string> topics;  // empty: no recorder
+    std::vector<double> tps = {}, p50 = {}, p99 = {}, cpu = {}, mb = {};
+    uint64_t lost = 0, runs = 0;
+  };
+  std::vector<Mode> modes = {{"none", {}},
+                             {"all 13 topics", {"all"}},
+                             {"inputs and actions", {"sensor", "action", "world_clock", "formation", "controller"}}};
+  for (int round = 1; round <= o.rounds; ++round)
+    for (Mode& m : modes) {
+      const std::string name = (m.topics.empty() ? "none" : m.topics.size() == 1 ? "all" : "inputs") + std::string("-") +
+                               std::to_string(round);
+      LaunchOptions l;
+      l.network = o.network;
+      l.out_dir = (std::filesystem::path(o.out_dir) / name).string();
+      l.clock = "lockstep";
+      l.domain = o.domain;
+      l.quiet = true;
+      char over[256];
+      std::snprintf(over, sizeof over, "formation { kind: LINE robots: %d minutes: %.6f course: \"two_lap\" seed: 1 }",
+                    o.robots + 1, o.lockstep_seconds / 60.0);
+      // The same start delay in every case: only the recorder differs.
+      l.overrides = {over, "distributed { start_delay_s: 1 }"};
+      if (!m.topics.empty()) {
+        l.record = (std::filesystem::path(l.out_dir) / "session.rec").string();
+        l.record_topics = m.topics;
+      }
+      std::cerr << "bench record: " << name << "...\n";
+      const LaunchResult r = Launch(l);
+      if (!r.world.is_object()) continue;
+      ++m.runs;
+      m.tps.push_back(r.world["ticks_per_second"].get<double>());
+      m.p50.push_back(r.world["latency_us"]["p50"].get<double>());
+      m.p99.push_back(r.world["latency_us"]["p99"].get<double>());
+      if (l.record.empty()) continue;
+      m.cpu.push_back(ProcessCpu(r, "recorder"));
+      try {
+        record::RecordingReader reader(l.record);
+        const record::Summary s = record::Summarize(reader);
+        m.mb.push_back(static_cast<double>(std::filesystem::file_size(l.record)) / 1e6);
+        const uint64_t ticks = r.world["ticks"].get<uint64_t>();
+        for (const auto& t : s.topics)
+          if (t.name == "shoal/sensor" || t.name == "shoal/action")
+            m.lost += static_cast<uint64_t>(o.robots) * ticks - std::min<uint64_t>(t.samples, o.robots * ticks);
+      } catch (const std::exception& e) {
+        std::cerr << "bench record: " << e.what() << "\n";
+      }
+    }
+  std::cout << "machine: " << std::thread::hardware_concurrency() << " cores; " << o.robots
+            << " follower processes in lockstep, " << o.lockstep_seconds << " s simulated; medians over " << o.rounds
+            << " interleaved rounds\n\n";
+  std::vector<std::vector<std::string>> rows = {{"recorder", "runs", "ticks/s", "/ none", "p50 [us]", "/ none",
+                                                 "p99 [us]", "recorder CPU [s]", "file [MB]", "readings+actions lost"}};
+  const auto med = [](std::vector<double> v) { return v.empty() ? 0.0 : Median(v); };
+  const double tps0 = med(modes[0].tps), p500 = med(modes[0].p50);
+  for (const Mode& m : modes) {
+    const bool rec = !m.topics.empty();
+    rows.push_back({m.name, std::to_string(m.runs), Fixed(med(m.tps), 0), tps0 > 0 ? Fixed(med(m.tps) / tps0, 2) : "-",
+                    Fixed(med(m.p50), 0), p500 > 0 ? Fixed(med(m.p50) / p500, 2) : "-", Fixed(med(m.p99), 0),
+                    rec ? Fixed(med(m.cpu), 2) : "-", rec ? Fixed(med(m.mb), 2) : "-",
+                    rec ? std::to_string(m.lost) : "-"});
+  }
+  PrintTable(rows);
+  std::cout << "(latency: the world publishes a reading -> the robot's action for it is back in the world; inputs and "
+               "actions: sensor, action, world_clock, formation, controller; lost: readings and actions of the "
+               "followers that the recordings lack, summed over the rounds)\n";
 }
 
 }  // namespace shoal::cli

@@ -34,4 +34,18 @@ struct BenchSecurityOptions {
 // (mixed, the default) and encrypt every topic.
 void BenchSecurity(const BenchSecurityOptions& o);
 
+struct BenchRecordOptions {
+  std::string network;
+  std::string out_dir = "reports/bench-record";
+  int robots = 4;                // followers, one process each
+  double lockstep_seconds = 60;  // each run, simulated
+  int rounds = 4;                // every setting once per round, interleaved; medians over rounds
+  int domain = 62;
+};
+// What a recorder costs a lockstep run (shoal launch --record): ticks per
+// second and reading -> action latency with no recorder, one taking every
+// topic and one taking the robots' inputs and actions; and what each
+// recording lost (common/record/README.md).
+void BenchRecord(const BenchRecordOptions& o);
+
 }  // namespace shoal::cli

@@ -92,6 +92,9 @@ std::string PrepareScenario(const LaunchOptions& o, int* robots, int* per_proces
     f.set_course(fs::absolute(fs::path(s.source->dir()) / f.course()).lexically_normal().string());
   if (o.domain >= 0) s.msg.mutable_distributed()->set_domain(o.domain);
   if (o.robots_per_process > 0) s.msg.mutable_distributed()->set_robots_per_process(o.robots_per_process);
+  // Discovery of the recorder by a world under load took 0.3 s here: a
+  // second before tick 0 keeps the first ticks in the recording.
+  if (!o.record.empty() && !s.msg.distributed().has_start_delay_s()) s.msg.mutable_distributed()->set_start_delay_s(1);
   const config::DistributedParams d = config::ToDistributedParams(s.msg.distributed(), s.source->Nested(s.msg, "distributed"));
   *per_process = d.robots_per_process;
   *domain = d.domain;
@@ -213,6 +216,16 @@ std::vector<ProcessPlan> PlanProcesses(const LaunchOptions& o, int robots, int p
   };
   auto log = [&](const std::string& name) { return (fs::path(o.out_dir) / (name + ".log")).string(); };
   std::vector<ProcessPlan> plan;
+  if (!o.record.empty()) {
+    std::string topics;
+    for (const auto& t : o.record_topics) topics += (topics.empty() ? "" : ",") + t;
+    std::vector<std::string> rec = {bin + "/shoal", "record", "-o", fs::absolute(o.record).string(), "--force",
+                                    "--topics", topics, "--note", "shoal launch " + scenario_path};
+    for (auto& a : dds_args(o.dds)) rec.push_back(a);
+    // Its enclave is the observer's (reads every topic), not the process name's.
+    if (!o.security.empty()) rec.insert(rec.end(), {"--enclave", "observer"});
+    plan.push_back({"recorder", rec, log("recorder")});
+  }
   std::vector<std::string> world = {bin + "/shoal-world", "--scenario", scenario_path, "--report", report_path};
   if (!o.clock.empty()) world.insert(world.end(), {"--clock", o.clock});
   if (o.trace) world.insert(world.end(), {"--trace", (fs::path(o.out_dir) / "world.trace").string()});
@@ -264,10 +277,12 @@ LaunchResult Launch(const LaunchOptions& o) {
   {
     Supervisor sup(o, &res);
     for (const ProcessPlan& p : plan) sup.Start(p);
+    const size_t recorder = o.record.empty() ? 0 : 1;
     if (!o.quiet)
-      std::cerr << "launch: world, console, " << o.farm_workers << " farm worker(s) and "
-                << sup.size() - 2 - static_cast<size_t>(o.farm_workers) << " robot process(es) for " << robots
-                << " robots; logs in " << o.out_dir << "/\n";
+      std::cerr << "launch: " << (recorder ? "a recorder (" + o.record + "), " : "") << "world, console, "
+                << o.farm_workers << " farm worker(s) and "
+                << sup.size() - 2 - recorder - static_cast<size_t>(o.farm_workers) << " robot process(es) for "
+                << robots << " robots; logs in " << o.out_dir << "/\n";
     sup.Watch();
   }
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

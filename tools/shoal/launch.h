@@ -29,6 +29,11 @@ struct LaunchOptions {
   int domain = -1;             // -1: the scenario's
   int rt_priority = 0;         // > 0: every process under SCHED_FIFO
   bool trace = false;          // the world writes OUT/world.trace
+  // Set: `shoal record` takes these topics to this file from before the
+  // world starts (which waits distributed.start_delay_s, 1 s unless set, for
+  // it to match) until the run ends.
+  std::string record;
+  std::vector<std::string> record_topics{"all"};
   bool keyboard = false;       // the console runs in this terminal
   bool quiet = false;
 };
@@ -57,7 +62,7 @@ struct ProcessPlan {
   std::vector<std::string> argv;
   std::string log;
 };
-// The processes a run starts, world first, then the console, the farm's
+// The processes a run starts: the recorder (if any), the world, then the console, the farm's
 // workers, then the robots `robots_per_process` at a time (ids 1 .. robots - 1; 0 is the
 // leader, which the console pilots). `bin` holds the service binaries;
 // `scenario_path` is the scenario as written for the run.

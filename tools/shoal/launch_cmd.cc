@@ -62,6 +62,12 @@ void AddLaunch(CLI::App& app, RunFn* run) {
   cmd->add_option("--domain", o->domain, "DDS domain id (default: the scenario's)");
   cmd->add_option("--rt-priority", o->rt_priority, "Every process under SCHED_FIFO at this priority (needs root)");
   cmd->add_flag("--trace", o->trace, "The world writes every pose of every tick to OUT/world.trace");
+  cmd->add_option("--record", o->record,
+                  "Record the session to this file (shoal record; replay it with shoal replay); the world then waits "
+                  "distributed.start_delay_s (1 s unless set) before tick 0");
+  cmd->add_option("--record-topics", o->record_topics, "Topics to record: sensor, action, ... or all")
+      ->capture_default_str()
+      ->delimiter(',');
   cmd->add_flag("--keyboard", o->keyboard, "Pilot the leader from this terminal instead of the autopilot");
   cmd->add_option("-o,--out", o->out_dir, "Folder for logs, the scenario used and world.json");
   cmd->add_flag("--json", *json, "Print the world's JSON summary");

@@ -14,6 +14,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include <sys/resource.h>
+
 #include "common/record/recording.h"
 #include "common/record/samples.h"
 #include "idl/proto/shoal/samples.pb.h"
@@ -89,10 +91,32 @@ struct RecordOpts {
 
 // One topic's reader. Samples are taken on the middleware's thread as they
 // arrive (a lockstep world can outrun a polling recorder, and best-effort
-// readers keep only the last few per robot).
+// readers keep only the last few per robot). The middleware's thread never
+// waits for the main one: that thread takes while holding `mu` (Fast DDS
+// holds a lock of its own through the callback, and a callback that waited
+// for `mu` deadlocked the recorder once in eight runs); a callback that
+// finds `mu` taken leaves `pending` for the main thread to take up.
 struct Tap {
   std::mutex mu;
+  std::atomic<bool> pending{false};
   std::function<void()> drain;  // set once the reader exists
+
+  void FromMiddleware() {
+    std::unique_lock lock(mu, std::try_to_lock);
+    if (!lock.owns_lock() || !drain) {
+      pending = true;
+      return;
+    }
+    drain();
+  }
+  // At the start (samples that came before `drain` was set), now and then, and at the end.
+  void FromMain() {
+    do {
+      std::lock_guard lock(mu);
+      pending = false;
+      if (drain) drain();
+    } while (pending.exchange(false));
+  }
 };
 
 int Record(const RecordOpts& o) {
@@ -122,10 +146,7 @@ int Record(const RecordOpts& o) {
     Tap* raw = tap.get();
     WithTopic(topics[i].name, [&](const auto& t) {
       using T = typename std::decay_t<decltype(t)>::Type;
-      auto signal = std::make_shared<transport::Signal>([raw] {
-        std::lock_guard lock(raw->mu);
-        if (raw->drain) raw->drain();
-      });
+      auto signal = std::make_shared<transport::Signal>([raw] { raw->FromMiddleware(); });
       auto reader = std::make_shared<transport::Reader<T>>(dds->CreateReader(t, signal));
       std::lock_guard lock(raw->mu);
       raw->drain = [reader, i, start, &queue_mu, &queue, &finished] {
@@ -142,10 +163,7 @@ int Record(const RecordOpts& o) {
     taps.push_back(std::move(tap));
   }
   // Samples that came before a tap had its drain (transient local ones).
-  for (auto& tap : taps) {
-    std::lock_guard lock(tap->mu);
-    tap->drain();
-  }
+  for (auto& tap : taps) tap->FromMain();
   std::cerr << "recording " << names.size() << " topic(s) on domain " << o.dds.domain << " to " << o.out
             << (o.until_finished ? ", until the world finishes" : "")
             << (o.seconds > 0 ? ", for at most " + TextNumber(o.seconds) + " s" : "") << "\n";
@@ -164,6 +182,8 @@ int Record(const RecordOpts& o) {
     const int64_t now = service::MonotonicNs();
     write_batch();
     if (now - last_flush > 500'000'000) {
+      for (auto& tap : taps)
+        if (tap->pending) tap->FromMain();
       writer.Flush();
       last_flush = now;
     }
@@ -173,14 +193,20 @@ int Record(const RecordOpts& o) {
     if (finished_at > 0 && now - finished_at > 1'000'000'000) break;
   }
   for (auto& tap : taps) {
+    tap->FromMain();
     std::lock_guard lock(tap->mu);
     tap->drain = nullptr;
   }
   write_batch();
   writer.Close();
-  char secs[32];
-  std::snprintf(secs, sizeof secs, "%.2f", static_cast<double>(service::MonotonicNs() - start) * 1e-9);
-  std::cerr << "recorded " << writer.samples() << " samples (" << writer.bytes() << " bytes) in " << secs << " s to "
+  struct rusage ru {};
+  getrusage(RUSAGE_SELF, &ru);
+  const double cpu = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                     static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-6;
+  char secs[64];
+  std::snprintf(secs, sizeof secs, "%.2f s (%.2f s of CPU)", static_cast<double>(service::MonotonicNs() - start) * 1e-9,
+                cpu);
+  std::cerr << "recorded " << writer.samples() << " samples (" << writer.bytes() << " bytes) in " << secs << " to "
             << o.out << "\n";
   return 0;
 }

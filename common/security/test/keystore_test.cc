@@ -68,6 +68,24 @@ TEST_F(KeystoreTest, AGoodEnclaveLoadsWithAbsolutePathsAndItsSubject) {
     EXPECT_EQ(Error(*root_ / "good", name), "") << name;
 }
 
+// The observer reads every topic ("*" in the script). Run from a folder
+// with files in it, an unquoted * once became those files' names.
+TEST_F(KeystoreTest, TheObserverIsGrantedEveryTopicWhereverTheScriptRuns) {
+  const fs::path here = *root_ / "cwd";
+  fs::create_directories(here);
+  Write(here / "stray.txt", "a file the glob must not see");
+  const fs::path dir = *root_ / "from-cwd";
+  const std::string cmd = "cd " + here.string() + " && " + SHOAL_MAKE_CERTS + " " + dir.string() + " --robots 1 > /dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const std::string p = Read(dir / "enclaves" / "observer" / "permissions.xml");
+  EXPECT_EQ(p.find("stray"), std::string::npos);
+  size_t topics = 0;
+  for (size_t at = p.find("<topic>shoal/"); at != std::string::npos; at = p.find("<topic>shoal/", at + 1)) ++topics;
+  EXPECT_EQ(topics, 13u) << p;
+  for (const char* t : {"sensor", "action", "controller", "robot_claim"})
+    EXPECT_NE(p.find(std::string("<topic>shoal/") + t + "</topic>"), std::string::npos) << t;
+}
+
 TEST_F(KeystoreTest, AMissingEnclaveNamesTheOnesThereAre) {
   const std::string e = Error(*root_ / "good", "robot-7");
   EXPECT_NE(e.find("no enclave 'robot-7'"), std::string::npos) << e;

@@ -53,3 +53,29 @@ TEST(LaunchPlanTest, KeyboardConsoleRunsInTheTerminalAndMemoriesAreSaved) {
 
 }  // namespace
 }  // namespace shoal::cli
+
+namespace shoal::cli {
+namespace {
+
+TEST(LaunchPlanTest, ARecorderStartsFirstOnTheSameDomainWithTheObserversIdentity) {
+  LaunchOptions o;
+  o.out_dir = "/tmp/run";
+  o.dds = "fastdds";
+  o.record = "/tmp/s.rec";
+  o.record_topics = {"sensor", "action"};
+  o.security = "/keys";
+  const auto plan = PlanProcesses(o, 3, 1, 9, "/b", "s.txtpb", "w.json");
+  ASSERT_EQ(plan.size(), 1u + 2u + 2u);
+  EXPECT_EQ(plan[0].name, "recorder");
+  EXPECT_EQ(plan[0].argv[0], "/b/shoal");
+  EXPECT_EQ(plan[0].argv[1], "record");
+  EXPECT_TRUE(Has(plan[0].argv, {"-o", "/tmp/s.rec", "--force", "--topics", "sensor,action"}));
+  EXPECT_TRUE(Has(plan[0].argv, {"--domain", "9"}));
+  EXPECT_TRUE(Has(plan[0].argv, {"--dds", "fastdds"}));
+  EXPECT_TRUE(Has(plan[0].argv, {"--enclave", "observer"}));
+  EXPECT_EQ(plan[1].name, "world");
+  EXPECT_FALSE(Has(plan[1].argv, {"--enclave", "observer"}));
+}
+
+}  // namespace
+}  // namespace shoal::cli
