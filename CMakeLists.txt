@@ -66,6 +66,10 @@ endif()
 set(SHOAL_HAVE_CYCLONEDDS OFF)
 if(CycloneDDS_FOUND AND IDLC)
   set(SHOAL_HAVE_CYCLONEDDS ON)
+  # Debian keeps Cyclone's DDS-Security plugins off the loader's path.
+  find_path(SHOAL_CYCLONE_SECURITY_DIR libdds_security_auth.so
+    PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE} /usr/lib
+    NO_DEFAULT_PATH)
 endif()
 if(NOT SHOAL_DDS MATCHES "^(fastdds|cyclonedds)$")
   message(FATAL_ERROR "SHOAL_DDS = '${SHOAL_DDS}': expected fastdds or cyclonedds")

@@ -30,6 +30,9 @@ set_tests_properties(fuzz_short PROPERTIES LABELS "fuzz" TIMEOUT 1800
 # DDS-Security: who may push a controller, and faulty keystores (tools/make-certs).
 add_test(NAME integration_security COMMAND ${IT}/security_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(integration_security PROPERTIES SKIP_RETURN_CODE 77 LABELS "integration" TIMEOUT 300)
+# DDS-Security on Cyclone DDS, and what secure Fast DDS <-> Cyclone DDS does.
+add_test(NAME integration_security_cyclone COMMAND ${IT}/security_cyclone_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(integration_security_cyclone PROPERTIES SKIP_RETURN_CODE 77 LABELS "integration" TIMEOUT 180)
 # shoal record / replay: a lockstep session replayed into a fresh robot, bit for bit; a cut recording.
 add_test(NAME integration_record_replay COMMAND ${IT}/record_replay_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(integration_record_replay PROPERTIES LABELS "integration" TIMEOUT 180)

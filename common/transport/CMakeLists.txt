@@ -13,7 +13,8 @@ shoal_cc_library(NAME transport SRCS ${srcs} DEPS ${deps})
 target_compile_definitions(shoal_transport PRIVATE
   SHOAL_DEFAULT_DDS="${SHOAL_DDS}"
   SHOAL_HAVE_FASTDDS=$<BOOL:${SHOAL_HAVE_FASTDDS}>
-  SHOAL_HAVE_CYCLONEDDS=$<BOOL:${SHOAL_HAVE_CYCLONEDDS}>)
+  SHOAL_HAVE_CYCLONEDDS=$<BOOL:${SHOAL_HAVE_CYCLONEDDS}>
+  SHOAL_CYCLONE_SECURITY_DIR="$<$<BOOL:${SHOAL_CYCLONE_SECURITY_DIR}>:${SHOAL_CYCLONE_SECURITY_DIR}>")
 
 shoal_cc_test(NAME transport_test
   SRCS test/transport_test.cc test/wire_test.cc

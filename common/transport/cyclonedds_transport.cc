@@ -5,6 +5,8 @@
 // returns, so nothing is copied twice.
 #include <dds/dds.h>
 
+#include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -204,11 +206,51 @@ class CycloneReader final : public RawReader {
   T out_;
 };
 
+// DDS-Security through the participant's properties, as the specification
+// names them. Debian installs the plugins outside the loader's path
+// (SHOAL_CYCLONE_SECURITY_DIR, found at configure time; $SHOAL_CYCLONE_SECURITY_DIR
+// overrides it), so they are loaded by full path.
+dds_qos_t* SecurityQos(const security::Enclave& e) {
+  const char* env = std::getenv("SHOAL_CYCLONE_SECURITY_DIR");
+  const std::string dir = env != nullptr && *env != '\0' ? env : SHOAL_CYCLONE_SECURITY_DIR;
+  if (dir.empty() || !std::filesystem::exists(std::filesystem::path(dir) / "libdds_security_auth.so"))
+    throw std::invalid_argument("--security " + e.keystore + ": Cyclone DDS's security plugins " +
+                                (dir.empty() ? std::string("were not found when shoal was built")
+                                             : "are not in " + dir) +
+                                " (libdds_security_auth.so; set $SHOAL_CYCLONE_SECURITY_DIR)");
+  dds_qos_t* q = dds_create_qos();
+  const auto plugin = [&](const char* kind, const char* file, const char* init, const char* fini) {
+    const std::string k = std::string("dds.sec.") + kind + ".library.";
+    dds_qset_prop(q, (k + "path").c_str(), (std::filesystem::path(dir) / file).c_str());
+    dds_qset_prop(q, (k + "init").c_str(), init);
+    dds_qset_prop(q, (k + "finalize").c_str(), fini);
+  };
+  plugin("auth", "libdds_security_auth.so", "init_authentication", "finalize_authentication");
+  plugin("crypto", "libdds_security_crypto.so", "init_crypto", "finalize_crypto");
+  plugin("access", "libdds_security_ac.so", "init_access_control", "finalize_access_control");
+  const auto file = [&](const char* name, const std::string& path) { dds_qset_prop(q, name, ("file:" + path).c_str()); };
+  file("dds.sec.auth.identity_ca", e.identity_ca);
+  file("dds.sec.auth.identity_certificate", e.identity_certificate);
+  file("dds.sec.auth.private_key", e.private_key);
+  file("dds.sec.access.permissions_ca", e.permissions_ca);
+  file("dds.sec.access.governance", e.governance);
+  file("dds.sec.access.permissions", e.permissions);
+  return q;
+}
+
 class CycloneParticipant final : public Participant {
  public:
   explicit CycloneParticipant(const ParticipantOptions& o) : core_(std::make_shared<Core>()) {
-    core_->participant = dds_create_participant(static_cast<dds_domainid_t>(o.domain), nullptr, nullptr);
-    if (core_->participant < 0) Fail("create participant on domain " + std::to_string(o.domain), core_->participant);
+    dds_qos_t* qos = nullptr;
+    if (o.security) qos = SecurityQos(*o.security);
+    core_->participant = dds_create_participant(static_cast<dds_domainid_t>(o.domain), qos, nullptr);
+    if (qos != nullptr) dds_delete_qos(qos);
+    if (core_->participant < 0)
+      Fail("create participant on domain " + std::to_string(o.domain) +
+               (o.security ? " with enclave " + o.security->name + " of " + o.security->keystore +
+                                 " (the security plugins refused it; Cyclone's log says why)"
+                           : std::string()),
+           core_->participant);
   }
   Backend backend() const override { return Backend::kCycloneDds; }
 

@@ -127,10 +127,6 @@ std::unique_ptr<Participant> Participant::Create(const ParticipantOptions& optio
   if (options.security && options.backend == Backend::kInMemory)
     throw std::invalid_argument("--security " + options.security->keystore +
                                 ": the memory backend has no security (it never leaves the process)");
-  if (options.security && options.backend == Backend::kCycloneDds)
-    throw std::invalid_argument("--security " + options.security->keystore +
-                                ": needs dds = fastdds; shoal's Cyclone DDS backend has no security yet "
-                                "(common/security/README.md)");
   switch (options.backend) {
     case Backend::kFastDds: return CreateFastDdsParticipant(options);
     case Backend::kCycloneDds: return CreateCycloneParticipant(options);

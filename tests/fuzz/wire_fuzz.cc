@@ -19,64 +19,9 @@
 
 #include "common/transport/wire.h"
 #include "services/common/service.h"
+#include "tests/fuzz/fill.h"
 
 using namespace shoal;
-
-namespace {
-
-// Reads what is left of the input; zeros once it runs out.
-class Bytes {
- public:
-  Bytes(const uint8_t* d, size_t n) : d_(d), n_(n) {}
-  template <class T>
-  T Scalar() {
-    T v{};
-    if constexpr (std::is_same_v<T, bool>) {
-      v = (Byte() & 1) != 0;
-    } else {
-      unsigned char raw[sizeof(T)] = {};
-      for (auto& b : raw) b = Byte();
-      std::memcpy(&v, raw, sizeof(T));
-    }
-    return v;
-  }
-  // Up to 4095 elements: longer sequences only slow the search down.
-  size_t Count() { return (Byte() | (size_t{Byte()} << 8)) & 0x0FFF; }
-  std::string Text() {
-    const size_t n = Byte();
-    std::string s;
-    for (size_t i = 0; i < n && i < n_ - std::min(at_, n_); ++i) s += static_cast<char>(Byte());
-    return s;
-  }
-
- private:
-  uint8_t Byte() { return at_ < n_ ? d_[at_++] : 0; }
-  const uint8_t* d_;
-  size_t n_, at_ = 0;
-};
-
-}  // namespace
-
-// In msg's own namespace: the field lists name their enums unqualified.
-namespace shoal::msg {
-namespace {
-
-#define FILL_V(type, name) s.name = in.Scalar<type>();
-#define FILL_S(name) s.name = in.Text();
-#define FILL_Q(elem, name) \
-  s.name.resize(in.Count()); \
-  for (auto& x : s.name) x = in.Scalar<elem>();
-#define FILL_N(elem, name) \
-  s.name.resize(in.Count()); \
-  for (auto& x : s.name) Fill(in, x);
-#define DEFINE_FILL(T) \
-  [[maybe_unused]] void Fill(Bytes& in, msg::T& s) { SHOAL_WIRE_##T(FILL_V, FILL_S, FILL_Q, FILL_N) }
-SHOAL_WIRE_NESTED_TYPES(DEFINE_FILL)
-SHOAL_WIRE_TOPIC_TYPES(DEFINE_FILL)
-#undef DEFINE_FILL
-
-}  // namespace
-}  // namespace shoal::msg
 
 // Protobuf logs every refused message; at thousands of inputs a second that
 // is most of the run's time and all of its log.
@@ -87,7 +32,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;
-  Bytes in(data + 1, size - 1);
+  fuzz::Bytes in(data + 1, size - 1);
   try {
     if (data[0] % 2 == 0) {
       msg::Controller c;
