@@ -383,6 +383,11 @@ int Replay(const ReplayOpts& o) {
 
   uint64_t played = 0, readings = 0, resent = 0, unanswered = 0, ungated = 0;
   std::set<uint32_t> gated;
+  // --step waits only for robots that answer: one that never reported ready,
+  // or left three readings in a row unanswered, plays on without waiting
+  // (else each of its readings would cost the whole re-send budget).
+  std::set<uint32_t> deaf;
+  std::map<uint32_t, int> missed_in_a_row;
   const int64_t t_start = service::MonotonicNs();
   int64_t base = t_start, first_time = -1;  // wall time that recorded time `first_time` maps to
   record::Sample s;
@@ -402,8 +407,10 @@ int Replay(const ReplayOpts& o) {
         const int64_t before = service::MonotonicNs();
         if (!wait_until(o.match_wait_s, [&] { return ready.count(reading->robot_id) > 0; })) {
           ++ungated;
+          deaf.insert(reading->robot_id);
           std::cerr << "robot " << reading->robot_id << " has no assignment and controller after "
-                    << TextNumber(o.match_wait_s) << " s; playing anyway\n";
+                    << TextNumber(o.match_wait_s) << " s; playing anyway" << (o.step ? ", without waiting for it" : "")
+                    << "\n";
         }
         base += service::MonotonicNs() - before;
       }
@@ -420,17 +427,30 @@ int Replay(const ReplayOpts& o) {
     ++played;
     if (reading) {
       ++readings;
-      if (o.step) {
+      if (o.step && !deaf.count(reading->robot_id)) {
         const TickKey key{reading->robot_id, reading->tick};
         int tries = 0;
+        bool answered = true;
         while (!wait_until(o.answer_wait_s, [&] { return answers.count(key) > 0; }) && !stop.stop_requested()) {
           if (++tries > o.resends) {
-            ++unanswered;
+            answered = false;
             break;
           }
           ++resent;  // best effort: the reading or its answer was lost
           it->second.write(s.payload);
         }
+        if (answered) {
+          missed_in_a_row[reading->robot_id] = 0;
+        } else {
+          ++unanswered;
+          if (++missed_in_a_row[reading->robot_id] == 3) {
+            deaf.insert(reading->robot_id);
+            std::cerr << "robot " << reading->robot_id << " left 3 readings in a row unanswered (tick " << reading->tick
+                      << "); playing on without waiting for it\n";
+          }
+        }
+      } else if (o.step) {
+        ++unanswered;
       }
     }
     poll();
