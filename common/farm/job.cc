@@ -1,6 +1,8 @@
 #include "common/farm/job.h"
 
+#include <cstdio>
 #include <exception>
+#include <stdexcept>
 
 #include "common/learn/registry.h"
 
@@ -26,6 +28,7 @@ JobResult Restore(const Job& job, const Spool& spool) {
 JobResult InSim(const learn::Learner& learner, const Job& job, const Spool& spool, ThreadPool& pool,
                 const ga::ProgressFn& progress, const train::TrainParams& base) {
   const learn::Settings settings = learn::ParseSettings(learner, job.parameters, job.seed);
+  CheckBudget(settings);
   const memory::MemoryFile m = spool.LoadMemory(job.robot_id, job.memory_id);
   learn::SimInput in{learn::FitRobotModel(m.pairs), base, nullptr};
   const auto current = job.base_version ? spool.LoadNetwork(job.robot_id, job.base_version) : std::nullopt;
@@ -43,6 +46,20 @@ JobResult InSim(const learn::Learner& learner, const Job& job, const Spool& spoo
 
 }  // namespace
 
+void CheckBudget(const learn::Settings& s, const JobBudget& b) {
+  const auto& ga = s.grow.ga;
+  const auto over = [](const std::string& what, double v, double max) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "parameters: %s = %.6g: over the worker's budget of %.6g", what.c_str(), v, max);
+    return std::invalid_argument(buf);
+  };
+  if (ga.population > b.max_population) throw over("population", ga.population, b.max_population);
+  if (ga.generations > b.max_generations) throw over("generations", ga.generations, b.max_generations);
+  if (s.grow.hidden > b.max_hidden) throw over("hidden", s.grow.hidden, b.max_hidden);
+  const double evaluations = static_cast<double>(ga.population) * static_cast<double>(ga.generations);
+  if (evaluations > b.max_evaluations) throw over("population x generations", evaluations, b.max_evaluations);
+}
+
 JobResult RunJob(const Job& job, const Spool& spool, ThreadPool& pool, const ga::ProgressFn& progress,
                  const train::TrainParams& sim_base) {
   JobResult r;
@@ -58,6 +75,7 @@ JobResult RunJob(const Job& job, const Spool& spool, ThreadPool& pool, const ga:
                                   "); the farm's are " + learn::JoinNames(learn::LearnerNames(learn::LearnerInput::kMemory)) +
                                   " and ga-sim");
     const learn::Settings settings = learn::ParseSettings(learner, job.parameters, job.seed);
+    CheckBudget(settings);
     const memory::MemoryFile m = spool.LoadMemory(job.robot_id, job.memory_id);
     const learn::LearnInput input{m.pairs, &m.header, spool.MemoryPath(job.robot_id, job.memory_id)};
     learn::Learned l = learn::LearnFollower(learner, input, settings.params, settings.grow, pool, progress);

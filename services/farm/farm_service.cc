@@ -271,7 +271,7 @@ class Worker {
         const learn::Learner& l = learn::FindLearner(r.algorithm);
         if (l.input == learn::LearnerInput::kTeacherSamples)
           throw std::invalid_argument("learner '" + r.algorithm + "' needs a teacher's samples: it stays onboard");
-        learn::ParseSettings(l, r.parameters, r.seed);
+        farm::CheckBudget(learn::ParseSettings(l, r.parameters, r.seed));
       } catch (const std::exception& e) {
         return Fail(j, e.what());
       }

@@ -4,13 +4,14 @@
 #  - with SHOAL_FUZZ=ON (clang; tools/fuzz makes that build, in build-fuzz/
 #    or $SHOAL_FUZZ_BUILD_DIR: build/fuzz/ under ctest)
 #    as a libFuzzer binary, shoal-fuzz-NAME.
-set(SHOAL_FUZZ_TARGETS network memory scenario wire recording service)
+set(SHOAL_FUZZ_TARGETS network memory scenario wire recording service farm)
 set(dep_network shoal::nn)
 set(dep_memory shoal::memory)
 set(dep_scenario shoal::config)
 set(dep_wire shoal::service_common)
 set(dep_recording shoal::record)
 set(dep_service shoal::robot_service)
+set(dep_farm shoal::farm)
 foreach(name ${SHOAL_FUZZ_TARGETS})
   if(SHOAL_FUZZ)
     add_executable(shoal-fuzz-${name} ${name}_fuzz.cc)

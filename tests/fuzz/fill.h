@@ -33,9 +33,9 @@ class Bytes {
   // Up to 4095 elements: longer sequences only slow the search down.
   size_t Count() { return (Byte() | (size_t{Byte()} << 8)) & 0x0FFF; }
   std::string Text() {
-    const size_t n = Byte();
+    const size_t n = std::min<size_t>(Byte(), n_ - std::min(at_, n_));
     std::string s;
-    for (size_t i = 0; i < n && i < n_ - std::min(at_, n_); ++i) s += static_cast<char>(Byte());
+    for (size_t i = 0; i < n; ++i) s += static_cast<char>(Byte());
     return s;
   }
   uint8_t Byte() { return at_ < n_ ? d_[at_++] : 0; }

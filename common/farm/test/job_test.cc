@@ -124,3 +124,39 @@ TEST(RunJob, ARollbackReissuesTheStoredNetwork) {
 
 }  // namespace
 }  // namespace shoal::farm
+
+namespace shoal::farm {
+namespace {
+
+// One request may not ask a worker for more than it can give: the learners
+// take population and generations up to 10^6 each.
+TEST(CheckBudget, ARequestAskingMoreThanTheWorkerHasIsRefusedByName) {
+  const learn::Learner& reactive = learn::FindLearner("reactive");
+  const auto refusal = [&](const std::string& params) -> std::string {
+    try {
+      CheckBudget(learn::ParseSettings(reactive, params, 1));
+      return "";
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+  };
+  EXPECT_EQ(refusal(""), "");  // the learner's defaults
+  EXPECT_EQ(refusal("population=50 generations=200 hidden=8"), "");
+  EXPECT_EQ(refusal("population=1000000 generations=1000000 hidden=4096"),
+            "parameters: population = 1e+06: over the worker's budget of 10000");
+  EXPECT_EQ(refusal("generations=1000000"), "parameters: generations = 1e+06: over the worker's budget of 100000");
+  EXPECT_EQ(refusal("hidden=4096"), "parameters: hidden = 4096: over the worker's budget of 64");
+  EXPECT_EQ(refusal("population=5000 generations=5000"),
+            "parameters: population x generations = 2.5e+07: over the worker's budget of 1e+06");
+  EXPECT_EQ(refusal("population=10000 generations=100 hidden=64"), "");  // at every bound: 123 MB of networks
+  // RunJob says the same for a job that was spooled or handed on before it.
+  Spool s = MakeSpool("budget");
+  s.SaveMemory(4, 1, Explored(20, 1));
+  ThreadPool pool(1);
+  const JobResult r = RunJob(Request("reactive", "population=1000000"), s, pool);
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(r.message.find("over the worker's budget"), std::string::npos) << r.message;
+}
+
+}  // namespace
+}  // namespace shoal::farm
