@@ -280,8 +280,10 @@ DistributedParams ToDistributedParams(const proto::DistributedConfig& c, const S
   p.start_timeout_s = positive("start_timeout_s", c.start_timeout_s());
   p.world_timeout_s = positive("world_timeout_s", c.world_timeout_s());
   p.start_delay_s = c.start_delay_s();
-  if (!(p.start_delay_s >= 0 && p.start_delay_s <= 600))
-    src.Fail(c, "start_delay_s", "start_delay_s = " + std::to_string(p.start_delay_s) + ": expected 0..600");
+  if (!(p.start_delay_s >= 0 && p.start_delay_s < p.start_timeout_s))
+    src.Fail(c, "start_delay_s", "start_delay_s = " + std::to_string(p.start_delay_s) +
+                                     ": expected 0 up to less than start_timeout_s (" + std::to_string(p.start_timeout_s) +
+                                     ")");
   p.robots_per_process = c.robots_per_process();
   if (p.robots_per_process < 1)
     src.Fail(c, "robots_per_process", "robots_per_process = " + std::to_string(p.robots_per_process) + ": expected >= 1");

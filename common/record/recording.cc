@@ -74,12 +74,22 @@ RecordingWriter::RecordingWriter(std::string path, const proto::RecordingHeader&
   std::error_code ec;
   if (!overwrite && std::filesystem::exists(path_, ec))
     throw std::runtime_error(path_ + ": exists; give another file or --force to replace it");
+  // What a recorder that was killed left: it replays up to its last sample.
+  if (!overwrite && std::filesystem::exists(part_, ec))
+    throw std::runtime_error(part_ + ": exists (a recording that did not finish; it replays as it is); move it, or "
+                             "--force to replace it");
   f_ = std::fopen(part_.c_str(), "wb");
   if (f_ == nullptr) throw std::runtime_error(part_ + ": cannot create: " + std::strerror(errno));
-  std::string head(kMagic, sizeof kMagic);
-  head += Framed(header);
-  Put(head);
-  Flush();
+  try {
+    std::string head(kMagic, sizeof kMagic);
+    head += Framed(header);
+    Put(head);
+    Flush();
+  } catch (...) {
+    std::fclose(f_);  // no destructor runs for a constructor that throws
+    f_ = nullptr;
+    throw;
+  }
 }
 
 RecordingWriter::~RecordingWriter() {
@@ -292,7 +302,9 @@ Summary Summarize(RecordingReader& reader) {
     sum.topics[i].robots.assign(robots[i].begin(), robots[i].end());
     for (const auto& [robot, seen] : ticks[i]) {
       TopicSummary& t = sum.topics[i];
-      t.missing_ticks += (*seen.rbegin() - *seen.begin() + 1) - seen.size();
+      // span - (size - 1): exact even when the ticks span all of uint64.
+      t.missing_ticks += (*seen.rbegin() - *seen.begin()) - (seen.size() - 1);
+      t.distinct_ticks += seen.size();
       t.first_tick = t.has_ticks ? std::min(t.first_tick, *seen.begin()) : *seen.begin();
       t.last_tick = t.has_ticks ? std::max(t.last_tick, *seen.rbegin()) : *seen.rbegin();
       t.has_ticks = true;
@@ -335,11 +347,12 @@ std::string FormatSummary(const Summary& s) {
     const std::string ticks =
         t.has_ticks ? std::to_string(t.first_tick) + "-" + std::to_string(t.last_tick) : std::string("-");
     const std::string missing = t.has_ticks ? std::to_string(t.missing_ticks) : std::string("-");
-    std::snprintf(line, sizeof line, "%-22s %-20s %9llu %10llu %9.3f %9.1f %13s %8s  %s\n", t.name.c_str(),
+    // The robots last and outside the buffer: a list of thousands is not cut.
+    std::snprintf(line, sizeof line, "%-22.22s %-20.20s %9llu %10llu %9.3f %9.1f %13s %8s  ", t.name.c_str(),
                   t.type.c_str(), static_cast<unsigned long long>(t.samples),
                   static_cast<unsigned long long>(t.bytes), static_cast<double>(t.first_ns) * 1e-9, rate,
-                  ticks.c_str(), missing.c_str(), Ranges(t.robots).c_str());
-    o << line;
+                  ticks.c_str(), missing.c_str());
+    o << line << Ranges(t.robots) << "\n";
     if (t.undecodable > 0) o << "  " << t.undecodable << " sample(s) of " << t.name << " do not decode\n";
   }
   std::snprintf(line, sizeof line, "%llu samples over %.3f s\n", static_cast<unsigned long long>(s.samples),

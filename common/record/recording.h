@@ -123,6 +123,7 @@ struct TopicSummary {
   // lost, or that were never sent).
   bool has_ticks = false;
   uint64_t first_tick = 0, last_tick = 0, missing_ticks = 0;
+  uint64_t distinct_ticks = 0;  // (robot, tick) pairs seen: a repeated sample counts once
 };
 struct Summary {
   proto::RecordingHeader header;

@@ -204,7 +204,8 @@ class WorldRunner {
         rejoin_ = true;
         return false;
       }
-      if (now - t0 > static_cast<int64_t>(o_.start_timeout_s * 1e9)) {
+      // Every robot ready, the world waiting out its start delay: not late.
+      if (!missing.empty() && now - t0 > static_cast<int64_t>(o_.start_timeout_s * 1e9)) {
         Log("world", "error: " + missing + " not ready after " + Fixed(o_.start_timeout_s) +
                          " s (a robot needs a formation assignment and a controller and must publish its status; the console must pilot the leader)");
         return false;

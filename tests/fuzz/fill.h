@@ -33,7 +33,8 @@ class Bytes {
   // Up to 4095 elements: longer sequences only slow the search down.
   size_t Count() { return (Byte() | (size_t{Byte()} << 8)) & 0x0FFF; }
   std::string Text() {
-    const size_t n = std::min<size_t>(Byte(), n_ - std::min(at_, n_));
+    const size_t want = Byte();  // before `at_` is read below: argument order is unspecified
+    const size_t n = std::min(want, n_ - std::min(at_, n_));
     std::string s;
     for (size_t i = 0; i < n; ++i) s += static_cast<char>(Byte());
     return s;

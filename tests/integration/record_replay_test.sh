@@ -8,8 +8,9 @@
 #     hosting robots 1-3: every action it makes is the recorded one, bit for
 #     bit. A second recorder hears the replayed readings, marked hardware.
 #     Without the recorded controller (classic logic instead) the check fails.
-#  3. At the recorded pace (--rate 4: four times as fast) the replay takes a
-#     quarter of the recorded span, and the actions are again the same.
+#  3. A real-time session recorded by shoal launch --record, replayed at
+#     four times its pace (--rate 4), takes a quarter of the recorded span,
+#     and at least 99 % of the actions come back, none different.
 #  4. The recording cut mid-sample replays up to there: one line names the
 #     cut, exit 2, and the samples before it still play and match.
 #  5. Bad input: a file that is no recording, an existing output.
@@ -37,7 +38,8 @@ last=$((ticks - 1))
 for topic in sensor action; do
   row=$(grep "^shoal/$topic " "$WORK/inspect.txt") || fail "no shoal/$topic in the recording: $(cat "$WORK/inspect.txt")"
   read -r _ _ samples _ _ _ span missing robots <<< "$row"
-  [ "$span" = "0-$last" ] && [ "$missing" = 0 ] && [ "$robots" = 1-3 ] && [ "$samples" = $((3 * ticks)) ] ||
+  # At least one per robot and tick: the world re-sends a reading now and then, a robot its answer.
+  [ "$span" = "0-$last" ] && [ "$missing" = 0 ] && [ "$robots" = 1-3 ] && [ "$samples" -ge $((3 * ticks)) ] ||
     fail "shoal/$topic: expected ticks 0-$last of robots 1-3, none missing: $row"
 done
 grep -q "^shoal/controller .* 1-3$" "$WORK/inspect.txt" || fail "the controllers were not recorded: $(cat "$WORK/inspect.txt")"
@@ -85,15 +87,25 @@ rc=0
   fail "classic logic passed for the recorded network: exit $rc: $(tail -1 "$WORK/classic.txt")"
 stop_robot classic-robot
 
-# 3. At four times the recorded pace.
+# 3. Pace: a real-time session (50 Hz; a lockstep one ran at thousands of
+# ticks a second, which no robot keeps up with unpaced), recorded by
+# shoal launch --record, replayed at four times its pace.
+RT=$WORK/realtime.rec
+"$BUILD/shoal" launch --scenario "$S" --network "$NET" --domain "$DOMAIN" --clock real-time \
+  --set 'formation { minutes: 0.1 }' --record "$RT" --record-topics sensor,action,world_clock,formation,controller \
+  -o "$WORK/rt" > "$WORK/rt-launch.log" 2>&1 || fail "real-time launch --record failed: $(tail -1 "$WORK/rt-launch.log")"
+rt_ticks=$(json "$WORK/rt/world.json" 'd["ticks"]')
 robot paced-robot
-"$BUILD/shoal" replay "$REC" --domain "$DOMAIN" --rate 4 --check > "$WORK/paced.txt" 2>&1 || true
-grep -q "0 differ" "$WORK/paced.txt" || fail "paced replay: $(cat "$WORK/paced.txt")"
-span_s=$(awk '/^[0-9]+ samples over/ {print $4}' "$WORK/inspect.txt")
-took=$(sed -n 's/.* in \([0-9.]*\) s.*/\1/p' "$WORK/paced.txt" | head -1)
-# The replay also waits for the robot to match and be ready (up to ~2 s here).
-python3 -c "import sys; s,t=float(sys.argv[1]),float(sys.argv[2]); sys.exit(0 if s/4*0.9 <= t <= s/4 + 4 else 1)" "$span_s" "$took" ||
-  fail "paced replay took $took s for a $span_s s recording at --rate 4"
+# Best effort and not waited for: an answer may be lost (exit 1, "not
+# answered"), but none may differ, and at most 1 % may be missing.
+"$BUILD/shoal" replay "$RT" --domain "$DOMAIN" --rate 4 --check > "$WORK/paced.txt" 2>&1 || true
+same=$(sed -n 's/.*; \([0-9]*\) identical bit for bit, 0 differ, .*/\1/p' "$WORK/paced.txt")
+[ -n "$same" ] && [ "$same" -ge $((3 * rt_ticks * 99 / 100)) ] ||
+  fail "paced replay of $rt_ticks ticks: $(cat "$WORK/paced.txt")"
+# "in T s (W s of it waiting for robots to be ready; R s of recording)": T - W is R / 4.
+read -r took waited span_s <<< "$(sed -n 's/.* in \([0-9.]*\) s (\([0-9.]*\) s of it waiting.*; \([0-9.]*\) s of recording).*/\1 \2 \3/p' "$WORK/paced.txt")"
+python3 -c "import sys; t,w,s=map(float,sys.argv[1:]); sys.exit(0 if s/4*0.95 <= t-w <= s/4*1.25+0.3 else 1)" "$took" "$waited" "$span_s" ||
+  fail "paced replay played $span_s s of recording in $took s, $waited s of it waiting for the robot (--rate 4)"
 stop_robot paced-robot
 
 # 4. Cut mid-sample.
@@ -149,13 +161,15 @@ if command -v openssl > /dev/null; then
   wait "$H" || fail "the secure recorder failed: $(cat "$WORK/secure-record.log")"
   "$BUILD/shoal" record inspect "$WORK/secure.rec" > "$WORK/secure-inspect.txt" 2>&1 || fail "inspect secure.rec"
   # A robot may say an answer twice (it repeats one when it hears a reading again).
-  read -r _ _ samples _ _ _ span missing robots <<< "$(grep "^shoal/action " "$WORK/secure-inspect.txt")"
-  [ "$span" = "0-$last" ] && [ "$missing" = 0 ] && [ "$robots" = 1-3 ] && [ "$samples" -ge $((3 * ticks)) ] ||
-    fail "the secure recorder (observer) did not hear every action: $(cat "$WORK/secure-inspect.txt")"
+  for topic in sensor action; do
+    read -r _ _ samples _ _ _ span missing robots <<< "$(grep "^shoal/$topic " "$WORK/secure-inspect.txt")"
+    [ "$span" = "0-$last" ] && [ "$missing" = 0 ] && [ "$robots" = 1-3 ] && [ "$samples" -ge $((3 * ticks)) ] ||
+      fail "the secure recorder (observer) did not hear every $topic sample: $(cat "$WORK/secure-inspect.txt")"
+  done
   rc=0
   "$BUILD/shoal" replay "$REC" --domain "$DOMAIN" --security "$KS" --topics controller > "$WORK/secure-push.txt" 2>&1 || rc=$?
   [ $rc = 2 ] && grep -q "cannot create a writer on shoal/controller (with DDS-Security: enclave replay" "$WORK/secure-push.txt" ||
     fail "the replay's identity wrote shoal/controller: exit $rc: $(cat "$WORK/secure-push.txt")"
   secure="secure too (recorded as observer), and refused shoal/controller"
 fi
-echo "ok: $((3 * ticks)) actions replayed bit for bit in lockstep and at --rate 4 ($took s for $span_s s); the cut file played $played before its cut; $secure"
+echo "ok: $((3 * ticks)) actions replayed bit for bit in lockstep, $same of $((3 * rt_ticks)) real-time ones at --rate 4 ($span_s s of recording in $took s, $waited s waiting); the cut file played $played before its cut; $secure"

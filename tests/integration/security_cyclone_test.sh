@@ -43,6 +43,7 @@ kill -INT "$RP"
 wait "$RP" || true
 robot secure-robot --security "$KS"
 push secure-push fastdds --security "$KS" || fail "the secure push failed to run: $(tail -1 "$WORK/secure-push.log")"
+kill -0 "$RP" 2> /dev/null || fail "the secure Cyclone robot was not running during the push: $(cat "$WORK/secure-robot.log")"
 grep -q "(0 reader(s) matched)" "$WORK/secure-push.log" ||
   fail "secure Fast DDS -> Cyclone matched: interop works now; update common/security/README.md: $(tail -1 "$WORK/secure-push.log")"
 echo "ok: secure Cyclone lockstep exact, robot-2 refused shoal/controller; secure Fast DDS -> Cyclone: no match (insecure: matched)"

@@ -316,8 +316,9 @@ void BenchRecord(const BenchRecordOptions& o) {
         m.mb.push_back(static_cast<double>(std::filesystem::file_size(l.record)) / 1e6);
         const uint64_t ticks = r.world["ticks"].get<uint64_t>();
         for (const auto& t : s.topics)
+          // (robot, tick) pairs never recorded: a repeated sample does not hide a lost one.
           if (t.name == "shoal/sensor" || t.name == "shoal/action")
-            m.lost += static_cast<uint64_t>(o.robots) * ticks - std::min<uint64_t>(t.samples, o.robots * ticks);
+            m.lost += static_cast<uint64_t>(o.robots) * ticks - std::min<uint64_t>(t.distinct_ticks, o.robots * ticks);
       } catch (const std::exception& e) {
         std::cerr << "bench record: " << e.what() << "\n";
       }

@@ -66,6 +66,9 @@ void AddBands(CLI::App& app, RunFn* run);
 void AddFarm(CLI::App& app, RunFn* run);
 void AddHistory(CLI::App& app, RunFn* run);
 void AddRecord(CLI::App& app, RunFn* run);  // shoal record, record inspect, replay
+// "sensor" or "shoal/sensor", or "all" -> full topic names, in order, once
+// each; throws std::invalid_argument naming an unknown one.
+std::vector<std::string> ResolveTopics(const std::vector<std::string>& names, const std::string& flag = "--topics");
 // Controllers by name (learn::ParseController: qtable:FILE too); throws
 // std::runtime_error when none is given.
 std::vector<control::ControllerSpec> ParseControllers(const std::vector<std::string>& names);

@@ -79,6 +79,7 @@ void AddLaunch(CLI::App& app, RunFn* run) {
         throw std::invalid_argument("--domain " + std::to_string(o->domain) + ": expected a DDS domain id >= 0");
       if (given.count("--robots-per-process") && o->robots_per_process < 1)
         throw std::invalid_argument("--robots-per-process " + std::to_string(o->robots_per_process) + ": expected >= 1");
+      if (!o->record.empty()) ResolveTopics(o->record_topics, "--record-topics");  // a bad name now, not in the recorder's log
       const LaunchResult r = Launch(*o);
       if (*json) {
         std::cout << r.world.dump(1) << "\n";

@@ -51,16 +51,18 @@ const std::vector<std::string>& AllTopics() {
   return all;
 }
 
-std::string FullName(const std::string& name) {
+std::string FullName(const std::string& name, const std::string& flag) {
   std::string full;
   if (!WithTopic(name, [&](const auto& t) { full = t.name; }))
-    throw std::invalid_argument("--topics " + name + ": expected one of sensor, action, pose, leader_command, "
+    throw std::invalid_argument(flag + " " + name + ": expected one of sensor, action, pose, leader_command, "
                                 "world_clock, formation, controller, robot_status, memory, learn_request, "
                                 "learn_status, farm_worker, robot_claim (or all)");
   return full;
 }
 
-std::vector<std::string> Resolve(const std::vector<std::string>& names) {
+}  // namespace
+
+std::vector<std::string> ResolveTopics(const std::vector<std::string>& names, const std::string& flag) {
   std::vector<std::string> out;
   for (const auto& n : names) {
     if (n == "all") {
@@ -68,11 +70,13 @@ std::vector<std::string> Resolve(const std::vector<std::string>& names) {
         if (std::find(out.begin(), out.end(), t) == out.end()) out.push_back(t);
       continue;
     }
-    const std::string full = FullName(n);
+    const std::string full = FullName(n, flag);
     if (std::find(out.begin(), out.end(), full) == out.end()) out.push_back(full);
   }
   return out;
 }
+
+namespace {
 
 template <class T>
 constexpr bool kHasRobot = requires(const T& t) { t.robot_id; };
@@ -121,7 +125,7 @@ struct Tap {
 
 int Record(const RecordOpts& o) {
   if (o.out.empty()) throw std::invalid_argument("shoal record: give -o FILE (or shoal record inspect FILE)");
-  const std::vector<std::string> names = Resolve(o.topics);
+  const std::vector<std::string> names = ResolveTopics(o.topics);
   std::vector<RecordedTopic> topics;
   for (const auto& n : names)
     WithTopic(n, [&](const auto& t) { topics.push_back({t.name, msg::TypeOf<typename std::decay_t<decltype(t)>::Type>::id}); });
@@ -139,17 +143,30 @@ int Record(const RecordOpts& o) {
   std::atomic<bool> finished{false};
   const int64_t start = service::MonotonicNs();
   std::vector<std::unique_ptr<Tap>> taps;
-  // Readers live as long as their taps: declared after them, destroyed first.
+  // The readers alone own themselves (a drain points at its reader), and go
+  // before their taps; before them, whatever way this function leaves, every
+  // drain is cleared under its lock, so no callback reaches a reader that is
+  // going.
   std::vector<std::shared_ptr<void>> readers;
+  struct Unhook {
+    std::vector<std::unique_ptr<Tap>>& taps;
+    ~Unhook() {
+      for (auto& tap : taps) {
+        std::lock_guard lock(tap->mu);
+        tap->drain = nullptr;
+      }
+    }
+  } unhook{taps};
   for (uint32_t i = 0; i < topics.size(); ++i) {
-    auto tap = std::make_unique<Tap>();
-    Tap* raw = tap.get();
+    taps.push_back(std::make_unique<Tap>());
+    Tap* raw = taps.back().get();
     WithTopic(topics[i].name, [&](const auto& t) {
       using T = typename std::decay_t<decltype(t)>::Type;
       auto signal = std::make_shared<transport::Signal>([raw] { raw->FromMiddleware(); });
       auto reader = std::make_shared<transport::Reader<T>>(dds->CreateReader(t, signal));
+      readers.push_back(reader);
       std::lock_guard lock(raw->mu);
-      raw->drain = [reader, i, start, &queue_mu, &queue, &finished] {
+      raw->drain = [reader = reader.get(), i, start, &queue_mu, &queue, &finished] {
         reader->ForEach([&](const T& s) {
           record::Sample rs{i, service::MonotonicNs() - start, record::Encode(s)};
           if constexpr (std::is_same_v<T, msg::WorldClock>)
@@ -158,9 +175,7 @@ int Record(const RecordOpts& o) {
           queue.push_back(std::move(rs));
         });
       };
-      readers.push_back(reader);
     });
-    taps.push_back(std::move(tap));
   }
   // Samples that came before a tap had its drain (transient local ones).
   for (auto& tap : taps) tap->FromMain();
@@ -223,7 +238,7 @@ int Inspect(const InspectOpts& o) {
   const std::string& path = o.file;
   if (o.samples > 0) {
     std::set<std::string> only;
-    for (const auto& n : Resolve(o.topics)) only.insert(n);
+    for (const auto& n : ResolveTopics(o.topics)) only.insert(n);
     record::RecordingReader reader(path);
     record::Sample s;
     uint64_t shown = 0;
@@ -286,7 +301,8 @@ std::string Fields(const msg::ActionCommand& a) {
 }
 
 int Replay(const ReplayOpts& o) {
-  if (!(o.rate >= 0)) throw std::invalid_argument("--rate " + TextNumber(o.rate) + ": expected >= 0 (0: as fast as it goes)");
+  if (!(o.rate == 0 || (o.rate >= 0.001 && o.rate <= 1000)))
+    throw std::invalid_argument("--rate " + TextNumber(o.rate) + ": expected 0 (as fast as it goes) or 0.001..1000");
   if (o.source != "hardware" && o.source != "recorded")
     throw std::invalid_argument("--source " + o.source + ": expected hardware or recorded");
   record::RecordingReader reader(o.file);
@@ -304,11 +320,17 @@ int Replay(const ReplayOpts& o) {
       if (recorded.count(n)) names.push_back(n);
     if (names.empty()) throw std::invalid_argument(o.file + ": records none of the robots' inputs (sensor, world_clock, formation, controller); give --topics");
   } else {
-    names = Resolve(o.topics);
+    names = ResolveTopics(o.topics);
     for (const auto& n : names)
       if (!recorded.count(n)) throw std::invalid_argument("--topics " + n + ": " + o.file + " has no samples of it");
   }
   const bool replays_sensor = std::find(names.begin(), names.end(), "shoal/sensor") != names.end();
+  // The replay reads the robots' actions and statuses: played back too, it
+  // would hear its own and compare the recording with itself.
+  for (const char* own : {"shoal/action", "shoal/robot_status"})
+    if ((o.step || o.check) && std::find(names.begin(), names.end(), own) != names.end())
+      throw std::invalid_argument(std::string("--topics ") + own + ": --step and --check listen to the robots on it; "
+                                  "leave it out of what is played");
   if (o.step && !replays_sensor) throw std::invalid_argument("--step: paces by the sensor topic, which is not replayed");
   std::set<uint32_t> only;
   if (!o.robots.empty())
@@ -326,8 +348,12 @@ int Replay(const ReplayOpts& o) {
     record::Sample s;
     while (pass.Next(&s))
       if (static_cast<int>(s.topic) == action_topic) {
-        const auto a = record::Decode<msg::ActionCommand>(s.payload);
-        if (wanted(a.robot_id)) expected.emplace(TickKey{a.robot_id, a.tick}, s.payload);
+        try {
+          const auto a = record::Decode<msg::ActionCommand>(s.payload);
+          if (wanted(a.robot_id)) expected.emplace(TickKey{a.robot_id, a.tick}, s.payload);
+        } catch (const std::runtime_error&) {
+          // counted when the replay itself meets it
+        }
       }
   }
 
@@ -390,78 +416,91 @@ int Replay(const ReplayOpts& o) {
   std::map<uint32_t, int> missed_in_a_row;
   const int64_t t_start = service::MonotonicNs();
   int64_t base = t_start, first_time = -1;  // wall time that recorded time `first_time` maps to
+  int64_t last_time = 0, waited = 0;
+  uint64_t undecodable = 0;
+  std::string first_bad;
   record::Sample s;
   while (!stop.stop_requested() && reader.Next(&s)) {
     const std::string& topic = reader.topics()[s.topic].name;
     auto it = pubs.find(topic);
     if (it == pubs.end()) continue;
     if (first_time < 0) first_time = s.time_ns;
-    std::optional<msg::SensorReading> reading;
-    if (it->second.type == msg::TypeId::kSensorReading) {
-      reading = record::Decode<msg::SensorReading>(s.payload);
-      if (!wanted(reading->robot_id)) continue;
-      // As a world does: the first reading waits for the robot to have an
-      // assignment and a controller (what it would have had live).
-      if (!gated.count(reading->robot_id)) {
-        gated.insert(reading->robot_id);
-        const int64_t before = service::MonotonicNs();
-        if (!wait_until(o.match_wait_s, [&] { return ready.count(reading->robot_id) > 0; })) {
-          ++ungated;
-          deaf.insert(reading->robot_id);
-          std::cerr << "robot " << reading->robot_id << " has no assignment and controller after "
-                    << TextNumber(o.match_wait_s) << " s; playing anyway" << (o.step ? ", without waiting for it" : "")
-                    << "\n";
-        }
-        base += service::MonotonicNs() - before;
-      }
-    }
-    if (o.rate > 0 && !o.step) {
-      const int64_t due = base + static_cast<int64_t>(static_cast<double>(s.time_ns - first_time) / o.rate);
-      while (!stop.stop_requested() && service::MonotonicNs() < due) {
-        const int64_t left = due - service::MonotonicNs();
-        std::this_thread::sleep_for(std::chrono::nanoseconds(std::min<int64_t>(left, 5'000'000)));
-        poll();
-      }
-    }
-    it->second.write(s.payload);
-    ++played;
-    if (reading) {
-      ++readings;
-      if (o.step && !deaf.count(reading->robot_id)) {
-        const TickKey key{reading->robot_id, reading->tick};
-        int tries = 0;
-        bool answered = true;
-        while (!wait_until(o.answer_wait_s, [&] { return answers.count(key) > 0; }) && !stop.stop_requested()) {
-          if (++tries > o.resends) {
-            answered = false;
-            break;
-          }
-          ++resent;  // best effort: the reading or its answer was lost
-          it->second.write(s.payload);
-        }
-        if (answered) {
-          missed_in_a_row[reading->robot_id] = 0;
-        } else {
-          ++unanswered;
-          if (++missed_in_a_row[reading->robot_id] == 3) {
+    last_time = s.time_ns;
+    try {
+      std::optional<msg::SensorReading> reading;
+      if (it->second.type == msg::TypeId::kSensorReading) {
+        reading = record::Decode<msg::SensorReading>(s.payload);
+        if (!wanted(reading->robot_id)) continue;
+        // As a world does: the first reading waits for the robot to have an
+        // assignment and a controller (what it would have had live).
+        if (!gated.count(reading->robot_id)) {
+          gated.insert(reading->robot_id);
+          const int64_t before = service::MonotonicNs();
+          if (!wait_until(o.match_wait_s, [&] { return ready.count(reading->robot_id) > 0; })) {
+            ++ungated;
             deaf.insert(reading->robot_id);
-            std::cerr << "robot " << reading->robot_id << " left 3 readings in a row unanswered (tick " << reading->tick
-                      << "); playing on without waiting for it\n";
+            std::cerr << "robot " << reading->robot_id << " has no assignment and controller after "
+                      << TextNumber(o.match_wait_s) << " s; playing anyway" << (o.step ? ", without waiting for it" : "")
+                      << "\n";
           }
+          waited += service::MonotonicNs() - before;
+          base += service::MonotonicNs() - before;
         }
-      } else if (o.step) {
-        ++unanswered;
       }
+      if (o.rate > 0 && !o.step) {
+        const int64_t due = base + static_cast<int64_t>(static_cast<double>(s.time_ns - first_time) / o.rate);
+        while (!stop.stop_requested() && service::MonotonicNs() < due) {
+          const int64_t left = due - service::MonotonicNs();
+          std::this_thread::sleep_for(std::chrono::nanoseconds(std::min<int64_t>(left, 5'000'000)));
+          poll();
+        }
+      }
+      if (it->second.write(s.payload)) ++played;
+      if (reading) {
+        ++readings;
+        if (o.step && !deaf.count(reading->robot_id)) {
+          const TickKey key{reading->robot_id, reading->tick};
+          int tries = 0;
+          bool answered = true;
+          while (!wait_until(o.answer_wait_s, [&] { return answers.count(key) > 0; }) && !stop.stop_requested()) {
+            if (++tries > o.resends) {
+              answered = false;
+              break;
+            }
+            ++resent;  // best effort: the reading or its answer was lost
+            it->second.write(s.payload);
+          }
+          if (answered) {
+            missed_in_a_row[reading->robot_id] = 0;
+          } else {
+            ++unanswered;
+            if (++missed_in_a_row[reading->robot_id] == 3) {
+              deaf.insert(reading->robot_id);
+              std::cerr << "robot " << reading->robot_id << " left 3 readings in a row unanswered (tick " << reading->tick
+                        << "); playing on without waiting for it\n";
+            }
+          }
+        } else if (o.step) {
+          ++unanswered;
+        }
+      }
+    } catch (const std::runtime_error& e) {
+      // A sample this shoal cannot decode: skipped, counted, named once.
+      if (undecodable++ == 0)
+        first_bad = "sample " + std::to_string(reader.samples_read()) + " (" + topic + "): " + e.what();
     }
     poll();
   }
-  // Answers to the last readings are still on their way.
+  const int64_t t_end = service::MonotonicNs();
+  // Answers to the last readings are still on their way (not counted in the time played).
   if (!o.step && o.check) wait_until(1.0, [] { return false; });
   poll();
-  char secs[32];
-  std::snprintf(secs, sizeof secs, "%.2f", static_cast<double>(service::MonotonicNs() - t_start) * 1e-9);
+  char secs[160];
+  std::snprintf(secs, sizeof secs, "%.2f s (%.2f s of it waiting for robots to be ready; %.2f s of recording)",
+                static_cast<double>(t_end - t_start) * 1e-9, static_cast<double>(waited) * 1e-9,
+                first_time < 0 ? 0.0 : static_cast<double>(last_time - first_time) * 1e-9);
   std::cout << "replayed " << played << " samples of " << names.size() << " topic(s) from " << o.file << " in "
-            << secs << " s";
+            << secs;
   if (o.step) std::cout << "; " << readings << " readings, " << resent << " re-sent, " << unanswered << " unanswered";
   if (ungated > 0) std::cout << "; " << ungated << " robot(s) never reported ready";
   std::cout << "\n";
@@ -487,9 +526,15 @@ int Replay(const ReplayOpts& o) {
               << " differ, " << missing << " not answered; " << extra << " answers with no recorded action\n";
     if (differ > 0 || missing > 0 || same == 0) rc = 1;
   }
+  // A failed check says most (exit 1); then a cut or undecodable samples (2).
+  if (undecodable > 0) {
+    std::cerr << "shoal: " << o.file << ": " << undecodable << " sample(s) skipped that do not decode, the first "
+              << first_bad << "\n";
+    if (rc == 0) rc = 2;
+  }
   if (reader.cut()) {
     std::cerr << "shoal: " << *reader.cut() << "; the " << reader.samples_read() << " samples before it were read\n";
-    return 2;
+    if (rc == 0) rc = 2;
   }
   return rc;
 }

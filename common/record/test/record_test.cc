@@ -4,7 +4,9 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
+#include <regex>
 #include <type_traits>
 
 #include "common/base/rng.h"
@@ -31,13 +33,19 @@ class Filler {
     } else if constexpr (std::is_same_v<C, bool>) {
       return (rng_.NextU64() & 1) != 0;
     } else if constexpr (std::is_enum_v<C>) {
-      return static_cast<C>(rng_.NextU64() % 3);
+      // Values past the enum's last too, as a broken writer may send them.
+      return static_cast<C>(rng_.NextU64() % (any_bits_ ? 1000 : 3));
     } else {
       return static_cast<C>(rng_.NextU64());
     }
   }
   size_t Count() { return rng_.NextU64() % 5; }
-  std::string Text() { return "text-" + std::to_string(rng_.NextU64() % 1000); }
+  // Any bytes where `any_bits`: a DDS string need not be UTF-8.
+  std::string Text() {
+    std::string t = "text-" + std::to_string(rng_.NextU64() % 1000);
+    if (any_bits_) t += std::string("\xff\xfe\x00\xc3", 4);
+    return t;
+  }
 
  private:
   Rng rng_;
@@ -85,6 +93,33 @@ void RoundTrips(uint64_t seed) {
     const std::string once = Encode(b);
     EXPECT_EQ(Encode(Decode<T>(once)), once) << TypeName(msg::TypeOf<T>::id);
   }
+}
+
+// CheckSchema holds the fields; this holds the enums: a value's number in a
+// recording must mean what it means on the wire (idl/shoal.idl), name for
+// name and in order.
+TEST(SamplesTest, EnumsAreTheIdlsInOrder) {
+  std::ifstream in(SHOAL_IDL_FILE);
+  const std::string idl((std::istreambuf_iterator<char>(in)), {});
+  const std::regex enum_re(R"(enum\s+(\w+)\s*\{([^}]*)\})");
+  const auto* file = shoal::samples::SensorReading::descriptor()->file();
+  int enums = 0;
+  for (std::sregex_iterator it(idl.begin(), idl.end(), enum_re), end; it != end; ++it, ++enums) {
+    const std::string name = (*it)[1];
+    std::vector<std::string> values;
+    const std::string body = (*it)[2];
+    const std::regex value_re(R"(\w+)");
+    for (std::sregex_iterator v(body.begin(), body.end(), value_re), e; v != e; ++v) values.push_back(v->str());
+    const auto* d = file->FindEnumTypeByName(name);
+    ASSERT_NE(d, nullptr) << "samples.proto has no enum " << name;
+    ASSERT_EQ(static_cast<size_t>(d->value_count()), values.size()) << name;
+    for (int i = 0; i < d->value_count(); ++i) {
+      EXPECT_EQ(d->value(i)->name(), values[static_cast<size_t>(i)]) << name;
+      EXPECT_EQ(d->value(i)->number(), i) << name;
+    }
+  }
+  EXPECT_EQ(enums, file->enum_type_count());
+  EXPECT_GE(enums, 7);
 }
 
 TEST(SamplesTest, EveryTopicTypeComesBackBitForBit) {
