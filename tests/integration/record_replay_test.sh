@@ -21,8 +21,10 @@
 S=$WORK/tree.txtpb
 cat > "$S" << SCEN
 formation { kind: TREE robots: 4 minutes: 0.4 course: "two_lap" seed: 5 }
-distributed { clock: LOCKSTEP start_timeout_s: 60 start_delay_s: 1 }
+distributed { clock: LOCKSTEP start_timeout_s: 60 start_delay_s: 3 }
 SCEN
+# 3 s before tick 0: under a loaded ctest -j the recorder may take longer
+# than launch --record's 1 s to match the new world's writers.
 REC=$WORK/session.rec
 "$BUILD/shoal" record --domain "$DOMAIN" --until-finished -o "$REC" > "$WORK/record.log" 2>&1 &
 R=$!
@@ -62,7 +64,7 @@ robot replay-robot
 H=$!
 PIDS+=($H)
 wait_for_log "$WORK/heard.log" 10 "recording 1 topic(s)" || fail "the second recorder did not start"
-"$BUILD/shoal" replay "$REC" --domain "$DOMAIN" --step --check > "$WORK/replay.txt" 2>&1 ||
+"$BUILD/shoal" replay "$REC" --domain "$DOMAIN" --step --check --readers 2 > "$WORK/replay.txt" 2>&1 ||
   fail "lockstep replay: $(cat "$WORK/replay.txt")"
 grep -q "check: $((3 * ticks)) recorded actions; $((3 * ticks)) identical bit for bit, 0 differ, 0 not answered" \
   "$WORK/replay.txt" || fail "lockstep replay: $(cat "$WORK/replay.txt")"
@@ -151,7 +153,7 @@ if command -v openssl > /dev/null; then
   H=$!
   PIDS+=($H)
   wait_for_log "$WORK/secure-record.log" 20 "recording 2 topic(s)" || fail "the secure recorder did not start"
-  "$BUILD/shoal" replay "$REC" --domain "$DOMAIN" --security "$KS" --step --check --match-wait 30 \
+  "$BUILD/shoal" replay "$REC" --domain "$DOMAIN" --security "$KS" --step --check --match-wait 30 --readers 2 \
     > "$WORK/secure.txt" 2>&1 || fail "secure replay: $(cat "$WORK/secure.txt")"
   grep -q "replayed .* of 2 topic(s)" "$WORK/secure.txt" && \
     grep -q "check: $((3 * ticks)) recorded actions; $((3 * ticks)) identical bit for bit, 0 differ" "$WORK/secure.txt" ||

@@ -281,6 +281,7 @@ struct ReplayOpts {
   bool check = false;
   std::string source = "hardware";
   double match_wait_s = 10;
+  int readers = 1;  // of shoal/sensor, before playing: a recorder beside the robots is one more
   double answer_wait_s = 0.2;
   int resends = 25;
 };
@@ -401,10 +402,16 @@ int Replay(const ReplayOpts& o) {
     return done();
   };
   if (replays_sensor) {
-    const bool matched = wait_until(o.match_wait_s, [&] { return pubs.at("shoal/sensor").matched() > 0; });
+    const bool matched =
+        wait_until(o.match_wait_s, [&] { return pubs.at("shoal/sensor").matched() >= o.readers; });
     if (!matched && o.step)
-      throw std::runtime_error("--step: no reader of shoal/sensor matched in " + TextNumber(o.match_wait_s) + " s");
-    if (!matched) std::cerr << "no reader of shoal/sensor matched in " << TextNumber(o.match_wait_s) << " s; playing anyway\n";
+      throw std::runtime_error("--step: " + std::to_string(pubs.at("shoal/sensor").matched()) + " of the " +
+                               std::to_string(o.readers) + " reader(s) of shoal/sensor asked for matched in " +
+                               TextNumber(o.match_wait_s) + " s");
+    if (!matched)
+      std::cerr << pubs.at("shoal/sensor").matched() << " of the " << o.readers
+                << " reader(s) of shoal/sensor asked for matched in " << TextNumber(o.match_wait_s)
+                << " s; playing anyway\n";
   }
 
   uint64_t played = 0, readings = 0, resent = 0, unanswered = 0, ungated = 0;
@@ -581,6 +588,11 @@ void AddRecord(CLI::App& app, RunFn* run) {
   rep->add_option("--match-wait", po->match_wait_s, "Wait this long for a robot to match and be ready")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 600.0));
+  rep->add_option("--readers", po->readers,
+                  "Wait (up to --match-wait) for this many readers of shoal/sensor before playing: the robots' "
+                  "processes, and a recorder beside them")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
   rep->add_option("--answer-wait", po->answer_wait_s, "--step: re-send a reading unanswered after this many s")
       ->capture_default_str()
       ->check(CLI::Range(0.001, 60.0));
