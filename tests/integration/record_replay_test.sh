@@ -112,7 +112,11 @@ stop_robot paced-robot
 
 # 4. Cut mid-sample.
 size=$(stat -c %s "$REC")
-head -c $((size * 6 / 10)) "$REC" > "$WORK/cut.rec"
+cut=$((size * 6 / 10))
+head -c $cut "$REC" > "$WORK/cut.rec"
+# A length that falls between two samples is a whole, shorter recording (a
+# run here once hit one); a byte less is mid-sample, since none is 1 byte.
+if "$BUILD/shoal" record inspect "$WORK/cut.rec" > /dev/null 2>&1; then head -c $((cut - 1)) "$REC" > "$WORK/cut.rec"; fi
 robot cut-robot
 rc=0
 "$BUILD/shoal" replay "$WORK/cut.rec" --domain "$DOMAIN" --step --check > "$WORK/cut.txt" 2> "$WORK/cut.err" || rc=$?
