@@ -55,7 +55,9 @@ robot() {  # LOG [ARGS]: robots 1-3 in one unchanged shoal-robot, on this test's
   PIDS+=($RP)
 }
 stop_robot() {  # LOG: a robot stays up for a next world once this one finished; stop it
-  wait_for_log "$WORK/$1.log" 10 "the world finished; stopped" || fail "the robot of $1 did not see the world finish"
+  # "the world finished; stopped", or "world lost: ...; stopped" if the
+  # best-effort clock saying so was lost.
+  wait_for_log "$WORK/$1.log" 10 "; stopped" || fail "the robot of $1 did not stop acting after the replay"
   kill -INT "$RP"
   wait "$RP" || fail "the robot of $1 did not stop cleanly"
 }

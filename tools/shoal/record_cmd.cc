@@ -499,8 +499,11 @@ int Replay(const ReplayOpts& o) {
     poll();
   }
   const int64_t t_end = service::MonotonicNs();
-  // Answers to the last readings are still on their way (not counted in the time played).
-  if (!o.step && o.check) wait_until(1.0, [] { return false; });
+  // Answers to the last readings are still on their way, and the last
+  // samples (the clock saying the world finished) still in the middleware:
+  // a participant that goes at once can take them with it. Not counted in
+  // the time played.
+  wait_until(!o.step && o.check ? 1.0 : 0.5, [] { return false; });
   poll();
   char secs[160];
   std::snprintf(secs, sizeof secs, "%.2f s (%.2f s of it waiting for robots to be ready; %.2f s of recording)",
