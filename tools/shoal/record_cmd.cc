@@ -27,27 +27,37 @@ namespace {
 
 using record::RecordedTopic;
 
+// Calls f(topic) with each Topic<T> of topics.h, in its order, until f
+// returns true; true if one did. The one list of topics here.
+template <class F>
+bool AnyTopic(F&& f) {
+  using namespace transport::topics;
+  return f(kSensor) || f(kAction) || f(kPose) || f(kLeaderCommand) || f(kWorldClock) || f(kFormation) ||
+         f(kController) || f(kRobotStatus) || f(kMemory) || f(kLearnRequest) || f(kLearnStatus) || f(kFarmWorker) ||
+         f(kRobotClaim);
+}
+
 // Calls f(topic) with the Topic<T> named `name` ("shoal/sensor" or
 // "sensor"); false if there is none.
 template <class F>
 bool WithTopic(std::string_view name, F&& f) {
-  using namespace transport::topics;
-  const auto one = [&](const auto& t) {
+  return AnyTopic([&](const auto& t) {
     const std::string_view full = t.name;
     if (name != full && name != full.substr(full.find('/') + 1)) return false;
     f(t);
     return true;
-  };
-  return one(kSensor) || one(kAction) || one(kPose) || one(kLeaderCommand) || one(kWorldClock) ||
-         one(kFormation) || one(kController) || one(kRobotStatus) || one(kMemory) || one(kLearnRequest) ||
-         one(kLearnStatus) || one(kFarmWorker) || one(kRobotClaim);
+  });
 }
 
 const std::vector<std::string>& AllTopics() {
-  static const std::vector<std::string> all = {
-      "shoal/sensor",     "shoal/action",       "shoal/pose",   "shoal/leader_command", "shoal/world_clock",
-      "shoal/formation",  "shoal/controller",   "shoal/robot_status", "shoal/memory", "shoal/learn_request",
-      "shoal/learn_status", "shoal/farm_worker", "shoal/robot_claim"};
+  static const std::vector<std::string> all = [] {
+    std::vector<std::string> names;
+    AnyTopic([&](const auto& t) {
+      names.emplace_back(t.name);
+      return false;
+    });
+    return names;
+  }();
   return all;
 }
 
@@ -314,7 +324,7 @@ int Replay(const ReplayOpts& o) {
     // A secure replay's identity may publish readings and the clock only;
     // the formation and the controller then come from the console and the farm.
     const std::vector<std::string> inputs =
-        o.dds.security.empty() && std::getenv("SHOAL_SECURITY") == nullptr
+        o.dds.security.empty()  // $SHOAL_SECURITY fills it too
             ? std::vector<std::string>{"shoal/sensor", "shoal/world_clock", "shoal/formation", "shoal/controller"}
             : std::vector<std::string>{"shoal/sensor", "shoal/world_clock"};
     for (const auto& n : inputs)
