@@ -478,6 +478,9 @@ Settings ParseSettings(const Learner& learner, const std::string& text, uint64_t
       double v = 1;
       if (option->kind != LearnerOption::Kind::kFlag) {
         v = number(option->kind == LearnerOption::Kind::kInt);
+        // An integer the option's int cannot hold is no setting (fuzzing found step=-5e35).
+        if (option->kind == LearnerOption::Kind::kInt && std::abs(v) > 2e9)
+          throw bad(key, "expected an integer within +-2000000000, got '" + value + "'");
       } else if (!value.empty()) {
         if (value != "0" && value != "1") throw bad(key, "expected no value, 0 or 1");
         v = value == "1" ? 1 : 0;
