@@ -291,6 +291,13 @@ DistributedParams ToDistributedParams(const proto::DistributedConfig& c, const S
   p.memory_length = c.memory_length();
   if (c.pose_every_ticks() == 0) src.Fail(c, "pose_every_ticks", "pose_every_ticks = 0: expected >= 1");
   p.pose_every_ticks = c.pose_every_ticks();
+  if (!c.security().empty()) {
+    const std::filesystem::path k(c.security());
+    p.security = (k.is_absolute() ? k : std::filesystem::absolute(std::filesystem::path(src.dir()) / k))
+                     .lexically_normal()
+                     .string();
+    p.security_where = src.Where(c, "security");
+  }
   return p;
 }
 

@@ -112,6 +112,10 @@ struct DistributedParams {
   int robots_per_process = 1;
   size_t memory_length = 3000;
   uint32_t pose_every_ticks = 5;
+  // Keystore folder, made absolute from the scenario's folder (empty: none),
+  // and "PATH:LINE:COL" of the field. Not checked here: a --security flag
+  // wins over it (service::TakeScenarioDds checks the one taken).
+  std::string security, security_where;
 };
 DistributedParams ToDistributedParams(const proto::DistributedConfig& c, const Source& src);
 

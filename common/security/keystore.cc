@@ -135,6 +135,12 @@ std::vector<std::string> EnclaveNames(const std::string& keystore) {
   return names;
 }
 
+const std::string& CheckKeystoreFolder(const std::string& keystore, const std::string& where) {
+  if (!fs::is_directory(keystore))
+    throw std::invalid_argument(where + ": security: no such keystore folder " + keystore + " (tools/make-certs makes one)");
+  return keystore;
+}
+
 Enclave LoadEnclave(const std::string& keystore, const std::string& name, std::time_t now) {
   if (!fs::is_directory(keystore)) Fail("--security " + keystore, "no such keystore (tools/make-certs makes one)");
   Enclave e;

@@ -36,6 +36,11 @@ struct Enclave {
 // subject, or a grant outside its validity at `now`.
 Enclave LoadEnclave(const std::string& keystore, const std::string& name, std::time_t now);
 
+// Returns `keystore` if it is a folder; else throws std::invalid_argument
+// "WHERE: security: no such keystore folder KEYSTORE (tools/make-certs makes
+// one)", `where` naming the setting that gave it (a scenario's field).
+const std::string& CheckKeystoreFolder(const std::string& keystore, const std::string& where);
+
 // The enclaves a keystore holds, sorted.
 std::vector<std::string> EnclaveNames(const std::string& keystore);
 

@@ -19,8 +19,8 @@ shoal::acoustics::Band ParseBand(const std::string& flag, const std::string& tex
 
 // Settings the command line did not give come from the scenario: this
 // robot's devices from audio.device, the chirp and listener from
-// formation.acoustics, the near field from formation.sim, the domain from
-// distributed.
+// formation.acoustics, the near field from formation.sim, the domain and
+// keystore from distributed.
 void FromScenario(const std::string& path, const CLI::App& app, shoal::audio::AudioOptions* o,
                   shoal::service::DdsOptions* dds) {
   using namespace shoal;
@@ -71,7 +71,8 @@ void FromScenario(const std::string& path, const CLI::App& app, shoal::audio::Au
   if (!given("--update-hz")) o->listener.update_hz = a.update_hz();
   if (!given("--average-s")) o->listener.average_s = a.average_s();
   if (!given("--near-field")) o->near_field = f.sim().near_field_m();
-  if (!given("--domain")) dds->domain = s.msg.distributed().domain();
+  const config::DistributedParams d = config::ToDistributedParams(s.msg.distributed(), src.Nested(s.msg, "distributed"));
+  service::TakeScenarioDds(given("--domain"), d.domain, d.security, d.security_where, dds);
   // The same checks the world makes of these settings, located in the file.
   const config::Source fsrc = src.Nested(s.msg, "formation");
   (void)config::ToFormationParams(f, fsrc);
@@ -89,7 +90,7 @@ int main(int argc, char** argv) {
   service::DdsOptions dds;
   app.add_option("--id", o.robot_id, "Robot id whose readings these are")->required();
   app.add_option("--scenario", scenario,
-                 "Take this robot's devices (audio.device), the chirp and listener (formation.acoustics) and the domain "
+                 "Take this robot's devices (audio.device), the chirp and listener (formation.acoustics), the domain and keystore "
                  "from this scenario; flags given win");
   app.add_option("--capture", o.capture, "ALSA capture device (two channels: left, right ear), e.g. hw:1,0");
   app.add_option("--left-channel", o.left_channel, "Capture channel of the left ear, from 1")->capture_default_str();

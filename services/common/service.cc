@@ -39,6 +39,12 @@ void AddDdsOptions(CLI::App& app, DdsOptions* o) {
       ->envname("SHOAL_ENCLAVE");
 }
 
+void TakeScenarioDds(bool domain_given, int domain, const std::string& security, const std::string& where,
+                     DdsOptions* o) {
+  if (!domain_given) o->domain = domain;
+  if (o->security.empty() && !security.empty()) o->security = security::CheckKeystoreFolder(security, where);
+}
+
 std::unique_ptr<transport::Participant> MakeParticipant(const DdsOptions& o, const std::string& name,
                                                         const std::string& default_enclave) {
   if (o.rt_priority > 0) {

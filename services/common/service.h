@@ -30,6 +30,13 @@ struct DdsOptions {
   std::string enclave;             // the identity in it; empty: the process's own (MakeParticipant)
 };
 void AddDdsOptions(CLI::App& app, DdsOptions* o);
+// The scenario's distributed { domain security } where the command line (and,
+// for the keystore, $SHOAL_SECURITY) said nothing: `domain_given` is whether
+// --domain was; `where` locates the scenario's security field. Throws
+// std::invalid_argument (security::CheckKeystoreFolder) if the keystore it
+// takes is missing.
+void TakeScenarioDds(bool domain_given, int domain, const std::string& security, const std::string& where,
+                     DdsOptions* o);
 // Throws std::invalid_argument / std::runtime_error with a one-line reason.
 // With a keystore, the participant's identity is `o.enclave`, else
 // `default_enclave`, else its name without "shoal-" (world, console,

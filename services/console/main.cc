@@ -42,8 +42,9 @@ int main(int argc, char** argv) {
     o.exit_when_finished = exit_when_finished;
     o.quiet = quiet;
     o.event_log = event_log;
-    if (!app.count("--domain"))
-      dds.domain = config::ToDistributedParams(s.msg.distributed(), s.source->Nested(s.msg, "distributed")).domain;
+    const config::DistributedParams d =
+        config::ToDistributedParams(s.msg.distributed(), s.source->Nested(s.msg, "distributed"));
+    service::TakeScenarioDds(app.count("--domain") > 0, d.domain, d.security, d.security_where, &dds);
     service::StopOnSignal stop;
     auto participant = service::MakeParticipant(dds, "shoal-console");
     return console::ConsoleService(o, *participant).Run(stop.token());

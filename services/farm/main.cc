@@ -44,8 +44,9 @@ int main(int argc, char** argv) {
     // The built-in demo when no scenario is given: its train { } is ga-sim's.
     config::LoadedScenario s = config::LoadScenario(scenario);
     for (const std::string& text : sets) config::ApplyOverrides(text, &s);
-    if (!app.count("--domain"))
-      dds.domain = config::ToDistributedParams(s.msg.distributed(), s.source->Nested(s.msg, "distributed")).domain;
+    const config::DistributedParams d =
+        config::ToDistributedParams(s.msg.distributed(), s.source->Nested(s.msg, "distributed"));
+    service::TakeScenarioDds(app.count("--domain") > 0, d.domain, d.security, d.security_where, &dds);
     o.sim_base = config::ToTrainParams(s.msg.train(), s.source->Nested(s.msg, "train"));
     service::StopOnSignal stop;
     auto participant = service::MakeParticipant(dds, "shoal-farm-" + std::to_string(o.worker_id));

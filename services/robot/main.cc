@@ -90,7 +90,7 @@ int main(int argc, char** argv) {
       o.seed = s.msg.formation().seed();
       o.anytime = config::ToDeliberatorParams(s.msg.anytime(), s.source->Nested(s.msg, "anytime"));
       o.sim_base = config::ToTrainParams(s.msg.train(), s.source->Nested(s.msg, "train"));
-      if (!given("--domain")) dds.domain = d.domain;
+      service::TakeScenarioDds(given("--domain"), d.domain, d.security, d.security_where, &dds);
     }
     if (given("--top-speed")) body.top_speed = top_speed;
     if (given("--max-turn-rate-deg")) body.max_turn_rate = turn_rate * M_PI / 180;

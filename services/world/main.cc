@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
     o.start_timeout_s = d.start_timeout_s;
     o.start_delay_s = d.start_delay_s;
     o.pose_every_ticks = d.pose_every_ticks;
-    if (!app.count("--domain")) dds.domain = d.domain;
+    service::TakeScenarioDds(app.count("--domain") > 0, d.domain, d.security, d.security_where, &dds);
     o.trace_path = trace;
     o.report_path = report;
     o.event_log = event_log;

@@ -16,6 +16,7 @@
 #     controller to it (robot 3 runs in no formation here).
 #  5. The secure robot 2 starts; the run ends, and its poses are those of the
 #     in-process run, bit for bit. Robot 1 ran only the console's v1.
+#  6. The same through the scenario's switch, distributed { security }.
 . "$(dirname "$0")/lib.sh"
 command -v openssl > /dev/null || { echo "SKIP: no openssl (tools/install-deps installs it)"; exit 77; }
 KS=$WORK/keys
@@ -113,5 +114,46 @@ cmp -s "$WORK/inproc.trace" "$WORK/world.trace" || fail "the secure run's poses 
 # Distinct versions: a robot that joined again gets v1 once more.
 [ "$(grep -o "controller v[0-9]* .*active" "$WORK/robot1.log" | cut -d' ' -f2 | sort -u)" = v1 ] ||
   fail "robot 1 ran another controller than the console's v1"
+
+# 6. The scenario's switch, distributed { security }, relative to the
+# scenario's folder: every service reads it (a missing keystore is refused
+# with the field's line), and shoal launch from another folder runs the
+# same session secure, exactly. With every grant in it expired, the launch
+# stops at once: the launched processes do use the scenario's keystore.
+kill -INT "${PIDS[@]}" 2> /dev/null || true  # the first session's robots and farm worker
+for p in "${PIDS[@]}"; do wait "$p" 2> /dev/null || true; done
+PIDS=()
+SITE=$WORK/site
+mkdir -p "$SITE"
+cp -r "$KS" "$SITE/keys"
+cp -r "$WORK/expired" "$SITE/keys-expired"  # every grant expired
+sed 's/^distributed { /distributed { security: "keys" /' "$S" > "$SITE/line.txtpb"
+sed 's/^distributed { /distributed { security: "nokeys" /' "$S" > "$SITE/missing.txtpb"
+for svc in shoal-world "shoal-robot --id 1" "shoal-console --autopilot" "shoal-farm --worker 1 --spool $WORK/farm-x"; do
+  rc=0
+  (cd / && $BUILD/$svc --scenario "$SITE/missing.txtpb" > "$WORK/missing.log" 2>&1) || rc=$?
+  [ $rc = 2 ] || fail "$svc with a scenario naming a missing keystore: exit $rc, not 2"
+  grep -q "missing.txtpb:[0-9]*:[0-9]*: security: no such keystore folder $SITE/nokeys (tools/make-certs" "$WORK/missing.log" ||
+    fail "$svc did not name the scenario's keystore field: $(cat "$WORK/missing.log")"
+done
+# The flag wins: the scenario's missing keystore is not even looked at.
+rc=0
+"$BUILD/shoal-robot" --id 2 --scenario "$SITE/missing.txtpb" --security "$WORK/tampered" > "$WORK/flag-wins.log" 2>&1 || rc=$?
+[ $rc = 2 ] && grep -q "robot-2/permissions.p7s: its signature does not verify" "$WORK/flag-wins.log" ||
+  fail "--security did not win over the scenario's keystore: exit $rc: $(cat "$WORK/flag-wins.log")"
+launch=(--config "$SITE/line.txtpb" --network "$NET" --dds fastdds --fastdds-transport udp --domain "$DOMAIN" --trace)
+(cd / && env -u SHOAL_SECURITY "$BUILD/shoal" launch "${launch[@]}" -o "$WORK/launched" > "$WORK/launched.log" 2>&1) ||
+  fail "shoal launch with distributed { security } failed: $(tail -3 "$WORK/launched.log")"
+cmp -s "$WORK/inproc.trace" "$WORK/launched/world.trace" || fail "the launched secure run's poses differ from the in-process run"
+grep -q "security: \"$SITE/keys\"" "$WORK/launched/scenario.txtpb" ||
+  fail "the launched scenario does not name the keystore absolutely: $(grep security "$WORK/launched/scenario.txtpb")"
+sed -i 's|security: "keys"|security: "keys-expired"|' "$SITE/line.txtpb"
+rc=0
+(cd / && env -u SHOAL_SECURITY "$BUILD/shoal" launch "${launch[@]}" -o "$WORK/expired-run" > "$WORK/expired-run.log" 2>&1) || rc=$?
+[ $rc != 0 ] || fail "shoal launch ran although every grant in the scenario's keystore has expired"
+# The first process to refuse it stops the launch (the others may be stopped before they read it).
+grep -q "permissions.p7s: the grant for CN=[a-z0-9-]*,O=Shoal,C=NO expired" "$WORK"/expired-run/*.log ||
+  fail "no process refused the scenario's expired keystore: $(tail -2 "$WORK/expired-run.log")"
+
 echo "ok: secure lockstep exact; a secure farm job; no certificates: no match; robot identity: refused locally; rogue CA: refused by" \
-  "robot 1; expired and tampered keystores: one line each"
+  "robot 1; expired and tampered keystores: one line each; the scenario's keystore switch: read by every service, launched exactly"

@@ -1,5 +1,5 @@
 # shoal launch's process plan and supervisor, a library so that its plan is unit-tested.
-shoal_cc_library(NAME launch SRCS launch.cc DEPS shoal::config shoal::base nlohmann_json::nlohmann_json)
+shoal_cc_library(NAME launch SRCS launch.cc DEPS shoal::config shoal::security shoal::base nlohmann_json::nlohmann_json)
 shoal_cc_test(NAME launch_test SRCS test/launch_test.cc DEPS shoal::launch)
 
 add_executable(shoal main.cc train_sim.cc formation_cmd.cc bench_cmd.cc report.cc launch_cmd.cc bench_dds.cc evaluate_cmd.cc explore_cmd.cc memory_cmd.cc learn_cmd.cc learner_flags.cc study_cmd.cc bench_listener.cc bands_cmd.cc farm_cmd.cc bench_farm.cc history_cmd.cc record_cmd.cc)

@@ -21,6 +21,7 @@
 
 #include "common/base/atomic_file.h"
 #include "common/config/config.h"
+#include "common/security/keystore.h"
 
 namespace shoal::cli {
 namespace {
@@ -81,7 +82,7 @@ namespace {
 
 // Loads and checks the whole scenario, so a bad file fails before anything
 // starts, and writes the one every process reads. Returns its path.
-std::string PrepareScenario(const LaunchOptions& o, int* robots, int* per_process, int* domain) {
+std::string PrepareScenario(const LaunchOptions& o, int* robots, int* per_process, int* domain, std::string* security) {
   config::LoadedScenario s = config::LoadScenario(o.scenario);
   for (const std::string& text : o.overrides) config::ApplyOverrides(text, &s);
   const config::Source fsrc = s.source->Nested(s.msg, "formation");
@@ -98,6 +99,13 @@ std::string PrepareScenario(const LaunchOptions& o, int* robots, int* per_proces
   const config::DistributedParams d = config::ToDistributedParams(s.msg.distributed(), s.source->Nested(s.msg, "distributed"));
   *per_process = d.robots_per_process;
   *domain = d.domain;
+  // --security wins over distributed { security }; the copy written below
+  // names the keystore absolutely, since it sits in another folder.
+  *security = !o.security.empty() ? fs::absolute(o.security).string()
+              : d.security.empty()  ? ""
+                                    : security::CheckKeystoreFolder(d.security, d.security_where);
+  if (security->empty()) s.msg.mutable_distributed()->clear_security();
+  else s.msg.mutable_distributed()->set_security(*security);
   fs::create_directories(o.out_dir);
   const std::string path = (fs::path(o.out_dir) / "scenario.txtpb").string();
   std::string text;
@@ -265,11 +273,12 @@ std::vector<ProcessPlan> PlanProcesses(const LaunchOptions& o, int robots, int p
 LaunchResult Launch(const LaunchOptions& o) {
   LaunchResult res;
   int robots = 0, per_process = 0, domain = 0;
-  const std::string scenario_path = PrepareScenario(o, &robots, &per_process, &domain);
+  LaunchOptions with_keys = o;
+  const std::string scenario_path = PrepareScenario(o, &robots, &per_process, &domain, &with_keys.security);
   res.report_path = (fs::path(o.out_dir) / "world.json").string();
   fs::remove(res.report_path);
   if (o.event_logs) fs::remove_all(fs::path(o.out_dir) / "events");  // one run's history, not a merge of runs
-  const auto plan = PlanProcesses(o, robots, per_process, domain, SelfDir(), scenario_path, res.report_path);
+  const auto plan = PlanProcesses(with_keys, robots, per_process, domain, SelfDir(), scenario_path, res.report_path);
   // Each process takes the enclave of its own role; one exported for a
   // process run by hand would give them all one identity.
   unsetenv("SHOAL_ENCLAVE");

@@ -46,7 +46,8 @@ void AddLaunch(CLI::App& app, RunFn* run) {
   cmd->add_option("--fastdds-transport", o->fast_transport, "udp (default), shm or builtin");
   cmd->add_option("--security", o->security,
                   "DDS-Security keystore (tools/make-certs): every process authenticates with its own enclave "
-                  "(world, console, robot-N, farm-N) and may publish only what its permissions grant")
+                  "(world, console, robot-N, farm-N) and may publish only what its permissions grant (default: the scenario's "
+                  "distributed.security)")
       ->envname("SHOAL_SECURITY");
   cmd->add_option("--robot-controller", o->robot_controller,
                   "What robots run before a network arrives: none, classic, behavior, random, pattern or purposeful")

@@ -181,5 +181,23 @@ TEST(ConfigTest, MissingCourseFileIsNamed) {
   EXPECT_NE(e.find("no/such/course.txtpb"), std::string::npos) << e;
 }
 
+// A scenario names its session's keystore relative to its own folder, so
+// that a scenario and its keys move together; the field's place is kept for
+// the error when the folder is missing (checked where it is taken).
+TEST(ConfigTest, KeystoreIsFoundFromTheScenariosFolderWithItsLine) {
+  proto::Scenario s;
+  const std::string scenario = "/srv/site/fleet.txtpb";
+  Source src = ParseText("distributed {\n  security: \"keys\" }", scenario, &s);
+  DistributedParams d = ToDistributedParams(s.distributed(), src.Nested(s, "distributed"));
+  EXPECT_EQ(d.security, "/srv/site/keys");
+  EXPECT_EQ(d.security_where, "/srv/site/fleet.txtpb:2:3");
+  src = ParseText("distributed { security: \"../other/keys/\" }", scenario, &s);
+  EXPECT_EQ(ToDistributedParams(s.distributed(), src.Nested(s, "distributed")).security, "/srv/other/keys/");
+  src = ParseText("distributed { security: \"/etc/shoal/keys\" }", scenario, &s);
+  EXPECT_EQ(ToDistributedParams(s.distributed(), src.Nested(s, "distributed")).security, "/etc/shoal/keys");
+  src = ParseText("distributed { }", scenario, &s);
+  EXPECT_EQ(ToDistributedParams(s.distributed(), src.Nested(s, "distributed")).security, "");
+}
+
 }  // namespace
 }  // namespace shoal::config

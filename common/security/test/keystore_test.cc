@@ -93,6 +93,19 @@ TEST_F(KeystoreTest, AMissingEnclaveNamesTheOnesThereAre) {
   EXPECT_NE(Error(*root_ / "nothing-here", "world").find("no such keystore"), std::string::npos);
 }
 
+TEST_F(KeystoreTest, AMissingKeystoreFolderIsNamedWithTheSettingThatGaveIt) {
+  const std::string good = (*root_ / "good").string();
+  EXPECT_EQ(CheckKeystoreFolder(good, "s.txtpb:3:5"), good);
+  try {
+    CheckKeystoreFolder((*root_ / "nothing-here").string(), "s.txtpb:3:5");
+    ADD_FAILURE() << "a missing keystore folder was taken";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("s.txtpb:3:5: security: no such keystore folder " + (*root_ / "nothing-here").string()),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST_F(KeystoreTest, ATamperedPermissionsFileIsRefusedByName) {
   const fs::path ks = Copy("tampered");
   const fs::path p = ks / "enclaves/robot-1/permissions.p7s";
