@@ -14,6 +14,8 @@
 #      same poses. Then a shorter one with 20 % of every robot container's
 #      UDP datagrams dropped (iptables in the container's namespace): the
 #      same poses as in one process, only slower.
+#      And the shorter run secure (docker-compose.secure.yml): same poses;
+#      a container without the keystore hears none of the fleet.
 #   4. In one real-time run through the discovery server (2.5 min), hostile
 #      conditions: the server's container is replaced and comes back on a new
 #      address, and every container says it follows it there; robot 3's
@@ -184,6 +186,35 @@ code=$("$DOCKER" inspect -f '{{.State.ExitCode}}' "$(dc ps -q world)")
 [ "$(json "$SHOAL_OUT/world.json" "d['resends'] > 0")" = True ] || fail "loss: no resend: was the loss applied?"
 cmp "$WORK/inproc-short.trace" "$SHOAL_OUT/world.trace" || fail "loss: poses differ from the in-process run's"
 echo "ok: 20 % loss on every robot container, lockstep: poses identical to in-process; $(json "$SHOAL_OUT/world.json" "f\"{d['ticks_per_second']:.0f} ticks/s, {d['resends']} resends\"")"
+
+# 3c. The fleet secure (docker-compose.secure.yml, multicast): the same
+# short run, exact, with each service on its own enclave and the scaled
+# robots on robot-claimant; a container without the keystore hears no farm
+# worker of the secure fleet.
+dc down -v --remove-orphans --timeout 2 > /dev/null 2>&1
+"$SRC/tools/make-certs" "$WORK/keys" --robots 0 --farm 2 > "$WORK/make-certs.log" 2>&1 || fail "make-certs failed"
+plain_files=("${compose_files[@]}")
+compose_files=(-f "$SRC/deploy/docker-compose.yml" -f "$SRC/deploy/docker-compose.secure.yml")
+export SHOAL_KEYS=$WORK/keys
+rm -rf "$SHOAL_OUT/world.json" "$SHOAL_OUT/world.trace" "$SHOAL_OUT/events" "$SHOAL_OUT/ds"
+SHOAL_SCENARIO=/out/fleet-short.txtpb dc up -d --scale robot=9 > "$WORK/up-secure.log" 2>&1 ||
+  fail "docker-compose up (secure): $(tail -3 "$WORK/up-secure.log")"
+wait_world 180 || fail "secure: the world did not finish within 180 s"
+logs_of world
+logs_of robot
+code=$("$DOCKER" inspect -f '{{.State.ExitCode}}' "$(dc ps -q world)")
+[ "$code" = 0 ] || fail "secure: the world exited $code: $(tail -2 "$WORK/world.log")"
+cmp "$WORK/inproc-short.trace" "$SHOAL_OUT/world.trace" || fail "secure: poses differ from the in-process run's"
+for id in 1 2 3 4 5 6 7 8 9; do
+  [ "$(count "$WORK/robot.log" "\[robot $id\] claimed this id")" = 1 ] || fail "secure: robot $id was not claimed once"
+done
+dc run --rm --no-deps -T -e SHOAL_SECURITY= console shoal farm status --seconds 4 > "$WORK/farm-status-plain.log" 2>&1 || true
+grep -q "^0 worker(s) heard" "$WORK/farm-status-plain.log" ||
+  fail "secure: a container without the keystore heard the farm: $(head -2 "$WORK/farm-status-plain.log")"
+echo "ok: the fleet secure (9 robot containers on robot-claimant): poses identical to in-process; a container without keys hears no farm worker"
+dc down -v --remove-orphans --timeout 2 > /dev/null 2>&1
+compose_files=("${plain_files[@]}")
+unset SHOAL_KEYS
 
 # 4 and 5, in one real-time run through the discovery server (2.5 min):
 # the server comes back on a new address, robot 3's container is restarted
