@@ -195,6 +195,7 @@ TEST(ParseSettings, NamesTheKeyThatIsWrong) {
            {"threshold=x", "'threshold': expected a number, got 'x'"},
            {"population=1", "'population': expected 2..1000000"},
            {"step=2.5", "'step': expected an integer"},
+           {"step=-5.2e35", "'step': expected an integer within +-2000000000"},  // found by fuzzing
            {"positives-only=2", "'positives-only': expected no value, 0 or 1"}}) {
     try {
       ParseSettings(r, text, 1);
