@@ -46,7 +46,8 @@ if(BUILD_TESTING)
 endif()
 shoal_cc_test(NAME audio_path_test
   SRCS test/audio_path_test.cc
-  DEPS shoal::acoustics shoal::transport shoal::memory
+  DEPS shoal::acoustics shoal::transport shoal::memory shoal::security
   LABELS integration
-  DEFINES SHOAL_BINARY_DIR="${PROJECT_BINARY_DIR}" SHOAL_ALSA_TEST_PLUGIN="$<TARGET_FILE:asound_module_pcm_shoal_test>")
+  DEFINES SHOAL_BINARY_DIR="${PROJECT_BINARY_DIR}" SHOAL_ALSA_TEST_PLUGIN="$<TARGET_FILE:asound_module_pcm_shoal_test>"
+          SHOAL_MAKE_CERTS="${PROJECT_SOURCE_DIR}/tools/make-certs")
 add_dependencies(audio_path_test shoal-audio shoal-robot shoal-console asound_module_pcm_shoal_test)

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -26,6 +27,7 @@
 #include "common/acoustics/render.h"
 #include "common/base/rng.h"
 #include "common/memory/memory_file.h"
+#include "common/security/keystore.h"
 #include "common/transport/topics.h"
 #include "common/transport/transport.h"
 
@@ -99,7 +101,9 @@ class AudioPath : public ::testing::Test {
   std::string alsa_, alsa_path_;
 };
 
-TEST_F(AudioPath, ReadingsOverDdsAreTheListenersAndTheChirpIsPlayedExactly) {
+// With `keystore`, every process (and this test, as the observer) runs under
+// DDS-Security, each with its own enclave: shoal-audio as `audio`.
+void ReadingsOverDds(const fs::path& dir, const std::string& alsa_path, const std::string& keystore, int domain) {
   // 6 s of what a follower 2 m behind and a little left of its leader hears.
   const double fs_hz = 11025, seconds = 6;
   acoustics::ChirpParams lead;
@@ -116,7 +120,7 @@ TEST_F(AudioPath, ReadingsOverDdsAreTheListenersAndTheChirpIsPlayedExactly) {
     pcm[2 * i] = acoustics::ToPcm16(l[i] + static_cast<float>(1e-3 * noise.Normal()));
     pcm[2 * i + 1] = acoustics::ToPcm16(r[i] + static_cast<float>(1e-3 * noise.Normal()));
   }
-  std::ofstream((dir_ / "in.raw").string(), std::ios::binary)
+  std::ofstream((dir / "in.raw").string(), std::ios::binary)
       .write(reinterpret_cast<const char*>(pcm.data()), static_cast<std::streamsize>(pcm.size() * 2));
   // What the listener makes of exactly those samples.
   std::map<uint64_t, std::pair<double, double>> expected;
@@ -131,30 +135,41 @@ TEST_F(AudioPath, ReadingsOverDdsAreTheListenersAndTheChirpIsPlayedExactly) {
   }
   ASSERT_GE(expected.size(), 15u);
 
-  const int domain = 220;
-  auto dds = transport::Participant::Create({transport::Backend::kFastDds, domain, "audio-test"});
+  transport::ParticipantOptions po{transport::Backend::kFastDds, domain, "audio-test"};
+  std::vector<std::string> secure;
+  if (!keystore.empty()) {
+    po.security = security::LoadEnclave(keystore, "observer", std::time(nullptr));
+    secure = {"--security", keystore};
+  }
+  auto dds = transport::Participant::Create(po);
   auto reader = dds->CreateReader(transport::topics::kSensor);
   // A robot process, unchanged, assigned by the console; it records what it hears.
   const std::string bin = SHOAL_BINARY_DIR;
   // Four robots: the console publishes Table 4.3's bands, robot 1 chirps in
   // 1200-1400 Hz and listens for robot 0's 300-500 Hz.
-  std::ofstream((dir_ / "scenario.txtpb").string()) << "formation {\n  robots: 4\n}\n";
-  Spawned console = Spawn({bin + "/shoal-console", "--autopilot", "--scenario", (dir_ / "scenario.txtpb").string(), "--quiet",
-                           "--dds", "fastdds", "--domain", std::to_string(domain)},
-                          alsa_path_, (dir_ / "console.log").string());
-  Spawned robot = Spawn({bin + "/shoal-robot", "--id", "1", "--controller", "classic", "--world-timeout", "10",
-                         "--save-memory", (dir_ / "robot.pb").string(), "--dds", "fastdds", "--domain", std::to_string(domain)},
-                        alsa_path_, (dir_ / "robot.log").string());
-  std::this_thread::sleep_for(std::chrono::seconds(1));
-  Spawned audio = Spawn({std::string(SHOAL_BINARY_DIR) + "/shoal-audio", "--id", "1", "--capture", "shoal_in", "--playback",
-                         "shoal_out", "--seconds", "6", "--pace",
-                         "--dds", "fastdds", "--domain", std::to_string(domain)},
-                        alsa_path_, (dir_ / "audio.log").string());
+  std::ofstream((dir / "scenario.txtpb").string()) << "formation {\n  robots: 4\n}\n";
+  auto with = [&](std::vector<std::string> args) {
+    args.insert(args.end(), secure.begin(), secure.end());
+    return args;
+  };
+  Spawned console = Spawn(with({bin + "/shoal-console", "--autopilot", "--scenario", (dir / "scenario.txtpb").string(),
+                                "--quiet", "--dds", "fastdds", "--domain", std::to_string(domain)}),
+                          alsa_path, (dir / "console.log").string());
+  Spawned robot = Spawn(with({bin + "/shoal-robot", "--id", "1", "--controller", "classic", "--world-timeout", "10",
+                              "--save-memory", (dir / "robot.pb").string(), "--dds", "fastdds", "--domain",
+                              std::to_string(domain)}),
+                        alsa_path, (dir / "robot.log").string());
+  // Secure participants take longer to match (the handshakes).
+  std::this_thread::sleep_for(std::chrono::seconds(keystore.empty() ? 1 : 3));
+  Spawned audio = Spawn(with({std::string(SHOAL_BINARY_DIR) + "/shoal-audio", "--id", "1", "--capture", "shoal_in",
+                              "--playback", "shoal_out", "--seconds", "6", "--pace", "--dds", "fastdds", "--domain",
+                              std::to_string(domain)}),
+                        alsa_path, (dir / "audio.log").string());
   std::vector<msg::SensorReading> got;
   const int status = TakeUntilExit(audio.pid, reader, &got);
-  ASSERT_EQ(status, 0) << Slurp((dir_ / "audio.log").string());
+  ASSERT_EQ(status, 0) << Slurp((dir / "audio.log").string());
   // Discovery takes a moment: the first readings may be missed, the rest not.
-  ASSERT_GE(got.size(), expected.size() - 6) << Slurp((dir_ / "audio.log").string());
+  ASSERT_GE(got.size(), expected.size() - 6) << Slurp((dir / "audio.log").string());
   for (const auto& s : got) {
     EXPECT_EQ(s.robot_id, 1u);
     EXPECT_EQ(s.source, msg::SensorSource::kHardware);
@@ -165,11 +180,11 @@ TEST_F(AudioPath, ReadingsOverDdsAreTheListenersAndTheChirpIsPlayedExactly) {
   }
   kill(robot.pid, SIGINT);
   kill(console.pid, SIGINT);
-  ASSERT_EQ(robot.Wait(), 0) << Slurp((dir_ / "robot.log").string());
+  ASSERT_EQ(robot.Wait(), 0) << Slurp((dir / "robot.log").string());
   console.Wait();
   // The robot acted on the same readings: its memory holds them, tick by tick.
-  const memory::MemoryFile mem = memory::LoadMemory((dir_ / "robot.pb").string());
-  ASSERT_GE(mem.pairs.size(), expected.size() - 6) << Slurp((dir_ / "robot.log").string());
+  const memory::MemoryFile mem = memory::LoadMemory((dir / "robot.pb").string());
+  ASSERT_GE(mem.pairs.size(), expected.size() - 6) << Slurp((dir / "robot.log").string());
   for (const auto& q : mem.pairs) {
     ASSERT_TRUE(expected.count(q.tick)) << q.tick;
     EXPECT_EQ(q.left, expected[q.tick].first) << q.tick;
@@ -178,7 +193,7 @@ TEST_F(AudioPath, ReadingsOverDdsAreTheListenersAndTheChirpIsPlayedExactly) {
   }
   std::printf("robot 1 recorded %zu pairs; ", mem.pairs.size());
   std::printf("%zu readings received over DDS of %zu valid in-process; shoal-audio said: %s", got.size(), expected.size(),
-              Slurp((dir_ / "audio.log").string()).c_str());
+              Slurp((dir / "audio.log").string()).c_str());
   // The robot's own chirp, 1200-1400 Hz, byte for byte.
   acoustics::ChirpParams own = lead;
   own.f_start = 1200;
@@ -190,9 +205,21 @@ TEST_F(AudioPath, ReadingsOverDdsAreTheListenersAndTheChirpIsPlayedExactly) {
     const int16_t v = acoustics::ToPcm16(tone[i]);
     std::memcpy(&want[2 * i], &v, 2);
   }
-  const std::string played = Slurp((dir_ / "out.raw").string());
+  const std::string played = Slurp((dir / "out.raw").string());
   EXPECT_EQ(played.size(), want.size());
   EXPECT_TRUE(played == want) << "the played chirp differs from the rendered one";
+}
+
+TEST_F(AudioPath, ReadingsOverDdsAreTheListenersAndTheChirpIsPlayedExactly) { ReadingsOverDds(dir_, alsa_path_, "", 220); }
+
+// The audio driver under DDS-Security, as its own role (it may publish
+// sensor readings and read formations): the same readings reach the robot.
+TEST_F(AudioPath, SecureTheSameReadingsReachTheRobot) {
+  const std::string keys = (dir_ / "keys").string();
+  const std::string cmd = std::string(SHOAL_MAKE_CERTS) + " '" + keys +
+                          "' --robots 1 --farm 0 > '" + (dir_ / "make-certs.log").string() + "' 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << Slurp((dir_ / "make-certs.log").string());
+  ReadingsOverDds(dir_, alsa_path_, keys, 221);
 }
 
 // The test sound card (services/test/alsa_test_pcm.cc) as ALSA device `name`.
