@@ -6,7 +6,12 @@
 #  2. robot 2's identity may not write shoal/controller: refused locally;
 #  3. secure Fast DDS <-> Cyclone DDS does not interoperate here: a Fast DDS
 #     push (console identity) never matches a secure Cyclone robot, while
-#     the same pair without security matches (the control).
+#     the same pair without security matches (the control);
+#  4. on Cyclone alone, the secure robot is matched by the console's
+#     identity (the control), and by neither a participant without
+#     certificates nor a rogue whose permissions grant shoal/controller but
+#     are signed by a CA of its own (its local check passes; the robot's
+#     access control refuses it).
 . "$(dirname "$0")/lib.sh"
 command -v openssl > /dev/null || { echo "SKIP: no openssl (tools/install-deps installs it)"; exit 77; }
 KS=$WORK/keys
@@ -46,4 +51,26 @@ push secure-push fastdds --security "$KS" || fail "the secure push failed to run
 kill -0 "$RP" 2> /dev/null || fail "the secure Cyclone robot was not running during the push: $(cat "$WORK/secure-robot.log")"
 grep -q "(0 reader(s) matched)" "$WORK/secure-push.log" ||
   fail "secure Fast DDS -> Cyclone matched: interop works now; update common/security/README.md: $(tail -1 "$WORK/secure-push.log")"
-echo "ok: secure Cyclone lockstep exact, robot-2 refused shoal/controller; secure Fast DDS -> Cyclone: no match (insecure: matched)"
+
+push console-push cyclonedds --security "$KS" || fail "the secure Cyclone push failed: $(tail -1 "$WORK/console-push.log")"
+grep -q "(1 reader(s) matched)" "$WORK/console-push.log" ||
+  fail "the console's identity did not match the secure Cyclone robot: $(tail -1 "$WORK/console-push.log")"
+push nocert-push cyclonedds || fail "the Cyclone push without certificates failed to run: $(tail -1 "$WORK/nocert-push.log")"
+grep -q "(0 reader(s) matched)" "$WORK/nocert-push.log" ||
+  fail "a Cyclone participant without certificates matched the secure robot: $(tail -1 "$WORK/nocert-push.log")"
+"$SRC/tools/make-certs" "$WORK/rogue-ca" --robots 0 --farm 0 > /dev/null 2>&1 || fail "make-certs (rogue) failed"
+R=$WORK/rogue
+mkdir -p "$R/enclaves/robot-2"
+cp "$KS/identity_ca.cert.pem" "$R/"
+cp "$WORK/rogue-ca/permissions_ca.cert.pem" "$WORK/rogue-ca/governance.p7s" "$R/"
+cp "$KS/enclaves/robot-2/cert.pem" "$KS/enclaves/robot-2/key.pem" "$R/enclaves/robot-2/"
+sed 's/CN=console,/CN=robot-2,/' "$WORK/rogue-ca/enclaves/console/permissions.xml" > "$WORK/rogue-permissions.xml"
+openssl smime -sign -text -in "$WORK/rogue-permissions.xml" -out "$R/enclaves/robot-2/permissions.p7s" \
+  -signer "$WORK/rogue-ca/ca/ca.cert.pem" -inkey "$WORK/rogue-ca/ca/ca.key.pem" 2> /dev/null || fail "cannot sign"
+push rogue-push cyclonedds --security "$R" --enclave robot-2 ||
+  fail "the Cyclone rogue could not even write: $(tail -1 "$WORK/rogue-push.log")"
+grep -q "(0 reader(s) matched)" "$WORK/rogue-push.log" ||
+  fail "a Cyclone rogue with foreign-signed permissions matched the robot: $(tail -1 "$WORK/rogue-push.log")"
+kill -0 "$RP" 2> /dev/null || fail "the secure Cyclone robot stopped: $(tail -2 "$WORK/secure-robot.log")"
+echo "ok: secure Cyclone lockstep exact, robot-2 refused shoal/controller; secure Fast DDS -> Cyclone: no match (insecure: matched);" \
+  "Cyclone: console matched, no certificates and a rogue CA not"
