@@ -373,9 +373,10 @@ TEST_F(RobotServiceTest, ClaimantsTakeDistinctIdsAndASpareTakesOverAStoppedOne) 
 }
 
 // With rejoin_s (set with DDS-Security), a world that hears no one while it
-// waits asks for a new participant; one that hears a robot's assignment
-// waits on (until its start timeout).
-TEST(WorldServiceTest, AsksForANewParticipantOnlyWhileItHearsNoOne) {
+// waits asks for a new participant, and so does one that hears the console
+// (its assignments) but no robot; one that hears both waits on (until its
+// start timeout).
+TEST(WorldServiceTest, AsksForANewParticipantWhileItHearsNoConsoleOrNoRobot) {
   world::WorldOptions o;
   o.params.robots = 2;
   o.params.duration = 0.1;
@@ -390,7 +391,19 @@ TEST(WorldServiceTest, AsksForANewParticipantOnlyWhileItHearsNoOne) {
   msg::FormationAssignment a;
   a.robot_id = 1;
   formation.Write(a);
-  EXPECT_EQ(world::WorldService(o, *heard).Run({}), 2) << "robot 1 never got ready: the start timeout, not a rejoin";
+  EXPECT_EQ(world::WorldService(o, *heard).Run({}), service::kExitRejoin) << "the console heard, no robot";
+  auto status = t->CreateWriter(topics::kRobotStatus);
+  msg::RobotStatus st;
+  st.robot_id = 1;
+  st.controller = "none";  // not ready: no controller yet
+  std::atomic<int> rc{-1};
+  std::thread world([&] { rc = world::WorldService(o, *heard).Run({}); });
+  while (rc.load() == -1) {  // statuses are volatile: sent while the world listens
+    status.Write(st);
+    std::this_thread::sleep_for(50ms);
+  }
+  world.join();
+  EXPECT_EQ(rc.load(), 2) << "robot 1 never got ready: the start timeout, not a rejoin";
 }
 
 TEST(WorldServiceTest, IgnoresAndCountsActionsForUnknownRobotsAndNonFiniteOnes) {

@@ -194,11 +194,19 @@ class WorldRunner {
         if (!o_.quiet) Log("world", "all robots ready after " + Fixed(static_cast<double>(now - t0) / 1e9) + " s; running");
         return true;
       }
-      const bool heard_anyone = console_seen_ != 0 || std::any_of(followers_.begin(), followers_.end(), [](const auto& f) {
-                                  return f.assigned || f.last_seen != 0;
-                                });
-      if (o_.rejoin_s > 0 && !heard_anyone && now - t0 > static_cast<int64_t>(o_.rejoin_s * 1e9)) {
-        Log("world", "no console and no robot heard for " + Fixed(o_.rejoin_s, 1) +
+      // The console is heard by its leader commands or its assignments; a
+      // robot by its status or actions. A world that matched the console but
+      // no robot (or the reverse) is as stuck as one that matched no one:
+      // Fast DDS 2.9.1 now and then never matches one direction of a secure pair.
+      const bool heard_console = console_seen_ != 0 || std::any_of(followers_.begin(), followers_.end(),
+                                                                   [](const auto& f) { return f.assigned; });
+      const bool heard_robot =
+          std::any_of(followers_.begin(), followers_.end(), [](const auto& f) { return f.last_seen != 0; });
+      if (o_.rejoin_s > 0 && !(heard_console && heard_robot) && now - t0 > static_cast<int64_t>(o_.rejoin_s * 1e9)) {
+        const std::string who = !heard_console && !heard_robot ? "no console and no robot"
+                                : !heard_console               ? "no console"
+                                                               : "no robot";
+        Log("world", who + " heard for " + Fixed(o_.rejoin_s, 1) +
                          " s: starting again on a new participant (a secure pair Fast DDS never matched is shaken "
                          "hands anew)");
         rejoin_ = true;

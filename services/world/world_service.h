@@ -35,9 +35,9 @@ struct WorldOptions {
   double resend_s = 0.2;
   double start_timeout_s = 60.0;
   double start_delay_s = 0;  // after every robot is ready, before tick 0
-  // > 0: a world that has heard no one (no console, no robot) for this long
-  // while it waits to start returns service::kExitRejoin (set with
-  // DDS-Security: a world whose inbound Fast DDS never set up).
+  // > 0: a world that has heard no console or no robot for this long while
+  // it waits to start returns service::kExitRejoin (set with DDS-Security:
+  // a world whose inbound Fast DDS never set up).
   double rejoin_s = 0;
   uint32_t world_id = 0;
   uint32_t pose_every_ticks = 5;  // followers' poses; the console pilots from the leader's, sent every tick
