@@ -4,7 +4,7 @@
 #  - with SHOAL_FUZZ=ON (clang; tools/fuzz makes that build, in build-fuzz/
 #    or $SHOAL_FUZZ_BUILD_DIR: build/fuzz/ under ctest)
 #    as a libFuzzer binary, shoal-fuzz-NAME.
-set(SHOAL_FUZZ_TARGETS network memory scenario wire recording service farm)
+set(SHOAL_FUZZ_TARGETS network memory scenario wire recording service farm world)
 set(dep_network shoal::nn)
 set(dep_memory shoal::memory)
 set(dep_scenario shoal::config)
@@ -12,6 +12,7 @@ set(dep_wire shoal::service_common)
 set(dep_recording shoal::record)
 set(dep_service shoal::robot_service)
 set(dep_farm shoal::farm)
+set(dep_world shoal::world_service)
 foreach(name ${SHOAL_FUZZ_TARGETS})
   if(SHOAL_FUZZ)
     add_executable(shoal-fuzz-${name} ${name}_fuzz.cc)
