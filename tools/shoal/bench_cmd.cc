@@ -362,6 +362,10 @@ void AddBench(CLI::App& app, RunFn* run) {
   cmd->add_option("--security-robots", o->security.robots, "security: follower processes")->capture_default_str()->check(CLI::Range(1, 100));
   cmd->add_option("--security-seconds", o->security.seconds, "security: each real-time run")->capture_default_str()->check(CLI::Range(1.0, 3600.0));
   cmd->add_option("--security-rounds", o->security.rounds, "security: interleaved rounds (medians over them)")->capture_default_str()->check(CLI::Range(1, 100));
+  cmd->add_option("--security-dds", o->security.dds, "security: the DDS implementations to measure, each against itself")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"fastdds", "cyclonedds"}))
+      ->delimiter(',');
   cmd->add_option("--security-out", o->security.out_dir, "security: folder for the keystores and the runs' logs")->capture_default_str();
   cmd->add_option("--dds-robots", o->dds.robots, "dds: follower processes in the real-time runs");
   cmd->add_option("--dds-seconds", o->dds.seconds, "dds: length of each real-time run");

@@ -218,10 +218,10 @@ void BenchSecurity(const BenchSecurityOptions& o) {
   namespace fs = std::filesystem;
   const std::string make_certs = DataFile("bin/make-certs");
   struct Mode {
-    std::string name, keystore;
+    std::string dds, name, keystore;
     std::vector<double> p50 = {}, p99 = {}, tps = {}, late = {}, ready = {};
   };
-  std::vector<Mode> modes = {{"off", ""}};
+  std::vector<std::pair<std::string, std::string>> keystores = {{"off", ""}};
   for (const char* p : {"sign", "mixed", "encrypt"}) {
     const std::string dir = (fs::path(o.out_dir) / (std::string("keys-") + p)).string();
     if (dir.find('\'') != std::string::npos)
@@ -229,47 +229,52 @@ void BenchSecurity(const BenchSecurityOptions& o) {
     const std::string cmd = make_certs + " '" + dir + "' --robots " + std::to_string(o.robots) + " --farm 0 --protection " +
                             p + " > /dev/null";
     if (std::system(cmd.c_str()) != 0) throw std::runtime_error("bench security: " + cmd + " failed");
-    modes.push_back({p, dir});
+    keystores.push_back({p, dir});
   }
+  std::vector<Mode> modes;
+  for (const std::string& dds : o.dds)
+    for (const auto& [name, dir] : keystores) modes.push_back({dds, name, dir});
   BenchDdsOptions d;
   d.network = o.network;
   d.out_dir = o.out_dir;
   d.domain = o.domain;
   for (int round = 1; round <= o.rounds; ++round)
     for (Mode& m : modes) {
-      const std::string tag = m.name + "-" + std::to_string(round);
-      const LaunchResult rt = RunOnce(d, "rt-" + tag, o.robots + 1, 1, "real-time", o.seconds, "fastdds", "udp", 0, m.keystore);
+      const std::string tag = m.dds + "-" + m.name + "-" + std::to_string(round);
+      const std::string transport = m.dds == "fastdds" ? "udp" : "";
+      const LaunchResult rt = RunOnce(d, "rt-" + tag, o.robots + 1, 1, "real-time", o.seconds, m.dds, transport, 0, m.keystore);
       if (rt.world.is_object()) {
         m.p50.push_back(rt.world["latency_us"]["p50"].get<double>());
         m.p99.push_back(rt.world["latency_us"]["p99"].get<double>());
         m.late.push_back(static_cast<double>(rt.world["late_actions"].get<uint64_t>()));
       }
       const LaunchResult ls =
-          RunOnce(d, "lock-" + tag, o.robots + 1, 1, "lockstep", o.lockstep_seconds, "fastdds", "udp", 0, m.keystore);
+          RunOnce(d, "lock-" + tag, o.robots + 1, 1, "lockstep", o.lockstep_seconds, m.dds, transport, 0, m.keystore);
       if (ls.world.is_object()) {
         m.tps.push_back(ls.world["ticks_per_second"].get<double>());
         if (ls.world.contains("start_wait_seconds")) m.ready.push_back(ls.world["start_wait_seconds"].get<double>());
       }
     }
   std::cout << "machine: " << std::thread::hardware_concurrency() << " cores; " << o.robots
-            << " follower processes, Fast DDS over UDP; medians over " << o.rounds
+            << " follower processes (Fast DDS over UDP); medians over " << o.rounds
             << " interleaved rounds (each setting once per round)\n\n";
-  std::vector<std::vector<std::string>> rows = {{"security", "runs", "real-time p50 [us]", "p99 [us]", "p50 / off",
+  std::vector<std::vector<std::string>> rows = {{"dds", "security", "runs", "real-time p50 [us]", "p99 [us]", "p50 / off",
                                                  "late actions", "lockstep ticks/s", "ticks/s / off", "start wait [s]"}};
   const auto med = [](std::vector<double> v) { return v.empty() ? 0.0 : Median(v); };
-  const double off_p50 = med(modes[0].p50), off_tps = med(modes[0].tps);
+  double off_p50 = 0, off_tps = 0;
   for (Mode& m : modes) {
     const double p50 = med(m.p50), tps = med(m.tps);
-    rows.push_back({m.name == "off" ? "off" : m.name + " (" + m.keystore + ")", std::to_string(m.p50.size()) + "+" +
-                    std::to_string(m.tps.size()), Fixed(p50, 0), Fixed(med(m.p99), 0),
+    if (m.name == "off") off_p50 = p50, off_tps = tps;  // each DDS's rows start with its own "off"
+    rows.push_back({m.dds, m.name == "off" ? "off" : m.name + " (" + m.keystore + ")",
+                    std::to_string(m.p50.size()) + "+" + std::to_string(m.tps.size()), Fixed(p50, 0), Fixed(med(m.p99), 0),
                     off_p50 > 0 ? Fixed(p50 / off_p50, 2) : "-", Fixed(med(m.late), 0), Fixed(tps, 0),
                     off_tps > 0 ? Fixed(tps / off_tps, 2) : "-", m.ready.empty() ? "-" : Fixed(med(m.ready), 2)});
   }
   PrintTable(rows);
   std::cout << "(latency = the world publishes a reading -> the robot's action for it is back in the world, at 50 Hz; "
                "sign: every RTPS message signed; mixed: that, and the payloads of controllers and memories encrypted; "
-               "encrypt: every RTPS message encrypted; start wait: since the world's last start, so a world that "
-               "joined again counts from then)\n";
+               "encrypt: every RTPS message encrypted; ratios against the same DDS with security off; start wait: since "
+               "the world's last start, so a world that joined again counts from then)\n";
 }
 
 void BenchRecord(const BenchRecordOptions& o) {

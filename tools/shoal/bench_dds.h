@@ -28,6 +28,7 @@ struct BenchSecurityOptions {
   double lockstep_seconds = 60;  // each lockstep run, simulated
   int rounds = 3;                // every setting once per round, interleaved; medians over rounds
   int domain = 61;
+  std::vector<std::string> dds = {"fastdds", "cyclonedds"};  // each measured against itself with security off
 };
 // DDS-Security's cost: the same runs with security off and with keystores
 // (tools/make-certs) that sign every topic, encrypt the learning loop's
