@@ -193,6 +193,15 @@ echo "ok: 20 % loss on every robot container, lockstep: poses identical to in-pr
 # worker of the secure fleet.
 dc down -v --remove-orphans --timeout 2 > /dev/null 2>&1
 "$SRC/tools/make-certs" "$WORK/keys" --robots 0 --farm 2 > "$WORK/make-certs.log" 2>&1 || fail "make-certs failed"
+# tools/fleet's own refusals, before it touches the engine.
+rc=0
+"$FLEET" up 3 --secure "$WORK/no-keys" > "$WORK/fleet-nokeys.log" 2>&1 || rc=$?
+[ $rc = 2 ] && grep -q "^fleet: up: --secure $WORK/no-keys: not a keystore" "$WORK/fleet-nokeys.log" ||
+  fail "tools/fleet up --secure with no keystore: exit $rc: $(cat "$WORK/fleet-nokeys.log")"
+rc=0
+"$FLEET" up 3 --secure "$WORK/keys" --ds > "$WORK/fleet-ds.log" 2>&1 || rc=$?
+[ $rc = 2 ] && grep -q "the discovery server has no identity" "$WORK/fleet-ds.log" ||
+  fail "tools/fleet up --secure --ds: exit $rc: $(cat "$WORK/fleet-ds.log")"
 plain_files=("${compose_files[@]}")
 compose_files=(-f "$SRC/deploy/docker-compose.yml" -f "$SRC/deploy/docker-compose.secure.yml")
 export SHOAL_KEYS=$WORK/keys
