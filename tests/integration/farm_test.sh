@@ -7,10 +7,12 @@
 . "$(dirname "$0")/lib.sh"
 SHOAL=$BUILD/shoal
 common=(--domain "$DOMAIN")
+# $MEMORY_WAIT: how long a worker waits for a request's memory (2 s: the
+# missing-memory case fails fast).
 start_worker() {  # id [extra flags]: appends to its log, so restarts keep the history
   local id=$1
   shift
-  "$BUILD/shoal-farm" --worker "$id" --spool "$WORK/spool-$id" --max-pairs 20000 --memory-wait 2 \
+  "$BUILD/shoal-farm" --worker "$id" --spool "$WORK/spool-$id" --max-pairs 20000 --memory-wait "${MEMORY_WAIT:-2}" \
     --max-queued-per-robot 2 --deadline 1 "${common[@]}" "$@" >> "$WORK/farm-$id.log" 2>&1 &
   PIDS+=($!)
   eval "W$id=$!"
@@ -131,8 +133,10 @@ ASK=$!
 wait_for_log "$WORK/restart.out" 30 "running (worker 1)" || fail "the job never ran: $(cat "$WORK/restart.out")"
 kill -INT "$W1"
 wait "$W1" || true
-start_worker 1
-start_worker 2
+# Worker 2 gets the memory from worker 1's hand-on; once, under a loaded
+# suite, that took more than 2 s and worker 2 failed the job for want of it.
+MEMORY_WAIT=10 start_worker 1
+MEMORY_WAIT=10 start_worker 2
 wait "$ASK" || fail "the spooled job was not finished after the farm restarted: $(cat "$WORK/restart.out")"
 grep -q "controllers pushed for request .*: 1$" "$WORK/restart.out" || fail "not one controller: $(cat "$WORK/restart.out")"
 "$SHOAL" farm status "${common[@]}" > "$WORK/status.out"
