@@ -52,16 +52,19 @@ class Bytes {
 // In msg's own namespace: the field lists name their enums unqualified.
 namespace shoal::msg {
 
-#define SHOAL_FUZZ_FILL_V(type, name) s.name = in.Scalar<type>();
+#define SHOAL_FUZZ_FILL_V(type, name) s.name = in.template Scalar<type>();
 #define SHOAL_FUZZ_FILL_S(name) s.name = in.Text();
 #define SHOAL_FUZZ_FILL_Q(elem, name) \
   s.name.resize(in.Count());          \
-  for (auto& x : s.name) x = in.Scalar<elem>();
+  for (auto& x : s.name) x = in.template Scalar<elem>();
 #define SHOAL_FUZZ_FILL_N(elem, name) \
   s.name.resize(in.Count());          \
   for (auto& x : s.name) Fill(in, x);
+// `In` is fuzz::Bytes, or any source with the same Scalar<T>(), Count() and
+// Text() (record_test fills samples from a seeded stream).
 #define SHOAL_FUZZ_DEFINE_FILL(T)                                                                  \
-  [[maybe_unused]] inline void Fill(fuzz::Bytes& in, msg::T& s) {                                  \
+  template <class In>                                                                              \
+  void Fill(In& in, msg::T& s) {                                                                   \
     SHOAL_WIRE_##T(SHOAL_FUZZ_FILL_V, SHOAL_FUZZ_FILL_S, SHOAL_FUZZ_FILL_Q, SHOAL_FUZZ_FILL_N)     \
   }
 SHOAL_WIRE_NESTED_TYPES(SHOAL_FUZZ_DEFINE_FILL)

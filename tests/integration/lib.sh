@@ -107,3 +107,21 @@ for proc in glob.glob("/proc/[0-9]*"):
 print(len(files - used))
 PY
 }
+
+# make_rogue KEYSTORE OUT: a rogue keystore in OUT: the fleet's identity CA
+# and robot 2's real identity, but a governance and permissions signed by a
+# CA of its own (made in $WORK/rogue-ca) that grant it shoal/controller. Its
+# own checks pass; the fleet's peers check its permissions against the
+# fleet's permissions CA.
+make_rogue() {
+  local ks=$1 out=$2 ca=$WORK/rogue-ca
+  "$SRC/tools/make-certs" "$ca" --robots 0 --farm 0 > /dev/null 2>&1 || fail "make-certs (rogue) failed"
+  mkdir -p "$out/enclaves/robot-2"
+  cp "$ks/identity_ca.cert.pem" "$out/"
+  cp "$ca/permissions_ca.cert.pem" "$ca/governance.p7s" "$out/"
+  cp "$ks/enclaves/robot-2/cert.pem" "$ks/enclaves/robot-2/key.pem" "$out/enclaves/robot-2/"
+  sed 's/CN=console,/CN=robot-2,/' "$ca/enclaves/console/permissions.xml" > "$WORK/rogue-permissions.xml"
+  grep -q "<topic>shoal/controller</topic>" "$WORK/rogue-permissions.xml" || fail "the rogue's grant lacks controllers"
+  openssl smime -sign -text -in "$WORK/rogue-permissions.xml" -out "$out/enclaves/robot-2/permissions.p7s" \
+    -signer "$ca/ca/ca.cert.pem" -inkey "$ca/ca/ca.key.pem" 2> /dev/null || fail "cannot sign the rogue's grant"
+}

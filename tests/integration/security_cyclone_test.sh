@@ -58,15 +58,8 @@ grep -q "(1 reader(s) matched)" "$WORK/console-push.log" ||
 push nocert-push cyclonedds || fail "the Cyclone push without certificates failed to run: $(tail -1 "$WORK/nocert-push.log")"
 grep -q "(0 reader(s) matched)" "$WORK/nocert-push.log" ||
   fail "a Cyclone participant without certificates matched the secure robot: $(tail -1 "$WORK/nocert-push.log")"
-"$SRC/tools/make-certs" "$WORK/rogue-ca" --robots 0 --farm 0 > /dev/null 2>&1 || fail "make-certs (rogue) failed"
 R=$WORK/rogue
-mkdir -p "$R/enclaves/robot-2"
-cp "$KS/identity_ca.cert.pem" "$R/"
-cp "$WORK/rogue-ca/permissions_ca.cert.pem" "$WORK/rogue-ca/governance.p7s" "$R/"
-cp "$KS/enclaves/robot-2/cert.pem" "$KS/enclaves/robot-2/key.pem" "$R/enclaves/robot-2/"
-sed 's/CN=console,/CN=robot-2,/' "$WORK/rogue-ca/enclaves/console/permissions.xml" > "$WORK/rogue-permissions.xml"
-openssl smime -sign -text -in "$WORK/rogue-permissions.xml" -out "$R/enclaves/robot-2/permissions.p7s" \
-  -signer "$WORK/rogue-ca/ca/ca.cert.pem" -inkey "$WORK/rogue-ca/ca/ca.key.pem" 2> /dev/null || fail "cannot sign"
+make_rogue "$KS" "$R"
 push rogue-push cyclonedds --security "$R" --enclave robot-2 ||
   fail "the Cyclone rogue could not even write: $(tail -1 "$WORK/rogue-push.log")"
 grep -q "(0 reader(s) matched)" "$WORK/rogue-push.log" ||

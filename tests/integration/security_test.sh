@@ -50,20 +50,10 @@ push robot2-push 501 --security "$KS" --enclave robot-2 || rc=$?
 grep -q "cannot create a writer on shoal/controller (with DDS-Security: enclave robot-2" "$WORK/robot2-push.log" ||
   fail "the local refusal does not say why: $(cat "$WORK/robot2-push.log")"
 
-# The rogue: the fleet's identity CA and robot 2's real identity, but
-# permissions (and governance) signed by a CA of its own that grant it
-# shoal/controller. Its own checks pass; the fleet's peers check its
-# permissions against the fleet's permissions CA.
-"$SRC/tools/make-certs" "$WORK/rogue-ca" --robots 0 --farm 0 > /dev/null 2>&1 || fail "make-certs (rogue) failed"
+# The rogue (lib.sh): robot 2's real identity with a controller grant signed
+# by a CA of its own.
 R=$WORK/rogue
-mkdir -p "$R/enclaves/robot-2"
-cp "$KS/identity_ca.cert.pem" "$R/"
-cp "$WORK/rogue-ca/permissions_ca.cert.pem" "$WORK/rogue-ca/governance.p7s" "$R/"
-cp "$KS/enclaves/robot-2/cert.pem" "$KS/enclaves/robot-2/key.pem" "$R/enclaves/robot-2/"
-sed 's/CN=console,/CN=robot-2,/' "$WORK/rogue-ca/enclaves/console/permissions.xml" > "$WORK/rogue-permissions.xml"
-grep -q "<topic>shoal/controller</topic>" "$WORK/rogue-permissions.xml" || fail "the rogue's grant lacks controllers"
-openssl smime -sign -text -in "$WORK/rogue-permissions.xml" -out "$R/enclaves/robot-2/permissions.p7s" \
-  -signer "$WORK/rogue-ca/ca/ca.cert.pem" -inkey "$WORK/rogue-ca/ca/ca.key.pem" 2> /dev/null || fail "cannot sign"
+make_rogue "$KS" "$R"
 push rogue-push 502 --security "$R" --enclave robot-2 || fail "the rogue could not even write: $(cat "$WORK/rogue-push.log")"
 grep -q "(0 reader(s) matched)" "$WORK/rogue-push.log" ||
   fail "a rogue with foreign-signed permissions matched a robot: $(cat "$WORK/rogue-push.log")"

@@ -13,6 +13,7 @@
 #include "common/record/recording.h"
 #include "common/record/samples.h"
 #include "idl/proto/shoal/samples.pb.h"
+#include "tests/fuzz/fill.h"
 
 namespace shoal::msg {
 namespace {
@@ -51,20 +52,6 @@ class Filler {
   Rng rng_;
   bool any_bits_;
 };
-
-#define FILL_V(type, name) s.name = in.Scalar<type>();
-#define FILL_S(name) s.name = in.Text();
-#define FILL_Q(elem, name)     \
-  s.name.resize(in.Count());   \
-  for (auto& x : s.name) x = in.Scalar<elem>();
-#define FILL_N(elem, name)   \
-  s.name.resize(in.Count()); \
-  for (auto& x : s.name) Fill(in, x);
-#define DEFINE_FILL(T) \
-  [[maybe_unused]] void Fill(Filler& in, T& s) { SHOAL_WIRE_##T(FILL_V, FILL_S, FILL_Q, FILL_N) }
-SHOAL_WIRE_NESTED_TYPES(DEFINE_FILL)
-SHOAL_WIRE_TOPIC_TYPES(DEFINE_FILL)
-#undef DEFINE_FILL
 
 }  // namespace
 }  // namespace shoal::msg
