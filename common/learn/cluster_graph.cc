@@ -151,6 +151,7 @@ TrainingSet ClusterGraphSet(std::span<const memory::SensorActionPair> m, const C
   mean_i /= static_cast<double>(m.size());
   ClusterGraph g;
   g.situation_length = p.situation_length;
+  g.peak = peak;
   // RBF clustering over consecutive, non-overlapping situations (§6.3.1).
   std::vector<double> v;
   const double new_cluster_d2 = -std::log(p.rbf_threshold);  // exp(-d^2) < threshold  <=>  d^2 > -ln threshold
@@ -164,6 +165,7 @@ TrainingSet ClusterGraphSet(std::span<const memory::SensorActionPair> m, const C
   for (size_t at = 0; at + len <= m.size(); at += len) {
     Situation(m, at, p.situation_length, peak, &v);
     g.indices.push_back(Nearest(g.codebook, v));
+    g.lead_actions.push_back(m[at].action);
   }
   const int n = static_cast<int>(g.codebook.size());
   g.adjacency = Adjacency(g.indices, n);

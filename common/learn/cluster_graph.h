@@ -87,9 +87,11 @@ struct GraphNode {
 
 struct ClusterGraph {
   int situation_length = 0;  // the params' (set by ClusterGraphSet)
+  double peak = 0;           // the memory's loudest intensity: situations' I is over it
   std::vector<std::vector<double>> codebook;  // situation vectors
   std::vector<GraphNode> nodes;
   std::vector<int> indices;                   // the compressed memory
+  std::vector<int8_t> lead_actions;           // the first action of each of those situations: what led into it
   std::vector<std::vector<int>> adjacency;    // counts
   std::vector<int> goals;
   ShortestPaths paths;                        // all pairs; empty above floyd_max_clusters
