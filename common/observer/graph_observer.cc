@@ -34,6 +34,7 @@ void ObserverParams::Validate() const {
 learn::ClusterGraphParams DefaultGraphParams() {
   learn::ClusterGraphParams p;
   p.situation_length = 2;
+  p.balance = 0.2;
   return p;
 }
 

@@ -65,6 +65,7 @@ void AddStudy(CLI::App& app, RunFn* run);
 void AddBands(CLI::App& app, RunFn* run);
 void AddFarm(CLI::App& app, RunFn* run);
 void AddHistory(CLI::App& app, RunFn* run);
+void AddObserve(CLI::App& app, RunFn* run);  // shoal observe (observe_cmd.cc)
 void AddRecord(CLI::App& app, RunFn* run);  // shoal record, record inspect, replay
 // "sensor" or "shoal/sensor", or "all" -> full topic names, in order, once
 // each; throws std::invalid_argument naming an unknown one.

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   shoal::cli::AddFarm(app, &run);
   shoal::cli::AddHistory(app, &run);
   shoal::cli::AddRecord(app, &run);
+  shoal::cli::AddObserve(app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

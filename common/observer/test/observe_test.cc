@@ -1,0 +1,93 @@
+#include "common/observer/observe.h"
+
+#include <gtest/gtest.h>
+
+#include "common/control/classic_logic.h"
+
+namespace shoal::observer {
+namespace {
+
+TEST(CrossingsTest, ARateThatStaysAboveCountsOnce) {
+  const std::vector<float> s = {0, 0.2f, 0.3f, 0.1f, 0.25f, 0.25f, 0};
+  EXPECT_EQ(Crossings(s, 0, s.size(), 0.15), 2);
+  EXPECT_EQ(Crossings(s, 0, s.size(), 0.28), 1);
+  EXPECT_EQ(Crossings(s, 3, s.size(), 0.15), 1);
+  EXPECT_EQ(Crossings(s, 0, s.size(), 0.5), 0);
+}
+
+TEST(CalibrateThresholdTest, TheLowestThresholdWithinTheAllowedAlarms) {
+  DetectionRun a, b;
+  a.surprise_rate = {0, 0.1f, 0, 0.3f, 0};
+  b.surprise_rate = {0, 0.2f, 0, 0.05f, 0};
+  const double none = CalibrateThreshold({a, b}, 0);
+  EXPECT_GE(none, 0.3);
+  EXPECT_LT(none, 0.31);
+  const double one = CalibrateThreshold({a, b}, 1);  // only a's 0.3 may cross
+  EXPECT_GE(one, 0.2);
+  EXPECT_LT(one, 0.21);
+}
+
+// A small line (the classic-logic follower, which needs no network file):
+// robot 2's left ear drops to a fifth of its gain at 110 s.
+DetectionParams SmallLine() {
+  DetectionParams p;
+  p.formation.robots = 3;
+  p.formation.duration = 150;
+  p.formation.events.push_back({.at_s = 110, .robot = 2, .left_gain = 0.2});
+  p.robot = 2;
+  p.memory_from_s = 10;
+  p.build_at_s = 100;
+  return p;
+}
+
+formation::ControllerFactory Classic(const sim::SimParams& sim) {
+  return [sim](int) -> std::unique_ptr<control::Controller> {
+    return std::make_unique<control::ClassicLogicController>(control::ClassicLogicParams{}, control::BodyLimits::From(sim));
+  };
+}
+
+TEST(DetectionTest, AFouledEarRaisesTheSurpriseRateOverWhatTheSameRunWithoutItReached) {
+  const DetectionParams p = SmallLine();
+  sim::LeaderPlan plan;  // the random autopilot
+  DetectionRun quiet = RunDetection(p, plan, Classic(p.formation.sim), 3, false);
+  DetectionRun fault = RunDetection(p, plan, Classic(p.formation.sim), 3, true);
+  EXPECT_FALSE(quiet.fault);
+  EXPECT_TRUE(fault.fault);
+  EXPECT_DOUBLE_EQ(fault.fault_at_s, 110);
+  EXPECT_GT(quiet.clusters, 0u);
+  // Identical until the fault: the same seed, the same robot.
+  ASSERT_EQ(quiet.surprise_rate.size(), fault.surprise_rate.size());
+  for (size_t i = 0; i < fault.fault_index; ++i) ASSERT_EQ(quiet.surprise_rate[i], fault.surprise_rate[i]) << i;
+  const double threshold = quiet.max_surprise_before;
+  ScoreSurprise(&quiet, threshold, p.formation.sim.dt);
+  ScoreSurprise(&fault, threshold, p.formation.sim.dt);
+  EXPECT_EQ(quiet.surprise_alarms_before, 0);
+  ASSERT_TRUE(fault.surprise_delay_s.has_value());
+  EXPECT_LT(*fault.surprise_delay_s, 10.0);
+  std::printf("max surprise rate: %.3f without the fault, %.3f after it\n", quiet.max_surprise_before, fault.max_surprise_after);
+  EXPECT_GT(fault.max_surprise_after, 1.5 * quiet.max_surprise_before);
+}
+
+TEST(DetectionTest, BadSettingsAreRefused) {
+  DetectionParams p = SmallLine();
+  p.robot = 0;
+  EXPECT_THROW(p.Validate(), std::invalid_argument);
+  p = SmallLine();
+  p.build_at_s = 150;  // at the end: nothing left to watch
+  EXPECT_THROW(p.Validate(), std::invalid_argument);
+}
+
+TEST(ObservedControllerTest, KeepsWhatWasHeardAndDoneAndTakesOverOnlyWhileEscaping) {
+  sim::SimParams sim;
+  const auto body = control::BodyLimits::From(sim);
+  ObservedController c(std::make_unique<control::ClassicLogicController>(control::ClassicLogicParams{}, body), body, true);
+  const sim::Action a = c.Act({.left = 2, .right = 1});
+  ASSERT_EQ(c.pairs().size(), 1u);
+  EXPECT_EQ(c.pairs()[0].left, 2);
+  EXPECT_EQ(c.pairs()[0].intensity, 1.5);
+  EXPECT_EQ(c.pairs()[0].action, a.turn > 0 ? -1 : a.turn < 0 ? 1 : 0);
+  EXPECT_EQ(c.taken_over(), 0u);
+}
+
+}  // namespace
+}  // namespace shoal::observer

@@ -1,0 +1,344 @@
+// shoal observe: a robot with its graph observer (common/observer) in the
+//   simulator. Given a MEMORY, the observer is built from it and rides along
+//   the two-lap test of a controller, escaping traps when it is stuck; the
+//   surprise rate, the progress and the clusters visited are printed and
+//   plotted. With --study detection it runs the changing-environment
+//   experiment instead: the observer's surprise rule against the
+//   deliberator's goal-metric rule, set to the same false-alarm rate.
+//
+// Nothing is written until every run has succeeded.
+#include <filesystem>
+#include <iostream>
+
+#include "common/base/atomic_file.h"
+#include "common/control/make_controller.h"
+#include "common/evaluate/evaluate.h"
+#include "common/learn/qlearning.h"
+#include "common/memory/memory_file.h"
+#include "common/observer/observe.h"
+#include "tools/shoal/commands.h"
+#include "tools/shoal/report.h"
+
+namespace shoal::cli {
+namespace {
+
+using nlohmann::json;
+
+struct ObserveOpts {
+  std::string memory, scenario, out = "reports/observe", controller = "classic", course, set, study, network;
+  int64_t seed = -1;
+  int seeds = 10, calibration_seeds = 20, false_alarms = 0;
+  bool no_calibrate_goal = false;
+  double left_gain = -1, noise = -1, threshold = -1;
+  int situation_length = 0;
+  bool no_escape = false, no_postulate = false, no_plot = false, json_out = false;
+  observer::ObserverParams observer;
+  std::set<std::string> given;
+};
+
+observer::ObserverParams ObserverFrom(const ObserveOpts& o) {
+  observer::ObserverParams p = o.observer;
+  if (o.given.count("--threshold")) p.surprise_threshold = o.threshold;
+  if (o.no_escape) p.escape = false;
+  if (o.no_postulate) p.mirror = p.interpolate = p.extrapolate = false;
+  p.Validate();
+  return p;
+}
+
+learn::ClusterGraphParams GraphFrom(const ObserveOpts& o) {
+  learn::ClusterGraphParams g = observer::DefaultGraphParams();
+  if (o.given.count("--situation-length")) g.situation_length = o.situation_length;
+  g.Validate();
+  return g;
+}
+
+// Every 5th tick of the run (0.1 s at 50 Hz): what the plots draw.
+struct Series {
+  std::vector<double> time, rate, confidence;
+  std::vector<int> cluster, progress;
+  std::vector<int> escaping;
+  void Add(double t, const observer::Observation& o) {
+    time.push_back(t);
+    rate.push_back(o.surprise_rate);
+    confidence.push_back(o.confidence);
+    cluster.push_back(o.cluster);
+    progress.push_back(o.progress);
+    escaping.push_back(o.escaping ? 1 : 0);
+  }
+  json Json() const {
+    return {{"time_s", time}, {"surprise_rate", rate}, {"confidence", confidence}, {"cluster", cluster},
+            {"progress", progress}, {"escaping", escaping}};
+  }
+};
+
+json CountsJson(const observer::ObserverCounts& c) {
+  return {{"ticks", c.ticks}, {"unknown", c.unknown}, {"checked", c.checked}, {"departed", c.departed},
+          {"unpredicted", c.unpredicted}, {"stuck", c.stuck}, {"escapes_gained", c.escapes_gained},
+          {"escapes_timed_out", c.escapes_timed_out}, {"confirmed", c.confirmed}, {"discarded", c.discarded}};
+}
+
+int RunObserve(const ObserveOpts& o) {
+  if (o.memory.empty()) throw std::invalid_argument("give a MEMORY file (or --study detection)");
+  const memory::MemoryFile m = memory::LoadMemory(o.memory);
+  const observer::ObserverParams op = ObserverFrom(o);
+  const learn::ClusterGraphParams gp = GraphFrom(o);
+  LoadedScenario s = LoadScenario(o.scenario);
+  std::string f;
+  if (!o.course.empty())
+    f += " course: \"" + (config::IsCourseName(o.course) ? o.course : std::filesystem::absolute(o.course).string()) + "\"";
+  CheckSeed(o.given, o.seed);
+  if (o.given.count("--seed")) f += " seed: " + std::to_string(o.seed);
+  std::string sim;
+  if (o.given.count("--noise")) sim += " sensor_noise: " + TextNumber(o.noise);
+  if (o.given.count("--left-gain")) sim += " left_gain: " + TextNumber(o.left_gain);
+  if (!sim.empty()) f += " sim {" + sim + " }";
+  if (!f.empty()) ApplyOverrides("evaluate {" + f + " }", &s);
+  ApplyOverrides(o.set, &s);
+  const config::Source src = s.source->Nested(s.msg, "evaluate");
+  evaluate::EvaluationParams ep = config::ToEvaluationParams(s.msg.evaluate(), src);
+  const control::ControllerSettings settings =
+      config::ToControllerSettings(s.msg.evaluate().controller(), src.Nested(s.msg.evaluate(), "controller"));
+  if (std::abs(m.header.dt - ep.sim.dt) > 1e-12)
+    throw std::invalid_argument(o.memory + ": recorded at dt " + std::to_string(m.header.dt) + " s; the scenario steps " +
+                                std::to_string(ep.sim.dt) + " s");
+  observer::GraphObserver obs = [&] {
+    try {
+      return observer::GraphObserver::FromMemory(m.pairs, gp, op, ep.sim.dt);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(o.memory + ": " + e.what());
+    }
+  }();
+  const size_t built_clusters = obs.experienced(), built_postulated = obs.postulated();
+  const auto spec = learn::ParseController(o.controller);
+  const auto body = control::BodyLimits::From(ep.sim);
+  observer::ObservedController robot(
+      control::MakeController(spec, body, ep.sim.dt, settings, Rng::Derive(ep.seed, 0x6374726cULL, 1)), body, op.escape);
+  robot.set_observer(&obs);
+  Series series;
+  uint64_t surprised_ticks = 0;
+  robot.on_pair = [&](const memory::SensorActionPair& q, const observer::Observation* ob) {
+    surprised_ticks += ob->surprised;
+    if (q.tick % 5 == 0) series.Add(static_cast<double>(q.tick) * ep.sim.dt, *ob);
+  };
+  const evaluate::EvaluationResult r = evaluate::Evaluate(ep, robot);
+  const auto& c = obs.counts();
+  json report = {{"kind", "observe"},
+                 {"memory", o.memory},
+                 {"memory_pairs", m.pairs.size()},
+                 {"controller", spec.label()},
+                 {"course", ep.course.name},
+                 {"seed", ep.seed},
+                 {"sensor_noise", ep.sim.sensor_noise},
+                 {"left_gain", ep.sim.left_gain},
+                 {"situation_length", gp.situation_length},
+                 {"surprise_threshold", op.surprise_threshold},
+                 {"clusters_experienced", built_clusters},
+                 {"clusters_postulated", built_postulated},
+                 {"counts", CountsJson(c)},
+                 {"surprised_fraction", c.ticks ? static_cast<double>(surprised_ticks) / static_cast<double>(c.ticks) : 0},
+                 {"escape_ticks", robot.taken_over()},
+                 {"two_lap", {{"completed", r.completed}, {"duration_s", r.duration}, {"mean_distance_m", r.mean_distance},
+                              {"max_distance_m", r.max_distance}, {"lost_leader_events", r.lost_events},
+                              {"turn_reversals_per_min", r.turn_reversals_per_min}}},
+                 {"series", series.Json()},
+                 {"graph", json::parse(obs.Json())},
+                 {"created_utc", NowUtc()}};
+  const std::string path = (std::filesystem::path(o.out) / "observe.json").string();
+  WriteJson(path, report);
+  if (!o.no_plot) Plot("plot_observe.py", path, (std::filesystem::path(o.out) / "observe").string());
+  if (o.json_out) {
+    report.erase("series");
+    report.erase("graph");
+    std::cout << report.dump(1) << "\n";
+    return 0;
+  }
+  auto pct = [](uint64_t a, uint64_t b) { return b ? Fixed(100.0 * static_cast<double>(a) / static_cast<double>(b), 1) : "0"; };
+  std::cout << "observer of " << o.memory << " (" << m.pairs.size() << " pairs): " << built_clusters << " clusters of "
+            << gp.situation_length << " pairs, " << built_postulated << " postulated\n"
+            << "two-lap run of " << spec.label() << " on '" << ep.course.name << "', seed " << ep.seed << ", noise "
+            << ep.sim.sensor_noise << ", left gain " << ep.sim.left_gain << ": " << Fixed(r.duration, 1) << " s, mean distance "
+            << Fixed(r.mean_distance, 2) << " m, " << r.lost_events << " lost-leader events\n"
+            << "  located: " << pct(c.ticks - c.unknown, c.ticks) << " % of ticks; predictions checked " << c.checked
+            << ", departed " << c.departed << " (" << pct(c.departed, c.checked) << " %); surprised (rate > "
+            << op.surprise_threshold << ") " << pct(surprised_ticks, c.ticks) << " % of ticks\n"
+            << "  stuck " << c.stuck << " times: escapes gained " << c.escapes_gained << ", timed out " << c.escapes_timed_out
+            << " (" << Fixed(static_cast<double>(robot.taken_over()) * ep.sim.dt, 1) << " s driven by the observer)\n"
+            << "  postulated clusters met: confirmed " << c.confirmed << ", discarded " << c.discarded << "\n"
+            << "report: " << path << (o.no_plot ? "" : " (+ observe_timeline.png, observe_graph.png)") << "\n";
+  return 0;
+}
+
+std::string Delay(const std::optional<double>& d) { return d ? Fixed(*d, 2) : std::string("never"); }
+
+int RunDetectionStudy(const ObserveOpts& o) {
+  if (!o.memory.empty())
+    throw std::invalid_argument("--study detection: takes no MEMORY (the watched robot builds its observer from its own run)");
+  const std::string scenario = o.scenario.empty() ? DataFile("config/scenarios/changing_environment.txtpb") : o.scenario;
+  LoadedScenario s = LoadScenario(scenario);
+  ApplyOverrides(o.set, &s);
+  if (!s.msg.has_formation()) throw std::invalid_argument(scenario + ": --study detection needs a formation { } section");
+  const config::Source src = s.source->Nested(s.msg, "formation");
+  observer::DetectionParams p;
+  p.formation = config::ToFormationParams(s.msg.formation(), src);
+  p.observer = ObserverFrom(o);
+  p.graph = GraphFrom(o);
+  if (p.formation.events.empty())
+    throw std::invalid_argument(scenario + ": formation { events { } } is empty: the experiment needs a fault");
+  p.robot = p.formation.events.front().robot;
+  if (s.msg.has_anytime()) {
+    const auto full = config::ToDeliberatorParams(s.msg.anytime(), s.source->Nested(s.msg, "anytime"));
+    p.goal = full;
+  }
+  const sim::LeaderPlan plan = config::ToLeaderPlan(s.msg.formation(), src);
+  const control::ControllerSettings settings =
+      config::ToControllerSettings(s.msg.formation().controller(), src.Nested(s.msg.formation(), "controller"));
+  const std::string network = o.network.empty() ? DataFile("data/follower.txtpb") : o.network;
+  const auto spec = learn::ParseController("network:" + network);
+  const auto body = control::BodyLimits::From(p.formation.sim);
+  auto factory = [&](uint64_t seed) {
+    return [&, seed](int robot) -> std::unique_ptr<control::Controller> {
+      return control::MakeController(spec, body, p.formation.sim.dt, settings, Rng::Derive(seed, 0x6374726cULL, robot));
+    };
+  };
+  p.Validate();
+  const double dt = p.formation.sim.dt;
+  // Calibration on seeds of their own, never scored: both rules at their most
+  // sensitive with at most --false-alarms alarms over those runs without a
+  // fault; then the scored seeds, with and without the fault.
+  const uint64_t first = o.given.count("--seed") ? static_cast<uint64_t>(o.seed) : 1;
+  const uint64_t calib_first = first + 1000;
+  std::vector<uint64_t> calib_seeds;
+  for (int k = 0; k < o.calibration_seeds; ++k) calib_seeds.push_back(calib_first + static_cast<uint64_t>(k));
+  const double default_low_fraction = p.goal.low_fraction;
+  if (!o.no_calibrate_goal) p.goal.low_fraction = observer::CalibrateGoalRule(p, plan, factory, calib_seeds, o.false_alarms);
+  std::vector<observer::DetectionRun> calib, quiet, faulty;
+  for (uint64_t seed : calib_seeds) calib.push_back(observer::RunDetection(p, plan, factory(seed), seed, false));
+  const double threshold =
+      o.given.count("--threshold") ? o.threshold : observer::CalibrateThreshold(calib, o.false_alarms);
+  for (int k = 0; k < o.seeds; ++k) {
+    const uint64_t seed = first + static_cast<uint64_t>(k);
+    quiet.push_back(observer::RunDetection(p, plan, factory(seed), seed, false));
+    faulty.push_back(observer::RunDetection(p, plan, factory(seed), seed, true));
+    observer::ScoreSurprise(&quiet.back(), threshold, dt);
+    observer::ScoreSurprise(&faulty.back(), threshold, dt);
+  }
+  int calib_goal = 0, calib_surprise = 0;
+  for (auto& r : calib) {
+    observer::ScoreSurprise(&r, threshold, dt);
+    calib_goal += static_cast<int>(r.goal_alarm_ticks.size());
+    calib_surprise += r.surprise_alarms_before;
+  }
+  std::vector<std::vector<std::string>> rows = {{"seed", "clusters", "goal rule: delay [s]", "surprise: delay [s]",
+                                                 "surprise first by [s]", "false alarms before the fault (goal / surprise)",
+                                                 "no fault: false alarms (goal / surprise)"}};
+  json runs = json::array();
+  std::vector<double> leads;
+  int surprise_first = 0, goal_first = 0, q_goal = 0, q_surprise = 0, f_goal = 0, f_surprise = 0;
+  for (size_t k = 0; k < faulty.size(); ++k) {
+    const auto& fr = faulty[k];
+    const auto& qr = quiet[k];
+    std::string lead = "-";
+    if (fr.goal_delay_s && fr.surprise_delay_s) {
+      const double l = *fr.goal_delay_s - *fr.surprise_delay_s;
+      leads.push_back(l);
+      lead = Fixed(l, 2);
+    }
+    const double gd = fr.goal_delay_s.value_or(HUGE_VAL), sd = fr.surprise_delay_s.value_or(HUGE_VAL);
+    surprise_first += sd < gd;
+    goal_first += gd < sd;
+    q_goal += static_cast<int>(qr.goal_alarm_ticks.size());
+    q_surprise += qr.surprise_alarms_before;
+    f_goal += fr.goal_alarms_before;
+    f_surprise += fr.surprise_alarms_before;
+    rows.push_back({std::to_string(fr.seed), std::to_string(fr.clusters), Delay(fr.goal_delay_s), Delay(fr.surprise_delay_s),
+                    lead, std::to_string(fr.goal_alarms_before) + " / " + std::to_string(fr.surprise_alarms_before),
+                    std::to_string(qr.goal_alarm_ticks.size()) + " / " + std::to_string(qr.surprise_alarms_before)});
+    runs.push_back({{"seed", fr.seed}, {"clusters", fr.clusters}, {"postulated", fr.postulated},
+                    {"goal_delay_s", fr.goal_delay_s ? json(*fr.goal_delay_s) : json(nullptr)},
+                    {"surprise_delay_s", fr.surprise_delay_s ? json(*fr.surprise_delay_s) : json(nullptr)},
+                    {"false_alarms_before_fault", {{"goal", fr.goal_alarms_before}, {"surprise", fr.surprise_alarms_before}}},
+                    {"no_fault_false_alarms", {{"goal", qr.goal_alarm_ticks.size()}, {"surprise", qr.surprise_alarms_before}}},
+                    {"max_surprise_no_fault", qr.max_surprise_before}, {"max_surprise_after_fault", fr.max_surprise_after}});
+  }
+  const double window_s = (p.formation.duration - p.build_at_s - p.count_after_build_s);
+  json report = {{"kind", "observe_detection"}, {"scenario", scenario}, {"network", network}, {"robot", p.robot},
+                 {"fault_at_s", faulty.empty() ? 0 : faulty.front().fault_at_s}, {"build_at_s", p.build_at_s},
+                 {"memory_from_s", p.memory_from_s}, {"counted_from_s", p.build_at_s + p.count_after_build_s},
+                 {"threshold", threshold}, {"threshold_calibrated", !o.given.count("--threshold")},
+                 {"goal_low_fraction", p.goal.low_fraction}, {"goal_low_fraction_default", default_low_fraction},
+                 {"goal_calibrated", !o.no_calibrate_goal},
+                 {"calibration", {{"seeds", o.calibration_seeds}, {"first_seed", calib_first}, {"allowed_alarms", o.false_alarms},
+                                  {"goal_alarms", calib_goal}, {"surprise_alarms", calib_surprise}}},
+                 {"situation_length", p.graph.situation_length}, {"surprise_s", p.observer.surprise_s},
+                 {"surprise_first", surprise_first}, {"goal_first", goal_first},
+                 {"median_lead_s", leads.empty() ? json(nullptr) : json(Median(leads))},
+                 {"no_fault_false_alarms", {{"goal", q_goal}, {"surprise", q_surprise}, {"window_s_per_run", window_s}}},
+                 {"runs", runs}, {"created_utc", NowUtc()}};
+  const std::string path = (std::filesystem::path(o.out) / "detection.json").string();
+  WriteJson(path, report);
+  if (o.json_out) {
+    std::cout << report.dump(1) << "\n";
+    return 0;
+  }
+  std::cout << "changing environment (" << scenario << "): robot " << p.robot << "'s fault at "
+            << Fixed(faulty.empty() ? 0 : faulty.front().fault_at_s, 1) << " s; observer built at " << p.build_at_s
+            << " s from its memory since " << p.memory_from_s << " s; alarms counted from "
+            << p.build_at_s + p.count_after_build_s << " s\n"
+            << "calibrated on " << o.calibration_seeds << " seeds from " << calib_first << " without a fault, at most "
+            << o.false_alarms << " alarm(s) over them: goal rule low_fraction " << Fixed(p.goal.low_fraction, 3)
+            << (o.no_calibrate_goal ? " (its default, not calibrated)" : " (default " + Fixed(default_low_fraction, 2) + ")")
+            << ", " << calib_goal << " alarm(s); surprise threshold " << Fixed(threshold, 4)
+            << (o.given.count("--threshold") ? " (given)" : "") << ", " << calib_surprise << " alarm(s)\n";
+  PrintTable(rows);
+  std::cout << "surprise first on " << surprise_first << " of " << faulty.size() << " seeds, the goal rule first on "
+            << goal_first << "; median lead " << (leads.empty() ? std::string("-") : Fixed(Median(leads), 2))
+            << " s; false alarms without a fault: goal " << q_goal << ", surprise " << q_surprise << " (over "
+            << faulty.size() << " x " << Fixed(window_s, 0) << " s)\nreport: " << path << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void AddObserve(CLI::App& app, RunFn* run) {
+  auto o = std::make_shared<ObserveOpts>();
+  auto* cmd = app.add_subcommand("observe", "A robot with its cluster-graph observer (§7.1): locate, predict, surprise, "
+                                            "progress, escape; or --study detection");
+  cmd->add_option("memory", o->memory, "Memory file the observer's graph is built from");
+  cmd->add_option("--scenario", o->scenario, "Scenario file (its evaluate { } section; with --study, its formation { })");
+  cmd->add_option("--controller", o->controller, "The robot's controller (" + std::string(control::ControllerKinds()) +
+                                                     ", network:FILE or qtable:FILE); default classic");
+  cmd->add_option("--course", o->course, "Course: a built-in name or a course file");
+  cmd->add_option("--seed", o->seed, "Seed (with --study: the first scored seed)");
+  cmd->add_option("--noise", o->noise, "Relative sensor noise (s.d.)");
+  cmd->add_option("--left-gain", o->left_gain, "Left microphone gain for the whole run");
+  cmd->add_option("--set", o->set, "Scenario overrides in text format");
+  cmd->add_option("--situation-length", o->situation_length, "Pairs per situation of the observer's graph (default 2)");
+  cmd->add_option("--threshold", o->threshold, "Surprise-rate threshold (with --study: given instead of calibrated)");
+  cmd->add_option("--surprise-s", o->observer.surprise_s, "Smoothing of the surprise rate [s]");
+  cmd->add_option("--stuck-s", o->observer.stuck_s, "No progress this long before an escape [s]");
+  cmd->add_flag("--no-escape", o->no_escape, "Report when stuck, never take over");
+  cmd->add_flag("--no-postulate", o->no_postulate, "No postulated situations (mirrors, interpolations, extrapolations)");
+  cmd->add_option("--study", o->study, "detection: the surprise rule against the goal rule on the changing-environment "
+                                       "experiment");
+  cmd->add_option("--network", o->network, "With --study: the followers' network (default the chapter-3 follower)");
+  cmd->add_option("--seeds", o->seeds, "With --study: scored seeds (default 10)");
+  cmd->add_option("--calibration-seeds", o->calibration_seeds, "With --study: seeds both rules are set on (default 20)");
+  cmd->add_option("--false-alarms", o->false_alarms, "With --study: alarms each rule may raise over the calibration seeds (default 0)");
+  cmd->add_flag("--no-calibrate-goal", o->no_calibrate_goal, "With --study: the goal rule at its scenario's setting");
+  cmd->add_option("-o,--out", o->out, "Report folder");
+  cmd->add_flag("--json", o->json_out, "Print the summary as JSON");
+  cmd->add_flag("--no-plot", o->no_plot, "Skip the PNG plots");
+  cmd->callback([o, cmd, run] {
+    o->given = GivenOptions(*cmd);
+    *run = [o] {
+      if (o->study.empty()) return RunObserve(*o);
+      if (o->study == "detection") {
+        if (o->seeds < 1 || o->calibration_seeds < 1) throw std::invalid_argument("--seeds, --calibration-seeds: expected >= 1");
+        return RunDetectionStudy(*o);
+      }
+      throw std::invalid_argument("--study " + o->study + ": expected detection");
+    };
+  });
+}
+
+}  // namespace shoal::cli
