@@ -9,7 +9,7 @@ shoal_cc_library(NAME world_service
   DEPS shoal::service_common shoal::formation shoal::fleet nlohmann_json::nlohmann_json)
 shoal_cc_library(NAME robot_service
   SRCS robot/robot_service.cc
-  DEPS shoal::service_common shoal::control shoal::formation shoal::memory shoal::anytime shoal::learn shoal::fleet)
+  DEPS shoal::service_common shoal::control shoal::formation shoal::memory shoal::anytime shoal::learn shoal::observer shoal::fleet)
 shoal_cc_library(NAME console_service
   SRCS console/console_service.cc
   DEPS shoal::service_common shoal::formation shoal::acoustics shoal::fleet)

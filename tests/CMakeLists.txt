@@ -21,6 +21,7 @@ add_test(NAME integration_robot_restart COMMAND ${IT}/robot_restart_test.sh ${PR
 add_test(NAME integration_faults COMMAND ${IT}/faults_test.sh ${PROJECT_BINARY_DIR})
 add_test(NAME integration_farm COMMAND ${IT}/farm_test.sh ${PROJECT_BINARY_DIR})
 add_test(NAME integration_anytime_loop COMMAND ${IT}/anytime_loop_test.sh ${PROJECT_BINARY_DIR})
+add_test(NAME integration_graph_observer COMMAND ${IT}/graph_observer_test.sh ${PROJECT_BINARY_DIR})
 add_test(NAME integration_acoustic_lockstep COMMAND ${IT}/acoustic_lockstep_test.sh ${PROJECT_BINARY_DIR})
 # A short libFuzzer run of every parser (tests/fuzz/README.md): builds a
 # clang tree of its own in build/fuzz/ the first time (some minutes).
@@ -56,7 +57,7 @@ set_tests_properties(integration_several_hosts_netns integration_farm_several_ho
 set_tests_properties(integration_faults_netns PROPERTIES TIMEOUT 420)
 set_tests_properties(integration_lockstep_fastdds integration_lockstep_cyclonedds
   integration_lockstep_robots_on_cyclonedds_world_on_fastdds integration_realtime_hold
-  integration_robot_restart integration_faults integration_acoustic_lockstep integration_farm integration_anytime_loop
+  integration_robot_restart integration_faults integration_acoustic_lockstep integration_farm integration_anytime_loop integration_graph_observer
   PROPERTIES LABELS "integration" TIMEOUT 300)
 # Real-time runs measure the machine as much as the code: give them the machine.
 set_tests_properties(integration_realtime_hold integration_robot_restart PROPERTIES RUN_SERIAL TRUE)

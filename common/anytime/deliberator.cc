@@ -89,6 +89,18 @@ bool Deliberator::Failing(uint64_t tick) const {
          (lost_since_ != UINT64_MAX && tick - lost_since_ >= Ticks(p_.lost_s));
 }
 
+Step Deliberator::Notice(uint64_t tick, const std::string& reason) {
+  if (!p_.enabled || !started_ || (phase_ != Phase::kWatching && phase_ != Phase::kWaiting) || tick < quiet_until_)
+    return Step::kNone;
+  phase_ = Phase::kRecording;
+  since_ = tick;
+  failing_sum_ = 0;
+  failing_n_ = 0;
+  record_start_ = tick;
+  reason_ = reason;
+  return Step::kNoticed;
+}
+
 Step Deliberator::OnReading(uint64_t tick, double left, double right) {
   if (!started_) {
     started_ = true;

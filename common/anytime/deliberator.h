@@ -127,6 +127,11 @@ class Deliberator {
   // Only while asking or learning onboard; otherwise (a probation under way
   // for a controller that came another way) nothing changes.
   void GaveUp(uint64_t tick);
+  // Another rule noticed something wrong (the graph observer's surprise,
+  // common/observer): taken as a goal failure is, kNoticed, but only while
+  // watching past the warm-up and the settling; otherwise kNone and nothing
+  // changes. The recording starts at `tick`. Enabled or not as OnReading is.
+  Step Notice(uint64_t tick, const std::string& reason);
   // A new world (its ticks start again): everything forgotten but the parameters.
   void Reset();
   // Started onboard learning (after kLearnOnboard).

@@ -224,6 +224,34 @@ train::TrainParams ToTrainParams(const proto::TrainConfig& c, const Source& src)
   return p;
 }
 
+observer::RobotGraphParams ToRobotGraphParams(const proto::AnytimeConfig& a, const Source& parent) {
+  observer::RobotGraphParams p;
+  if (!a.has_graph()) return p;
+  const proto::GraphObserverConfig& c = a.graph();
+  const Source src = parent.Nested(a, "graph");
+  p.enabled = c.enabled();
+  p.build_after_s = c.build_after_s();
+  p.skip_s = c.skip_s();
+  p.notice = c.notice();
+  p.graph.situation_length = c.situation_length();
+  p.observer.surprise_threshold = c.surprise_threshold();
+  p.observer.surprise_s = c.surprise_s();
+  p.observer.locate_similarity = c.locate_similarity();
+  p.observer.predict_similarity = c.predict_similarity();
+  src.Checked(c, [&] {
+    try {
+      p.Validate();
+    } catch (const std::invalid_argument& e) {
+      // "graph.skip_s: ..." / "observer.surprise_s: ..." -> the field's own name.
+      std::string what = e.what();
+      for (const char* prefix : {"graph.", "observer."})
+        if (what.rfind(prefix, 0) == 0) what = what.substr(std::string(prefix).size());
+      throw std::invalid_argument(what);
+    }
+  });
+  return p;
+}
+
 anytime::DeliberatorParams ToDeliberatorParams(const proto::AnytimeConfig& c, const Source& src) {
   anytime::DeliberatorParams p;
   p.enabled = c.enabled();

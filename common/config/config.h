@@ -22,6 +22,7 @@
 #include "common/anytime/deliberator.h"
 #include "common/formation/formation.h"
 #include "common/learn/registry.h"
+#include "common/observer/on_robot.h"
 #include "common/sim/autopilot.h"
 #include "common/train/sim_task.h"
 #include "idl/proto/shoal/config.pb.h"
@@ -121,6 +122,8 @@ DistributedParams ToDistributedParams(const proto::DistributedConfig& c, const S
 
 // The robots' anytime { } section (common/anytime/deliberator.h).
 anytime::DeliberatorParams ToDeliberatorParams(const proto::AnytimeConfig& c, const Source& src);
+// anytime { graph { } }: the robot's graph observer (off unless enabled).
+observer::RobotGraphParams ToRobotGraphParams(const proto::AnytimeConfig& c, const Source& src);
 
 // The scenario's leader plan (common/sim/autopilot.h).
 sim::LeaderPlan ToLeaderPlan(const proto::FormationConfig& c, const Source& src);

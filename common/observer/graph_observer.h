@@ -51,7 +51,9 @@ struct ObserverParams {
   // the predicted clusters.
   double predict_similarity = 0.5;
   double surprise_s = 2.0;          // smoothing of the surprise rate
-  double surprise_threshold = 0.5;  // share of departing predictions
+  // Share of departing predictions: `shoal observe --study detection` sets the
+  // threshold on runs without a fault (0.097 on 20 seeds: no alarm); 0.1 is that, rounded.
+  double surprise_threshold = 0.1;
   double stuck_s = 4.0;             // no progress and no rise of the level this long
   double level_gain = 0.05;         // a rise of the smoothed level by this fraction is progress
   double level_smoothing_s = 1.0;

@@ -28,6 +28,16 @@ enum class WorldState : uint32_t { kWaiting, kRunning, kFinished };
 enum class FormationKind : uint32_t { kLine, kTree };
 enum class ObserverState : uint32_t { kIdle, kWatching, kExploring, kWaiting, kRecording, kAsking, kLearningOnboard, kProbation };
 enum class LearnState : uint32_t { kQueued, kRunning, kDone, kFailed };
+enum class GraphState : uint32_t { kNone, kLocated, kUnknown, kSurprised };
+inline const char* GraphStateName(GraphState s) {
+  switch (s) {
+    case GraphState::kNone: return "none";
+    case GraphState::kLocated: return "located";
+    case GraphState::kUnknown: return "unknown";
+    case GraphState::kSurprised: return "surprised";
+  }
+  return "?";
+}
 // For people: "watching", "learning onboard", ...
 inline const char* ObserverStateName(ObserverState s) {
   switch (s) {
@@ -156,7 +166,14 @@ inline const char* ObserverStateName(ObserverState s) {
   V(bool, judged_kept)                     \
   V(double, judged_level)                  \
   V(double, judged_baseline)               \
-  V(uint64_t, judged_tick)
+  V(uint64_t, judged_tick)                 \
+  V(GraphState, graph_state)               \
+  V(int32_t, graph_cluster)                \
+  V(double, graph_confidence)              \
+  V(double, graph_surprise)                \
+  V(int32_t, graph_progress)               \
+  V(uint32_t, graph_clusters)              \
+  V(uint32_t, surprised)
 
 #define SHOAL_WIRE_SensorActionPair(V, S, Q, N) \
   V(double, left)                               \

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <map>
 
+#include "common/base/text.h"
 #include "common/fleet/history.h"
 #include "common/sim/autopilot.h"
 #include "services/common/service.h"
@@ -17,6 +18,7 @@ namespace {
 
 using service::Log;
 using service::MonotonicNs;
+using shoal::Fixed;
 
 // Raw, non-blocking keyboard for the terminal UI; restores the terminal.
 class RawTerminal {
@@ -200,6 +202,8 @@ class Console {
   // punctuated anytime loop seen from the console).
   void ReportLearning(const msg::RobotStatus& was, const msg::RobotStatus& now) const {
     if (o_.quiet || o_.keyboard) return;
+    if (now.surprised > was.surprised)
+      Log("console", "robot " + std::to_string(now.robot_id) + ": surprised (" + Graph(now) + ")");
     const bool new_version = was.controller_version != now.controller_version;
     const bool learning = was.observer != now.observer && (Learning(was.observer) || Learning(now.observer));
     if (!new_version && !learning) return;
@@ -217,8 +221,18 @@ class Console {
            std::to_string(s.rolled_back) + ", learned onboard " + std::to_string(s.learned_onboard) + ")";
   }
 
+  // "surprise 0.134, cluster 17 (0.93), 2 from the goal, 41 clusters, surprised 1 time(s)"
+  static std::string Graph(const msg::RobotStatus& s) {
+    if (s.graph_state == msg::GraphState::kNone) return "no graph observer";
+    return "surprise " + Fixed(s.graph_surprise, 3) + ", " +
+           (s.graph_cluster < 0 ? std::string("nowhere it remembers")
+                                : "cluster " + std::to_string(s.graph_cluster) + " (" + Fixed(s.graph_confidence, 2) + ")") +
+           ", " + (s.graph_progress < 0 ? std::string("no path") : std::to_string(s.graph_progress) + " from the goal") +
+           ", " + std::to_string(s.graph_clusters) + " clusters, surprised " + std::to_string(s.surprised) + " time(s)";
+  }
+
   std::string Summary(int64_t now) const {
-    int ready = 0, live = 0;
+    int ready = 0, live = 0, observing = 0, surprised = 0;
     uint64_t refused = 0, kept = 0, rolled_back = 0;
     std::map<uint64_t, int> versions;
     std::map<std::string, int> learning;
@@ -228,6 +242,8 @@ class Console {
       if (s.status.has_assignment && s.status.controller != "none") ++ready;
       versions[s.status.controller_version]++;
       if (Learning(s.status.observer)) learning[msg::ObserverStateName(s.status.observer)]++;
+      observing += s.status.graph_state != msg::GraphState::kNone;
+      surprised += s.status.graph_state == msg::GraphState::kSurprised;
       refused += s.status.refused_controllers + s.status.refused_readings;
       kept += s.status.kept;
       rolled_back += s.status.rolled_back;
@@ -235,13 +251,16 @@ class Console {
     std::string v, l;
     for (auto [ver, count] : versions) v += (v.empty() ? "" : ", ") + std::to_string(count) + "x v" + std::to_string(ver);
     for (const auto& [state, count] : learning) l += (l.empty() ? "" : ", ") + std::to_string(count) + " " + state;
-    char buf[512];
+    char buf[600];
+    const std::string graph = observing ? ", graph observers " + std::to_string(observing) + " (" +
+                                              std::to_string(surprised) + " surprised)"
+                                        : std::string();
     std::snprintf(buf, sizeof buf,
                   "tick %llu: %d/%d robots reporting, %d ready, controllers %s, learning %s, kept %llu, rolled back "
-                  "%llu, refused %llu",
+                  "%llu, refused %llu%s",
                   static_cast<unsigned long long>(clock_.tick), live, n_ - 1, ready, v.empty() ? "-" : v.c_str(),
                   l.empty() ? "-" : l.c_str(), static_cast<unsigned long long>(kept),
-                  static_cast<unsigned long long>(rolled_back), static_cast<unsigned long long>(refused));
+                  static_cast<unsigned long long>(rolled_back), static_cast<unsigned long long>(refused), graph.c_str());
     return buf;
   }
 

@@ -89,6 +89,7 @@ int main(int argc, char** argv) {
         o.settings.classic = config::ToClassicLogic(s.msg.formation().classic(), fsrc.Nested(s.msg.formation(), "classic"));
       o.seed = s.msg.formation().seed();
       o.anytime = config::ToDeliberatorParams(s.msg.anytime(), s.source->Nested(s.msg, "anytime"));
+      o.graph = config::ToRobotGraphParams(s.msg.anytime(), s.source->Nested(s.msg, "anytime"));
       o.sim_base = config::ToTrainParams(s.msg.train(), s.source->Nested(s.msg, "train"));
       service::TakeScenarioDds(given("--domain"), d.domain, d.security, d.security_where, &dds);
     }

@@ -66,6 +66,7 @@ struct Robot {
   std::optional<Staged> staged;  // lockstep: takes effect at its effective_tick
   // deliberator
   std::unique_ptr<anytime::Deliberator> delib;
+  std::unique_ptr<observer::RobotGraph> graph;  // the graph observer
   std::unique_ptr<control::Controller> parked;  // the controller while the explorer records
   struct Ask {
     msg::LearnRequest request;
@@ -136,6 +137,7 @@ class RobotHost {
         r->controller_kind = o.initial;
       }
       r->delib = std::make_unique<anytime::Deliberator>(o.anytime, o.dt);
+      r->graph = std::make_unique<observer::RobotGraph>(o.graph, o.dt, o.body.max_turn_per_step);
       index_[id] = robots_.size();
       robots_.push_back(std::move(r));
     }
@@ -413,6 +415,7 @@ class RobotHost {
     r.interface = r.network->shape();
     r.have_interface = true;
     r.delib->Applied(tick, had);
+    r.graph->Restart(tick);
     Record(r, "applied", version, request);
     const bool probation = r.delib->phase() == anytime::Phase::kProbation;
     Note(r, "controller v" + std::to_string(version) + " (" + learner + ") active at tick " + std::to_string(tick) +
@@ -451,6 +454,7 @@ class RobotHost {
       // in time order; the deliberator's ticks start again too.
       r->memory.Clear();
       r->delib->Reset();
+      r->graph->Restart(s.tick);
       r->held.reset();
       r->staged.reset();
       RecordEnd(*r, r->ask, "dropped: a new world");
@@ -532,13 +536,33 @@ class RobotHost {
   }
 
   void Deliberate(Robot& r, const msg::SensorReading& s) {
+    if (o_.graph.enabled) {
+      const observer::RobotGraph::Event e =
+          r.graph->Update(r.memory[r.memory.size() - 1], [&](uint64_t from) { return MemorySince(r, from); });
+      if (!e.message.empty()) Note(r, e.message);
+      if (e.crossed) {
+        const observer::Observation& ob = r.graph->observer()->last();
+        const std::string why = "surprise rate " + Fixed(ob.surprise_rate, 3) + " above " +
+                                Fixed(o_.graph.observer.surprise_threshold, 3) + " at tick " + std::to_string(s.tick);
+        r.status_due = true;
+        if (o_.graph.notice && r.delib->Notice(s.tick, why) == anytime::Step::kNoticed) {
+          Carry(r, anytime::Step::kNoticed, s.tick, why, "a surprise");
+          return;
+        }
+        Note(r, "surprised: " + why);
+      }
+    }
     const anytime::Step step = r.delib->OnReading(s.tick, s.left, s.right);
-    const std::string why = r.delib->last_reason();
+    Carry(r, step, s.tick, r.delib->last_reason());
+  }
+
+  // Carries out what the deliberator asked for; `noticed` names what a kNoticed noticed.
+  void Carry(Robot& r, anytime::Step step, uint64_t tick, const std::string& why, const char* noticed = "goal failure") {
     switch (step) {
       case anytime::Step::kNone: return;
       case anytime::Step::kNoticed:
         ++r.noticed;
-        Note(r, "noticed goal failure at tick " + std::to_string(s.tick) + " (" + why + "); recording" +
+        Note(r, std::string("noticed ") + noticed + " at tick " + std::to_string(tick) + " (" + why + "); recording" +
                     (o_.anytime.explore ? " with the purposeful explorer" : ""));
         if (o_.anytime.explore) {
           r.parked = std::move(r.controller);
@@ -546,21 +570,21 @@ class RobotHost {
                                                  Rng::Derive(o_.seed, 0x6578706cULL, r.id * 4096ull + r.noticed));
         }
         return;
-      case anytime::Step::kAsk: return Ask(r, s.tick);
+      case anytime::Step::kAsk: return Ask(r, tick);
       case anytime::Step::kLearnOnboard:
         Note(r, why + ": learning onboard (" + o_.anytime.onboard_learner + ")");
-        return StartOnboard(r, s.tick);
+        return StartOnboard(r, tick);
       case anytime::Step::kKeep:
-        Judge(r, s.tick, true);
+        Judge(r, tick, true);
         ++r.kept;
         r.previous.valid = false;
         Record(r, "kept", r.controller_version);
-        Note(r, "kept v" + std::to_string(r.controller_version) + " at tick " + std::to_string(s.tick) +
+        Note(r, "kept v" + std::to_string(r.controller_version) + " at tick " + std::to_string(tick) +
                     " after probation: " + why);
         return;
       case anytime::Step::kRollBack:
-        Judge(r, s.tick, false);
-        return RollBack(r, s.tick, why);
+        Judge(r, tick, false);
+        return RollBack(r, tick, why);
       case anytime::Step::kGaveUp:
         if (r.ask) r.ask->resolved = true;
         Note(r, why + " (no onboard fallback)");
@@ -697,6 +721,7 @@ class RobotHost {
     }
     r.network = prev.network;
     r.controller_kind = prev.kind;
+    r.graph->Restart(tick);
     // A new version for the old network: a restarted robot or a late joiner
     // never re-applies the rejected one.
     r.controller_version = ++r.max_version;
@@ -835,6 +860,21 @@ class RobotHost {
     s.judged_baseline = r.judged.baseline;
     s.judged_tick = r.judged.tick;
     s.goal_trend = r.delib->goal().trend();
+    if (const observer::GraphObserver* g = r.graph->observer()) {
+      const observer::Observation& ob = g->last();
+      s.graph_state = ob.surprised     ? msg::GraphState::kSurprised
+                      : ob.cluster < 0 ? msg::GraphState::kUnknown
+                                       : msg::GraphState::kLocated;
+      s.graph_cluster = ob.cluster;
+      s.graph_confidence = ob.confidence;
+      s.graph_surprise = ob.surprise_rate;
+      s.graph_progress = ob.progress;
+      s.graph_clusters = static_cast<uint32_t>(g->experienced());
+    } else {
+      s.graph_state = msg::GraphState::kNone;
+      s.graph_cluster = s.graph_progress = -1;
+    }
+    s.surprised = r.graph->crossings();
     status_w_.Write(s);
   }
 

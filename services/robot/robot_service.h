@@ -11,7 +11,10 @@
 //    asks the farm (re-sending until a worker acknowledges), learns onboard
 //    when no answer comes, runs each new controller on probation and keeps
 //    it or rolls back. Every transition is logged and in the status, which
-//    goes out a few times a second.
+//    goes out a few times a second. Beside it, when enabled, the graph
+//    observer (common/observer/on_robot.h): built from the robot's own
+//    memory, it reports where the robot is in its experience and how much
+//    the world departs from it; a surprise is noticed as a goal failure is.
 // A robot knows nothing but its sensor topic: the world's simulated readings
 // and the audio driver's real ones look the same to it. It records a recent
 // memory of what it sensed and did.
@@ -27,6 +30,7 @@
 #include "common/control/controller.h"
 #include "common/control/make_controller.h"
 #include "common/nn/network.h"
+#include "common/observer/on_robot.h"
 #include "common/fleet/claim.h"
 #include "common/train/sim_task.h"
 #include "common/transport/transport.h"
@@ -63,6 +67,7 @@ struct RobotOptions {
   double claim_wait_s = 1.5;  // listen this long for another process with the same id
   double status_period_s = 0.25;
   anytime::DeliberatorParams anytime;  // off by default: the robot only watches
+  observer::RobotGraphParams graph;    // the graph observer (anytime { graph { } }); off by default
   train::TrainParams sim_base;         // onboard ga-sim's chapter-3 training (the scenario's train { })
   bool quiet = false;
   std::string event_log;  // append what this process does here (common/fleet/history.h); empty: nothing

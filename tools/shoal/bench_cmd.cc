@@ -23,6 +23,7 @@
 #include "common/learn/cluster_graph.h"
 #include "common/learn/registry.h"
 #include "common/learn/sensor_prediction.h"
+#include "common/observer/graph_observer.h"
 #include "tools/shoal/bench_dds.h"
 #include "tools/shoal/bench_farm.h"
 #include "tools/shoal/commands.h"
@@ -335,10 +336,62 @@ void BenchPaths(int repeats) {
   PrintTable(fw);
 }
 
+
+// The graph observer runs on the robot every tick: its update against the
+// clusters it holds. Graphs of about 200 and 2 000 clusters come from one
+// purposeful memory clustered ever finer (the RBF threshold found by
+// bisection); another memory is replayed through each.
+void BenchObserver(int repeats) {
+  const auto memory = evaluate::PurposefulMemory(400, 1), other = evaluate::PurposefulMemory(100, 2);
+  std::cout << "Graph observer, one thread: build from a purposeful memory of " << memory.size() << " pairs, then "
+            << other.size() << " updates replaying another; medians of " << repeats << "\n";
+  std::vector<std::vector<std::string>> rows = {{"target clusters", "clusters", "postulated", "rbf threshold", "build [s]",
+                                                 "update [us] median", "update [us] p99", "located [%]"}};
+  for (int target : {200, 2000}) {
+    learn::ClusterGraphParams gp = observer::DefaultGraphParams();
+    double lo = 0.5, hi = 0.99999;
+    auto clusters = [&](double th) {
+      gp.rbf_threshold = th;
+      learn::ClusterGraph g;
+      learn::ClusterGraphSet(memory, gp, &g);
+      return static_cast<int>(g.codebook.size());
+    };
+    for (int i = 0; i < 30; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (clusters(mid) < target ? lo : hi) = mid;
+    }
+    gp.rbf_threshold = hi;
+    std::vector<double> build_s, med_us, p99_us;
+    size_t n = 0, post = 0;
+    double located = 0;
+    for (int r = 0; r < repeats; ++r) {
+      auto t0 = Clock::now();
+      observer::GraphObserver o = observer::GraphObserver::FromMemory(memory, gp, {}, 0.02);
+      build_s.push_back(Since(t0));
+      n = o.experienced();
+      post = o.postulated();
+      std::vector<double> us;
+      us.reserve(other.size());
+      for (const auto& q : other) {
+        t0 = Clock::now();
+        o.Update(q);
+        us.push_back(Since(t0) * 1e6);
+      }
+      med_us.push_back(Median(us));
+      std::sort(us.begin(), us.end());
+      p99_us.push_back(us[us.size() * 99 / 100]);
+      located = 100.0 * static_cast<double>(o.counts().ticks - o.counts().unknown) / static_cast<double>(o.counts().ticks);
+    }
+    rows.push_back({std::to_string(target), std::to_string(n), std::to_string(post), Fixed(gp.rbf_threshold, 5),
+                    Fixed(Median(build_s), 3), Fixed(Median(med_us), 2), Fixed(Median(p99_us), 2), Fixed(located, 1)});
+  }
+  PrintTable(rows);
+}
+
 }  // namespace
 
 void AddBench(CLI::App& app, RunFn* run) {
-  auto* cmd = app.add_subcommand("bench", "Benchmarks (print tables; no pass/fail): ga, sim, evaluate, learn, listener, dds, farm, security, record");
+  auto* cmd = app.add_subcommand("bench", "Benchmarks (print tables; no pass/fail): ga, sim, evaluate, learn, listener, observer, dds, farm, security, record");
   struct Opts {
     std::string what = "all";
     int repeats = 3, population = 50, generations = 200, steps = 200;
@@ -351,10 +404,10 @@ void AddBench(CLI::App& app, RunFn* run) {
     BenchRecordOptions record;
   };
   auto o = std::make_shared<Opts>();
-  cmd->add_option("what", o->what, "ga, sim, evaluate, learn, listener, all (= all of these), dds (the distributed system; minutes) or farm "
+  cmd->add_option("what", o->what, "ga, sim, evaluate, learn, listener, observer, all (= all of these), dds (the distributed system; minutes) or farm "
                   "(the learning farm's latency and throughput; minutes), security (DDS-Security's cost; minutes), "
                   "record (a recorder's cost; a minute)")
-      ->check(CLI::IsMember({"ga", "sim", "evaluate", "learn", "listener", "all", "dds", "farm", "security", "record"}));
+      ->check(CLI::IsMember({"ga", "sim", "evaluate", "learn", "listener", "observer", "all", "dds", "farm", "security", "record"}));
   cmd->add_option("--record-rounds", o->record.rounds, "record: interleaved rounds (medians over them)")
       ->capture_default_str()
       ->check(CLI::Range(1, 100));
@@ -395,6 +448,7 @@ void AddBench(CLI::App& app, RunFn* run) {
         BenchEvaluate(std::max(1, o->repeats), DataFile("data/follower.txtpb"));
       if (o->what == "learn" || o->what == "all") BenchLearn(std::max(1, o->repeats));
       if (o->what == "listener" || o->what == "all") BenchListener(std::max(1, o->repeats));
+      if (o->what == "observer" || o->what == "all") BenchObserver(std::max(1, o->repeats));
       if (o->what == "dds") {
         if (o->dds.network.empty()) o->dds.network = DataFile("data/follower.txtpb");
         BenchDds(o->dds);

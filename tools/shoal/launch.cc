@@ -88,6 +88,9 @@ std::string PrepareScenario(const LaunchOptions& o, int* robots, int* per_proces
   const config::Source fsrc = s.source->Nested(s.msg, "formation");
   *robots = config::ToFormationParams(s.msg.formation(), fsrc).robots;
   (void)config::ToLeaderPlan(s.msg.formation(), fsrc);
+  // The robots' own sections: a bad one would stop every robot after the world is up.
+  (void)config::ToDeliberatorParams(s.msg.anytime(), s.source->Nested(s.msg, "anytime"));
+  (void)config::ToRobotGraphParams(s.msg.anytime(), s.source->Nested(s.msg, "anytime"));
   auto& f = *s.msg.mutable_formation();
   if (f.leader_case() == proto::FormationConfig::kCourse && !config::IsCourseName(f.course()))
     f.set_course(fs::absolute(fs::path(s.source->dir()) / f.course()).lexically_normal().string());

@@ -126,6 +126,27 @@ TEST(Deliberator, IgnoresALowLevelDuringWarmUp) {
   EXPECT_EQ(at, 1000u);  // the first tick after the warm-up: it had been failing all along
 }
 
+TEST(Deliberator, AnotherRulesNoticeStartsARecordingOnlyWhileWatching) {
+  Deliberator d(Enabled(), kDt);
+  Feed f{d};
+  f.Run(0.3, 0.5);
+  EXPECT_EQ(d.Notice(f.tick, "surprised"), Step::kNone);  // still warming up
+  f.Run(0.3, 5);
+  ASSERT_EQ(d.Notice(f.tick, "surprised"), Step::kNoticed);
+  EXPECT_EQ(d.phase(), Phase::kRecording);
+  EXPECT_EQ(d.record_start_tick(), f.tick);
+  EXPECT_EQ(d.last_reason(), "surprised");
+  EXPECT_EQ(d.Notice(f.tick + 1, "again"), Step::kNone);  // recording already
+  auto [ask, at] = f.Run(0.3, 10);
+  EXPECT_EQ(ask, Step::kAsk);  // on as after a goal failure
+  DeliberatorParams off = Enabled();
+  off.enabled = false;
+  Deliberator quiet(off, kDt);
+  Feed g{quiet};
+  g.Run(0.3, 5);
+  EXPECT_EQ(quiet.Notice(g.tick, "surprised"), Step::kNone);
+}
+
 TEST(Deliberator, RecordsThenAsksThenLearnsOnboardWhenTheFarmIsSilent) {
   Deliberator d(Enabled(), kDt);
   Feed f{d};

@@ -33,7 +33,11 @@ DetectionParams SmallLine() {
   DetectionParams p;
   p.formation.robots = 3;
   p.formation.duration = 150;
-  p.formation.events.push_back({.at_s = 110, .robot = 2, .left_gain = 0.2});
+  formation::WorldEvent fouled;
+  fouled.at_s = 110;
+  fouled.robot = 2;
+  fouled.left_gain = 0.2;
+  p.formation.events.push_back(fouled);
   p.robot = 2;
   p.memory_from_s = 10;
   p.build_at_s = 100;
