@@ -12,13 +12,14 @@ namespace {
 constexpr int kFeatures = 4;  // L, R, I, A per pair
 
 // The situation of pairs [at, at + len) as a vector.
-void Situation(std::span<const memory::SensorActionPair> m, size_t at, int len, double peak, std::vector<double>* v) {
+void Situation(std::span<const memory::SensorActionPair> m, size_t at, int len, double peak, double decades,
+               std::vector<double>* v) {
   v->clear();
   for (size_t t = at; t < at + static_cast<size_t>(len); ++t) {
     const double big = std::max(m[t].left, m[t].right);
     v->push_back(big > 0 ? m[t].left / big : 0);
     v->push_back(big > 0 ? m[t].right / big : 0);
-    v->push_back(peak > 0 ? m[t].intensity / peak : 0);
+    v->push_back(CodeIntensity(m[t].intensity, peak, decades));
     v->push_back(m[t].action);
   }
 }
@@ -42,6 +43,12 @@ int Nearest(const std::vector<std::vector<double>>& codebook, const std::vector<
 
 }  // namespace
 
+double CodeIntensity(double intensity, double peak, double decades) {
+  if (!(peak > 0)) return 0;
+  if (decades <= 0) return intensity / peak;
+  return intensity > 0 ? std::max(0.0, 1 + std::log10(intensity / peak) / decades) : 0;
+}
+
 void ClusterGraphParams::Validate() const {
   SHOAL_THROW_UNLESS(situation_length >= 1 && situation_length <= 64,
                      "situation_length = " + std::to_string(situation_length) + ": expected 1..64 pairs");
@@ -53,6 +60,9 @@ void ClusterGraphParams::Validate() const {
                                            ": expected a cluster index >= 0 (or -1: the dissertation's rule)");
   SHOAL_THROW_UNLESS(goal_intensity == -1 || (std::isfinite(goal_intensity) && goal_intensity > 0),
                      "goal_intensity = " + std::to_string(goal_intensity) + ": expected > 0 (or -1: the memory's mean)");
+  SHOAL_THROW_UNLESS(log_intensity_decades == 0 || (log_intensity_decades > 0 && log_intensity_decades <= 20),
+                     "log_intensity_decades = " + std::to_string(log_intensity_decades) +
+                         ": expected 0 (linear) or 0 < decades <= 20");
   SHOAL_THROW_UNLESS(floyd_max_clusters >= 0,
                      "floyd_max_clusters = " + std::to_string(floyd_max_clusters) + ": expected >= 0");
 }
@@ -152,18 +162,19 @@ TrainingSet ClusterGraphSet(std::span<const memory::SensorActionPair> m, const C
   ClusterGraph g;
   g.situation_length = p.situation_length;
   g.peak = peak;
+  g.log_intensity_decades = p.log_intensity_decades;
   // RBF clustering over consecutive, non-overlapping situations (§6.3.1).
   std::vector<double> v;
   const double new_cluster_d2 = -std::log(p.rbf_threshold);  // exp(-d^2) < threshold  <=>  d^2 > -ln threshold
   for (size_t at = 0; at + len <= m.size(); at += len) {
-    Situation(m, at, p.situation_length, peak, &v);
+    Situation(m, at, p.situation_length, peak, p.log_intensity_decades, &v);
     double d2 = HUGE_VAL;
     if (!g.codebook.empty()) Nearest(g.codebook, v, &d2);
     if (g.codebook.empty() || d2 > new_cluster_d2) g.codebook.push_back(v);
   }
   // Compression: the memory as a sequence of cluster indices.
   for (size_t at = 0; at + len <= m.size(); at += len) {
-    Situation(m, at, p.situation_length, peak, &v);
+    Situation(m, at, p.situation_length, peak, p.log_intensity_decades, &v);
     g.indices.push_back(Nearest(g.codebook, v));
     g.lead_actions.push_back(m[at].action);
   }
@@ -177,7 +188,11 @@ TrainingSet ClusterGraphSet(std::span<const memory::SensorActionPair> m, const C
     for (size_t t = 0; t < len; ++t) {
       node.left += code[t * kFeatures] / static_cast<double>(len);
       node.right += code[t * kFeatures + 1] / static_cast<double>(len);
-      node.intensity += code[t * kFeatures + 2] * peak / static_cast<double>(len);
+      const double coded = code[t * kFeatures + 2];
+      // Back to the memory's units: the mean of the raw intensities the code stands for.
+      node.intensity += (p.log_intensity_decades > 0 ? peak * std::pow(10.0, (coded - 1) * p.log_intensity_decades)
+                                                     : coded * peak) /
+                        static_cast<double>(len);
       ++votes[static_cast<int>(code[t * kFeatures + 3]) + 1];
     }
     node.action = static_cast<int8_t>(std::max_element(votes, votes + 3) - votes - 1);
@@ -247,14 +262,14 @@ TrainingSet ClusterGraphSet(std::span<const memory::SensorActionPair> m, const C
       ++st.windows_mixed_action;
       continue;
     }
-    Situation(m, at, p.situation_length, peak, &v);
+    Situation(m, at, p.situation_length, peak, p.log_intensity_decades, &v);
     const int here = Nearest(g.codebook, v);
     if (!g.nodes[static_cast<size_t>(here)].on_path) {
       ++st.windows_off_path;
       continue;
     }
     if (!same) {
-      Situation(m, at + len, p.situation_length, peak, &v);
+      Situation(m, at + len, p.situation_length, peak, p.log_intensity_decades, &v);
       const int there = Nearest(g.codebook, v);
       // Nearer the goal than here: the memory took the graph's way out.
       if (to_goal(here) == kNoPath || to_goal(there) >= to_goal(here)) {

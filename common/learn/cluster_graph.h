@@ -48,11 +48,19 @@ struct ClusterGraphParams {
   double goal_intensity = -1;  // > 0: the intensity the goal should have; -1: the memory's mean
   double balance = 0.05;       // |L - R| / max within this: "about equal"
   bool mirror = true;          // mirrored windows join the training set
+  // How a situation codes I: 0, over the memory's loudest (the
+  // dissertation's); > 0, on a log scale of this many decades below it
+  // (1 + log10(I / peak) / decades, at least 0), so that quiet situations a
+  // leader far away gives differ as much as loud ones do.
+  double log_intensity_decades = 0;
   void Validate() const;
   bool operator==(const ClusterGraphParams&) const = default;
 };
 
 inline constexpr int kNoPath = std::numeric_limits<int>::max();
+
+// A situation's I as the graph codes it (ClusterGraphParams::log_intensity_decades).
+double CodeIntensity(double intensity, double peak, double log_decades);
 
 // All-pairs shortest path lengths (edges of length 1; kNoPath where none)
 // and the next hop on a shortest path (-1 where none).
@@ -88,6 +96,7 @@ struct GraphNode {
 struct ClusterGraph {
   int situation_length = 0;  // the params' (set by ClusterGraphSet)
   double peak = 0;           // the memory's loudest intensity: situations' I is over it
+  double log_intensity_decades = 0;  // the params' coding of I
   std::vector<std::vector<double>> codebook;  // situation vectors
   std::vector<GraphNode> nodes;
   std::vector<int> indices;                   // the compressed memory

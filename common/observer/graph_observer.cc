@@ -28,6 +28,7 @@ void ObserverParams::Validate() const {
   Check(std::isfinite(level_gain) && level_gain >= 0 && level_gain < 10, "level_gain", "0 <= fraction < 10");
   Check(Seconds(level_smoothing_s), "level_smoothing_s", "0 < s <= 3600");
   Check(Seconds(escape_max_s), "escape_max_s", "0 < s <= 3600");
+  Check(Seconds(escape_window_s), "escape_window_s", "0 < s <= 3600");
   Check(Fraction(postulate_spacing), "postulate_spacing", "0 < s < 1");
 }
 
@@ -71,6 +72,7 @@ GraphObserver::GraphObserver(const learn::ClusterGraph& g, const ObserverParams&
   len_ = g.situation_length;
   dim_ = kFeatures * len_;
   peak_ = g.peak;
+  decades_ = g.log_intensity_decades;
   goal_ = g.goals.front();
   for (const auto& c : g.codebook) {
     if (static_cast<int>(c.size()) != dim_)
@@ -95,6 +97,8 @@ GraphObserver::GraphObserver(const learn::ClusterGraph& g, const ObserverParams&
   level_alpha_ = 1 - std::exp(-dt / p_.level_smoothing_s);
   stuck_ticks_ = static_cast<uint64_t>(std::llround(p_.stuck_s / dt));
   escape_ticks_ = static_cast<uint64_t>(std::llround(p_.escape_max_s / dt));
+  fast_alpha_ = 1 - std::exp(-dt / 0.1);
+  fast_ring_.assign(static_cast<size_t>(std::max<long long>(1, std::llround(p_.escape_window_s / dt))), 0.0);
 }
 
 GraphObserver GraphObserver::FromMemory(std::span<const memory::SensorActionPair> memory,
@@ -296,11 +300,11 @@ bool GraphObserver::LedNearer(int from, int8_t action) const {
   return false;
 }
 
-int GraphObserver::NextHop(int from, int8_t* action) const {
+int GraphObserver::NextHop(int from, int8_t avoid, int8_t* action) const {
   int best = -1, best_d = -1, best_count = 0;
   for (const Edge& e : out_[static_cast<size_t>(from)]) {
     const ObserverNode& to = nodes_[static_cast<size_t>(e.to)];
-    if (!to.located() || to.to_goal < 0 || e.to == from) continue;
+    if (!to.located() || to.to_goal < 0 || e.to == from || e.action == avoid) continue;
     if (best < 0 || to.to_goal < best_d || (to.to_goal == best_d && e.count > best_count)) {
       best = e.to, best_d = to.to_goal, best_count = e.count;
       *action = e.action;
@@ -315,7 +319,11 @@ void GraphObserver::Reset() {
   seen_ = 0;
   gain_tick_ = escape_start_ = quiet_until_ = 0;
   best_progress_ = escape_from_ = -1;
-  best_level_ = 0;
+  best_level_ = level_at_gain_ = 0;
+  action_since_ = 0;
+  last_action_ = 0;
+  fast_level_ = 0;
+  std::fill(fast_ring_.begin(), fast_ring_.end(), 0.0);
   now_rate_ = 0;
   now_ = Observation{};
 }
@@ -327,7 +335,12 @@ const Observation& GraphObserver::Update(const memory::SensorActionPair& pair) {
   const double level_before = o.level;
   o = Observation{};
   o.tick = pair.tick;
-  o.level = seen_ == 0 ? 0.5 * (pair.left + pair.right) : level_before + level_alpha_ * (0.5 * (pair.left + pair.right) - level_before);
+  const double heard = 0.5 * (pair.left + pair.right);
+  o.level = seen_ == 0 ? heard : level_before + level_alpha_ * (heard - level_before);
+  fast_level_ = seen_ == 0 ? heard : fast_level_ + fast_alpha_ * (heard - fast_level_);
+  double& fast_then = fast_ring_[static_cast<size_t>(seen_ % fast_ring_.size())];
+  const double fast_before = seen_ >= fast_ring_.size() ? fast_then : HUGE_VAL;
+  fast_then = fast_level_;
   o.escaping = was_escaping;
   o.escape_action = escape_action;
   o.surprise_rate = now_rate_;
@@ -336,7 +349,7 @@ const Observation& GraphObserver::Update(const memory::SensorActionPair& pair) {
   double* s = ring_.data() + slot * kFeatures;
   s[0] = big > 0 ? pair.left / big : 0;
   s[1] = big > 0 ? pair.right / big : 0;
-  s[2] = peak_ > 0 ? pair.intensity / peak_ : 0;
+  s[2] = learn::CodeIntensity(pair.intensity, peak_, decades_);
   s[3] = pair.action;
   ++seen_;
   ++counts_.ticks;
@@ -402,36 +415,54 @@ const Observation& GraphObserver::Update(const memory::SensorActionPair& pair) {
   if (gained || seen_ == static_cast<uint64_t>(len_)) {
     gain_tick_ = seen_;
     best_progress_ = o.progress;
-    best_level_ = o.level;
+    best_level_ = level_at_gain_ = o.level;
   } else {
     if (o.progress > best_progress_) best_progress_ = o.progress;
     best_level_ = std::min(best_level_, o.level);
   }
+  if (seen_ == static_cast<uint64_t>(len_) || pair.action != last_action_) action_since_ = seen_;
+  last_action_ = pair.action;
   if (o.escaping) {
-    if (o.progress >= 0 && o.progress < escape_from_) {
+    // Back on a gaining path: nearer the goal than where it stuck, or louder.
+    if ((o.progress >= 0 && o.progress < escape_from_) || fast_level_ > fast_before * (1 + p_.level_gain)) {
       o.escaping = false;
       ++counts_.escapes_gained;
+      gain_tick_ = seen_;
+      best_progress_ = o.progress;
+      best_level_ = level_at_gain_ = o.level;
     } else if (seen_ - escape_start_ >= escape_ticks_) {
       o.escaping = false;
       ++counts_.escapes_timed_out;
       quiet_until_ = seen_ + stuck_ticks_;
       gain_tick_ = seen_;
+      level_at_gain_ = o.level;
     } else if (o.cluster >= 0) {
       int8_t a = o.escape_action;
-      if (NextHop(o.cluster, &a) >= 0) o.escape_action = a;
+      if (NextHop(o.cluster, avoid_, &a) >= 0) o.escape_action = a;
     }
-  } else if (seen_ >= quiet_until_ && seen_ - gain_tick_ >= stuck_ticks_ && o.progress > 0 &&
-             !LedNearer(o.cluster, pair.action)) {
-    o.stuck = true;
-    ++counts_.stuck;
-    int8_t a = 0;
-    if (p_.escape && NextHop(o.cluster, &a) >= 0) {
-      o.escaping = true;
-      o.escape_action = a;
-      escape_start_ = seen_;
-      escape_from_ = o.progress;
-    } else {
-      gain_tick_ = seen_;  // reported; watch a whole stuck_s again before the next
+  } else if (seen_ >= quiet_until_ && seen_ - gain_tick_ >= stuck_ticks_ && o.progress > 0) {
+    // A trap: the level has fallen since the last gain (a level merely held
+    // is a robot keeping its place), and the memory never went nearer this
+    // way from here, or the robot has done nothing else all this while (a
+    // situation the memory cannot tell from a gaining one, as a leader behind
+    // from one ahead).
+    const bool falling = o.level < level_at_gain_ * (1 - p_.level_gain);
+    const bool never = !LedNearer(o.cluster, pair.action);
+    const bool persisting = seen_ - action_since_ >= stuck_ticks_;
+    if (falling && (never || persisting)) {
+      o.stuck = true;
+      ++counts_.stuck;
+      int8_t a = 0;
+      if (p_.escape && NextHop(o.cluster, pair.action, &a) >= 0) {
+        o.escaping = true;
+        o.escape_action = a;
+        avoid_ = pair.action;
+        escape_start_ = seen_;
+        escape_from_ = o.progress;
+      } else {
+        gain_tick_ = seen_;  // reported; watch a whole stuck_s again before the next
+        level_at_gain_ = o.level;
+      }
     }
   }
   return o;

@@ -54,10 +54,18 @@ struct ObserverParams {
   // Share of departing predictions: `shoal observe --study detection` sets the
   // threshold on runs without a fault (0.097 on 20 seeds: no alarm); 0.1 is that, rounded.
   double surprise_threshold = 0.1;
-  double stuck_s = 4.0;             // no progress and no rise of the level this long
+  // No progress, the level down by level_gain, this long (`shoal observe --study
+  // traps`: 10 of 10 seeds escape at 1 s, 9 at 2 s, none at 4 s, when the
+  // follower has gone too far for classic logic to find its way back).
+  double stuck_s = 1.0;
   double level_gain = 0.05;         // a rise of the smoothed level by this fraction is progress
   double level_smoothing_s = 1.0;
   double escape_max_s = 8.0;        // an escape that gains nothing ends here; then stuck_s before the next
+  // An escape ends when the robot is back on a gaining path: nearer the goal
+  // on the graph than where it stuck, or the level (smoothed over 0.1 s) up by
+  // level_gain on what it was escape_window_s ago. The slow level would miss
+  // it: turning round far from a leader, the gain comes and goes in a second.
+  double escape_window_s = 0.5;
   bool escape = true;               // false: report stuck, never take over
   bool mirror = true, interpolate = true, extrapolate = true;  // postulated situations
   // A postulated situation this near (exp(-d^2)) a node already there is not made.
@@ -71,7 +79,11 @@ struct ObserverParams {
 // sliding window, mixing two of them, rarely meets as the memory did:
 // replaying a purposeful memory of 100 s through an observer built from it,
 // 0.8 % of predictions depart at 2 pairs, 28 % at 4 and 30 % at 6
-// (common/observer/README.md).
+// (common/observer/README.md). Balanced within 20 % is a goal: a follower's
+// own memory rarely holds its ears within the learner's 5 %. I is coded
+// linearly, as the learner codes it: a follower's surprise lives in the
+// detail of loud situations (a log scale lost 5 of 9 early detections); a
+// trap far from the leader needs the log scale (log_intensity_decades).
 learn::ClusterGraphParams DefaultGraphParams();
 
 enum class NodeKind : uint8_t { kExperienced, kPostulated, kConfirmed, kDiscarded };
@@ -164,14 +176,16 @@ class GraphObserver {
   void AddEdge(int from, int to, int8_t action, int count, bool postulated);
   void Postulate();
   void DistancesToGoal();
-  int NextHop(int from, int8_t* action) const;
+  // The neighbour nearest the goal by an action other than `avoid` (the one
+  // that got the robot stuck), and that action; -1 if none.
+  int NextHop(int from, int8_t avoid, int8_t* action) const;
   bool LedNearer(int from, int8_t action) const;  // the memory went nearer the goal after it
   double Similarity(std::span<const double> a, std::span<const double> b) const;
 
   ObserverParams p_;
   double dt_ = 0;
   int len_ = 0, dim_ = 0, goal_ = -1;
-  double peak_ = 0;
+  double peak_ = 0, decades_ = 0;
   std::vector<double> codes_;  // nodes_.size() x dim_
   std::vector<ObserverNode> nodes_;
   std::vector<std::vector<Edge>> out_;
@@ -186,8 +200,12 @@ class GraphObserver {
   // Progress: the tick of the last gain, the best distance and level since.
   uint64_t gain_tick_ = 0, escape_start_ = 0, quiet_until_ = 0;
   int best_progress_ = -1, escape_from_ = -1;
-  double best_level_ = 0;
+  double best_level_ = 0, level_at_gain_ = 0;
+  uint64_t action_since_ = 0;  // the tick the robot's action last changed
+  int8_t last_action_ = 0, avoid_ = 0;
   double now_rate_ = 0;  // the surprise rate
+  double fast_alpha_ = 0, fast_level_ = 0;
+  std::vector<double> fast_ring_;  // the fast level over the last escape_window_s
   Observation now_;
   ObserverCounts counts_;
 };

@@ -177,3 +177,50 @@ double CalibrateGoalRule(DetectionParams p, const sim::LeaderPlan& plan,
 }
 
 }  // namespace shoal::observer
+
+namespace shoal::observer {
+
+void TrapParams::Validate() const {
+  if (!(seconds > 0 && seconds <= 3600)) throw std::invalid_argument("trap: seconds: expected 0 < s <= 3600");
+  if (!(start_distance > reach_m && reach_m > 0)) throw std::invalid_argument("trap: expected 0 < reach_m < start_distance");
+  if (!(heading_jitter_deg >= 0 && heading_jitter_deg <= 90))
+    throw std::invalid_argument("trap: heading_jitter_deg: expected 0..90");
+}
+
+TrapRun RunSourceBehind(const TrapParams& p, control::Controller& follower, uint64_t seed) {
+  p.Validate();
+  Rng start = Rng::Derive(seed, 0x74726170ULL, 0), ears = Rng::Derive(seed, 0x74726170ULL, 1);
+  const double heading = start.Uniform(-1, 1) * p.heading_jitter_deg * M_PI / 180;
+  // The follower at the origin facing +x (give or take); the leader behind it on -x.
+  std::vector<sim::RobotState> robots(2);
+  robots[0].pos = {-p.start_distance, 0};
+  robots[1].heading = heading;
+  sim::World world(p.sim, robots);
+  follower.Reset();
+  TrapRun run;
+  run.seed = seed;
+  run.min_distance = p.start_distance;
+  const auto steps = static_cast<uint64_t>(std::llround(p.seconds / p.sim.dt));
+  std::vector<sim::Action> act(2);
+  uint64_t k = 0;
+  for (; k < steps; ++k) {
+    act[1] = follower.Act(world.Hear(1, 0, p.sim.sensor_noise > 0 ? &ears : nullptr));
+    world.Step(act);
+    const double d = sim::Distance(world.robot(0).pos, world.robot(1).pos);
+    run.min_distance = std::min(run.min_distance, d);
+    if (d <= p.reach_m) {
+      run.escaped = true;
+      ++k;
+      break;
+    }
+  }
+  run.time_s = static_cast<double>(k) * p.sim.dt;
+  run.final_distance = sim::Distance(world.robot(0).pos, world.robot(1).pos);
+  if (auto* o = dynamic_cast<ObservedController*>(&follower)) {
+    if (o->observer()) run.counts = o->observer()->counts();
+    run.observer_ticks = o->taken_over();
+  }
+  return run;
+}
+
+}  // namespace shoal::observer

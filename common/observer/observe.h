@@ -110,4 +110,31 @@ double CalibrateGoalRule(DetectionParams p, const sim::LeaderPlan& plan,
                          const std::function<formation::ControllerFactory(uint64_t)>& factory,
                          const std::vector<uint64_t>& seeds, int allowed);
 
+// The trap of a source behind: a stationary leader straight behind the
+// follower, which faces away within `heading_jitter_deg`. Its ears are nearly
+// balanced, so a greedy follower (classic logic: straight when the ears
+// agree) drives on away from it, every step quieter. Escaped: within
+// `reach_m` of the leader before `seconds`.
+struct TrapParams {
+  sim::SimParams sim;
+  double seconds = 60;
+  double start_distance = 3;       // m
+  double heading_jitter_deg = 10;  // around facing straight away
+  double reach_m = 1.5;
+  void Validate() const;
+};
+
+struct TrapRun {
+  uint64_t seed = 0;
+  bool escaped = false;
+  double time_s = 0;  // to escape (the run's length when not)
+  double final_distance = 0, min_distance = 0;
+  ObserverCounts counts;      // of the observer, when there is one
+  uint64_t observer_ticks = 0;  // ticks the observer's escape drove
+};
+
+// `follower` drives robot 1 (an ObservedController for the observer-guided
+// arm); the seed draws the start and the ear noise.
+TrapRun RunSourceBehind(const TrapParams& p, control::Controller& follower, uint64_t seed);
+
 }  // namespace shoal::observer

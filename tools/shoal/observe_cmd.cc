@@ -13,6 +13,7 @@
 #include "common/base/atomic_file.h"
 #include "common/control/make_controller.h"
 #include "common/evaluate/evaluate.h"
+#include "common/evaluate/explore.h"
 #include "common/learn/qlearning.h"
 #include "common/memory/memory_file.h"
 #include "common/observer/observe.h"
@@ -31,6 +32,7 @@ struct ObserveOpts {
   bool no_calibrate_goal = false;
   double left_gain = -1, noise = -1, threshold = -1;
   int situation_length = 0;
+  double log_intensity = 0;
   bool no_escape = false, no_postulate = false, no_plot = false, json_out = false;
   observer::ObserverParams observer;
   std::set<std::string> given;
@@ -48,6 +50,7 @@ observer::ObserverParams ObserverFrom(const ObserveOpts& o) {
 learn::ClusterGraphParams GraphFrom(const ObserveOpts& o) {
   learn::ClusterGraphParams g = observer::DefaultGraphParams();
   if (o.given.count("--situation-length")) g.situation_length = o.situation_length;
+  if (o.given.count("--log-intensity")) g.log_intensity_decades = o.log_intensity;
   g.Validate();
   return g;
 }
@@ -168,6 +171,11 @@ int RunObserve(const ObserveOpts& o) {
   return 0;
 }
 
+std::string Coding(const learn::ClusterGraphParams& g) {
+  return g.log_intensity_decades > 0 ? "on a log scale of " + Fixed(g.log_intensity_decades, 1) + " decades"
+                                     : std::string("linear");
+}
+
 std::string Delay(const std::optional<double>& d) { return d ? Fixed(*d, 2) : std::string("never"); }
 
 int RunDetectionStudy(const ObserveOpts& o) {
@@ -270,6 +278,7 @@ int RunDetectionStudy(const ObserveOpts& o) {
                  {"calibration", {{"seeds", o.calibration_seeds}, {"first_seed", calib_first}, {"allowed_alarms", o.false_alarms},
                                   {"goal_alarms", calib_goal}, {"surprise_alarms", calib_surprise}}},
                  {"situation_length", p.graph.situation_length}, {"surprise_s", p.observer.surprise_s},
+                 {"log_intensity_decades", p.graph.log_intensity_decades},
                  {"surprise_first", surprise_first}, {"goal_first", goal_first},
                  {"median_lead_s", leads.empty() ? json(nullptr) : json(Median(leads))},
                  {"no_fault_false_alarms", {{"goal", q_goal}, {"surprise", q_surprise}, {"window_s_per_run", window_s}}},
@@ -282,8 +291,8 @@ int RunDetectionStudy(const ObserveOpts& o) {
   }
   std::cout << "changing environment (" << scenario << "): robot " << p.robot << "'s fault at "
             << Fixed(faulty.empty() ? 0 : faulty.front().fault_at_s, 1) << " s; observer built at " << p.build_at_s
-            << " s from its memory since " << p.memory_from_s << " s; alarms counted from "
-            << p.build_at_s + p.count_after_build_s << " s\n"
+            << " s from its memory since " << p.memory_from_s << " s (" << p.graph.situation_length << "-pair situations, I "
+            << Coding(p.graph) << "); alarms counted from " << p.build_at_s + p.count_after_build_s << " s\n"
             << "calibrated on " << o.calibration_seeds << " seeds from " << calib_first << " without a fault, at most "
             << o.false_alarms << " alarm(s) over them: goal rule low_fraction " << Fixed(p.goal.low_fraction, 3)
             << (o.no_calibrate_goal ? " (its default, not calibrated)" : " (default " + Fixed(default_low_fraction, 2) + ")")
@@ -294,6 +303,75 @@ int RunDetectionStudy(const ObserveOpts& o) {
             << goal_first << "; median lead " << (leads.empty() ? std::string("-") : Fixed(Median(leads), 2))
             << " s; false alarms without a fault: goal " << q_goal << ", surprise " << q_surprise << " (over "
             << faulty.size() << " x " << Fixed(window_s, 0) << " s)\nreport: " << path << "\n";
+  return 0;
+}
+
+// The source-behind trap: classic logic alone against classic logic with its
+// observer, over seeds; each seed's observer is built from a purposeful memory
+// of its own (or from MEMORY for every seed).
+int RunTrapStudy(const ObserveOpts& o) {
+  CheckSeed(o.given, o.seed);
+  const observer::ObserverParams op = ObserverFrom(o);
+  learn::ClusterGraphParams gp = GraphFrom(o);
+  // Far from the leader every quiet situation is alike in I over the loudest:
+  // the trap needs the log scale (linear: no seed is ever found stuck).
+  if (!o.given.count("--log-intensity")) gp.log_intensity_decades = 3;
+  observer::TrapParams tp;
+  if (o.given.count("--noise")) tp.sim.sensor_noise = o.noise;
+  std::optional<memory::MemoryFile> given;
+  if (!o.memory.empty()) given = memory::LoadMemory(o.memory);
+  const auto body = control::BodyLimits::From(tp.sim);
+  const uint64_t first = o.given.count("--seed") ? static_cast<uint64_t>(o.seed) : 1;
+  std::vector<std::vector<std::string>> rows = {{"seed", "clusters", "greedy: escaped", "greedy: closest [m]", "observer: escaped",
+                                                 "observer: time [s]", "stuck", "escapes gained / timed out",
+                                                 "observer drove [s]"}};
+  json runs = json::array();
+  int greedy_escaped = 0, guided_escaped = 0;
+  std::vector<double> guided_times, greedy_times;
+  for (int k = 0; k < o.seeds; ++k) {
+    const uint64_t seed = first + static_cast<uint64_t>(k);
+    const std::vector<memory::SensorActionPair> m = given ? given->pairs : evaluate::PurposefulMemory(100, seed);
+    auto classic = [&] { return control::MakeController(control::ParseControllerSpec("classic"), body, tp.sim.dt, {}, Rng(seed)); };
+    auto greedy = classic();
+    const observer::TrapRun g = observer::RunSourceBehind(tp, *greedy, seed);
+    observer::GraphObserver obs = observer::GraphObserver::FromMemory(m, gp, op, tp.sim.dt);
+    observer::ObservedController guided(classic(), body, op.escape);
+    guided.set_observer(&obs);
+    const observer::TrapRun r = observer::RunSourceBehind(tp, guided, seed);
+    greedy_escaped += g.escaped;
+    guided_escaped += r.escaped;
+    if (g.escaped) greedy_times.push_back(g.time_s);
+    if (r.escaped) guided_times.push_back(r.time_s);
+    rows.push_back({std::to_string(seed), std::to_string(obs.experienced()), g.escaped ? "yes" : "no", Fixed(g.min_distance, 2),
+                    r.escaped ? "yes" : "no", r.escaped ? Fixed(r.time_s, 1) : "-", std::to_string(r.counts.stuck),
+                    std::to_string(r.counts.escapes_gained) + " / " + std::to_string(r.counts.escapes_timed_out),
+                    Fixed(static_cast<double>(r.observer_ticks) * tp.sim.dt, 1)});
+    runs.push_back({{"seed", seed}, {"clusters", obs.experienced()}, {"greedy_escaped", g.escaped}, {"greedy_time_s", g.time_s},
+                    {"greedy_min_distance_m", g.min_distance}, {"observer_escaped", r.escaped}, {"observer_time_s", r.time_s},
+                    {"observer_min_distance_m", r.min_distance}, {"counts", CountsJson(r.counts)},
+                    {"observer_drove_s", static_cast<double>(r.observer_ticks) * tp.sim.dt}});
+  }
+  json report = {{"kind", "observe_traps"}, {"trap", "source behind"}, {"seconds", tp.seconds},
+                 {"start_distance_m", tp.start_distance}, {"heading_jitter_deg", tp.heading_jitter_deg},
+                 {"reach_m", tp.reach_m}, {"sensor_noise", tp.sim.sensor_noise}, {"stuck_s", op.stuck_s},
+                 {"log_intensity_decades", gp.log_intensity_decades},
+                 {"memory", given ? o.memory : std::string("purposeful, 100 s, the run's seed")},
+                 {"greedy_escaped", greedy_escaped}, {"observer_escaped", guided_escaped},
+                 {"observer_median_time_s", guided_times.empty() ? json(nullptr) : json(Median(guided_times))},
+                 {"runs", runs}, {"created_utc", NowUtc()}};
+  const std::string path = (std::filesystem::path(o.out) / "traps.json").string();
+  WriteJson(path, report);
+  if (o.json_out) {
+    std::cout << report.dump(1) << "\n";
+    return 0;
+  }
+  std::cout << "trap: a stationary leader " << tp.start_distance << " m straight behind, the follower facing away within "
+            << tp.heading_jitter_deg << " deg; escaped = within " << tp.reach_m << " m in " << tp.seconds << " s; graph of "
+            << gp.situation_length << "-pair situations, I " << Coding(gp) << ", stuck after " << op.stuck_s << " s\n";
+  PrintTable(rows);
+  std::cout << "escaped: classic logic " << greedy_escaped << " of " << o.seeds << ", with its observer " << guided_escaped
+            << " of " << o.seeds << " (median " << (guided_times.empty() ? std::string("-") : Fixed(Median(guided_times), 1))
+            << " s)\nreport: " << path << "\n";
   return 0;
 }
 
@@ -313,13 +391,15 @@ void AddObserve(CLI::App& app, RunFn* run) {
   cmd->add_option("--left-gain", o->left_gain, "Left microphone gain for the whole run");
   cmd->add_option("--set", o->set, "Scenario overrides in text format");
   cmd->add_option("--situation-length", o->situation_length, "Pairs per situation of the observer's graph (default 2)");
+  cmd->add_option("--log-intensity", o->log_intensity, "Code I on a log scale of this many decades (0: linear; "
+                                                       "default 0, --study traps 3)");
   cmd->add_option("--threshold", o->threshold, "Surprise-rate threshold (with --study: given instead of calibrated)");
   cmd->add_option("--surprise-s", o->observer.surprise_s, "Smoothing of the surprise rate [s]");
   cmd->add_option("--stuck-s", o->observer.stuck_s, "No progress this long before an escape [s]");
   cmd->add_flag("--no-escape", o->no_escape, "Report when stuck, never take over");
   cmd->add_flag("--no-postulate", o->no_postulate, "No postulated situations (mirrors, interpolations, extrapolations)");
   cmd->add_option("--study", o->study, "detection: the surprise rule against the goal rule on the changing-environment "
-                                       "experiment");
+                                       "experiment; traps: classic logic with and without its observer in a trap");
   cmd->add_option("--network", o->network, "With --study: the followers' network (default the chapter-3 follower)");
   cmd->add_option("--seeds", o->seeds, "With --study: scored seeds (default 10)");
   cmd->add_option("--calibration-seeds", o->calibration_seeds, "With --study: seeds both rules are set on (default 20)");
@@ -332,11 +412,12 @@ void AddObserve(CLI::App& app, RunFn* run) {
     o->given = GivenOptions(*cmd);
     *run = [o] {
       if (o->study.empty()) return RunObserve(*o);
+      if (o->study == "traps") return RunTrapStudy(*o);
       if (o->study == "detection") {
         if (o->seeds < 1 || o->calibration_seeds < 1) throw std::invalid_argument("--seeds, --calibration-seeds: expected >= 1");
         return RunDetectionStudy(*o);
       }
-      throw std::invalid_argument("--study " + o->study + ": expected detection");
+      throw std::invalid_argument("--study " + o->study + ": expected detection or traps");
     };
   });
 }

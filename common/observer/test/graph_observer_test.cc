@@ -115,16 +115,22 @@ TEST(GraphObserverTest, AStuckRobotFollowsTheGraphsPathOutAndStopsWhenNearer) {
   ObserverParams p = Plain();
   p.stuck_s = 1.0;
   GraphObserver o(Triangle(), p, 0.02);
-  // Sitting in c0, turning left (its greedy action) for ever: the memory never
-  // went nearer the goal that way; it went straight into c1.
+  // Sitting in c0, turning left (its greedy action) for ever, ever quieter:
+  // the memory never went nearer the goal that way; it went straight into c1.
+  auto fading = [](uint64_t t) {
+    const double f = 1 - 0.002 * static_cast<double>(t);
+    return std::vector<double>{f, 0.5 * f, 0.2 * f, -1};
+  };
   uint64_t t = 0, stuck_at = 0;
   int8_t escape = 99;
   for (; t < 200 && !stuck_at; ++t) {
-    const auto& s = o.Update(Pair({1, 0.5, 0.2, -1}, t));
+    const auto& s = o.Update(Pair(fading(t), t));
     if (s.stuck) stuck_at = t, escape = s.escape_action;
   }
-  ASSERT_GT(stuck_at, 0u);
-  EXPECT_NEAR(static_cast<double>(stuck_at), 50, 1);  // stuck_s of ticks with nothing gained
+  // stuck_s of ticks with nothing gained, and the level (smoothed over 1 s, so
+  // it lags the readings) down 5 %.
+  EXPECT_GE(stuck_at, 50u);
+  EXPECT_LE(stuck_at, 80u);
   EXPECT_TRUE(o.last().escaping);
   EXPECT_EQ(escape, 0);
   // Taking the escape's action, the robot reaches the goal's situation: the escape ends, gained.
@@ -134,13 +140,49 @@ TEST(GraphObserverTest, AStuckRobotFollowsTheGraphsPathOutAndStopsWhenNearer) {
   EXPECT_EQ(o.counts().escapes_gained, 1u);
 }
 
-TEST(GraphObserverTest, NoEscapeWhereTheGreedyActionHasLedNearerBefore) {
+// The triangle and c3, left louder going straight, from which the memory
+// went straight on to the goal and also turned left into c0.
+learn::ClusterGraph WithStraight() {
+  return HandGraph({{1, 0.5, 0.2, -1}, {1, 1, 0.5, 0}, {0.5, 1, 0.2, 1}, {1, 0.5, 0.2, 0}}, {0, 1, 2, 1, 3, 1, 3, 0, 1}, 1);
+}
+
+TEST(GraphObserverTest, NoEscapeWhileTheLevelHolds) {
   ObserverParams p = Plain();
   p.stuck_s = 1.0;
-  GraphObserver o(Triangle(), p, 0.02);
-  // c0 going straight: the memory went on to the goal that way, so waiting is no trap.
-  for (uint64_t t = 0; t < 400; ++t) o.Update(Pair({1, 0.5, 0.2, 0}, t));
-  EXPECT_EQ(o.counts().stuck, 0u);
+  {
+    // c3 straight on, fading by less than level_gain, then at one level.
+    GraphObserver o(WithStraight(), p, 0.02);
+    for (uint64_t t = 0; t < 400; ++t) {
+      const double f = 1 - 0.001 * static_cast<double>(std::min<uint64_t>(t, 30));
+      o.Update(Pair({f, 0.5 * f, 0.2 * f, 0}, t));
+    }
+    EXPECT_EQ(o.counts().stuck, 0u);
+  }
+  {
+    // c0 turning left for ever at one level: a robot keeping its place, not trapped.
+    GraphObserver o(Triangle(), p, 0.02);
+    for (uint64_t t = 0; t < 400; ++t) o.Update(Pair({1, 0.5, 0.2, -1}, t));
+    EXPECT_EQ(o.counts().stuck, 0u);
+  }
+}
+
+TEST(GraphObserverTest, DoingOneThingAllAlongWhileTheLevelFallsIsStuckEvenWhereItOnceGained) {
+  // c3 going straight has led to the goal before; but straight for stuck_s,
+  // ever quieter (a leader behind, not ahead), is a trap all the same, and
+  // the escape takes another action than the one that failed.
+  ObserverParams p = Plain();
+  p.stuck_s = 1.0;
+  GraphObserver o(WithStraight(), p, 0.02);
+  uint64_t stuck_at = 0;
+  int8_t escape = 99;
+  for (uint64_t t = 0; t < 200 && !stuck_at; ++t) {
+    const double f = 1 - 0.002 * static_cast<double>(t);
+    const auto& s = o.Update(Pair({f, 0.5 * f, 0.2 * f, 0}, t));
+    if (s.stuck) stuck_at = t, escape = s.escape_action;
+  }
+  EXPECT_GE(stuck_at, 50u);
+  EXPECT_LE(stuck_at, 80u);
+  EXPECT_EQ(escape, -1);  // into c0, one step from the goal as c3 is, by the other action the memory took
 }
 
 TEST(GraphObserverTest, MirrorsPostulateWhatTheMemoryNeverSawAndAMeetingDecides) {
