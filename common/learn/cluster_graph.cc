@@ -177,6 +177,7 @@ TrainingSet ClusterGraphSet(std::span<const memory::SensorActionPair> m, const C
     Situation(m, at, p.situation_length, peak, p.log_intensity_decades, &v);
     g.indices.push_back(Nearest(g.codebook, v));
     g.lead_actions.push_back(m[at].action);
+    g.first_ticks.push_back(m[at].tick);
   }
   const int n = static_cast<int>(g.codebook.size());
   g.adjacency = Adjacency(g.indices, n);

@@ -101,6 +101,7 @@ struct ClusterGraph {
   std::vector<GraphNode> nodes;
   std::vector<int> indices;                   // the compressed memory
   std::vector<int8_t> lead_actions;           // the first action of each of those situations: what led into it
+  std::vector<uint64_t> first_ticks;          // ... and its first pair's tick (a gap between two is no edge an observer takes)
   std::vector<std::vector<int>> adjacency;    // counts
   std::vector<int> goals;
   ShortestPaths paths;                        // all pairs; empty above floyd_max_clusters

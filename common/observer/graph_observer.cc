@@ -81,7 +81,12 @@ GraphObserver::GraphObserver(const learn::ClusterGraph& g, const ObserverParams&
     AddNode(c, NodeKind::kExperienced, Origin::kMemory);
   }
   nodes_[static_cast<size_t>(goal_)].goal = true;
-  for (size_t j = 1; j < g.indices.size(); ++j) AddEdge(g.indices[j - 1], g.indices[j], g.lead_actions[j], 1, false);
+  // One situation after another in the memory, unless ticks are missing
+  // between them (a memory with pairs dropped): that step was never lived.
+  const bool ticked = g.first_ticks.size() == g.indices.size();
+  for (size_t j = 1; j < g.indices.size(); ++j)
+    if (!ticked || g.first_ticks[j] == g.first_ticks[j - 1] + static_cast<uint64_t>(len_))
+      AddEdge(g.indices[j - 1], g.indices[j], g.lead_actions[j], 1, false);
   Postulate();
   DistancesToGoal();
   bool reachable = nodes_.size() == 1;
@@ -311,6 +316,23 @@ int GraphObserver::NextHop(int from, int8_t avoid, int8_t* action) const {
     }
   }
   return best;
+}
+
+int GraphObserver::LocateNext(const memory::SensorActionPair& pair, double* confidence, bool* postulated) const {
+  if (seen_ + 1 < static_cast<uint64_t>(len_)) return -1;
+  std::vector<double> v(static_cast<size_t>(dim_));
+  // The last len_ - 1 pairs heard, oldest first, then this one.
+  for (int k = 0; k + 1 < len_; ++k) {
+    const uint64_t i = seen_ - static_cast<uint64_t>(len_ - 1) + static_cast<uint64_t>(k);
+    std::copy_n(ring_.data() + (i % static_cast<uint64_t>(len_)) * kFeatures, kFeatures, v.data() + static_cast<size_t>(k) * kFeatures);
+  }
+  double* s = v.data() + static_cast<size_t>(len_ - 1) * kFeatures;
+  const double big = std::max(pair.left, pair.right);
+  s[0] = big > 0 ? pair.left / big : 0;
+  s[1] = big > 0 ? pair.right / big : 0;
+  s[2] = learn::CodeIntensity(pair.intensity, peak_, decades_);
+  s[3] = pair.action;
+  return Locate(v, confidence, postulated);
 }
 
 void GraphObserver::Reset() {

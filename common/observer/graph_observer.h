@@ -156,6 +156,10 @@ class GraphObserver {
   // The clusters the memory saw a situation after `action` began it from
   // `cluster`, with their shares (summing to 1); empty when never.
   std::vector<std::pair<int, double>> Predict(int cluster, int8_t action) const;
+  // Where the robot would be if `pair` came next (without taking it in): a
+  // controller asks this of each action it might take. -1: unknown, or not a
+  // whole situation heard yet.
+  int LocateNext(const memory::SensorActionPair& pair, double* confidence = nullptr, bool* postulated = nullptr) const;
   // The nearest cluster to a situation vector (the graph's coding), or -1.
   int Locate(std::span<const double> situation, double* confidence = nullptr, bool* postulated = nullptr) const;
 

@@ -37,6 +37,44 @@ void ObservedController::Reset() {
   if (observer_) observer_->Reset();
 }
 
+GraphController::GraphController(GraphObserver observer, const control::BodyLimits& body, double speed_fraction)
+    : observer_(std::move(observer)), body_(body), speed_fraction_(speed_fraction) {
+  if (!(speed_fraction > 0 && speed_fraction <= 1))
+    throw std::invalid_argument("graph controller: speed_fraction: expected 0 < f <= 1");
+}
+
+sim::Action GraphController::Act(const sim::SensorReading& r) {
+  memory::SensorActionPair q{.left = r.left, .intensity = 0.5 * (r.left + r.right), .right = r.right, .tick = tick_++};
+  int best = -1;
+  int8_t choice = 0;
+  bool chosen_postulated = false;
+  // The last action first, then straight: a tie keeps what the robot is doing.
+  const int8_t order[3] = {last_, static_cast<int8_t>(last_ == 0 ? -1 : 0), static_cast<int8_t>(last_ == 1 ? -1 : 1)};
+  for (int8_t a : order) {
+    q.action = a;
+    bool postulated = false;
+    const int c = observer_.LocateNext(q, nullptr, &postulated);
+    if (c < 0) continue;
+    const int d = observer_.nodes()[static_cast<size_t>(c)].to_goal;
+    if (d < 0) continue;
+    if (best < 0 || d < best) best = d, choice = a, chosen_postulated = postulated;
+  }
+  if (best < 0) ++unlocated_, choice = 0;
+  on_postulated_ += chosen_postulated;
+  q.action = choice;
+  q.turn = -choice * body_.max_turn_per_step;
+  q.speed = speed_fraction_ * body_.top_speed;
+  observer_.Update(q);
+  last_ = choice;
+  return {q.turn, q.speed};
+}
+
+void GraphController::Reset() {
+  observer_.Reset();
+  last_ = 0;
+  tick_ = 0;
+}
+
 void DetectionParams::Validate() const {
   formation.Validate();
   observer.Validate();

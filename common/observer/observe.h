@@ -58,6 +58,30 @@ class ObservedController : public control::Controller {
   uint64_t taken_over_ = 0;
 };
 
+// A follower driven by its graph alone, no network and no hand-written rule:
+// each tick, of the three actions, the one whose situation (the last pairs,
+// and this reading with that action) lies nearest the goal on the graph; a
+// tie keeps the last action, then goes straight; straight when nothing is
+// located. It drives at `speed_fraction` of top speed. What its memory never
+// did it cannot do, unless the observer postulated it.
+class GraphController : public control::Controller {
+ public:
+  GraphController(GraphObserver observer, const control::BodyLimits& body, double speed_fraction = 1.0);
+  sim::Action Act(const sim::SensorReading& reading) override;
+  void Reset() override;
+  std::string name() const override { return "graph"; }
+  const GraphObserver& observer() const { return observer_; }
+  uint64_t unlocated() const { return unlocated_; }  // ticks with no action located
+  uint64_t on_postulated() const { return on_postulated_; }  // ticks the chosen situation was postulated
+
+ private:
+  GraphObserver observer_;
+  control::BodyLimits body_;
+  double speed_fraction_;
+  int8_t last_ = 0;
+  uint64_t tick_ = 0, unlocated_ = 0, on_postulated_ = 0;
+};
+
 struct DetectionParams {
   formation::FormationParams formation;  // its events are the fault (the no-change arm runs without them)
   int robot = 5;                         // the robot both rules watch

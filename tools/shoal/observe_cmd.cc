@@ -16,6 +16,7 @@
 #include "common/evaluate/explore.h"
 #include "common/learn/qlearning.h"
 #include "common/memory/memory_file.h"
+#include "common/memory/memory_ops.h"
 #include "common/observer/observe.h"
 #include "tools/shoal/commands.h"
 #include "tools/shoal/report.h"
@@ -375,6 +376,91 @@ int RunTrapStudy(const ObserveOpts& o) {
   return 0;
 }
 
+// Postulated situations against missing memory: a follower driven by its
+// graph alone (observer::GraphController) on the two-lap test, from
+// purposeful memories whole, without their right turns, and without their
+// louder half (never near the source), each with and without postulates.
+int RunPostulateStudy(const ObserveOpts& o) {
+  CheckSeed(o.given, o.seed);
+  LoadedScenario s = LoadScenario(o.scenario);
+  ApplyOverrides(o.set, &s);
+  const config::Source src = s.source->Nested(s.msg, "evaluate");
+  evaluate::EvaluationParams ep = config::ToEvaluationParams(s.msg.evaluate(), src);
+  ep.record = false;
+  const learn::ClusterGraphParams gp = GraphFrom(o);
+  observer::ObserverParams with = ObserverFrom(o), without = with;
+  with.mirror = with.interpolate = with.extrapolate = true;
+  without.mirror = without.interpolate = without.extrapolate = false;
+  const auto body = control::BodyLimits::From(ep.sim);
+  const uint64_t first = o.given.count("--seed") ? static_cast<uint64_t>(o.seed) : 1;
+  struct Variant {
+    std::string name;
+    std::function<std::vector<memory::SensorActionPair>(const std::vector<memory::SensorActionPair>&)> cut;
+  };
+  const std::vector<Variant> variants = {
+      {"whole", [](const auto& m) { return m; }},
+      {"no right turns", [](const auto& m) { return memory::WithoutAction(m, 1); }},
+      {"never near (louder half dropped)", [](const auto& m) {
+         std::vector<double> i;
+         for (const auto& q : m) i.push_back(q.intensity);
+         const double median = Median(i);
+         std::vector<memory::SensorActionPair> out;
+         for (const auto& q : m)
+           if (q.intensity <= median) out.push_back(q);
+         return out;
+       }}};
+  std::vector<std::vector<std::string>> rows = {{"memory", "postulates", "held", "of", "mean dist [m] (median)",
+                                                 "turn reversals/min (median)", "ticks on postulated (median)",
+                                                 "no graph"}};
+  json table = json::array();
+  for (const Variant& v : variants)
+    for (bool post : {false, true}) {
+      int held = 0, failed_build = 0;
+      std::vector<double> dist, rev, onpost;
+      for (int k = 0; k < o.seeds; ++k) {
+        const uint64_t seed = first + static_cast<uint64_t>(k);
+        const auto m = v.cut(evaluate::PurposefulMemory(100, seed));
+        std::optional<observer::GraphController> c;
+        try {
+          c.emplace(observer::GraphObserver::FromMemory(m, gp, post ? with : without, ep.sim.dt), body);
+        } catch (const std::invalid_argument&) {
+          ++failed_build;  // the memory gives no graph (no goal): nothing to follow with
+          continue;
+        }
+        evaluate::EvaluationParams e = ep;
+        e.seed = seed;
+        const evaluate::EvaluationResult r = evaluate::Evaluate(e, *c);
+        held += r.completed && r.lost_events == 0;
+        dist.push_back(r.mean_distance);
+        rev.push_back(r.turn_reversals_per_min);
+        onpost.push_back(static_cast<double>(c->on_postulated()));
+      }
+      auto med = [](const std::vector<double>& x, int d) { return x.empty() ? std::string("-") : Fixed(Median(x), d); };
+      rows.push_back({v.name, post ? "yes" : "no", std::to_string(held), std::to_string(o.seeds), med(dist, 2), med(rev, 1),
+                      med(onpost, 0), std::to_string(failed_build)});
+      table.push_back({{"memory", v.name}, {"postulates", post}, {"held", held}, {"seeds", o.seeds},
+                       {"no_graph", failed_build},
+                       {"median_mean_distance_m", dist.empty() ? json(nullptr) : json(Median(dist))},
+                       {"median_turn_reversals_per_min", rev.empty() ? json(nullptr) : json(Median(rev))},
+                       {"median_ticks_on_postulated", onpost.empty() ? json(nullptr) : json(Median(onpost))}});
+    }
+  json report = {{"kind", "observe_postulates"}, {"course", ep.course.name}, {"first_seed", first}, {"seeds", o.seeds},
+                 {"sensor_noise", ep.sim.sensor_noise}, {"situation_length", gp.situation_length},
+                 {"log_intensity_decades", gp.log_intensity_decades}, {"rows", table}, {"created_utc", NowUtc()}};
+  const std::string path = (std::filesystem::path(o.out) / "postulates.json").string();
+  WriteJson(path, report);
+  if (o.json_out) {
+    std::cout << report.dump(1) << "\n";
+    return 0;
+  }
+  std::cout << "a follower driven by its graph alone on '" << ep.course.name << "' (held: completed, no leader lost), from "
+            << "purposeful memories of 100 s, seeds " << first << ".." << first + static_cast<uint64_t>(o.seeds) - 1
+            << "; graph of " << gp.situation_length << "-pair situations, I " << Coding(gp) << "\n";
+  PrintTable(rows);
+  std::cout << "report: " << path << "\n";
+  return 0;
+}
+
 }  // namespace
 
 void AddObserve(CLI::App& app, RunFn* run) {
@@ -399,7 +485,8 @@ void AddObserve(CLI::App& app, RunFn* run) {
   cmd->add_flag("--no-escape", o->no_escape, "Report when stuck, never take over");
   cmd->add_flag("--no-postulate", o->no_postulate, "No postulated situations (mirrors, interpolations, extrapolations)");
   cmd->add_option("--study", o->study, "detection: the surprise rule against the goal rule on the changing-environment "
-                                       "experiment; traps: classic logic with and without its observer in a trap");
+                                       "experiment; traps: classic logic with and without its observer in a trap; postulates: a graph-driven follower "
+                                       "from memories with parts missing, with and without postulated situations");
   cmd->add_option("--network", o->network, "With --study: the followers' network (default the chapter-3 follower)");
   cmd->add_option("--seeds", o->seeds, "With --study: scored seeds (default 10)");
   cmd->add_option("--calibration-seeds", o->calibration_seeds, "With --study: seeds both rules are set on (default 20)");
@@ -413,11 +500,12 @@ void AddObserve(CLI::App& app, RunFn* run) {
     *run = [o] {
       if (o->study.empty()) return RunObserve(*o);
       if (o->study == "traps") return RunTrapStudy(*o);
+      if (o->study == "postulates") return RunPostulateStudy(*o);
       if (o->study == "detection") {
         if (o->seeds < 1 || o->calibration_seeds < 1) throw std::invalid_argument("--seeds, --calibration-seeds: expected >= 1");
         return RunDetectionStudy(*o);
       }
-      throw std::invalid_argument("--study " + o->study + ": expected detection or traps");
+      throw std::invalid_argument("--study " + o->study + ": expected detection, traps or postulates");
     };
   });
 }

@@ -95,3 +95,67 @@ TEST(ObservedControllerTest, KeepsWhatWasHeardAndDoneAndTakesOverOnlyWhileEscapi
 
 }  // namespace
 }  // namespace shoal::observer
+
+namespace shoal::observer {
+namespace {
+
+// c0 left louder turning left, c1 the goal, c2 left louder going straight:
+// a memory of turning left into the goal, never right.
+learn::ClusterGraph LeftOnly() {
+  learn::ClusterGraph g;
+  g.situation_length = 1;
+  g.peak = 1;
+  g.codebook = {{1, 0.5, 0.2, -1}, {1, 1, 0.5, 0}, {1, 0.5, 0.2, 0}};
+  g.nodes.resize(g.codebook.size());
+  g.indices = {2, 0, 1, 2, 0, 1};
+  for (int c : g.indices) g.lead_actions.push_back(static_cast<int8_t>(g.codebook[static_cast<size_t>(c)][3]));
+  g.first_ticks = {0, 1, 2, 3, 4, 5};
+  g.goals = {1};
+  return g;
+}
+
+TEST(GraphControllerTest, AMirrorLetsAMemoryWithoutRightTurnsTurnRight) {
+  sim::SimParams sim;
+  const auto body = control::BodyLimits::From(sim);
+  ObserverParams p;
+  p.locate_similarity = 0.9;  // a left turn is not near a right one
+  p.interpolate = p.extrapolate = false;
+  p.mirror = false;
+  GraphController without(GraphObserver(LeftOnly(), p, sim.dt), body);
+  p.mirror = true;
+  GraphController with(GraphObserver(LeftOnly(), p, sim.dt), body);
+  EXPECT_EQ(without.observer().postulated(), 0u);
+  EXPECT_GT(with.observer().postulated(), 0u);
+  // The leader to the right: only the mirrored memory knows to turn right.
+  const sim::SensorReading right_louder{.left = 0.1, .right = 0.2};
+  const sim::Action a = without.Act(right_louder), b = with.Act(right_louder);
+  EXPECT_EQ(a.turn, 0.0);
+  EXPECT_EQ(without.unlocated(), 1u);
+  EXPECT_LT(b.turn, 0.0);  // a right turn is a negative turn
+  EXPECT_EQ(with.on_postulated(), 1u);
+}
+
+TEST(GraphObserverEdgesTest, AGapInTheMemoryIsNoEdge) {
+  learn::ClusterGraph g = LeftOnly();
+  g.first_ticks = {0, 1, 2, 10, 11, 12};  // ticks 3..9 dropped: 1 -> 2 was never lived
+  ObserverParams p;
+  p.mirror = p.interpolate = p.extrapolate = false;
+  const GraphObserver o(g, p, 0.02);
+  EXPECT_TRUE(o.Predict(1, 0).empty());
+  EXPECT_EQ(o.Predict(2, -1).size(), 1u);
+  g.first_ticks = {0, 1, 2, 3, 4, 5};
+  EXPECT_EQ(GraphObserver(g, p, 0.02).Predict(1, 0).size(), 1u);
+}
+
+TEST(GraphObserverEdgesTest, LocateNextIsWhereTheNextPairWouldBeLocated) {
+  ObserverParams p;
+  p.mirror = p.interpolate = p.extrapolate = false;
+  GraphObserver o(LeftOnly(), p, 0.02);
+  memory::SensorActionPair q{.left = 1, .intensity = 0.2, .right = 0.5, .action = -1};
+  const int next = o.LocateNext(q);
+  EXPECT_EQ(next, 0);
+  EXPECT_EQ(o.Update(q).cluster, next);
+}
+
+}  // namespace
+}  // namespace shoal::observer
