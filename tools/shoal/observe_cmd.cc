@@ -14,6 +14,8 @@
 #include "common/control/make_controller.h"
 #include "common/evaluate/evaluate.h"
 #include "common/evaluate/explore.h"
+#include "common/acoustics/render.h"
+#include "common/formation/formation.h"
 #include "common/learn/qlearning.h"
 #include "common/memory/memory_file.h"
 #include "common/memory/memory_ops.h"
@@ -376,6 +378,117 @@ int RunTrapStudy(const ObserveOpts& o) {
   return 0;
 }
 
+// The wall trap of the acoustic rendering mode (fig 4.5): a leader driving
+// straight 1 m beside a reflecting wall; the echo makes the follower's near
+// ear louder and draws it toward the wall. Trapped: the follower reaches the
+// wall's line. The observer is built from the same follower's own memory of
+// the same drive in the open.
+struct WallRun {
+  double max_y = 0, final_distance = 0;
+  bool crossed = false;
+  observer::ObserverCounts counts;
+  uint64_t drove = 0;
+};
+
+WallRun RunWall(bool wall, uint64_t seed, observer::GraphObserver* obs, bool escape, std::vector<memory::SensorActionPair>* pairs) {
+  formation::FormationParams fp;
+  fp.robots = 2;
+  fp.duration = 30;
+  fp.settle_time = 2;
+  fp.start_heading_jitter = 0;
+  fp.seed = seed;
+  fp.record = false;
+  acoustics::RenderParams rp;
+  rp.harmonic_level = 0.3;
+  rp.noise = 1e-4;
+  rp.seed = seed;
+  if (wall) rp.wall = acoustics::Wall{.point = {0, 1.0}, .normal = {0, -1}, .reflection = 0.8};
+  fp.ears = acoustics::AcousticEarsFactory(rp, fp.sim);
+  struct Straight : sim::LeaderPilot {
+    sim::Action Next(const sim::RobotState&, const sim::SimParams& p, Rng&) override { return {0, 0.5 * p.top_speed}; }
+  } line;
+  control::ClassicLogicParams cl;
+  cl.on_center = 0.1;
+  cl.turn_fraction = 0.3;
+  cl.cruise_fraction = 0.75;
+  const auto body = control::BodyLimits::From(fp.sim);
+  WallRun out;
+  const auto result = formation::RunFormation(
+      fp, line, 0.0, {0, 0},
+      [&](int) {
+        auto c = std::make_unique<observer::ObservedController>(
+            std::make_unique<control::ClassicLogicController>(cl, body), body, escape);
+        c->set_observer(obs);
+        // The controller goes with the run: what is wanted of it is kept as it happens.
+        c->on_pair = [&, escape](const memory::SensorActionPair& q, const observer::Observation* ob) {
+          if (pairs) pairs->push_back(q);
+          out.drove += ob && escape && ob->escaping;
+        };
+        return c;
+      },
+      [&](const sim::World& w) {
+        out.max_y = std::max(out.max_y, w.robot(1).pos.y);
+        out.crossed = out.crossed || w.robot(1).pos.y >= 1.0;
+      });
+  out.final_distance = result.pairs.empty() ? 0 : result.pairs[0].final;
+  if (obs) out.counts = obs->counts();
+  return out;
+}
+
+int RunWallStudy(const ObserveOpts& o) {
+  CheckSeed(o.given, o.seed);
+  const observer::ObserverParams op = ObserverFrom(o);
+  const learn::ClusterGraphParams gp = GraphFrom(o);
+  const uint64_t first = o.given.count("--seed") ? static_cast<uint64_t>(o.seed) : 1;
+  std::optional<memory::MemoryFile> given;
+  if (!o.memory.empty()) given = memory::LoadMemory(o.memory);
+  std::vector<std::vector<std::string>> rows = {{"seed", "open: closest to wall [m]", "greedy: reached the wall", "greedy: max y [m]",
+                                                 "observer: reached the wall", "observer: max y [m]", "stuck", "departed predictions",
+                                                 "observer drove [s]"}};
+  json runs = json::array();
+  int greedy_hit = 0, guided_hit = 0;
+  for (int k = 0; k < o.seeds; ++k) {
+    const uint64_t seed = first + static_cast<uint64_t>(k);
+    std::vector<memory::SensorActionPair> own;
+    const WallRun open = RunWall(false, seed, nullptr, false, &own);
+    const WallRun greedy = RunWall(true, seed, nullptr, false, nullptr);
+    std::optional<observer::GraphObserver> obs;
+    try {
+      for (auto& q : own) q.action = memory::DiscreteAction(q.turn, observer::kStraightFraction * M_PI * 0.02);
+      if (given) own = given->pairs;  // MEMORY instead of its own drive
+      obs.emplace(observer::GraphObserver::FromMemory(std::span(own).subspan(given ? 0 : 100), gp, op, 0.02));
+    } catch (const std::invalid_argument& e) {
+      rows.push_back({std::to_string(seed), Fixed(1 - open.max_y, 2), greedy.crossed ? "yes" : "no", Fixed(greedy.max_y, 2),
+                      std::string("no graph: ") + e.what(), "-", "-", "-", "-"});
+      continue;
+    }
+    uint64_t crossings = 0;
+    const WallRun guided = RunWall(true, seed, &*obs, op.escape, nullptr);
+    crossings = guided.counts.departed;
+    greedy_hit += greedy.crossed;
+    guided_hit += guided.crossed;
+    rows.push_back({std::to_string(seed), Fixed(1 - open.max_y, 2), greedy.crossed ? "yes" : "no", Fixed(greedy.max_y, 2),
+                    guided.crossed ? "yes" : "no", Fixed(guided.max_y, 2), std::to_string(guided.counts.stuck),
+                    std::to_string(crossings), Fixed(static_cast<double>(guided.drove) * 0.02, 1)});
+    runs.push_back({{"seed", seed}, {"greedy_reached_wall", greedy.crossed}, {"greedy_max_y_m", greedy.max_y},
+                    {"observer_reached_wall", guided.crossed}, {"observer_max_y_m", guided.max_y},
+                    {"counts", CountsJson(guided.counts)}, {"observer_drove_s", static_cast<double>(guided.drove) * 0.02}});
+  }
+  json report = {{"kind", "observe_wall"}, {"wall_m", 1.0}, {"seconds", 30},
+                 {"memory", given ? o.memory : std::string("its own drive in the open")},
+                 {"log_intensity_decades", gp.log_intensity_decades}, {"greedy_reached_wall", greedy_hit},
+                 {"observer_reached_wall", guided_hit}, {"runs", runs}, {"created_utc", NowUtc()}};
+  const std::string path = (std::filesystem::path(o.out) / "wall.json").string();
+  WriteJson(path, report);
+  std::cout << "trap: a reflecting wall 1 m beside a leader driving straight (acoustic rendering); the follower's observer "
+               "built from "
+            << (given ? o.memory : std::string("its own drive in the open")) << "; I " << Coding(gp) << "\n";
+  PrintTable(rows);
+  std::cout << "reached the wall: classic logic " << greedy_hit << " of " << o.seeds << ", with its observer " << guided_hit
+            << "\nreport: " << path << "\n";
+  return 0;
+}
+
 // Postulated situations against missing memory: a follower driven by its
 // graph alone (observer::GraphController) on the two-lap test, from
 // purposeful memories whole, without their right turns, and without their
@@ -501,6 +614,7 @@ void AddObserve(CLI::App& app, RunFn* run) {
       if (o->study.empty()) return RunObserve(*o);
       if (o->study == "traps") return RunTrapStudy(*o);
       if (o->study == "postulates") return RunPostulateStudy(*o);
+      if (o->study == "wall") return RunWallStudy(*o);
       if (o->study == "detection") {
         if (o->seeds < 1 || o->calibration_seeds < 1) throw std::invalid_argument("--seeds, --calibration-seeds: expected >= 1");
         return RunDetectionStudy(*o);
