@@ -5,7 +5,9 @@ add_test(NAME cli_train_and_formation COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_ru
 set_tests_properties(cli_train_and_formation PROPERTIES LABELS "cli" TIMEOUT 300)
 add_test(NAME cli_memory_and_evaluate COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_memory_evaluate_test.sh $<TARGET_FILE:shoal>)
 add_test(NAME cli_tables COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tables_test.sh)
+add_test(NAME cli_observe COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_observe_test.sh $<TARGET_FILE:shoal>)
 set_tests_properties(cli_tables PROPERTIES LABELS "cli" TIMEOUT 60)
+set_tests_properties(cli_observe PROPERTIES LABELS "cli" TIMEOUT 180)
 # ~95 s on 2 idle cores: room for a busy machine.
 set_tests_properties(cli_memory_and_evaluate PROPERTIES LABELS "cli" TIMEOUT 300)
 

@@ -43,7 +43,11 @@ struct ObserveOpts {
 
 observer::ObserverParams ObserverFrom(const ObserveOpts& o) {
   observer::ObserverParams p = o.observer;
-  if (o.given.count("--threshold")) p.surprise_threshold = o.threshold;
+  if (o.given.count("--threshold")) {
+    if (!(o.threshold > 0 && o.threshold < 1))
+      throw std::invalid_argument("--threshold " + TextNumber(o.threshold) + ": expected 0 < rate < 1");
+    p.surprise_threshold = o.threshold;
+  }
   if (o.no_escape) p.escape = false;
   if (o.no_postulate) p.mirror = p.interpolate = p.extrapolate = false;
   p.Validate();
@@ -598,7 +602,7 @@ void AddObserve(CLI::App& app, RunFn* run) {
   cmd->add_flag("--no-escape", o->no_escape, "Report when stuck, never take over");
   cmd->add_flag("--no-postulate", o->no_postulate, "No postulated situations (mirrors, interpolations, extrapolations)");
   cmd->add_option("--study", o->study, "detection: the surprise rule against the goal rule on the changing-environment "
-                                       "experiment; traps: classic logic with and without its observer in a trap; postulates: a graph-driven follower "
+                                       "experiment; traps: classic logic with and without its observer, a leader behind; wall: the same by a wall's echo; postulates: a graph-driven follower "
                                        "from memories with parts missing, with and without postulated situations");
   cmd->add_option("--network", o->network, "With --study: the followers' network (default the chapter-3 follower)");
   cmd->add_option("--seeds", o->seeds, "With --study: scored seeds (default 10)");
@@ -619,7 +623,7 @@ void AddObserve(CLI::App& app, RunFn* run) {
         if (o->seeds < 1 || o->calibration_seeds < 1) throw std::invalid_argument("--seeds, --calibration-seeds: expected >= 1");
         return RunDetectionStudy(*o);
       }
-      throw std::invalid_argument("--study " + o->study + ": expected detection, traps or postulates");
+      throw std::invalid_argument("--study " + o->study + ": expected detection, traps, wall or postulates");
     };
   });
 }
