@@ -54,12 +54,17 @@ grep -q "cannot create a writer on shoal/controller (with DDS-Security: enclave 
 # by a CA of its own.
 R=$WORK/rogue
 make_rogue "$KS" "$R"
-push rogue-push 502 --security "$R" --enclave robot-2 || fail "the rogue could not even write: $(cat "$WORK/rogue-push.log")"
-grep -q "(0 reader(s) matched)" "$WORK/rogue-push.log" ||
-  fail "a rogue with foreign-signed permissions matched a robot: $(cat "$WORK/rogue-push.log")"
 # The refusal is robot 1's own (its access control plugin), not the rogue's.
-grep -q "Error validating remote permissions.*Failed verification of the permissions file" "$WORK/robot1.log" ||
-  fail "robot 1 did not say it refused the rogue's permissions"
+# In a loaded suite robot 1 once never heard of the 6 s rogue at all (the
+# world, console and worker refused it): up to three rogues, every one of
+# them matching no reader.
+for try in 1 2 3; do
+  push rogue-push 502 --security "$R" --enclave robot-2 || fail "the rogue could not even write: $(cat "$WORK/rogue-push.log")"
+  grep -q "(0 reader(s) matched)" "$WORK/rogue-push.log" ||
+    fail "a rogue with foreign-signed permissions matched a robot: $(cat "$WORK/rogue-push.log")"
+  grep -q "Error validating remote permissions.*Failed verification of the permissions file" "$WORK/robot1.log" && break
+  [ $try = 3 ] && fail "robot 1 did not say it refused the rogue's permissions (3 rogues)"
+done
 
 # A farm worker serves a robot identity: upload, learn (ga-sim), push.
 # Robot 3 is in no formation here, so its controller changes no run.
