@@ -10,8 +10,12 @@ namespace {
 
 constexpr int kFeatures = 4;  // L, R, I, A per pair, as the cluster graph codes a situation
 
-void Check(bool ok, const char* field, const char* expected) {
-  if (!ok) throw std::invalid_argument(std::string("observer.") + field + ": expected " + expected);
+void Check(bool ok, const char* field, double value, const char* expected) {
+  if (!ok) {
+    char v[32];
+    std::snprintf(v, sizeof v, "%g", value);
+    throw std::invalid_argument(std::string("observer.") + field + " = " + v + ": expected " + expected);
+  }
 }
 
 bool Fraction(double v) { return v > 0 && v < 1; }
@@ -20,16 +24,16 @@ bool Seconds(double v) { return std::isfinite(v) && v > 0 && v <= 3600; }
 }  // namespace
 
 void ObserverParams::Validate() const {
-  Check(Fraction(locate_similarity), "locate_similarity", "0 < s < 1");
-  Check(Fraction(predict_similarity), "predict_similarity", "0 < s < 1");
-  Check(Seconds(surprise_s), "surprise_s", "0 < s <= 3600");
-  Check(Fraction(surprise_threshold), "surprise_threshold", "0 < rate < 1");
-  Check(Seconds(stuck_s), "stuck_s", "0 < s <= 3600");
-  Check(std::isfinite(level_gain) && level_gain >= 0 && level_gain < 10, "level_gain", "0 <= fraction < 10");
-  Check(Seconds(level_smoothing_s), "level_smoothing_s", "0 < s <= 3600");
-  Check(Seconds(escape_max_s), "escape_max_s", "0 < s <= 3600");
-  Check(Seconds(escape_window_s), "escape_window_s", "0 < s <= 3600");
-  Check(Fraction(postulate_spacing), "postulate_spacing", "0 < s < 1");
+  Check(Fraction(locate_similarity), "locate_similarity", locate_similarity, "0 < s < 1");
+  Check(Fraction(predict_similarity), "predict_similarity", predict_similarity, "0 < s < 1");
+  Check(Seconds(surprise_s), "surprise_s", surprise_s, "0 < s <= 3600");
+  Check(Fraction(surprise_threshold), "surprise_threshold", surprise_threshold, "0 < rate < 1");
+  Check(Seconds(stuck_s), "stuck_s", stuck_s, "0 < s <= 3600");
+  Check(std::isfinite(level_gain) && level_gain >= 0 && level_gain < 10, "level_gain", level_gain, "0 <= fraction < 10");
+  Check(Seconds(level_smoothing_s), "level_smoothing_s", level_smoothing_s, "0 < s <= 3600");
+  Check(Seconds(escape_max_s), "escape_max_s", escape_max_s, "0 < s <= 3600");
+  Check(Seconds(escape_window_s), "escape_window_s", escape_window_s, "0 < s <= 3600");
+  Check(Fraction(postulate_spacing), "postulate_spacing", postulate_spacing, "0 < s < 1");
 }
 
 learn::ClusterGraphParams DefaultGraphParams() {
@@ -258,9 +262,9 @@ void GraphObserver::Postulate() {
         if (left) continue;
         const int x = place(blend(a, b, 1.0), Origin::kExtrapolation);
         if (x < n0) continue;
-        const auto cb = code(b);
-        const auto last = static_cast<int8_t>(std::lround(cb[static_cast<size_t>(dim_ - 1)]));
-        AddEdge(b, x, last, e.count, true);
+        // An edge's action begins the situation it leads to: x's first, which it took from b.
+        const auto first = static_cast<int8_t>(std::lround(code(x)[3]));
+        AddEdge(b, x, first, e.count, true);
       }
 }
 
@@ -351,6 +355,9 @@ void GraphObserver::Reset() {
 }
 
 const Observation& GraphObserver::Update(const memory::SensorActionPair& pair) {
+  // A tick missing (a reading refused) breaks the situation: start it again.
+  if (seen_ > 0 && pair.tick != last_tick_ + 1) Reset();
+  last_tick_ = pair.tick;
   Observation& o = now_;
   const bool was_escaping = o.escaping;
   const int8_t escape_action = o.escape_action;
@@ -395,6 +402,9 @@ const Observation& GraphObserver::Update(const memory::SensorActionPair& pair) {
     const auto lead = static_cast<int8_t>(window_[3]);
     bool any = false;
     double best = 0;
+    // Postulated edges count too: left out, the surprise rate rose on runs
+    // without a fault (5 and 3 false alarms over 10 held-out runs each at the
+    // threshold calibrated on others, against none with them).
     for (const Edge& e : out_[static_cast<size_t>(then)]) {
       if (e.action != lead || !nodes_[static_cast<size_t>(e.to)].located()) continue;
       any = true;
@@ -423,7 +433,7 @@ const Observation& GraphObserver::Update(const memory::SensorActionPair& pair) {
   if (o.cluster < 0) event = o.departed = true;
   if (event) {
     if (o.checked) ++counts_.checked;
-    if (o.departed) ++counts_.departed;
+    if (o.departed && o.checked) ++counts_.departed;  // unknown ticks are counted apart, in `unknown`
     now_rate_ += alpha_ * ((o.departed ? 1.0 : 0.0) - now_rate_);
   }
   o.surprise_rate = now_rate_;

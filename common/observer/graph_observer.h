@@ -12,18 +12,21 @@
 //    clusters (or near nothing); the surprise rate is the share of departures,
 //    smoothed over `surprise_s`, and crosses `surprise_threshold`;
 //  - how far the goal is: the graph distance from here to the goal cluster;
-//  - when it is stuck: no progress and no rise of the goal level for
-//    `stuck_s`, in a cluster from which the controller's action has never led
-//    nearer the goal. It then follows the graph's shortest path (the action the
-//    memory took along each edge) until it is nearer the goal than where it
-//    stuck, even through actions that lower the level for a while.
+//  - when it is stuck: for `stuck_s` no progress, the goal level fallen, and
+//    either the controller's action has never led nearer the goal from here or
+//    it has been the only action all along. It then follows the graph's
+//    shortest path by another action (the one the memory took along each
+//    edge), even through actions that lower the level for a while, until it is
+//    nearer the goal on the graph or the level gains, or `escape_max_s` passes.
 //
 // Postulated situations (§7.1): mirror images of experienced clusters and
 // edges (left and right swapped, actions negated), midpoints of experienced
 // edges, and extrapolations one step on along edges into clusters the memory
 // never left. Each is marked postulated and located only when no experienced
 // cluster is near; the first prediction checked from it confirms it (it
-// becomes experienced) or discards it (never located again).
+// becomes experienced) or discards it (never located again). Postulated edges
+// (a mirror between two experienced clusters, say) are never decided: they
+// count for paths, predictions and the surprise check as the memory's own do.
 //
 // Sliding windows: the graph's edges join non-overlapping situations of the
 // memory, but the observer checks every tick, the window ending now against
@@ -129,7 +132,10 @@ struct Observation {
 };
 
 struct ObserverCounts {
-  uint64_t ticks = 0, unknown = 0, checked = 0, departed = 0, unpredicted = 0;  // unpredicted: an action the memory never took there
+  // departed: of the checked predictions; unknown: ticks near no cluster (each
+  // also a departure for the surprise rate); unpredicted: an action the memory
+  // never took there (no prediction to check).
+  uint64_t ticks = 0, unknown = 0, checked = 0, departed = 0, unpredicted = 0;
   uint64_t stuck = 0, escapes_gained = 0, escapes_timed_out = 0;
   uint64_t confirmed = 0, discarded = 0;
 };
@@ -206,6 +212,7 @@ class GraphObserver {
   int best_progress_ = -1, escape_from_ = -1;
   double best_level_ = 0, level_at_gain_ = 0;
   uint64_t action_since_ = 0;  // the tick the robot's action last changed
+  uint64_t last_tick_ = 0;
   int8_t last_action_ = 0, avoid_ = 0;
   double now_rate_ = 0;  // the surprise rate
   double fast_alpha_ = 0, fast_level_ = 0;

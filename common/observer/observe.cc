@@ -40,7 +40,7 @@ void ObservedController::Reset() {
 GraphController::GraphController(GraphObserver observer, const control::BodyLimits& body, double speed_fraction)
     : observer_(std::move(observer)), body_(body), speed_fraction_(speed_fraction) {
   if (!(speed_fraction > 0 && speed_fraction <= 1))
-    throw std::invalid_argument("graph controller: speed_fraction: expected 0 < f <= 1");
+    throw std::invalid_argument("graph controller: speed_fraction = " + std::to_string(speed_fraction) + ": expected 0 < f <= 1");
 }
 
 sim::Action GraphController::Act(const sim::SensorReading& r) {
@@ -80,12 +80,22 @@ void DetectionParams::Validate() const {
   observer.Validate();
   graph.Validate();
   goal.Validate();
+  auto s = [](double v) { return std::to_string(v); };
   if (robot < 1 || robot >= formation.robots)
     throw std::invalid_argument("detection: robot " + std::to_string(robot) + ": expected a follower, 1.." +
                                 std::to_string(formation.robots - 1));
-  if (!(memory_from_s >= 0 && memory_from_s < build_at_s && build_at_s < formation.duration))
-    throw std::invalid_argument("detection: expected 0 <= memory_from_s < build_at_s < the formation's duration");
-  if (!(count_after_build_s >= 0)) throw std::invalid_argument("detection: count_after_build_s: expected >= 0");
+  if (!(memory_from_s >= 0 && memory_from_s < build_at_s))
+    throw std::invalid_argument("detection: memory_from_s = " + s(memory_from_s) + ": expected 0 <= s < build_at_s (" +
+                                s(build_at_s) + ")");
+  if (!(build_at_s < formation.duration))
+    throw std::invalid_argument("detection: build_at_s = " + s(build_at_s) + ": expected before the formation's end (" +
+                                s(formation.duration) + " s)");
+  if (!(count_after_build_s >= 0))
+    throw std::invalid_argument("detection: count_after_build_s = " + s(count_after_build_s) + ": expected >= 0");
+  for (const auto& e : formation.events)
+    if (e.robot == robot && e.at_s < build_at_s + count_after_build_s)
+      throw std::invalid_argument("detection: the fault at " + s(e.at_s) + " s comes before the observer watches (from " +
+                                  s(build_at_s + count_after_build_s) + " s: build_at_s + count_after_build_s)");
 }
 
 int Crossings(const std::vector<float>& s, size_t from, size_t to, double threshold) {
@@ -219,10 +229,13 @@ double CalibrateGoalRule(DetectionParams p, const sim::LeaderPlan& plan,
 namespace shoal::observer {
 
 void TrapParams::Validate() const {
-  if (!(seconds > 0 && seconds <= 3600)) throw std::invalid_argument("trap: seconds: expected 0 < s <= 3600");
-  if (!(start_distance > reach_m && reach_m > 0)) throw std::invalid_argument("trap: expected 0 < reach_m < start_distance");
+  auto s = [](double v) { return std::to_string(v); };
+  if (!(seconds > 0 && seconds <= 3600)) throw std::invalid_argument("trap: seconds = " + s(seconds) + ": expected 0 < s <= 3600");
+  if (!(reach_m > 0)) throw std::invalid_argument("trap: reach_m = " + s(reach_m) + ": expected > 0");
+  if (!(start_distance > reach_m))
+    throw std::invalid_argument("trap: start_distance = " + s(start_distance) + ": expected more than reach_m (" + s(reach_m) + ")");
   if (!(heading_jitter_deg >= 0 && heading_jitter_deg <= 90))
-    throw std::invalid_argument("trap: heading_jitter_deg: expected 0..90");
+    throw std::invalid_argument("trap: heading_jitter_deg = " + s(heading_jitter_deg) + ": expected 0..90");
 }
 
 TrapRun RunSourceBehind(const TrapParams& p, control::Controller& follower, uint64_t seed) {

@@ -8,11 +8,13 @@
 namespace shoal::observer {
 
 void RobotGraphParams::Validate() const {
-  auto check = [](bool ok, const char* field, const char* expected) {
-    if (!ok) throw std::invalid_argument(std::string("graph.") + field + ": expected " + expected);
+  auto check = [](bool ok, const char* field, double value, const std::string& expected) {
+    if (!ok) throw std::invalid_argument(std::string("graph.") + field + " = " + std::to_string(value) + ": expected " + expected);
   };
-  check(std::isfinite(build_after_s) && build_after_s > 0 && build_after_s <= 86400, "build_after_s", "0 < s <= 86400");
-  check(std::isfinite(skip_s) && skip_s >= 0 && skip_s < build_after_s, "skip_s", "0 <= s < build_after_s");
+  check(std::isfinite(build_after_s) && build_after_s > 0 && build_after_s <= 86400, "build_after_s", build_after_s,
+        "0 < s <= 86400");
+  check(std::isfinite(skip_s) && skip_s >= 0 && skip_s < build_after_s, "skip_s", skip_s,
+        "0 <= s < build_after_s (" + std::to_string(build_after_s) + ")");
   graph.Validate();
   observer.Validate();
 }

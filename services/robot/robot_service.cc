@@ -545,11 +545,11 @@ class RobotHost {
         const std::string why = "surprise rate " + Fixed(ob.surprise_rate, 3) + " above " +
                                 Fixed(o_.graph.observer.surprise_threshold, 3) + " at tick " + std::to_string(s.tick);
         r.status_due = true;
-        if (o_.graph.notice && r.delib->Notice(s.tick, why) == anytime::Step::kNoticed) {
+        // The goal metric still takes this tick's reading below: recording now, it notices nothing more.
+        if (o_.graph.notice && r.delib->Notice(s.tick, why) == anytime::Step::kNoticed)
           Carry(r, anytime::Step::kNoticed, s.tick, why, "a surprise");
-          return;
-        }
-        Note(r, "surprised: " + why);
+        else
+          Note(r, "surprised: " + why);
       }
     }
     const anytime::Step step = r.delib->OnReading(s.tick, s.left, s.right);
@@ -566,6 +566,7 @@ class RobotHost {
                     (o_.anytime.explore ? " with the purposeful explorer" : ""));
         if (o_.anytime.explore) {
           r.parked = std::move(r.controller);
+          r.graph->Restart(tick);  // a graph of the explorer's behaviour would be no use to the controller
           r.controller = control::MakeController(control::ParseControllerSpec("purposeful"), o_.body, o_.dt, o_.settings,
                                                  Rng::Derive(o_.seed, 0x6578706cULL, r.id * 4096ull + r.noticed));
         }
@@ -600,7 +601,10 @@ class RobotHost {
   }
 
   void Ask(Robot& r, uint64_t tick) {
-    if (r.parked) r.controller = std::move(r.parked);
+    if (r.parked) {
+      r.controller = std::move(r.parked);
+      r.graph->Restart(tick);
+    }
     Robot::Ask a;
     ++r.seq;
     msg::LearnRequest& q = a.request;

@@ -55,5 +55,5 @@ SCEN
 if "$SHOAL" launch --scenario "$WORK/bad.txtpb" --network "$NET" --domain "$DOMAIN" -o "$WORK/bad" > "$WORK/bad.out" 2>&1; then
   fail "a skip_s past build_after_s was taken"
 fi
-grep -q "bad.txtpb:2:.*skip_s: expected 0 <= s < build_after_s" "$WORK/bad.out" || fail "bad setting: $(cat "$WORK/bad.out")"
+grep -q "bad.txtpb:2:.*skip_s = 50.* expected 0 <= s < build_after_s (40" "$WORK/bad.out" || fail "bad setting: $(cat "$WORK/bad.out")"
 echo "graph observer: built on 3 robots, surprise noticed at tick $T on $(basename "$R" .log); notice off reports only"

@@ -34,7 +34,7 @@ struct ObserveOpts {
   int seeds = 10, calibration_seeds = 20, false_alarms = 0;
   bool no_calibrate_goal = false;
   double left_gain = -1, noise = -1, threshold = -1;
-  int situation_length = 0;
+  int situation_length = 0, goal_cluster = -1;
   double log_intensity = 0;
   bool no_escape = false, no_postulate = false, no_plot = false, json_out = false;
   observer::ObserverParams observer;
@@ -58,6 +58,7 @@ learn::ClusterGraphParams GraphFrom(const ObserveOpts& o) {
   learn::ClusterGraphParams g = observer::DefaultGraphParams();
   if (o.given.count("--situation-length")) g.situation_length = o.situation_length;
   if (o.given.count("--log-intensity")) g.log_intensity_decades = o.log_intensity;
+  if (o.given.count("--goal-cluster")) g.goal_cluster = o.goal_cluster;
   g.Validate();
   return g;
 }
@@ -87,6 +88,25 @@ json CountsJson(const observer::ObserverCounts& c) {
           {"escapes_timed_out", c.escapes_timed_out}, {"confirmed", c.confirmed}, {"discarded", c.discarded}};
 }
 
+// A memory file for a run stepped every `dt` s.
+memory::MemoryFile LoadFor(const std::string& path, double dt) {
+  memory::MemoryFile m = memory::LoadMemory(path);
+  if (std::abs(m.header.dt - dt) > 1e-12)
+    throw std::invalid_argument(path + ": recorded at dt " + std::to_string(m.header.dt) + " s; the run steps " +
+                                std::to_string(dt) + " s");
+  return m;
+}
+
+// The observer of a memory, its errors named after where the memory came from.
+observer::GraphObserver Built(const std::string& where, std::span<const memory::SensorActionPair> m,
+                              const learn::ClusterGraphParams& gp, const observer::ObserverParams& op, double dt) {
+  try {
+    return observer::GraphObserver::FromMemory(m, gp, op, dt);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(where + ": " + e.what());
+  }
+}
+
 int RunObserve(const ObserveOpts& o) {
   if (o.memory.empty()) throw std::invalid_argument("give a MEMORY file (or --study detection)");
   const memory::MemoryFile m = memory::LoadMemory(o.memory);
@@ -111,13 +131,7 @@ int RunObserve(const ObserveOpts& o) {
   if (std::abs(m.header.dt - ep.sim.dt) > 1e-12)
     throw std::invalid_argument(o.memory + ": recorded at dt " + std::to_string(m.header.dt) + " s; the scenario steps " +
                                 std::to_string(ep.sim.dt) + " s");
-  observer::GraphObserver obs = [&] {
-    try {
-      return observer::GraphObserver::FromMemory(m.pairs, gp, op, ep.sim.dt);
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(o.memory + ": " + e.what());
-    }
-  }();
+  observer::GraphObserver obs = Built(o.memory, m.pairs, gp, op, ep.sim.dt);
   const size_t built_clusters = obs.experienced(), built_postulated = obs.postulated();
   const auto spec = learn::ParseController(o.controller);
   const auto body = control::BodyLimits::From(ep.sim);
@@ -326,7 +340,7 @@ int RunTrapStudy(const ObserveOpts& o) {
   observer::TrapParams tp;
   if (o.given.count("--noise")) tp.sim.sensor_noise = o.noise;
   std::optional<memory::MemoryFile> given;
-  if (!o.memory.empty()) given = memory::LoadMemory(o.memory);
+  if (!o.memory.empty()) given = LoadFor(o.memory, tp.sim.dt);
   const auto body = control::BodyLimits::From(tp.sim);
   const uint64_t first = o.given.count("--seed") ? static_cast<uint64_t>(o.seed) : 1;
   std::vector<std::vector<std::string>> rows = {{"seed", "clusters", "greedy: escaped", "greedy: closest [m]", "observer: escaped",
@@ -341,7 +355,8 @@ int RunTrapStudy(const ObserveOpts& o) {
     auto classic = [&] { return control::MakeController(control::ParseControllerSpec("classic"), body, tp.sim.dt, {}, Rng(seed)); };
     auto greedy = classic();
     const observer::TrapRun g = observer::RunSourceBehind(tp, *greedy, seed);
-    observer::GraphObserver obs = observer::GraphObserver::FromMemory(m, gp, op, tp.sim.dt);
+    observer::GraphObserver obs = Built(given ? o.memory : "the purposeful memory of seed " + std::to_string(seed), m, gp, op,
+                                        tp.sim.dt);
     observer::ObservedController guided(classic(), body, op.escape);
     guided.set_observer(&obs);
     const observer::TrapRun r = observer::RunSourceBehind(tp, guided, seed);
@@ -445,9 +460,9 @@ int RunWallStudy(const ObserveOpts& o) {
   const learn::ClusterGraphParams gp = GraphFrom(o);
   const uint64_t first = o.given.count("--seed") ? static_cast<uint64_t>(o.seed) : 1;
   std::optional<memory::MemoryFile> given;
-  if (!o.memory.empty()) given = memory::LoadMemory(o.memory);
+  if (!o.memory.empty()) given = LoadFor(o.memory, 0.02);
   std::vector<std::vector<std::string>> rows = {{"seed", "open: closest to wall [m]", "greedy: reached the wall", "greedy: max y [m]",
-                                                 "observer: reached the wall", "observer: max y [m]", "stuck", "departed predictions",
+                                                 "observer: reached the wall", "observer: max y [m]", "stuck", "departed / unknown",
                                                  "observer drove [s]"}};
   json runs = json::array();
   int greedy_hit = 0, guided_hit = 0;
@@ -462,18 +477,18 @@ int RunWallStudy(const ObserveOpts& o) {
       if (given) own = given->pairs;  // MEMORY instead of its own drive
       obs.emplace(observer::GraphObserver::FromMemory(std::span(own).subspan(given ? 0 : 100), gp, op, 0.02));
     } catch (const std::invalid_argument& e) {
+      if (given) throw std::invalid_argument(o.memory + ": " + e.what());
       rows.push_back({std::to_string(seed), Fixed(1 - open.max_y, 2), greedy.crossed ? "yes" : "no", Fixed(greedy.max_y, 2),
                       std::string("no graph: ") + e.what(), "-", "-", "-", "-"});
       continue;
     }
-    uint64_t crossings = 0;
     const WallRun guided = RunWall(true, seed, &*obs, op.escape, nullptr);
-    crossings = guided.counts.departed;
+    const std::string departed = std::to_string(guided.counts.departed) + " / " + std::to_string(guided.counts.unknown);
     greedy_hit += greedy.crossed;
     guided_hit += guided.crossed;
     rows.push_back({std::to_string(seed), Fixed(1 - open.max_y, 2), greedy.crossed ? "yes" : "no", Fixed(greedy.max_y, 2),
                     guided.crossed ? "yes" : "no", Fixed(guided.max_y, 2), std::to_string(guided.counts.stuck),
-                    std::to_string(crossings), Fixed(static_cast<double>(guided.drove) * 0.02, 1)});
+                    departed, Fixed(static_cast<double>(guided.drove) * 0.02, 1)});
     runs.push_back({{"seed", seed}, {"greedy_reached_wall", greedy.crossed}, {"greedy_max_y_m", greedy.max_y},
                     {"observer_reached_wall", guided.crossed}, {"observer_max_y_m", guided.max_y},
                     {"counts", CountsJson(guided.counts)}, {"observer_drove_s", static_cast<double>(guided.drove) * 0.02}});
@@ -596,6 +611,8 @@ void AddObserve(CLI::App& app, RunFn* run) {
   cmd->add_option("--situation-length", o->situation_length, "Pairs per situation of the observer's graph (default 2)");
   cmd->add_option("--log-intensity", o->log_intensity, "Code I on a log scale of this many decades (0: linear; "
                                                        "default 0, --study traps 3)");
+  cmd->add_option("--goal-cluster", o->goal_cluster, "The graph's goal: a cluster index (default: the memory's straight, "
+                                                     "balanced situation at its mean level)");
   cmd->add_option("--threshold", o->threshold, "Surprise-rate threshold (with --study: given instead of calibrated)");
   cmd->add_option("--surprise-s", o->observer.surprise_s, "Smoothing of the surprise rate [s]");
   cmd->add_option("--stuck-s", o->observer.stuck_s, "No progress this long before an escape [s]");
@@ -615,14 +632,13 @@ void AddObserve(CLI::App& app, RunFn* run) {
   cmd->callback([o, cmd, run] {
     o->given = GivenOptions(*cmd);
     *run = [o] {
+      for (const auto& [flag, v] : {std::pair<const char*, int>{"--seeds", o->seeds}, {"--calibration-seeds", o->calibration_seeds}})
+        if (o->given.count(flag) && v < 1) throw std::invalid_argument(std::string(flag) + " " + std::to_string(v) + ": expected >= 1");
       if (o->study.empty()) return RunObserve(*o);
       if (o->study == "traps") return RunTrapStudy(*o);
       if (o->study == "postulates") return RunPostulateStudy(*o);
       if (o->study == "wall") return RunWallStudy(*o);
-      if (o->study == "detection") {
-        if (o->seeds < 1 || o->calibration_seeds < 1) throw std::invalid_argument("--seeds, --calibration-seeds: expected >= 1");
-        return RunDetectionStudy(*o);
-      }
+      if (o->study == "detection") return RunDetectionStudy(*o);
       throw std::invalid_argument("--study " + o->study + ": expected detection, traps, wall or postulates");
     };
   });

@@ -275,6 +275,23 @@ TEST(GraphObserverTest, BadGraphsAreRefusedWithWhatIsWrong) {
   }
 }
 
+// Situations of 2 pairs: where the next pair would be located is where it is
+// located once taken in, tick after tick of a real memory.
+TEST(GraphObserverTest, LocateNextAgreesWithUpdateOverARealMemory) {
+  const auto memory = evaluate::PurposefulMemory(60, 1);
+  GraphObserver o = GraphObserver::FromMemory(memory, DefaultGraphParams(), {}, 0.02);
+  ASSERT_EQ(o.situation_length(), 2);
+  const auto other = evaluate::PurposefulMemory(20, 2);
+  int located = 0;
+  for (size_t i = 0; i < other.size(); ++i) {
+    const int next = o.LocateNext(other[i]);
+    const int now = o.Update(other[i]).cluster;
+    ASSERT_EQ(next, i == 0 ? -1 : now) << i;
+    located += now >= 0;
+  }
+  EXPECT_GT(located, 900);
+}
+
 // A real memory: the purposeful explorer's. Another run of the same explorer
 // in the same world surprises the observer little; the same run heard through
 // a fouled left ear surprises it much more.

@@ -62,10 +62,13 @@ TEST(DetectionTest, AFouledEarRaisesTheSurpriseRateOverWhatTheSameRunWithoutItRe
   // Identical until the fault: the same seed, the same robot.
   ASSERT_EQ(quiet.surprise_rate.size(), fault.surprise_rate.size());
   for (size_t i = 0; i < fault.fault_index; ++i) ASSERT_EQ(quiet.surprise_rate[i], fault.surprise_rate[i]) << i;
-  const double threshold = quiet.max_surprise_before;
+  // The threshold from other seeds' runs without the fault, as the study sets it.
+  std::vector<DetectionRun> calibration;
+  for (uint64_t seed : {4, 5, 6}) calibration.push_back(RunDetection(p, plan, Classic(p.formation.sim), seed, false));
+  const double threshold = CalibrateThreshold(calibration, 0);
   ScoreSurprise(&quiet, threshold, p.formation.sim.dt);
   ScoreSurprise(&fault, threshold, p.formation.sim.dt);
-  EXPECT_EQ(quiet.surprise_alarms_before, 0);
+  EXPECT_LE(quiet.surprise_alarms_before, 1);
   ASSERT_TRUE(fault.surprise_delay_s.has_value());
   EXPECT_LT(*fault.surprise_delay_s, 10.0);
   std::printf("max surprise rate: %.3f without the fault, %.3f after it\n", quiet.max_surprise_before, fault.max_surprise_after);
