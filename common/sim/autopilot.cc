@@ -64,10 +64,13 @@ double Course::lap_length() const {
 
 RandomAutopilot::RandomAutopilot(const RandomAutopilotParams& p) : p_(p) { p_.Validate(); }
 
-void RandomAutopilot::Redraw(const RobotState& self, const SimParams& sim, Rng& rng) {
-  target_speed_ = sim.top_speed * rng.Uniform(p_.min_speed_fraction, p_.max_speed_fraction);
-  target_heading_ = WrapAngle(self.heading + rng.Uniform(-p_.max_heading_change, p_.max_heading_change));
-  steps_left_ = std::max(1, static_cast<int>(std::lround(rng.Uniform(p_.min_hold, p_.max_hold) / sim.dt)));
+RandomAutopilot::Leg RandomAutopilot::DrawLeg(const RandomAutopilotParams& p, double heading, const SimParams& sim,
+                                              Rng& rng) {
+  Leg leg;
+  leg.speed = sim.top_speed * rng.Uniform(p.min_speed_fraction, p.max_speed_fraction);
+  leg.heading = WrapAngle(heading + rng.Uniform(-p.max_heading_change, p.max_heading_change));
+  leg.steps = std::max(1, static_cast<int>(std::lround(rng.Uniform(p.min_hold, p.max_hold) / sim.dt)));
+  return leg;
 }
 
 CourseAutopilot::CourseAutopilot(const Course& course, bool loop) : course_(course), loop_(loop) {

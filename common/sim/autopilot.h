@@ -53,17 +53,22 @@ class LeaderPilot {
 
 class RandomAutopilot final : public LeaderPilot {
  public:
+  // One leg of the path: hold a speed and steer toward a heading for `steps` steps.
+  struct Leg {
+    double heading = 0, speed = 0;
+    int steps = 0;
+  };
   explicit RandomAutopilot(const RandomAutopilotParams& p);
   // Inline: a GA steps one leader per test, every step.
   Action Next(const RobotState& self, const SimParams& sim, Rng& rng) override;
+  // The next leg from `heading`: target speed, heading and hold, drawn in
+  // that order. Next draws one when a leg ends; a caller that steers many
+  // leaders side by side (common/train's vector lanes) draws them itself.
+  static Leg DrawLeg(const RandomAutopilotParams& p, double heading, const SimParams& sim, Rng& rng);
 
  private:
-  // A new target speed, heading and hold, drawn in that order.
-  void Redraw(const RobotState& self, const SimParams& sim, Rng& rng);
-
   RandomAutopilotParams p_;
-  double target_heading_ = 0, target_speed_ = 0;
-  int steps_left_ = 0;
+  Leg leg_;
 };
 
 class CourseAutopilot final : public LeaderPilot {
@@ -92,9 +97,9 @@ inline double SteerToward(double heading, double desired, const SimParams& sim) 
 }
 
 inline Action RandomAutopilot::Next(const RobotState& self, const SimParams& sim, Rng& rng) {
-  if (steps_left_ <= 0) Redraw(self, sim, rng);
-  --steps_left_;
-  return {SteerToward(self.heading, target_heading_, sim), target_speed_};
+  if (leg_.steps <= 0) leg_ = DrawLeg(p_, self.heading, sim, rng);
+  --leg_.steps;
+  return {SteerToward(self.heading, leg_.heading, sim), leg_.speed};
 }
 
 // Who drives the formation leader and from where it starts.

@@ -89,48 +89,72 @@ void World::Step(std::span<const Action> actions) {
   if (params_.collisions && robots_.size() > 1) ResolveCollisions();
 }
 
+// Contacts come out in one fixed order, the order they are resolved in:
+// by the lower index i, then by where the other robot's cell lies from i's
+// (dx, then dy, each -1, 0, 1), then by the higher index j. Robots closer than
+// the collision radius sit in the same or neighbouring cells of that size.
+//
+// The robots are kept sorted by cell (column, then row, then index), so that
+// every cell a robot must be checked against lies just after it in the order
+// (its own cell and the one above) or in one run of the next column (the
+// three cells to the right), which a second cursor sweeps along: each pair
+// is met once, reading memory in order. Robots move less than a cell a step,
+// so last step's order is nearly sorted and an insertion sort mends it in
+// about one pass. The pairs are then put in the resolution order.
 void World::FindContacts() {
   const size_t n = robots_.size();
+  SHOAL_DEMAND(n < (size_t{1} << 28));  // an index fits its 28 bits of a key
   const double cell = params_.collision_radius;
   const double r2 = cell * cell;
-  size_t buckets = 1;
-  while (buckets < 2 * n) buckets <<= 1;
-  const uint64_t mask = buckets - 1;
-  auto hash = [mask](int64_t cx, int64_t cy) {
-    uint64_t h = static_cast<uint64_t>(cx) * 0x9e3779b97f4a7c15ULL ^ static_cast<uint64_t>(cy) * 0xc2b2ae3d27d4eb4fULL;
-    return static_cast<uint32_t>((h ^ (h >> 29)) & mask);
+  if (order_.size() != n) {
+    order_.resize(n);
+    for (size_t i = 0; i < n; ++i) order_[i] = static_cast<uint32_t>(i);
+  }
+  sorted_.resize(n);
+  for (size_t k = 0; k < n; ++k) {
+    const Vec2 pos = robots_[order_[k]].pos;
+    sorted_[k] = {pos.x, pos.y, static_cast<int64_t>(std::floor(pos.x / cell)),
+                  static_cast<int64_t>(std::floor(pos.y / cell)), order_[k]};
+  }
+  auto before = [](const Sorted& a, const Sorted& b) {
+    if (a.cx != b.cx) return a.cx < b.cx;
+    if (a.cy != b.cy) return a.cy < b.cy;
+    return a.id < b.id;
   };
-  cell_x_.resize(n);
-  cell_y_.resize(n);
-  bucket_of_.resize(n);
-  order_.resize(n);
-  bucket_start_.assign(buckets + 1, 0);
-  for (size_t i = 0; i < n; ++i) {
-    cell_x_[i] = static_cast<int64_t>(std::floor(robots_[i].pos.x / cell));
-    cell_y_[i] = static_cast<int64_t>(std::floor(robots_[i].pos.y / cell));
-    bucket_of_[i] = hash(cell_x_[i], cell_y_[i]);
-    ++bucket_start_[bucket_of_[i] + 1];
+  // A shuffled start (a new world, robots placed anew) would make the
+  // insertion sort quadratic: past a few moves a robot, sort outright.
+  size_t moves = 0;
+  const size_t move_limit = 8 * n + 64;
+  for (size_t k = 1; k < n && moves <= move_limit; ++k) {
+    const Sorted v = sorted_[k];
+    size_t q = k;
+    for (; q > 0 && before(v, sorted_[q - 1]); --q, ++moves) sorted_[q] = sorted_[q - 1];
+    sorted_[q] = v;
   }
-  for (size_t b = 0; b < buckets; ++b) bucket_start_[b + 1] += bucket_start_[b];
-  {
-    // Stable counting sort: robots in a bucket stay in index order.
-    fill_.assign(bucket_start_.begin(), bucket_start_.end() - 1);
-    for (size_t i = 0; i < n; ++i) order_[fill_[bucket_of_[i]]++] = static_cast<uint32_t>(i);
+  if (moves > move_limit) std::sort(sorted_.begin(), sorted_.end(), before);
+  for (size_t k = 0; k < n; ++k) order_[k] = sorted_[k].id;
+
+  // Key: i, then the neighbour's place 0..8 ((dx + 1) * 3 + dy + 1), then j.
+  keys_.clear();
+  auto check = [&](const Sorted& a, const Sorted& b) {
+    const double dx = b.x - a.x, dy = b.y - a.y;
+    if (dx * dx + dy * dy >= r2) return;
+    const Sorted& lo = a.id < b.id ? a : b;
+    const Sorted& hi = a.id < b.id ? b : a;
+    const auto place = static_cast<uint64_t>((hi.cx - lo.cx + 1) * 3 + (hi.cy - lo.cy + 1));
+    keys_.push_back(static_cast<uint64_t>(lo.id) << 36 | place << 32 | hi.id);
+  };
+  size_t right = 0;  // the first robot at or after cell (cx + 1, cy - 1)
+  for (size_t k = 0; k < n; ++k) {
+    const Sorted& a = sorted_[k];
+    for (size_t q = k + 1; q < n && sorted_[q].cx == a.cx && sorted_[q].cy <= a.cy + 1; ++q) check(a, sorted_[q]);
+    const int64_t nx = a.cx + 1, ny = a.cy - 1;
+    while (right < n && (sorted_[right].cx < nx || (sorted_[right].cx == nx && sorted_[right].cy < ny))) ++right;
+    for (size_t q = right; q < n && sorted_[q].cx == nx && sorted_[q].cy <= a.cy + 1; ++q) check(a, sorted_[q]);
   }
-  for (size_t i = 0; i < n; ++i) {
-    const int64_t cx = cell_x_[i], cy = cell_y_[i];
-    for (int64_t dx = -1; dx <= 1; ++dx) {
-      for (int64_t dy = -1; dy <= 1; ++dy) {
-        const uint32_t b = hash(cx + dx, cy + dy);
-        for (uint32_t k = bucket_start_[b]; k < bucket_start_[b + 1]; ++k) {
-          const uint32_t j = order_[k];
-          if (j <= i || cell_x_[j] != cx + dx || cell_y_[j] != cy + dy) continue;
-          const Vec2 d = robots_[j].pos - robots_[i].pos;
-          if (Dot(d, d) < r2) contacts_.emplace_back(static_cast<int>(i), static_cast<int>(j));
-        }
-      }
-    }
-  }
+  std::sort(keys_.begin(), keys_.end());
+  for (uint64_t key : keys_)
+    contacts_.emplace_back(static_cast<int>(key >> 36), static_cast<int>(key & 0xffffffffULL));
 }
 
 void World::ResolveCollisions() {

@@ -193,9 +193,16 @@ class World {
   uint64_t tick_ = 0;
   uint64_t collisions_ = 0;
   std::vector<std::pair<int, int>> contacts_;
-  // Spatial hash grid, rebuilt every step (counting sort into buckets).
-  std::vector<int64_t> cell_x_, cell_y_;
-  std::vector<uint32_t> bucket_of_, bucket_start_, order_, fill_;
+  // Robots sorted by cell, with what the contact search reads of them; the
+  // order is kept from step to step (FindContacts).
+  struct Sorted {
+    double x, y;
+    int64_t cx, cy;
+    uint32_t id;
+  };
+  std::vector<Sorted> sorted_;
+  std::vector<uint32_t> order_;
+  std::vector<uint64_t> keys_;  // contacts found, as sortable keys (FindContacts)
 };
 
 }  // namespace shoal::sim

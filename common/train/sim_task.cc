@@ -9,6 +9,7 @@
 #include "common/base/arith.h"
 #include "common/base/check.h"
 #include "common/control/network_controller.h"
+#include "common/train/vector_lanes.h"
 
 namespace shoal::train {
 
@@ -30,14 +31,6 @@ void TaskParams::Validate() const {
   repel.Validate();
 }
 
-namespace {
-
-// A test's random start, drawn in this order whichever way it is stepped.
-struct TestStart {
-  sim::RobotState leader, follower;
-  int steps = 0;
-};
-
 TestStart DrawStart(const TaskParams& p, Rng& rng) {
   TestStart t;
   const double heading = rng.Uniform(-M_PI, M_PI);
@@ -54,6 +47,8 @@ TestStart DrawStart(const TaskParams& p, Rng& rng) {
   t.steps = p.min_steps + static_cast<int>(rng.UniformInt(static_cast<uint32_t>(p.max_steps - p.min_steps + 1)));
   return t;
 }
+
+namespace {
 
 // What a test accumulates step by step, and its score.
 struct TestTally {
@@ -121,7 +116,7 @@ class WorldTest {
 // dependent divisions and libm calls, so a core stepping one test waits most
 // of the time; stepping each part of a step across many lanes in turn lets it
 // overlap their chains. Each lane draws from its own generator in the order
-// a World-stepped test does, so with libm's turns (libm_turns) scores match
+// a World-stepped test does, so with libm's turns (kLibmTurns) scores match
 // WorldTest's bit for bit.
 struct NetworkLane {
   const nn::Network* net = nullptr;
@@ -288,7 +283,9 @@ void EvaluateNetworks(std::span<const nn::Network* const> nets, const TaskParams
                       std::span<double> scores) {
   SHOAL_DEMAND(nets.size() == rngs.size() && nets.size() == scores.size());
   for (const nn::Network* n : nets) SHOAL_DEMAND(Batchable(*n, p));
-  if (p.libm_turns)
+  if (p.stepping == LaneStepping::kVector && VectorStepable(nets, p))
+    StepVectorLanes(nets, p, rngs, scores);
+  else if (p.stepping == LaneStepping::kLibmTurns)
     StepLanes<sim::body::LibmSinCos>(nets, p, rngs, scores);
   else
     StepLanes<SinCos>(nets, p, rngs, scores);
@@ -359,7 +356,9 @@ TrainResult GrowController(const TrainParams& p, ThreadPool& pool, const std::op
     }
     for (size_t i = 0; i < nets.size(); ++i) scores[i] = EvaluateNetwork(nets[i], p.task, rngs[i]);
   };
-  ga::GaResult r = ga.Run(fitness, std::max(1, p.lanes), pool, seed, progress);
+  const int threads = std::max(1, pool.size());
+  const int batch = p.lanes > 0 ? p.lanes : (p.ga.population + threads - 1) / threads;
+  ga::GaResult r = ga.Run(fitness, std::max(1, batch), pool, seed, progress);
   return {GenomeToNetwork(r.best, shape), std::move(r)};
 }
 

@@ -34,6 +34,9 @@
 namespace shoal::train {
 
 enum class Task { kFollow, kSeek };
+enum class LaneStepping { kVector, kInlineTurns, kLibmTurns };
+// The instruction set of the vector lanes; kBest: the widest this CPU runs.
+enum class LaneIsa { kBest, kGeneric, kAvx2, kAvx512 };
 
 struct TaskParams {
   Task task = Task::kFollow;
@@ -49,14 +52,19 @@ struct TaskParams {
   bool sibling_pair = false;
   formation::TreeRepulsion repel;            // sibling_pair: how the two repel
   double contact_penalty = 0;                // sibling_pair: m per unit fraction of steps in contact
-  // EvaluateNetworks turns its robots with shoal::SinCos, inline, which
-  // saves the GA time (tools/bench/README.md): within 1.1 units in the last
-  // place of the true sine and cosine and libm's bits for 9 in 10 headings,
-  // but a last-bit difference can grow over a test, so a GA may grow another
-  // network than with libm's. True turns them with libm's sincos, as a World
-  // does, so that the scores are a World's bit for bit (the check of the
-  // lanes' stepping).
-  bool libm_turns = false;
+  // How EvaluateNetworks steps its tests (tools/bench/README.md):
+  //  - kVector (the default, the GA's fitness): follow tests across SIMD
+  //    lanes (vector_lanes.h), with inline turns and an inline exp; seek
+  //    tests and mixed shapes go the kInlineTurns way;
+  //  - kInlineTurns: scalar lanes turning with shoal::SinCos, within 1.1
+  //    units in the last place of the true sine and cosine and libm's bits
+  //    for 9 in 10 headings; a last-bit difference can grow over a test, so
+  //    a GA may grow another network than with libm's;
+  //  - kLibmTurns: scalar lanes turning with libm's sincos, as a World does,
+  //    so that the scores are a World's bit for bit (the check of the lanes'
+  //    stepping).
+  LaneStepping stepping = LaneStepping::kVector;
+  LaneIsa lane_isa = LaneIsa::kBest;  // speed only: every set gives the same bits
   TaskParams() { sim.collisions = false; }
   void Validate() const;
 };
@@ -64,8 +72,8 @@ struct TaskParams {
 // One evaluation (mean over params.tests random tests); lower is better.
 // EvaluateNetworks scores nets[i] with rngs[i] into scores[i], stepping
 // their tests lane by lane with the world's arithmetic but no World: faster,
-// and (with libm_turns) bit-identical to a NetworkController in
-// EvaluateController; without, a heading may differ in the last bit and the
+// and (with kLibmTurns) bit-identical to a NetworkController in
+// EvaluateController; otherwise a heading may differ in the last bit and the
 // difference grow over the test. Only for
 // Batchable networks and tasks: reactive, raw inputs, continuous outputs,
 // collisions off, no sibling pair.
@@ -80,7 +88,10 @@ ga::Genome NetworkToGenome(const nn::Network& net);
 
 struct TrainParams {
   TaskParams task;
-  int lanes = 8;    // GA individuals whose tests one thread steps interleaved (speed only; never changes a result)
+  // GA individuals handed to one fitness call, whose tests one thread steps
+  // side by side; 0: the population split evenly over the pool's threads.
+  // Speed only: never changes a result.
+  int lanes = 0;
   ga::EliteGaParams ga;
   nn::NetworkShape shape;  // 2 inputs (ears), continuous 2 outputs
 };

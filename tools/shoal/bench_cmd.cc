@@ -24,6 +24,7 @@
 #include "common/learn/registry.h"
 #include "common/learn/sensor_prediction.h"
 #include "common/observer/graph_observer.h"
+#include "common/train/vector_lanes.h"
 #include "tools/shoal/bench_dds.h"
 #include "tools/shoal/bench_farm.h"
 #include "tools/shoal/commands.h"
@@ -88,26 +89,42 @@ int BenchGa(int repeats, bool peer, int population, int generations, int steps) 
                                                  "final best [m]", "vs shoal 1 thread"}};
   const double steps_total = static_cast<double>(population) * generations * steps;
   double single = 0;
-  // The last run turns with libm's sincos, as a World does (scores a World's
-  // bit for bit): what the inline turns save.
-  std::vector<std::pair<int, bool>> runs = {{1, false}};
-  if (cores > 1) runs.push_back({cores, false});
-  runs.push_back({1, true});
-  for (const auto& [threads, libm_turns] : runs) {
-    p.task.libm_turns = libm_turns;
-    ThreadPool pool(threads);
+  // Rows: the GA's own stepping (vector lanes on this CPU's widest set) on
+  // 1 and all threads; then one thread with each narrower vector set, the
+  // scalar lanes with inline turns, and libm's sincos as a World turns (the
+  // scores of a World bit for bit): what each step of the fast path buys.
+  struct Run {
+    std::string label;
+    int threads;
+    train::LaneStepping stepping;
+    train::LaneIsa isa;
+  };
+  const train::LaneIsa best = train::BestLaneIsa();
+  const std::string best_name = train::LaneIsaName(best);
+  std::vector<Run> runs = {{"shoal, vector lanes, " + best_name, 1, train::LaneStepping::kVector, best}};
+  if (cores > 1) runs.push_back({"shoal, vector lanes, " + best_name, cores, train::LaneStepping::kVector, best});
+  for (train::LaneIsa isa : {train::LaneIsa::kAvx2, train::LaneIsa::kGeneric})
+    if (isa != best && static_cast<int>(isa) < static_cast<int>(best) && train::LaneIsaSupported(isa))
+      runs.push_back({std::string("shoal, vector lanes, ") + train::LaneIsaName(isa), 1, train::LaneStepping::kVector, isa});
+  runs.push_back({"shoal, scalar lanes, inline sincos", 1, train::LaneStepping::kInlineTurns, best});
+  runs.push_back({"shoal, scalar lanes, libm's sincos", 1, train::LaneStepping::kLibmTurns, best});
+  if (getenv("ONLY1")) runs.resize(1);
+  for (const Run& run : runs) {
+    p.task.stepping = run.stepping;
+    p.task.lane_isa = run.isa;
+    ThreadPool pool(run.threads);
     std::vector<double> walls;
-    double best = 0;
+    double best_score = 0;
     for (int r = 0; r < repeats; ++r) {
       const auto t0 = std::chrono::steady_clock::now();
       const auto res = train::GrowController(p, pool);
       walls.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-      best = res.ga.best_score;
+      best_score = res.ga.best_score;
     }
     const double w = Median(walls);
-    if (threads == 1 && !libm_turns) single = w;
-    rows.push_back({libm_turns ? "shoal (C++), libm's sincos" : "shoal (C++)", std::to_string(threads), Fixed(w, 4),
-                    Fixed(steps_total / w / 1e6, 1) + " M", Fixed(best, 3), Fixed(single / w, 2) + "x"});
+    if (single == 0) single = w;
+    rows.push_back({run.label, std::to_string(run.threads), Fixed(w, 4), Fixed(steps_total / w / 1e6, 1) + " M",
+                    Fixed(best_score, 3), Fixed(single / w, 2) + "x"});
   }
   double peer_wall = 0;
   if (peer) {

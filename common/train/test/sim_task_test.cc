@@ -73,7 +73,7 @@ void ExpectBatchedNetworksMatchTheWorld(bool libm_turns, double tolerance, int* 
     for (double noise : {0.0, 0.05}) {
       for (int inputs : {2, 3}) {
         TaskParams p;
-        p.libm_turns = libm_turns;
+        p.stepping = libm_turns ? LaneStepping::kLibmTurns : LaneStepping::kInlineTurns;
         p.task = task;
         p.sim.sensor_noise = noise;
         p.tests = 2;
@@ -127,7 +127,7 @@ TEST(SimTaskTest, BatchedNetworksWithInlineTurnsDriftFromTheWorldOnlyInTheLastBi
 // one for all; the scores must still be a World's.
 TEST(SimTaskTest, BatchedNetworksOfMixedShapesMatchTheWorldBitForBit) {
   TaskParams p;
-  p.libm_turns = true;
+  p.stepping = LaneStepping::kLibmTurns;
   p.tests = 2;
   p.min_steps = 50;
   p.max_steps = 300;
