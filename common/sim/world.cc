@@ -110,11 +110,17 @@ void World::FindContacts() {
     order_.resize(n);
     for (size_t i = 0; i < n; ++i) order_[i] = static_cast<uint32_t>(i);
   }
+  // floor as an integer without a libm call (std::floor is one at this
+  // build's instruction set); the same cell for any finite coordinate.
+  auto cell_of = [cell](double v) {
+    const double q = v / cell;
+    const auto t = static_cast<int64_t>(q);
+    return t - (q < static_cast<double>(t) ? 1 : 0);
+  };
   sorted_.resize(n);
   for (size_t k = 0; k < n; ++k) {
     const Vec2 pos = robots_[order_[k]].pos;
-    sorted_[k] = {pos.x, pos.y, static_cast<int64_t>(std::floor(pos.x / cell)),
-                  static_cast<int64_t>(std::floor(pos.y / cell)), order_[k]};
+    sorted_[k] = {pos.x, pos.y, cell_of(pos.x), cell_of(pos.y), order_[k]};
   }
   auto before = [](const Sorted& a, const Sorted& b) {
     if (a.cx != b.cx) return a.cx < b.cx;

@@ -108,7 +108,6 @@ int BenchGa(int repeats, bool peer, int population, int generations, int steps) 
       runs.push_back({std::string("shoal, vector lanes, ") + train::LaneIsaName(isa), 1, train::LaneStepping::kVector, isa});
   runs.push_back({"shoal, scalar lanes, inline sincos", 1, train::LaneStepping::kInlineTurns, best});
   runs.push_back({"shoal, scalar lanes, libm's sincos", 1, train::LaneStepping::kLibmTurns, best});
-  if (getenv("ONLY1")) runs.resize(1);
   for (const Run& run : runs) {
     p.task.stepping = run.stepping;
     p.task.lane_isa = run.isa;
@@ -209,7 +208,7 @@ int BenchSim(const std::vector<int>& sizes, double robot_steps_target) {
     prev_ns = ns;
   }
   PrintTable(rows);
-  std::cout << "(ns per robot-step flat in N = linear cost; the spatial hash keeps collisions O(N))\n";
+  std::cout << "(ns per robot-step flat in N = linear cost; the sorted cell sweep keeps the contact search O(N))\n";
   return 0;
 }
 

@@ -1,7 +1,9 @@
 // shoal bench dds: the distributed system's figures, side by side in one run.
 //  (a/b) sensor -> action -> world latency in real time at 50 Hz with N robot
 //        processes, on Fast DDS shared memory, Fast DDS UDP and Cyclone DDS,
-//        beside a raw UDP loopback ping-pong between two processes (the floor);
+//        beside the machine's floor (a bare 20 ms sleep loop, a raw UDP
+//        loopback ping-pong), on the idle machine and again during each run,
+//        and each run's latency as a ratio to them;
 //  (c)   lockstep ticks per second with 1, 5 and 20 robot processes, and with
 //        many robots hosted in one process;
 //  (d)   CPU and peak memory per robot process (from wait4).
@@ -13,6 +15,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -91,6 +94,92 @@ std::pair<Lat, int> TimerFloor(int ticks) {
   return {Percentiles(late), missed};
 }
 
+// The machine's floor measured beside a run, in this (otherwise idle)
+// process: a thread sleeping to 20 ms deadlines, as a world's real-time tick
+// does, and a 64-byte UDP round trip over loopback to an echo thread, one
+// every 20 ms. What they show while the services run is the part of a DDS
+// row's latency the machine itself adds under that load.
+class FloorProbe {
+ public:
+  struct Result {
+    Lat sleep, udp;
+    int sleep_ticks = 0, sleep_missed = 0, trips = 0;
+  };
+
+  FloorProbe() {
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    echo_ = socket(AF_INET, SOCK_DGRAM, 0);
+    bind(echo_, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
+    socklen_t len = sizeof addr;
+    getsockname(echo_, reinterpret_cast<sockaddr*>(&addr), &len);
+    echo_addr_ = addr;
+    timeval tv{0, 100'000};  // the echo and the pinger look up every 0.1 s to see whether to stop
+    setsockopt(echo_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+    ping_ = socket(AF_INET, SOCK_DGRAM, 0);
+    setsockopt(ping_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+    threads_.emplace_back([this] { Echo(); });
+    threads_.emplace_back([this] { Sleeper(); });
+    threads_.emplace_back([this] { Pinger(); });
+  }
+  ~FloorProbe() {
+    Stop();
+  }
+  Result Stop() {
+    stop_ = true;
+    for (auto& t : threads_)
+      if (t.joinable()) t.join();
+    if (echo_ >= 0) close(echo_), echo_ = -1;
+    if (ping_ >= 0) close(ping_), ping_ = -1;
+    Result r;
+    r.sleep = Percentiles(late_);
+    r.sleep_ticks = static_cast<int>(late_.size());
+    r.sleep_missed = static_cast<int>(std::count_if(late_.begin(), late_.end(), [](double us) { return us > 20000; }));
+    r.udp = Percentiles(trips_);
+    r.trips = static_cast<int>(trips_.size());
+    return r;
+  }
+
+ private:
+  void Echo() {
+    char buf[64];
+    while (!stop_) {
+      sockaddr_in from{};
+      socklen_t fl = sizeof from;
+      const ssize_t n = recvfrom(echo_, buf, sizeof buf, 0, reinterpret_cast<sockaddr*>(&from), &fl);
+      if (n > 0) sendto(echo_, buf, static_cast<size_t>(n), 0, reinterpret_cast<sockaddr*>(&from), fl);
+    }
+  }
+  void Sleeper() {
+    using namespace std::chrono;
+    const auto t0 = steady_clock::now();
+    for (int k = 1; !stop_; ++k) {
+      const auto deadline = t0 + milliseconds(20 * k);
+      std::this_thread::sleep_until(deadline);
+      late_.push_back(duration<double, std::micro>(steady_clock::now() - deadline).count());
+    }
+  }
+  void Pinger() {
+    using namespace std::chrono;
+    char buf[64] = {};
+    const auto t0 = steady_clock::now();
+    for (int k = 1; !stop_; ++k) {
+      std::this_thread::sleep_until(t0 + milliseconds(20 * k));
+      const auto sent = steady_clock::now();
+      sendto(ping_, buf, sizeof buf, 0, reinterpret_cast<const sockaddr*>(&echo_addr_), sizeof echo_addr_);
+      if (recv(ping_, buf, sizeof buf, 0) > 0)
+        trips_.push_back(duration<double, std::micro>(steady_clock::now() - sent).count());
+    }
+  }
+
+  std::atomic<bool> stop_{false};
+  int echo_ = -1, ping_ = -1;
+  sockaddr_in echo_addr_{};
+  std::vector<double> late_, trips_;  // each written by its own thread only, read after the joins
+  std::vector<std::thread> threads_;
+};
+
 LaunchResult RunOnce(const BenchDdsOptions& o, const std::string& name, int robots, int per_process,
                      const std::string& clock, double seconds, const std::string& dds, const std::string& transport,
                      int rt_priority = 0, const std::string& security = "") {
@@ -143,8 +232,9 @@ void BenchDds(const BenchDdsOptions& o) {
             << "publishes a reading -> the robot's action for it is back in the world\n\n";
   // (a) + (b) + (d)
   std::vector<std::vector<std::string>> rows = {{"transport", "robot procs", "ticks", "missed ticks (late)", "late arrivals",
-                                                 "missing", "p50 [us]", "p99 [us]", "max [us]", "robot CPU [% core]",
-                                                 "robot RSS [MB]", "world CPU [% core]"}};
+                                                 "missing", "p50 [us]", "p99 [us]", "max [us]", "p50 / UDP floor",
+                                                 "p99 / sleep floor", "robot CPU [% core]", "robot RSS [MB]",
+                                                 "world CPU [% core]"}};
   struct Cfg {
     std::string name, dds, transport;
     int rt = 0;
@@ -155,10 +245,27 @@ void BenchDds(const BenchDdsOptions& o) {
     cfgs.push_back({"fastdds-shm SCHED_FIFO", "fastdds", "shm", o.rt_priority});
     cfgs.push_back({"cyclonedds SCHED_FIFO", "cyclonedds", "", o.rt_priority});
   }
+  // The floors on the idle machine first, then beside each run.
+  const auto [timer, timer_missed] = TimerFloor(1500);
+  const Lat udp = UdpPingPong(20000);
+  std::vector<std::vector<std::string>> floors;
+  floors.push_back({"bare 20 ms sleep loop, idle machine (wake-up lateness)", "0", "1500",
+                    std::to_string(timer_missed) + " (>20 ms late)", "-", "-", Fixed(timer.p50, 0), Fixed(timer.p99, 0),
+                    Fixed(timer.max, 0), "-", "-", "-", "-", "-"});
+  floors.push_back({"raw UDP ping-pong, 2 processes, idle machine", "1", "20000 trips", "-", "-", "-", Fixed(udp.p50, 0),
+                    Fixed(udp.p99, 0), Fixed(udp.max, 0), "-", "-", "-", "-", "-"});
+  const auto ratio = [](double a, double b) { return b > 0 ? Fixed(a / b, 1) + "x" : std::string("-"); };
   for (const auto& c : cfgs) {
     std::string dir = "rt-" + c.name;
     std::replace(dir.begin(), dir.end(), ' ', '-');
+    FloorProbe probe;
     const LaunchResult r = RunOnce(o, dir, o.robots + 1, 1, "real-time", o.seconds, c.dds, c.transport, c.rt);
+    const FloorProbe::Result f = probe.Stop();
+    floors.push_back({"sleep loop during " + c.name, "-", std::to_string(f.sleep_ticks),
+                      std::to_string(f.sleep_missed) + " (>20 ms late)", "-", "-", Fixed(f.sleep.p50, 0),
+                      Fixed(f.sleep.p99, 0), Fixed(f.sleep.max, 0), "-", "-", "-", "-", "-"});
+    floors.push_back({"UDP ping-pong, 2 threads, during " + c.name, "-", std::to_string(f.trips) + " trips", "-", "-", "-",
+                      Fixed(f.udp.p50, 0), Fixed(f.udp.p99, 0), Fixed(f.udp.max, 0), "-", "-", "-", "-", "-"});
     if (!r.world.is_object()) {
       rows.push_back({c.name, "failed: " + r.error});
       continue;
@@ -166,21 +273,20 @@ void BenchDds(const BenchDdsOptions& o) {
     const auto& w = r.world;
     const auto [cpu, rss] = RobotCost(r);
     const double wall = w["wall_seconds"].get<double>();
+    const double p50 = w["latency_us"]["p50"].get<double>(), p99 = w["latency_us"]["p99"].get<double>();
     rows.push_back({c.name, std::to_string(o.robots), std::to_string(w["ticks"].get<uint64_t>()),
                     std::to_string(w["late_actions"].get<uint64_t>()), std::to_string(w["late_arrivals"].get<uint64_t>()),
-                    std::to_string(w["missing_actions"].get<uint64_t>()), Fixed(w["latency_us"]["p50"], 0),
-                    Fixed(w["latency_us"]["p99"], 0), Fixed(w["latency_us"]["max"], 0), Fixed(100 * cpu / wall, 1),
+                    std::to_string(w["missing_actions"].get<uint64_t>()), Fixed(p50, 0), Fixed(p99, 0),
+                    Fixed(w["latency_us"]["max"], 0), ratio(p50, f.udp.p50) + " (" + ratio(p50, udp.p50) + " idle)",
+                    ratio(p99, f.sleep.p99) + " (" + ratio(p99, timer.p99) + " idle)", Fixed(100 * cpu / wall, 1),
                     Fixed(rss, 1), Fixed(100 * ProcessCpu(r, "world") / wall, 1)});
   }
-  const auto [timer, timer_missed] = TimerFloor(1500);
-  rows.push_back({"bare 20 ms sleep loop (wake-up lateness)", "0", "1500", std::to_string(timer_missed) + " (>20 ms late)",
-                  "-", "-", Fixed(timer.p50, 0), Fixed(timer.p99, 0), Fixed(timer.max, 0), "-", "-", "-"});
-  const Lat udp = UdpPingPong(20000);
-  rows.push_back({"raw UDP ping-pong (floor)", "1", "20000 trips", "-", "-", "-", Fixed(udp.p50, 0), Fixed(udp.p99, 0),
-                  Fixed(udp.max, 0), "-", "-", "-"});
+  for (auto& f : floors) rows.push_back(std::move(f));
   PrintTable(rows);
   std::cout << "(missed ticks: robot-ticks stepped with the previous action because the new one was late; "
-               "robot CPU is per robot process, over the whole run)\n\n";
+               "robot CPU is per robot process, over the whole run; the floors during a run are measured over its "
+               "whole launch, start-up and shutdown included; ratios: a run's latency over the floor measured beside "
+               "that run, in brackets over the idle machine's)\n\n";
   BenchLockstep(o);
 }
 

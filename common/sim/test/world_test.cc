@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <algorithm>
 #include <set>
 
@@ -78,21 +80,44 @@ TEST(WorldTest, HeadOnCollisionBouncesAndSeparates) {
   EXPECT_NEAR(dut.robot(1).heading, 0.0, 1e-9);
 }
 
-TEST(WorldTest, SpatialHashFindsExactlyTheBruteForcePairs) {
+// Contacts are resolved in the order they are listed, so the order is part
+// of the result: by i, then by the cell of j around i's (dx, then dy, each
+// -1..1, cells one collision radius wide), then by j. Checked against a brute
+// force over a fresh world (shuffled positions) and over rounds of small
+// moves (the kept order mended from step to step).
+TEST(WorldTest, ContactsAreTheBruteForcePairsInResolutionOrder) {
   Rng rng(4);
-  std::vector<RobotState> robots(2000);
+  const int n = 2000;
+  std::vector<RobotState> robots(n);
   for (auto& r : robots) r.pos = {rng.Uniform(-40, 40), rng.Uniform(-40, 40)};
+  robots[7].pos = {3.0, -2.0};  // on cell corners
+  robots[8].pos = {3.5, -2.0};
   SimParams p;
   World dut(p, robots);
-  std::vector<Action> still(robots.size());
-  dut.Step(still);  // speed 0: positions unchanged before contacts are found
-  std::set<std::pair<int, int>> expected;
-  for (int i = 0; i < 2000; ++i)
-    for (int j = i + 1; j < 2000; ++j)
-      if (Distance(robots[i].pos, robots[j].pos) < 1.0) expected.insert({i, j});
-  const std::set<std::pair<int, int>> got(dut.last_contacts().begin(), dut.last_contacts().end());
-  EXPECT_EQ(got, expected);
-  EXPECT_GT(expected.size(), 100u);
+  const std::vector<Action> still(robots.size());
+  for (int round = 0; round < 5; ++round) {
+    if (round > 0)
+      for (int i = 0; i < n; ++i) {
+        RobotState r = dut.robot(i);
+        r.pos = {r.pos.x + rng.Uniform(-0.3, 0.3), r.pos.y + rng.Uniform(-0.3, 0.3)};
+        dut.set_robot(i, r);
+      }
+    std::vector<Vec2> at(n);
+    for (int i = 0; i < n; ++i) at[i] = dut.robot(i).pos;
+    dut.Step(still);  // speed 0: the contacts are found where the robots were placed
+    const auto cell = [&](double v) { return static_cast<int64_t>(std::floor(v / p.collision_radius)); };
+    std::vector<std::pair<int, int>> expected;
+    for (int i = 0; i < n; ++i)
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int j = i + 1; j < n; ++j) {
+            if (cell(at[j].x) != cell(at[i].x) + dx || cell(at[j].y) != cell(at[i].y) + dy) continue;
+            const Vec2 d = at[j] - at[i];
+            if (Dot(d, d) < p.collision_radius * p.collision_radius) expected.emplace_back(i, j);
+          }
+    EXPECT_EQ(dut.last_contacts(), expected) << "round " << round;
+    EXPECT_GT(expected.size(), 100u);
+  }
 }
 
 TEST(WorldTest, RejectsSensorOffsetOutOfRange) {
