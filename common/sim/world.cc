@@ -144,7 +144,7 @@ void World::FindContacts() {
   keys_.clear();
   auto check = [&](const Sorted& a, const Sorted& b) {
     const double dx = b.x - a.x, dy = b.y - a.y;
-    if (dx * dx + dy * dy >= r2) return;
+    if (!(dx * dx + dy * dy < r2)) return;  // as the brute force: a NaN distance is no contact
     const Sorted& lo = a.id < b.id ? a : b;
     const Sorted& hi = a.id < b.id ? b : a;
     const auto place = static_cast<uint64_t>((hi.cx - lo.cx + 1) * 3 + (hi.cy - lo.cy + 1));

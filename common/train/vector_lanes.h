@@ -6,8 +6,8 @@
 //
 // The arithmetic is the scalar lanes' with inline turns (shoal::SinCos), in
 // the same order, with one exception: a sigmoid node's exp is an inline
-// polynomial within 2 units in the last place of libm's (libm's is an opaque
-// call, and differs by CPU). A batch of networks without sigmoid nodes
+// polynomial (Taylor after a reduction by ln 2; libm's is an opaque call, and
+// differs by CPU). A batch of networks without sigmoid nodes
 // therefore scores exactly as the scalar lanes with inline turns do; with
 // them, within rounding that can grow over a test. Only IEEE additions,
 // multiplications, divisions, square roots and compares are used, never a

@@ -97,8 +97,9 @@ using M = int64_t __attribute__((vector_size(8 * W)));
 // e^x for the sigmoid: x = k ln2 + r with |r| <= ln2/2 (ln2 in two parts, the
 // first with k ln2 exact), e^r by its Taylor series to r^13 (truncation under
 // 5e-18), scaled by 2^k built in the exponent bits. x is held to
-// [-708, 709], where 2^k stays a normal number: the sigmoid is 1 or 0 to the
-// last bit well inside that range.
+// [-708, 709], where 2^k stays a normal number: above, the sigmoid is 1 to
+// the last bit; below -709 it gives about 1.2e-308 where libm's gives less
+// or 0 (a sigmoid network is not bit for bit with the scalar lanes anyway).
 [[gnu::always_inline]] inline V Exp(V x) {
   x = Clamp(x, Splat(-708.0), Splat(709.0));
   const V round = Splat(6755399441055744.0);
@@ -187,7 +188,8 @@ struct Group {
   Bodies leader, me;
   V leg_heading = {}, leg_speed = {}, sum = {};
   // No initialiser calls a kernel function: the implicit constructor is not
-  // compiled for the kernel's instruction set. take_next sets every lane.
+  // compiled for the kernel's instruction set. take_next sets every lane of
+  // these, and of the weights and masks.
   M leg_steps = {}, k = {}, steps = {}, active = {};
   size_t net_of[W] = {};
   int tests_done[W] = {};
@@ -234,6 +236,9 @@ void RunShape(const LaneJob& job) {
     if (next == n) {
       g.active[l] = 0;
       g.leg_steps[l] = g.steps[l] = 1 << 30;
+      // A lane that never had a network steps a network of zeros (finite).
+      for (int q = 0; q < weights; ++q) g.w[q][l] = 0;
+      for (int j = 0; j < nh; ++j) g.discrete[j][l] = g.sigmoid[j][l] = 0;
       return;
     }
     const size_t i = next++;

@@ -138,7 +138,7 @@ int BenchGa(int repeats, bool peer, int population, int generations, int steps) 
   }
   PrintTable(rows);
   if (peer_wall > 0) {
-    std::cout << "shoal single-threaded is " << Fixed(peer_wall / single, 0) << "x faster than the DEAP peer\n";
+    std::cout << "shoal single-threaded is " << Fixed(peer_wall / single, 1) << "x faster than the DEAP peer\n";
   }
   return 0;
 }

@@ -97,35 +97,44 @@ std::pair<Lat, int> TimerFloor(int ticks) {
 // The machine's floor measured beside a run, in this (otherwise idle)
 // process: a thread sleeping to 20 ms deadlines, as a world's real-time tick
 // does, and a 64-byte UDP round trip over loopback to an echo thread, one
-// every 20 ms. What they show while the services run is the part of a DDS
-// row's latency the machine itself adds under that load.
+// every 20 ms, each ping numbered so that a late reply is never taken for a
+// later ping's. What they show while the services run is the part of a DDS
+// row's latency the machine itself adds under that load. The sockets are
+// close-on-exec: the services launched meanwhile inherit nothing.
 class FloorProbe {
  public:
   struct Result {
     Lat sleep, udp;
-    int sleep_ticks = 0, sleep_missed = 0, trips = 0;
+    int sleep_ticks = 0, sleep_missed = 0, trips = 0, lost = 0;
+    bool ok = false;
   };
 
   FloorProbe() {
     sockaddr_in addr{};
     addr.sin_family = AF_INET;
     addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    echo_ = socket(AF_INET, SOCK_DGRAM, 0);
-    bind(echo_, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
+    echo_ = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    ping_ = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
     socklen_t len = sizeof addr;
-    getsockname(echo_, reinterpret_cast<sockaddr*>(&addr), &len);
+    // The echo and the pinger look up every 0.1 s to see whether to stop.
+    const timeval tv{0, 100'000};
+    ok_ = echo_ >= 0 && ping_ >= 0 && bind(echo_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0 &&
+          getsockname(echo_, reinterpret_cast<sockaddr*>(&addr), &len) == 0 &&
+          setsockopt(echo_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv) == 0 &&
+          setsockopt(ping_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv) == 0;
     echo_addr_ = addr;
-    timeval tv{0, 100'000};  // the echo and the pinger look up every 0.1 s to see whether to stop
-    setsockopt(echo_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
-    ping_ = socket(AF_INET, SOCK_DGRAM, 0);
-    setsockopt(ping_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+    if (!ok_) {
+      std::cerr << "bench dds: no UDP floor beside the runs (a loopback socket failed)\n";
+      return;
+    }
     threads_.emplace_back([this] { Echo(); });
     threads_.emplace_back([this] { Sleeper(); });
     threads_.emplace_back([this] { Pinger(); });
   }
-  ~FloorProbe() {
-    Stop();
-  }
+  ~FloorProbe() { Stop(); }
+  FloorProbe(const FloorProbe&) = delete;
+  FloorProbe& operator=(const FloorProbe&) = delete;
+
   Result Stop() {
     stop_ = true;
     for (auto& t : threads_)
@@ -133,11 +142,13 @@ class FloorProbe {
     if (echo_ >= 0) close(echo_), echo_ = -1;
     if (ping_ >= 0) close(ping_), ping_ = -1;
     Result r;
+    r.ok = ok_;
     r.sleep = Percentiles(late_);
     r.sleep_ticks = static_cast<int>(late_.size());
     r.sleep_missed = static_cast<int>(std::count_if(late_.begin(), late_.end(), [](double us) { return us > 20000; }));
     r.udp = Percentiles(trips_);
     r.trips = static_cast<int>(trips_.size());
+    r.lost = lost_;
     return r;
   }
 
@@ -160,23 +171,36 @@ class FloorProbe {
       late_.push_back(duration<double, std::micro>(steady_clock::now() - deadline).count());
     }
   }
+  // A reply waited for up to 2 s (in 0.1 s steps, to stop promptly); older
+  // replies that turn up meanwhile are dropped; none at all: lost.
   void Pinger() {
     using namespace std::chrono;
-    char buf[64] = {};
+    uint64_t buf[8] = {};
     const auto t0 = steady_clock::now();
-    for (int k = 1; !stop_; ++k) {
+    for (uint64_t k = 1; !stop_; ++k) {
       std::this_thread::sleep_until(t0 + milliseconds(20 * k));
+      buf[0] = k;
       const auto sent = steady_clock::now();
       sendto(ping_, buf, sizeof buf, 0, reinterpret_cast<const sockaddr*>(&echo_addr_), sizeof echo_addr_);
-      if (recv(ping_, buf, sizeof buf, 0) > 0)
+      bool answered = false;
+      while (!answered && !stop_ && steady_clock::now() - sent < seconds(2)) {
+        uint64_t reply[8] = {};
+        if (recv(ping_, reply, sizeof reply, 0) > 0 && reply[0] == k) answered = true;
+      }
+      if (answered)
         trips_.push_back(duration<double, std::micro>(steady_clock::now() - sent).count());
+      else if (!stop_)
+        ++lost_;
     }
   }
 
   std::atomic<bool> stop_{false};
+  bool ok_ = false;
   int echo_ = -1, ping_ = -1;
   sockaddr_in echo_addr_{};
-  std::vector<double> late_, trips_;  // each written by its own thread only, read after the joins
+  // Each written by its own thread only, read after the joins.
+  std::vector<double> late_, trips_;
+  int lost_ = 0;
   std::vector<std::thread> threads_;
 };
 
@@ -245,15 +269,32 @@ void BenchDds(const BenchDdsOptions& o) {
     cfgs.push_back({"fastdds-shm SCHED_FIFO", "fastdds", "shm", o.rt_priority});
     cfgs.push_back({"cyclonedds SCHED_FIFO", "cyclonedds", "", o.rt_priority});
   }
-  // The floors on the idle machine first, then beside each run.
+  // The floors on the idle machine first (the classic two, and the probe
+  // that then runs beside each run, for 10 s, so that a ratio compares like
+  // with like), then beside each run.
   const auto [timer, timer_missed] = TimerFloor(1500);
   const Lat udp = UdpPingPong(20000);
   std::vector<std::vector<std::string>> floors;
   floors.push_back({"bare 20 ms sleep loop, idle machine (wake-up lateness)", "0", "1500",
                     std::to_string(timer_missed) + " (>20 ms late)", "-", "-", Fixed(timer.p50, 0), Fixed(timer.p99, 0),
                     Fixed(timer.max, 0), "-", "-", "-", "-", "-"});
-  floors.push_back({"raw UDP ping-pong, 2 processes, idle machine", "1", "20000 trips", "-", "-", "-", Fixed(udp.p50, 0),
-                    Fixed(udp.p99, 0), Fixed(udp.max, 0), "-", "-", "-", "-", "-"});
+  floors.push_back({"raw UDP ping-pong, 2 processes back to back, idle machine", "1", "20000 trips", "-", "-", "-",
+                    Fixed(udp.p50, 0), Fixed(udp.p99, 0), Fixed(udp.max, 0), "-", "-", "-", "-", "-"});
+  const auto probe_rows = [&](const FloorProbe::Result& f, const std::string& when) {
+    floors.push_back({"probe: sleep loop, " + when, "-", std::to_string(f.sleep_ticks),
+                      std::to_string(f.sleep_missed) + " (>20 ms late)", "-", "-", Fixed(f.sleep.p50, 0),
+                      Fixed(f.sleep.p99, 0), Fixed(f.sleep.max, 0), "-", "-", "-", "-", "-"});
+    floors.push_back({"probe: UDP round trip per 20 ms, 2 threads, " + when, "-",
+                      std::to_string(f.trips) + " trips, " + std::to_string(f.lost) + " lost", "-", "-", "-",
+                      Fixed(f.udp.p50, 0), Fixed(f.udp.p99, 0), Fixed(f.udp.max, 0), "-", "-", "-", "-", "-"});
+  };
+  FloorProbe::Result idle;
+  {
+    FloorProbe probe;
+    std::this_thread::sleep_for(std::chrono::seconds(10));
+    idle = probe.Stop();
+    probe_rows(idle, "idle machine");
+  }
   const auto ratio = [](double a, double b) { return b > 0 ? Fixed(a / b, 1) + "x" : std::string("-"); };
   for (const auto& c : cfgs) {
     std::string dir = "rt-" + c.name;
@@ -261,11 +302,7 @@ void BenchDds(const BenchDdsOptions& o) {
     FloorProbe probe;
     const LaunchResult r = RunOnce(o, dir, o.robots + 1, 1, "real-time", o.seconds, c.dds, c.transport, c.rt);
     const FloorProbe::Result f = probe.Stop();
-    floors.push_back({"sleep loop during " + c.name, "-", std::to_string(f.sleep_ticks),
-                      std::to_string(f.sleep_missed) + " (>20 ms late)", "-", "-", Fixed(f.sleep.p50, 0),
-                      Fixed(f.sleep.p99, 0), Fixed(f.sleep.max, 0), "-", "-", "-", "-", "-"});
-    floors.push_back({"UDP ping-pong, 2 threads, during " + c.name, "-", std::to_string(f.trips) + " trips", "-", "-", "-",
-                      Fixed(f.udp.p50, 0), Fixed(f.udp.p99, 0), Fixed(f.udp.max, 0), "-", "-", "-", "-", "-"});
+    probe_rows(f, "during " + c.name);
     if (!r.world.is_object()) {
       rows.push_back({c.name, "failed: " + r.error});
       continue;
@@ -277,16 +314,16 @@ void BenchDds(const BenchDdsOptions& o) {
     rows.push_back({c.name, std::to_string(o.robots), std::to_string(w["ticks"].get<uint64_t>()),
                     std::to_string(w["late_actions"].get<uint64_t>()), std::to_string(w["late_arrivals"].get<uint64_t>()),
                     std::to_string(w["missing_actions"].get<uint64_t>()), Fixed(p50, 0), Fixed(p99, 0),
-                    Fixed(w["latency_us"]["max"], 0), ratio(p50, f.udp.p50) + " (" + ratio(p50, udp.p50) + " idle)",
-                    ratio(p99, f.sleep.p99) + " (" + ratio(p99, timer.p99) + " idle)", Fixed(100 * cpu / wall, 1),
+                    Fixed(w["latency_us"]["max"], 0), ratio(p50, f.udp.p50) + " (" + ratio(p50, idle.udp.p50) + " idle)",
+                    ratio(p99, f.sleep.p99) + " (" + ratio(p99, idle.sleep.p99) + " idle)", Fixed(100 * cpu / wall, 1),
                     Fixed(rss, 1), Fixed(100 * ProcessCpu(r, "world") / wall, 1)});
   }
   for (auto& f : floors) rows.push_back(std::move(f));
   PrintTable(rows);
   std::cout << "(missed ticks: robot-ticks stepped with the previous action because the new one was late; "
-               "robot CPU is per robot process, over the whole run; the floors during a run are measured over its "
-               "whole launch, start-up and shutdown included; ratios: a run's latency over the floor measured beside "
-               "that run, in brackets over the idle machine's)\n\n";
+               "robot CPU is per robot process, over the whole run; the probe's floors during a run are measured over "
+               "its whole launch, start-up and shutdown included, by threads at normal priority; ratios: a run's "
+               "latency over the probe's floor beside that run, in brackets over the same probe on the idle machine)\n\n";
   BenchLockstep(o);
 }
 

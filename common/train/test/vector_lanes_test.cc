@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <initializer_list>
+#include <utility>
 #include <vector>
 
 namespace shoal::train {
@@ -10,9 +12,10 @@ namespace {
 
 // Random networks of one shape; without sigmoid nodes when `sigmoid` is
 // false (their hidden nodes then only compare and pass on, the exact part).
-std::vector<nn::Network> Nets(int count, int inputs, bool sigmoid, uint64_t seed) {
+std::vector<nn::Network> Nets(int count, int inputs, bool sigmoid, uint64_t seed, int hidden = 4) {
   nn::NetworkShape shape;
   shape.inputs = inputs;
+  shape.hidden = hidden;
   Rng r(seed);
   std::vector<nn::Network> nets;
   for (int i = 0; i < count; ++i) {
@@ -65,11 +68,12 @@ std::vector<LaneIsa> Supported() {
 
 // More networks than any kernel has lanes, so lanes are refilled; every
 // instruction set must give the scalar lanes' bits, scores and generator
-// positions alike.
+// positions alike. Hidden 4: the kernels built for the GA's shapes; 6 and 16:
+// the one that reads the shape at run time.
 TEST(VectorLanesTest, WithoutSigmoidNodesEverySetMatchesTheScalarLanesBitForBit) {
   for (double noise : {0.0, 0.05}) {
-    for (int inputs : {2, 3}) {
-      const std::vector<nn::Network> nets = Nets(37, inputs, false, 3);
+    for (auto [inputs, hidden] : std::initializer_list<std::pair<int, int>>{{2, 4}, {3, 4}, {2, 6}, {3, 16}}) {
+      const std::vector<nn::Network> nets = Nets(37, inputs, false, 3, hidden);
       TaskParams scalar = Uneven(noise);
       scalar.stepping = LaneStepping::kInlineTurns;
       const Scored want = Score(nets, scalar);
@@ -78,7 +82,8 @@ TEST(VectorLanesTest, WithoutSigmoidNodesEverySetMatchesTheScalarLanesBitForBit)
         v.lane_isa = isa;
         const Scored got = Score(nets, v);
         for (size_t i = 0; i < nets.size(); ++i) {
-          EXPECT_EQ(got.scores[i], want.scores[i]) << LaneIsaName(isa) << " noise " << noise << " inputs " << inputs << " net " << i;
+          EXPECT_EQ(got.scores[i], want.scores[i])
+              << LaneIsaName(isa) << " noise " << noise << " shape " << inputs << "-" << hidden << " net " << i;
           EXPECT_EQ(got.next_draws[i], want.next_draws[i]) << LaneIsaName(isa) << " net " << i;
         }
       }
