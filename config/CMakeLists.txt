@@ -8,7 +8,8 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -DOUT=${SHOAL_EMBEDDED_HEADER} -DSCENARIO=${SHOAL_EMBEDDED_SCENARIO}
           "-DCOURSES=${SHOAL_EMBEDDED_COURSES}" -P ${PROJECT_SOURCE_DIR}/cmake/embed_config.cmake
   DEPENDS ${SHOAL_EMBEDDED_SCENARIO} ${SHOAL_EMBEDDED_COURSES} ${PROJECT_SOURCE_DIR}/cmake/embed_config.cmake
-  COMMENT "Embedding default scenario and courses")
+  COMMENT "Embedding default scenario and courses"
+  VERBATIM)
 add_custom_target(shoal_embedded_config_gen DEPENDS ${SHOAL_EMBEDDED_HEADER})
 add_library(shoal_embedded_config INTERFACE)
 add_library(shoal::embedded_config ALIAS shoal_embedded_config)

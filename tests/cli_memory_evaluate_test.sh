@@ -118,6 +118,27 @@ grep -q 'path_steps=0' "$T/dissw.txtpb" && grep -q 'path_steps=1' <("$SHOAL" lea
 "$SHOAL" study --part ambiguity --ambiguity-seeds 1-1 --learners cluster-graph -o "$T/at" >"$T/at.out" 2>&1
 grep -qE '^cluster-graph +[01] / [01] +[01] / [01] +[01] / 1 +[0-9.]+ deg$' "$T/at.out" \
   && { echo "ok   study --part ambiguity gives a row per learner"; passes=$((passes+1)); } || { echo "FAIL study --part ambiguity:"; cat "$T/at.out"; fails=$((fails+1)); }
+# Robustness: each follower on every course and condition; the grid in the report, the plots beside it.
+"$SHOAL" study --part robustness --memories 2 --learners "classic logic,reactive" --conditions "noise 2%,left gain 0.6" \
+  --courses two_lap,zigzag_gentle --aside -o "$T/rob" >"$T/rob.out" 2>&1
+/usr/bin/python3 -c '
+import json, sys
+r = json.load(open(sys.argv[1]))["robustness"]
+assert r["courses"] == ["two_lap", "zigzag_gentle", "aside_hairpins", "aside_pentagon"], r["courses"]
+assert r["aside"] == [False, False, True, True], r["aside"]
+assert [l["learner"] for l in r["learners"]] == ["classic logic", "reactive"]
+for l in r["learners"]:
+    assert [c["condition"] for c in l["conditions"]] == ["noise 2%", "left gain 0.6"]
+    for c in l["conditions"]:
+        for cell in c["courses"]:
+            assert cell["followers"] == 2 and 0 <= cell["held"] <= 2, cell
+' "$T/rob/study.json" && grep -q "^the worst course per learner x condition" "$T/rob.out" \
+  && [ -s "$T/rob/robustness_courses.png" ] && [ -s "$T/rob/robustness_conditions.png" ] \
+  && { echo "ok   study --part robustness: 2 learners x 2 conditions x 4 courses, 2 followers each, and its heat maps"; passes=$((passes+1)); } \
+  || { echo "FAIL study --part robustness:"; cat "$T/rob.out"; fails=$((fails+1)); }
+expect_error "study robustness: an unknown condition" "--conditions 'noise 3%': expected 'noise 2%'" -- "$SHOAL" study --part robustness --conditions "noise 3%" -o "$T/rob2"
+expect_error "study robustness: a course that is not there" "--courses no_such_course: .*no_such_course" -- "$SHOAL" study --part robustness --courses no_such_course -o "$T/rob3"
+expect_error "study robustness: flags of its own only" "--memories: not used by --part table" -- "$SHOAL" study --part table --memories 3 -o "$T/rob4"
 "$SHOAL" study --help | grep -q "one-action-windows" \
   && { echo "ok   study --help offers the learn flags"; passes=$((passes+1)); } || { echo "FAIL study --help"; fails=$((fails+1)); }
 expect_error "study ambiguity seeds backwards" "--ambiguity-seeds 3-1: expected A-B with A <= B" -- "$SHOAL" study --part ambiguity --ambiguity-seeds 3-1

@@ -371,6 +371,9 @@ control::ControllerSettings ToControllerSettings(const proto::ControllerConfig& 
   if (!(c.stop_intensity() > 0))
     src.Fail(c, "stop_intensity", "stop_intensity = " + std::to_string(c.stop_intensity()) + ": expected > 0");
   s.network.stop_intensity = c.stop_intensity();
+  if (!(c.switch_margin() >= 0 && c.switch_margin() < 1))
+    src.Fail(c, "switch_margin", "switch_margin = " + std::to_string(c.switch_margin()) + ": expected 0 <= margin < 1");
+  s.network.switch_margin = c.switch_margin();
   return s;
 }
 
@@ -545,7 +548,13 @@ formation::FormationParams ToFormationParams(const proto::FormationConfig& c, co
 sim::Course ToCourse(const proto::Course& c, const Source& src) {
   sim::Course k;
   k.name = c.name();
-  for (const auto& w : c.waypoint()) k.waypoints.push_back({w.x(), w.y()});
+  bool any_speed = false;
+  for (const auto& w : c.waypoint()) any_speed |= w.has_speed_mps();
+  for (const auto& w : c.waypoint()) {
+    k.waypoints.push_back({w.x(), w.y()});
+    if (any_speed) k.segment_speed.push_back(w.speed_mps());
+  }
+  k.crosses_itself = c.crosses_itself();
   k.closed = c.closed();
   k.laps = c.laps();
   k.speed = c.speed_mps();

@@ -35,7 +35,15 @@ sim::Action NetworkController::Act(const sim::SensorReading& r) {
   window_.Push(std::span<const double>(reading, static_cast<size_t>(shape.reading_size())));
   nn::TransformWindow(shape.input_transform, shape.reading_size(), window_.inputs(), inputs_);
   if (shape.output_kind == nn::OutputKind::kWinnerTakeAll) {
-    const int choice = net_->Decide(inputs_);
+    double y[3];
+    net_->Forward(inputs_, y);
+    int choice = 0;
+    for (int o = 1; o < 3; ++o)
+      if (y[o] > y[choice]) choice = o;
+    if (p_.switch_margin > 0 && last_choice_ >= 0 && choice != last_choice_ &&
+        y[choice] - y[last_choice_] <= p_.switch_margin * (shape.output_max - shape.output_min))
+      choice = last_choice_;
+    last_choice_ = choice;
     const double turn = p_.degrees_per_turn * M_PI / 180.0;
     const bool stop = reading[2] > p_.stop_intensity;
     return {choice == 0 ? turn : choice == 2 ? -turn : 0.0, stop ? 0.0 : p_.cruise_fraction * body_.top_speed};

@@ -23,6 +23,11 @@ struct NetworkControllerParams {
   double cruise_fraction = 1.0;   // winner-take-all nets only
   double stop_intensity = 1.0;    // winner-take-all nets: stop when the mean ear is louder (§4.2.1's rule;
                                   // the dissertation left speed to the operator)
+  // Winner-take-all nets: hysteresis in the action choice. Another output
+  // takes over from the last action only when it beats that action's output
+  // by this fraction of the output range; 0 = plain winner-take-all. Near-ties
+  // flipping on ear noise are what makes a learned follower chatter.
+  double switch_margin = 0.0;
 };
 
 class NetworkController final : public Controller {
@@ -32,7 +37,10 @@ class NetworkController final : public Controller {
   NetworkController(std::shared_ptr<const nn::Network> net, const BodyLimits& body,
                     const NetworkControllerParams& p = {});
   sim::Action Act(const sim::SensorReading& reading) override;
-  void Reset() override { window_.Reset(); }
+  void Reset() override {
+    window_.Reset();
+    last_choice_ = -1;
+  }
   std::string name() const override { return "network"; }
   const nn::Network& network() const { return *net_; }
   // A continuous net's outputs y[0..1] as an action (see the top of this file).
@@ -48,6 +56,7 @@ class NetworkController final : public Controller {
   NetworkControllerParams p_;
   nn::InputWindow window_;
   std::vector<double> inputs_;  // the window after the network's input transform
+  int last_choice_ = -1;        // winner-take-all: the action chosen last tick; -1 none yet
 };
 
 }  // namespace shoal::control

@@ -68,7 +68,7 @@ EvaluationResult Evaluate(const EvaluationParams& p, control::Controller& follow
     if (pilot.finished()) {
       if (finished_at == 0) finished_at = k;
       if (k - finished_at >= run_on_steps || (!out.turns.empty() && out.turns.back().realign >= 0)) break;
-      acts[0] = {0.0, p.course.speed};
+      acts[0] = {0.0, p.course.final_speed()};
     } else {
       acts[0] = pilot.Next(world.robot(0), p.sim, pilot_rng);
     }

@@ -31,7 +31,7 @@ void Course::Validate() const {
   // A course that crosses itself has no inside and outside: the turns the
   // evaluation counts and the side a follower falls to stop meaning anything.
   auto cross = [](Vec2 o, Vec2 a, Vec2 b) { return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x); };
-  for (size_t i = 0; i < segments; ++i) {
+  for (size_t i = 0; i < segments && !crosses_itself; ++i) {
     for (size_t j = i + 1; j < segments; ++j) {
       const bool adjacent = j == i + 1 || (closed && i == 0 && j == segments - 1);
       if (adjacent) continue;
@@ -40,11 +40,17 @@ void Course::Validate() const {
       SHOAL_THROW_UNLESS(!(((d1 > 0) != (d2 > 0)) && ((d3 > 0) != (d4 > 0)) && d1 != 0 && d2 != 0 && d3 != 0 && d4 != 0),
                          "waypoint: course '" + name + "' crosses itself (segment " + std::to_string(i) + "-" +
                              std::to_string((i + 1) % n) + " crosses segment " + std::to_string(j) + "-" +
-                             std::to_string((j + 1) % n) + ")");
+                             std::to_string((j + 1) % n) + "); a figure-eight says crosses_itself: true");
     }
   }
   SHOAL_THROW_UNLESS(laps >= 1, "laps = " + std::to_string(laps) + ": expected >= 1");
   SHOAL_THROW_UNLESS(speed > 0, "speed_mps: expected > 0");
+  SHOAL_THROW_UNLESS(segment_speed.empty() || segment_speed.size() == n,
+                     "waypoint speed_mps: course '" + name + "' has " + std::to_string(segment_speed.size()) +
+                         " segment speeds for " + std::to_string(n) + " waypoints, expected one per waypoint");
+  for (size_t i = 0; i < segment_speed.size(); ++i)
+    SHOAL_THROW_UNLESS(std::isfinite(segment_speed[i]) && segment_speed[i] >= 0,
+                       "waypoint " + std::to_string(i) + " speed_mps of course '" + name + "': expected >= 0 (0: the course's)");
   SHOAL_THROW_UNLESS(arrive_radius > 0, "arrive_radius_m: expected > 0");
   SHOAL_THROW_UNLESS(run_out >= 0, "run_out_m: expected >= 0");
 }
@@ -103,7 +109,12 @@ Action CourseAutopilot::Next(const RobotState& self, const SimParams& sim, Rng& 
     target_ = at_end ? 0 : (target_ + 1) % n;
   }
   const Vec2 d = course_.waypoints[target_] - self.pos;
-  return {SteerToward(self.heading, std::atan2(d.y, d.x), sim), course_.speed};
+  return {SteerToward(self.heading, std::atan2(d.y, d.x), sim), speed()};
+}
+
+double CourseAutopilot::speed() const {
+  const size_t n = course_.waypoints.size();
+  return course_.SpeedFrom((target_ + n - 1) % n);
 }
 
 std::unique_ptr<LeaderPilot> LeaderPlan::MakePilot() const {

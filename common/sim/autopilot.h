@@ -35,9 +35,20 @@ struct Course {
   double speed = 1.2;           // m/s
   double arrive_radius = 1.0;   // m; a waypoint is rounded when the leader is this close
   double run_out = 5.0;         // m driven toward the next waypoint after the last one
+  // Per segment, by the waypoint it starts from: the leader's speed there;
+  // empty, or 0 for a segment: `speed`. A long straight with speed changes is
+  // the same line cut into segments of their own speeds.
+  std::vector<double> segment_speed;
+  bool crosses_itself = false;  // a figure-eight; otherwise a crossing is refused as a likely typo
   // Throws std::invalid_argument: fewer than two waypoints, a zero-length
-  // segment, non-positive speed/radius, laps < 1.
+  // segment, non-positive speed/radius, laps < 1, a segment speed < 0 or one
+  // per waypoint missing, a crossing not declared.
   void Validate() const;
+  // The leader's speed on the segment from waypoint i.
+  double SpeedFrom(size_t i) const { return i < segment_speed.size() && segment_speed[i] > 0 ? segment_speed[i] : speed; }
+  // Its speed when the course is done: the closed course's run-out is driven
+  // toward waypoint 1, an open course ends on its last segment.
+  double final_speed() const { return SpeedFrom(closed ? 0 : waypoints.size() - 2); }
   // Heading from waypoints[0] to waypoints[1].
   double start_heading() const;
   double lap_length() const;
@@ -79,6 +90,8 @@ class CourseAutopilot final : public LeaderPilot {
   bool finished() const override { return finished_; }
   int waypoints_rounded() const { return rounded_; }
   int laps_done() const;
+  // The speed of the segment being driven.
+  double speed() const;
 
  private:
   Course course_;

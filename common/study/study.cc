@@ -325,6 +325,127 @@ Efficiency SampleEfficiency(const StudySetup& s, const EfficiencyParams& p, Thre
   return e;
 }
 
+sim::SimParams Condition::Apply(sim::SimParams b) const {
+  b.sensor_noise = sensor_noise;
+  b.left_gain = left_gain;
+  b.sensor_offset = sensor_offset;
+  b.ambient_volume *= loudness;
+  b.speed_volume_gain *= loudness;
+  return b;
+}
+
+std::vector<Condition> RobustnessConditions() {
+  auto named = [](std::string name) {
+    Condition c;
+    c.name = std::move(name);
+    return c;
+  };
+  std::vector<Condition> v = {named("noise 2%")};
+  for (int pct : {0, 4, 6}) {
+    v.push_back(named("noise " + std::to_string(pct) + "%"));
+    v.back().sensor_noise = pct / 100.0;
+  }
+  for (int tenths : {8, 7, 6}) {
+    v.push_back(named("left gain 0." + std::to_string(tenths)));
+    v.back().left_gain = tenths / 10.0;
+  }
+  v.push_back(named("ears 0.25 m"));
+  v.back().sensor_offset = 0.25;
+  v.push_back(named("ears 1 m"));
+  v.back().sensor_offset = 1.0;
+  v.push_back(named("4x louder"));
+  v.back().loudness = 4;
+  return v;
+}
+
+std::vector<std::string> RobustnessCourses() {
+  return {"two_lap", "zigzag_gentle", "zigzag_sharp", "figure_eight", "straight_speeds", "tight_loop", "wide_loop"};
+}
+std::vector<std::string> AsideCourses() { return {"aside_hairpins", "aside_pentagon"}; }
+
+void RobustnessParams::Validate() const {
+  if (conditions.empty()) throw std::invalid_argument("conditions: expected at least one");
+  if (courses.empty()) throw std::invalid_argument("courses: expected at least one");
+  if (aside.size() != courses.size())
+    throw std::invalid_argument("aside: " + std::to_string(aside.size()) + " flags for " +
+                                std::to_string(courses.size()) + " courses");
+  for (const auto& c : conditions) {
+    if (!(c.loudness > 0)) throw std::invalid_argument("condition '" + c.name + "': loudness expected > 0");
+    try {
+      c.Apply({}).Validate();
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("condition '" + c.name + "': " + e.what());
+    }
+  }
+  for (const auto& c : courses) c.Validate();
+  if (memories < 1) throw std::invalid_argument("memories = " + std::to_string(memories) + ": expected >= 1");
+  if (eval_seeds < 1) throw std::invalid_argument("eval_seeds = " + std::to_string(eval_seeds) + ": expected >= 1");
+  if (!(memory_seconds > 0)) throw std::invalid_argument("memory_seconds: expected > 0");
+  if (!(q_seconds > 0)) throw std::invalid_argument("q_seconds: expected > 0");
+}
+
+Robustness RobustnessStudy(const StudySetup& setup, const RobustnessParams& p, ThreadPool& pool) {
+  p.Validate();
+  const std::vector<std::string> names = Table71Rows();
+  for (const auto& n : p.only)
+    if (std::find(names.begin(), names.end(), n) == names.end())
+      throw std::invalid_argument("row '" + n + "': expected " + learn::JoinNames(names));
+  auto wanted = [&](const std::string& n) { return p.only.empty() || std::find(p.only.begin(), p.only.end(), n) != p.only.end(); };
+  Robustness out;
+  for (const auto& c : p.conditions) out.conditions.push_back(c.name);
+  for (const auto& c : p.courses) out.courses.push_back(c.name);
+  out.aside = p.aside;
+  for (const auto& n : names)
+    if (wanted(n)) {
+      out.rows.emplace_back();
+      out.rows.back().learner = n;
+      out.rows.back().cells.assign(p.conditions.size(), std::vector<RobustnessCell>(p.courses.size()));
+    }
+  TableParams tp;
+  tp.memory_seconds = p.memory_seconds;
+  tp.q_seconds = p.q_seconds;
+  for (size_t ci = 0; ci < p.conditions.size(); ++ci) {
+    const Condition& cond = p.conditions[ci];
+    StudySetup s = setup;
+    s.eval.sim = cond.Apply(setup.eval.sim);
+    s.train.task.sim = cond.Apply(setup.train.task.sim);
+    size_t ri = 0;
+    for (const RowMaker& m : RowMakers(s, tp, pool)) {
+      if (!wanted(m.name)) continue;
+      RobustnessRow& row = out.rows[ri++];
+      for (int k = 0; k < p.memories; ++k) {
+        const uint64_t seed = p.seed + static_cast<uint64_t>(k);
+        Made made;
+        try {
+          made = m.learn(seed);
+        } catch (const std::exception& e) {
+          // A memory that gives no follower counts as a follower that never held.
+          row.failures.push_back(cond.name + ", seed " + std::to_string(seed) + ": " + e.what());
+          for (auto& cell : row.cells[ci]) ++cell.followers;
+          continue;
+        }
+        row.learn_wall.push_back(made.wall);
+        for (size_t j = 0; j < p.courses.size(); ++j) {
+          evaluate::EvaluationParams e = s.eval;
+          e.course = p.courses[j];
+          // Each follower gets its own noise: ten copies of classic logic are ten runs, not one.
+          e.seed = s.eval.seed + static_cast<uint64_t>(k * p.eval_seeds);
+          const SeedRuns runs = EvaluateSeeds(e, p.eval_seeds, made.make);
+          RobustnessCell& cell = row.cells[ci][j];
+          ++cell.followers;
+          cell.held += runs.held_all();
+          cell.lost_events += runs.lost;
+          for (const auto& r : runs.runs) {
+            cell.turn_reversals_per_min.push_back(r.turn_reversals_per_min);
+            cell.mean_distance.push_back(r.mean_distance);
+          }
+        }
+      }
+    }
+  }
+  return out;
+}
+
 std::vector<AmbiguityRow> AmbiguityStudy(const AmbiguityStudyInputs& in, const AmbiguityStudyParams& p,
                                          ThreadPool& pool) {
   if (p.first > p.last)

@@ -97,6 +97,57 @@ struct TableRow {
 std::vector<TableRow> Table71(const StudySetup& setup, const TableParams& p, ThreadPool& pool);
 std::vector<std::string> Table71Rows();
 
+// --- Robustness: every learner off the training course ---
+// A condition changes the world the memory is recorded in and the follower
+// is judged in (the same world for both: a robot learns where it works).
+struct Condition {
+  std::string name;          // "noise 6%", "left gain 0.7"
+  double sensor_noise = 0.02;
+  double left_gain = 1.0;
+  double sensor_offset = 0.5;  // m, the ears' distance from the centre
+  double loudness = 1.0;       // x every robot's source level
+  sim::SimParams Apply(sim::SimParams base) const;
+};
+// Ear noise 0-6 %, a weak left microphone (0.6-0.8), ears nearer and
+// farther from the centre, a louder world; the first is the baseline
+// (2 % noise, the two-lap test's).
+std::vector<Condition> RobustnessConditions();
+// The built-in courses judged on, the two-lap rectangle first; and those set
+// aside, never looked at while the learners were tuned.
+std::vector<std::string> RobustnessCourses();
+std::vector<std::string> AsideCourses();
+
+struct RobustnessParams {
+  std::vector<Condition> conditions = RobustnessConditions();
+  std::vector<sim::Course> courses;  // loaded by the caller; aside ones flagged in `aside`
+  std::vector<bool> aside;           // per course
+  std::vector<std::string> only;     // these rows of Table 7.1; empty: all
+  int memories = 10;                 // per learner and condition (GA, teacher, Q-learning runs for theirs)
+  int eval_seeds = 1;                // runs per follower, course and condition
+  double memory_seconds = 100;
+  double q_seconds = 800;
+  uint64_t seed = 1;                 // first memory (and GA, teacher, Q-learning) seed
+  void Validate() const;  // throws std::invalid_argument naming the field
+};
+// One learner, condition and course: how its followers did.
+struct RobustnessCell {
+  int held = 0, followers = 0;              // followers that held on every evaluation seed
+  int lost_events = 0;
+  std::vector<double> turn_reversals_per_min, mean_distance;  // per run
+};
+struct RobustnessRow {
+  std::string learner;
+  std::vector<std::vector<RobustnessCell>> cells;  // [condition][course]
+  std::vector<std::string> failures;               // "left gain 0.7, seed 4: no training examples"
+  std::vector<double> learn_wall;                  // s per follower learned
+};
+struct Robustness {
+  std::vector<std::string> conditions, courses;
+  std::vector<bool> aside;
+  std::vector<RobustnessRow> rows;  // in the order of Table 7.1
+};
+Robustness RobustnessStudy(const StudySetup& setup, const RobustnessParams& p, ThreadPool& pool);
+
 // --- Sample efficiency ---
 struct EfficiencyParams {
   std::vector<double> budgets = {5, 10, 20, 40, 70, 100};           // memory learners: s of exploration

@@ -1,7 +1,8 @@
 // shoal qlearn: the Q-learning comparator, learning online in the simulator.
 // shoal study: the protocols of common/study/study.h on the built-in
 //   scenario — Table 7.1 of the dissertation measured, sample efficiency,
-//   and the front/back ambiguity of learned followers — rendered as tables
+//   the front/back ambiguity of learned followers, and every learner off the
+//   training course (robustness) — rendered as tables
 //   and study.json.
 #include <chrono>
 #include <filesystem>
@@ -32,12 +33,17 @@ struct StudyOpts {
   int population = 0, stall = 0;  // ambiguity: when given
   study::ModelRankParams model;
   std::vector<double> ears = {0.5, 1.0};
+  study::RobustnessParams robust;
+  std::vector<std::string> courses, conditions;
+  bool aside = false, no_plot = false;
+  std::string set;  // scenario overrides
   std::set<std::string> given;
   int threads = 0;
 };
 
-study::StudySetup Setup() {
+study::StudySetup Setup(const std::string& overrides) {
   LoadedScenario s = LoadScenario("");
+  ApplyOverrides(overrides, &s);
   const config::Source esrc = s.source->Nested(s.msg, "evaluate");
   study::StudySetup setup;
   setup.eval = config::ToEvaluationParams(s.msg.evaluate(), esrc);
@@ -113,8 +119,9 @@ json RenderTable(const std::vector<study::TableRow>& rows, const study::TablePar
 
 // The ambiguity study's inputs from the built-in scenario, as shoal explore,
 // shoal evaluate --ambiguity and shoal evaluate read them.
-study::AmbiguityStudyInputs AmbiguityInputs(const std::string& source) {
+study::AmbiguityStudyInputs AmbiguityInputs(const std::string& source, const std::string& overrides) {
   LoadedScenario s = LoadScenario("");
+  ApplyOverrides(overrides, &s);
   ApplyOverrides(std::string("explore { source: ") + (source == "passing" ? "PASSING" : "STATIONARY") + " }", &s);
   study::AmbiguityStudyInputs in;
   const config::Source xsrc = s.source->Nested(s.msg, "explore");
@@ -172,12 +179,127 @@ study::AmbiguityStudyParams AmbiguityParams(const StudyOpts& o) {
   return p;
 }
 
+// The courses by name (or file), the set-aside ones after them when asked,
+// and the conditions chosen by name.
+study::RobustnessParams RobustParams(const StudyOpts& o) {
+  study::RobustnessParams p = o.robust;
+  const std::vector<std::string> courses = o.courses.empty() ? study::RobustnessCourses() : o.courses;
+  auto load = [&](const std::string& ref, bool aside) {
+    try {
+      p.courses.push_back(config::LoadCourse(ref, "."));
+    } catch (const std::exception& e) {
+      throw std::invalid_argument("--courses " + ref + ": " + e.what());
+    }
+    p.aside.push_back(aside);
+  };
+  for (const auto& c : courses) load(c, false);
+  if (o.aside)
+    for (const auto& c : study::AsideCourses()) load(c, true);
+  if (!o.conditions.empty()) {
+    std::vector<study::Condition> chosen;
+    for (const auto& name : o.conditions) {
+      auto it = std::find_if(p.conditions.begin(), p.conditions.end(), [&](const auto& c) { return c.name == name; });
+      if (it == p.conditions.end()) {
+        std::vector<std::string> names;
+        for (const auto& c : p.conditions) names.push_back("'" + c.name + "'");
+        throw std::invalid_argument("--conditions '" + name + "': expected " + learn::JoinNames(names));
+      }
+      chosen.push_back(*it);
+    }
+    p.conditions = chosen;
+  }
+  p.only = o.learners;
+  p.seed = o.table.seed;
+  if (o.given.count("--eval-seeds")) p.eval_seeds = o.table.eval_seeds;
+  if (o.given.count("--memory-seconds")) p.memory_seconds = o.table.memory_seconds;
+  if (o.given.count("--q-seconds")) p.q_seconds = o.table.q_seconds;
+  p.Validate();
+  return p;
+}
+
+std::string Held(int held, int of) { return std::to_string(held) + "/" + std::to_string(of); }
+
+json RenderRobustness(const study::Robustness& r, const study::RobustnessParams& p) {
+  auto course_head = [&](size_t j) { return r.courses[j] + (r.aside[j] ? " (aside)" : ""); };
+  std::cout << "Robustness: per learner and condition, " << p.memories << " followers (each from its own memory of "
+            << Fixed(p.memory_seconds, 0) << " s recorded in that condition, or its own GA, teacher or Q-learning run), "
+            << "each judged on every course in the same condition over " << p.eval_seeds
+            << " evaluation seed(s); a follower holds when it completes every run without losing the leader\n";
+  // Learner x course, in the first (baseline) condition.
+  std::vector<std::vector<std::string>> t = {{"held, " + r.conditions[0]}};
+  for (size_t j = 0; j < r.courses.size(); ++j) t[0].push_back(course_head(j));
+  for (const auto& row : r.rows) {
+    t.push_back({row.learner});
+    for (const auto& cell : row.cells[0]) t.back().push_back(Held(cell.held, cell.followers));
+  }
+  std::cout << "\nfollowers holding per learner x course (" << r.conditions[0] << ")\n";
+  PrintTable(t);
+  // Learner x condition: the worst course of the set (aside apart), and the runs' median reversals.
+  std::vector<std::vector<std::string>> w = {{"worst course held"}}, v = {{"turn reversals/min"}};
+  for (const auto& c : r.conditions) w[0].push_back(c), v[0].push_back(c);
+  bool any_aside = false;
+  for (const bool a : r.aside) any_aside |= a;
+  std::vector<std::vector<std::string>> a = {{"aside courses held"}};
+  for (const auto& c : r.conditions) a[0].push_back(c);
+  json rows = json::array();
+  for (const auto& row : r.rows) {
+    w.push_back({row.learner});
+    v.push_back({row.learner});
+    a.push_back({row.learner});
+    json conds = json::array();
+    for (size_t ci = 0; ci < r.conditions.size(); ++ci) {
+      int worst = -1, of = 0, aside_held = 0, aside_of = 0;
+      std::string where;
+      std::vector<double> rev;
+      json cells = json::array();
+      for (size_t j = 0; j < r.courses.size(); ++j) {
+        const auto& cell = row.cells[ci][j];
+        if (r.aside[j]) {
+          aside_held += cell.held, aside_of += cell.followers;
+        } else {
+          rev.insert(rev.end(), cell.turn_reversals_per_min.begin(), cell.turn_reversals_per_min.end());
+          if (worst < 0 || cell.held < worst) worst = cell.held, of = cell.followers, where = r.courses[j];
+        }
+        cells.push_back({{"course", r.courses[j]}, {"aside", static_cast<bool>(r.aside[j])}, {"held", cell.held},
+                         {"followers", cell.followers}, {"lost_events", cell.lost_events},
+                         {"turn_reversals_per_min", cell.turn_reversals_per_min},
+                         {"mean_distance_m", cell.mean_distance}});
+      }
+      w.back().push_back(worst < 0 ? "-" : Held(worst, of) + (worst < of ? " " + where : ""));
+      v.back().push_back(rev.empty() ? "-" : Fixed(Median(rev), 1));
+      a.back().push_back(Held(aside_held, aside_of));
+      conds.push_back({{"condition", r.conditions[ci]}, {"courses", cells}});
+    }
+    for (const auto& f : row.failures) std::cerr << "shoal: warning: " << row.learner << ": " << f << "\n";
+    rows.push_back({{"learner", row.learner}, {"conditions", conds}, {"failures", row.failures},
+                    {"learn_wall_s_median", row.learn_wall.empty() ? 0.0 : Median(row.learn_wall)}});
+  }
+  std::cout << "\nthe worst course per learner x condition (followers holding there, and where)\n";
+  PrintTable(w);
+  if (any_aside) {
+    std::cout << "\nthe courses set aside, followers holding summed over them\n";
+    PrintTable(a);
+  }
+  std::cout << "\nmedian turn-command reversals per minute over every run on the courses (within 5 deg of zero course "
+               "difference)\n";
+  PrintTable(v);
+  json conds = json::array();
+  for (const auto& c : p.conditions)
+    conds.push_back({{"name", c.name}, {"sensor_noise", c.sensor_noise}, {"left_gain", c.left_gain},
+                     {"sensor_offset_m", c.sensor_offset}, {"loudness", c.loudness}});
+  return {{"memories", p.memories}, {"eval_seeds", p.eval_seeds}, {"memory_seconds", p.memory_seconds},
+          {"seed", p.seed}, {"conditions", conds}, {"courses", r.courses}, {"aside", r.aside}, {"learners", rows}};
+}
+
 // A flag of one part given to another would be dropped silently: refused.
 void RefuseOtherParts(const StudyOpts& o) {
+  const bool robust = o.part == "robustness";
   const bool ambiguity = o.part == "ambiguity", table = o.part == "all" || o.part == "table",
              efficiency = o.part == "all" || o.part == "efficiency", model = o.part == "model";
   std::vector<std::pair<std::string, bool>> used = {
-      {"--table-seeds", table}, {"--eval-seeds", table || model}, {"--memory-seconds", table}, {"--q-seconds", table},
+      {"--table-seeds", table}, {"--eval-seeds", table || model || robust}, {"--memory-seconds", table || robust},
+      {"--q-seconds", table || robust}, {"--memories", robust}, {"--courses", robust}, {"--conditions", robust},
+      {"--aside", robust}, {"--no-plot", robust},
       {"--ears", model}, {"--candidate-gains", model}, {"--per-gain", model}, {"--generations", model},
       {"--model-tests", model}, {"--fit-seconds", model}, {"--fit-explore", model},
       {"--budgets", efficiency}, {"--q-budgets", efficiency}, {"--ga-generations", efficiency},
@@ -244,9 +366,11 @@ int RunStudy(const StudyOpts& o) {
   const std::optional<study::AmbiguityStudyParams> ap =
       o.part == "ambiguity" ? std::optional(AmbiguityParams(o)) : std::nullopt;
   const std::optional<study::ModelRankParams> mp = o.part == "model" ? std::optional(ModelParams(o)) : std::nullopt;
+  const std::optional<study::RobustnessParams> rp =
+      o.part == "robustness" ? std::optional(RobustParams(o)) : std::nullopt;
   json report = {{"kind", "study"}, {"seed", o.table.seed}, {"created_utc", NowUtc()}};
   ThreadPool pool(o.threads);
-  const study::StudySetup setup = Setup();
+  const study::StudySetup setup = Setup(o.set);
   study::TableParams tp = o.table;
   tp.only = o.learners;
   if (o.part == "all" || o.part == "table") report["table_7_1"] = RenderTable(study::Table71(setup, tp, pool), tp);
@@ -255,10 +379,12 @@ int RunStudy(const StudyOpts& o) {
     ep.seed = o.table.seed;
     report.update(RenderEfficiency(study::SampleEfficiency(setup, ep, pool), ep.seeds));
   }
-  if (ap) report["ambiguity"] = RenderAmbiguity(study::AmbiguityStudy(AmbiguityInputs(o.source), *ap, pool), *ap);
+  if (ap) report["ambiguity"] = RenderAmbiguity(study::AmbiguityStudy(AmbiguityInputs(o.source, o.set), *ap, pool), *ap);
   if (mp) report["model_rank"] = RenderModelRank(study::RankModels(setup, *mp, pool), *mp);
+  if (rp) report["robustness"] = RenderRobustness(study::RobustnessStudy(setup, *rp, pool), *rp);
   const std::string path = (std::filesystem::path(o.out) / "study.json").string();
   WriteJson(path, report);
+  if (rp && !o.no_plot) Plot("plot_robustness.py", path, (std::filesystem::path(o.out) / "robustness").string());
   std::cout << "report: " << path << "\n";
   return 0;
 }
@@ -303,9 +429,19 @@ void AddStudy(CLI::App& app, RunFn* run) {
   auto* cmd = app.add_subcommand("study", "Every learner side by side (Table 7.1 measured), sample efficiency (robot-seconds "
                                           "each needs to match classic logic), the front/back ambiguity of learned followers");
   auto o = std::make_shared<StudyOpts>();
-  cmd->add_option("--part", o->part, "all (table and efficiency), table, efficiency, ambiguity, or model (does the "
-                                     "farm's fitted model rank controllers as the robot does)")
-      ->check(CLI::IsMember({"all", "table", "efficiency", "ambiguity", "model"}));
+  cmd->add_option("--part", o->part, "all (table and efficiency), table, efficiency, ambiguity, model (does the "
+                                     "farm's fitted model rank controllers as the robot does), or robustness (every "
+                                     "learner on other courses and conditions)")
+      ->check(CLI::IsMember({"all", "table", "efficiency", "ambiguity", "model", "robustness"}));
+  cmd->add_option("--memories", o->robust.memories, "robustness: followers per learner and condition (each its own memory or run)")
+      ->capture_default_str();
+  cmd->add_option("--courses", o->courses, "robustness: courses judged on, built-in names or files (default: " +
+                                               learn::JoinNames(study::RobustnessCourses()) + ")")->delimiter(',');
+  cmd->add_option("--conditions", o->conditions, "robustness: only these conditions, by name ('noise 6%', 'left gain 0.7')")
+      ->delimiter(',');
+  cmd->add_flag("--aside", o->aside, "robustness: judge on the courses set aside while tuning too (" +
+                                         learn::JoinNames(study::AsideCourses()) + "); the seeds set aside are --seed 1001");
+  cmd->add_flag("--no-plot", o->no_plot, "robustness: skip the heat-map PNG");
   cmd->add_option("--ears", o->ears, "model: the robot's true ear gains LEFT,RIGHT")->delimiter(',')->capture_default_str();
   cmd->add_option("--candidate-gains", o->model.candidate_gains, "model: left-ear gains the candidates are grown for (1 among them)")
       ->delimiter(',')->capture_default_str();
@@ -317,9 +453,9 @@ void AddStudy(CLI::App& app, RunFn* run) {
                                                    "(default: the robot following with its controller)");
   cmd->add_option("--table-seeds", o->table.table_seeds, "table: memories (and GA, teacher, Q-learning runs) per learner")->capture_default_str();
   cmd->add_option("--learners", o->learners, "table: only these rows (names as in the table); ambiguity: these learners")->delimiter(',');
-  cmd->add_option("--eval-seeds", o->table.eval_seeds, "table: two-lap evaluations per follower")->capture_default_str();
-  cmd->add_option("--memory-seconds", o->table.memory_seconds, "table: length of each purposeful-but-random memory")->capture_default_str();
-  cmd->add_option("--q-seconds", o->table.q_seconds, "table: Q-learning's online experience")->capture_default_str();
+  cmd->add_option("--eval-seeds", o->table.eval_seeds, "table, robustness (default 1 there): evaluations per follower (and course)")->capture_default_str();
+  cmd->add_option("--memory-seconds", o->table.memory_seconds, "table, robustness: length of each purposeful-but-random memory")->capture_default_str();
+  cmd->add_option("--q-seconds", o->table.q_seconds, "table, robustness: Q-learning's online experience")->capture_default_str();
   cmd->add_option("--budgets", o->efficiency.budgets, "efficiency: exploration seconds tried for the memory learners")
       ->delimiter(',')->capture_default_str();
   cmd->add_option("--q-budgets", o->efficiency.q_budgets, "efficiency: experience seconds at which Q-learning is judged")
@@ -335,6 +471,8 @@ void AddStudy(CLI::App& app, RunFn* run) {
   o->learner.AddTo(cmd->add_option_group("learner", "ambiguity: every follower is learned with these (as shoal learn)"));
   cmd->add_option("--population", o->population, "ambiguity: GA population (default: each learner's, shoal learn --list)");
   cmd->add_option("--stall", o->stall, "ambiguity: generations without a better network before the GA stops (default: each learner's)");
+  cmd->add_option("--set", o->set, "Overrides of the built-in scenario in text format, e.g. "
+                                   "'evaluate { controller { switch_margin: 0.1 } }'");
   cmd->add_option("--threads", o->threads, "GA threads (0 = all cores)");
   cmd->add_option("-o,--out", o->out, "Report folder");
   cmd->callback([o, run, cmd] {

@@ -176,6 +176,37 @@ TEST(ConfigTest, CourseWithOneWaypointIsRefusedWithItsLine) {
   }
 }
 
+TEST(ConfigTest, EveryBuiltInCourseLoads) {
+  for (const char* name : {"two_lap", "zigzag_gentle", "zigzag_sharp", "figure_eight", "straight_speeds", "tight_loop",
+                           "wide_loop", "aside_hairpins", "aside_pentagon"}) {
+    SCOPED_TRACE(name);
+    const sim::Course c = LoadCourse(name, ".");
+    EXPECT_EQ(c.name, name);
+    EXPECT_GE(c.waypoints.size(), 2u);
+  }
+  EXPECT_TRUE(LoadCourse("figure_eight", ".").crosses_itself);
+  const sim::Course s = LoadCourse("straight_speeds", ".");
+  EXPECT_EQ(s.segment_speed, (std::vector<double>{0.6, 1.5, 0.3, 1.7, 1.0, 1.0}));
+}
+
+TEST(ConfigTest, AWaypointsSpeedIsItsSegmentsAndTheRestTakeTheCourses) {
+  proto::Course c;
+  const Source src = ParseText("name: \"s\" speed_mps: 0.9\nwaypoint { x: 0 y: 0 speed_mps: 1.5 }\nwaypoint { x: 5 y: 0 }\n"
+                               "waypoint { x: 9 y: 0 }\nclosed: false\n", "c.txtpb", &c);
+  const sim::Course k = ToCourse(c, src);
+  EXPECT_EQ(k.segment_speed, (std::vector<double>{1.5, 0, 0}));
+  EXPECT_EQ(k.SpeedFrom(0), 1.5);
+  EXPECT_EQ(k.SpeedFrom(1), 0.9);
+  try {
+    const Source bad = ParseText("name: \"b\"\nwaypoint { x: 0 y: 0 speed_mps: -1 }\nwaypoint { x: 5 y: 0 }\n", "b.txtpb", &c);
+    ToCourse(c, bad);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("b.txtpb"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("waypoint 0 speed_mps"), std::string::npos) << e.what();
+  }
+}
+
 TEST(ConfigTest, MissingCourseFileIsNamed) {
   const std::string e = FormationError("formation { course: \"no/such/course.txtpb\" }");
   EXPECT_NE(e.find("no/such/course.txtpb"), std::string::npos) << e;

@@ -55,5 +55,32 @@ TEST(NetworkControllerTest, NonReactiveNetworkSeesHistory) {
   EXPECT_DOUBLE_EQ(dut.Act({0.8, 0.5}).turn, 0.0);
 }
 
+// out0 (left) = L - R, out1 (straight) = 0, out2 (right) = R - L.
+std::shared_ptr<const nn::Network> TowardTheLouderEar() {
+  nn::NetworkShape s;
+  s.hidden = 2;
+  s.outputs = 3;
+  s.output_kind = nn::OutputKind::kWinnerTakeAll;
+  return std::make_shared<const nn::Network>(
+      s, std::vector<double>{1, 0, 0, 1, 1, -1, 0, 0, -1, 1},
+      std::vector<nn::TransferFunction>{nn::TransferFunction::kLinear, nn::TransferFunction::kLinear});
+}
+
+TEST(NetworkControllerTest, AMarginKeepsTheLastActionThroughNearTies) {
+  const double turn = 5.0 * M_PI / 180.0;
+  NetworkController plain(TowardTheLouderEar(), kBody);
+  EXPECT_DOUBLE_EQ(plain.Act({0.5, 0.45}).turn, turn);
+  EXPECT_DOUBLE_EQ(plain.Act({0.45, 0.475}).turn, -turn);  // right wins by 0.05: plain winner-take-all flips
+  NetworkControllerParams p;
+  p.switch_margin = 0.05;  // of the range 2: 0.1
+  NetworkController dut(TowardTheLouderEar(), kBody, p);
+  EXPECT_DOUBLE_EQ(dut.Act({0.5, 0.45}).turn, turn);
+  EXPECT_DOUBLE_EQ(dut.Act({0.45, 0.475}).turn, turn);    // right beats left by 0.05 < 0.1: still left
+  EXPECT_DOUBLE_EQ(dut.Act({0.4, 0.6}).turn, -turn);      // by 0.4: right
+  EXPECT_DOUBLE_EQ(dut.Act({0.5, 0.49}).turn, -turn);     // left leads by 0.02: still right
+  dut.Reset();                                            // a new run has no last action
+  EXPECT_DOUBLE_EQ(dut.Act({0.5, 0.49}).turn, turn);
+}
+
 }  // namespace
 }  // namespace shoal::control

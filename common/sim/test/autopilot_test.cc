@@ -78,6 +78,58 @@ TEST(CourseTest, RejectsASelfCrossingCourse) {
   EXPECT_THROW(c.Validate(), std::invalid_argument);
 }
 
+TEST(CourseTest, AFigureEightCrossesOnPurposeOnly) {
+  Course c;
+  c.name = "eight";
+  c.waypoints = {{45, 30}, {60, 15}, {45, 0}, {15, 30}, {0, 15}, {15, 0}};
+  EXPECT_THROW(c.Validate(), std::invalid_argument);
+  c.crosses_itself = true;
+  EXPECT_NO_THROW(c.Validate());
+}
+
+TEST(CourseTest, SegmentSpeedsAreOnePerWaypointAndNotNegative) {
+  Course c = Rectangle();
+  c.segment_speed = {1, 2};
+  EXPECT_THROW(c.Validate(), std::invalid_argument);
+  c.segment_speed = {1, 2, -1, 0};
+  EXPECT_THROW(c.Validate(), std::invalid_argument);
+  c.segment_speed = {1, 2, 0.5, 0};
+  EXPECT_NO_THROW(c.Validate());
+  EXPECT_EQ(c.SpeedFrom(3), c.speed);  // 0: the course's
+  EXPECT_EQ(c.final_speed(), 1);       // the closed course's run-out heads for waypoint 1
+  c.closed = false;
+  EXPECT_EQ(c.final_speed(), 0.5);     // an open one ends on its last segment
+}
+
+TEST(CourseAutopilotTest, EachSegmentIsDrivenAtItsOwnSpeed) {
+  SimParams p;
+  p.collisions = false;
+  Course c;
+  c.name = "straight";
+  c.closed = false;
+  c.waypoints = {{0, 0}, {10, 0}, {20, 0}, {30, 0}};
+  c.segment_speed = {0.5, 1.5, 0, 0};
+  World w(p, {RobotState{c.waypoints[0], c.start_heading(), 0}});
+  CourseAutopilot dut(c, /*loop=*/false);
+  Rng rng(1);
+  std::vector<std::pair<double, double>> seen;  // x, speed
+  while (!dut.finished() && seen.size() < 100000) {
+    const Action a = dut.Next(w.robot(0), p, rng);
+    w.Step(std::span<const Action>(&a, 1));
+    seen.push_back({w.robot(0).pos.x, a.speed});
+  }
+  ASSERT_TRUE(dut.finished());
+  for (const auto& [x, v] : seen) {
+    if (x > 1 && x < 8) {
+      EXPECT_EQ(v, 0.5) << x;
+    } else if (x > 11 && x < 18) {
+      EXPECT_EQ(v, 1.5) << x;
+    } else if (x > 21 && x < 28) {
+      EXPECT_EQ(v, c.speed) << x;
+    }
+  }
+}
+
 TEST(RandomAutopilotTest, DeterministicAndWithinLimits) {
   SimParams p;
   RandomAutopilotParams rp;

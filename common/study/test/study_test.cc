@@ -113,6 +113,68 @@ TEST(StudyTest, AmbiguityStudyCountsEachMemoryOnceAndRefusesBadInput) {
   EXPECT_THROW(AmbiguityStudy(in, p, pool), std::invalid_argument);
 }
 
+TEST(StudyTest, RobustnessJudgesEveryFollowerOnEveryCourseInEveryCondition) {
+  const StudySetup s = SmallSetup();
+  ThreadPool pool(2);
+  RobustnessParams p;
+  p.only = {"classic logic"};
+  p.memories = 2;
+  Condition deaf;  // a left ear that hears almost nothing: classic logic circles
+  deaf.name = "left gain 0.05";
+  deaf.left_gain = 0.05;
+  p.conditions = {RobustnessConditions().front(), deaf};
+  sim::Course straight;
+  straight.name = "straight";
+  straight.closed = false;
+  straight.waypoints = {{0, 0}, {40, 0}};
+  p.courses = {s.eval.course, straight};
+  p.aside = {false, true};
+  const Robustness r = RobustnessStudy(s, p, pool);
+  EXPECT_EQ(r.conditions, (std::vector<std::string>{"noise 2%", "left gain 0.05"}));
+  ASSERT_EQ(r.rows.size(), 1u);
+  ASSERT_EQ(r.rows[0].cells.size(), 2u);
+  for (const auto& by_course : r.rows[0].cells) {
+    ASSERT_EQ(by_course.size(), 2u);
+    for (const auto& cell : by_course) {
+      EXPECT_EQ(cell.followers, 2);
+      EXPECT_EQ(cell.turn_reversals_per_min.size(), 2u);
+    }
+  }
+  EXPECT_EQ(r.rows[0].cells[0][0].held, 2);
+  EXPECT_EQ(r.rows[0].cells[0][1].held, 2);
+  EXPECT_LT(r.rows[0].cells[1][0].held, 2);
+  EXPECT_GT(r.rows[0].cells[1][0].lost_events, 0);
+  // Each follower gets its own noise.
+  EXPECT_NE(r.rows[0].cells[0][0].mean_distance[0], r.rows[0].cells[0][0].mean_distance[1]);
+
+  // A memory too short to learn from is a follower that never held, and says why.
+  RobustnessParams q = p;
+  q.only = {"principle-parts"};
+  q.conditions = {RobustnessConditions().front()};
+  q.memory_seconds = 0.1;
+  const Robustness none = RobustnessStudy(s, q, pool);
+  ASSERT_EQ(none.rows.size(), 1u);
+  EXPECT_EQ(none.rows[0].failures.size(), 2u);
+  EXPECT_NE(none.rows[0].failures[0].find("noise 2%, seed 1: "), std::string::npos) << none.rows[0].failures[0];
+  EXPECT_EQ(none.rows[0].cells[0][0].followers, 2);
+  EXPECT_EQ(none.rows[0].cells[0][0].held, 0);
+
+  RobustnessParams bad = p;
+  bad.aside = {false};
+  EXPECT_THROW(RobustnessStudy(s, bad, pool), std::invalid_argument);
+  bad = p;
+  bad.conditions[1].loudness = 0;
+  try {
+    RobustnessStudy(s, bad, pool);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("left gain 0.05"), std::string::npos) << e.what();
+  }
+  bad = p;
+  bad.only = {"no such row"};
+  EXPECT_THROW(RobustnessStudy(s, bad, pool), std::invalid_argument);
+}
+
 TEST(StudyTest, SpearmanRanksWithTies) {
   EXPECT_DOUBLE_EQ(Spearman({1, 2, 3, 4}, {10, 20, 30, 40}), 1.0);
   EXPECT_DOUBLE_EQ(Spearman({1, 2, 3, 4}, {4, 3, 2, 1}), -1.0);
