@@ -18,6 +18,26 @@ cat > "$T/study.json" <<'J'
 J
 "$TABLES" render table71 "$T/study.json" | grep -qF '| classic logic | none | designer | no | 0 | 0.00 s | 10/10 | 100/100 | 1.58 m | 1.62 (1.6) | 88.8° | 2.3 |' \
   && ok "render table71" || bad "render table71: $("$TABLES" render table71 "$T/study.json")"
+cat > "$T/rob.json" <<'J'
+{"robustness": {"courses": ["two_lap", "zigzag_sharp", "aside_pentagon"], "aside": [false, false, true],
+  "conditions": [{"name": "noise 2%"}, {"name": "noise 6%"}],
+  "learners": [{"learner": "reactive", "conditions": [
+    {"condition": "noise 2%", "courses": [{"course": "two_lap", "held": 9, "followers": 10, "turn_reversals_per_min": [1, 3]},
+      {"course": "zigzag_sharp", "held": 3, "followers": 10, "turn_reversals_per_min": [5]},
+      {"course": "aside_pentagon", "held": 0, "followers": 10, "turn_reversals_per_min": [900]}]},
+    {"condition": "noise 6%", "courses": [{"course": "two_lap", "held": 10, "followers": 10, "turn_reversals_per_min": [2]},
+      {"course": "zigzag_sharp", "held": 10, "followers": 10, "turn_reversals_per_min": [2]},
+      {"course": "aside_pentagon", "held": 1, "followers": 10, "turn_reversals_per_min": [2]}]}]}]}}
+J
+"$TABLES" render robustness-conditions "$T/rob.json" | grep -qF '| reactive | 3/10 zigzag\_sharp | 10/10 |' \
+  && ok "render robustness-conditions: the worst course of the set, the aside course apart" \
+  || bad "render robustness-conditions: $("$TABLES" render robustness-conditions "$T/rob.json")"
+"$TABLES" render robustness-reversals "$T/rob.json" | grep -qF '| reactive | 3.0 | 2.0 |' \
+  && ok "render robustness-reversals: medians over the set's runs" \
+  || bad "render robustness-reversals: $("$TABLES" render robustness-reversals "$T/rob.json")"
+"$TABLES" render robustness-courses "$T/rob.json" | grep -qF '| reactive | 9/10 | 3/10 | 0/10 |' \
+  && ok "render robustness-courses: the first condition" \
+  || bad "render robustness-courses: $("$TABLES" render robustness-courses "$T/rob.json")"
 printf 'intro\n<!-- table ambiguity: true => %s -->\nstale row\n<!-- /table -->\noutro\n' "$T/study.json" > "$T/README.md"
 (cd "$(dirname "$0")/.." && tools/tables update "$T/README.md" > /dev/null 2>&1)
 grep -qF '| cluster-graph | 2 / 1 | 1 / 0 | 2 / 2 | 6.0° |' "$T/README.md" && ! grep -q 'stale row' "$T/README.md" \

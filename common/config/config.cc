@@ -200,6 +200,7 @@ train::TrainParams ToTrainParams(const proto::TrainConfig& c, const Source& src)
   t.sibling_pair = c.sibling_pair();
   t.repel = ToTreeRepulsion(c.repel());
   t.contact_penalty = c.contact_penalty_m();
+  t.reversal_penalty = c.reversal_penalty_m_s();
   src.Checked(c, [&] { t.Validate(); });
   // Both shape only the sibling-pair test; set without it they would be
   // silently ignored, and the user would believe they grew a tree follower.

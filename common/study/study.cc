@@ -428,8 +428,9 @@ Robustness RobustnessStudy(const StudySetup& setup, const RobustnessParams& p, T
         for (size_t j = 0; j < p.courses.size(); ++j) {
           evaluate::EvaluationParams e = s.eval;
           e.course = p.courses[j];
-          // Each follower gets its own noise: ten copies of classic logic are ten runs, not one.
-          e.seed = s.eval.seed + static_cast<uint64_t>(k * p.eval_seeds);
+          // Each follower gets its own noise, drawn from its own seed: ten copies
+          // of classic logic are ten runs, not one, and seeds set aside are new runs too.
+          e.seed = s.eval.seed + (seed - 1) * static_cast<uint64_t>(p.eval_seeds);
           const SeedRuns runs = EvaluateSeeds(e, p.eval_seeds, made.make);
           RobustnessCell& cell = row.cells[ci][j];
           ++cell.followers;

@@ -28,6 +28,9 @@ void TaskParams::Validate() const {
   SHOAL_THROW_UNLESS(seek_area_weight >= 0, "seek_area_weight: expected >= 0");
   SHOAL_THROW_UNLESS(!sibling_pair || task == Task::kFollow, "sibling_pair: only for the follow task");
   SHOAL_THROW_UNLESS(contact_penalty >= 0, "contact_penalty_m: expected >= 0");
+  SHOAL_THROW_UNLESS(std::isfinite(reversal_penalty) && reversal_penalty >= 0, "reversal_penalty_m_s: expected >= 0");
+  SHOAL_THROW_UNLESS(reversal_penalty == 0 || (task == Task::kFollow && !sibling_pair),
+                     "reversal_penalty_m_s: only for the follow task of one follower");
   repel.Validate();
 }
 
@@ -54,6 +57,15 @@ namespace {
 struct TestTally {
   double sum = 0;  // of leader-follower distances
   std::unordered_set<uint64_t> cells;  // seek: 1-m cells visited
+  int reversals = 0, last_turn = 0;    // follow with a reversal penalty: the turn command's sign flips
+
+  void Turn(const TaskParams& p, double turn) {
+    const double straight = 0.1 * p.sim.max_turn_per_step();
+    const int sign = turn > straight ? 1 : turn < -straight ? -1 : 0;
+    if (sign == 0) return;
+    reversals += last_turn != 0 && sign != last_turn;
+    last_turn = sign;
+  }
 
   void Add(const TaskParams& p, sim::Vec2 leader, sim::Vec2 follower) {
     sum += sim::Distance(leader, follower);
@@ -65,13 +77,17 @@ struct TestTally {
   }
   double Score(const TaskParams& p, int steps) const {
     const double mean = sum / steps;
-    if (p.task == Task::kFollow) return mean;
+    if (p.task == Task::kFollow) {
+      if (p.reversal_penalty == 0) return mean;
+      return mean + p.reversal_penalty * reversals / (steps * p.sim.dt);
+    }
     const double reachable = 1.0 + steps * p.sim.top_speed * p.sim.dt;
     return mean - p.seek_area_weight * std::min(1.0, static_cast<double>(cells.size()) / reachable);
   }
   void Clear() {
     sum = 0;
     cells.clear();
+    reversals = last_turn = 0;
   }
 };
 
@@ -94,6 +110,7 @@ class WorldTest {
     sim::World& world = *world_;
     actions_[0] = pilot_->Next(world.robot(0), p_->sim, *rng_);
     actions_[1] = follower_->Act(world.Hear(1, 0, p_->sim.sensor_noise > 0 ? rng_ : nullptr));
+    tally_.Turn(*p_, actions_[1].turn);
     world.Step(actions_);
     tally_.Add(*p_, world.robot(0).pos, world.robot(1).pos);
     return ++k_ < steps_;
@@ -195,7 +212,7 @@ bool Batchable(const nn::Network& net, const TaskParams& p) {
   const nn::NetworkShape& s = net.shape();
   return s.history == 1 && s.input_transform == nn::InputTransform::kRaw &&
          s.output_kind == nn::OutputKind::kContinuous && s.outputs == 2 &&
-         (s.inputs == 2 || s.inputs == 3) && !p.sim.collisions && !p.sibling_pair;
+         (s.inputs == 2 || s.inputs == 3) && !p.sim.collisions && !p.sibling_pair && p.reversal_penalty == 0;
 }
 
 namespace {

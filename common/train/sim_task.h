@@ -52,6 +52,13 @@ struct TaskParams {
   bool sibling_pair = false;
   formation::TreeRepulsion repel;            // sibling_pair: how the two repel
   double contact_penalty = 0;                // sibling_pair: m per unit fraction of steps in contact
+  // Follow: m added per turn reversal per second of the test, for a smoother
+  // follower (the dissertation's fitness is distance alone, and its GA
+  // followers chatter: a bang-bang turn costs it nothing). A reversal is the
+  // turn command's sign flipping; commands within a tenth of the max turn per
+  // step are straight, as the two-lap test counts them. Tested in a World:
+  // such a task is not Batchable.
+  double reversal_penalty = 0;
   // How EvaluateNetworks steps its tests (tools/bench/README.md):
   //  - kVector (the default, the GA's fitness): follow tests across SIMD
   //    lanes (vector_lanes.h), with inline turns and an inline exp; seek
@@ -76,7 +83,7 @@ struct TaskParams {
 // EvaluateController; otherwise a heading may differ in the last bit and the
 // difference grow over the test. Only for
 // Batchable networks and tasks: reactive, raw inputs, continuous outputs,
-// collisions off, no sibling pair.
+// collisions off, no sibling pair, no reversal penalty.
 bool Batchable(const nn::Network& net, const TaskParams& params);
 void EvaluateNetworks(std::span<const nn::Network* const> nets, const TaskParams& params, std::span<Rng> rngs,
                       std::span<double> scores);

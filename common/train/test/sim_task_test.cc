@@ -180,6 +180,43 @@ TEST(SimTaskTest, SeekRewardsCoverage) {
   EXPECT_GT(parked_cost, 4.0);  // 5-15 m away, covers one cell
 }
 
+// Turns hard one way, then the other, every step: all chatter.
+class Flipping final : public control::Controller {
+ public:
+  sim::Action Act(const sim::SensorReading&) override {
+    sign_ = -sign_;
+    return {sign_ * 0.05, 1.0};
+  }
+  void Reset() override { sign_ = 1; }
+  std::string name() const override { return "flipping"; }
+
+ private:
+  double sign_ = 1;
+};
+
+TEST(SimTaskTest, AReversalPenaltyChargesEachFlipOfTheTurnAndNothingElse) {
+  TaskParams plain;
+  plain.tests = 3;
+  TaskParams smooth = plain;
+  smooth.reversal_penalty = 0.1;
+  Flipping flipping;
+  Parked parked;
+  Rng a(4), b(4), c(4), d(4);
+  const double flips = EvaluateController(flipping, smooth, a) - EvaluateController(flipping, plain, b);
+  // Every step after a test's first reverses: 50 a second at dt 0.02.
+  EXPECT_NEAR(flips, 0.1 * 50, 0.1 * 50 / plain.min_steps + 1e-9);
+  EXPECT_EQ(EvaluateController(parked, smooth, c), EvaluateController(parked, plain, d));  // never turns
+  Rng r(3);
+  const nn::Network net = nn::Network::Random(nn::NetworkShape{}, r);
+  EXPECT_TRUE(Batchable(net, plain));
+  EXPECT_FALSE(Batchable(net, smooth));  // scored in a World
+  smooth.sibling_pair = true;
+  EXPECT_THROW(smooth.Validate(), std::invalid_argument);
+  smooth.sibling_pair = false;
+  smooth.reversal_penalty = -1;
+  EXPECT_THROW(smooth.Validate(), std::invalid_argument);
+}
+
 TEST(SimTaskTest, RejectsBadSteps) {
   TaskParams p;
   p.min_steps = 400;
