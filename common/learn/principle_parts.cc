@@ -1,6 +1,7 @@
 #include "common/learn/principle_parts.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "common/base/check.h"
 
@@ -23,6 +24,31 @@ void PrincipleParams::Validate() const {
   SHOAL_THROW_UNLESS(stable_band >= 0 && stable_band < 1, "stable_band: expected [0, 1)");
   SHOAL_THROW_UNLESS(borrow_gap >= 0, "borrow_gap: expected >= 0");
   SHOAL_THROW_UNLESS(stride >= 1, "stride = " + std::to_string(stride) + ": expected >= 1");
+  SHOAL_THROW_UNLESS(std::isfinite(noise_z) && noise_z >= 0 && noise_z <= 10, "noise_z: expected 0..10 (0: no smoothing)");
+  SHOAL_THROW_UNLESS(max_smoothing >= 0 && max_smoothing <= 500, "max_smoothing: expected 0..500 pairs");
+}
+
+double NoiseLevel(std::span<const memory::SensorActionPair> m) {
+  std::vector<double> steps;
+  steps.reserve(m.size());
+  for (size_t i = 1; i < m.size(); ++i) {
+    const double a = m[i - 1].intensity, b = m[i].intensity;
+    if (m[i].tick != m[i - 1].tick + 1 || !(a + b > 0)) continue;
+    steps.push_back(std::abs(b - a) / (0.5 * (a + b)));
+  }
+  if (steps.empty()) return 0;
+  const auto mid = steps.begin() + static_cast<ptrdiff_t>(steps.size() / 2);
+  std::nth_element(steps.begin(), mid, steps.end());
+  return 1.4826 * *mid / std::sqrt(2.0);
+}
+
+int Smoothing(double noise, const PrincipleParams& p) {
+  if (p.noise_z == 0 || noise == 0) return 0;
+  // The trend compares two smoothed values: their difference has a relative
+  // s.d. of sqrt(2) noise / sqrt(2k + 1).
+  for (int k = 0; k < p.max_smoothing; ++k)
+    if (p.noise_z * std::sqrt(2.0) * noise / std::sqrt(2.0 * k + 1) <= p.stable_band) return k;
+  return p.max_smoothing;
 }
 
 std::vector<PartRun> Segment(std::span<const memory::SensorActionPair> m, const PrincipleParams& p) {
@@ -32,6 +58,22 @@ std::vector<PartRun> Segment(std::span<const memory::SensorActionPair> m, const 
   // Trend at each position: I from here to w pairs on, or from w pairs back
   // where looking on would leave the memory or cross a gap in the ticks.
   auto contiguous = [&](size_t a, size_t b) { return b < n && m[b].tick - m[a].tick == b - a; };
+  // I smoothed over 2k+1 pairs, never across a gap in the ticks.
+  const auto k = static_cast<size_t>(Smoothing(p.noise_z > 0 ? NoiseLevel(m) : 0, p));
+  std::vector<double> level(n);
+  for (size_t i = 0; i < n; ++i) level[i] = m[i].intensity;
+  if (k > 0) {
+    std::vector<size_t> block(n);  // first pair of i's contiguous stretch
+    for (size_t i = 0; i < n; ++i) block[i] = i > 0 && m[i].tick == m[i - 1].tick + 1 ? block[i - 1] : i;
+    std::vector<double> sum(n + 1, 0.0);
+    for (size_t i = 0; i < n; ++i) sum[i + 1] = sum[i] + m[i].intensity;
+    size_t end = n;  // one past i's stretch
+    for (size_t i = n; i-- > 0;) {
+      if (i + 1 < n && block[i + 1] != block[i]) end = i + 1;
+      const size_t lo = std::max(block[i], i >= k ? i - k : 0), hi = std::min(end, i + k + 1);
+      level[i] = (sum[hi] - sum[lo]) / static_cast<double>(hi - lo);
+    }
+  }
   std::vector<Part> trend(n, Part::kStable);
   for (size_t i = 0; i < n; ++i) {
     size_t a = i, b = i + w;
@@ -39,7 +81,7 @@ std::vector<PartRun> Segment(std::span<const memory::SensorActionPair> m, const 
       if (i < w || !contiguous(i - w, i)) continue;  // too short a stretch to judge: stable
       a = i - w, b = i;
     }
-    const double i0 = m[a].intensity, i1 = m[b].intensity;
+    const double i0 = level[a], i1 = level[b];
     if (i1 > i0 * (1 + p.stable_band)) trend[i] = Part::kRising;
     else if (i1 < i0 * (1 - p.stable_band)) trend[i] = Part::kDropping;
   }

@@ -47,9 +47,22 @@ struct PrincipleParams {
   // reading, so this thins near-copies and buys the larger GA population the
   // learner needs (learners.cc) at a quarter of the cost.
   int stride = 4;
+  // The trend survives ear noise: I is smoothed over 2k+1 pairs, with k the
+  // least for which noise_z noise s.d.s of the trend's change fall inside
+  // stable_band, from the memory's own noise (NoiseLevel); 0: I as recorded.
+  double noise_z = 0;
+  int max_smoothing = 25;  // pairs each side at most
   void Validate() const;
   bool operator==(const PrincipleParams&) const = default;
 };
+
+// The relative s.d. of one pair's I from its noise, estimated from the
+// memory: the median relative step between neighbouring pairs, scaled as a
+// normal's (1.4826 x median / sqrt 2). At 50 Hz the signal moves I by far
+// less than the noise does between two pairs.
+double NoiseLevel(std::span<const memory::SensorActionPair> memory);
+// The half-width k the trend is smoothed over for a memory of that noise.
+int Smoothing(double noise, const PrincipleParams& p);
 
 struct PartRun {
   size_t begin = 0, end = 0;  // [begin, end)

@@ -58,6 +58,14 @@ BuiltSet BuildReactive(const LearnInput& in, const LearnerParams& lp) {
   params << "threshold=" << p.threshold << " step=" << p.step << " positives_only=" << p.positives_only;
   b.summary = what.str();
   b.parameters = params.str();
+  if (b.set.examples.empty()) {
+    // Every pair fell in the neutral band or changed action within the step:
+    // say how the memory's own noise compares with the threshold.
+    std::ostringstream h;
+    h << "I's noise is about " << std::round(NoiseLevel(in.pairs) * 1000) / 10 << " % a pair against a threshold of "
+      << 100 * p.threshold << " % over " << p.step << " pairs; explore longer, nearer the source";
+    b.hint = h.str();
+  }
   return b;
 }
 
@@ -130,15 +138,32 @@ BuiltSet BuildPrincipleParts(const LearnInput& in, const LearnerParams& lp) {
   BuiltSet b;
   b.set = PrincipleSet(in.pairs, p, &runs, &st);
   std::ostringstream what, params;
+  const double noise = NoiseLevel(in.pairs);
   what << "principle parts (runs of >= " << p.min_run << " pairs): rising " << st.runs[0] << ", stable "
        << st.runs[1] << ", dropping " << st.runs[2] << " (" << st.dropping_borrowed << " borrowed an action, "
        << st.dropping_unused << " unused), fluctuating " << st.runs[3]
-       << Mirrored(p.mirror, "; ", st.mirrored, " mirrored examples") << "\n";
+       << Mirrored(p.mirror, "; ", st.mirrored, " mirrored examples") << "; I's noise about "
+       << std::round(noise * 1000) / 10 << " % a pair, trend smoothed over " << 2 * Smoothing(noise, p) + 1
+       << " pairs\n";
   params << "history=" << p.history << " min_run=" << p.min_run << " trend_window=" << p.trend_window
          << " stable_band=" << p.stable_band << " borrow_gap=" << p.borrow_gap << " stride=" << p.stride
-         << " dropping_any_action=" << p.dropping_any_action;
+         << " dropping_any_action=" << p.dropping_any_action << " noise_z=" << p.noise_z;
   b.summary = what.str();
   b.parameters = params.str();
+  if (b.set.examples.empty()) {
+    // What would help, from the memory's own noise: a trend smoothed enough
+    // that the band separates rising from stable (robustness study: every
+    // memory at 6 % noise gives examples at noise_z 3).
+    PrincipleParams smooth = p;
+    smooth.noise_z = 3;
+    std::ostringstream h;
+    h << "I's noise is about " << std::round(noise * 1000) / 10 << " % a pair against a stable band of "
+      << p.stable_band * 100 << " %, so no run of " << p.min_run << " pairs keeps one trend";
+    if (p.noise_z < 3)
+      h << "; --noise-z 3 smooths the trend over " << 2 * Smoothing(noise, smooth) + 1 << " pairs";
+    h << "; or explore longer, nearer the source";
+    b.hint = h.str();
+  }
   return b;
 }
 
@@ -283,6 +308,11 @@ std::vector<LearnerOption> MakeOptions() {
   o.push_back(Opt("--trend-window", Kind::kInt, {PP}, "pairs over which the trend is judged",
                   [=](LearnerParams& p, double v) { p.principle_parts.trend_window = I(v); },
                   [](const LearnerParams& p, const std::string&) { return p.principle_parts.trend_window; }));
+  o.push_back(Opt("--noise-z", Kind::kDouble, {PP},
+                  "smooth I's trend until this many noise s.d.s of its change fit in the stable band, from the "
+                  "memory's own noise (0: no smoothing)",
+                  [](LearnerParams& p, double v) { p.principle_parts.noise_z = v; },
+                  [](const LearnerParams& p, const std::string&) { return p.principle_parts.noise_z; }));
   o.push_back(Opt("--stable-band", Kind::kDouble, {PP}, "relative change counted as stable",
                   [](LearnerParams& p, double v) { p.principle_parts.stable_band = v; },
                   [](const LearnerParams& p, const std::string&) { return p.principle_parts.stable_band; }));
@@ -394,10 +424,10 @@ Fitness ParseFitness(const std::string& name) {
   throw std::invalid_argument("fitness '" + name + "': expected per-class or share");
 }
 
-void RequireExamples(const LearnInput& input, const TrainingSet& set) {
+void RequireExamples(const LearnInput& input, const TrainingSet& set, const std::string& hint) {
   if (set.examples.empty())
-    throw std::runtime_error(input.name + ": no training examples: the memory holds nothing this learner can use; "
-                             "explore longer");
+    throw std::runtime_error(input.name + ": no training examples: the memory holds nothing this learner can use; " +
+                             (hint.empty() ? std::string("explore longer") : hint));
 }
 
 nn::Provenance LearnedProvenance(const Learner& learner, const BuiltSet& built, const GrowParams& grow,
@@ -422,7 +452,7 @@ nn::Provenance LearnedProvenance(const Learner& learner, const BuiltSet& built, 
 Learned LearnFollower(const Learner& learner, const LearnInput& input, const LearnerParams& params,
                       const GrowParams& grow, ThreadPool& pool, const ga::ProgressFn& progress) {
   BuiltSet built = BuildSet(learner, input, params);
-  RequireExamples(input, built.set);
+  RequireExamples(input, built.set, built.hint);
   GrowResult grown = GrowNetwork(built.set, grow, pool, progress);
   nn::Provenance prov = LearnedProvenance(learner, built, grow, grown, params.mirror);
   return Learned{std::move(built), std::move(grown), std::move(prov)};

@@ -62,6 +62,7 @@ struct BuiltSet {
   std::string summary;     // what the learner found in its input, one line for people (ends in "\n")
   std::string parameters;  // "key=value ..." of the learner's settings, for the network's provenance
   std::optional<ClusterGraph> graph;  // the cluster graph's graph, kept for an observer
+  std::string hint;        // with no examples: what the learner would need, for the error ("" none)
 };
 
 // What a learner of a simulated model gets: the model fitted to the robot,
@@ -140,7 +141,7 @@ std::string FitnessName(Fitness f);
 Fitness ParseFitness(const std::string& name);
 
 // Throws std::runtime_error "NAME: no training examples ..." for an empty set.
-void RequireExamples(const LearnInput& input, const TrainingSet& set);
+void RequireExamples(const LearnInput& input, const TrainingSet& set, const std::string& hint = "");
 
 // The network's provenance: the learner, its settings and the GA's, the score.
 nn::Provenance LearnedProvenance(const Learner& learner, const BuiltSet& built, const GrowParams& grow,

@@ -50,10 +50,11 @@ MakeController ClassicFollower(const StudySetup& s) {
 // A memory learner's follower grown with its defaults and GA seed `seed`;
 // null when the memory gives this learner nothing to learn from.
 std::shared_ptr<const nn::Network> GrowDefault(const learn::Learner& l, const learn::LearnInput& in, uint64_t seed,
-                                               ThreadPool& pool, bool tolerate_unusable) {
+                                               ThreadPool& pool, bool tolerate_unusable,
+                                               const learn::LearnerParams& lp = {}) {
   learn::BuiltSet built;
   try {
-    built = learn::BuildSet(l, in, {});
+    built = learn::BuildSet(l, in, lp);
   } catch (const std::invalid_argument&) {
     if (tolerate_unusable) return nullptr;
     throw;
@@ -106,7 +107,7 @@ std::vector<RowMaker> RowMakers(const StudySetup& s, const TableParams& p, Threa
                       }
                       // Learning time starts after exploring, but includes the teacher's sampling.
                       const auto t0 = teacher ? t_teach : Clock::now();
-                      auto net = GrowDefault(l, {pairs}, seed, pool, false);
+                      auto net = GrowDefault(l, {pairs}, seed, pool, false, p.learner);
                       if (!net) throw std::runtime_error(l.name + ", seed " + std::to_string(seed) + ": no training examples");
                       return Made{NetworkFollower(s, net), robot_s, Since(t0)};
                     }});
@@ -404,6 +405,7 @@ Robustness RobustnessStudy(const StudySetup& setup, const RobustnessParams& p, T
   TableParams tp;
   tp.memory_seconds = p.memory_seconds;
   tp.q_seconds = p.q_seconds;
+  tp.learner = p.learner;
   for (size_t ci = 0; ci < p.conditions.size(); ++ci) {
     const Condition& cond = p.conditions[ci];
     StudySetup s = setup;

@@ -78,6 +78,7 @@ Judged Judge(const evaluate::EvaluationParams& base, int seeds, const MakeContro
 // --- Table 7.1 measured ---
 struct TableParams {
   int table_seeds = 10;          // memories (or GA, teacher, Q-learning runs) per learner
+  learn::LearnerParams learner;  // the memory learners' settings (default: each learner's defaults)
   int eval_seeds = 10;           // two-lap evaluations per follower
   double memory_seconds = 100;   // each purposeful-but-random memory
   double q_seconds = 800;        // Q-learning's online experience
@@ -122,6 +123,7 @@ struct RobustnessParams {
   std::vector<sim::Course> courses;  // loaded by the caller; aside ones flagged in `aside`
   std::vector<bool> aside;           // per course
   std::vector<std::string> only;     // these rows of Table 7.1; empty: all
+  learn::LearnerParams learner;      // the memory learners' settings (default: each learner's defaults)
   int memories = 10;                 // per learner and condition (GA, teacher, Q-learning runs for theirs)
   int eval_seeds = 1;                // runs per follower, course and condition
   double memory_seconds = 100;

@@ -209,6 +209,8 @@ study::RobustnessParams RobustParams(const StudyOpts& o) {
     p.conditions = chosen;
   }
   p.only = o.learners;
+  p.learner = o.learner.Params();
+  for (const auto& name : learn::LearnerNames(learn::LearnerInput::kMemory)) learn::FindLearner(name).validate(p.learner);
   p.seed = o.table.seed;
   if (o.given.count("--eval-seeds")) p.eval_seeds = o.table.eval_seeds;
   if (o.given.count("--memory-seconds")) p.memory_seconds = o.table.memory_seconds;
@@ -307,9 +309,9 @@ void RefuseOtherParts(const StudyOpts& o) {
       {"--population", ambiguity}, {"--stall", ambiguity}};
   for (const auto& [flag, here] : used)
     if (!here && o.given.count(flag)) throw std::invalid_argument(flag + ": not used by --part " + o.part);
-  if (!ambiguity && !o.learner.Given().empty())
+  if (!ambiguity && !robust && !o.learner.Given().empty())
     throw std::invalid_argument(o.learner.Given().front() + ": not used by --part " + o.part +
-                                " (the table and efficiency learn with each learner's defaults)");
+                                " (the table and efficiency learn with each learner's defaults; ambiguity and robustness take them)");
 }
 
 study::ModelRankParams ModelParams(const StudyOpts& o) {
@@ -468,7 +470,7 @@ void AddStudy(CLI::App& app, RunFn* run) {
   cmd->add_option("--ambiguity-seeds", o->ambiguity_seeds, "ambiguity: memory seeds A-B")->capture_default_str();
   cmd->add_option("--source", o->source, "ambiguity: the memories' source, stationary or passing")
       ->check(CLI::IsMember({"stationary", "passing"}))->capture_default_str();
-  o->learner.AddTo(cmd->add_option_group("learner", "ambiguity: every follower is learned with these (as shoal learn)"));
+  o->learner.AddTo(cmd->add_option_group("learner", "ambiguity, robustness: every follower is learned with these (as shoal learn)"));
   cmd->add_option("--population", o->population, "ambiguity: GA population (default: each learner's, shoal learn --list)");
   cmd->add_option("--stall", o->stall, "ambiguity: generations without a better network before the GA stops (default: each learner's)");
   cmd->add_option("--set", o->set, "Overrides of the built-in scenario in text format, e.g. "

@@ -104,6 +104,42 @@ TEST(PrincipleParts, ADroppingRunBorrowsTheNextRisingRunsAction) {
 // The explorer hunts between a fall and the turn that ends it: the dropping
 // run borrows across that search when it is at most borrow_gap pairs, and
 // never across a run of its own.
+// At 6 % ear noise, I's trend flips from pair to pair, so no 16-pair run
+// keeps one trend and the memory teaches nothing; smoothed over a stretch
+// chosen from the memory's own noise, its long rise and fall come back.
+TEST(PrincipleParts, ASmoothedTrendSurvivesEarNoiseWhereTheRawOneDoesNot) {
+  Rng rng(7);
+  std::vector<memory::SensorActionPair> m;
+  for (int t = 0; t < 600; ++t) {
+    const double level = t < 300 ? 1 + 0.004 * t : 2.2 - 0.004 * (t - 300);  // up 0.4 % a pair, then down
+    const double l = level * (1 + 0.06 * rng.Normal()), r = level * (1 + 0.06 * rng.Normal());
+    m.push_back(Pair(l, r, static_cast<int8_t>(t < 300 ? 0 : 1), static_cast<uint64_t>(t)));
+    m.back().intensity = 0.5 * (l + r);
+  }
+  const double noise = NoiseLevel(m);
+  EXPECT_NEAR(noise, 0.06 / std::sqrt(2.0), 0.01);  // I is the mean of two ears
+  PrincipleParams raw;
+  raw.mirror = false;
+  PrincipleStats st;
+  EXPECT_TRUE(PrincipleSet(m, raw, nullptr, &st).examples.empty());
+  EXPECT_EQ(st.runs[0] + st.runs[1] + st.runs[2], 0u);
+  PrincipleParams smooth = raw;
+  smooth.noise_z = 3;
+  EXPECT_EQ(Smoothing(noise, smooth), smooth.max_smoothing);  // capped: 1 s either side at most
+  EXPECT_EQ(Smoothing(noise, raw), 0);
+  std::vector<PartRun> runs;
+  const TrainingSet set = PrincipleSet(m, smooth, &runs, &st);
+  EXPECT_GE(st.runs[0], 1u);  // the rise ...
+  EXPECT_GE(st.runs[2], 1u);  // ... and the fall
+  EXPECT_FALSE(set.examples.empty());
+  size_t rising = 0;
+  for (const auto& run : runs)
+    if (run.part == Part::kRising) rising += run.end - run.begin;
+  EXPECT_GT(rising, 150u);  // most of the 300 rising pairs
+  smooth.noise_z = -1;
+  EXPECT_THROW(PrincipleSet(m, smooth), std::invalid_argument);
+}
+
 TEST(PrincipleParts, ADroppingRunBorrowsAcrossAShortSearchOnly) {
   std::vector<memory::SensorActionPair> m;
   uint64_t t = 0;

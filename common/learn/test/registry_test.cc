@@ -144,6 +144,22 @@ TEST(RegistryTest, LearnFollowerGrowsWithProvenanceAndRefusesAnEmptySet) {
   } catch (const std::runtime_error& e) {
     EXPECT_EQ(std::string(e.what()).rfind("still.pb: no training examples", 0), 0u) << e.what();
   }
+  // Principle parts on a level drowned in 6 % ear noise says what it would need.
+  Rng rng(3);
+  for (auto& p : still) {
+    p.left = 0.5 * (1 + 0.06 * rng.Normal());
+    p.right = 0.5 * (1 + 0.06 * rng.Normal());
+    p.intensity = 0.5 * (p.left + p.right);
+  }
+  try {
+    LearnFollower(FindLearner("principle-parts"), {still, nullptr, "noisy.pb"}, {}, gp, pool);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("noisy.pb: no training examples"), std::string::npos) << what;
+    EXPECT_NE(what.find("I's noise is about "), std::string::npos) << what;  // 4.2 % drawn, 3.5 % estimated from 200 pairs
+    EXPECT_NE(what.find("--noise-z 3 smooths the trend over 51 pairs"), std::string::npos) << what;
+  }
 }
 
 TEST(RegistryTest, TeacherLearnerWarnsOfAMemoryNotRecordedByATeacher) {
