@@ -4,7 +4,7 @@
 // (robot-seconds each way of learning needs before its follower matches
 // classic logic), the front/back ambiguity of learned followers, and
 // whether the farm's fitted model of a robot ranks controllers as the robot
-// does. Each
+// does, and robustness (every learner on other courses and conditions). Each
 // protocol is a plain function of its parameters: the command line only
 // parses and renders, and a test can run a protocol small.
 //
