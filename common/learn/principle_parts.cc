@@ -24,8 +24,10 @@ void PrincipleParams::Validate() const {
   SHOAL_THROW_UNLESS(stable_band >= 0 && stable_band < 1, "stable_band: expected [0, 1)");
   SHOAL_THROW_UNLESS(borrow_gap >= 0, "borrow_gap: expected >= 0");
   SHOAL_THROW_UNLESS(stride >= 1, "stride = " + std::to_string(stride) + ": expected >= 1");
-  SHOAL_THROW_UNLESS(std::isfinite(noise_z) && noise_z >= 0 && noise_z <= 10, "noise_z: expected 0..10 (0: no smoothing)");
-  SHOAL_THROW_UNLESS(max_smoothing >= 0 && max_smoothing <= 500, "max_smoothing: expected 0..500 pairs");
+  SHOAL_THROW_UNLESS(std::isfinite(noise_z) && noise_z >= 0 && noise_z <= 10,
+                     "noise_z = " + std::to_string(noise_z) + ": expected 0..10 (0: no smoothing)");
+  SHOAL_THROW_UNLESS(max_smoothing >= 0 && max_smoothing <= 500,
+                     "max_smoothing = " + std::to_string(max_smoothing) + ": expected 0..500 pairs");
 }
 
 double NoiseLevel(std::span<const memory::SensorActionPair> m) {
@@ -44,10 +46,14 @@ double NoiseLevel(std::span<const memory::SensorActionPair> m) {
 
 int Smoothing(double noise, const PrincipleParams& p) {
   if (p.noise_z == 0 || noise == 0) return 0;
-  // The trend compares two smoothed values: their difference has a relative
-  // s.d. of sqrt(2) noise / sqrt(2k + 1).
-  for (int k = 0; k < p.max_smoothing; ++k)
-    if (p.noise_z * std::sqrt(2.0) * noise / std::sqrt(2.0 * k + 1) <= p.stable_band) return k;
+  // The trend compares two means of 2k + 1 pairs whose centres are
+  // trend_window apart; the pairs they share cancel, so their difference
+  // carries the noise of m = min(trend_window, 2k + 1) pairs from each end:
+  // a relative s.d. of sqrt(2 m) noise / (2k + 1).
+  for (int k = 0; k < p.max_smoothing; ++k) {
+    const double n = 2.0 * k + 1, m = std::min(static_cast<double>(p.trend_window), n);
+    if (p.noise_z * std::sqrt(2 * m) * noise / n <= p.stable_band) return k;
+  }
   return p.max_smoothing;
 }
 

@@ -142,9 +142,11 @@ BuiltSet BuildPrincipleParts(const LearnInput& in, const LearnerParams& lp) {
   what << "principle parts (runs of >= " << p.min_run << " pairs): rising " << st.runs[0] << ", stable "
        << st.runs[1] << ", dropping " << st.runs[2] << " (" << st.dropping_borrowed << " borrowed an action, "
        << st.dropping_unused << " unused), fluctuating " << st.runs[3]
-       << Mirrored(p.mirror, "; ", st.mirrored, " mirrored examples") << "; I's noise about "
-       << std::round(noise * 1000) / 10 << " % a pair, trend smoothed over " << 2 * Smoothing(noise, p) + 1
-       << " pairs\n";
+       << Mirrored(p.mirror, "; ", st.mirrored, " mirrored examples");
+  if (p.noise_z > 0)
+    what << "; I's noise about " << std::round(noise * 1000) / 10 << " % a pair, trend smoothed over "
+         << 2 * Smoothing(noise, p) + 1 << " pairs";
+  what << "\n";
   params << "history=" << p.history << " min_run=" << p.min_run << " trend_window=" << p.trend_window
          << " stable_band=" << p.stable_band << " borrow_gap=" << p.borrow_gap << " stride=" << p.stride
          << " dropping_any_action=" << p.dropping_any_action << " noise_z=" << p.noise_z;
@@ -153,14 +155,14 @@ BuiltSet BuildPrincipleParts(const LearnInput& in, const LearnerParams& lp) {
   if (b.set.examples.empty()) {
     // What would help, from the memory's own noise: a trend smoothed enough
     // that the band separates rising from stable (robustness study: every
-    // memory at 6 % noise gives examples at noise_z 3).
+    // memory at 4-6 % noise gives examples at noise_z 2, common/study/README.md).
     PrincipleParams smooth = p;
-    smooth.noise_z = 3;
+    smooth.noise_z = 2;
     std::ostringstream h;
     h << "I's noise is about " << std::round(noise * 1000) / 10 << " % a pair against a stable band of "
       << p.stable_band * 100 << " %, so no run of " << p.min_run << " pairs keeps one trend";
-    if (p.noise_z < 3)
-      h << "; --noise-z 3 smooths the trend over " << 2 * Smoothing(noise, smooth) + 1 << " pairs";
+    if (p.noise_z < 2)
+      h << "; --noise-z 2 smooths the trend over " << 2 * Smoothing(noise, smooth) + 1 << " pairs";
     h << "; or explore longer, nearer the source";
     b.hint = h.str();
   }

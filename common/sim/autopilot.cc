@@ -50,7 +50,8 @@ void Course::Validate() const {
                          " segment speeds for " + std::to_string(n) + " waypoints, expected one per waypoint");
   for (size_t i = 0; i < segment_speed.size(); ++i)
     SHOAL_THROW_UNLESS(std::isfinite(segment_speed[i]) && segment_speed[i] >= 0,
-                       "waypoint " + std::to_string(i) + " speed_mps of course '" + name + "': expected >= 0 (0: the course's)");
+                       "waypoint " + std::to_string(i) + " speed_mps = " + std::to_string(segment_speed[i]) + " of course '" +
+                           name + "': expected >= 0 (0: the course's)");
   SHOAL_THROW_UNLESS(arrive_radius > 0, "arrive_radius_m: expected > 0");
   SHOAL_THROW_UNLESS(run_out >= 0, "run_out_m: expected >= 0");
 }

@@ -59,7 +59,10 @@ std::shared_ptr<const nn::Network> GrowDefault(const learn::Learner& l, const le
     if (tolerate_unusable) return nullptr;
     throw;
   }
-  if (built.set.examples.empty()) return nullptr;
+  if (built.set.examples.empty()) {
+    if (tolerate_unusable) return nullptr;
+    learn::RequireExamples(in, built.set, built.hint);  // says what the learner would need
+  }
   learn::GrowParams gp = l.grow;
   gp.ga.seed = seed;
   return std::make_shared<const nn::Network>(learn::GrowNetwork(built.set, gp, pool).network);
@@ -107,8 +110,8 @@ std::vector<RowMaker> RowMakers(const StudySetup& s, const TableParams& p, Threa
                       }
                       // Learning time starts after exploring, but includes the teacher's sampling.
                       const auto t0 = teacher ? t_teach : Clock::now();
-                      auto net = GrowDefault(l, {pairs}, seed, pool, false, p.learner);
-                      if (!net) throw std::runtime_error(l.name + ", seed " + std::to_string(seed) + ": no training examples");
+                      auto net = GrowDefault(l, {pairs, nullptr, l.name + ", seed " + std::to_string(seed)}, seed, pool,
+                                             false, p.learner);
                       return Made{NetworkFollower(s, net), robot_s, Since(t0)};
                     }});
   }
@@ -380,6 +383,7 @@ void RobustnessParams::Validate() const {
   }
   for (const auto& c : courses) c.Validate();
   if (memories < 1) throw std::invalid_argument("memories = " + std::to_string(memories) + ": expected >= 1");
+  if (seed < 1) throw std::invalid_argument("seed = 0: expected >= 1 (the first memory's seed)");
   if (eval_seeds < 1) throw std::invalid_argument("eval_seeds = " + std::to_string(eval_seeds) + ": expected >= 1");
   if (!(memory_seconds > 0)) throw std::invalid_argument("memory_seconds: expected > 0");
   if (!(q_seconds > 0)) throw std::invalid_argument("q_seconds: expected > 0");

@@ -28,7 +28,8 @@ void TaskParams::Validate() const {
   SHOAL_THROW_UNLESS(seek_area_weight >= 0, "seek_area_weight: expected >= 0");
   SHOAL_THROW_UNLESS(!sibling_pair || task == Task::kFollow, "sibling_pair: only for the follow task");
   SHOAL_THROW_UNLESS(contact_penalty >= 0, "contact_penalty_m: expected >= 0");
-  SHOAL_THROW_UNLESS(std::isfinite(reversal_penalty) && reversal_penalty >= 0, "reversal_penalty_m_s: expected >= 0");
+  SHOAL_THROW_UNLESS(std::isfinite(reversal_penalty) && reversal_penalty >= 0,
+                     "reversal_penalty_m_s = " + std::to_string(reversal_penalty) + ": expected >= 0");
   SHOAL_THROW_UNLESS(reversal_penalty == 0 || (task == Task::kFollow && !sibling_pair),
                      "reversal_penalty_m_s: only for the follow task of one follower");
   repel.Validate();

@@ -45,7 +45,8 @@ def cube(report):
                     runs += [number(x, cw) for x in need_list(cell, "turn_reversals_per_min", cw)]
             h.append(frac)
             runs = sorted(x for x in runs if not math.isnan(x))
-            v.append(runs[len(runs) // 2] if runs else math.nan)
+            mid = len(runs) // 2
+            v.append((runs[mid] if len(runs) % 2 else 0.5 * (runs[mid - 1] + runs[mid])) if runs else math.nan)
         held.append(h)
         rev.append(v)
     if not learners or not conditions:

@@ -112,7 +112,7 @@ int RunLearn(const LearnOpts& o) {
   }
   PrintSet(o, mem, built);
   for (const auto& w : learn::InputWarnings(l, input, built.set, params.mirror)) std::cerr << "shoal: warning: " << w << "\n";
-  learn::RequireExamples(input, built.set);
+  learn::RequireExamples(input, built.set, built.hint);
   ThreadPool pool(o.threads);
   const bool tty = !o.quiet && isatty(STDERR_FILENO);
   const auto t0 = std::chrono::steady_clock::now();

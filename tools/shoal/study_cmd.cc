@@ -184,17 +184,24 @@ study::AmbiguityStudyParams AmbiguityParams(const StudyOpts& o) {
 study::RobustnessParams RobustParams(const StudyOpts& o) {
   study::RobustnessParams p = o.robust;
   const std::vector<std::string> courses = o.courses.empty() ? study::RobustnessCourses() : o.courses;
-  auto load = [&](const std::string& ref, bool aside) {
+  const std::vector<std::string> set_aside = study::AsideCourses();
+  std::set<std::string> named;
+  auto load = [&](const std::string& ref) {
+    if (!named.insert(ref).second) return;  // named twice, or again by --aside
+    sim::Course c;
     try {
-      p.courses.push_back(config::LoadCourse(ref, "."));
+      c = config::LoadCourse(ref, ".");
     } catch (const std::exception& e) {
       throw std::invalid_argument("--courses " + ref + ": " + e.what());
     }
-    p.aside.push_back(aside);
+    if (c.name.empty()) c.name = ref;  // a course file need not name itself
+    p.courses.push_back(c);
+    // A course set aside is reported apart however it was asked for.
+    p.aside.push_back(std::find(set_aside.begin(), set_aside.end(), ref) != set_aside.end());
   };
-  for (const auto& c : courses) load(c, false);
+  for (const auto& c : courses) load(c);
   if (o.aside)
-    for (const auto& c : study::AsideCourses()) load(c, true);
+    for (const auto& c : set_aside) load(c);
   if (!o.conditions.empty()) {
     std::vector<study::Condition> chosen;
     for (const auto& name : o.conditions) {
@@ -454,7 +461,7 @@ void AddStudy(CLI::App& app, RunFn* run) {
   cmd->add_flag("--fit-explore", o->model.explore, "model: record that memory with the purposeful-but-random explorer "
                                                    "(default: the robot following with its controller)");
   cmd->add_option("--table-seeds", o->table.table_seeds, "table: memories (and GA, teacher, Q-learning runs) per learner")->capture_default_str();
-  cmd->add_option("--learners", o->learners, "table: only these rows (names as in the table); ambiguity: these learners")->delimiter(',');
+  cmd->add_option("--learners", o->learners, "table, robustness: only these rows (names as in the table); ambiguity: these learners")->delimiter(',');
   cmd->add_option("--eval-seeds", o->table.eval_seeds, "table, robustness (default 1 there): evaluations per follower (and course)")->capture_default_str();
   cmd->add_option("--memory-seconds", o->table.memory_seconds, "table, robustness: length of each purposeful-but-random memory")->capture_default_str();
   cmd->add_option("--q-seconds", o->table.q_seconds, "table, robustness: Q-learning's online experience")->capture_default_str();
@@ -466,7 +473,8 @@ void AddStudy(CLI::App& app, RunFn* run) {
       ->delimiter(',')->capture_default_str();
   cmd->add_option("--seeds", o->efficiency.seeds, "efficiency: evaluation seeds per judgement")->capture_default_str();
   cmd->add_option("--seed", o->table.seed, "Seed of learning (table, efficiency: of exploration and Q-learning too; "
-                                           "ambiguity: the GA's, memories are --ambiguity-seeds)")->capture_default_str();
+                                           "ambiguity: the GA's, memories are --ambiguity-seeds; robustness: the first memory's, "
+                                           "and its evaluation noise's)")->capture_default_str();
   cmd->add_option("--ambiguity-seeds", o->ambiguity_seeds, "ambiguity: memory seeds A-B")->capture_default_str();
   cmd->add_option("--source", o->source, "ambiguity: the memories' source, stationary or passing")
       ->check(CLI::IsMember({"stationary", "passing"}))->capture_default_str();

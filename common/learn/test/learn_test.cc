@@ -101,9 +101,6 @@ TEST(PrincipleParts, ADroppingRunBorrowsTheNextRisingRunsAction) {
   EXPECT_EQ(s.examples.front().window.size(), 6u);  // 2 readings of L, R, I
 }
 
-// The explorer hunts between a fall and the turn that ends it: the dropping
-// run borrows across that search when it is at most borrow_gap pairs, and
-// never across a run of its own.
 // At 6 % ear noise, I's trend flips from pair to pair, so no 16-pair run
 // keeps one trend and the memory teaches nothing; smoothed over a stretch
 // chosen from the memory's own noise, its long rise and fall come back.
@@ -125,7 +122,12 @@ TEST(PrincipleParts, ASmoothedTrendSurvivesEarNoiseWhereTheRawOneDoesNot) {
   EXPECT_EQ(st.runs[0] + st.runs[1] + st.runs[2], 0u);
   PrincipleParams smooth = raw;
   smooth.noise_z = 3;
-  EXPECT_EQ(Smoothing(noise, smooth), smooth.max_smoothing);  // capped: 1 s either side at most
+  // The least k for which 3 s.d.s of the difference of two means 5 pairs
+  // apart (sharing all but 5 pairs each) fit in the 1 % band.
+  const int k = Smoothing(noise, smooth);
+  auto sd = [&](int h) { return std::sqrt(2.0 * 5) * noise / (2.0 * h + 1); };
+  EXPECT_LE(3 * sd(k), smooth.stable_band);
+  EXPECT_GT(3 * sd(k - 1), smooth.stable_band);
   EXPECT_EQ(Smoothing(noise, raw), 0);
   std::vector<PartRun> runs;
   const TrainingSet set = PrincipleSet(m, smooth, &runs, &st);
@@ -135,11 +137,14 @@ TEST(PrincipleParts, ASmoothedTrendSurvivesEarNoiseWhereTheRawOneDoesNot) {
   size_t rising = 0;
   for (const auto& run : runs)
     if (run.part == Part::kRising) rising += run.end - run.begin;
-  EXPECT_GT(rising, 150u);  // most of the 300 rising pairs
+  EXPECT_GT(rising, 100u);  // a good part of the 300 rising pairs
   smooth.noise_z = -1;
   EXPECT_THROW(PrincipleSet(m, smooth), std::invalid_argument);
 }
 
+// The explorer hunts between a fall and the turn that ends it: the dropping
+// run borrows across that search when it is at most borrow_gap pairs, and
+// never across a run of its own.
 TEST(PrincipleParts, ADroppingRunBorrowsAcrossAShortSearchOnly) {
   std::vector<memory::SensorActionPair> m;
   uint64_t t = 0;

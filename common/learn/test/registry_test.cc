@@ -158,7 +158,7 @@ TEST(RegistryTest, LearnFollowerGrowsWithProvenanceAndRefusesAnEmptySet) {
     const std::string what = e.what();
     EXPECT_NE(what.find("noisy.pb: no training examples"), std::string::npos) << what;
     EXPECT_NE(what.find("I's noise is about "), std::string::npos) << what;  // 4.2 % drawn, 3.5 % estimated from 200 pairs
-    EXPECT_NE(what.find("--noise-z 3 smooths the trend over 51 pairs"), std::string::npos) << what;
+    EXPECT_NE(what.find("--noise-z 2 smooths the trend over 23 pairs"), std::string::npos) << what;
   }
 }
 
