@@ -35,14 +35,12 @@ sim::Action NetworkController::Act(const sim::SensorReading& r) {
   window_.Push(std::span<const double>(reading, static_cast<size_t>(shape.reading_size())));
   nn::TransformWindow(shape.input_transform, shape.reading_size(), window_.inputs(), inputs_);
   if (shape.output_kind == nn::OutputKind::kWinnerTakeAll) {
-    double y[3];
-    net_->Forward(inputs_, y);
-    int choice = 0;
-    for (int o = 1; o < 3; ++o)
-      if (y[o] > y[choice]) choice = o;
-    if (p_.switch_margin > 0 && last_choice_ >= 0 && choice != last_choice_ &&
-        y[choice] - y[last_choice_] <= p_.switch_margin * (shape.output_max - shape.output_min))
-      choice = last_choice_;
+    int choice = net_->Decide(inputs_);
+    if (p_.switch_margin > 0 && last_choice_ >= 0 && choice != last_choice_) {
+      double y[3];
+      net_->Forward(inputs_, y);
+      if (y[choice] - y[last_choice_] <= p_.switch_margin * (shape.output_max - shape.output_min)) choice = last_choice_;
+    }
     last_choice_ = choice;
     const double turn = p_.degrees_per_turn * M_PI / 180.0;
     const bool stop = reading[2] > p_.stop_intensity;

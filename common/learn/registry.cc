@@ -138,7 +138,8 @@ BuiltSet BuildPrincipleParts(const LearnInput& in, const LearnerParams& lp) {
   BuiltSet b;
   b.set = PrincipleSet(in.pairs, p, &runs, &st);
   std::ostringstream what, params;
-  const double noise = NoiseLevel(in.pairs);
+  // The noise estimate is read only where it is reported.
+  const double noise = p.noise_z > 0 || b.set.examples.empty() ? NoiseLevel(in.pairs) : 0;
   what << "principle parts (runs of >= " << p.min_run << " pairs): rising " << st.runs[0] << ", stable "
        << st.runs[1] << ", dropping " << st.runs[2] << " (" << st.dropping_borrowed << " borrowed an action, "
        << st.dropping_unused << " unused), fluctuating " << st.runs[3]

@@ -132,6 +132,13 @@ std::vector<RowMaker> RowMakers(const StudySetup& s, const TableParams& p, Threa
   return rows;
 }
 
+// Throws std::invalid_argument for a name in `only` that is no row.
+void CheckRows(const std::vector<std::string>& names, const std::vector<std::string>& only) {
+  for (const auto& n : only)
+    if (std::find(names.begin(), names.end(), n) == names.end())
+      throw std::invalid_argument("row '" + n + "': expected " + learn::JoinNames(names));
+}
+
 }  // namespace
 
 bool SeedRuns::held_all() const { return completed == static_cast<int>(runs.size()) && lost == 0; }
@@ -220,9 +227,7 @@ void EfficiencyParams::Validate() const {
 std::vector<TableRow> Table71(const StudySetup& setup, const TableParams& p, ThreadPool& pool) {
   p.Validate();
   const std::vector<std::string> names = Table71Rows();
-  for (const auto& n : p.only)
-    if (std::find(names.begin(), names.end(), n) == names.end())
-      throw std::invalid_argument("row '" + n + "': expected " + learn::JoinNames(names));
+  CheckRows(names, p.only);
   std::vector<TableRow> rows;
   for (const RowMaker& m : RowMakers(setup, p, pool)) {
     if (!p.only.empty() && std::find(p.only.begin(), p.only.end(), m.name) == p.only.end()) continue;
@@ -392,9 +397,7 @@ void RobustnessParams::Validate() const {
 Robustness RobustnessStudy(const StudySetup& setup, const RobustnessParams& p, ThreadPool& pool) {
   p.Validate();
   const std::vector<std::string> names = Table71Rows();
-  for (const auto& n : p.only)
-    if (std::find(names.begin(), names.end(), n) == names.end())
-      throw std::invalid_argument("row '" + n + "': expected " + learn::JoinNames(names));
+  CheckRows(names, p.only);
   auto wanted = [&](const std::string& n) { return p.only.empty() || std::find(p.only.begin(), p.only.end(), n) != p.only.end(); };
   Robustness out;
   for (const auto& c : p.conditions) out.conditions.push_back(c.name);
