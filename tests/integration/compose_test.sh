@@ -45,6 +45,11 @@ dc() { docker-compose -p "$SHOAL_FLEET" "${compose_files[@]}" "$@"; }
 FORWARD_POLICY=$(iptables -S FORWARD 2> /dev/null | awk '$1 == "-P" {print $3}')
 PLACEHOLDER=""
 compose_cleanup() {
+  # KEEP=1: every container's log kept beside the test's own.
+  if [ "${KEEP:-0}" = 1 ]; then
+    mkdir -p "$WORK/containers"
+    for c in $(dc ps -q 2> /dev/null); do "$DOCKER" logs -t "$c" > "$WORK/containers/$c.log" 2>&1 || true; done
+  fi
   [ -n "$PLACEHOLDER" ] && { "$DOCKER" rm -f "$PLACEHOLDER" > /dev/null 2>&1 || true; }
   dc down -v --remove-orphans --timeout 2 > /dev/null 2>&1 || true
   if [ "$STARTED_ENGINE" = 1 ] && [ -f /var/run/docker.pid ]; then
@@ -303,7 +308,7 @@ others=$("$DOCKER" logs "$r3" 2>&1 | grep "\\] claimed this id" | grep -vc "\\[r
 for c in $(dc ps -q robot); do
   [ "$c" = "$r3" ] && continue
   n=$("$DOCKER" logs "$c" 2>&1 | grep -c "\\] claimed this id" || true)
-  [ "$n" = 1 ] || fail "container $c claimed $n times while robot 3 restarted (expected once)"
+  [ "$n" = 1 ] || fail "container $c claimed $n times while robot 3 restarted (expected once); restarts $("$DOCKER" inspect -f '{{.RestartCount}}' "$c"), its log around the claims: $("$DOCKER" logs -t "$c" 2>&1 | grep -B4 -A1 -i 'claimed this id\|error\|giving way\|terminat\|abort\|signal' | tail -30)"
 done
 echo "ok: robot 3's container restarted 10 times in $restart_s s: $(claims3) claims over 11 starts, all of id 3, the last start's included; no other robot moved"
 
