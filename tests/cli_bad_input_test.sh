@@ -20,6 +20,12 @@ printf 'train {\n  sibling_pair: true\n  contact_penalty_m: -1\n}\n' >"$T/pen.tx
 expect_error "negative contact penalty" "pen.txtpb:3:.*contact_penalty_m: expected >= 0" -- "$SHOAL" train-sim --config "$T/pen.txtpb" -o "$T/o4b" --no-plot
 printf 'train {\n  contact_penalty_m: 1\n}\n' >"$T/nopair.txtpb"
 expect_error "contact penalty without the sibling-pair test" "nopair.txtpb:2:.*contact_penalty_m is used only by the sibling-pair test" -- "$SHOAL" train-sim --config "$T/nopair.txtpb" -o "$T/o4g" --no-plot
+printf 'train {\n  keep_distance_m: -1\n}\n' >"$T/keep.txtpb"
+expect_error "negative keep distance" "keep.txtpb:2:.*keep_distance_m = -1: expected >= 0" -- "$SHOAL" train-sim --config "$T/keep.txtpb" -o "$T/o4k" --no-plot
+printf 'train {\n  too_close_weight: 2\n}\n' >"$T/weight.txtpb"
+expect_error "a too-close weight without a keep distance" "weight.txtpb:2:.*too_close_weight is used only with keep_distance_m > 0" -- "$SHOAL" train-sim --config "$T/weight.txtpb" -o "$T/o4w" --no-plot
+printf 'train {\n  sibling_pair: true\n  keep_distance_m: 1.2\n}\n' >"$T/keeppair.txtpb"
+expect_error "a keep distance with the sibling-pair test" "keeppair.txtpb:.*keep_distance_m: only for the follow task of one follower" -- "$SHOAL" train-sim --config "$T/keeppair.txtpb" -o "$T/o4p" --no-plot
 printf 'train {\n  choose_in_formation: true\n}\n' >"$T/choose.txtpb"
 expect_error "choose_in_formation without a formation" "choose.txtpb:2:.*no formation section" -- "$SHOAL" train-sim --config "$T/choose.txtpb" -o "$T/o4c" --no-plot
 printf 'formation {\n  kind: TREE\n  repel { bearing_gain: 0 }\n}\n' >"$T/repel.txtpb"

@@ -51,6 +51,20 @@ check "8-robot tree holds: no lost leader, siblings > 1 m apart after settling" 
   --analytic -o "$T/an" --no-plot --json >"$T/an.json" 2>&1
 check "the dissertation's listener holds the line, rendered and analytic alike" \
   "$PY -c \"import json,sys; a=json.load(open('$T/ac.json')); b=json.load(open('$T/an.json')); ra=a['runs'][0]; rb=b['runs'][0]; print('   ', a['sensors'], round(ra['mean_distance'],2), 'm,', ra['lost_leader_events'], 'lost;', b['sensors'], round(rb['mean_distance'],2), 'm,', rb['lost_leader_events'], 'lost'); sys.exit(0 if a['sensors']=='acoustic rendering' and b['sensors']=='analytic' and ra['lost_leader_events']==0 and rb['lost_leader_events']==0 and ra['max_distance']<8 and ra['mean_distance']!=rb['mean_distance'] else 1)\""
+# The demo's follower keeps its distance (keep_distance_m): its 10-robot
+# line holds with no contact after the first 30 s, at most 1.5 m apart on
+# average. Grown by distance alone (the band removed), the same line is in
+# contact all the time: the band, not the choice in the formation, keeps
+# them apart.
+"$SHOAL" train-sim -o "$T/demo" --no-plot >"$T/demo.log" 2>&1
+"$SHOAL" formation --network "$T/demo/network.pb" --controller network -o "$T/demo" --no-plot --json >"$T/demo.json" 2>&1
+check "the demo's follower keeps its distance: no lost leader, no contact after settling, mean <= 1.5 m" \
+  "$PY -c \"import json,sys; r=json.load(open('$T/demo.json'))['runs'][0]; print('   ', r['lost_leader_events'], 'lost,', r['collisions_after_settle'], 'contacts after settling,', round(r['mean_distance'],3), 'm'); sys.exit(0 if r['lost_leader_events']==0 and r['collisions_after_settle']==0 and 1.0 < r['mean_distance'] <= 1.5 else 1)\""
+grep -v "keep_distance_m" "$SRC/config/scenarios/demo.txtpb" > "$T/noband.txtpb"
+"$SHOAL" train-sim --config "$T/noband.txtpb" -o "$T/noband" --no-plot >"$T/noband.log" 2>&1
+"$SHOAL" formation --network "$T/noband/network.pb" --controller network -o "$T/noband" --no-plot --json >"$T/noband.json" 2>&1
+check "grown by distance alone, the same line is in contact (> 1000 contacts after settling)" \
+  "$PY -c \"import json,sys; r=json.load(open('$T/noband.json'))['runs'][0]; print('   ', r['collisions_after_settle'], 'contacts after settling,', round(r['mean_distance'],3), 'm'); sys.exit(0 if r['collisions_after_settle']>1000 else 1)\""
 for c in train-sim formation demo bench; do
   "$SHOAL" $c --help >/dev/null 2>&1
   check "$c --help" "[ $? -eq 0 ]"

@@ -201,12 +201,16 @@ train::TrainParams ToTrainParams(const proto::TrainConfig& c, const Source& src)
   t.repel = ToTreeRepulsion(c.repel());
   t.contact_penalty = c.contact_penalty_m();
   t.reversal_penalty = c.reversal_penalty_m_s();
+  t.keep_distance = c.keep_distance_m();
+  t.too_close_weight = c.too_close_weight();
   src.Checked(c, [&] { t.Validate(); });
   // Both shape only the sibling-pair test; set without it they would be
   // silently ignored, and the user would believe they grew a tree follower.
   for (const char* f : {"repel", "contact_penalty_m"})
     if (!c.sibling_pair() && c.GetReflection()->HasField(c, c.GetDescriptor()->FindFieldByName(f)))
       src.Fail(c, f, std::string(f) + " is used only by the sibling-pair test: set sibling_pair: true, or remove it");
+  if (c.has_too_close_weight() && c.keep_distance_m() == 0)
+    src.Fail(c, "too_close_weight", "too_close_weight is used only with keep_distance_m > 0: set it, or remove this");
   if (c.sessions() < 1) src.Fail(c, "sessions", "sessions = " + std::to_string(c.sessions()) + ": expected >= 1");
   p.ga = ToGaParams(c.ga(), c.seed(), src.Nested(c, "ga"));
   p.shape.inputs = 2;

@@ -171,6 +171,7 @@ void FormationObserver::Observe(const sim::World& world, uint64_t k) {
         ++out_.sibling_contacts;
   }
   const bool settled = k >= settle_steps_;
+  if (!settled) collisions_unsettled_ = world.collisions();
   for (int i = 1; i < n; ++i) {
     const double d = sim::Distance(world.robot(i).pos, world.robot(a_.leader_of[i]).pos);
     if (settled) {
@@ -229,6 +230,7 @@ FormationResult FormationObserver::Finish(const sim::World& world, bool leader_f
   }
   out.mean_distance = total_count ? total / static_cast<double>(total_count) : 0.0;
   out.collisions = world.collisions();
+  out.collisions_settled = out.collisions - collisions_unsettled_;
   out.sibling_min_separation = sibling_min_;
   return out;
 }

@@ -109,6 +109,7 @@ struct FormationResult {
   int lost_leader_events = 0;    // follower crossing lost_leader_distance outward
   int followers_ever_lost = 0;
   uint64_t collisions = 0;
+  uint64_t collisions_settled = 0;       // of those, after settle_time
   uint64_t sibling_contacts = 0;         // tree: contacts between robots on one level
   double sibling_min_separation = 0;     // tree: closest pair on one level after settle_time (inf if none)
   uint64_t steps = 0;
@@ -158,6 +159,7 @@ class FormationObserver {
   FormationResult out_;
   std::vector<double> sum_, sum2_, mn_, mx_;
   std::vector<uint64_t> count_;
+  uint64_t collisions_unsettled_ = 0;  // the world's count at the last step before settle_time
   std::vector<char> lost_, ever_lost_;
   std::vector<int> lost_events_;
   double sibling_min_ = HUGE_VAL;

@@ -19,7 +19,7 @@ FormationTrial TryInFormation(const formation::FormationParams& params, const si
   const formation::FormationResult r = formation::RunFormation(params, *pilot, plan.start_heading, plan.start, [&](int) {
     return std::make_unique<control::NetworkController>(shared, body);
   });
-  return {r.lost_leader_events, r.sibling_min_separation, r.mean_distance};
+  return {r.lost_leader_events, r.sibling_min_separation, r.mean_distance, r.collisions_settled};
 }
 
 }  // namespace
@@ -39,11 +39,11 @@ int ChooseByValidation(const std::vector<double>& validation) {
 
 int ChooseInFormation(const std::vector<FormationTrial>& trials, double collision_radius) {
   if (trials.empty()) throw std::invalid_argument("no sessions to choose from");
-  std::vector<std::tuple<int, int, double, double>> rank;
+  std::vector<std::tuple<int, int, double, uint64_t, double>> rank;
   for (const FormationTrial& t : trials) {
     const bool siblings_touch = t.sibling_min_separation <= collision_radius;
     const double margin = std::isfinite(t.sibling_min_separation) ? std::round(10 * t.sibling_min_separation) / 10 : 0.0;
-    rank.emplace_back(t.lost_leader_events, siblings_touch ? 1 : 0, -margin, t.mean_distance);
+    rank.emplace_back(t.lost_leader_events, siblings_touch ? 1 : 0, -margin, t.contacts, t.mean_distance);
   }
   return static_cast<int>(std::min_element(rank.begin(), rank.end()) - rank.begin());
 }

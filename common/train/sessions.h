@@ -4,8 +4,9 @@
 // every session), and the lowest mean cost is kept — or, when a formation
 // is given, the session whose network does best in it: fewest lost leaders,
 // then siblings kept apart, then the widest closest approach of two
-// siblings (to a tenth of a metre, so that margins alike leave it to the
-// mean distance), then the smallest mean distance.
+// siblings (to a tenth of a metre, so that margins alike leave it to what
+// follows), then the fewest contacts after settling, then the smallest mean
+// distance.
 //
 // Deterministic for `seed` at any thread count.
 #pragma once
@@ -37,6 +38,7 @@ struct FormationTrial {
   int lost_leader_events = 0;
   double sibling_min_separation = 0;  // inf: no siblings
   double mean_distance = 0;
+  uint64_t contacts = 0;  // collisions after the formation settled
 };
 
 struct Sessions {

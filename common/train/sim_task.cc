@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <unordered_set>
 
@@ -12,6 +13,15 @@
 #include "common/train/vector_lanes.h"
 
 namespace shoal::train {
+namespace {
+
+std::string Num(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
+}  // namespace
 
 void TaskParams::Validate() const {
   sim.Validate();
@@ -32,7 +42,24 @@ void TaskParams::Validate() const {
                      "reversal_penalty_m_s = " + std::to_string(reversal_penalty) + ": expected >= 0");
   SHOAL_THROW_UNLESS(reversal_penalty == 0 || (task == Task::kFollow && !sibling_pair),
                      "reversal_penalty_m_s: only for the follow task of one follower");
+  SHOAL_THROW_UNLESS(std::isfinite(keep_distance) && keep_distance >= 0,
+                     "keep_distance_m = " + Num(keep_distance) + ": expected >= 0");
+  SHOAL_THROW_UNLESS(std::isfinite(too_close_weight) && too_close_weight >= 0,
+                     "too_close_weight = " + Num(too_close_weight) + ": expected >= 0");
+  SHOAL_THROW_UNLESS(keep_distance == 0 || (task == Task::kFollow && !sibling_pair),
+                     "keep_distance_m: only for the follow task of one follower");
   repel.Validate();
+}
+
+std::string CostKind(const TaskParams& p) {
+  if (p.task == Task::kSeek) return "seek cost";
+  std::string s = p.sibling_pair ? "mean distance of two siblings to their leader" : "mean distance to leader";
+  if (p.keep_distance > 0)
+    s += ", each step closer than " + Num(p.keep_distance) + " m costing " + Num(p.too_close_weight) +
+         "x the shortfall more";
+  if (p.reversal_penalty > 0) s += ", plus " + Num(p.reversal_penalty) + " m per turn reversal per second";
+  if (p.sibling_pair && p.contact_penalty > 0) s += ", plus " + Num(p.contact_penalty) + " m x the share of steps in contact";
+  return s + ", m";
 }
 
 TestStart DrawStart(const TaskParams& p, Rng& rng) {
@@ -69,7 +96,9 @@ struct TestTally {
   }
 
   void Add(const TaskParams& p, sim::Vec2 leader, sim::Vec2 follower) {
-    sum += sim::Distance(leader, follower);
+    const double d = sim::Distance(leader, follower);
+    // The vector lanes add the same terms in this order: their scores match bit for bit.
+    sum += p.keep_distance > 0 ? d + p.too_close_weight * std::max(0.0, p.keep_distance - d) : d;
     if (p.task == Task::kSeek) {
       const auto cx = static_cast<int64_t>(std::floor(follower.x));
       const auto cy = static_cast<int64_t>(std::floor(follower.y));

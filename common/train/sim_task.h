@@ -17,6 +17,9 @@
 //    (its best spot is inside the collision radius), so two of them fight
 //    over one spot behind their parent; grown in pairs they learn to share.
 //
+//  - follow with `keep_distance`: each step's distance d costs
+//    d + too_close_weight x max(0, keep_distance - d) instead of d.
+//
 // The dissertation's two-robot training cannot have had collisions on (its followers
 // reach 0.5 m at 1 m collision radius), so collisions are off here unless the
 // caller turns them on.
@@ -59,6 +62,14 @@ struct TaskParams {
   // step are straight, as the two-lap test counts them. Tested in a World:
   // such a task is not Batchable.
   double reversal_penalty = 0;
+  // Follow: a distance band's lower edge (m). Each step the follower is
+  // closer than this costs too_close_weight x the shortfall on top of the
+  // distance, so that the best follower trails at about keep_distance
+  // instead of riding on its leader: scored by distance alone it sits inside
+  // the 1 m collision radius, and a line of such followers is in contact
+  // most of the time. 0: the dissertation's fitness.
+  double keep_distance = 0;
+  double too_close_weight = 4;
   // How EvaluateNetworks steps its tests (tools/bench/README.md):
   //  - kVector (the default, the GA's fitness): follow tests across SIMD
   //    lanes (vector_lanes.h), with inline turns and an inline exp; seek
@@ -75,6 +86,10 @@ struct TaskParams {
   TaskParams() { sim.collisions = false; }
   void Validate() const;
 };
+
+// What a follow or seek score means, in words, for reports and provenance:
+// "mean distance to leader, m" when it is the distance alone.
+std::string CostKind(const TaskParams& params);
 
 // One evaluation (mean over params.tests random tests); lower is better.
 // EvaluateNetworks scores nets[i] with rngs[i] into scores[i], stepping

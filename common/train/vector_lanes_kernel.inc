@@ -216,6 +216,8 @@ void RunShape(const LaneJob& job) {
   const bool noisy = sp.sensor_noise > 0;
   const Constants c(sp, shape);
   const V one = Splat(1.0), zero = Splat(0.0);
+  const bool band = p.keep_distance > 0;
+  const V c_keep = Splat(p.keep_distance), c_weight = Splat(p.too_close_weight);
   // On the stack: std::allocator does not align a heap array of these.
   Group groups[G];
   size_t next = 0;
@@ -338,7 +340,8 @@ void RunShape(const LaneJob& job) {
       g.leader.Move(g.leader_turn, g.leg_speed, c.max_turn, c.top_speed, c.dt);
       g.me.Move(g.turn, g.speed, c.max_turn, c.top_speed, c.dt);
       const V dx = g.leader.x - g.me.x, dy = g.leader.y - g.me.y;
-      g.sum += Sqrt(dx * dx + dy * dy);
+      const V d = Sqrt(dx * dx + dy * dy);
+      g.sum += band ? d + c_weight * Max(zero, c_keep - d) : d;
       g.k += SplatM(1);
     }
     for (Group* gp : stepping) {

@@ -400,6 +400,7 @@ class WorldRunner {
         {"max_distance_m", r.max_distance},
         {"lost_leader_events", r.lost_leader_events},
         {"collisions", r.collisions},
+        {"collisions_after_settle", r.collisions_settled},
         {"late_actions", late_},
         {"late_arrivals", late_arrivals_},
         {"missing_actions", missing_},

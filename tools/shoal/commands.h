@@ -82,12 +82,15 @@ using config::ApplyOverrides;
 // validation set, writing the network, the table and the plot into `out_dir`.
 struct TrainOutcome {
   nn::Network network;
-  double validation = 0;        // mean distance (follow) over the validation tests
+  double validation = 0;        // mean cost over the validation tests (what cost_kind says)
+  std::string cost_kind;        // train::CostKind
   std::string network_path;
   std::string report_path;
   std::vector<double> final_best;  // per session
   double wall_seconds = 0;
 };
+// "mean distance 0.353 m", or the cost and what it counts when it is not the distance alone.
+std::string ValidationText(const TrainOutcome& t);
 // With cfg.choose_in_formation, `formation_cfg` is the scenario's formation.
 TrainOutcome RunTrainSessions(const proto::TrainConfig& cfg, const config::Source& src, const std::string& out_dir,
                               const std::string& network_path, int threads, bool plot, bool quiet,

@@ -135,13 +135,14 @@ std::string Report(const proto::FormationConfig& cfg, const std::vector<RunOutco
     return path;
   }
   std::vector<std::vector<std::string>> rows = {{"controller", "mean d [m]", "max d [m]", "worst pair mean [m]",
-                                                 "lost-leader events", "collisions", "sim time [s]", "wall [s]"}};
+                                                 "lost-leader events", "collisions (settled)", "sim time [s]", "wall [s]"}};
   if (tree) rows[0].push_back("min sibling sep [m]");
   for (const auto& r : runs) {
     double worst = 0;
     for (const auto& p : r.result.pairs) worst = std::max(worst, p.mean);
     rows.push_back({r.spec.controller, Fixed(r.result.mean_distance, 2), Fixed(r.result.max_distance, 2), Fixed(worst, 2),
-                    std::to_string(r.result.lost_leader_events), std::to_string(r.result.collisions),
+                    std::to_string(r.result.lost_leader_events),
+                    std::to_string(r.result.collisions) + " (" + std::to_string(r.result.collisions_settled) + ")",
                     Fixed(static_cast<double>(r.result.steps) * dt, 0), Fixed(r.wall, 2)});
     if (tree) rows.back().push_back(Fixed(r.result.sibling_min_separation, 2));
   }
@@ -262,8 +263,8 @@ int RunDemo(const DemoOpts& o) {
   const config::Source fsrc = s.source->Nested(s.msg, "formation");
   TrainOutcome t = RunTrainSessions(s.msg.train(), s.source->Nested(s.msg, "train"), o.out, "", o.threads, !o.no_plot,
                                     false, s.msg.has_formation() ? &s.msg.formation() : nullptr, &fsrc);
-  std::cout << "    done in " << Fixed(t.wall_seconds, 2) << " s: best follower keeps " << Fixed(t.validation, 2)
-            << " m from a randomly driven leader (mean over 50 fresh tests)\n";
+  std::cout << "    done in " << Fixed(t.wall_seconds, 2) << " s: best follower's " << ValidationText(t)
+            << ", behind a randomly driven leader over 50 fresh tests\n";
   const auto& f = s.msg.formation();
   const bool lockstep = s.msg.distributed().clock() == proto::LOCKSTEP;
   std::cout << "2/3 " << (f.kind() == proto::TREE ? "tree" : "line") << " of " << f.robots() << " robots for "

@@ -85,6 +85,7 @@ nlohmann::json FormationToJson(const formation::FormationResult& r, bool series)
             {"lost_leader_events", r.lost_leader_events},
             {"followers_ever_lost", r.followers_ever_lost},
             {"collisions", r.collisions},
+            {"collisions_after_settle", r.collisions_settled},
             {"steps", r.steps},
             {"leader_finished", r.leader_finished},
             {"pairs", pairs}};

@@ -43,6 +43,10 @@ struct StudyOpts {
 
 study::StudySetup Setup(const std::string& overrides) {
   LoadedScenario s = LoadScenario("");
+  // The studies' chapter-3 GA is the dissertation's learner, scored by
+  // distance alone: the demo grows its formation follower with a distance
+  // band, which would change Table 7.1's row. --set can put one back.
+  s.msg.mutable_train()->clear_keep_distance_m();
   ApplyOverrides(overrides, &s);
   const config::Source esrc = s.source->Nested(s.msg, "evaluate");
   study::StudySetup setup;

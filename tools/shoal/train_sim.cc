@@ -57,8 +57,7 @@ nn::Provenance TrainProvenance(const proto::TrainConfig& cfg, const train::Sessi
   google::protobuf::TextFormat::PrintToString(cfg, &prov.parameters);
   prov.seed = s.chosen_seed(p);
   prov.fitness = s.validation[static_cast<size_t>(s.chosen)];
-  prov.fitness_kind = std::string(cfg.task() == proto::SEEK ? "seek cost" : "mean distance to leader, m") + " over " +
-                      std::to_string(p.validation_tests) + " validation tests";
+  prov.fitness_kind = train::CostKind(p.base.task) + " over " + std::to_string(p.validation_tests) + " validation tests";
   prov.version = 1;
   prov.created_utc = NowUtc();
   return prov;
@@ -88,7 +87,7 @@ nlohmann::json TrainReport(const proto::TrainConfig& cfg, const train::SessionsP
     const auto& t = s.trials[k];
     trials.push_back({{"session", k}, {"lost_leader_events", t.lost_leader_events},
                       {"sibling_min_separation", std::isfinite(t.sibling_min_separation) ? t.sibling_min_separation : -1.0},
-                      {"mean_distance", t.mean_distance}});
+                      {"mean_distance", t.mean_distance}, {"contacts_after_settle", t.contacts}});
   }
   return {{"kind", "train-sim"}, {"task", cfg.task() == proto::SEEK ? "seek" : "follow"},
           {"population", p.base.ga.population}, {"generations", p.base.ga.generations},
@@ -100,6 +99,13 @@ nlohmann::json TrainReport(const proto::TrainConfig& cfg, const train::SessionsP
 }
 
 }  // namespace
+
+std::string ValidationText(const TrainOutcome& t) {
+  if (t.cost_kind == "mean distance to leader, m") return "mean distance " + Fixed(t.validation, 3) + " m";
+  std::string kind = t.cost_kind;
+  if (kind.ends_with(", m")) kind.resize(kind.size() - 3);
+  return "cost " + Fixed(t.validation, 3) + " m (" + kind + ")";
+}
 
 TrainOutcome RunTrainSessions(const proto::TrainConfig& cfg, const config::Source& src, const std::string& out_dir,
                               const std::string& network_path, int threads, bool plot, bool quiet,
@@ -117,7 +123,8 @@ TrainOutcome RunTrainSessions(const proto::TrainConfig& cfg, const config::Sourc
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   namespace fs = std::filesystem;
-  TrainOutcome out{s.best().best, s.validation[static_cast<size_t>(s.chosen)], {}, {}, {}, wall};
+  TrainOutcome out{s.best().best, s.validation[static_cast<size_t>(s.chosen)], train::CostKind(params.base.task),
+                   {}, {}, {}, wall};
   for (const auto& g : s.grown) out.final_best.push_back(g.ga.best_score);
   const nn::Provenance prov = TrainProvenance(cfg, params, s);
   out.network_path = network_path.empty() ? (fs::path(out_dir) / "network.pb").string() : network_path;
@@ -181,14 +188,14 @@ void AddTrainSim(CLI::App& app, RunFn* run) {
         std::cout << nlohmann::json({{"network", r.network_path},
                                      {"report", r.report_path},
                                      {"validation_mean_distance", r.validation},
+                                     {"validation_cost_kind", r.cost_kind},
                                      {"final_best", r.final_best},
                                      {"wall_seconds", r.wall_seconds}})
                          .dump(1)
                   << "\n";
       } else {
         std::cout << "grew " << s.msg.train().sessions() << " session(s) in " << Fixed(r.wall_seconds, 2)
-                  << " s; chosen network: mean distance " << Fixed(r.validation, 3)
-                  << " m over 50 fresh validation tests\n"
+                  << " s; chosen network: " << ValidationText(r) << " over 50 fresh validation tests\n"
                   << "network: " << r.network_path << "\nreport:  " << r.report_path << " (+ train.csv, train.png)\n";
       }
       return 0;

@@ -110,6 +110,33 @@ TEST(FormationTest, AFollowerThatCannotHearIsLost) {
   EXPECT_EQ(r.followers_ever_lost, 1);  // only robot 1 (robot 2's leader, 1, stays put)
 }
 
+// Contacts after settling are the run's contacts less those of its first
+// settle_time: followers that drive flat out ahead ram a leader standing
+// still, at once and again as they bounce back into it.
+TEST(FormationTest, ContactsAfterSettlingLeaveOutTheFirstSeconds) {
+  struct Rammer final : control::Controller {
+    sim::Action Act(const sim::SensorReading&) override { return {0, 1}; }
+    std::string name() const override { return "rammer"; }
+  };
+  FormationParams p;
+  p.robots = 4;
+  p.duration = 60;
+  p.start_heading_jitter = 0;
+  p.sim.collisions = true;
+  const auto run = [&](double settle) {
+    p.settle_time = settle;
+    struct Parked final : sim::LeaderPilot {
+      sim::Action Next(const sim::RobotState&, const sim::SimParams&, Rng&) override { return {0, 0}; }
+    } pilot;
+    return RunFormation(p, pilot, 0, {0, 0}, [](int) { return std::make_unique<Rammer>(); });
+  };
+  const FormationResult all = run(0), late = run(30);
+  ASSERT_GT(all.collisions, 0u);
+  EXPECT_EQ(all.collisions_settled, all.collisions);
+  EXPECT_EQ(late.collisions, all.collisions);  // the same run; only the statistics differ
+  EXPECT_LT(late.collisions_settled, late.collisions);
+}
+
 // A noisier world from 60 s on: the same poses as a quiet run until then,
 // others after, and the same again for the same seed.
 TEST(FormationTest, ANoiseEventChangesTheWorldFromItsTickOn) {

@@ -13,7 +13,7 @@ TEST(SessionsTest, ValidationKeepsTheLowestCostAndTheFirstOfATie) {
   EXPECT_THROW(ChooseByValidation({}), std::invalid_argument);
 }
 
-TEST(SessionsTest, FormationRanksLostLeadersThenTouchingSiblingsThenMarginThenDistance) {
+TEST(SessionsTest, FormationRanksLostLeadersThenTouchingSiblingsThenMarginThenContactsThenDistance) {
   const double inf = std::numeric_limits<double>::infinity();
   // Fewer lost leaders win over everything else.
   EXPECT_EQ(ChooseInFormation({{2, 5.0, 1.0}, {1, 0.1, 9.0}}, 0.25), 1);
@@ -26,6 +26,9 @@ TEST(SessionsTest, FormationRanksLostLeadersThenTouchingSiblingsThenMarginThenDi
   EXPECT_EQ(ChooseInFormation({{0, 0.84, 2.0}, {0, 0.81, 1.0}}, 0.25), 1);
   // No siblings (a line): the mean distance decides.
   EXPECT_EQ(ChooseInFormation({{0, inf, 1.4}, {0, inf, 1.2}}, 0.25), 1);
+  // Fewer contacts after settling come before the distance; the margin before them.
+  EXPECT_EQ(ChooseInFormation({{0, inf, 1.2, 3}, {0, inf, 1.4, 0}}, 0.25), 1);
+  EXPECT_EQ(ChooseInFormation({{0, 0.61, 1.2, 0}, {0, 0.84, 1.4, 9}}, 0.25), 1);
 }
 
 TEST(SessionsTest, SessionsGrowWithConsecutiveSeedsAndAreDeterministicAtAnyThreadCount) {

@@ -73,6 +73,7 @@ void ExpectBatchedNetworksMatchTheWorld(bool libm_turns, double tolerance, int* 
     for (double noise : {0.0, 0.05}) {
       for (int inputs : {2, 3}) {
         TaskParams p;
+        if (task == Task::kFollow && inputs == 3) p.keep_distance = 1.3;  // a distance band
         p.stepping = libm_turns ? LaneStepping::kLibmTurns : LaneStepping::kInlineTurns;
         p.task = task;
         p.sim.sensor_noise = noise;
@@ -215,6 +216,32 @@ TEST(SimTaskTest, AReversalPenaltyChargesEachFlipOfTheTurnAndNothingElse) {
   smooth.sibling_pair = false;
   smooth.reversal_penalty = -1;
   EXPECT_THROW(smooth.Validate(), std::invalid_argument);
+}
+
+// The band charges only the steps closer than keep_distance, by the weight
+// times the shortfall: a follower that stays put while the leader drives
+// off from 1 m is never closer than 1 m.
+TEST(SimTaskTest, ADistanceBandChargesOnlyTheStepsTooClose) {
+  TaskParams plain;
+  plain.tests = 3;
+  Parked parked;
+  TaskParams near = plain, far = plain;
+  near.keep_distance = 0.9;
+  far.keep_distance = 5;
+  Rng a(6), b(6), c(6), d(6);
+  const double base = EvaluateController(parked, plain, a);
+  EXPECT_EQ(EvaluateController(parked, near, b), base);
+  const double banded = EvaluateController(parked, far, c);
+  EXPECT_GT(banded, base);
+  far.too_close_weight = 8;  // twice the default weight: twice the extra cost
+  EXPECT_NEAR(EvaluateController(parked, far, d) - base, 2 * (banded - base), 1e-9);
+  EXPECT_EQ(CostKind(plain), "mean distance to leader, m");
+  EXPECT_EQ(CostKind(far), "mean distance to leader, each step closer than 5 m costing 8x the shortfall more, m");
+  far.keep_distance = -1;
+  EXPECT_THROW(far.Validate(), std::invalid_argument);
+  far.keep_distance = 1.3;
+  far.task = Task::kSeek;
+  EXPECT_THROW(far.Validate(), std::invalid_argument);
 }
 
 TEST(SimTaskTest, RejectsBadSteps) {

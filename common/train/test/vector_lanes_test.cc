@@ -70,23 +70,28 @@ std::vector<LaneIsa> Supported() {
 // instruction set must give the scalar lanes' bits, scores and generator
 // positions alike. Hidden 4: the kernels built for the GA's shapes; 6 and 16:
 // the one that reads the shape at run time.
+// With a distance band (keep_distance) too: its cost is added in the same order.
 TEST(VectorLanesTest, WithoutSigmoidNodesEverySetMatchesTheScalarLanesBitForBit) {
   for (double noise : {0.0, 0.05}) {
     for (auto [inputs, hidden] : std::initializer_list<std::pair<int, int>>{{2, 4}, {3, 4}, {2, 6}, {3, 16}}) {
+     for (double keep : {0.0, 1.3}) {
       const std::vector<nn::Network> nets = Nets(37, inputs, false, 3, hidden);
       TaskParams scalar = Uneven(noise);
+      scalar.keep_distance = keep;
       scalar.stepping = LaneStepping::kInlineTurns;
       const Scored want = Score(nets, scalar);
       for (LaneIsa isa : Supported()) {
         TaskParams v = Uneven(noise);
+        v.keep_distance = keep;
         v.lane_isa = isa;
         const Scored got = Score(nets, v);
         for (size_t i = 0; i < nets.size(); ++i) {
-          EXPECT_EQ(got.scores[i], want.scores[i])
-              << LaneIsaName(isa) << " noise " << noise << " shape " << inputs << "-" << hidden << " net " << i;
+          EXPECT_EQ(got.scores[i], want.scores[i]) << LaneIsaName(isa) << " noise " << noise << " keep " << keep
+                                                   << " shape " << inputs << "-" << hidden << " net " << i;
           EXPECT_EQ(got.next_draws[i], want.next_draws[i]) << LaneIsaName(isa) << " net " << i;
         }
       }
+     }
     }
   }
 }
