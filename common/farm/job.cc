@@ -56,8 +56,12 @@ void CheckBudget(const learn::Settings& s, const JobBudget& b) {
   if (ga.population > b.max_population) throw over("population", ga.population, b.max_population);
   if (ga.generations > b.max_generations) throw over("generations", ga.generations, b.max_generations);
   if (s.grow.hidden > b.max_hidden) throw over("hidden", s.grow.hidden, b.max_hidden);
-  const double evaluations = static_cast<double>(ga.population) * static_cast<double>(ga.generations);
-  if (evaluations > b.max_evaluations) throw over("population x generations", evaluations, b.max_evaluations);
+  // Each GA restart is a whole run.
+  const double evaluations =
+      static_cast<double>(ga.population) * static_cast<double>(ga.generations) * static_cast<double>(s.grow.restarts);
+  if (evaluations > b.max_evaluations)
+    throw over(s.grow.restarts > 1 ? "population x generations x restarts" : "population x generations", evaluations,
+               b.max_evaluations);
 }
 
 JobResult RunJob(const Job& job, const Spool& spool, ThreadPool& pool, const ga::ProgressFn& progress,

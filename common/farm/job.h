@@ -36,7 +36,7 @@ struct JobBudget {
   int max_population = 10000;
   int max_generations = 100000;
   int max_hidden = 64;             // the scenario's own bound on a network's hidden nodes
-  double max_evaluations = 1e6;    // population x generations
+  double max_evaluations = 1e6;    // population x generations (x restarts)
 };
 // At the bounds, two generations of networks (8 inputs, 64 hidden, 3
 // outputs, as doubles) take 123 MB.

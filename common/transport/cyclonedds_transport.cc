@@ -139,7 +139,7 @@ class CycloneReader final : public RawReader {
   CycloneReader(std::shared_ptr<Core> core, const char* topic, const Qos& qos, std::shared_ptr<Signal> signal,
                 const RobotFilter* filter)
       : core_(std::move(core)), signal_(std::move(signal)) {
-    QosHolder q(qos);
+    QosHolder q(ForReader(qos));
     dds_entity_t t = core_->TopicFor<T>(topic);
     if constexpr (HasRobotId<T>) {
       if (filter != nullptr) {

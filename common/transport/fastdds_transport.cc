@@ -232,7 +232,7 @@ class FastReader final : public RawReader {
              const RobotFilter* filter)
       : core_(std::move(core)) {
     dds::DataReaderQos rq = core_->subscriber->get_default_datareader_qos();
-    ApplyQos(qos, rq);
+    ApplyQos(ForReader(qos), rq);
     if (signal) listener_ = std::make_unique<Notifier>(std::move(signal));
     dds::TopicDescription* description = core_->TopicFor<T>(topic);
     if constexpr (HasRobotId<T>) {

@@ -49,7 +49,7 @@ template <class T>
 class MemReader final : public MemReaderBase {
  public:
   MemReader(int domain, std::string topic, const Qos& qos, std::shared_ptr<Signal> signal, const RobotFilter* filter)
-      : domain_(domain), topic_(std::move(topic)), qos_(qos), signal_(std::move(signal)) {
+      : domain_(domain), topic_(std::move(topic)), qos_(ForReader(qos)), signal_(std::move(signal)) {
     if (filter != nullptr) filter_ = *filter;
     bool any = false;
     {

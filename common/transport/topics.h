@@ -15,7 +15,20 @@ struct Qos {
   Reliability reliability = Reliability::kBestEffort;
   Durability durability = Durability::kVolatile;
   int depth = 1;  // keep last, per key
+  // A reader's own keep-last depth per key (0: `depth`). History is not a
+  // matching policy: a reader may keep more than its writers do. Where several
+  // writers send one key (two farm workers pushing to one robot), a reader
+  // keeping one would let the second sample replace the first before it is
+  // taken, and a push would be lost; the writers keep one, so a late joiner
+  // still gets only each writer's newest.
+  int reader_depth = 0;
 };
+
+// The QoS a reader of `qos` is created with.
+constexpr Qos ForReader(Qos qos) {
+  if (qos.reader_depth > 0) qos.depth = qos.reader_depth;
+  return qos;
+}
 
 template <class T>
 struct Topic {
@@ -38,7 +51,7 @@ inline constexpr Topic<msg::WorldClock> kWorldClock{"shoal/world_clock", {R::kBe
 // Late joiners (a restarted robot) get the latest sample per robot.
 inline constexpr Topic<msg::FormationAssignment> kFormation{"shoal/formation",
                                                             {R::kReliable, D::kTransientLocal, 1}};
-inline constexpr Topic<msg::Controller> kController{"shoal/controller", {R::kReliable, D::kTransientLocal, 1}};
+inline constexpr Topic<msg::Controller> kController{"shoal/controller", {R::kReliable, D::kTransientLocal, 1, 8}};
 inline constexpr Topic<msg::RobotStatus> kRobotStatus{"shoal/robot_status", {R::kReliable, D::kVolatile, 2}};
 // The learning farm's topics are volatile on purpose: a robot re-sends its
 // memory and request until a worker acknowledges it (a farm that is down

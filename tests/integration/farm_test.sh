@@ -62,10 +62,13 @@ ask big --robot 3 --memory "$BIG" --learner reactive --version 8 --wait 20
 expect_failed big "25000 pairs, more than the farm accepts (20000)"
 ask straight --robot 3 --memory "$WORK/straight.pb" --learner reactive --version 8 --wait 30
 expect_failed straight "the memory has no usable turns (0 left, [0-9]* straight, 0 right examples)"
-# A flood from one robot: slow jobs, more than it may have queued.
+# A flood from one robot: slow jobs, more than it may have queued. 400
+# generations of 60 take under a second since the GA's SIMD lanes: a job
+# could end before the last request of the flood arrived, and none be
+# refused. 2 000 take about 4 s.
 FLOOD=()
 for i in 1 2 3 4 5; do
-  ask flood$i --robot 5 --memory "$MEM" --learner ga-sim --parameters "population=60 generations=400 stall=0" \
+  ask flood$i --robot 5 --memory "$MEM" --learner ga-sim --parameters "population=60 generations=2000 stall=0" \
     --version $((10 + i)) --seed $i --wait 120 &
   FLOOD+=($!)
 done

@@ -131,6 +131,27 @@ TEST_P(TransportTest, LateReaderGetsTheLatestSamplePerKey) {
   for (uint32_t r = 1; r <= kRobots; ++r) EXPECT_EQ(version[r], 10 * r + 3) << r;
 }
 
+// Two farm workers push to one robot a moment apart: a robot that takes its
+// samples a little later must still see both (its reader keeps more than one
+// per robot), or the newer push can be the one replaced and lost.
+TEST_P(TransportTest, TwoWritersOfOneRobotBothReachAReaderThatTakesLate) {
+  auto reader = sub_->CreateReader(topics::kController);
+  auto first = pub_->CreateWriter(topics::kController);
+  auto second = pub_->CreateWriter(topics::kController);
+  ASSERT_TRUE(WaitUntil([&] { return first.matched() > 0 && second.matched() > 0 && reader.matched() >= 2; }));
+  ASSERT_TRUE(first.Write(SampleController(5, 15)));
+  ASSERT_TRUE(second.Write(SampleController(5, 13)));
+  std::vector<msg::Controller> got;
+  ASSERT_TRUE(WaitUntil([&] {
+    std::this_thread::sleep_for(200ms);  // both have arrived before the first take
+    reader.Take(got);
+    return got.size() >= 2;
+  }));
+  std::set<uint64_t> versions;
+  for (const auto& c : got) versions.insert(c.version);
+  EXPECT_EQ(versions, (std::set<uint64_t>{13, 15}));
+}
+
 TEST_P(TransportTest, AFilteredReaderGetsOnlyItsRobots) {
   const RobotFilter mine = RobotFilter::Of({3, 4, 5, 9});
   EXPECT_EQ(mine.Text(), "3-5,9");
