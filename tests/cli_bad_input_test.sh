@@ -91,6 +91,8 @@ expect_error "evaluate --seeds 0" "seeds = 0: expected >= 1" -- "$SHOAL" evaluat
 expect_error "formation --robots 0" "robots = 0: expected >= 2" -- "$SHOAL" formation --robots 0 --controller classic -o "$T/o18" --no-plot
 expect_error "formation --minutes -1" "minutes = -1.0*: expected > 0" -- "$SHOAL" formation --minutes -1 --controller classic -o "$T/o19" --no-plot
 expect_error "launch --domain -1" "--domain -1: expected a DDS domain id >= 0" -- "$SHOAL" launch --domain -1 -o "$T/o20"
+expect_error "learn --balance 1.5" "--balance 1.5: expected 0 to 1" -- "$SHOAL" learn --algorithm reactive "$T/none.pb" -o "$T/o28b.pb" --balance 1.5
+expect_error "learn --restarts 0" "--restarts 0: expected 1 to 64" -- "$SHOAL" learn --algorithm reactive "$T/none.pb" -o "$T/o28c.pb" --restarts 0
 expect_error "a choice not offered" "^shoal: --algorithm: cluster-grap not in" -- "$SHOAL" learn --algorithm cluster-grap "$T/none.pb" -o "$T/o21.pb"
 "$SHOAL" learn --algorithm cluster-grap "$T/none.pb" -o "$T/o21.pb" >/dev/null 2>&1
 [ $? -eq 2 ] && { echo "ok   parser errors exit 2"; passes=$((passes+1)); } || { echo "FAIL parser error exit code"; fails=$((fails+1)); }

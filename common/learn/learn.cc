@@ -4,8 +4,10 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 
 #include "common/base/check.h"
+#include "common/base/rng.h"
 
 namespace shoal::learn {
 namespace {
@@ -25,7 +27,8 @@ struct Scored {
 };
 
 // `columns` holds the transformed windows input-major (see DecideMany).
-Scored Score(const nn::Network& net, const std::vector<double>& columns, const TrainingSet& set, Fitness f) {
+Scored Score(const nn::Network& net, const std::vector<double>& columns, const TrainingSet& set, Fitness f,
+             double balance) {
   std::vector<int> choices(set.examples.size());
   net.DecideMany(columns, choices.size(), choices);
   std::array<double, 3> right{}, count{};
@@ -53,15 +56,16 @@ Scored Score(const nn::Network& net, const std::vector<double>& columns, const T
     s.score = best > worst ? (earned - worst) / (best - worst) : 0;
   }
   s.negatives = neg_count > 0 ? neg_right / neg_count : std::numeric_limits<double>::quiet_NaN();
-  double classes = 0, sum = 0;
+  double classes = 0, sum = 0, weakest = 1;
   for (size_t a = 0; a < 3; ++a) {
     s.per_action[a] = count[a] > 0 ? right[a] / count[a] : std::numeric_limits<double>::quiet_NaN();
-    if (count[a] > 0) sum += s.per_action[a], classes += 1;
+    if (count[a] > 0) sum += s.per_action[a], classes += 1, weakest = std::min(weakest, s.per_action[a]);
   }
   if (f == Fitness::kReward) {
   } else if (f == Fitness::kPercentPerClass) {
-    if (neg_count > 0) sum += neg_right / neg_count, classes += 1;
-    s.score = classes > 0 ? sum / classes : 0;
+    if (neg_count > 0) sum += neg_right / neg_count, classes += 1, weakest = std::min(weakest, neg_right / neg_count);
+    const double mean = classes > 0 ? sum / classes : 0;
+    s.score = balance > 0 && classes > 0 ? (1 - balance) * mean + balance * weakest : mean;
   } else {
     const double all = count[0] + count[1] + count[2] + neg_count;
     s.score = all > 0 ? (right[0] + right[1] + right[2] + neg_right) / all : 0;
@@ -84,11 +88,18 @@ size_t TrainingSet::negatives() const {
   return n;
 }
 
+void GrowParams::Validate() const {
+  SHOAL_THROW_UNLESS(hidden >= 1, "hidden: expected >= 1");
+  SHOAL_THROW_UNLESS(class_balance >= 0 && class_balance <= 1,
+                     "balance = " + std::to_string(class_balance) + ": expected 0 to 1");
+  SHOAL_THROW_UNLESS(restarts >= 1 && restarts <= 64, "restarts = " + std::to_string(restarts) + ": expected 1 to 64");
+}
+
 GrowResult GrowNetwork(const TrainingSet& set, const GrowParams& p, ThreadPool& pool, const ga::ProgressFn& progress) {
   SHOAL_THROW_UNLESS(!set.examples.empty(), "training set is empty: the memory held nothing this learner can use");
   SHOAL_THROW_UNLESS(set.history >= 1 && (set.reading_size == 2 || set.reading_size == 3),
                      "training set: history >= 1 and 2 or 3 values per reading expected");
-  SHOAL_THROW_UNLESS(p.hidden >= 1, "hidden: expected >= 1");
+  p.Validate();
   for (const auto& e : set.examples)
     SHOAL_THROW_UNLESS(e.rewarded == (p.fitness == Fitness::kReward),
                        "training set: the reward fitness takes rewarded examples only, and only it does");
@@ -113,14 +124,22 @@ GrowResult GrowNetwork(const TrainingSet& set, const GrowParams& p, ThreadPool& 
     for (size_t k = 0; k < width; ++k) columns[k * n + i] = window[k];
   }
   nn::ClampInputs(shape, columns);
-  ga::EliteGaParams gp = p.ga;
-  gp.minimize = false;
-  ga::EliteGa ga(gp, shape.weight_count(), shape.hidden, nn::kTransferFunctionCount);
-  auto fitness = [&](const ga::Genome& g, Rng&) { return Score(ToNetwork(g, shape), columns, set, p.fitness).score; };
-  ga::GaResult result = ga.Run(fitness, pool, std::nullopt, progress);
-  nn::Network net = ToNetwork(result.best, shape);
-  const Scored s = Score(net, columns, set, p.fitness);
-  return GrowResult{std::move(net), std::move(result), s.score, s.per_action, s.negatives};
+  auto fitness = [&](const ga::Genome& g, Rng&) {
+    return Score(ToNetwork(g, shape), columns, set, p.fitness, p.class_balance).score;
+  };
+  std::optional<ga::GaResult> best;
+  for (int r = 0; r < p.restarts; ++r) {
+    ga::EliteGaParams gp = p.ga;
+    gp.minimize = false;
+    if (r > 0) gp.seed = Rng::Derive(p.ga.seed, 0x72657374ULL, static_cast<uint64_t>(r)).NextU64();  // "rest"
+    ga::EliteGa ga(gp, shape.weight_count(), shape.hidden, nn::kTransferFunctionCount);
+    ga::GaResult result = ga.Run(fitness, pool, std::nullopt, progress);
+    // The first of equal scores: a later restart must do better to be kept.
+    if (!best || result.best_score > best->best_score) best = std::move(result);
+  }
+  nn::Network net = ToNetwork(best->best, shape);
+  const Scored s = Score(net, columns, set, p.fitness, p.class_balance);
+  return GrowResult{std::move(net), std::move(*best), s.score, s.per_action, s.negatives};
 }
 
 size_t AppendMirrors(TrainingSet& set) {

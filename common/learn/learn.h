@@ -55,6 +55,17 @@ struct GrowParams {
   int hidden = 4;
   Fitness fitness = Fitness::kPercentPerClass;
   nn::InputTransform transform = nn::InputTransform::kRelative;
+  // Per-class fitness: (1 - class_balance) x the mean over classes +
+  // class_balance x the worst class. A network that never turns one way
+  // gets its mirror class right for the per-class mean's sake and scores
+  // 62 % where a balanced one scores 74 %: the GA settles there as often as
+  // not. The worst class counted makes that a poor place to settle. 0: the
+  // dissertation's mean.
+  double class_balance = 0;
+  // Independent GA runs (seeds ga.seed, then derived ones); the network of
+  // the best score is kept. 1: one run.
+  int restarts = 1;
+  void Validate() const;
 };
 
 struct GrowResult {

@@ -439,6 +439,8 @@ nn::Provenance LearnedProvenance(const Learner& learner, const BuiltSet& built, 
   params << built.parameters << " fitness=" << FitnessName(grow.fitness) << " mirror=" << mirrored
          << " population=" << grow.ga.population << " generations=" << grow.ga.generations
          << " stall=" << grow.ga.stall_generations << " hidden=" << grow.hidden;
+  if (grow.class_balance > 0) params << " balance=" << grow.class_balance;
+  if (grow.restarts > 1) params << " restarts=" << grow.restarts;
   nn::Provenance prov;
   prov.learner = learner.name;
   prov.parameters = params.str();
@@ -447,6 +449,11 @@ nn::Provenance LearnedProvenance(const Learner& learner, const BuiltSet& built, 
   prov.fitness_kind = grow.fitness == Fitness::kFraction  ? "share of examples right"
                       : grow.fitness == Fitness::kReward ? "predicted energy gain, 0 worst .. 1 best"
                                                           : "mean share right per action";
+  if (grow.fitness == Fitness::kPercentPerClass && grow.class_balance > 0) {
+    std::ostringstream kind;
+    kind << "mean share right per action, the worst class weighted " << grow.class_balance;
+    prov.fitness_kind = kind.str();
+  }
   prov.version = 1;
   prov.created_utc = NowUtc();
   return prov;
@@ -494,6 +501,13 @@ Settings ParseSettings(const Learner& learner, const std::string& text, uint64_t
       out.grow.ga.stall_generations = count(0);
     } else if (key == "hidden") {
       out.grow.hidden = count(1);
+    } else if (key == "balance") {
+      const double v = number(false);
+      if (v < 0 || v > 1) throw bad(key, "expected 0 to 1");
+      out.grow.class_balance = v;
+    } else if (key == "restarts") {
+      out.grow.restarts = count(1);
+      if (out.grow.restarts > 64) throw bad(key, "expected 1..64");
     } else if (key == "fitness") {
       if (out.grow.fitness == Fitness::kReward) throw bad(key, "sensor prediction's fitness is its own");
       out.grow.fitness = ParseFitness(value);

@@ -150,7 +150,8 @@ nn::Provenance LearnedProvenance(const Learner& learner, const BuiltSet& built, 
 // A learner's settings and GA as one line of text, "key=value ..." (a farm
 // request's parameters, a robot's anytime { learner_parameters }): the keys
 // are the learner options' flags without "--" (a flag alone, or key=0/1),
-// and population, generations, stall, hidden and fitness for the GA. The
+// and population, generations, stall, hidden, fitness, balance and restarts
+// for the GA. The
 // GA is the learner's own (`learner.grow`) with what is given; its seed is
 // `seed`. Throws std::invalid_argument "parameters: 'key': ..." naming the
 // key and what was expected.

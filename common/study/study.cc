@@ -51,7 +51,9 @@ MakeController ClassicFollower(const StudySetup& s) {
 // null when the memory gives this learner nothing to learn from.
 std::shared_ptr<const nn::Network> GrowDefault(const learn::Learner& l, const learn::LearnInput& in, uint64_t seed,
                                                ThreadPool& pool, bool tolerate_unusable,
-                                               const learn::LearnerParams& lp = {}) {
+                                               const learn::LearnerParams& lp = {},
+                                               std::optional<double> class_balance = {},
+                                               std::optional<int> restarts = {}) {
   learn::BuiltSet built;
   try {
     built = learn::BuildSet(l, in, lp);
@@ -65,6 +67,9 @@ std::shared_ptr<const nn::Network> GrowDefault(const learn::Learner& l, const le
   }
   learn::GrowParams gp = l.grow;
   gp.ga.seed = seed;
+  // The per-class fitness is the only one the balance changes.
+  if (class_balance && gp.fitness == learn::Fitness::kPercentPerClass) gp.class_balance = *class_balance;
+  if (restarts) gp.restarts = *restarts;
   return std::make_shared<const nn::Network>(learn::GrowNetwork(built.set, gp, pool).network);
 }
 
@@ -111,7 +116,7 @@ std::vector<RowMaker> RowMakers(const StudySetup& s, const TableParams& p, Threa
                       // Learning time starts after exploring, but includes the teacher's sampling.
                       const auto t0 = teacher ? t_teach : Clock::now();
                       auto net = GrowDefault(l, {pairs, nullptr, l.name + ", seed " + std::to_string(seed)}, seed, pool,
-                                             false, p.learner);
+                                             false, p.learner, p.class_balance, p.restarts);
                       return Made{NetworkFollower(s, net), robot_s, Since(t0)};
                     }});
   }
@@ -413,6 +418,8 @@ Robustness RobustnessStudy(const StudySetup& setup, const RobustnessParams& p, T
   tp.memory_seconds = p.memory_seconds;
   tp.q_seconds = p.q_seconds;
   tp.learner = p.learner;
+  tp.class_balance = p.class_balance;
+  tp.restarts = p.restarts;
   for (size_t ci = 0; ci < p.conditions.size(); ++ci) {
     const Condition& cond = p.conditions[ci];
     StudySetup s = setup;

@@ -79,6 +79,8 @@ Judged Judge(const evaluate::EvaluationParams& base, int seeds, const MakeContro
 struct TableParams {
   int table_seeds = 10;          // memories (or GA, teacher, Q-learning runs) per learner
   learn::LearnerParams learner;  // the memory learners' settings (default: each learner's defaults)
+  std::optional<double> class_balance;  // the memory learners' GA, when not each learner's own
+  std::optional<int> restarts;
   int eval_seeds = 10;           // two-lap evaluations per follower
   double memory_seconds = 100;   // each purposeful-but-random memory
   double q_seconds = 800;        // Q-learning's online experience
@@ -124,6 +126,9 @@ struct RobustnessParams {
   std::vector<bool> aside;           // per course
   std::vector<std::string> only;     // these rows of Table 7.1; empty: all
   learn::LearnerParams learner;      // the memory learners' settings (default: each learner's defaults)
+  // The memory learners' GA, when not each learner's own (learn::GrowParams).
+  std::optional<double> class_balance;
+  std::optional<int> restarts;
   int memories = 10;                 // per learner and condition (GA, teacher, Q-learning runs for theirs)
   int eval_seeds = 1;                // runs per follower, course and condition
   double memory_seconds = 100;

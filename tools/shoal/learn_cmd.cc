@@ -39,6 +39,8 @@ learn::GrowParams GrowFor(const LearnOpts& o, const learn::Learner& l) {
   gp.ga.seed = o.grow.ga.seed;
   if (o.given.count("--population")) gp.ga.population = o.grow.ga.population;
   if (o.given.count("--stall")) gp.ga.stall_generations = o.grow.ga.stall_generations;
+  if (o.given.count("--balance")) gp.class_balance = o.grow.class_balance;
+  if (o.given.count("--restarts")) gp.restarts = o.grow.restarts;
   if (!o.fitness.empty()) {
     if (gp.fitness == learn::Fitness::kReward)
       throw std::invalid_argument("--fitness " + o.fitness + ": sensor prediction's fitness is the predicted energy gain");
@@ -48,6 +50,10 @@ learn::GrowParams GrowFor(const LearnOpts& o, const learn::Learner& l) {
   if (gp.ga.population < 2) throw std::invalid_argument("--population " + std::to_string(gp.ga.population) + ": expected >= 2");
   if (gp.ga.stall_generations < 0)
     throw std::invalid_argument("--stall " + std::to_string(gp.ga.stall_generations) + ": expected >= 0");
+  if (gp.class_balance < 0 || gp.class_balance > 1)
+    throw std::invalid_argument("--balance " + TextNumber(gp.class_balance) + ": expected 0 to 1");
+  if (gp.restarts < 1 || gp.restarts > 64)
+    throw std::invalid_argument("--restarts " + std::to_string(gp.restarts) + ": expected 1 to 64");
   gp.ga.Validate();
   return gp;
 }
@@ -151,6 +157,11 @@ void AddLearn(CLI::App& app, RunFn* run) {
                   "dissertation's §5.3 reactive learner); not sensor prediction")
       ->check(CLI::IsMember({"per-class", "share"}));
   cmd->add_option("--hidden", o->grow.hidden, "Hidden nodes")->capture_default_str();
+  cmd->add_option("--balance", o->grow.class_balance,
+                  "per-class fitness: weight of the worst class against the mean (0..1; default: the learner's, "
+                  "shoal learn --list)");
+  cmd->add_option("--restarts", o->grow.restarts,
+                  "independent GA runs, the best score kept (default: the learner's, shoal learn --list)");
   cmd->add_option("--seed", o->grow.ga.seed, "GA seed (and sensor prediction's Kohonen map)")->capture_default_str();
   cmd->add_option("--threads", o->threads, "Fitness threads (0 = all cores; the result does not depend on it)");
   cmd->add_option("--training-set", o->training_set, "Also write the training set as CSV");

@@ -31,6 +31,8 @@ struct StudyOpts {
   std::vector<std::string> learners;  // table: rows; ambiguity: learners
   LearnerFlags learner;
   int population = 0, stall = 0;  // ambiguity: when given
+  double balance = 0;             // robustness: when given
+  int restarts = 1;
   study::ModelRankParams model;
   std::vector<double> ears = {0.5, 1.0};
   study::RobustnessParams robust;
@@ -226,6 +228,15 @@ study::RobustnessParams RobustParams(const StudyOpts& o) {
   if (o.given.count("--eval-seeds")) p.eval_seeds = o.table.eval_seeds;
   if (o.given.count("--memory-seconds")) p.memory_seconds = o.table.memory_seconds;
   if (o.given.count("--q-seconds")) p.q_seconds = o.table.q_seconds;
+  if (o.given.count("--balance")) {
+    if (o.balance < 0 || o.balance > 1) throw std::invalid_argument("--balance " + TextNumber(o.balance) + ": expected 0 to 1");
+    p.class_balance = o.balance;
+  }
+  if (o.given.count("--restarts")) {
+    if (o.restarts < 1 || o.restarts > 64)
+      throw std::invalid_argument("--restarts " + std::to_string(o.restarts) + ": expected 1 to 64");
+    p.restarts = o.restarts;
+  }
   p.Validate();
   return p;
 }
@@ -300,8 +311,11 @@ json RenderRobustness(const study::Robustness& r, const study::RobustnessParams&
   for (const auto& c : p.conditions)
     conds.push_back({{"name", c.name}, {"sensor_noise", c.sensor_noise}, {"left_gain", c.left_gain},
                      {"sensor_offset_m", c.sensor_offset}, {"loudness", c.loudness}});
-  return {{"memories", p.memories}, {"eval_seeds", p.eval_seeds}, {"memory_seconds", p.memory_seconds},
-          {"seed", p.seed}, {"conditions", conds}, {"courses", r.courses}, {"aside", r.aside}, {"learners", rows}};
+  json out = {{"memories", p.memories}, {"eval_seeds", p.eval_seeds}, {"memory_seconds", p.memory_seconds},
+              {"seed", p.seed}, {"conditions", conds}, {"courses", r.courses}, {"aside", r.aside}, {"learners", rows}};
+  if (p.class_balance) out["class_balance"] = *p.class_balance;
+  if (p.restarts) out["restarts"] = *p.restarts;
+  return out;
 }
 
 // A flag of one part given to another would be dropped silently: refused.
@@ -317,7 +331,7 @@ void RefuseOtherParts(const StudyOpts& o) {
       {"--model-tests", model}, {"--fit-seconds", model}, {"--fit-explore", model},
       {"--budgets", efficiency}, {"--q-budgets", efficiency}, {"--ga-generations", efficiency},
       {"--seeds", efficiency}, {"--ambiguity-seeds", ambiguity}, {"--source", ambiguity},
-      {"--population", ambiguity}, {"--stall", ambiguity}};
+      {"--population", ambiguity}, {"--stall", ambiguity}, {"--balance", robust}, {"--restarts", robust}};
   for (const auto& [flag, here] : used)
     if (!here && o.given.count(flag)) throw std::invalid_argument(flag + ": not used by --part " + o.part);
   if (!ambiguity && !robust && !o.learner.Given().empty())
@@ -484,6 +498,11 @@ void AddStudy(CLI::App& app, RunFn* run) {
       ->check(CLI::IsMember({"stationary", "passing"}))->capture_default_str();
   o->learner.AddTo(cmd->add_option_group("learner", "ambiguity, robustness: every follower is learned with these (as shoal learn)"));
   cmd->add_option("--population", o->population, "ambiguity: GA population (default: each learner's, shoal learn --list)");
+  cmd->add_option("--balance", o->balance,
+                  "robustness: the memory learners' per-class fitness weighs the worst class this much (0..1; as "
+                  "shoal learn --balance; default: each learner's)");
+  cmd->add_option("--restarts", o->restarts,
+                  "robustness: independent GA runs per memory learner, the best score kept (as shoal learn --restarts)");
   cmd->add_option("--stall", o->stall, "ambiguity: generations without a better network before the GA stops (default: each learner's)");
   cmd->add_option("--set", o->set, "Overrides of the built-in scenario in text format, e.g. "
                                    "'evaluate { controller { switch_margin: 0.1 } }'");

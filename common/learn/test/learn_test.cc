@@ -239,6 +239,43 @@ TEST(Grow, LearnsASeparableSetAndScoresPerClass) {
   EXPECT_THROW(GrowNetwork(TrainingSet{}, p, pool), std::invalid_argument);
 }
 
+// The worst class weighted: the score is (1 - b) x the per-class mean + b x
+// the worst class. Restarts keep the best of their runs, the first run being
+// the one a single run grows.
+TEST(Grow, ClassBalanceWeighsTheWorstClassAndRestartsKeepTheBestRun) {
+  TrainingSet s;
+  for (int i = 0; i < 40; ++i) {
+    const double d = 0.02 + 0.005 * i;  // hard to tell from straight: the classes come out uneven
+    s.examples.push_back({{1.0, 1.0 - d}, -1, false, "positive", false});
+    s.examples.push_back({{1.0 - d, 1.0}, 1, false, "positive", false});
+    s.examples.push_back({{1.0, 1.0 - d / 3}, 0, false, "positive", false});
+  }
+  GrowParams p;
+  p.ga.generations = 20;
+  p.ga.population = 12;
+  p.ga.seed = 5;
+  ThreadPool pool(1);
+  GrowParams balanced = p;
+  balanced.class_balance = 0.5;
+  const GrowResult r = GrowNetwork(s, balanced, pool);
+  double mean = 0, worst = 1;
+  for (double v : r.per_action) mean += v / 3, worst = std::min(worst, v);
+  ASSERT_LT(worst, mean - 0.01);  // uneven classes, or the check below could not tell
+  EXPECT_NEAR(r.score, 0.5 * mean + 0.5 * worst, 1e-12);
+  GrowParams once = p, thrice = p;
+  thrice.restarts = 3;
+  const GrowResult a = GrowNetwork(s, once, pool), b = GrowNetwork(s, thrice, pool);
+  EXPECT_GE(b.score, a.score);
+  // The first restart is the single run: a later one is kept only when better.
+  if (b.score == a.score) {
+    EXPECT_EQ(b.network.weights(), a.network.weights());
+  }
+  thrice.restarts = 0;
+  EXPECT_THROW(GrowNetwork(s, thrice, pool), std::invalid_argument);
+  balanced.class_balance = 1.5;
+  EXPECT_THROW(GrowNetwork(s, balanced, pool), std::invalid_argument);
+}
+
 TEST(Grow, WarnsWhenTheMemoryLacksAClass) {
   TrainingSet s;
   s.examples.push_back({{1.0, 0.5}, -1, false, "positive", false});
