@@ -602,7 +602,16 @@ void ApplyOverrides(const std::string& overrides, LoadedScenario* s) {
   const Source src = ParseText(overrides, "command line", &o);
   // Flag values are checked on their own first, so that an error names the flag's value
   // rather than a line of the file it replaces.
-  if (o.has_train()) (void)ToTrainParams(o.train(), src.Nested(o, "train"));
+  if (o.has_train()) {
+    // The switches other fields depend on come from the scenario when the
+    // overrides leave them out: `too_close_weight: 8` is fine where the
+    // scenario keeps a distance.
+    proto::TrainConfig t = o.train();
+    if (!t.has_keep_distance_m() && s->msg.train().has_keep_distance_m())
+      t.set_keep_distance_m(s->msg.train().keep_distance_m());
+    if (!t.has_sibling_pair() && s->msg.train().has_sibling_pair()) t.set_sibling_pair(s->msg.train().sibling_pair());
+    (void)ToTrainParams(t, src.Nested(o, "train"));
+  }
   if (o.has_formation()) {
     proto::FormationConfig f = o.formation();
     if (f.leader_case() == proto::FormationConfig::kCourse) f.clear_course();

@@ -70,7 +70,7 @@ struct GrowParams {
 
 struct GrowResult {
   nn::Network network;
-  ga::GaResult ga;
+  ga::GaResult ga;                   // with restarts: the kept run's
   double score = 0;                  // of the returned network on the whole set, 0..1
   std::array<double, 3> per_action{};  // share right per action (NaN: no examples)
   double negatives = 0;                // share of negative examples answered with another action (NaN: none)

@@ -187,7 +187,7 @@ SimLearned GrowInSim(const SimInput& in, const Settings& st, ThreadPool& pool, c
   params << "model: " << in.model.Text() << "; population=" << tp.ga.population << " generations=" << tp.ga.generations
          << " stall=" << tp.ga.stall_generations << " hidden=" << tp.shape.hidden
          << (start ? "; started from the robot's network" : "");
-  out.provenance = {"ga-sim", params.str(), tp.ga.seed, out.ga.best_score, "mean distance m", 0, NowUtc()};
+  out.provenance = {"ga-sim", params.str(), tp.ga.seed, out.ga.best_score, train::CostKind(tp.task), 0, NowUtc()};
   return out;
 }
 
@@ -501,13 +501,18 @@ Settings ParseSettings(const Learner& learner, const std::string& text, uint64_t
       out.grow.ga.stall_generations = count(0);
     } else if (key == "hidden") {
       out.grow.hidden = count(1);
-    } else if (key == "balance") {
-      const double v = number(false);
-      if (v < 0 || v > 1) throw bad(key, "expected 0 to 1");
-      out.grow.class_balance = v;
-    } else if (key == "restarts") {
-      out.grow.restarts = count(1);
-      if (out.grow.restarts > 64) throw bad(key, "expected 1..64");
+    } else if (key == "balance" || key == "restarts") {
+      // The chapter-3 GA of ga-sim has neither; sensor prediction's and the
+      // share fitness have no classes to weigh.
+      if (learner.input == LearnerInput::kSimModel) throw bad(key, "not a setting of " + learner.name);
+      const double v = number(key == "restarts");
+      if (key == "restarts") {
+        if (!(v >= 1 && v <= 64)) throw bad(key, "expected 1..64");
+        out.grow.restarts = static_cast<int>(v);
+      } else {
+        if (!(v >= 0 && v <= 1)) throw bad(key, "expected 0 to 1");
+        out.grow.class_balance = v;
+      }
     } else if (key == "fitness") {
       if (out.grow.fitness == Fitness::kReward) throw bad(key, "sensor prediction's fitness is its own");
       out.grow.fitness = ParseFitness(value);
@@ -536,6 +541,8 @@ Settings ParseSettings(const Learner& learner, const std::string& text, uint64_t
     }
   }
   if (learner.validate) learner.validate(out.params);
+  if (out.grow.class_balance > 0 && out.grow.fitness != Fitness::kPercentPerClass)
+    throw bad("balance", "weighs the classes of the per-class fitness only, not " + FitnessName(out.grow.fitness));
   out.grow.ga.Validate();
   return out;
 }

@@ -20,7 +20,8 @@ struct Qos {
   // writers send one key (two farm workers pushing to one robot), a reader
   // keeping one would let the second sample replace the first before it is
   // taken, and a push would be lost; the writers keep one, so a late joiner
-  // still gets only each writer's newest.
+  // still gets only each writer's newest (the in-memory bus of the unit
+  // tests keeps one per key, whoever wrote it).
   int reader_depth = 0;
 };
 

@@ -50,8 +50,11 @@ learn::GrowParams GrowFor(const LearnOpts& o, const learn::Learner& l) {
   if (gp.ga.population < 2) throw std::invalid_argument("--population " + std::to_string(gp.ga.population) + ": expected >= 2");
   if (gp.ga.stall_generations < 0)
     throw std::invalid_argument("--stall " + std::to_string(gp.ga.stall_generations) + ": expected >= 0");
-  if (gp.class_balance < 0 || gp.class_balance > 1)
+  if (!(gp.class_balance >= 0 && gp.class_balance <= 1))
     throw std::invalid_argument("--balance " + TextNumber(gp.class_balance) + ": expected 0 to 1");
+  if (gp.class_balance > 0 && gp.fitness != learn::Fitness::kPercentPerClass)
+    throw std::invalid_argument("--balance " + TextNumber(gp.class_balance) +
+                                ": weighs the classes of the per-class fitness only, not " + learn::FitnessName(gp.fitness));
   if (gp.restarts < 1 || gp.restarts > 64)
     throw std::invalid_argument("--restarts " + std::to_string(gp.restarts) + ": expected 1 to 64");
   gp.ga.Validate();

@@ -229,7 +229,7 @@ study::RobustnessParams RobustParams(const StudyOpts& o) {
   if (o.given.count("--memory-seconds")) p.memory_seconds = o.table.memory_seconds;
   if (o.given.count("--q-seconds")) p.q_seconds = o.table.q_seconds;
   if (o.given.count("--balance")) {
-    if (o.balance < 0 || o.balance > 1) throw std::invalid_argument("--balance " + TextNumber(o.balance) + ": expected 0 to 1");
+    if (!(o.balance >= 0 && o.balance <= 1)) throw std::invalid_argument("--balance " + TextNumber(o.balance) + ": expected 0 to 1");
     p.class_balance = o.balance;
   }
   if (o.given.count("--restarts")) {

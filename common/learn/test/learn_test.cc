@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -253,7 +254,7 @@ TEST(Grow, ClassBalanceWeighsTheWorstClassAndRestartsKeepTheBestRun) {
   GrowParams p;
   p.ga.generations = 20;
   p.ga.population = 12;
-  p.ga.seed = 5;
+  p.ga.seed = 4;
   ThreadPool pool(1);
   GrowParams balanced = p;
   balanced.class_balance = 0.5;
@@ -262,14 +263,22 @@ TEST(Grow, ClassBalanceWeighsTheWorstClassAndRestartsKeepTheBestRun) {
   for (double v : r.per_action) mean += v / 3, worst = std::min(worst, v);
   ASSERT_LT(worst, mean - 0.01);  // uneven classes, or the check below could not tell
   EXPECT_NEAR(r.score, 0.5 * mean + 0.5 * worst, 1e-12);
-  GrowParams once = p, thrice = p;
+  // Three restarts are the runs of seed 4 and two derived from it, the best
+  // score kept; in this fixture a later run beats the first.
+  GrowParams thrice = p;
   thrice.restarts = 3;
-  const GrowResult a = GrowNetwork(s, once, pool), b = GrowNetwork(s, thrice, pool);
-  EXPECT_GE(b.score, a.score);
-  // The first restart is the single run: a later one is kept only when better.
-  if (b.score == a.score) {
-    EXPECT_EQ(b.network.weights(), a.network.weights());
+  std::vector<GrowResult> runs;
+  for (int r = 0; r < 3; ++r) {
+    GrowParams one = p;
+    if (r > 0) one.ga.seed = Rng::Derive(p.ga.seed, 0x72657374ULL, static_cast<uint64_t>(r)).NextU64();
+    runs.push_back(GrowNetwork(s, one, pool));
   }
+  const auto best = std::max_element(runs.begin(), runs.end(),
+                                     [](const GrowResult& x, const GrowResult& y) { return x.score < y.score; });
+  ASSERT_GT(best->score, runs[0].score);
+  const GrowResult b = GrowNetwork(s, thrice, pool);
+  EXPECT_EQ(b.score, best->score);
+  EXPECT_EQ(b.network.weights(), best->network.weights());
   thrice.restarts = 0;
   EXPECT_THROW(GrowNetwork(s, thrice, pool), std::invalid_argument);
   balanced.class_balance = 1.5;

@@ -201,6 +201,9 @@ TEST(ParseSettings, TakesLearnerOptionsAndTheGa) {
   EXPECT_EQ(d.params, LearnerParams{});
   EXPECT_EQ(d.grow.ga.population, cg.grow.ga.population);
   EXPECT_FALSE(ParseSettings(FindLearner("reactive"), "no-mirror", 1).params.mirror);
+  const Settings b = ParseSettings(FindLearner("reactive"), "balance=0.5 restarts=3", 1);
+  EXPECT_EQ(b.grow.class_balance, 0.5);
+  EXPECT_EQ(b.grow.restarts, 3);
 }
 
 TEST(ParseSettings, NamesTheKeyThatIsWrong) {
@@ -212,7 +215,12 @@ TEST(ParseSettings, NamesTheKeyThatIsWrong) {
            {"population=1", "'population': expected 2..1000000"},
            {"step=2.5", "'step': expected an integer"},
            {"step=-5.2e35", "'step': expected an integer within +-2000000000"},  // found by fuzzing
-           {"positives-only=2", "'positives-only': expected no value, 0 or 1"}}) {
+           {"positives-only=2", "'positives-only': expected no value, 0 or 1"},
+           {"restarts=0", "'restarts': expected 1..64"},
+           {"restarts=65", "'restarts': expected 1..64"},
+           {"balance=nan", "'balance': expected"},
+           {"balance=1.5", "'balance': expected 0 to 1"},
+           {"fitness=share balance=0.5", "'balance': weighs the classes of the per-class fitness only, not share"}}) {
     try {
       ParseSettings(r, text, 1);
       ADD_FAILURE() << text;
@@ -220,6 +228,9 @@ TEST(ParseSettings, NamesTheKeyThatIsWrong) {
       EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
     }
   }
+  // The chapter-3 GA of ga-sim has no classes and no restarts: refused, not ignored.
+  EXPECT_THROW(ParseSettings(FindLearner("ga-sim"), "restarts=2", 1), std::invalid_argument);
+  EXPECT_THROW(ParseSettings(FindLearner("ga-sim"), "balance=0.5", 1), std::invalid_argument);
 }
 
 }  // namespace

@@ -219,8 +219,9 @@ TEST(SimTaskTest, AReversalPenaltyChargesEachFlipOfTheTurnAndNothingElse) {
 }
 
 // The band charges only the steps closer than keep_distance, by the weight
-// times the shortfall: a follower that stays put while the leader drives
-// off from 1 m is never closer than 1 m.
+// times the shortfall. A follower that stays put 1 m behind the leader of
+// these seeds' tests never comes closer than 0.9 m (a leader could turn
+// back toward it; these do not).
 TEST(SimTaskTest, ADistanceBandChargesOnlyTheStepsTooClose) {
   TaskParams plain;
   plain.tests = 3;
