@@ -117,6 +117,7 @@ int main(int argc, char** argv) {
     o.memory_out = memory_out;
     o.scenario = scenario.empty() ? "(no scenario)" : scenario;
     if (!dds.security.empty()) o.rejoin_s = service::kSecureRejoinS;
+  o.held = std::make_shared<robot::RobotOptions::HeldClaim>();  // across the participants of the loop below
     service::StopOnSignal stop;
     const std::string name = o.claim ? "shoal-robot-claimant" : "shoal-robot-" + std::to_string(o.ids.front());
     while (true) {

@@ -203,7 +203,8 @@ class RobotHost {
         ReleaseHeld(*r, now);
       }
       CheckWorld(now);
-      if (o_.rejoin_s > 0 && !claimed_ && now - started > static_cast<int64_t>(o_.rejoin_s * 1e9) &&
+      // A claimed robot joins again with the id it holds (RobotOptions::held).
+      if (o_.rejoin_s > 0 && (!claimed_ || o_.held) && now - started > static_cast<int64_t>(o_.rejoin_s * 1e9) &&
           std::all_of(robots_.begin(), robots_.end(), [](const auto& r) { return r->last_reading == 0; })) {
         const bool world_silent = now - world_heard > static_cast<int64_t>(o_.rejoin_s * 1e9);
         const bool unassigned =
@@ -1088,10 +1089,15 @@ int Service<robot::RobotOptions>::Run(std::stop_token stop) {
     RobotHost host(options_, dds_, std::move(stop));
     return host.Run();
   }
-  const std::string instance = InstanceId();
+  RobotOptions::HeldClaim none;
+  RobotOptions::HeldClaim& held = options_.held ? *options_.held : none;
+  const std::string instance = held.id != 0 ? held.instance : InstanceId();
   Claimant claimant(options_, dds_, instance);
-  const std::optional<uint32_t> id = claimant.Claim(stop);
+  // Joining again on a new participant (a secure pair never matched): the id
+  // is still this process's, announced anew until its status is heard.
+  const std::optional<uint32_t> id = held.id != 0 ? std::optional<uint32_t>(held.id) : claimant.Claim(stop);
   if (!id) return 0;
+  held = {*id, instance};
   // The claim goes on being announced until the robot's own status is out.
   std::jthread hold([&](std::stop_token t) { claimant.HoldUntilStatusHeard(*id, t); });
   RobotOptions o = options_;

@@ -21,6 +21,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <stop_token>
 #include <string>
@@ -44,6 +45,15 @@ struct RobotOptions {
   // containers scaled by docker-compose, which have no index. `ids` is then
   // ignored.
   std::optional<fleet::ClaimRange> claim;
+  // Set by the process that runs the service again on a new participant
+  // after a rejoin: the id a claim took and the instance that took it, so
+  // that the robot joins again as itself instead of claiming a second time.
+  // Null: a claimed robot never asks to join again.
+  struct HeldClaim {
+    uint32_t id = 0;
+    std::string instance;
+  };
+  std::shared_ptr<HeldClaim> held;
   control::BodyLimits body{1.8, 3.14159265358979323846 * 0.02};
   // Controller before a network arrives: none (stand still), or classic,
   // behavior, random, pattern, purposeful (control/make_controller.h).

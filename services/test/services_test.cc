@@ -321,6 +321,47 @@ TEST_F(RobotServiceTest, AsksForANewParticipantOnlyWhileNoWorldIsHeard) {
   EXPECT_EQ(rc.load(), 0);
 }
 
+// A claimed robot that joins again (a secure pair never matched) keeps the
+// id it claimed and its instance: the next run on a new participant hosts
+// that id without claiming again.
+TEST_F(RobotServiceTest, AClaimedRobotJoinsAgainWithItsIdAndInstance) {
+  robot::RobotOptions o;
+  o.claim = fleet::ClaimRange{4, 4};
+  o.held = std::make_shared<robot::RobotOptions::HeldClaim>();
+  o.claim_wait_s = 0.1;
+  o.rejoin_s = 0.3;
+  o.status_period_s = 0.02;
+  o.quiet = true;
+  {  // nobody else: it claims 4, hears no world and asks to join again
+    auto alone = Memory(23);
+    EXPECT_EQ(robot::RobotService(o, *alone).Run({}), service::kExitRejoin);
+  }
+  ASSERT_EQ(o.held->id, 4u);
+  const std::string instance = o.held->instance;
+  ASSERT_FALSE(instance.empty());
+  Peer t(24);
+  std::atomic<int> rc{-1};
+  std::thread robot([&] {
+    auto p = Memory(24);
+    rc = robot::RobotService(o, *p).Run({});
+  });
+  std::set<std::string> heard;
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_TRUE(WaitUntil(
+      [&] {
+        t.status.ForEach([&](const msg::RobotStatus& s) {
+          if (s.robot_id == 4) heard.insert(s.instance);
+        });
+        return !heard.empty();
+      },
+      5s));
+  // Its status came before a claim could have (a claim listens 3.5 s first).
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(3));
+  robot.join();
+  EXPECT_EQ(rc.load(), service::kExitRejoin);  // still no world: it asks again
+  EXPECT_EQ(heard, (std::set<std::string>{instance}));
+}
+
 // Three processes given the range 1-2 and no id: two take 1 and 2, one
 // each, and the third stands by; when robot 2's process stops, the spare
 // takes id 2.
