@@ -415,8 +415,9 @@ TEST_F(RobotServiceTest, ClaimantsTakeDistinctIdsAndASpareTakesOverAStoppedOne) 
 
 // With rejoin_s (set with DDS-Security), a world that hears no one while it
 // waits asks for a new participant, and so does one that hears the console
-// (its assignments) but no robot; one that hears both waits on (until its
-// start timeout).
+// (its assignments) but no robot, or the console's leader commands and a
+// robot but no assignment; one that hears assignments and a robot waits on
+// (until its start timeout).
 TEST(WorldServiceTest, AsksForANewParticipantWhileItHearsNoConsoleOrNoRobot) {
   world::WorldOptions o;
   o.params.robots = 2;
@@ -445,6 +446,21 @@ TEST(WorldServiceTest, AsksForANewParticipantWhileItHearsNoConsoleOrNoRobot) {
   }
   world.join();
   EXPECT_EQ(rc.load(), 2) << "robot 1 never got ready: the start timeout, not a rejoin";
+  // The console's leader commands and a robot heard, but no assignment: the
+  // console's formation writer never matched, so it asks again too.
+  auto half = Memory(25);
+  auto u = Memory(25);
+  auto leader = u->CreateWriter(topics::kLeaderCommand);
+  auto status2 = u->CreateWriter(topics::kRobotStatus);
+  std::atomic<int> rc2{-1};
+  std::thread world2([&] { rc2 = world::WorldService(o, *half).Run({}); });
+  while (rc2.load() == -1) {
+    leader.Write(msg::LeaderCommand{});
+    status2.Write(st);
+    std::this_thread::sleep_for(50ms);
+  }
+  world2.join();
+  EXPECT_EQ(rc2.load(), service::kExitRejoin) << "leader commands and a robot heard, no assignment";
 }
 
 TEST(WorldServiceTest, IgnoresAndCountsActionsForUnknownRobotsAndNonFiniteOnes) {

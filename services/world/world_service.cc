@@ -198,14 +198,20 @@ class WorldRunner {
       // robot by its status or actions. A world that matched the console but
       // no robot (or the reverse) is as stuck as one that matched no one:
       // Fast DDS 2.9.1 now and then never matches one direction of a secure pair.
-      const bool heard_console = console_seen_ != 0 || std::any_of(followers_.begin(), followers_.end(),
-                                                                   [](const auto& f) { return f.assigned; });
+      // The console's leader commands heard but never one of its assignments
+      // is one pair of the two unmatched (seen in a compose secure fleet:
+      // every robot heard, none assigned, until the start timeout).
+      const bool heard_assignment =
+          std::any_of(followers_.begin(), followers_.end(), [](const auto& f) { return f.assigned; });
+      const bool heard_console = console_seen_ != 0 || heard_assignment;
       const bool heard_robot =
           std::any_of(followers_.begin(), followers_.end(), [](const auto& f) { return f.last_seen != 0; });
-      if (o_.rejoin_s > 0 && !(heard_console && heard_robot) && now - t0 > static_cast<int64_t>(o_.rejoin_s * 1e9)) {
+      if (o_.rejoin_s > 0 && !(heard_console && heard_robot && heard_assignment) &&
+          now - t0 > static_cast<int64_t>(o_.rejoin_s * 1e9)) {
         const std::string who = !heard_console && !heard_robot ? "no console and no robot"
                                 : !heard_console               ? "no console"
-                                                               : "no robot";
+                                : !heard_robot                 ? "no robot"
+                                                               : "no formation assignment";
         Log("world", who + " heard for " + Fixed(o_.rejoin_s, 1) +
                          " s: starting again on a new participant (a secure pair Fast DDS never matched is shaken "
                          "hands anew)");
