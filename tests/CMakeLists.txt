@@ -18,6 +18,10 @@ add_test(NAME integration_lockstep_fastdds COMMAND ${IT}/lockstep_match_test.sh 
 add_test(NAME integration_lockstep_cyclonedds COMMAND ${IT}/lockstep_match_test.sh ${PROJECT_BINARY_DIR} --dds cyclonedds)
 add_test(NAME integration_lockstep_robots_on_cyclonedds_world_on_fastdds
   COMMAND ${IT}/lockstep_match_test.sh ${PROJECT_BINARY_DIR} --world-dds fastdds --console-dds fastdds --robot-dds cyclonedds)
+# Hosts of 2 robots each, batched (one sample per host per tick each way): the same poses.
+add_test(NAME integration_lockstep_batched_hosts COMMAND ${IT}/lockstep_match_test.sh ${PROJECT_BINARY_DIR} --robots-per-process 2)
+add_test(NAME integration_lockstep_batched_hosts_cyclonedds
+  COMMAND ${IT}/lockstep_match_test.sh ${PROJECT_BINARY_DIR} --robots-per-process 2 --dds cyclonedds)
 add_test(NAME integration_realtime_hold COMMAND ${IT}/realtime_hold_test.sh ${PROJECT_BINARY_DIR})
 add_test(NAME integration_robot_restart COMMAND ${IT}/robot_restart_test.sh ${PROJECT_BINARY_DIR})
 add_test(NAME integration_faults COMMAND ${IT}/faults_test.sh ${PROJECT_BINARY_DIR})
@@ -58,7 +62,8 @@ set_tests_properties(integration_several_hosts_netns integration_farm_several_ho
   SKIP_RETURN_CODE 77 LABELS "integration" TIMEOUT 300 RUN_SERIAL TRUE)
 set_tests_properties(integration_faults_netns PROPERTIES TIMEOUT 420)
 set_tests_properties(integration_lockstep_fastdds integration_lockstep_cyclonedds
-  integration_lockstep_robots_on_cyclonedds_world_on_fastdds integration_realtime_hold
+  integration_lockstep_robots_on_cyclonedds_world_on_fastdds integration_lockstep_batched_hosts
+  integration_lockstep_batched_hosts_cyclonedds integration_realtime_hold
   integration_robot_restart integration_faults integration_acoustic_lockstep integration_farm integration_anytime_loop integration_graph_observer
   PROPERTIES LABELS "integration" TIMEOUT 300)
 # Real-time runs measure the machine as much as the code: give them the machine.

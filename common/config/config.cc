@@ -318,6 +318,7 @@ DistributedParams ToDistributedParams(const proto::DistributedConfig& c, const S
                                      ": expected 0 up to less than start_timeout_s (" + std::to_string(p.start_timeout_s) +
                                      ")");
   p.robots_per_process = c.robots_per_process();
+  p.batch_hosted = c.batch_hosted();
   if (p.robots_per_process < 1)
     src.Fail(c, "robots_per_process", "robots_per_process = " + std::to_string(p.robots_per_process) + ": expected >= 1");
   if (c.memory_length() == 0) src.Fail(c, "memory_length", "memory_length = 0: expected at least 1 pair");

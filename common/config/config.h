@@ -111,6 +111,7 @@ struct DistributedParams {
   int domain = 0;
   double robot_timeout_s = 1, resend_s = 0.2, start_timeout_s = 60, world_timeout_s = 1, start_delay_s = 0;
   int robots_per_process = 1;
+  bool batch_hosted = true;
   size_t memory_length = 3000;
   uint32_t pose_every_ticks = 5;
   // Keystore folder, made absolute from the scenario's folder (empty: none),

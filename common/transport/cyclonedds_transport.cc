@@ -141,7 +141,7 @@ class CycloneReader final : public RawReader {
       : core_(std::move(core)), signal_(std::move(signal)) {
     QosHolder q(ForReader(qos));
     dds_entity_t t = core_->TopicFor<T>(topic);
-    if constexpr (HasRobotId<T>) {
+    if constexpr (Routable<T>) {
       if (filter != nullptr) {
         // A topic entity of its own carries the filter (Cyclone filters per topic entity).
         filter_ = std::make_unique<RobotFilter>(*filter);
@@ -151,7 +151,7 @@ class CycloneReader final : public RawReader {
             own_topic_,
             [](const void* sample, void* arg) {
               return static_cast<const RobotFilter*>(arg)->Accepts(
-                  static_cast<const typename CType<T>::Type*>(sample)->robot_id);
+                  RoutingId(*static_cast<const typename CType<T>::Type*>(sample)));
             },
             filter_.get());
         if (rc != DDS_RETCODE_OK) Fail(std::string("filter ") + topic, rc);

@@ -68,8 +68,9 @@ SHOAL_WIRE_TOPIC_TYPES(CONVERT)
 
 // ---- robot-id content filter ---------------------------------------------
 // Fast DDS's DDS-SQL filter builds a DynamicData per sample and throws inside
-// (measured: 60 % of the world's CPU at 20 robots). This one reads robot_id,
-// the first member of every robot-keyed type (wire_test checks), straight from
+// (measured: 60 % of the world's CPU at 20 robots). This one reads robot_id
+// (or a batch's host_id), the first member of every robot-keyed type
+// (wire_test checks), straight from
 // the CDR payload. Registered in every participant, so that writers filter
 // on their side and a robot process is sent only its own readings.
 constexpr char kRobotFilterClass[] = "SHOAL_ROBOT_IDS";
@@ -235,7 +236,7 @@ class FastReader final : public RawReader {
     ApplyQos(ForReader(qos), rq);
     if (signal) listener_ = std::make_unique<Notifier>(std::move(signal));
     dds::TopicDescription* description = core_->TopicFor<T>(topic);
-    if constexpr (HasRobotId<T>) {
+    if constexpr (Routable<T>) {
       if (filter != nullptr) {
         std::lock_guard lock(core_->mu);
         const std::string name = std::string(topic) + "/filtered/" + std::to_string(core_->filters++);

@@ -71,8 +71,8 @@ class MemReader final : public MemReaderBase {
     readers.erase(std::remove(readers.begin(), readers.end(), this), readers.end());
   }
   Signal* Deliver(uint64_t key, const std::shared_ptr<const void>& sample) override {
-    if constexpr (HasRobotId<T>) {
-      if (filter_ && !filter_->Accepts(static_cast<const T*>(sample.get())->robot_id)) return nullptr;
+    if constexpr (Routable<T>) {
+      if (filter_ && !filter_->Accepts(RoutingId(*static_cast<const T*>(sample.get())))) return nullptr;
     }
     const auto same_key = std::count_if(queue_.begin(), queue_.end(), [&](auto& e) { return e.first == key; });
     if (same_key >= qos_.depth) {

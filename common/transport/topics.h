@@ -46,6 +46,10 @@ using D = Durability;
 // it; the world and the robot both recover (see services/world).
 inline constexpr Topic<msg::SensorReading> kSensor{"shoal/sensor", {R::kBestEffort, D::kVolatile, 2}};
 inline constexpr Topic<msg::ActionCommand> kAction{"shoal/action", {R::kBestEffort, D::kVolatile, 4}};
+// A host process's robots' readings and actions, one sample per tick each
+// way (idl/shoal.idl); the world serves these and the per-robot topics both.
+inline constexpr Topic<msg::SensorBatch> kSensorBatch{"shoal/sensor_batch", {R::kBestEffort, D::kVolatile, 2}};
+inline constexpr Topic<msg::ActionBatch> kActionBatch{"shoal/action_batch", {R::kBestEffort, D::kVolatile, 4}};
 inline constexpr Topic<msg::Pose> kPose{"shoal/pose", {R::kBestEffort, D::kVolatile, 2}};
 inline constexpr Topic<msg::LeaderCommand> kLeaderCommand{"shoal/leader_command", {R::kReliable, D::kVolatile, 4}};
 inline constexpr Topic<msg::WorldClock> kWorldClock{"shoal/world_clock", {R::kBestEffort, D::kVolatile, 1}};

@@ -154,6 +154,20 @@ struct RobotFilter {
 
 template <class T>
 concept HasRobotId = requires(const T& t) { t.robot_id; };
+// What a RobotFilter reads of a sample: its robot id, or for a host's batch
+// (SensorBatch, ActionBatch) the host's id, its lowest robot id. Either comes
+// first in its struct. Works on a vendor's generated struct as on msg:: ones.
+template <class T>
+concept HasHostId = requires(const T& t) { t.host_id; };
+template <class T>
+concept Routable = HasRobotId<T> || HasHostId<T>;
+template <Routable T>
+uint32_t RoutingId(const T& t) {
+  if constexpr (HasRobotId<T>)
+    return t.robot_id;
+  else
+    return t.host_id;
+}
 
 // Type-erased endpoints; samples are the msg:: type the endpoint was made for.
 class RawWriter {

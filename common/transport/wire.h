@@ -173,7 +173,8 @@ inline const char* ObserverStateName(ObserverState s) {
   V(double, graph_surprise)                \
   V(int32_t, graph_progress)               \
   V(uint32_t, graph_clusters)              \
-  V(uint32_t, surprised)
+  V(uint32_t, surprised)                   \
+  V(uint32_t, batch_host)
 
 #define SHOAL_WIRE_SensorActionPair(V, S, Q, N) \
   V(double, left)                               \
@@ -234,6 +235,16 @@ inline const char* ObserverStateName(ObserverState s) {
   V(bool, ready)                          \
   Q(uint64_t, done_requests)
 
+#define SHOAL_WIRE_SensorBatch(V, S, Q, N) \
+  V(uint32_t, host_id)                     \
+  V(uint64_t, tick)                        \
+  N(SensorReading, readings)
+
+#define SHOAL_WIRE_ActionBatch(V, S, Q, N) \
+  V(uint32_t, host_id)                     \
+  V(uint64_t, tick)                        \
+  N(ActionCommand, actions)
+
 // Every top-level (topic) type, then the nested ones: X(Name).
 #define SHOAL_WIRE_TOPIC_TYPES(X) \
   X(SensorReading)                \
@@ -248,7 +259,9 @@ inline const char* ObserverStateName(ObserverState s) {
   X(LearnRequest)                 \
   X(LearnStatus)                  \
   X(FarmWorker)                   \
-  X(RobotClaim)
+  X(RobotClaim)                   \
+  X(SensorBatch)                  \
+  X(ActionBatch)
 #define SHOAL_WIRE_NESTED_TYPES(X) \
   X(BandReading)                   \
   X(SensorActionPair)
@@ -300,5 +313,7 @@ inline uint64_t KeyOf(const LearnRequest& s) { return s.request_id; }
 inline uint64_t KeyOf(const LearnStatus& s) { return s.request_id; }
 inline uint64_t KeyOf(const FarmWorker& s) { return s.worker_id; }
 inline uint64_t KeyOf(const RobotClaim& s) { return s.claimant; }
+inline uint64_t KeyOf(const SensorBatch& s) { return s.host_id; }
+inline uint64_t KeyOf(const ActionBatch& s) { return s.host_id; }
 
 }  // namespace shoal::msg

@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
   int id = 1, history = 1;
   double top_speed = 0, turn_rate = 0, dt = 0, world_timeout = 0;
   int64_t memory_length = 0;
-  bool quiet = false;
+  bool quiet = false, no_batch = false;
   service::DdsOptions dds;
   auto* id_opt = app.add_option("--id", id, "This robot's id (1 and up; 0 is the leader, piloted by the console)")
                      ->check(CLI::Range(1, 1 << 30));
@@ -54,6 +54,9 @@ int main(int argc, char** argv) {
                  "Stop when no reading arrives for this many s (default " + Text(robot_defaults.world_timeout_s) +
                      ", or the scenario's)");
   app.add_flag("--quiet", quiet, "Log only errors and refusals");
+  app.add_flag("--no-batch", no_batch,
+               "Several robots here: take their readings and send their actions one sample per robot, not one batch "
+               "per tick (the scenario's distributed { batch_hosted })");
   std::string memory_out;
   app.add_option("--save-memory", memory_out,
                  "On shutdown write each robot's recent memory to this file ({id} = the robot's id)");
@@ -75,6 +78,7 @@ int main(int argc, char** argv) {
     for (uint32_t i : o.ids)
       if (i == 0) throw std::invalid_argument("ids = '" + ids + "': robot 0 is the leader, piloted by the console");
     sim::SimParams body;
+    bool batch = config::DistributedParams{}.batch_hosted;
     if (!scenario.empty() || !sets.empty()) {  // no scenario: the built-in demo
       config::LoadedScenario s = config::LoadScenario(scenario);
       for (const std::string& text : sets) config::ApplyOverrides(text, &s);
@@ -82,6 +86,7 @@ int main(int argc, char** argv) {
       body = f.sim;
       const config::DistributedParams d = config::ToDistributedParams(s.msg.distributed(), s.source->Nested(s.msg, "distributed"));
       o.memory_length = d.memory_length;
+      batch = d.batch_hosted;
       o.world_timeout_s = d.world_timeout_s;
       const config::Source fsrc = s.source->Nested(s.msg, "formation");
       o.settings = config::ToControllerSettings(s.msg.formation().controller(), fsrc.Nested(s.msg.formation(), "controller"));
@@ -113,6 +118,7 @@ int main(int argc, char** argv) {
     if (given("--history")) o.history = history;
     if (!outputs.empty()) o.output_kind = outputs == "wta" ? nn::OutputKind::kWinnerTakeAll : nn::OutputKind::kContinuous;
     o.quiet = quiet;
+    o.batch = batch && !no_batch && o.ids.size() > 1;
     o.event_log = event_log;
     o.memory_out = memory_out;
     o.scenario = scenario.empty() ? "(no scenario)" : scenario;

@@ -49,6 +49,7 @@ struct Robot {
   uint64_t answered_tick = 0;
   msg::ActionCommand last_action;
   int64_t last_reading = 0;
+  int64_t last_status = 0;  // monotonic ns of its last status
   bool world_lost = false;
   // sequencer
   std::shared_ptr<const nn::Network> network;  // the active one (null: the initial controller)
@@ -119,6 +120,7 @@ class RobotHost {
         history_(o.event_log, "robot", instance_),
         signal_(std::make_shared<transport::Signal>()),
         mine_(transport::RobotFilter::Of(o.ids)),
+        batch_host_(o.batch && !o.ids.empty() ? *std::min_element(o.ids.begin(), o.ids.end()) : 0),
         action_w_(dds.CreateWriter(transport::topics::kAction)),
         status_w_(dds.CreateWriter(transport::topics::kRobotStatus)),
         memory_w_(dds.CreateWriter(transport::topics::kMemory)),
@@ -145,6 +147,12 @@ class RobotHost {
     // thread wake-up less per tick); everything else on the main loop.
     sensor_r_ = dds.CreateReader(transport::topics::kSensor,
                                  std::make_shared<transport::Signal>([this] { OnSensorData(); }), &mine_);
+    if (batch_host_ > 0) {
+      const transport::RobotFilter host = transport::RobotFilter::Of({batch_host_});
+      action_batch_w_ = dds.CreateWriter(transport::topics::kActionBatch);
+      sensor_batch_r_ = dds.CreateReader(transport::topics::kSensorBatch,
+                                         std::make_shared<transport::Signal>([this] { OnSensorBatchData(); }), &host);
+    }
     status_r_ = dds.CreateReader(transport::topics::kRobotStatus, signal_, &mine_);
     controller_r_ = dds.CreateReader(transport::topics::kController, signal_, &mine_);
     formation_r_ = dds.CreateReader(transport::topics::kFormation, signal_, &mine_);
@@ -152,7 +160,10 @@ class RobotHost {
     learn_r_ = dds.CreateReader(transport::topics::kLearnStatus, signal_, &mine_);
   }
 
-  ~RobotHost() { sensor_r_ = {}; }  // no handler may run into a half-destroyed host
+  ~RobotHost() {  // no handler may run into a half-destroyed host
+    sensor_r_ = {};
+    sensor_batch_r_ = {};
+  }
 
   int Run() {
     if (const std::string other = claimed_ ? std::string() : FindClaimant(); !other.empty()) {
@@ -162,8 +173,17 @@ class RobotHost {
     if (!o_.quiet) Log(Who(), "up (" + instance_ + "), waiting for a formation assignment and a controller");
     for (auto& r : robots_) Record(*r, "start", 0);
     acting_ = true;
-    int64_t last_status = 0;
     const int64_t started = MonotonicNs();
+    // A host's robots report spread over the period, not all in one burst,
+    // and a host of many robots stretches the period to keep its rate at
+    // status_rate_cap: the world and the console take any status of a batched
+    // host as the heartbeat of all its robots.
+    const double per_robot_s =
+        batch_host_ > 0 ? std::max(o_.status_period_s, static_cast<double>(robots_.size()) / o_.status_rate_cap)
+                        : o_.status_period_s;
+    const auto period = static_cast<int64_t>(per_robot_s * 1e9);
+    for (size_t i = 0; i < robots_.size(); ++i)
+      robots_[i]->last_status = started - period + period * static_cast<int64_t>(i) / static_cast<int64_t>(robots_.size());
     int64_t world_heard = 0;
     while (!stop_.stop_requested()) {
       signal_->WaitFor(std::chrono::milliseconds(20));
@@ -220,12 +240,19 @@ class RobotHost {
       }
       // Periodically, and soon after anything notable: a probation in a fast
       // lockstep run can be over before the next period.
-      const bool period = now - last_status > static_cast<int64_t>(o_.status_period_s * 1e9);
       for (auto& r : robots_)
-        if (period || r->status_due) PublishStatus(*r);
-      if (period) last_status = now;
+        if (r->status_due || now - r->last_status >= period) {
+          statuses_.push_back(StatusOf(*r));
+          r->last_status = now;
+        }
       for (auto& r : robots_)
         if (r->onboard_due) LearnOnboard(*r, lock);
+      // Written without the lock: a thousand robots' statuses take a DDS
+      // write each, which would hold up the answers to their readings (it
+      // made a real-time tick's p99 57 ms at 1 000 hosted robots).
+      if (lock.owns_lock()) lock.unlock();
+      for (const msg::RobotStatus& st : statuses_) status_w_.Write(st);
+      statuses_.clear();
     }
     std::lock_guard lock(mu_);
     acting_ = false;
@@ -268,6 +295,35 @@ class RobotHost {
       }
     }
     return status;
+  }
+
+  // A host's robots' readings in one sample: answered in one sample too.
+  void OnSensorBatchData() {
+    std::lock_guard lock(mu_);
+    if (!acting_) return;
+    const int64_t now = MonotonicNs();
+    try {
+      sensor_batch_r_.ForEach([&](const msg::SensorBatch& b) {
+        answers_.host_id = batch_host_;
+        answers_.tick = b.tick;
+        answers_.actions.clear();
+        collecting_ = true;
+        for (const msg::SensorReading& s : b.readings) OnReading(s, now);
+        collecting_ = false;
+        if (!answers_.actions.empty()) action_batch_w_.Write(answers_);
+      });
+    } catch (const std::exception& e) {
+      collecting_ = false;
+      Log(Who(), std::string("error answering a batch of readings: ") + e.what());
+    }
+  }
+
+  // Into this host's batch while one is answered, else on the robot's own topic.
+  void Answer(const msg::ActionCommand& a) {
+    if (collecting_)
+      answers_.actions.push_back(a);
+    else
+      action_w_.Write(a);
   }
 
   void OnSensorData() {
@@ -440,7 +496,7 @@ class RobotHost {
     Robot* r = Find(s.robot_id);
     if (r == nullptr) return;
     if (r->answered && s.tick == r->answered_tick) {
-      action_w_.Write(r->last_action);  // the world did not hear us: same answer again
+      Answer(r->last_action);  // the world did not hear us: same answer again
       return;
     }
     // Far behind what we answered: a new world started from tick 0. Otherwise stale.
@@ -521,7 +577,7 @@ class RobotHost {
                         .action = a.discrete, .turn = act.turn, .speed = act.speed, .tick = s.tick,
                         .time = static_cast<double>(s.tick) * o_.dt});
     }
-    action_w_.Write(a);
+    Answer(a);
     r->last_action = a;
     r->answered = true;
     r->answered_tick = s.tick;
@@ -837,7 +893,9 @@ class RobotHost {
     }
   }
 
-  void PublishStatus(Robot& r) {
+  void PublishStatus(Robot& r) { status_w_.Write(StatusOf(r)); }
+
+  msg::RobotStatus StatusOf(Robot& r) {
     r.status_due = false;
     msg::RobotStatus s;
     s.robot_id = r.id;
@@ -880,7 +938,8 @@ class RobotHost {
       s.graph_cluster = s.graph_progress = -1;
     }
     s.surprised = r.graph->crossings();
-    status_w_.Write(s);
+    s.batch_host = batch_host_;
+    return s;
   }
 
   msg::ObserverState ObserverOf(const Robot& r) const {
@@ -903,7 +962,12 @@ class RobotHost {
   fleet::HistoryLog history_;
   std::shared_ptr<transport::Signal> signal_;
   transport::RobotFilter mine_;  // this process reads only its robots' samples
+  const uint32_t batch_host_;  // > 0: readings and actions as this host's batches (RobotOptions::batch)
   transport::Writer<msg::ActionCommand> action_w_;
+  transport::Writer<msg::ActionBatch> action_batch_w_;
+  msg::ActionBatch answers_;  // the batch being answered (under mu_)
+  bool collecting_ = false;
+  std::vector<msg::RobotStatus> statuses_;  // due this round of the main loop
   transport::Writer<msg::RobotStatus> status_w_;
   transport::Writer<msg::RecentMemory> memory_w_;
   transport::Writer<msg::LearnRequest> request_w_;
@@ -913,6 +977,7 @@ class RobotHost {
   std::mutex mu_;                // robots_ and the readers' draining
   std::atomic<bool> acting_{false};
   transport::Reader<msg::SensorReading> sensor_r_;
+  transport::Reader<msg::SensorBatch> sensor_batch_r_;
   transport::Reader<msg::RobotStatus> status_r_;
   transport::Reader<msg::Controller> controller_r_;
   transport::Reader<msg::FormationAssignment> formation_r_;

@@ -54,6 +54,13 @@ struct RobotOptions {
     std::string instance;
   };
   std::shared_ptr<HeldClaim> held;
+  // Several robots in this process: take their readings and send their
+  // actions as one sample per tick each way (shoal/sensor_batch and
+  // shoal/action_batch, keyed by the lowest id), which costs the process and
+  // the world a DDS sample per tick instead of one per robot. Readings sent
+  // one by one (the audio driver's, a world that does not batch) are still
+  // answered one by one.
+  bool batch = false;
   control::BodyLimits body{1.8, 3.14159265358979323846 * 0.02};
   // Controller before a network arrives: none (stand still), or classic,
   // behavior, random, pattern, purposeful (control/make_controller.h).
@@ -76,6 +83,10 @@ struct RobotOptions {
   double world_timeout_s = 1.0;
   double claim_wait_s = 1.5;  // listen this long for another process with the same id
   double status_period_s = 0.25;
+  // A batched host's statuses per second, at most (its robots' period grows
+  // to robots / cap): 1 000 robots at 4 Hz each are 4 000 reliable samples a
+  // second to every reader, which 10 such hosts on 2 cores cannot carry.
+  double status_rate_cap = 200;
   anytime::DeliberatorParams anytime;  // off by default: the robot only watches
   observer::RobotGraphParams graph;    // the graph observer (anytime { graph { } }); off by default
   train::TrainParams sim_base;         // onboard ga-sim's chapter-3 training (the scenario's train { })

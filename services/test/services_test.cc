@@ -213,6 +213,56 @@ TEST_F(RobotServiceTest, OneProcessHostsSeveralRobots) {
   }));
 }
 
+// A batched host answers its batch in one batch, names its host in its
+// status, ignores another host's batch and still answers a single reading
+// (the audio driver's) on the robot's own topic.
+TEST_F(RobotServiceTest, ABatchedHostAnswersABatchInOneSampleAndASingleReadingAlone) {
+  Peer t(4);
+  auto batches = t.p->CreateWriter(topics::kSensorBatch);
+  auto answers = t.p->CreateReader(topics::kActionBatch);
+  robot::RobotOptions o;
+  o.ids = {5, 6, 7};
+  o.batch = true;
+  Start(o, 4);
+  for (uint32_t id : o.ids) {
+    t.Assign(id, static_cast<int32_t>(id) - 1);
+    t.controllers.Write(Net(id, 1));
+  }
+  msg::RobotStatus st;
+  ASSERT_TRUE(StatusWhere(t.status, 6, [](const msg::RobotStatus& s) { return s.controller_version == 1; }, &st));
+  EXPECT_EQ(st.batch_host, 5u);
+  std::vector<msg::ActionBatch> got;
+  uint64_t tick = 0;
+  ASSERT_TRUE(WaitUntil([&] {
+    ++tick;
+    msg::SensorBatch other{6, tick, {Reading(6, tick)}};  // host 6 is not a host here: robot 6's is host 5
+    batches.Write(other);
+    msg::SensorBatch b{5, tick, {Reading(5, tick), Reading(6, tick), Reading(7, tick)}};
+    batches.Write(b);
+    answers.Take(got);
+    return !got.empty();
+  }));
+  const msg::ActionBatch& a = got.front();
+  EXPECT_EQ(a.host_id, 5u);
+  ASSERT_EQ(a.actions.size(), 3u);
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(a.actions[i].robot_id, 5 + i);
+    EXPECT_EQ(a.actions[i].tick, a.tick);
+    EXPECT_EQ(a.actions[i].controller_version, 1u);
+  }
+  for (const msg::ActionBatch& b : got) EXPECT_EQ(b.actions.size(), 3u) << "host 6's batch was answered";
+  std::vector<msg::ActionCommand> single;
+  t.actions.Take(single);
+  EXPECT_TRUE(single.empty()) << "a batch was answered on the per-robot topic";
+  ASSERT_TRUE(WaitUntil([&] {
+    ++tick;
+    t.sensors.Write(Reading(6, tick));
+    t.actions.Take(single);
+    return !single.empty();
+  }));
+  EXPECT_EQ(single.front().robot_id, 6u);
+}
+
 TEST_F(RobotServiceTest, ASecondProcessForTheSameIdRefusesToStart) {
   robot::RobotOptions o;
   o.ids = {4};
@@ -522,6 +572,94 @@ TEST(WorldServiceTest, IgnoresAndCountsActionsForUnknownRobotsAndNonFiniteOnes) 
   EXPECT_EQ(j["ticks"], 5);
   EXPECT_EQ(j["refused_actions"], 2);
   EXPECT_EQ(j["missing_actions"], 0);
+  std::filesystem::remove(report);
+}
+
+// The world serves a batched host (robots 2 and 3) and a robot of its own
+// (1) in one run: one batch per tick for the host, single readings for the
+// other, answers taken from both; the host's robots live on its heartbeat
+// (robot 3's status is heard once, robot 2's all along).
+TEST(WorldServiceTest, ServesABatchedHostAndASingleRobotInOneRun) {
+  const std::string report = (std::filesystem::temp_directory_path() / ("world_batch_" + std::to_string(getpid()) + ".json")).string();
+  world::WorldOptions o;
+  o.params.robots = 4;
+  o.params.duration = 0.2;  // 10 ticks
+  o.lockstep = true;
+  o.robot_timeout_s = 0.5;
+  o.start_timeout_s = 5;
+  o.report_path = report;
+  o.quiet = true;
+  int rc = -1;
+  std::thread world([&] {
+    auto p = Memory(6);
+    rc = world::WorldService(o, *p).Run({});
+  });
+  auto t = Memory(6);
+  auto formation = t->CreateWriter(topics::kFormation);
+  auto status = t->CreateWriter(topics::kRobotStatus);
+  auto actions = t->CreateWriter(topics::kAction);
+  auto batch_actions = t->CreateWriter(topics::kActionBatch);
+  auto leader = t->CreateWriter(topics::kLeaderCommand);
+  auto sensors = t->CreateReader(topics::kSensor);
+  auto batches = t->CreateReader(topics::kSensorBatch);
+  auto poses = t->CreateReader(topics::kPose);
+  auto clock = t->CreateReader(topics::kWorldClock);
+  for (uint32_t id : {1u, 2u, 3u}) {
+    msg::FormationAssignment a;
+    a.robot_id = id;
+    a.leader_id = static_cast<int32_t>(id) - 1;
+    formation.Write(a);
+  }
+  const auto say = [&](uint32_t id, uint32_t host) {
+    msg::RobotStatus s;
+    s.robot_id = id;
+    s.instance = "test";
+    s.controller = "network";
+    s.has_assignment = true;
+    s.batch_host = host;
+    status.Write(s);
+  };
+  EXPECT_TRUE(WaitUntil([&] { return status.matched() > 0; }));  // the world's reader is there
+  say(3, 2);
+  std::this_thread::sleep_for(700ms);  // older than the timeout by the time the world could start
+  bool finished = false;
+  std::set<uint32_t> single_robots;
+  std::map<uint64_t, std::vector<uint32_t>> batched;  // tick -> robots in its batch
+  const auto end = std::chrono::steady_clock::now() + 10s;
+  while (!finished && std::chrono::steady_clock::now() < end) {
+    say(1, 0);
+    say(2, 2);
+    poses.ForEach([&](const msg::Pose& p) {
+      if (p.robot_id == 0) leader.Write({0, p.tick, 0.0, 1.0, false});
+    });
+    sensors.ForEach([&](const msg::SensorReading& r) {
+      single_robots.insert(r.robot_id);
+      actions.Write({r.robot_id, r.tick, 0, msg::ActionKind::kContinuous, 0, 0.0, 1.0, 1});
+    });
+    batches.ForEach([&](const msg::SensorBatch& b) {
+      msg::ActionBatch a{b.host_id, b.tick, {}};
+      std::vector<uint32_t>& ids = batched[b.tick];
+      ids.clear();
+      for (const msg::SensorReading& r : b.readings) {
+        ids.push_back(r.robot_id);
+        a.actions.push_back({r.robot_id, r.tick, 0, msg::ActionKind::kContinuous, 0, 0.1, 1.0, 1});
+      }
+      EXPECT_EQ(b.host_id, 2u);
+      batch_actions.Write(a);
+    });
+    clock.ForEach([&](const msg::WorldClock& c) { finished = finished || c.state == msg::WorldState::kFinished; });
+    std::this_thread::sleep_for(1ms);
+  }
+  world.join();
+  EXPECT_EQ(rc, 0);
+  EXPECT_EQ(single_robots, std::set<uint32_t>{1});
+  EXPECT_EQ(batched.size(), 10u);
+  for (const auto& [tick, ids] : batched) EXPECT_EQ(ids, (std::vector<uint32_t>{2, 3})) << "tick " << tick;
+  std::ifstream in(report);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["ticks"], 10);
+  EXPECT_EQ(j["missing_actions"], 0);
+  EXPECT_EQ(j["refused_actions"], 0);
   std::filesystem::remove(report);
 }
 

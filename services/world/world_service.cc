@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <map>
 #include <cmath>
 #include <thread>
 
@@ -28,6 +29,7 @@ struct Follower {
   uint64_t answered_tick = UINT64_MAX;
   uint64_t action_tick = UINT64_MAX;  // tick of the action in `action`
   bool gone_logged = false;
+  uint32_t batch_host = 0;  // > 0: its readings go out in that host's SensorBatch
 };
 
 double Percentile(std::vector<float> v, double q) {
@@ -50,7 +52,9 @@ class WorldRunner {
         sensor_w_(dds.CreateWriter(transport::topics::kSensor)),
         pose_w_(dds.CreateWriter(transport::topics::kPose)),
         clock_w_(dds.CreateWriter(transport::topics::kWorldClock)),
+        batch_w_(dds.CreateWriter(transport::topics::kSensorBatch)),
         action_r_(dds.CreateReader(transport::topics::kAction, signal_)),
+        action_batch_r_(dds.CreateReader(transport::topics::kActionBatch, signal_)),
         leader_r_(dds.CreateReader(transport::topics::kLeaderCommand, signal_)),
         status_r_(dds.CreateReader(transport::topics::kRobotStatus, signal_)),
         formation_r_(dds.CreateReader(transport::topics::kFormation, signal_)),
@@ -101,6 +105,9 @@ class WorldRunner {
       }
       if (ready) f.gone_logged = false;
       f.ready = ready;
+      // A host names itself by its lowest robot id: anything else is not a host of this robot.
+      f.batch_host = s.batch_host > 0 && s.batch_host <= s.robot_id ? s.batch_host : 0;
+      if (f.batch_host > 0) host_seen_[f.batch_host] = now;
       f.last_seen = now;
       f.instance = s.instance;
     });
@@ -114,29 +121,9 @@ class WorldRunner {
       for (uint32_t j : a.repel_ids)
         if (j < static_cast<uint32_t>(n_) && j != a.robot_id) f.repel.push_back(static_cast<int>(j));
     });
-    action_r_.ForEach([&](const msg::ActionCommand& a) {
-      if (a.robot_id == 0 || a.robot_id >= static_cast<uint32_t>(n_) || !std::isfinite(a.turn) ||
-          !std::isfinite(a.speed)) {
-        ++refused_;
-        return;
-      }
-      Follower& f = followers_[a.robot_id];
-      f.last_seen = now;
-      if (!started_ || a.tick > tick) return;
-      const sim::Action act = a.kind == msg::ActionKind::kStop ? sim::Action{0, 0} : sim::Action{a.turn, a.speed};
-      const bool fresh = f.action_tick == UINT64_MAX || a.tick > f.action_tick;
-      if (!fresh) return;  // a re-sent answer
-      if (tick - a.tick < kPublishRing)
-        latency_us_.push_back(static_cast<float>(static_cast<double>(now - published_ns_[a.tick % kPublishRing]) / 1e3));
-      if (a.tick == tick) {
-        f.answered_tick = tick;
-      } else if (o_.lockstep) {
-        return;  // lockstep applies an action only to its own tick
-      } else {
-        ++late_arrivals_;  // real time: too late for its tick, still the robot's latest wish
-      }
-      f.action = act;
-      f.action_tick = a.tick;
+    action_r_.ForEach([&](const msg::ActionCommand& a) { OnAction(a, tick, now); });
+    action_batch_r_.ForEach([&](const msg::ActionBatch& b) {
+      for (const msg::ActionCommand& a : b.actions) OnAction(a, tick, now);
     });
     leader_r_.ForEach([&](const msg::LeaderCommand& c) {
       if (c.robot_id != 0 || !std::isfinite(c.turn) || !std::isfinite(c.speed)) {
@@ -157,6 +144,32 @@ class WorldRunner {
     });
   }
 
+  // One robot's answer, alone or from its host's batch.
+  void OnAction(const msg::ActionCommand& a, uint64_t tick, int64_t now) {
+    if (a.robot_id == 0 || a.robot_id >= static_cast<uint32_t>(n_) || !std::isfinite(a.turn) ||
+        !std::isfinite(a.speed)) {
+      ++refused_;
+      return;
+    }
+    Follower& f = followers_[a.robot_id];
+    f.last_seen = now;
+    if (!started_ || a.tick > tick) return;
+    const sim::Action act = a.kind == msg::ActionKind::kStop ? sim::Action{0, 0} : sim::Action{a.turn, a.speed};
+    const bool fresh = f.action_tick == UINT64_MAX || a.tick > f.action_tick;
+    if (!fresh) return;  // a re-sent answer
+    if (tick - a.tick < kPublishRing)
+      latency_us_.push_back(static_cast<float>(static_cast<double>(now - published_ns_[a.tick % kPublishRing]) / 1e3));
+    if (a.tick == tick) {
+      f.answered_tick = tick;
+    } else if (o_.lockstep) {
+      return;  // lockstep applies an action only to its own tick
+    } else {
+      ++late_arrivals_;  // real time: too late for its tick, still the robot's latest wish
+    }
+    f.action = act;
+    f.action_tick = a.tick;
+  }
+
   void LogGone(int i) {
     Follower& f = followers_[i];
     if (f.gone_logged) return;
@@ -167,8 +180,13 @@ class WorldRunner {
     f.gone_logged = true;
   }
 
+  // A batched host's robots share its heartbeat: it reports each of them
+  // less often than the timeout (RobotOptions::status_rate_cap).
   bool Live(const Follower& f, int64_t now) const {
-    return f.ready && now - f.last_seen < static_cast<int64_t>(o_.robot_timeout_s * 1e9);
+    int64_t seen = f.last_seen;
+    if (f.batch_host > 0)
+      if (auto it = host_seen_.find(f.batch_host); it != host_seen_.end()) seen = std::max(seen, it->second);
+    return f.ready && now - seen < static_cast<int64_t>(o_.robot_timeout_s * 1e9);
   }
 
   bool WaitForRobots() {
@@ -264,10 +282,20 @@ class WorldRunner {
     published_ns_[k % kPublishRing] = MonotonicNs();
     const int64_t stamp = service::NowNs();
     // Readings first: they start the robots' work; poses are for watchers.
+    for (auto& [host, b] : batches_) b.readings.clear();
     for (int i = 1; i < n_; ++i) {
       readings_[i].stamp_ns = stamp;
-      sensor_w_.Write(readings_[i]);
+      if (const uint32_t host = followers_[i].batch_host; host > 0) {
+        msg::SensorBatch& b = batches_[host];
+        b.host_id = host;
+        b.tick = k;
+        b.readings.push_back(readings_[i]);
+      } else {
+        sensor_w_.Write(readings_[i]);
+      }
     }
+    std::erase_if(batches_, [](const auto& e) { return e.second.readings.empty(); });
+    for (const auto& [host, b] : batches_) batch_w_.Write(b);
     PublishPose(0, k);
     if (k % o_.pose_every_ticks == 0)
       for (int i = 1; i < n_; ++i) PublishPose(i, k);
@@ -306,9 +334,17 @@ class WorldRunner {
       if (leader_tick_ != k && !console_gone_) all = false;
       if (all) return true;
       if (now - last_send > resend) {
+        const auto waited_for = [&](int i) { return followers_[i].answered_tick != k && Live(followers_[i], now); };
         for (int i = 1; i < n_; ++i)
-          if (followers_[i].answered_tick != k && Live(followers_[i], now)) {
+          if (followers_[i].batch_host == 0 && waited_for(i)) {
             sensor_w_.Write(readings_[i]);
+            ++resends_;
+          }
+        // A host answers again what it already answered; the world keeps the first.
+        for (const auto& [host, b] : batches_)
+          if (std::any_of(b.readings.begin(), b.readings.end(),
+                          [&](const msg::SensorReading& r) { return waited_for(static_cast<int>(r.robot_id)); })) {
+            batch_w_.Write(b);
             ++resends_;
           }
         if (leader_tick_ != k) {
@@ -413,6 +449,7 @@ class WorldRunner {
         {"refused_actions", refused_},
         {"leader_missing", leader_missing_},
         {"resends", resends_},
+        {"batched_robots", std::count_if(followers_.begin(), followers_.end(), [](const Follower& f) { return f.batch_host > 0; })},
         {"world_overruns", overruns_},
         {"latency_us", {{"samples", latency_us_.size()},
                         {"p50", Percentile(latency_us_, 0.5)},
@@ -448,12 +485,16 @@ class WorldRunner {
   transport::Writer<msg::SensorReading> sensor_w_;
   transport::Writer<msg::Pose> pose_w_;
   transport::Writer<msg::WorldClock> clock_w_;
+  transport::Writer<msg::SensorBatch> batch_w_;
   transport::Reader<msg::ActionCommand> action_r_;
+  transport::Reader<msg::ActionBatch> action_batch_r_;
   transport::Reader<msg::LeaderCommand> leader_r_;
   transport::Reader<msg::RobotStatus> status_r_;
   transport::Reader<msg::FormationAssignment> formation_r_;
   std::vector<Follower> followers_;
   std::vector<msg::SensorReading> readings_;
+  std::map<uint32_t, msg::SensorBatch> batches_;  // this tick's, by host
+  std::map<uint32_t, int64_t> host_seen_;          // a batched host's last status, monotonic ns
   std::vector<sim::Action> actions_;
   formation::FormationObserver observer_;
   uint64_t steps_ = 0, ticks_ = 0;

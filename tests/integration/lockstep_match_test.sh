@@ -12,6 +12,11 @@ lines=$(wc -l < "$WORK/inproc.trace")
 [ "$lines" -gt 50000 ] || fail "in-process trace has only $lines lines"
 cmp "$WORK/inproc.trace" "$WORK/run/world.trace" || fail "distributed poses differ from the in-process run"
 [ "$(json "$WORK/run/world.json" 'd["leader_finished"]')" = True ] || fail "the leader did not finish the course"
+# Hosted robots are served in batches (one sample per host per tick each way).
+if [[ " $* " == *" --robots-per-process "* ]]; then
+  batched=$(json "$WORK/run/world.json" 'd["batched_robots"]')
+  [ "$batched" = 4 ] || fail "expected the 4 hosted robots served in batches, the world served $batched so"
+fi
 # Each robot saved its recent memory on shutdown: the last memory_length
 # (3000) pairs it lived, ending at the last tick it answered.
 for i in 1 2 3 4; do

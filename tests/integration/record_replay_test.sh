@@ -29,7 +29,7 @@ REC=$WORK/session.rec
 "$BUILD/shoal" record --domain "$DOMAIN" --until-finished -o "$REC" > "$WORK/record.log" 2>&1 &
 R=$!
 PIDS+=($R)
-wait_for_log "$WORK/record.log" 10 "recording 13 topic(s)" || fail "the recorder did not start"
+wait_for_log "$WORK/record.log" 10 "recording 15 topic(s)" || fail "the recorder did not start"
 "$BUILD/shoal" launch --scenario "$S" --network "$NET" --domain "$DOMAIN" -o "$WORK/run" > "$WORK/launch.log" 2>&1 ||
   fail "launch failed: $(tail -1 "$WORK/launch.log")"
 wait "$R" || fail "the recorder failed: $(cat "$WORK/record.log")"

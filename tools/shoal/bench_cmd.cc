@@ -439,7 +439,16 @@ void AddBench(CLI::App& app, RunFn* run) {
   cmd->add_option("--dds-robots", o->dds.robots, "dds: follower processes in the real-time runs");
   cmd->add_option("--dds-seconds", o->dds.seconds, "dds: length of each real-time run");
   cmd->add_option("--dds-lockstep-procs", o->dds.lockstep_procs, "dds: robot process counts for the lockstep table");
-  cmd->add_option("--dds-hosted", o->dds.hosted, "dds: robots hosted in one process (0 skips)");
+  cmd->add_option("--dds-hosted", o->dds.hosted, "dds: robots hosted in one process (0 skips the hosted table)");
+  cmd->add_option("--dds-hosted-seconds", o->dds.hosted_seconds, "dds: each batched hosted lockstep run, simulated")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 3600.0));
+  cmd->add_option("--dds-hosted-rt-seconds", o->dds.hosted_rt_seconds, "dds: each hosted real-time run (0 skips them)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 3600.0));
+  cmd->add_option("--dds-hosted-procs", o->dds.hosted_procs, "dds: host processes for the rows across several")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
   cmd->add_option("--dds-network", o->dds.network, "dds: follower network (default: the one shoal ships, share/shoal/data/follower.txtpb)");
   cmd->add_option("--dds-out", o->dds.out_dir, "dds: folder for the runs' logs");
   cmd->add_option("--dds-rt-priority", o->dds.rt_priority,

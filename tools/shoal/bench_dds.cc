@@ -206,7 +206,7 @@ class FloorProbe {
 
 LaunchResult RunOnce(const BenchDdsOptions& o, const std::string& name, int robots, int per_process,
                      const std::string& clock, double seconds, const std::string& dds, const std::string& transport,
-                     int rt_priority = 0, const std::string& security = "") {
+                     int rt_priority = 0, const std::string& security = "", const std::string& extra = "") {
   LaunchOptions l;
   l.security = security;
   l.rt_priority = rt_priority;
@@ -223,6 +223,7 @@ LaunchResult RunOnce(const BenchDdsOptions& o, const std::string& name, int robo
                 "formation { kind: LINE robots: %d minutes: %.6f course: \"two_lap\" loop_course: true seed: 1 }",
                 robots, seconds / 60.0);
   l.overrides = {over};
+  if (!extra.empty()) l.overrides.push_back(extra);
   std::cerr << "bench dds: " << name << " (" << robots - 1 << " followers, " << clock << ", " << seconds
             << " s simulated)...\n";
   return Launch(l);
@@ -250,6 +251,7 @@ double ProcessCpu(const LaunchResult& r, const std::string& name) {
 }  // namespace
 
 void BenchLockstep(const BenchDdsOptions& o);
+void BenchHosted(const BenchDdsOptions& o);
 
 void BenchDds(const BenchDdsOptions& o) {
   std::cout << "machine: " << std::thread::hardware_concurrency() << " cores; real time at 50 Hz; latency = world "
@@ -342,19 +344,56 @@ void BenchLockstep(const BenchDdsOptions& o) {
                     Fixed(tps, 0), Fixed(tps * procs, 0), Fixed(w["latency_us"]["p50"], 0), Fixed(w["latency_us"]["p99"], 0),
                     Fixed(cpu, 2), Fixed(rss, 1)});
   }
-  if (o.hosted > 0) {
-    const LaunchResult r = RunOnce(o, "lock-hosted", o.hosted + 1, o.hosted, "lockstep", o.hosted_seconds, "fastdds", "");
-    if (r.world.is_object()) {
-      const auto& w = r.world;
-      const auto [cpu, rss] = RobotCost(r);
-      const double tps = w["ticks_per_second"].get<double>();
-      lock.push_back({"hosted in one process", std::to_string(o.hosted), "1", std::to_string(w["ticks"].get<uint64_t>()),
-                      Fixed(tps, 1), Fixed(tps * o.hosted, 0), Fixed(w["latency_us"]["p50"], 0),
-                      Fixed(w["latency_us"]["p99"], 0), Fixed(cpu, 2), Fixed(rss, 1)});
-    }
-  }
   PrintTable(lock);
   std::cout << "(lockstep on Fast DDS over UDP, the default transport; latency here is the same round trip, measured per robot)\n";
+  if (o.hosted > 0) BenchHosted(o);
+}
+
+// (e) Many robots in few processes: a DDS sample per robot per tick each way
+// (distributed { batch_hosted: false }, the old way) against one batch per
+// host process per tick, in lockstep and in real time.
+void BenchHosted(const BenchDdsOptions& o) {
+  struct Setup {
+    std::string name;
+    int robots, procs;
+    std::string clock;
+    double seconds;
+    bool batched;
+  };
+  const int n = o.hosted;
+  const std::vector<Setup> setups = {
+      {"a sample per robot", n, 1, "lockstep", o.hosted_unbatched_seconds, false},
+      {"batched", n, 1, "lockstep", o.hosted_seconds, true},
+      {"batched", n, 1, "real-time", o.hosted_rt_seconds, true},
+      {"batched", n, o.hosted_procs, "real-time", o.hosted_rt_seconds, true},
+      {"batched", 10 * n, o.hosted_procs, "lockstep", o.hosted_seconds, true},
+  };
+  std::vector<std::vector<std::string>> rows = {{"setup", "robots", "robot procs", "clock", "ticks", "ticks/s",
+                                                 "robot-ticks/s", "late", "missing", "p50 [us]", "p99 [us]",
+                                                 "robot CPU [ms/tick/proc]", "robot RSS [MB/proc]", "world CPU [ms/tick]"}};
+  for (const Setup& st : setups) {
+    if (st.seconds <= 0 || st.procs < 1) continue;
+    const std::string tag = "hosted-" + std::to_string(st.robots) + "-" + std::to_string(st.procs) + "-" + st.clock +
+                            (st.batched ? "" : "-unbatched");
+    const LaunchResult r = RunOnce(o, tag, st.robots + 1, (st.robots + st.procs - 1) / st.procs, st.clock, st.seconds,
+                                   "fastdds", "", 0, "", st.batched ? "" : "distributed { batch_hosted: false }");
+    if (!r.world.is_object()) {
+      rows.push_back({st.name, std::to_string(st.robots), std::to_string(st.procs), st.clock, "failed: " + r.error});
+      continue;
+    }
+    const auto& w = r.world;
+    const auto [cpu, rss] = RobotCost(r);
+    const double ticks = static_cast<double>(w["ticks"].get<uint64_t>());
+    const double tps = w["ticks_per_second"].get<double>();
+    const auto per_tick_ms = [&](double s) { return ticks > 0 ? Fixed(1e3 * s / ticks, 2) : "-"; };
+    rows.push_back({st.name, std::to_string(st.robots), std::to_string(st.procs), st.clock, Fixed(ticks, 0), Fixed(tps, 1),
+                    Fixed(tps * st.robots, 0), std::to_string(w["late_actions"].get<uint64_t>()),
+                    std::to_string(w["missing_actions"].get<uint64_t>()), Fixed(w["latency_us"]["p50"], 0),
+                    Fixed(w["latency_us"]["p99"], 0), per_tick_ms(cpu), Fixed(rss, 1), per_tick_ms(ProcessCpu(r, "world"))});
+  }
+  PrintTable(rows);
+  std::cout << "(Fast DDS over UDP; late/missing: robot-ticks stepped with the previous action / none; CPU over the "
+               "whole run, start-up included, divided by its ticks)\n";
 }
 
 void BenchSecurity(const BenchSecurityOptions& o) {

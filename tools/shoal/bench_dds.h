@@ -12,8 +12,11 @@ struct BenchDdsOptions {
   double seconds = 300;          // real-time run length
   std::vector<int> lockstep_procs = {1, 5, 20};
   double lockstep_seconds = 60;  // simulated
-  int hosted = 1000;             // robots in one process (0: skip)
-  double hosted_seconds = 10;    // simulated
+  int hosted = 1000;             // robots in one process (0: skip the hosted table)
+  double hosted_seconds = 10;    // simulated, each batched lockstep run
+  double hosted_unbatched_seconds = 2;  // simulated: a sample per robot runs at ~2 ticks/s
+  double hosted_rt_seconds = 30;  // each real-time run
+  int hosted_procs = 10;          // host processes for the 1 000-across and 10 000 rows
   int domain = 60;
   int rt_priority = 0;           // > 0: also measure the real-time runs under SCHED_FIFO
 };

@@ -34,7 +34,7 @@ bool AnyTopic(F&& f) {
   using namespace transport::topics;
   return f(kSensor) || f(kAction) || f(kPose) || f(kLeaderCommand) || f(kWorldClock) || f(kFormation) ||
          f(kController) || f(kRobotStatus) || f(kMemory) || f(kLearnRequest) || f(kLearnStatus) || f(kFarmWorker) ||
-         f(kRobotClaim);
+         f(kRobotClaim) || f(kSensorBatch) || f(kActionBatch);
 }
 
 // Calls f(topic) with the Topic<T> named `name` ("shoal/sensor" or

@@ -179,6 +179,43 @@ TEST_P(TransportTest, AFilteredReaderGetsOnlyItsRobots) {
   for (auto& s : got) EXPECT_TRUE(mine.Accepts(s.robot_id)) << s.robot_id;
 }
 
+// A host of 1 000 robots gets its readings as one batch: larger than a UDP
+// datagram (with a tree's neighbours, ~90 kB), so the vendors fragment it,
+// best effort as it is; a reader filtered to its host gets no other host's.
+TEST_P(TransportTest, AHostGetsItsOwnBatchOfAThousandReadingsWhole) {
+  const RobotFilter host = RobotFilter::Of({1});
+  auto reader = sub_->CreateReader(topics::kSensorBatch, nullptr, &host);
+  auto writer = pub_->CreateWriter(topics::kSensorBatch);
+  ASSERT_TRUE(WaitUntil([&] { return writer.matched() > 0 && reader.matched() > 0; }));
+  const auto batch = [](uint32_t host_id, uint64_t tick) {
+    msg::SensorBatch b{host_id, tick, {}};
+    for (uint32_t i = 0; i < 1000; ++i) {
+      msg::SensorReading r;
+      r.robot_id = host_id + i;
+      r.tick = tick;
+      r.left = 0.001 * i;
+      r.right = 1.0 / (i + 1);
+      r.neighbours = {{host_id + i + 1, 0.5, 0.25}, {host_id + i + 2, 0.125, 1e-9}};
+      b.readings.push_back(r);
+    }
+    return b;
+  };
+  std::vector<msg::SensorBatch> got;
+  uint64_t tick = 0;
+  ASSERT_TRUE(WaitUntil([&] {
+    ++tick;
+    writer.Write(batch(1001, tick));
+    writer.Write(batch(1, tick));
+    std::this_thread::sleep_for(20ms);
+    reader.Take(got);
+    return !got.empty();
+  }));
+  for (const msg::SensorBatch& b : got) {
+    EXPECT_EQ(b.host_id, 1u);
+    EXPECT_EQ(b, batch(1, b.tick)) << "tick " << b.tick;
+  }
+}
+
 TEST_P(TransportTest, SignalWakesAWaiter) {
   auto signal = std::make_shared<Signal>();
   auto reader = sub_->CreateReader(topics::kRobotStatus, signal);

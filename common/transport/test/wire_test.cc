@@ -49,12 +49,15 @@ TEST(Wire, FieldListsMatchTheIdl) {
   }
 }
 
-// The Fast DDS robot filter reads robot_id from the first four payload bytes.
+// The Fast DDS robot filter reads robot_id (a batch's host_id) from the
+// first four payload bytes.
 TEST(Wire, RobotIdComesFirstWhereverItIsTheKey) {
   for (const auto& [name, fields] : IdlStructs(SHOAL_IDL_FILE)) {
-    const bool has = std::find(fields.begin(), fields.end(), "robot_id") != fields.end();
-    if (has) {
-      EXPECT_EQ(fields.front(), "robot_id") << name;
+    for (const char* id : {"robot_id", "host_id"}) {
+      const bool has = std::find(fields.begin(), fields.end(), id) != fields.end();
+      if (has) {
+        EXPECT_EQ(fields.front(), id) << name;
+      }
     }
   }
 }
