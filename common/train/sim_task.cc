@@ -51,8 +51,13 @@ void TaskParams::Validate() const {
   repel.Validate();
 }
 
+bool CostIsDistance(const TaskParams& p) {
+  return p.task == Task::kFollow && !p.sibling_pair && p.keep_distance <= 0 && p.reversal_penalty <= 0;
+}
+
 std::string CostKind(const TaskParams& p) {
   if (p.task == Task::kSeek) return "seek cost";
+  if (CostIsDistance(p)) return "mean distance to leader, m";
   std::string s = p.sibling_pair ? "mean distance of two siblings to their leader" : "mean distance to leader";
   if (p.keep_distance > 0)
     s += ", each step closer than " + Num(p.keep_distance) + " m costing " + Num(p.too_close_weight) +

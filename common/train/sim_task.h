@@ -87,8 +87,11 @@ struct TaskParams {
   void Validate() const;
 };
 
+// True when a score is the mean distance to the leader and nothing else
+// (a follow task without a band, penalty or sibling pair).
+bool CostIsDistance(const TaskParams& params);
 // What a follow or seek score means, in words, for reports and provenance:
-// "mean distance to leader, m" when it is the distance alone.
+// "mean distance to leader, m" when CostIsDistance.
 std::string CostKind(const TaskParams& params);
 
 // One evaluation (mean over params.tests random tests); lower is better.

@@ -84,9 +84,14 @@ struct RobotOptions {
   double claim_wait_s = 1.5;  // listen this long for another process with the same id
   double status_period_s = 0.25;
   // A batched host's statuses per second, at most (its robots' period grows
-  // to robots / cap): 1 000 robots at 4 Hz each are 4 000 reliable samples a
-  // second to every reader, which 10 such hosts on 2 cores cannot carry.
-  double status_rate_cap = 200;
+  // to robots / cap; the world and the console take any of the host's
+  // statuses as all its robots' heartbeat). 1 000 robots at 4 Hz each are
+  // 4 000 reliable samples a second to every reader: measured on 2 cores,
+  // 10 hosts of 100 robots never started a real-time run at 4 Hz, were 13 %
+  // late at a cap of 200 and 0.02 % at 50. A host of 1 000 thus reports each
+  // robot every 20 s, and a second process for one of its ids may take that
+  // long to be told the id is taken.
+  double status_rate_cap = 50;
   anytime::DeliberatorParams anytime;  // off by default: the robot only watches
   observer::RobotGraphParams graph;    // the graph observer (anytime { graph { } }); off by default
   train::TrainParams sim_base;         // onboard ga-sim's chapter-3 training (the scenario's train { })

@@ -446,6 +446,9 @@ void AddBench(CLI::App& app, RunFn* run) {
   cmd->add_option("--dds-hosted-rt-seconds", o->dds.hosted_rt_seconds, "dds: each hosted real-time run (0 skips them)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 3600.0));
+  cmd->add_flag("--dds-hosted-large", o->dds.hosted_large,
+               "dds: also 10 x --dds-hosted robots across --dds-hosted-procs processes, lockstep (at 10 000 it did not "
+               "start here: see tools/bench/README.md)");
   cmd->add_option("--dds-hosted-procs", o->dds.hosted_procs, "dds: host processes for the rows across several")
       ->capture_default_str()
       ->check(CLI::Range(1, 100));

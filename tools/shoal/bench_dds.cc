@@ -4,9 +4,10 @@
 //        beside the machine's floor (a bare 20 ms sleep loop, a raw UDP
 //        loopback ping-pong), on the idle machine and again during each run,
 //        and each run's latency as a ratio to them;
-//  (c)   lockstep ticks per second with 1, 5 and 20 robot processes, and with
-//        many robots hosted in one process;
-//  (d)   CPU and peak memory per robot process (from wait4).
+//  (c)   lockstep ticks per second with 1, 5 and 20 robot processes;
+//  (d)   CPU and peak memory per robot process (from wait4);
+//  (e)   many robots hosted in few processes, a sample per robot against one
+//        batch per host per tick, in lockstep and in real time.
 // Prints tables; never fails on timing.
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -366,12 +367,13 @@ void BenchHosted(const BenchDdsOptions& o) {
       {"batched", n, 1, "lockstep", o.hosted_seconds, true},
       {"batched", n, 1, "real-time", o.hosted_rt_seconds, true},
       {"batched", n, o.hosted_procs, "real-time", o.hosted_rt_seconds, true},
-      {"batched", 10 * n, o.hosted_procs, "lockstep", o.hosted_seconds, true},
   };
+  std::vector<Setup> all = setups;
+  if (o.hosted_large) all.push_back({"batched", 10 * n, o.hosted_procs, "lockstep", o.hosted_seconds, true});
   std::vector<std::vector<std::string>> rows = {{"setup", "robots", "robot procs", "clock", "ticks", "ticks/s",
                                                  "robot-ticks/s", "late", "missing", "p50 [us]", "p99 [us]",
                                                  "robot CPU [ms/tick/proc]", "robot RSS [MB/proc]", "world CPU [ms/tick]"}};
-  for (const Setup& st : setups) {
+  for (const Setup& st : all) {
     if (st.seconds <= 0 || st.procs < 1) continue;
     const std::string tag = "hosted-" + std::to_string(st.robots) + "-" + std::to_string(st.procs) + "-" + st.clock +
                             (st.batched ? "" : "-unbatched");

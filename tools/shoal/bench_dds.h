@@ -17,6 +17,7 @@ struct BenchDdsOptions {
   double hosted_unbatched_seconds = 2;  // simulated: a sample per robot runs at ~2 ticks/s
   double hosted_rt_seconds = 30;  // each real-time run
   int hosted_procs = 10;          // host processes for the 1 000-across and 10 000 rows
+  bool hosted_large = false;      // also 10 x hosted robots across hosted_procs processes, lockstep
   int domain = 60;
   int rt_priority = 0;           // > 0: also measure the real-time runs under SCHED_FIFO
 };

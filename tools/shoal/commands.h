@@ -84,6 +84,7 @@ struct TrainOutcome {
   nn::Network network;
   double validation = 0;        // mean cost over the validation tests (what cost_kind says)
   std::string cost_kind;        // train::CostKind
+  bool cost_is_distance = true;  // train::CostIsDistance: validation is a distance alone
   std::string network_path;
   std::string report_path;
   std::vector<double> final_best;  // per session

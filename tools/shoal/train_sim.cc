@@ -101,7 +101,7 @@ nlohmann::json TrainReport(const proto::TrainConfig& cfg, const train::SessionsP
 }  // namespace
 
 std::string ValidationText(const TrainOutcome& t) {
-  if (t.cost_kind == "mean distance to leader, m") return "mean distance " + Fixed(t.validation, 3) + " m";
+  if (t.cost_is_distance) return "mean distance " + Fixed(t.validation, 3) + " m";
   std::string kind = t.cost_kind;
   if (kind.ends_with(", m")) kind.resize(kind.size() - 3);
   return "cost " + Fixed(t.validation, 3) + " m (" + kind + ")";
@@ -124,7 +124,7 @@ TrainOutcome RunTrainSessions(const proto::TrainConfig& cfg, const config::Sourc
 
   namespace fs = std::filesystem;
   TrainOutcome out{s.best().best, s.validation[static_cast<size_t>(s.chosen)], train::CostKind(params.base.task),
-                   {}, {}, {}, wall};
+                   train::CostIsDistance(params.base.task), {}, {}, {}, wall};
   for (const auto& g : s.grown) out.final_best.push_back(g.ga.best_score);
   const nn::Provenance prov = TrainProvenance(cfg, params, s);
   out.network_path = network_path.empty() ? (fs::path(out_dir) / "network.pb").string() : network_path;

@@ -238,6 +238,8 @@ TEST(SimTaskTest, ADistanceBandChargesOnlyTheStepsTooClose) {
   EXPECT_NEAR(EvaluateController(parked, far, d) - base, 2 * (banded - base), 1e-9);
   EXPECT_EQ(CostKind(plain), "mean distance to leader, m");
   EXPECT_EQ(CostKind(far), "mean distance to leader, each step closer than 5 m costing 8x the shortfall more, m");
+  EXPECT_TRUE(CostIsDistance(plain));
+  EXPECT_FALSE(CostIsDistance(far));
   far.keep_distance = -1;
   EXPECT_THROW(far.Validate(), std::invalid_argument);
   far.keep_distance = 1.3;
