@@ -94,7 +94,7 @@ class Console {
         if (s.robot_id >= static_cast<uint32_t>(n_)) return;
         if (auto it = status_.find(s.robot_id); it != status_.end()) ReportLearning(it->second.status, s);
         status_[s.robot_id] = {s, now};
-        if (s.batch_host > 0) host_seen_[s.batch_host] = now;
+        if (s.batch_host > 0) host_seen_[s.instance] = now;
       });
       clock_r_.ForEach([&](const msg::WorldClock& c) {
         clock_ = c;
@@ -240,7 +240,7 @@ class Console {
     for (const auto& [id, s] : status_) {
       // A batched host reports each of its robots less often; its heartbeat is theirs.
       int64_t at = s.at;
-      if (auto it = host_seen_.find(s.status.batch_host); s.status.batch_host > 0 && it != host_seen_.end())
+      if (auto it = host_seen_.find(s.status.instance); s.status.batch_host > 0 && it != host_seen_.end())
         at = std::max(at, it->second);
       if (now - at > 2'000'000'000) continue;
       ++live;
@@ -320,7 +320,7 @@ class Console {
   fleet::HistoryLog history_;
   std::vector<msg::Pose> poses_;
   std::map<uint32_t, Seen> status_;
-  std::map<uint32_t, int64_t> host_seen_;  // a batched host's last status (monotonic ns)
+  std::map<std::string, int64_t> host_seen_;  // a batched host's last status by instance (monotonic ns)
   msg::WorldClock clock_;
   msg::LeaderCommand last_;
   bool answered_ = false, finished_ = false, desired_set_ = false;

@@ -245,14 +245,16 @@ class RobotHost {
           statuses_.push_back(StatusOf(*r));
           r->last_status = now;
         }
-      for (auto& r : robots_)
-        if (r->onboard_due) LearnOnboard(*r, lock);
       // Written without the lock: a thousand robots' statuses take a DDS
       // write each, which would hold up the answers to their readings (it
-      // made a real-time tick's p99 57 ms at 1 000 hosted robots).
-      if (lock.owns_lock()) lock.unlock();
+      // made a real-time tick's p99 57 ms at 1 000 hosted robots). Before
+      // any onboard learning, which reports on its own while it runs.
+      lock.unlock();
       for (const msg::RobotStatus& st : statuses_) status_w_.Write(st);
       statuses_.clear();
+      lock.lock();
+      for (auto& r : robots_)
+        if (r->onboard_due) LearnOnboard(*r, lock);
     }
     std::lock_guard lock(mu_);
     acting_ = false;
@@ -482,6 +484,8 @@ class RobotHost {
   void OnAssignment(const msg::FormationAssignment& a) {
     Robot* r = Find(a.robot_id);
     if (r == nullptr) return;
+    // Said at once: a batched host's next periodic status may be 20 s away.
+    r->status_due = r->status_due || !r->assigned || r->leader != a.leader_id;
     r->assigned = true;
     r->leader = a.leader_id;
     r->repel_level = a.repel_level;
@@ -1105,10 +1109,16 @@ class Claimant {
     });
     status_r_.ForEach([&](const msg::RobotStatus& s) {
       if (s.instance == me_) return;
-      if (s.message == "shut down")
+      if (s.message == "shut down") {
         running_.erase(s.robot_id);
-      else
-        running_[s.robot_id] = {s.instance, now};
+        return;
+      }
+      running_[s.robot_id] = {s.instance, now};
+      // A batched host reports each robot seldom (status_rate_cap): any of
+      // its statuses says the robots already heard of it still run.
+      if (s.batch_host > 0)
+        for (auto& [id, r] : running_)
+          if (r.instance == s.instance) r.heard = now;
     });
   }
 

@@ -90,7 +90,8 @@ struct RobotOptions {
   // 10 hosts of 100 robots never started a real-time run at 4 Hz, were 13 %
   // late at a cap of 200 and 0.02 % at 50. A host of 1 000 thus reports each
   // robot every 20 s, and a second process for one of its ids may take that
-  // long to be told the id is taken.
+  // long to be told the id is taken. Periodic statuses only: a notable
+  // change (status_due) is reported at once.
   double status_rate_cap = 50;
   anytime::DeliberatorParams anytime;  // off by default: the robot only watches
   observer::RobotGraphParams graph;    // the graph observer (anytime { graph { } }); off by default

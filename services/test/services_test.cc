@@ -663,5 +663,56 @@ TEST(WorldServiceTest, ServesABatchedHostAndASingleRobotInOneRun) {
   std::filesystem::remove(report);
 }
 
+// A host restarted with fewer robots (a new instance) is not the heartbeat
+// of the robot it dropped: that robot's last status came from the old
+// process, so the world does not count it ready and does not start.
+TEST(WorldServiceTest, ARobotItsHostNoLongerRunsIsNotKeptAliveByTheNewHost) {
+  world::WorldOptions o;
+  o.params.robots = 3;
+  o.params.duration = 0.1;
+  o.lockstep = true;
+  o.robot_timeout_s = 0.5;
+  o.start_timeout_s = 2;
+  o.quiet = true;
+  int rc = -1;
+  std::thread world([&] {
+    auto p = Memory(7);
+    rc = world::WorldService(o, *p).Run({});
+  });
+  auto t = Memory(7);
+  auto formation = t->CreateWriter(topics::kFormation);
+  auto status = t->CreateWriter(topics::kRobotStatus);
+  auto leader = t->CreateWriter(topics::kLeaderCommand);
+  auto poses = t->CreateReader(topics::kPose);
+  for (uint32_t id : {1u, 2u}) {
+    msg::FormationAssignment a;
+    a.robot_id = id;
+    a.leader_id = static_cast<int32_t>(id) - 1;
+    formation.Write(a);
+  }
+  const auto say = [&](uint32_t id, const char* instance) {
+    msg::RobotStatus s;
+    s.robot_id = id;
+    s.instance = instance;
+    s.controller = "network";
+    s.has_assignment = true;
+    s.batch_host = 1;
+    status.Write(s);
+  };
+  EXPECT_TRUE(WaitUntil([&] { return status.matched() > 0; }));
+  say(2, "host:1:old");
+  std::this_thread::sleep_for(700ms);  // robot 2's own status is stale before robot 1 is heard
+  const auto end = std::chrono::steady_clock::now() + 4s;
+  while (std::chrono::steady_clock::now() < end) {
+    say(1, "host:2:new");
+    poses.ForEach([&](const msg::Pose& p) {
+      if (p.robot_id == 0) leader.Write({0, p.tick, 0.0, 1.0, false});
+    });
+    std::this_thread::sleep_for(5ms);
+  }
+  world.join();
+  EXPECT_EQ(rc, 2) << "the world started with robot 2 kept alive by a process that no longer runs it";
+}
+
 }  // namespace
 }  // namespace shoal

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <map>
+#include <unordered_map>
 #include <cmath>
 #include <thread>
 
@@ -107,7 +108,7 @@ class WorldRunner {
       f.ready = ready;
       // A host names itself by its lowest robot id: anything else is not a host of this robot.
       f.batch_host = s.batch_host > 0 && s.batch_host <= s.robot_id ? s.batch_host : 0;
-      if (f.batch_host > 0) host_seen_[f.batch_host] = now;
+      if (f.batch_host > 0) host_seen_[s.instance] = now;
       f.last_seen = now;
       f.instance = s.instance;
     });
@@ -181,11 +182,13 @@ class WorldRunner {
   }
 
   // A batched host's robots share its heartbeat: it reports each of them
-  // less often than the timeout (RobotOptions::status_rate_cap).
+  // less often than the timeout (RobotOptions::status_rate_cap). By process
+  // (its instance), not by host id: a host restarted with fewer robots is
+  // not the heartbeat of those it dropped.
   bool Live(const Follower& f, int64_t now) const {
     int64_t seen = f.last_seen;
     if (f.batch_host > 0)
-      if (auto it = host_seen_.find(f.batch_host); it != host_seen_.end()) seen = std::max(seen, it->second);
+      if (auto it = host_seen_.find(f.instance); it != host_seen_.end()) seen = std::max(seen, it->second);
     return f.ready && now - seen < static_cast<int64_t>(o_.robot_timeout_s * 1e9);
   }
 
@@ -340,13 +343,20 @@ class WorldRunner {
             sensor_w_.Write(readings_[i]);
             ++resends_;
           }
-        // A host answers again what it already answered; the world keeps the first.
-        for (const auto& [host, b] : batches_)
-          if (std::any_of(b.readings.begin(), b.readings.end(),
-                          [&](const msg::SensorReading& r) { return waited_for(static_cast<int>(r.robot_id)); })) {
-            batch_w_.Write(b);
-            ++resends_;
+        // By each robot's route now, which may have changed since the tick
+        // went out (a host that just started), and only what is waited for.
+        std::map<uint32_t, msg::SensorBatch> again;
+        for (int i = 1; i < n_; ++i)
+          if (const uint32_t host = followers_[i].batch_host; host > 0 && waited_for(i)) {
+            msg::SensorBatch& b = again[host];
+            b.host_id = host;
+            b.tick = k;
+            b.readings.push_back(readings_[i]);
           }
+        for (const auto& [host, b] : again) {
+          batch_w_.Write(b);
+          ++resends_;
+        }
         if (leader_tick_ != k) {
           PublishPose(0, k);
           ++resends_;
@@ -494,7 +504,7 @@ class WorldRunner {
   std::vector<Follower> followers_;
   std::vector<msg::SensorReading> readings_;
   std::map<uint32_t, msg::SensorBatch> batches_;  // this tick's, by host
-  std::map<uint32_t, int64_t> host_seen_;          // a batched host's last status, monotonic ns
+  std::unordered_map<std::string, int64_t> host_seen_;  // a batched host's last status by instance, monotonic ns
   std::vector<sim::Action> actions_;
   formation::FormationObserver observer_;
   uint64_t steps_ = 0, ticks_ = 0;

@@ -81,8 +81,8 @@ TEST_F(KeystoreTest, TheObserverIsGrantedEveryTopicWhereverTheScriptRuns) {
   EXPECT_EQ(p.find("stray"), std::string::npos);
   size_t topics = 0;
   for (size_t at = p.find("<topic>shoal/"); at != std::string::npos; at = p.find("<topic>shoal/", at + 1)) ++topics;
-  EXPECT_EQ(topics, 13u) << p;
-  for (const char* t : {"sensor", "action", "controller", "robot_claim"})
+  EXPECT_EQ(topics, 15u) << p;
+  for (const char* t : {"sensor", "action", "controller", "robot_claim", "sensor_batch", "action_batch"})
     EXPECT_NE(p.find(std::string("<topic>shoal/") + t + "</topic>"), std::string::npos) << t;
 }
 
