@@ -38,6 +38,18 @@ namespace fs = std::filesystem;
 
 struct Spawned {
   pid_t pid = -1;
+  Spawned() = default;
+  Spawned(const Spawned&) = delete;
+  Spawned(Spawned&& o) noexcept : pid(o.pid) { o.pid = -1; }
+  // A failed assertion returns before the processes are stopped: a console
+  // left running kept ctest waiting on its output for the test's whole
+  // timeout (600 s). A child not yet reaped is killed here.
+  ~Spawned() {
+    if (pid > 0 && waitpid(pid, nullptr, WNOHANG) == 0) {
+      kill(pid, SIGKILL);
+      waitpid(pid, nullptr, 0);
+    }
+  }
   int Wait() {
     int status = 0;
     waitpid(pid, &status, 0);
