@@ -74,6 +74,7 @@ SHOAL_WIRE_TOPIC_TYPES(CONVERT)
 // the CDR payload. Registered in every participant, so that writers filter
 // on their side and a robot process is sent only its own readings.
 constexpr char kRobotFilterClass[] = "SHOAL_ROBOT_IDS";
+constexpr uint32_t kSocketBufferBytes = 4u << 20;
 
 class RobotIdFilter final : public dds::IContentFilter {
  public:
@@ -391,15 +392,24 @@ class FastParticipant final : public Participant {
       dc.m_DiscoveryServers = Servers(*o.discovery_server, server_addresses_);
       known_addresses_ = server_addresses_;
     }
+    // The system's default socket buffers (208 KiB) overflowed when ten hosts
+    // of a thousand robots started: 215 000 datagrams dropped in 50 s, and a
+    // reliable stream waits for each lost one's repair. Unless a profile set
+    // them; the kernel caps them at net.core.[rw]mem_max.
+    if (pq.transport().listen_socket_buffer_size == 0) pq.transport().listen_socket_buffer_size = kSocketBufferBytes;
+    if (pq.transport().send_socket_buffer_size == 0) pq.transport().send_socket_buffer_size = kSocketBufferBytes;
     if (o.fast_transport != FastTransport::kBuiltin) {
       pq.transport().use_builtin_transports = false;
+      auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+      udp->receiveBufferSize = pq.transport().listen_socket_buffer_size;
+      udp->sendBufferSize = pq.transport().send_socket_buffer_size;
       if (o.fast_transport == FastTransport::kUdp) {
-        pq.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+        pq.transport().user_transports.push_back(udp);
       } else {
         // Discovery still needs UDP; user data goes over shared memory.
         pq.transport().user_transports.push_back(
             std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
-        pq.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+        pq.transport().user_transports.push_back(udp);
       }
     }
     if (o.security) {

@@ -49,7 +49,7 @@ struct Robot {
   uint64_t answered_tick = 0;
   msg::ActionCommand last_action;
   int64_t last_reading = 0;
-  int64_t last_status = 0;  // monotonic ns of its last status
+  int64_t last_status = 0;  // monotonic ns of its last periodic status slot
   bool world_lost = false;
   // sequencer
   std::shared_ptr<const nn::Network> network;  // the active one (null: the initial controller)
@@ -240,11 +240,15 @@ class RobotHost {
       }
       // Periodically, and soon after anything notable: a probation in a fast
       // lockstep run can be over before the next period.
-      for (auto& r : robots_)
-        if (r->status_due || now - r->last_status >= period) {
-          statuses_.push_back(StatusOf(*r));
-          r->last_status = now;
-        }
+      // The periodic slots keep the spread they started with, whatever
+      // notable statuses go between: a thousand robots assigned at once used
+      // to share one slot, so their host fell silent for the whole period
+      // and the world took all of them for gone.
+      for (auto& r : robots_) {
+        const bool periodic = now - r->last_status >= period;
+        if (periodic) r->last_status = now - r->last_status >= 2 * period ? now : r->last_status + period;
+        if (r->status_due || periodic) statuses_.push_back(StatusOf(*r));
+      }
       // Written without the lock: a thousand robots' statuses take a DDS
       // write each, which would hold up the answers to their readings (it
       // made a real-time tick's p99 57 ms at 1 000 hosted robots). Before

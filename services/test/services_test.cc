@@ -263,6 +263,49 @@ TEST_F(RobotServiceTest, ABatchedHostAnswersABatchInOneSampleAndASingleReadingAl
   EXPECT_EQ(single.front().robot_id, 6u);
 }
 
+// A batched host's periodic statuses stay spread over the period after all
+// its robots changed at once: the world and the console take them as the
+// host's heartbeat, and a thousand robots assigned in one go used to share
+// one slot, leaving the host silent for the whole period (20 s at 1 000
+// robots) and every robot taken for gone.
+TEST_F(RobotServiceTest, ABatchedHostKeepsReportingEvenlyAfterAllItsRobotsChangeAtOnce) {
+  Peer t(26);
+  robot::RobotOptions o;
+  for (uint32_t id = 1; id <= 100; ++id) o.ids.push_back(id);
+  o.batch = true;
+  o.status_rate_cap = 100;  // each robot reports once a second
+  Start(o, 26);
+  for (uint32_t id : o.ids) {
+    t.Assign(id, static_cast<int32_t>(id) - 1);
+    t.controllers.Write(Net(id, 1));
+  }
+  std::set<uint32_t> ready;
+  ASSERT_TRUE(WaitUntil([&] {
+    t.status.ForEach([&](const msg::RobotStatus& s) {
+      if (s.has_assignment && s.controller_version == 1) ready.insert(s.robot_id);
+    });
+    return ready.size() == o.ids.size();
+  }));
+  const auto until = std::chrono::steady_clock::now() + 2500ms;
+  auto last = std::chrono::steady_clock::now();
+  auto widest = std::chrono::steady_clock::duration::zero();
+  int heard = 0;
+  while (std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(5ms);
+    int n = 0;
+    t.status.ForEach([&](const msg::RobotStatus&) { ++n; });
+    if (n == 0) continue;
+    const auto now = std::chrono::steady_clock::now();
+    widest = std::max(widest, now - last);
+    last = now;
+    heard += n;
+  }
+  widest = std::max(widest, std::chrono::steady_clock::now() - last);
+  EXPECT_GT(heard, 150) << "100 robots at one status a second each, for 2.5 s";
+  EXPECT_LT(widest, 400ms) << "the host fell silent for "
+                           << std::chrono::duration_cast<std::chrono::milliseconds>(widest).count() << " ms";
+}
+
 TEST_F(RobotServiceTest, ASecondProcessForTheSameIdRefusesToStart) {
   robot::RobotOptions o;
   o.ids = {4};

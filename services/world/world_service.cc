@@ -194,22 +194,23 @@ class WorldRunner {
 
   bool WaitForRobots() {
     const int64_t t0 = MonotonicNs();
-    int64_t last_clock = 0, ready_at = 0;
+    int64_t last_clock = 0, ready_at = 0, last_progress = t0;
     if (!o_.quiet)
       Log("world", std::string(o_.lockstep ? "lockstep" : "real-time") + ", " + std::to_string(n_) +
                        " robots, waiting for followers 1-" + std::to_string(n_ - 1));
     while (!stop_.stop_requested()) {
       Drain(0);
       const int64_t now = MonotonicNs();
-      std::string missing;
+      // As ranges: at ten thousand robots a list of each id is a 50 kB line.
+      std::vector<uint32_t> not_ready;
       for (int i = 1; i < n_; ++i)
-        if (!followers_[i].assigned || !Live(followers_[i], now)) missing += (missing.empty() ? "" : ",") + std::to_string(i);
-      if (now - console_seen_ > static_cast<int64_t>(o_.robot_timeout_s * 1e9))
-        missing += std::string(missing.empty() ? "" : ",") + "console";
-      if (!missing.empty()) ready_at = 0;
+        if (!followers_[i].assigned || !Live(followers_[i], now)) not_ready.push_back(static_cast<uint32_t>(i));
+      const bool console_missing = now - console_seen_ > static_cast<int64_t>(o_.robot_timeout_s * 1e9);
+      const bool all_ready = not_ready.empty() && !console_missing;
+      if (!all_ready) ready_at = 0;
       else if (ready_at == 0) ready_at = now;
       // Ready: once the start delay has passed (time for a recorder to match).
-      if (missing.empty() && now - ready_at >= static_cast<int64_t>(o_.start_delay_s * 1e9)) {
+      if (all_ready && now - ready_at >= static_cast<int64_t>(o_.start_delay_s * 1e9)) {
         started_ = true;
         start_wait_s_ = static_cast<double>(now - t0) / 1e9;
         if (!o_.quiet) Log("world", "all robots ready after " + Fixed(static_cast<double>(now - t0) / 1e9) + " s; running");
@@ -240,10 +241,24 @@ class WorldRunner {
         return false;
       }
       // Every robot ready, the world waiting out its start delay: not late.
-      if (!missing.empty() && now - t0 > static_cast<int64_t>(o_.start_timeout_s * 1e9)) {
-        Log("world", "error: " + missing + " not ready after " + Fixed(o_.start_timeout_s) +
-                         " s (a robot needs a formation assignment and a controller and must publish its status; the console must pilot the leader)");
+      if (!all_ready && now - t0 > static_cast<int64_t>(o_.start_timeout_s * 1e9)) {
+        const std::string robots = not_ready.empty() ? std::string()
+                                   : "robots " + transport::RobotFilter::Of(not_ready).Text() + " (" +
+                                         std::to_string(not_ready.size()) + " of " + std::to_string(n_ - 1) + ")";
+        Log("world", "error: " + robots + (!robots.empty() && console_missing ? " and " : "") +
+                         (console_missing ? "the console" : "") + " not ready after " + Fixed(o_.start_timeout_s) +
+                         " s (a robot needs a formation assignment and a controller and must publish its status; the "
+                         "console must pilot the leader)");
         return false;
+      }
+      // A large fleet takes a while to gather: say how far it is.
+      if (!o_.quiet && now - last_progress > 10'000'000'000) {
+        const std::string ids = transport::RobotFilter::Of(not_ready).Text();
+        Log("world", "waiting: " + std::to_string(n_ - 1 - static_cast<int>(not_ready.size())) + " of " +
+                         std::to_string(n_ - 1) + " followers ready" +
+                         (not_ready.empty() ? std::string() : ids.size() <= 120 ? ", not yet " + ids : std::string()) +
+                         (console_missing ? ", no console" : ""));
+        last_progress = now;
       }
       if (now - last_clock > 250'000'000) {
         PublishClock(msg::WorldState::kWaiting);
