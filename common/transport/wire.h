@@ -76,7 +76,9 @@ inline const char* ObserverStateName(ObserverState s) {
   V(int8_t, discrete)                        \
   V(double, turn)                            \
   V(double, speed)                           \
-  V(uint64_t, controller_version)
+  V(uint64_t, controller_version)            \
+  V(int64_t, received_ns)                    \
+  V(int64_t, answered_ns)
 
 #define SHOAL_WIRE_Pose(V, S, Q, N) \
   V(uint32_t, robot_id)             \

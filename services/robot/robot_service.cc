@@ -316,7 +316,11 @@ class RobotHost {
         collecting_ = true;
         for (const msg::SensorReading& s : b.readings) OnReading(s, now);
         collecting_ = false;
-        if (!answers_.actions.empty()) action_batch_w_.Write(answers_);
+        if (!answers_.actions.empty()) {
+          const int64_t answered = MonotonicNs();
+          for (msg::ActionCommand& a : answers_.actions) a.answered_ns = answered;
+          action_batch_w_.Write(answers_);
+        }
       });
     } catch (const std::exception& e) {
       collecting_ = false;
@@ -325,11 +329,13 @@ class RobotHost {
   }
 
   // Into this host's batch while one is answered, else on the robot's own topic.
-  void Answer(const msg::ActionCommand& a) {
-    if (collecting_)
+  void Answer(msg::ActionCommand a) {
+    if (collecting_) {
       answers_.actions.push_back(a);
-    else
+    } else {
+      a.answered_ns = MonotonicNs();
       action_w_.Write(a);
+    }
   }
 
   void OnSensorData() {
@@ -551,6 +557,7 @@ class RobotHost {
     a.robot_id = r->id;
     a.tick = s.tick;
     a.sensor_stamp_ns = s.stamp_ns;
+    a.received_ns = now;
     a.controller_version = r->controller_version;
     bool finite = std::isfinite(s.left) && std::isfinite(s.right);
     for (const auto& n : s.neighbours) finite = finite && std::isfinite(n.left) && std::isfinite(n.right);

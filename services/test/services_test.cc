@@ -599,7 +599,7 @@ TEST(WorldServiceTest, IgnoresAndCountsActionsForUnknownRobotsAndNonFiniteOnes) 
     });
     sensors.ForEach([&](const msg::SensorReading& r) {
       if (!bad_sent) {
-        actions.Write({99, r.tick, 0, msg::ActionKind::kContinuous, 0, 0.0, 1.0, 1});
+        actions.Write({99, r.tick, 0, msg::ActionKind::kContinuous, 0, 0.0, 1.0, 1, 0, 0});
         actions.Write({r.robot_id, r.tick, 0, msg::ActionKind::kContinuous, 0, std::nan(""), 1.0, 1});
         bad_sent = true;
       }
@@ -677,7 +677,10 @@ TEST(WorldServiceTest, ServesABatchedHostAndASingleRobotInOneRun) {
     });
     sensors.ForEach([&](const msg::SensorReading& r) {
       single_robots.insert(r.robot_id);
-      actions.Write({r.robot_id, r.tick, 0, msg::ActionKind::kContinuous, 0, 0.0, 1.0, 1});
+      // A robot on this machine stamps its answer: taken now, decided in a millisecond or more.
+      const int64_t taken = service::MonotonicNs();
+      std::this_thread::sleep_for(1ms);
+      actions.Write({r.robot_id, r.tick, 0, msg::ActionKind::kContinuous, 0, 0.0, 1.0, 1, taken, service::MonotonicNs()});
     });
     batches.ForEach([&](const msg::SensorBatch& b) {
       msg::ActionBatch a{b.host_id, b.tick, {}};
@@ -685,7 +688,7 @@ TEST(WorldServiceTest, ServesABatchedHostAndASingleRobotInOneRun) {
       ids.clear();
       for (const msg::SensorReading& r : b.readings) {
         ids.push_back(r.robot_id);
-        a.actions.push_back({r.robot_id, r.tick, 0, msg::ActionKind::kContinuous, 0, 0.1, 1.0, 1});
+        a.actions.push_back({r.robot_id, r.tick, 0, msg::ActionKind::kContinuous, 0, 0.1, 1.0, 1, 0, 0});
       }
       EXPECT_EQ(b.host_id, 2u);
       batch_actions.Write(a);
@@ -703,6 +706,14 @@ TEST(WorldServiceTest, ServesABatchedHostAndASingleRobotInOneRun) {
   EXPECT_EQ(j["ticks"], 10);
   EXPECT_EQ(j["missing_actions"], 0);
   EXPECT_EQ(j["refused_actions"], 0);
+  // Robot 1's answers split into hops; the batch's, stamped with no clock
+  // (0), are counted as unknown rather than taken for hops.
+  EXPECT_EQ(j["hops_us"]["samples"], 10);
+  EXPECT_EQ(j["hops_us"]["unknown"], 20);
+  EXPECT_GE(j["hops_us"]["in_robot"]["p50"].get<double>(), 1000.0);
+  EXPECT_LT(j["hops_us"]["in_robot"]["p50"].get<double>(), 1e6);
+  EXPECT_GE(j["hops_us"]["to_robot"]["p50"].get<double>(), 0.0);
+  EXPECT_GE(j["hops_us"]["to_world"]["p50"].get<double>(), 0.0);
   std::filesystem::remove(report);
 }
 

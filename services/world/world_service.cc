@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
 #include <map>
 #include <unordered_map>
 #include <cmath>
@@ -31,6 +32,8 @@ struct Follower {
   uint64_t action_tick = UINT64_MAX;  // tick of the action in `action`
   bool gone_logged = false;
   uint32_t batch_host = 0;  // > 0: its readings go out in that host's SensorBatch
+  int64_t written_ns = 0;   // when the write of its reading (or its host's batch) of written_tick began
+  uint64_t written_tick = UINT64_MAX;
 };
 
 double Percentile(std::vector<float> v, double q) {
@@ -64,6 +67,7 @@ class WorldRunner {
         actions_(static_cast<size_t>(n_)),
         observer_(o.params, formation::Assignment::For(o.params.kind, n_)),
         history_(o.event_log, "world", service::InstanceId()) {
+    hop_stride_ = std::max<uint64_t>(1, static_cast<uint64_t>(n_) / 64);
     steps_ = static_cast<uint64_t>(std::llround(o.params.duration / o.params.sim.dt));
     history_.Record({.event = "start"});
     // The acoustic rendering mode listens to every band, so the console may reassign leaders.
@@ -158,8 +162,11 @@ class WorldRunner {
     const sim::Action act = a.kind == msg::ActionKind::kStop ? sim::Action{0, 0} : sim::Action{a.turn, a.speed};
     const bool fresh = f.action_tick == UINT64_MAX || a.tick > f.action_tick;
     if (!fresh) return;  // a re-sent answer
-    if (tick - a.tick < kPublishRing)
-      latency_us_.push_back(static_cast<float>(static_cast<double>(now - published_ns_[a.tick % kPublishRing]) / 1e3));
+    if (tick - a.tick < kPublishRing) {
+      const int64_t published = published_ns_[a.tick % kPublishRing];
+      latency_us_.push_back(static_cast<float>(static_cast<double>(now - published) / 1e3));
+      if (f.written_tick == a.tick && (a.robot_id + a.tick) % hop_stride_ == 0) RecordHops(f.written_ns, published, a);
+    }
     if (a.tick == tick) {
       f.answered_tick = tick;
     } else if (o_.lockstep) {
@@ -169,6 +176,21 @@ class WorldRunner {
     }
     f.action = act;
     f.action_tick = a.tick;
+  }
+
+  // The round trip in four hops, from one clock when the robot runs on this
+  // machine (CLOCK_MONOTONIC); from another host's clock the hops make no
+  // sense and are only counted.
+  void RecordHops(int64_t written, int64_t published, const msg::ActionCommand& a) {
+    const int64_t now = MonotonicNs();  // not the drain's start: this answer may have come during the drain
+    const int64_t hop[4] = {written - published, a.received_ns - written, a.answered_ns - a.received_ns,
+                            now - a.answered_ns};
+    for (int64_t h : hop)
+      if (h < 0 || h > 60'000'000'000) {
+        ++hops_unknown_;
+        return;
+      }
+    for (int i = 0; i < 4; ++i) hops_us_[i].push_back(static_cast<float>(static_cast<double>(hop[i]) / 1e3));
   }
 
   void LogGone(int i) {
@@ -309,14 +331,23 @@ class WorldRunner {
         b.tick = k;
         b.readings.push_back(readings_[i]);
       } else {
+        Written(i, k);  // before the write: a robot may take the sample before Write returns
         sensor_w_.Write(readings_[i]);
       }
     }
     std::erase_if(batches_, [](const auto& e) { return e.second.readings.empty(); });
-    for (const auto& [host, b] : batches_) batch_w_.Write(b);
+    for (const auto& [host, b] : batches_) {
+      for (const msg::SensorReading& r : b.readings) Written(static_cast<int>(r.robot_id), k);
+      batch_w_.Write(b);
+    }
     PublishPose(0, k);
     if (k % o_.pose_every_ticks == 0)
       for (int i = 1; i < n_; ++i) PublishPose(i, k);
+  }
+
+  void Written(int i, uint64_t k) {
+    followers_[i].written_ns = MonotonicNs();
+    followers_[i].written_tick = k;
   }
 
   void PublishPose(int i, uint64_t k) {
@@ -481,6 +512,11 @@ class WorldRunner {
                         {"p99", Percentile(latency_us_, 0.99)},
                         {"max", latency_us_.empty() ? 0.0 : *std::max_element(latency_us_.begin(), latency_us_.end())}}},
     };
+    static constexpr const char* kHops[4] = {"world_write", "to_robot", "in_robot", "to_world"};
+    nlohmann::json hops = {{"samples", hops_us_[0].size()}, {"unknown", hops_unknown_}};
+    for (int i = 0; i < 4; ++i)
+      hops[kHops[i]] = {{"p50", Percentile(hops_us_[i], 0.5)}, {"p99", Percentile(hops_us_[i], 0.99)}};
+    j["hops_us"] = hops;
     nlohmann::json pairs = nlohmann::json::array();
     for (const auto& p : r.pairs)
       pairs.push_back({{"follower", p.follower}, {"leader", p.leader}, {"mean", p.mean}, {"max", p.max}, {"final", p.final},
@@ -533,6 +569,13 @@ class WorldRunner {
   bool leader_finished_cmd_ = false, leader_finished_ = false;
   uint64_t late_ = 0, late_arrivals_ = 0, missing_ = 0, refused_ = 0, resends_ = 0, leader_missing_ = 0, overruns_ = 0;
   std::vector<float> latency_us_;
+  // The hops of about 64 answers a tick, spread over the robots: the world
+  // coming to write the reading (the writes before it), the reading reaching
+  // the robot (its write, delivery, wake-up), the robot deciding, the answer
+  // reaching the world (RecordHops).
+  std::array<std::vector<float>, 4> hops_us_;
+  uint64_t hops_unknown_ = 0;
+  uint64_t hop_stride_ = 1;
   double start_wait_s_ = 0;  // from the world's start until every robot was ready
   bool rejoin_ = false;
   std::string trace_;

@@ -407,7 +407,7 @@ void BenchObserver(int repeats) {
 }  // namespace
 
 void AddBench(CLI::App& app, RunFn* run) {
-  auto* cmd = app.add_subcommand("bench", "Benchmarks (print tables; no pass/fail): ga, sim, evaluate, learn, listener, observer, dds, farm, security, record");
+  auto* cmd = app.add_subcommand("bench", "Benchmarks (print tables; no pass/fail): ga, sim, evaluate, learn, listener, observer, dds, farm, security, record, discovery");
   struct Opts {
     std::string what = "all";
     int repeats = 3, population = 50, generations = 200, steps = 200;
@@ -418,12 +418,32 @@ void AddBench(CLI::App& app, RunFn* run) {
     BenchFarmOptions farm;
     BenchSecurityOptions security;
     BenchRecordOptions record;
+    BenchDiscoveryOptions discovery;
+    DiscoveryPeerOptions peer;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("what", o->what, "ga, sim, evaluate, learn, listener, observer, all (= all of these), dds (the distributed system; minutes) or farm "
                   "(the learning farm's latency and throughput; minutes), security (DDS-Security's cost; minutes), "
-                  "record (a recorder's cost; a minute)")
-      ->check(CLI::IsMember({"ga", "sim", "evaluate", "learn", "listener", "observer", "all", "dds", "farm", "security", "record"}));
+                  "record (a recorder's cost; a minute), discovery (participants finding each other at 20, 100 and 200; minutes)")
+      ->check(CLI::IsMember({"ga", "sim", "evaluate", "learn", "listener", "observer", "all", "dds", "farm", "security", "record", "discovery"}));
+  cmd->add_option("--discovery-participants", o->discovery.participants, "discovery: participant counts")
+      ->capture_default_str()
+      ->check(CLI::Range(2, 1000))
+      ->delimiter(',');
+  cmd->add_option("--discovery-dds", o->discovery.dds,
+                  "discovery: the DDS implementations (fastdds-server: Fast DDS through a discovery server)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"fastdds", "fastdds-server", "cyclonedds"}))
+      ->delimiter(',');
+  cmd->add_option("--discovery-timeout", o->discovery.timeout_s, "discovery: seconds a group may take to match")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 3600.0));
+  cmd->add_option("--discovery-out", o->discovery.out_dir, "discovery: folder for the peers' reports")->capture_default_str();
+  // The peers: this program run once per participant (not for users).
+  cmd->add_option("--discovery-peer-of", o->peer.participants)->group("")->check(CLI::Range(1, 1000));
+  cmd->add_option("--discovery-peer-index", o->peer.index)->group("");
+  cmd->add_option("--discovery-domain", o->peer.domain)->group("")->check(CLI::Range(0, 232));
+  cmd->add_option("--discovery-report", o->peer.report)->group("");
   cmd->add_option("--record-rounds", o->record.rounds, "record: interleaved rounds (medians over them)")
       ->capture_default_str()
       ->check(CLI::Range(1, 100));
@@ -447,8 +467,8 @@ void AddBench(CLI::App& app, RunFn* run) {
       ->capture_default_str()
       ->check(CLI::Range(0.0, 3600.0));
   cmd->add_flag("--dds-hosted-large", o->dds.hosted_large,
-               "dds: also 10 x --dds-hosted robots across --dds-hosted-procs processes, lockstep (at 10 000 it did not "
-               "start here: see tools/bench/README.md)");
+               "dds: also 10 x --dds-hosted robots across --dds-hosted-procs processes, lockstep (10 000 robots: about 3 GB "
+               "and a minute)");
   cmd->add_option("--dds-hosted-procs", o->dds.hosted_procs, "dds: host processes for the rows across several")
       ->capture_default_str()
       ->check(CLI::Range(1, 100));
@@ -470,6 +490,12 @@ void AddBench(CLI::App& app, RunFn* run) {
   cmd->add_option("--robot-steps", o->robot_steps, "Robot-steps per sim measurement");
   cmd->callback([o, run] {
     *run = [o] {
+      if (o->peer.participants > 0) {
+        o->peer.dds = o->discovery.dds.empty() ? "fastdds" : o->discovery.dds.front();
+        o->peer.timeout_s = o->discovery.timeout_s;
+        return DiscoveryPeer(o->peer);
+      }
+      if (o->what == "discovery") BenchDiscovery(o->discovery);
       if (o->what == "ga" || o->what == "all") BenchGa(std::max(1, o->repeats), !o->no_peer, o->population, o->generations, o->steps);
       if (o->what == "sim" || o->what == "all") BenchSim(o->robots, o->robot_steps);
       if (o->what == "evaluate" || o->what == "all")

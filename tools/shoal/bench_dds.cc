@@ -299,6 +299,9 @@ void BenchDds(const BenchDdsOptions& o) {
     probe_rows(idle, "idle machine");
   }
   const auto ratio = [](double a, double b) { return b > 0 ? Fixed(a / b, 1) + "x" : std::string("-"); };
+  std::vector<std::vector<std::string>> hops = {
+      {"transport", "answers", "world comes to write the reading p50 / p99 [us]", "reading reaches the robot", "robot decides",
+       "answer reaches the world", "sum of p50s / round trip p50"}};
   for (const auto& c : cfgs) {
     std::string dir = "rt-" + c.name;
     std::replace(dir.begin(), dir.end(), ' ', '-');
@@ -320,9 +323,22 @@ void BenchDds(const BenchDdsOptions& o) {
                     Fixed(w["latency_us"]["max"], 0), ratio(p50, f.udp.p50) + " (" + ratio(p50, idle.udp.p50) + " idle)",
                     ratio(p99, f.sleep.p99) + " (" + ratio(p99, idle.sleep.p99) + " idle)", Fixed(100 * cpu / wall, 1),
                     Fixed(rss, 1), Fixed(100 * ProcessCpu(r, "world") / wall, 1)});
+    if (const auto& h = w.value("hops_us", nlohmann::json()); h.is_object()) {
+      std::vector<std::string> row = {c.name, std::to_string(h["samples"].get<uint64_t>())};
+      double sum = 0;
+      for (const char* hop : {"world_write", "to_robot", "in_robot", "to_world"}) {
+        row.push_back(Fixed(h[hop]["p50"], 0) + " / " + Fixed(h[hop]["p99"], 0));
+        sum += h[hop]["p50"].get<double>();
+      }
+      row.push_back(Fixed(sum, 0) + " / " + Fixed(p50, 0));
+      hops.push_back(row);
+    }
   }
   for (auto& f : floors) rows.push_back(std::move(f));
   PrintTable(rows);
+  std::cout << "\nWhere the round trip goes (the world's and the robots' CLOCK_MONOTONIC, one machine; about 64 answers "
+               "a tick):\n";
+  PrintTable(hops);
   std::cout << "(missed ticks: robot-ticks stepped with the previous action because the new one was late; "
                "robot CPU is per robot process, over the whole run; the probe's floors during a run are measured over "
                "its whole launch, start-up and shutdown included, by threads at normal priority; ratios: a run's "

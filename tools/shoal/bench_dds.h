@@ -53,4 +53,25 @@ struct BenchRecordOptions {
 // recording lost (common/record/README.md).
 void BenchRecord(const BenchRecordOptions& o);
 
+struct BenchDiscoveryOptions {
+  std::vector<int> participants = {20, 100, 200};
+  std::vector<std::string> dds = {"fastdds", "fastdds-server", "cyclonedds"};
+  double timeout_s = 120;  // a group not all matched by then is reported as such
+  int domain = 63;         // each group takes its own, 3 apart (Fast DDS's ports of 200 participants span 3 domains')
+  std::string out_dir = "reports/bench-discovery";
+};
+// Discovery time, memory and CPU per participant with N participants on one
+// machine, each a process with a robot's endpoints.
+void BenchDiscovery(const BenchDiscoveryOptions& o);
+
+// One participant of BenchDiscovery (the hidden --discovery-peer-of mode):
+// writes its times, memory and CPU to `report` once it has matched all
+// `participants` (itself included), then waits to be stopped.
+struct DiscoveryPeerOptions {
+  int participants = 0, index = 0, domain = 63;
+  std::string dds = "fastdds", report;
+  double timeout_s = 120;
+};
+int DiscoveryPeer(const DiscoveryPeerOptions& o);
+
 }  // namespace shoal::cli
