@@ -533,7 +533,12 @@ int Replay(const ReplayOpts& o) {
         ++missing;
         continue;
       }
-      if (record::Encode(a->second) == want) {
+      // When the robot took the reading and answered is its clock's, not its decision.
+      const auto untimed = [](msg::ActionCommand c) {
+        c.received_ns = c.answered_ns = 0;
+        return record::Encode(c);
+      };
+      if (untimed(a->second) == untimed(record::Decode<msg::ActionCommand>(want))) {
         ++same;
       } else if (++differ <= 5) {
         std::cout << "robot " << key.first << " tick " << key.second << ":\n  recorded " <<
