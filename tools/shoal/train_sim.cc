@@ -185,14 +185,12 @@ void AddTrainSim(CLI::App& app, RunFn* run) {
       TrainOutcome r = RunTrainSessions(s.msg.train(), src, o->out, o->network, o->threads, !o->no_plot, o->json,
                                         s.msg.has_formation() ? &s.msg.formation() : nullptr, &fsrc);
       if (o->json) {
-        std::cout << nlohmann::json({{"network", r.network_path},
-                                     {"report", r.report_path},
-                                     {"validation_mean_distance", r.validation},
-                                     {"validation_cost_kind", r.cost_kind},
-                                     {"final_best", r.final_best},
-                                     {"wall_seconds", r.wall_seconds}})
-                         .dump(1)
-                  << "\n";
+        nlohmann::json j = {{"network", r.network_path},         {"report", r.report_path},
+                            {"validation_cost", r.validation},      {"validation_cost_kind", r.cost_kind},
+                            {"final_best", r.final_best},           {"wall_seconds", r.wall_seconds}};
+        // Named a distance only when the cost is one (a seek task's is not).
+        if (r.cost_is_distance) j["validation_mean_distance"] = r.validation;
+        std::cout << j.dump(1) << "\n";
       } else {
         std::cout << "grew " << s.msg.train().sessions() << " session(s) in " << Fixed(r.wall_seconds, 2)
                   << " s; chosen network: " << ValidationText(r) << " over 50 fresh validation tests\n"
