@@ -43,6 +43,9 @@ set_tests_properties(integration_security_cyclone PROPERTIES SKIP_RETURN_CODE 77
 # shoal record / replay: a lockstep session replayed into a fresh robot, bit for bit; a cut recording.
 add_test(NAME integration_record_replay COMMAND ${IT}/record_replay_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(integration_record_replay PROPERTIES LABELS "integration" TIMEOUT 180)
+# bench discovery's peers find each other and report it (figures not checked).
+add_test(NAME integration_bench_discovery COMMAND ${IT}/bench_discovery_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(integration_bench_discovery PROPERTIES LABELS "integration" TIMEOUT 120)
 add_test(NAME integration_console_keyboard COMMAND ${IT}/console_keyboard_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(integration_console_keyboard PROPERTIES SKIP_RETURN_CODE 77 LABELS "integration" TIMEOUT 120)
 add_test(NAME integration_several_hosts_netns COMMAND ${IT}/netns_test.sh ${PROJECT_BINARY_DIR})

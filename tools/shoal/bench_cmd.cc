@@ -439,6 +439,9 @@ void AddBench(CLI::App& app, RunFn* run) {
       ->capture_default_str()
       ->check(CLI::Range(1.0, 3600.0));
   cmd->add_option("--discovery-out", o->discovery.out_dir, "discovery: folder for the peers' reports")->capture_default_str();
+  cmd->add_option("--discovery-first-domain", o->discovery.domain, "discovery: the first group's DDS domain (each next one 3 on)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 226));
   // The peers: this program run once per participant (not for users).
   cmd->add_option("--discovery-peer-of", o->peer.participants)->group("")->check(CLI::Range(1, 1000));
   cmd->add_option("--discovery-peer-index", o->peer.index)->group("");

@@ -30,6 +30,21 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr uint16_t kServerPort = 11888;
+// The role must be in the profile too: a profile without it makes the tool's
+// participant a plain (SIMPLE) one.
+constexpr char kServerProfile[] = R"(<?xml version="1.0" encoding="UTF-8"?>
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <participant profile_name="shoal_discovery_server" is_default_profile="true">
+      <rtps>
+        <sendSocketBufferSize>4194304</sendSocketBufferSize>
+        <listenSocketBufferSize>4194304</listenSocketBufferSize>
+        <builtin><discovery_config><discoveryProtocol>SERVER</discoveryProtocol></discovery_config></builtin>
+      </rtps>
+    </participant>
+  </profiles>
+</dds>
+)";
 
 // CLOCK_MONOTONIC: the same clock in every process of the machine.
 int64_t NowNs() {
@@ -147,13 +162,18 @@ void BenchDiscovery(const BenchDiscoveryOptions& o) {
       std::vector<pid_t> pids;
       pid_t server = 0;
       if (dds == "fastdds-server") {
+        // With the system's 208 KiB socket buffers the server dropped 179 000
+        // datagrams in its first 50 s at 200 clients and matched no one; its
+        // profile asks for 4 MiB, as shoal's participants do.
+        const std::string profile = (dir / "server.xml").string();
+        std::ofstream(profile) << kServerProfile;
         // Its id is the address's last byte (the transport's rule): 1 for 127.0.0.1.
         server = fork();
         if (server == 0) {
           const std::string port = std::to_string(kServerPort), log = (dir / "server.log").string();
           if (FILE* f = std::freopen(log.c_str(), "w", stdout); f == nullptr) _exit(127);
-          execlp("fast-discovery-server", "fast-discovery-server", "-i", "1", "-l", "127.0.0.1", "-p", port.c_str(),
-                 static_cast<char*>(nullptr));
+          execlp("fast-discovery-server", "fast-discovery-server", "-i", "1", "-l", "127.0.0.1", "-p", port.c_str(), "-x",
+                 profile.c_str(), static_cast<char*>(nullptr));
           _exit(127);
         }
         std::this_thread::sleep_for(std::chrono::milliseconds(500));
