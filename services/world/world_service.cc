@@ -331,13 +331,14 @@ class WorldRunner {
         b.tick = k;
         b.readings.push_back(readings_[i]);
       } else {
-        Written(i, k);  // before the write: a robot may take the sample before Write returns
+        Written(i, k, MonotonicNs());  // before the write: a robot may take the sample before Write returns
         sensor_w_.Write(readings_[i]);
       }
     }
     std::erase_if(batches_, [](const auto& e) { return e.second.readings.empty(); });
     for (const auto& [host, b] : batches_) {
-      for (const msg::SensorReading& r : b.readings) Written(static_cast<int>(r.robot_id), k);
+      const int64_t at = MonotonicNs();  // one clock read per batch, not per robot
+      for (const msg::SensorReading& r : b.readings) Written(static_cast<int>(r.robot_id), k, at);
       batch_w_.Write(b);
     }
     PublishPose(0, k);
@@ -345,8 +346,8 @@ class WorldRunner {
       for (int i = 1; i < n_; ++i) PublishPose(i, k);
   }
 
-  void Written(int i, uint64_t k) {
-    followers_[i].written_ns = MonotonicNs();
+  void Written(int i, uint64_t k, int64_t at) {
+    followers_[i].written_ns = at;
     followers_[i].written_tick = k;
   }
 
