@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <iterator>
 #include <array>
 #include <map>
 #include <unordered_map>
@@ -183,14 +184,16 @@ class WorldRunner {
   // sense and are only counted.
   void RecordHops(int64_t written, int64_t published, const msg::ActionCommand& a) {
     const int64_t now = MonotonicNs();  // not the drain's start: this answer may have come during the drain
-    const int64_t hop[4] = {written - published, a.received_ns - written, a.answered_ns - a.received_ns,
-                            now - a.answered_ns};
-    for (int64_t h : hop)
-      if (h < 0 || h > 60'000'000'000) {
-        ++hops_unknown_;
-        return;
-      }
-    for (int i = 0; i < 4; ++i) hops_us_[i].push_back(static_cast<float>(static_cast<double>(hop[i]) / 1e3));
+    // In order first: the robot's stamps come off the wire, and subtracting
+    // a hostile one from ours could overflow. Once ordered between two of
+    // our own clock readings, every difference is bounded by theirs.
+    const int64_t stamp[5] = {published, written, a.received_ns, a.answered_ns, now};
+    if (!std::is_sorted(std::begin(stamp), std::end(stamp)) || now - published > 60'000'000'000) {
+      ++hops_unknown_;
+      return;
+    }
+    for (int i = 0; i < 4; ++i)
+      hops_us_[i].push_back(static_cast<float>(static_cast<double>(stamp[i + 1] - stamp[i]) / 1e3));
   }
 
   void LogGone(int i) {
