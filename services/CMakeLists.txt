@@ -18,6 +18,11 @@ shoal_cc_library(NAME farm_service
   SRCS farm/farm_service.cc
   DEPS shoal::service_common shoal::farm shoal::fleet)
 
+# shoal record and shoal replay: participants of the CLI, not processes of their own.
+shoal_cc_library(NAME record_service
+  SRCS record/recorder.cc record/player.cc
+  DEPS shoal::service_common shoal::record)
+
 shoal_cc_library(NAME audio_service
   SRCS audio/audio_service.cc audio/alsa_pcm.cc
   DEPS shoal::service_common shoal::acoustics ALSA::ALSA)
@@ -33,6 +38,9 @@ endforeach()
 shoal_cc_test(NAME services_test
   SRCS test/services_test.cc
   DEPS shoal::world_service shoal::robot_service shoal::console_service shoal::fleet nlohmann_json::nlohmann_json)
+shoal_cc_test(NAME record_service_test
+  SRCS test/record_service_test.cc
+  DEPS shoal::record_service shoal::record)
 
 # The hardware path through ALSA file-backed PCMs and real DDS (spawns shoal-audio),
 # and through a test sound card (an ALSA ioplug plugin) that refuses rates and

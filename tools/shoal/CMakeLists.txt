@@ -4,7 +4,7 @@ shoal_cc_test(NAME launch_test SRCS test/launch_test.cc DEPS shoal::launch)
 
 add_executable(shoal main.cc train_sim.cc formation_cmd.cc bench_cmd.cc report.cc launch_cmd.cc bench_dds.cc bench_discovery.cc evaluate_cmd.cc explore_cmd.cc memory_cmd.cc learn_cmd.cc learner_flags.cc study_cmd.cc bench_listener.cc bands_cmd.cc farm_cmd.cc bench_farm.cc history_cmd.cc record_cmd.cc observe_cmd.cc)
 target_compile_options(shoal PRIVATE ${SHOAL_WARNINGS})
-target_link_libraries(shoal PRIVATE shoal::launch shoal::config shoal::train shoal::formation shoal::nn shoal::evaluate shoal::memory shoal::learn shoal::study shoal::acoustics shoal::anytime shoal::service_common shoal::fleet shoal::record shoal::observer
+target_link_libraries(shoal PRIVATE shoal::launch shoal::config shoal::train shoal::formation shoal::nn shoal::evaluate shoal::memory shoal::learn shoal::study shoal::acoustics shoal::anytime shoal::service_common shoal::fleet shoal::record shoal::record_service shoal::observer
   CLI11::CLI11 nlohmann_json::nlohmann_json)
 # What the binaries read at run time (plot scripts, the benchmark's peer and
 # network) is copied to share/shoal/ beside them, as an install lays it out,

@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "common/base/text.h"
 #include "common/config/config.h"
 #include "common/control/make_controller.h"
 #include "common/nn/network.h"
@@ -21,17 +22,6 @@
 namespace shoal::cli {
 
 using RunFn = std::function<int()>;
-
-// A number as the text format reads it back exactly: every digit a double
-// holds (std::to_string rounds 1e-7 to 0.000000), nan and -inf spelt out so
-// that the range check sees them.
-inline std::string TextNumber(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
 
 // The long names of the options given on the command line (after parsing):
 // an option that overrides the scenario only when given must not also be
@@ -67,9 +57,6 @@ void AddFarm(CLI::App& app, RunFn* run);
 void AddHistory(CLI::App& app, RunFn* run);
 void AddObserve(CLI::App& app, RunFn* run);  // shoal observe (observe_cmd.cc)
 void AddRecord(CLI::App& app, RunFn* run);  // shoal record, record inspect, replay
-// "sensor" or "shoal/sensor", or "all" -> full topic names, in order, once
-// each; throws std::invalid_argument naming an unknown one.
-std::vector<std::string> ResolveTopics(const std::vector<std::string>& names, const std::string& flag = "--topics");
 // Controllers by name (learn::ParseController: qtable:FILE too); throws
 // std::runtime_error when none is given.
 std::vector<control::ControllerSpec> ParseControllers(const std::vector<std::string>& names);

@@ -1,6 +1,7 @@
 // shoal launch: the formation as separate DDS processes (see launch.h).
 #include <iostream>
 
+#include "services/record/topic_list.h"
 #include "tools/shoal/commands.h"
 #include "tools/shoal/launch.h"
 #include "tools/shoal/report.h"
@@ -80,7 +81,7 @@ void AddLaunch(CLI::App& app, RunFn* run) {
         throw std::invalid_argument("--domain " + std::to_string(o->domain) + ": expected a DDS domain id >= 0");
       if (given.count("--robots-per-process") && o->robots_per_process < 1)
         throw std::invalid_argument("--robots-per-process " + std::to_string(o->robots_per_process) + ": expected >= 1");
-      if (!o->record.empty()) ResolveTopics(o->record_topics, "--record-topics");  // a bad name now, not in the recorder's log
+      if (!o->record.empty()) record::ResolveTopics(o->record_topics, "--record-topics");  // a bad name now, not in the recorder's log
       const LaunchResult r = Launch(*o);
       if (*json) {
         std::cout << r.world.dump(1) << "\n";
