@@ -20,6 +20,7 @@
 #include "common/memory/memory_file.h"
 #include "common/memory/memory_ops.h"
 #include "common/observer/observe.h"
+#include "common/study/observer_studies.h"
 #include "tools/shoal/commands.h"
 #include "tools/shoal/report.h"
 
@@ -199,12 +200,7 @@ std::string Coding(const learn::ClusterGraphParams& g) {
 
 std::string Delay(const std::optional<double>& d) { return d ? Fixed(*d, 2) : std::string("never"); }
 
-int RunDetectionStudy(const ObserveOpts& o) {
-  if (!o.memory.empty())
-    throw std::invalid_argument("--study detection: takes no MEMORY (the watched robot builds its observer from its own run)");
-  const std::string scenario = o.scenario.empty() ? DataFile("config/scenarios/changing_environment.txtpb") : o.scenario;
-  LoadedScenario s = LoadScenario(scenario);
-  ApplyOverrides(o.set, &s);
+observer::DetectionParams DetectionFrom(const ObserveOpts& o, const std::string& scenario, const LoadedScenario& s) {
   if (!s.msg.has_formation()) throw std::invalid_argument(scenario + ": --study detection needs a formation { } section");
   const config::Source src = s.source->Nested(s.msg, "formation");
   observer::DetectionParams p;
@@ -214,10 +210,80 @@ int RunDetectionStudy(const ObserveOpts& o) {
   if (p.formation.events.empty())
     throw std::invalid_argument(scenario + ": formation { events { } } is empty: the experiment needs a fault");
   p.robot = p.formation.events.front().robot;
-  if (s.msg.has_anytime()) {
-    const auto full = config::ToDeliberatorParams(s.msg.anytime(), s.source->Nested(s.msg, "anytime"));
-    p.goal = full;
-  }
+  if (s.msg.has_anytime()) p.goal = config::ToDeliberatorParams(s.msg.anytime(), s.source->Nested(s.msg, "anytime"));
+  p.Validate();
+  return p;
+}
+
+json DetectionRunJson(const observer::DetectionRun& fr, const observer::DetectionRun& qr) {
+  return {{"seed", fr.seed}, {"clusters", fr.clusters}, {"postulated", fr.postulated},
+          {"goal_delay_s", fr.goal_delay_s ? json(*fr.goal_delay_s) : json(nullptr)},
+          {"surprise_delay_s", fr.surprise_delay_s ? json(*fr.surprise_delay_s) : json(nullptr)},
+          {"false_alarms_before_fault", {{"goal", fr.goal_alarms_before}, {"surprise", fr.surprise_alarms_before}}},
+          {"no_fault_false_alarms", {{"goal", qr.goal_alarm_ticks.size()}, {"surprise", qr.surprise_alarms_before}}},
+          {"max_surprise_no_fault", qr.max_surprise_before}, {"max_surprise_after_fault", fr.max_surprise_after}};
+}
+
+std::vector<std::string> DetectionRow(const observer::DetectionRun& fr, const observer::DetectionRun& qr) {
+  const std::string lead =
+      fr.goal_delay_s && fr.surprise_delay_s ? Fixed(*fr.goal_delay_s - *fr.surprise_delay_s, 2) : "-";
+  return {std::to_string(fr.seed), std::to_string(fr.clusters), Delay(fr.goal_delay_s), Delay(fr.surprise_delay_s), lead,
+          std::to_string(fr.goal_alarms_before) + " / " + std::to_string(fr.surprise_alarms_before),
+          std::to_string(qr.goal_alarm_ticks.size()) + " / " + std::to_string(qr.surprise_alarms_before)};
+}
+
+json DetectionJson(const ObserveOpts& o, const std::string& scenario, const std::string& network,
+                   const observer::DetectionParams& p, const study::DetectionStudy& d) {
+  json runs = json::array();
+  for (size_t k = 0; k < d.faulty.size(); ++k) runs.push_back(DetectionRunJson(d.faulty[k], d.quiet[k]));
+  return {{"kind", "observe_detection"}, {"scenario", scenario}, {"network", network}, {"robot", p.robot},
+          {"fault_at_s", d.faulty.empty() ? 0 : d.faulty.front().fault_at_s}, {"build_at_s", p.build_at_s},
+          {"memory_from_s", p.memory_from_s}, {"counted_from_s", p.build_at_s + p.count_after_build_s},
+          {"threshold", d.threshold}, {"threshold_calibrated", !o.given.count("--threshold")},
+          {"goal_low_fraction", d.low_fraction}, {"goal_low_fraction_default", d.default_low_fraction},
+          {"goal_calibrated", !o.no_calibrate_goal},
+          {"calibration", {{"seeds", o.calibration_seeds}, {"first_seed", d.calibration_first},
+                           {"allowed_alarms", o.false_alarms}, {"goal_alarms", d.calibration_goal_alarms},
+                           {"surprise_alarms", d.calibration_surprise_alarms}}},
+          {"situation_length", p.graph.situation_length}, {"surprise_s", p.observer.surprise_s},
+          {"log_intensity_decades", p.graph.log_intensity_decades},
+          {"surprise_first", d.surprise_first}, {"goal_first", d.goal_first},
+          {"median_lead_s", d.leads.empty() ? json(nullptr) : json(Median(d.leads))},
+          {"no_fault_false_alarms", {{"goal", d.quiet_goal_alarms}, {"surprise", d.quiet_surprise_alarms},
+                                     {"window_s_per_run", d.window_s}}},
+          {"runs", runs}, {"created_utc", NowUtc()}};
+}
+
+void PrintDetection(const ObserveOpts& o, const std::string& scenario, const observer::DetectionParams& p,
+                    const study::DetectionStudy& d, const std::string& path) {
+  std::cout << "changing environment (" << scenario << "): robot " << p.robot << "'s fault at "
+            << Fixed(d.faulty.empty() ? 0 : d.faulty.front().fault_at_s, 1) << " s; observer built at " << p.build_at_s
+            << " s from its memory since " << p.memory_from_s << " s (" << p.graph.situation_length << "-pair situations, I "
+            << Coding(p.graph) << "); alarms counted from " << p.build_at_s + p.count_after_build_s << " s\n"
+            << "calibrated on " << o.calibration_seeds << " seeds from " << d.calibration_first << " without a fault, at most "
+            << o.false_alarms << " alarm(s) over them: goal rule low_fraction " << Fixed(d.low_fraction, 3)
+            << (o.no_calibrate_goal ? " (its default, not calibrated)" : " (default " + Fixed(d.default_low_fraction, 2) + ")")
+            << ", " << d.calibration_goal_alarms << " alarm(s); surprise threshold " << Fixed(d.threshold, 4)
+            << (o.given.count("--threshold") ? " (given)" : "") << ", " << d.calibration_surprise_alarms << " alarm(s)\n";
+  std::vector<std::vector<std::string>> rows = {{"seed", "clusters", "goal rule: delay [s]", "surprise: delay [s]",
+                                                 "surprise first by [s]", "false alarms before the fault (goal / surprise)",
+                                                 "no fault: false alarms (goal / surprise)"}};
+  for (size_t k = 0; k < d.faulty.size(); ++k) rows.push_back(DetectionRow(d.faulty[k], d.quiet[k]));
+  PrintTable(rows);
+  std::cout << "surprise first on " << d.surprise_first << " of " << d.faulty.size() << " seeds, the goal rule first on "
+            << d.goal_first << "; median lead " << (d.leads.empty() ? std::string("-") : Fixed(Median(d.leads), 2))
+            << " s; false alarms without a fault: goal " << d.quiet_goal_alarms << ", surprise " << d.quiet_surprise_alarms
+            << " (over " << d.faulty.size() << " x " << Fixed(d.window_s, 0) << " s)\nreport: " << path << "\n";
+}
+
+int RunDetectionStudy(const ObserveOpts& o) {
+  if (!o.memory.empty())
+    throw std::invalid_argument("--study detection: takes no MEMORY (the watched robot builds its observer from its own run)");
+  const std::string scenario = o.scenario.empty() ? DataFile("config/scenarios/changing_environment.txtpb") : o.scenario;
+  LoadedScenario s = LoadScenario(scenario);
+  ApplyOverrides(o.set, &s);
+  const observer::DetectionParams p = DetectionFrom(o, scenario, s);
+  const config::Source src = s.source->Nested(s.msg, "formation");
   const sim::LeaderPlan plan = config::ToLeaderPlan(s.msg.formation(), src);
   const control::ControllerSettings settings =
       config::ToControllerSettings(s.msg.formation().controller(), src.Nested(s.msg.formation(), "controller"));
@@ -229,283 +295,157 @@ int RunDetectionStudy(const ObserveOpts& o) {
       return control::MakeController(spec, body, p.formation.sim.dt, settings, Rng::Derive(seed, 0x6374726cULL, robot));
     };
   };
-  p.Validate();
-  const double dt = p.formation.sim.dt;
-  // Calibration on seeds of their own, never scored: both rules at their most
-  // sensitive with at most --false-alarms alarms over those runs without a
-  // fault; then the scored seeds, with and without the fault.
-  const uint64_t first = o.given.count("--seed") ? static_cast<uint64_t>(o.seed) : 1;
-  const uint64_t calib_first = first + 1000;
-  std::vector<uint64_t> calib_seeds;
-  for (int k = 0; k < o.calibration_seeds; ++k) calib_seeds.push_back(calib_first + static_cast<uint64_t>(k));
-  const double default_low_fraction = p.goal.low_fraction;
-  if (!o.no_calibrate_goal) p.goal.low_fraction = observer::CalibrateGoalRule(p, plan, factory, calib_seeds, o.false_alarms);
-  std::vector<observer::DetectionRun> calib, quiet, faulty;
-  for (uint64_t seed : calib_seeds) calib.push_back(observer::RunDetection(p, plan, factory(seed), seed, false));
-  const double threshold =
-      o.given.count("--threshold") ? o.threshold : observer::CalibrateThreshold(calib, o.false_alarms);
-  for (int k = 0; k < o.seeds; ++k) {
-    const uint64_t seed = first + static_cast<uint64_t>(k);
-    quiet.push_back(observer::RunDetection(p, plan, factory(seed), seed, false));
-    faulty.push_back(observer::RunDetection(p, plan, factory(seed), seed, true));
-    observer::ScoreSurprise(&quiet.back(), threshold, dt);
-    observer::ScoreSurprise(&faulty.back(), threshold, dt);
-  }
-  int calib_goal = 0, calib_surprise = 0;
-  for (auto& r : calib) {
-    observer::ScoreSurprise(&r, threshold, dt);
-    calib_goal += static_cast<int>(r.goal_alarm_ticks.size());
-    calib_surprise += r.surprise_alarms_before;
-  }
-  std::vector<std::vector<std::string>> rows = {{"seed", "clusters", "goal rule: delay [s]", "surprise: delay [s]",
-                                                 "surprise first by [s]", "false alarms before the fault (goal / surprise)",
-                                                 "no fault: false alarms (goal / surprise)"}};
-  json runs = json::array();
-  std::vector<double> leads;
-  int surprise_first = 0, goal_first = 0, q_goal = 0, q_surprise = 0, f_goal = 0, f_surprise = 0;
-  for (size_t k = 0; k < faulty.size(); ++k) {
-    const auto& fr = faulty[k];
-    const auto& qr = quiet[k];
-    std::string lead = "-";
-    if (fr.goal_delay_s && fr.surprise_delay_s) {
-      const double l = *fr.goal_delay_s - *fr.surprise_delay_s;
-      leads.push_back(l);
-      lead = Fixed(l, 2);
-    }
-    const double gd = fr.goal_delay_s.value_or(HUGE_VAL), sd = fr.surprise_delay_s.value_or(HUGE_VAL);
-    surprise_first += sd < gd;
-    goal_first += gd < sd;
-    q_goal += static_cast<int>(qr.goal_alarm_ticks.size());
-    q_surprise += qr.surprise_alarms_before;
-    f_goal += fr.goal_alarms_before;
-    f_surprise += fr.surprise_alarms_before;
-    rows.push_back({std::to_string(fr.seed), std::to_string(fr.clusters), Delay(fr.goal_delay_s), Delay(fr.surprise_delay_s),
-                    lead, std::to_string(fr.goal_alarms_before) + " / " + std::to_string(fr.surprise_alarms_before),
-                    std::to_string(qr.goal_alarm_ticks.size()) + " / " + std::to_string(qr.surprise_alarms_before)});
-    runs.push_back({{"seed", fr.seed}, {"clusters", fr.clusters}, {"postulated", fr.postulated},
-                    {"goal_delay_s", fr.goal_delay_s ? json(*fr.goal_delay_s) : json(nullptr)},
-                    {"surprise_delay_s", fr.surprise_delay_s ? json(*fr.surprise_delay_s) : json(nullptr)},
-                    {"false_alarms_before_fault", {{"goal", fr.goal_alarms_before}, {"surprise", fr.surprise_alarms_before}}},
-                    {"no_fault_false_alarms", {{"goal", qr.goal_alarm_ticks.size()}, {"surprise", qr.surprise_alarms_before}}},
-                    {"max_surprise_no_fault", qr.max_surprise_before}, {"max_surprise_after_fault", fr.max_surprise_after}});
-  }
-  const double window_s = (p.formation.duration - p.build_at_s - p.count_after_build_s);
-  json report = {{"kind", "observe_detection"}, {"scenario", scenario}, {"network", network}, {"robot", p.robot},
-                 {"fault_at_s", faulty.empty() ? 0 : faulty.front().fault_at_s}, {"build_at_s", p.build_at_s},
-                 {"memory_from_s", p.memory_from_s}, {"counted_from_s", p.build_at_s + p.count_after_build_s},
-                 {"threshold", threshold}, {"threshold_calibrated", !o.given.count("--threshold")},
-                 {"goal_low_fraction", p.goal.low_fraction}, {"goal_low_fraction_default", default_low_fraction},
-                 {"goal_calibrated", !o.no_calibrate_goal},
-                 {"calibration", {{"seeds", o.calibration_seeds}, {"first_seed", calib_first}, {"allowed_alarms", o.false_alarms},
-                                  {"goal_alarms", calib_goal}, {"surprise_alarms", calib_surprise}}},
-                 {"situation_length", p.graph.situation_length}, {"surprise_s", p.observer.surprise_s},
-                 {"log_intensity_decades", p.graph.log_intensity_decades},
-                 {"surprise_first", surprise_first}, {"goal_first", goal_first},
-                 {"median_lead_s", leads.empty() ? json(nullptr) : json(Median(leads))},
-                 {"no_fault_false_alarms", {{"goal", q_goal}, {"surprise", q_surprise}, {"window_s_per_run", window_s}}},
-                 {"runs", runs}, {"created_utc", NowUtc()}};
+  study::DetectionStudyParams sp;
+  sp.first_seed = o.given.count("--seed") ? static_cast<uint64_t>(o.seed) : 1;
+  sp.seeds = o.seeds;
+  sp.calibration_seeds = o.calibration_seeds;
+  sp.false_alarms = o.false_alarms;
+  sp.calibrate_goal = !o.no_calibrate_goal;
+  if (o.given.count("--threshold")) sp.threshold = o.threshold;
+  const study::DetectionStudy d = study::RunDetectionStudy(p, plan, factory, sp);
+  const json report = DetectionJson(o, scenario, network, p, d);
   const std::string path = (std::filesystem::path(o.out) / "detection.json").string();
   WriteJson(path, report);
-  if (o.json_out) {
+  if (o.json_out)
     std::cout << report.dump(1) << "\n";
-    return 0;
-  }
-  std::cout << "changing environment (" << scenario << "): robot " << p.robot << "'s fault at "
-            << Fixed(faulty.empty() ? 0 : faulty.front().fault_at_s, 1) << " s; observer built at " << p.build_at_s
-            << " s from its memory since " << p.memory_from_s << " s (" << p.graph.situation_length << "-pair situations, I "
-            << Coding(p.graph) << "); alarms counted from " << p.build_at_s + p.count_after_build_s << " s\n"
-            << "calibrated on " << o.calibration_seeds << " seeds from " << calib_first << " without a fault, at most "
-            << o.false_alarms << " alarm(s) over them: goal rule low_fraction " << Fixed(p.goal.low_fraction, 3)
-            << (o.no_calibrate_goal ? " (its default, not calibrated)" : " (default " + Fixed(default_low_fraction, 2) + ")")
-            << ", " << calib_goal << " alarm(s); surprise threshold " << Fixed(threshold, 4)
-            << (o.given.count("--threshold") ? " (given)" : "") << ", " << calib_surprise << " alarm(s)\n";
-  PrintTable(rows);
-  std::cout << "surprise first on " << surprise_first << " of " << faulty.size() << " seeds, the goal rule first on "
-            << goal_first << "; median lead " << (leads.empty() ? std::string("-") : Fixed(Median(leads), 2))
-            << " s; false alarms without a fault: goal " << q_goal << ", surprise " << q_surprise << " (over "
-            << faulty.size() << " x " << Fixed(window_s, 0) << " s)\nreport: " << path << "\n";
+  else
+    PrintDetection(o, scenario, p, d, path);
   return 0;
+}
+
+// The observer studies' common settings: the observer, its graph, the
+// seeds, and (where the study takes one) the MEMORY given for every seed.
+study::ObserverStudyParams StudyFrom(const ObserveOpts& o, const learn::ClusterGraphParams& gp, double dt,
+                                     bool takes_memory = true) {
+  CheckSeed(o.given, o.seed);
+  study::ObserverStudyParams sp;
+  sp.observer = ObserverFrom(o);
+  sp.graph = gp;
+  sp.first_seed = o.given.count("--seed") ? static_cast<uint64_t>(o.seed) : 1;
+  sp.seeds = o.seeds;
+  if (takes_memory && !o.memory.empty()) {
+    sp.memory = LoadFor(o.memory, dt).pairs;
+    sp.memory_name = o.memory;
+  }
+  return sp;
+}
+
+json TrapJson(const observer::TrapParams& tp, const study::ObserverStudyParams& sp, const study::TrapStudy& t) {
+  json runs = json::array();
+  for (const auto& r : t.runs)
+    runs.push_back({{"seed", r.seed}, {"clusters", r.clusters}, {"greedy_escaped", r.greedy.escaped},
+                    {"greedy_time_s", r.greedy.time_s}, {"greedy_min_distance_m", r.greedy.min_distance},
+                    {"observer_escaped", r.guided.escaped}, {"observer_time_s", r.guided.time_s},
+                    {"observer_min_distance_m", r.guided.min_distance}, {"counts", CountsJson(r.guided.counts)},
+                    {"observer_drove_s", static_cast<double>(r.guided.observer_ticks) * tp.sim.dt}});
+  return {{"kind", "observe_traps"}, {"trap", "source behind"}, {"seconds", tp.seconds},
+          {"start_distance_m", tp.start_distance}, {"heading_jitter_deg", tp.heading_jitter_deg},
+          {"reach_m", tp.reach_m}, {"sensor_noise", tp.sim.sensor_noise}, {"stuck_s", sp.observer.stuck_s},
+          {"log_intensity_decades", sp.graph.log_intensity_decades},
+          {"memory", sp.memory ? sp.memory_name : std::string("purposeful, 100 s, the run's seed")},
+          {"greedy_escaped", t.greedy_escaped}, {"observer_escaped", t.guided_escaped},
+          {"observer_median_time_s", t.guided_times_s.empty() ? json(nullptr) : json(Median(t.guided_times_s))},
+          {"runs", runs}, {"created_utc", NowUtc()}};
+}
+
+void PrintTraps(const observer::TrapParams& tp, const study::ObserverStudyParams& sp, const study::TrapStudy& t,
+                const std::string& path) {
+  std::cout << "trap: a stationary leader " << tp.start_distance << " m straight behind, the follower facing away within "
+            << tp.heading_jitter_deg << " deg; escaped = within " << tp.reach_m << " m in " << tp.seconds << " s; graph of "
+            << sp.graph.situation_length << "-pair situations, I " << Coding(sp.graph) << ", stuck after "
+            << sp.observer.stuck_s << " s\n";
+  std::vector<std::vector<std::string>> rows = {{"seed", "clusters", "greedy: escaped", "greedy: closest [m]",
+                                                 "observer: escaped", "observer: time [s]", "stuck",
+                                                 "escapes gained / timed out", "observer drove [s]"}};
+  for (const auto& r : t.runs)
+    rows.push_back({std::to_string(r.seed), std::to_string(r.clusters), r.greedy.escaped ? "yes" : "no",
+                    Fixed(r.greedy.min_distance, 2), r.guided.escaped ? "yes" : "no",
+                    r.guided.escaped ? Fixed(r.guided.time_s, 1) : "-", std::to_string(r.guided.counts.stuck),
+                    std::to_string(r.guided.counts.escapes_gained) + " / " +
+                        std::to_string(r.guided.counts.escapes_timed_out),
+                    Fixed(static_cast<double>(r.guided.observer_ticks) * tp.sim.dt, 1)});
+  PrintTable(rows);
+  std::cout << "escaped: classic logic " << t.greedy_escaped << " of " << sp.seeds << ", with its observer "
+            << t.guided_escaped << " of " << sp.seeds << " (median "
+            << (t.guided_times_s.empty() ? std::string("-") : Fixed(Median(t.guided_times_s), 1)) << " s)\nreport: "
+            << path << "\n";
 }
 
 // The source-behind trap: classic logic alone against classic logic with its
 // observer, over seeds; each seed's observer is built from a purposeful memory
 // of its own (or from MEMORY for every seed).
 int RunTrapStudy(const ObserveOpts& o) {
-  CheckSeed(o.given, o.seed);
-  const observer::ObserverParams op = ObserverFrom(o);
   learn::ClusterGraphParams gp = GraphFrom(o);
   // Far from the leader every quiet situation is alike in I over the loudest:
   // the trap needs the log scale (linear: no seed is ever found stuck).
   if (!o.given.count("--log-intensity")) gp.log_intensity_decades = 3;
   observer::TrapParams tp;
   if (o.given.count("--noise")) tp.sim.sensor_noise = o.noise;
-  std::optional<memory::MemoryFile> given;
-  if (!o.memory.empty()) given = LoadFor(o.memory, tp.sim.dt);
-  const auto body = control::BodyLimits::From(tp.sim);
-  const uint64_t first = o.given.count("--seed") ? static_cast<uint64_t>(o.seed) : 1;
-  std::vector<std::vector<std::string>> rows = {{"seed", "clusters", "greedy: escaped", "greedy: closest [m]", "observer: escaped",
-                                                 "observer: time [s]", "stuck", "escapes gained / timed out",
-                                                 "observer drove [s]"}};
-  json runs = json::array();
-  int greedy_escaped = 0, guided_escaped = 0;
-  std::vector<double> guided_times, greedy_times;
-  for (int k = 0; k < o.seeds; ++k) {
-    const uint64_t seed = first + static_cast<uint64_t>(k);
-    const std::vector<memory::SensorActionPair> m = given ? given->pairs : evaluate::PurposefulMemory(100, seed);
-    auto classic = [&] { return control::MakeController(control::ParseControllerSpec("classic"), body, tp.sim.dt, {}, Rng(seed)); };
-    auto greedy = classic();
-    const observer::TrapRun g = observer::RunSourceBehind(tp, *greedy, seed);
-    observer::GraphObserver obs = Built(given ? o.memory : "the purposeful memory of seed " + std::to_string(seed), m, gp, op,
-                                        tp.sim.dt);
-    observer::ObservedController guided(classic(), body, op.escape);
-    guided.set_observer(&obs);
-    const observer::TrapRun r = observer::RunSourceBehind(tp, guided, seed);
-    greedy_escaped += g.escaped;
-    guided_escaped += r.escaped;
-    if (g.escaped) greedy_times.push_back(g.time_s);
-    if (r.escaped) guided_times.push_back(r.time_s);
-    rows.push_back({std::to_string(seed), std::to_string(obs.experienced()), g.escaped ? "yes" : "no", Fixed(g.min_distance, 2),
-                    r.escaped ? "yes" : "no", r.escaped ? Fixed(r.time_s, 1) : "-", std::to_string(r.counts.stuck),
-                    std::to_string(r.counts.escapes_gained) + " / " + std::to_string(r.counts.escapes_timed_out),
-                    Fixed(static_cast<double>(r.observer_ticks) * tp.sim.dt, 1)});
-    runs.push_back({{"seed", seed}, {"clusters", obs.experienced()}, {"greedy_escaped", g.escaped}, {"greedy_time_s", g.time_s},
-                    {"greedy_min_distance_m", g.min_distance}, {"observer_escaped", r.escaped}, {"observer_time_s", r.time_s},
-                    {"observer_min_distance_m", r.min_distance}, {"counts", CountsJson(r.counts)},
-                    {"observer_drove_s", static_cast<double>(r.observer_ticks) * tp.sim.dt}});
-  }
-  json report = {{"kind", "observe_traps"}, {"trap", "source behind"}, {"seconds", tp.seconds},
-                 {"start_distance_m", tp.start_distance}, {"heading_jitter_deg", tp.heading_jitter_deg},
-                 {"reach_m", tp.reach_m}, {"sensor_noise", tp.sim.sensor_noise}, {"stuck_s", op.stuck_s},
-                 {"log_intensity_decades", gp.log_intensity_decades},
-                 {"memory", given ? o.memory : std::string("purposeful, 100 s, the run's seed")},
-                 {"greedy_escaped", greedy_escaped}, {"observer_escaped", guided_escaped},
-                 {"observer_median_time_s", guided_times.empty() ? json(nullptr) : json(Median(guided_times))},
-                 {"runs", runs}, {"created_utc", NowUtc()}};
+  const study::ObserverStudyParams sp = StudyFrom(o, gp, tp.sim.dt);
+  const study::TrapStudy t = study::RunTrapStudy(tp, sp);
+  const json report = TrapJson(tp, sp, t);
   const std::string path = (std::filesystem::path(o.out) / "traps.json").string();
   WriteJson(path, report);
-  if (o.json_out) {
+  if (o.json_out)
     std::cout << report.dump(1) << "\n";
-    return 0;
-  }
-  std::cout << "trap: a stationary leader " << tp.start_distance << " m straight behind, the follower facing away within "
-            << tp.heading_jitter_deg << " deg; escaped = within " << tp.reach_m << " m in " << tp.seconds << " s; graph of "
-            << gp.situation_length << "-pair situations, I " << Coding(gp) << ", stuck after " << op.stuck_s << " s\n";
-  PrintTable(rows);
-  std::cout << "escaped: classic logic " << greedy_escaped << " of " << o.seeds << ", with its observer " << guided_escaped
-            << " of " << o.seeds << " (median " << (guided_times.empty() ? std::string("-") : Fixed(Median(guided_times), 1))
-            << " s)\nreport: " << path << "\n";
+  else
+    PrintTraps(tp, sp, t, path);
   return 0;
+}
+
+std::vector<std::string> WallRow(const study::WallSeed& w) {
+  std::vector<std::string> row = {std::to_string(w.seed), Fixed(1 - w.open.max_y, 2), w.greedy.crossed ? "yes" : "no",
+                                  Fixed(w.greedy.max_y, 2)};
+  if (!w.guided) {
+    row.insert(row.end(), {"no graph: " + w.no_graph, "-", "-", "-", "-"});
+    return row;
+  }
+  const study::WallRun& g = *w.guided;
+  row.insert(row.end(), {g.crossed ? "yes" : "no", Fixed(g.max_y, 2), std::to_string(g.counts.stuck),
+                         std::to_string(g.counts.departed) + " / " + std::to_string(g.counts.unknown),
+                         Fixed(static_cast<double>(g.drove) * 0.02, 1)});
+  return row;
 }
 
 // The wall trap of the acoustic rendering mode (fig 4.5): a leader driving
 // straight 1 m beside a reflecting wall; the echo makes the follower's near
-// ear louder and draws it toward the wall. Trapped: the follower reaches the
-// wall's line. The observer is built from the same follower's own memory of
-// the same drive in the open.
-struct WallRun {
-  double max_y = 0, final_distance = 0;
-  bool crossed = false;
-  observer::ObserverCounts counts;
-  uint64_t drove = 0;
-};
-
-WallRun RunWall(bool wall, uint64_t seed, observer::GraphObserver* obs, bool escape, std::vector<memory::SensorActionPair>* pairs) {
-  formation::FormationParams fp;
-  fp.robots = 2;
-  fp.duration = 30;
-  fp.settle_time = 2;
-  fp.start_heading_jitter = 0;
-  fp.seed = seed;
-  fp.record = false;
-  acoustics::RenderParams rp;
-  rp.harmonic_level = 0.3;
-  rp.noise = 1e-4;
-  rp.seed = seed;
-  if (wall) rp.wall = acoustics::Wall{.point = {0, 1.0}, .normal = {0, -1}, .reflection = 0.8};
-  fp.ears = acoustics::AcousticEarsFactory(rp, fp.sim);
-  struct Straight : sim::LeaderPilot {
-    sim::Action Next(const sim::RobotState&, const sim::SimParams& p, Rng&) override { return {0, 0.5 * p.top_speed}; }
-  } line;
-  control::ClassicLogicParams cl;
-  cl.on_center = 0.1;
-  cl.turn_fraction = 0.3;
-  cl.cruise_fraction = 0.75;
-  const auto body = control::BodyLimits::From(fp.sim);
-  WallRun out;
-  const auto result = formation::RunFormation(
-      fp, line, 0.0, {0, 0},
-      [&](int) {
-        auto c = std::make_unique<observer::ObservedController>(
-            std::make_unique<control::ClassicLogicController>(cl, body), body, escape);
-        c->set_observer(obs);
-        // The controller goes with the run: what is wanted of it is kept as it happens.
-        c->on_pair = [&, escape](const memory::SensorActionPair& q, const observer::Observation* ob) {
-          if (pairs) pairs->push_back(q);
-          out.drove += ob && escape && ob->escaping;
-        };
-        return c;
-      },
-      [&](const sim::World& w) {
-        out.max_y = std::max(out.max_y, w.robot(1).pos.y);
-        out.crossed = out.crossed || w.robot(1).pos.y >= 1.0;
-      });
-  out.final_distance = result.pairs.empty() ? 0 : result.pairs[0].final;
-  if (obs) out.counts = obs->counts();
-  return out;
-}
-
+// ear louder and draws it toward the wall. The observer is built from the
+// same follower's own memory of the same drive in the open.
 int RunWallStudy(const ObserveOpts& o) {
-  CheckSeed(o.given, o.seed);
-  const observer::ObserverParams op = ObserverFrom(o);
-  const learn::ClusterGraphParams gp = GraphFrom(o);
-  const uint64_t first = o.given.count("--seed") ? static_cast<uint64_t>(o.seed) : 1;
-  std::optional<memory::MemoryFile> given;
-  if (!o.memory.empty()) given = LoadFor(o.memory, 0.02);
-  std::vector<std::vector<std::string>> rows = {{"seed", "open: closest to wall [m]", "greedy: reached the wall", "greedy: max y [m]",
-                                                 "observer: reached the wall", "observer: max y [m]", "stuck", "departed / unknown",
-                                                 "observer drove [s]"}};
+  const study::ObserverStudyParams sp = StudyFrom(o, GraphFrom(o), 0.02);
+  const study::WallStudy w = study::RunWallStudy(sp);
+  std::vector<std::vector<std::string>> rows = {{"seed", "open: closest to wall [m]", "greedy: reached the wall",
+                                                 "greedy: max y [m]", "observer: reached the wall", "observer: max y [m]",
+                                                 "stuck", "departed / unknown", "observer drove [s]"}};
   json runs = json::array();
-  int greedy_hit = 0, guided_hit = 0;
-  for (int k = 0; k < o.seeds; ++k) {
-    const uint64_t seed = first + static_cast<uint64_t>(k);
-    std::vector<memory::SensorActionPair> own;
-    const WallRun open = RunWall(false, seed, nullptr, false, &own);
-    const WallRun greedy = RunWall(true, seed, nullptr, false, nullptr);
-    std::optional<observer::GraphObserver> obs;
-    try {
-      for (auto& q : own) q.action = memory::DiscreteAction(q.turn, observer::kStraightFraction * M_PI * 0.02);
-      if (given) own = given->pairs;  // MEMORY instead of its own drive
-      obs.emplace(observer::GraphObserver::FromMemory(std::span(own).subspan(given ? 0 : 100), gp, op, 0.02));
-    } catch (const std::invalid_argument& e) {
-      if (given) throw std::invalid_argument(o.memory + ": " + e.what());
-      rows.push_back({std::to_string(seed), Fixed(1 - open.max_y, 2), greedy.crossed ? "yes" : "no", Fixed(greedy.max_y, 2),
-                      std::string("no graph: ") + e.what(), "-", "-", "-", "-"});
-      continue;
-    }
-    const WallRun guided = RunWall(true, seed, &*obs, op.escape, nullptr);
-    const std::string departed = std::to_string(guided.counts.departed) + " / " + std::to_string(guided.counts.unknown);
-    greedy_hit += greedy.crossed;
-    guided_hit += guided.crossed;
-    rows.push_back({std::to_string(seed), Fixed(1 - open.max_y, 2), greedy.crossed ? "yes" : "no", Fixed(greedy.max_y, 2),
-                    guided.crossed ? "yes" : "no", Fixed(guided.max_y, 2), std::to_string(guided.counts.stuck),
-                    departed, Fixed(static_cast<double>(guided.drove) * 0.02, 1)});
-    runs.push_back({{"seed", seed}, {"greedy_reached_wall", greedy.crossed}, {"greedy_max_y_m", greedy.max_y},
-                    {"observer_reached_wall", guided.crossed}, {"observer_max_y_m", guided.max_y},
-                    {"counts", CountsJson(guided.counts)}, {"observer_drove_s", static_cast<double>(guided.drove) * 0.02}});
+  for (const auto& r : w.runs) {
+    rows.push_back(WallRow(r));
+    if (!r.guided) continue;
+    runs.push_back({{"seed", r.seed}, {"greedy_reached_wall", r.greedy.crossed}, {"greedy_max_y_m", r.greedy.max_y},
+                    {"observer_reached_wall", r.guided->crossed}, {"observer_max_y_m", r.guided->max_y},
+                    {"counts", CountsJson(r.guided->counts)},
+                    {"observer_drove_s", static_cast<double>(r.guided->drove) * 0.02}});
   }
-  json report = {{"kind", "observe_wall"}, {"wall_m", 1.0}, {"seconds", 30},
-                 {"memory", given ? o.memory : std::string("its own drive in the open")},
-                 {"log_intensity_decades", gp.log_intensity_decades}, {"greedy_reached_wall", greedy_hit},
-                 {"observer_reached_wall", guided_hit}, {"runs", runs}, {"created_utc", NowUtc()}};
+  const std::string memory = sp.memory ? sp.memory_name : std::string("its own drive in the open");
+  json report = {{"kind", "observe_wall"}, {"wall_m", 1.0}, {"seconds", 30}, {"memory", memory},
+                 {"log_intensity_decades", sp.graph.log_intensity_decades}, {"greedy_reached_wall", w.greedy_reached},
+                 {"observer_reached_wall", w.guided_reached}, {"runs", runs}, {"created_utc", NowUtc()}};
   const std::string path = (std::filesystem::path(o.out) / "wall.json").string();
   WriteJson(path, report);
   std::cout << "trap: a reflecting wall 1 m beside a leader driving straight (acoustic rendering); the follower's observer "
-               "built from "
-            << (given ? o.memory : std::string("its own drive in the open")) << "; I " << Coding(gp) << "\n";
+               "built from " << memory << "; I " << Coding(sp.graph) << "\n";
   PrintTable(rows);
-  std::cout << "reached the wall: classic logic " << greedy_hit << " of " << o.seeds << ", with its observer " << guided_hit
-            << "\nreport: " << path << "\n";
+  std::cout << "reached the wall: classic logic " << w.greedy_reached << " of " << o.seeds << ", with its observer "
+            << w.guided_reached << "\nreport: " << path << "\n";
   return 0;
+}
+
+json PostulateJson(const study::PostulateRow& r, int seeds) {
+  const auto med = [](const std::vector<double>& x) { return x.empty() ? json(nullptr) : json(Median(x)); };
+  return {{"memory", r.memory}, {"postulates", r.postulates}, {"held", r.held}, {"seeds", seeds},
+          {"no_graph", r.no_graph}, {"median_mean_distance_m", med(r.mean_distance)},
+          {"median_turn_reversals_per_min", med(r.turn_reversals_per_min)},
+          {"median_ticks_on_postulated", med(r.ticks_on_postulated)}};
 }
 
 // Postulated situations against missing memory: a follower driven by its
@@ -513,72 +453,28 @@ int RunWallStudy(const ObserveOpts& o) {
 // purposeful memories whole, without their right turns, and without their
 // louder half (never near the source), each with and without postulates.
 int RunPostulateStudy(const ObserveOpts& o) {
-  CheckSeed(o.given, o.seed);
   LoadedScenario s = LoadScenario(o.scenario);
   ApplyOverrides(o.set, &s);
   const config::Source src = s.source->Nested(s.msg, "evaluate");
   evaluate::EvaluationParams ep = config::ToEvaluationParams(s.msg.evaluate(), src);
   ep.record = false;
-  const learn::ClusterGraphParams gp = GraphFrom(o);
-  observer::ObserverParams with = ObserverFrom(o), without = with;
-  with.mirror = with.interpolate = with.extrapolate = true;
-  without.mirror = without.interpolate = without.extrapolate = false;
-  const auto body = control::BodyLimits::From(ep.sim);
-  const uint64_t first = o.given.count("--seed") ? static_cast<uint64_t>(o.seed) : 1;
-  struct Variant {
-    std::string name;
-    std::function<std::vector<memory::SensorActionPair>(const std::vector<memory::SensorActionPair>&)> cut;
-  };
-  const std::vector<Variant> variants = {
-      {"whole", [](const auto& m) { return m; }},
-      {"no right turns", [](const auto& m) { return memory::WithoutAction(m, 1); }},
-      {"never near (louder half dropped)", [](const auto& m) {
-         std::vector<double> i;
-         for (const auto& q : m) i.push_back(q.intensity);
-         const double median = Median(i);
-         std::vector<memory::SensorActionPair> out;
-         for (const auto& q : m)
-           if (q.intensity <= median) out.push_back(q);
-         return out;
-       }}};
+  // Each seed's own purposeful memory, cut.
+  const study::ObserverStudyParams sp = StudyFrom(o, GraphFrom(o), ep.sim.dt, false);
+  const std::vector<study::PostulateRow> result = study::RunPostulateStudy(ep, sp);
   std::vector<std::vector<std::string>> rows = {{"memory", "postulates", "held", "of", "mean dist [m] (median)",
                                                  "turn reversals/min (median)", "ticks on postulated (median)",
                                                  "no graph"}};
   json table = json::array();
-  for (const Variant& v : variants)
-    for (bool post : {false, true}) {
-      int held = 0, failed_build = 0;
-      std::vector<double> dist, rev, onpost;
-      for (int k = 0; k < o.seeds; ++k) {
-        const uint64_t seed = first + static_cast<uint64_t>(k);
-        const auto m = v.cut(evaluate::PurposefulMemory(100, seed));
-        std::optional<observer::GraphController> c;
-        try {
-          c.emplace(observer::GraphObserver::FromMemory(m, gp, post ? with : without, ep.sim.dt), body);
-        } catch (const std::invalid_argument&) {
-          ++failed_build;  // the memory gives no graph (no goal): nothing to follow with
-          continue;
-        }
-        evaluate::EvaluationParams e = ep;
-        e.seed = seed;
-        const evaluate::EvaluationResult r = evaluate::Evaluate(e, *c);
-        held += r.completed && r.lost_events == 0;
-        dist.push_back(r.mean_distance);
-        rev.push_back(r.turn_reversals_per_min);
-        onpost.push_back(static_cast<double>(c->on_postulated()));
-      }
-      auto med = [](const std::vector<double>& x, int d) { return x.empty() ? std::string("-") : Fixed(Median(x), d); };
-      rows.push_back({v.name, post ? "yes" : "no", std::to_string(held), std::to_string(o.seeds), med(dist, 2), med(rev, 1),
-                      med(onpost, 0), std::to_string(failed_build)});
-      table.push_back({{"memory", v.name}, {"postulates", post}, {"held", held}, {"seeds", o.seeds},
-                       {"no_graph", failed_build},
-                       {"median_mean_distance_m", dist.empty() ? json(nullptr) : json(Median(dist))},
-                       {"median_turn_reversals_per_min", rev.empty() ? json(nullptr) : json(Median(rev))},
-                       {"median_ticks_on_postulated", onpost.empty() ? json(nullptr) : json(Median(onpost))}});
-    }
-  json report = {{"kind", "observe_postulates"}, {"course", ep.course.name}, {"first_seed", first}, {"seeds", o.seeds},
-                 {"sensor_noise", ep.sim.sensor_noise}, {"situation_length", gp.situation_length},
-                 {"log_intensity_decades", gp.log_intensity_decades}, {"rows", table}, {"created_utc", NowUtc()}};
+  const auto med = [](const std::vector<double>& x, int d) { return x.empty() ? std::string("-") : Fixed(Median(x), d); };
+  for (const auto& r : result) {
+    rows.push_back({r.memory, r.postulates ? "yes" : "no", std::to_string(r.held), std::to_string(o.seeds),
+                    med(r.mean_distance, 2), med(r.turn_reversals_per_min, 1), med(r.ticks_on_postulated, 0),
+                    std::to_string(r.no_graph)});
+    table.push_back(PostulateJson(r, o.seeds));
+  }
+  json report = {{"kind", "observe_postulates"}, {"course", ep.course.name}, {"first_seed", sp.first_seed},
+                 {"seeds", o.seeds}, {"sensor_noise", ep.sim.sensor_noise}, {"situation_length", sp.graph.situation_length},
+                 {"log_intensity_decades", sp.graph.log_intensity_decades}, {"rows", table}, {"created_utc", NowUtc()}};
   const std::string path = (std::filesystem::path(o.out) / "postulates.json").string();
   WriteJson(path, report);
   if (o.json_out) {
@@ -586,8 +482,8 @@ int RunPostulateStudy(const ObserveOpts& o) {
     return 0;
   }
   std::cout << "a follower driven by its graph alone on '" << ep.course.name << "' (held: completed, no leader lost), from "
-            << "purposeful memories of 100 s, seeds " << first << ".." << first + static_cast<uint64_t>(o.seeds) - 1
-            << "; graph of " << gp.situation_length << "-pair situations, I " << Coding(gp) << "\n";
+            << "purposeful memories of 100 s, seeds " << sp.first_seed << ".." << sp.first_seed + static_cast<uint64_t>(o.seeds) - 1
+            << "; graph of " << sp.graph.situation_length << "-pair situations, I " << Coding(sp.graph) << "\n";
   PrintTable(rows);
   std::cout << "report: " << path << "\n";
   return 0;

@@ -3,9 +3,13 @@
 #include <gtest/gtest.h>
 
 #include "common/control/classic_logic.h"
+#include "common/observer/test/small_line.h"
 
 namespace shoal::observer {
 namespace {
+
+using testing::Classic;
+using testing::SmallLine;
 
 TEST(CrossingsTest, ARateThatStaysAboveCountsOnce) {
   const std::vector<float> s = {0, 0.2f, 0.3f, 0.1f, 0.25f, 0.25f, 0};
@@ -25,29 +29,6 @@ TEST(CalibrateThresholdTest, TheLowestThresholdWithinTheAllowedAlarms) {
   const double one = CalibrateThreshold({a, b}, 1);  // only a's 0.3 may cross
   EXPECT_GE(one, 0.2);
   EXPECT_LT(one, 0.21);
-}
-
-// A small line (the classic-logic follower, which needs no network file):
-// robot 2's left ear drops to a fifth of its gain at 110 s.
-DetectionParams SmallLine() {
-  DetectionParams p;
-  p.formation.robots = 3;
-  p.formation.duration = 150;
-  formation::WorldEvent fouled;
-  fouled.at_s = 110;
-  fouled.robot = 2;
-  fouled.left_gain = 0.2;
-  p.formation.events.push_back(fouled);
-  p.robot = 2;
-  p.memory_from_s = 10;
-  p.build_at_s = 100;
-  return p;
-}
-
-formation::ControllerFactory Classic(const sim::SimParams& sim) {
-  return [sim](int) -> std::unique_ptr<control::Controller> {
-    return std::make_unique<control::ClassicLogicController>(control::ClassicLogicParams{}, control::BodyLimits::From(sim));
-  };
 }
 
 TEST(DetectionTest, AFouledEarRaisesTheSurpriseRateOverWhatTheSameRunWithoutItReached) {
