@@ -556,6 +556,72 @@ TEST(WorldServiceTest, AsksForANewParticipantWhileItHearsNoConsoleOrNoRobot) {
   EXPECT_EQ(rc2.load(), service::kExitRejoin) << "leader commands and a robot heard, no assignment";
 }
 
+// The console and the robots as a world test plays them: one participant
+// with the endpoints the world talks to, on the world's domain.
+struct WorldPeer {
+  explicit WorldPeer(int domain)
+      : p(Memory(domain)),
+        formation(p->CreateWriter(topics::kFormation)),
+        status(p->CreateWriter(topics::kRobotStatus)),
+        actions(p->CreateWriter(topics::kAction)),
+        batch_actions(p->CreateWriter(topics::kActionBatch)),
+        leader(p->CreateWriter(topics::kLeaderCommand)),
+        sensors(p->CreateReader(topics::kSensor)),
+        batches(p->CreateReader(topics::kSensorBatch)),
+        poses(p->CreateReader(topics::kPose)),
+        clock(p->CreateReader(topics::kWorldClock)) {}
+
+  // Each robot follows the one before it.
+  void AssignLine(std::initializer_list<uint32_t> ids) {
+    for (uint32_t id : ids) {
+      msg::FormationAssignment a;
+      a.robot_id = id;
+      a.leader_id = static_cast<int32_t>(id) - 1;
+      formation.Write(a);
+    }
+  }
+  // A ready robot's status: assigned, with a controller.
+  void Ready(uint32_t id, const std::string& instance, uint32_t batch_host = 0) {
+    msg::RobotStatus s;
+    s.robot_id = id;
+    s.instance = instance;
+    s.controller = "network";
+    s.has_assignment = true;
+    s.batch_host = batch_host;
+    status.Write(s);
+  }
+  // The console's part: a leader command for each tick the leader's pose is shown.
+  void Lead() {
+    poses.ForEach([&](const msg::Pose& pose) {
+      if (pose.robot_id == 0) leader.Write({0, pose.tick, 0.0, 1.0, false});
+    });
+  }
+  bool Finished() {
+    clock.ForEach([&](const msg::WorldClock& c) { finished = finished || c.state == msg::WorldState::kFinished; });
+    return finished;
+  }
+
+  std::unique_ptr<transport::Participant> p;
+  transport::Writer<msg::FormationAssignment> formation;
+  transport::Writer<msg::RobotStatus> status;
+  transport::Writer<msg::ActionCommand> actions;
+  transport::Writer<msg::ActionBatch> batch_actions;
+  transport::Writer<msg::LeaderCommand> leader;
+  transport::Reader<msg::SensorReading> sensors;
+  transport::Reader<msg::SensorBatch> batches;
+  transport::Reader<msg::Pose> poses;
+  transport::Reader<msg::WorldClock> clock;
+  bool finished = false;
+};
+
+// The world on a participant of its own, in a thread; its exit code in *rc.
+std::thread StartWorld(const world::WorldOptions& o, int domain, int* rc) {
+  return std::thread([o, domain, rc] {
+    auto p = Memory(domain);
+    *rc = world::WorldService(o, *p).Run({});
+  });
+}
+
 TEST(WorldServiceTest, IgnoresAndCountsActionsForUnknownRobotsAndNonFiniteOnes) {
   const std::string report = (std::filesystem::temp_directory_path() / ("world_test_" + std::to_string(getpid()) + ".json")).string();
   world::WorldOptions o;
@@ -565,47 +631,22 @@ TEST(WorldServiceTest, IgnoresAndCountsActionsForUnknownRobotsAndNonFiniteOnes) 
   o.report_path = report;
   o.quiet = true;
   int rc = -1;
-  std::thread world([&] {
-    auto p = Memory(5);
-    rc = world::WorldService(o, *p).Run({});
-  });
-  auto t = Memory(5);
-  auto formation = t->CreateWriter(topics::kFormation);
-  auto status = t->CreateWriter(topics::kRobotStatus);
-  auto actions = t->CreateWriter(topics::kAction);
-  auto leader = t->CreateWriter(topics::kLeaderCommand);
-  auto sensors = t->CreateReader(topics::kSensor);
-  auto poses = t->CreateReader(topics::kPose);
-  auto clock = t->CreateReader(topics::kWorldClock);
-  for (uint32_t id : {1u, 2u}) {
-    msg::FormationAssignment a;
-    a.robot_id = id;
-    a.leader_id = static_cast<int32_t>(id) - 1;
-    formation.Write(a);
-  }
-  bool finished = false, bad_sent = false;
+  std::thread world = StartWorld(o, 5, &rc);
+  WorldPeer t(5);
+  t.AssignLine({1, 2});
+  bool bad_sent = false;
   const auto end = std::chrono::steady_clock::now() + 10s;
-  while (!finished && std::chrono::steady_clock::now() < end) {
-    for (uint32_t id : {1u, 2u}) {
-      msg::RobotStatus s;
-      s.robot_id = id;
-      s.instance = "test";
-      s.controller = "network";
-      s.has_assignment = true;
-      status.Write(s);
-    }
-    poses.ForEach([&](const msg::Pose& p) {
-      if (p.robot_id == 0) leader.Write({0, p.tick, 0.0, 1.0, false});
-    });
-    sensors.ForEach([&](const msg::SensorReading& r) {
+  while (!t.Finished() && std::chrono::steady_clock::now() < end) {
+    for (uint32_t id : {1u, 2u}) t.Ready(id, "test");
+    t.Lead();
+    t.sensors.ForEach([&](const msg::SensorReading& r) {
       if (!bad_sent) {
-        actions.Write({99, r.tick, 0, msg::ActionKind::kContinuous, 0, 0.0, 1.0, 1, 0, 0});
-        actions.Write({r.robot_id, r.tick, 0, msg::ActionKind::kContinuous, 0, std::nan(""), 1.0, 1});
+        t.actions.Write({99, r.tick, 0, msg::ActionKind::kContinuous, 0, 0.0, 1.0, 1, 0, 0});
+        t.actions.Write({r.robot_id, r.tick, 0, msg::ActionKind::kContinuous, 0, std::nan(""), 1.0, 1});
         bad_sent = true;
       }
-      actions.Write({r.robot_id, r.tick, 0, msg::ActionKind::kContinuous, 0, 0.0, 1.0, 1});
+      t.actions.Write({r.robot_id, r.tick, 0, msg::ActionKind::kContinuous, 0, 0.0, 1.0, 1});
     });
-    clock.ForEach([&](const msg::WorldClock& c) { finished = finished || c.state == msg::WorldState::kFinished; });
     std::this_thread::sleep_for(1ms);
   }
   world.join();
@@ -633,56 +674,27 @@ TEST(WorldServiceTest, ServesABatchedHostAndASingleRobotInOneRun) {
   o.report_path = report;
   o.quiet = true;
   int rc = -1;
-  std::thread world([&] {
-    auto p = Memory(6);
-    rc = world::WorldService(o, *p).Run({});
-  });
-  auto t = Memory(6);
-  auto formation = t->CreateWriter(topics::kFormation);
-  auto status = t->CreateWriter(topics::kRobotStatus);
-  auto actions = t->CreateWriter(topics::kAction);
-  auto batch_actions = t->CreateWriter(topics::kActionBatch);
-  auto leader = t->CreateWriter(topics::kLeaderCommand);
-  auto sensors = t->CreateReader(topics::kSensor);
-  auto batches = t->CreateReader(topics::kSensorBatch);
-  auto poses = t->CreateReader(topics::kPose);
-  auto clock = t->CreateReader(topics::kWorldClock);
-  for (uint32_t id : {1u, 2u, 3u}) {
-    msg::FormationAssignment a;
-    a.robot_id = id;
-    a.leader_id = static_cast<int32_t>(id) - 1;
-    formation.Write(a);
-  }
-  const auto say = [&](uint32_t id, uint32_t host) {
-    msg::RobotStatus s;
-    s.robot_id = id;
-    s.instance = "test";
-    s.controller = "network";
-    s.has_assignment = true;
-    s.batch_host = host;
-    status.Write(s);
-  };
-  EXPECT_TRUE(WaitUntil([&] { return status.matched() > 0; }));  // the world's reader is there
-  say(3, 2);
+  std::thread world = StartWorld(o, 6, &rc);
+  WorldPeer t(6);
+  t.AssignLine({1, 2, 3});
+  EXPECT_TRUE(WaitUntil([&] { return t.status.matched() > 0; }));  // the world's reader is there
+  t.Ready(3, "test", 2);
   std::this_thread::sleep_for(700ms);  // older than the timeout by the time the world could start
-  bool finished = false;
   std::set<uint32_t> single_robots;
   std::map<uint64_t, std::vector<uint32_t>> batched;  // tick -> robots in its batch
   const auto end = std::chrono::steady_clock::now() + 10s;
-  while (!finished && std::chrono::steady_clock::now() < end) {
-    say(1, 0);
-    say(2, 2);
-    poses.ForEach([&](const msg::Pose& p) {
-      if (p.robot_id == 0) leader.Write({0, p.tick, 0.0, 1.0, false});
-    });
-    sensors.ForEach([&](const msg::SensorReading& r) {
+  while (!t.Finished() && std::chrono::steady_clock::now() < end) {
+    t.Ready(1, "test");
+    t.Ready(2, "test", 2);
+    t.Lead();
+    t.sensors.ForEach([&](const msg::SensorReading& r) {
       single_robots.insert(r.robot_id);
       // A robot on this machine stamps its answer: taken now, decided in a millisecond or more.
       const int64_t taken = service::MonotonicNs();
       std::this_thread::sleep_for(1ms);
-      actions.Write({r.robot_id, r.tick, 0, msg::ActionKind::kContinuous, 0, 0.0, 1.0, 1, taken, service::MonotonicNs()});
+      t.actions.Write({r.robot_id, r.tick, 0, msg::ActionKind::kContinuous, 0, 0.0, 1.0, 1, taken, service::MonotonicNs()});
     });
-    batches.ForEach([&](const msg::SensorBatch& b) {
+    t.batches.ForEach([&](const msg::SensorBatch& b) {
       msg::ActionBatch a{b.host_id, b.tick, {}};
       std::vector<uint32_t>& ids = batched[b.tick];
       ids.clear();
@@ -691,9 +703,8 @@ TEST(WorldServiceTest, ServesABatchedHostAndASingleRobotInOneRun) {
         a.actions.push_back({r.robot_id, r.tick, 0, msg::ActionKind::kContinuous, 0, 0.1, 1.0, 1, 0, 0});
       }
       EXPECT_EQ(b.host_id, 2u);
-      batch_actions.Write(a);
+      t.batch_actions.Write(a);
     });
-    clock.ForEach([&](const msg::WorldClock& c) { finished = finished || c.state == msg::WorldState::kFinished; });
     std::this_thread::sleep_for(1ms);
   }
   world.join();
@@ -729,39 +740,16 @@ TEST(WorldServiceTest, ARobotItsHostNoLongerRunsIsNotKeptAliveByTheNewHost) {
   o.start_timeout_s = 2;
   o.quiet = true;
   int rc = -1;
-  std::thread world([&] {
-    auto p = Memory(7);
-    rc = world::WorldService(o, *p).Run({});
-  });
-  auto t = Memory(7);
-  auto formation = t->CreateWriter(topics::kFormation);
-  auto status = t->CreateWriter(topics::kRobotStatus);
-  auto leader = t->CreateWriter(topics::kLeaderCommand);
-  auto poses = t->CreateReader(topics::kPose);
-  for (uint32_t id : {1u, 2u}) {
-    msg::FormationAssignment a;
-    a.robot_id = id;
-    a.leader_id = static_cast<int32_t>(id) - 1;
-    formation.Write(a);
-  }
-  const auto say = [&](uint32_t id, const char* instance) {
-    msg::RobotStatus s;
-    s.robot_id = id;
-    s.instance = instance;
-    s.controller = "network";
-    s.has_assignment = true;
-    s.batch_host = 1;
-    status.Write(s);
-  };
-  EXPECT_TRUE(WaitUntil([&] { return status.matched() > 0; }));
-  say(2, "host:1:old");
+  std::thread world = StartWorld(o, 7, &rc);
+  WorldPeer t(7);
+  t.AssignLine({1, 2});
+  EXPECT_TRUE(WaitUntil([&] { return t.status.matched() > 0; }));
+  t.Ready(2, "host:1:old", 1);
   std::this_thread::sleep_for(700ms);  // robot 2's own status is stale before robot 1 is heard
   const auto end = std::chrono::steady_clock::now() + 4s;
   while (std::chrono::steady_clock::now() < end) {
-    say(1, "host:2:new");
-    poses.ForEach([&](const msg::Pose& p) {
-      if (p.robot_id == 0) leader.Write({0, p.tick, 0.0, 1.0, false});
-    });
+    t.Ready(1, "host:2:new", 1);
+    t.Lead();
     std::this_thread::sleep_for(5ms);
   }
   world.join();

@@ -404,86 +404,136 @@ void BenchObserver(int repeats) {
   PrintTable(rows);
 }
 
-}  // namespace
+struct BenchOpts {
+  std::string what = "all";
+  int repeats = 3, population = 50, generations = 200, steps = 200;
+  bool no_peer = false;
+  std::vector<int> robots = {10, 100, 1000, 10000};
+  double robot_steps = 2e7;
+  BenchDdsOptions dds;
+  BenchFarmOptions farm;
+  BenchSecurityOptions security;
+  BenchRecordOptions record;
+  BenchDiscoveryOptions discovery;
+  DiscoveryPeerOptions peer;
+};
 
-void AddBench(CLI::App& app, RunFn* run) {
-  auto* cmd = app.add_subcommand("bench", "Benchmarks (print tables; no pass/fail): ga, sim, evaluate, learn, listener, observer, dds, farm, security, record, discovery");
-  struct Opts {
-    std::string what = "all";
-    int repeats = 3, population = 50, generations = 200, steps = 200;
-    bool no_peer = false;
-    std::vector<int> robots = {10, 100, 1000, 10000};
-    double robot_steps = 2e7;
-    BenchDdsOptions dds;
-    BenchFarmOptions farm;
-    BenchSecurityOptions security;
-    BenchRecordOptions record;
-    BenchDiscoveryOptions discovery;
-    DiscoveryPeerOptions peer;
-  };
-  auto o = std::make_shared<Opts>();
-  cmd->add_option("what", o->what, "ga, sim, evaluate, learn, listener, observer, all (= all of these), dds (the distributed system; minutes) or farm "
-                  "(the learning farm's latency and throughput; minutes), security (DDS-Security's cost; minutes), "
-                  "record (a recorder's cost; a minute), discovery (participants finding each other at 20, 100 and 200; minutes)")
-      ->check(CLI::IsMember({"ga", "sim", "evaluate", "learn", "listener", "observer", "all", "dds", "farm", "security", "record", "discovery"}));
-  cmd->add_option("--discovery-participants", o->discovery.participants, "discovery: participant counts")
+void AddDiscoveryOptions(CLI::App* cmd, BenchDiscoveryOptions* discovery, DiscoveryPeerOptions* peer) {
+  cmd->add_option("--discovery-participants", discovery->participants, "discovery: participant counts")
       ->capture_default_str()
       ->check(CLI::Range(2, 1000))
       ->delimiter(',');
-  cmd->add_option("--discovery-dds", o->discovery.dds,
+  cmd->add_option("--discovery-dds", discovery->dds,
                   "discovery: the DDS implementations (fastdds-server: Fast DDS through a discovery server)")
       ->capture_default_str()
       ->check(CLI::IsMember({"fastdds", "fastdds-server", "cyclonedds"}))
       ->delimiter(',');
-  cmd->add_option("--discovery-timeout", o->discovery.timeout_s, "discovery: seconds a group may take to match")
+  cmd->add_option("--discovery-timeout", discovery->timeout_s, "discovery: seconds a group may take to match")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 3600.0));
-  cmd->add_option("--discovery-out", o->discovery.out_dir, "discovery: folder for the peers' reports")->capture_default_str();
-  cmd->add_option("--discovery-first-domain", o->discovery.domain, "discovery: the first group's DDS domain (each next one 3 on)")
+  cmd->add_option("--discovery-out", discovery->out_dir, "discovery: folder for the peers' reports")->capture_default_str();
+  cmd->add_option("--discovery-first-domain", discovery->domain, "discovery: the first group's DDS domain (each next one 3 on)")
       ->capture_default_str()
       ->check(CLI::Range(0, 226));
   // The peers: this program run once per participant (not for users).
-  cmd->add_option("--discovery-peer-of", o->peer.participants)->group("")->check(CLI::Range(1, 1000));
-  cmd->add_option("--discovery-peer-index", o->peer.index)->group("");
-  cmd->add_option("--discovery-domain", o->peer.domain)->group("")->check(CLI::Range(0, 232));
-  cmd->add_option("--discovery-report", o->peer.report)->group("");
-  cmd->add_option("--record-rounds", o->record.rounds, "record: interleaved rounds (medians over them)")
+  cmd->add_option("--discovery-peer-of", peer->participants)->group("")->check(CLI::Range(1, 1000));
+  cmd->add_option("--discovery-peer-index", peer->index)->group("");
+  cmd->add_option("--discovery-domain", peer->domain)->group("")->check(CLI::Range(0, 232));
+  cmd->add_option("--discovery-report", peer->report)->group("");
+}
+
+void AddSecurityRecordOptions(CLI::App* cmd, BenchSecurityOptions* security, BenchRecordOptions* record) {
+  cmd->add_option("--record-rounds", record->rounds, "record: interleaved rounds (medians over them)")
       ->capture_default_str()
       ->check(CLI::Range(1, 100));
-  cmd->add_option("--record-out", o->record.out_dir, "record: folder for the runs and their recordings")->capture_default_str();
-  cmd->add_option("--security-robots", o->security.robots, "security: follower processes")->capture_default_str()->check(CLI::Range(1, 100));
-  cmd->add_option("--security-seconds", o->security.seconds, "security: each real-time run")->capture_default_str()->check(CLI::Range(1.0, 3600.0));
-  cmd->add_option("--security-rounds", o->security.rounds, "security: interleaved rounds (medians over them)")->capture_default_str()->check(CLI::Range(1, 100));
-  cmd->add_option("--security-dds", o->security.dds, "security: the DDS implementations to measure, each against itself")
+  cmd->add_option("--record-out", record->out_dir, "record: folder for the runs and their recordings")->capture_default_str();
+  cmd->add_option("--security-robots", security->robots, "security: follower processes")->capture_default_str()->check(CLI::Range(1, 100));
+  cmd->add_option("--security-seconds", security->seconds, "security: each real-time run")->capture_default_str()->check(CLI::Range(1.0, 3600.0));
+  cmd->add_option("--security-rounds", security->rounds, "security: interleaved rounds (medians over them)")->capture_default_str()->check(CLI::Range(1, 100));
+  cmd->add_option("--security-dds", security->dds, "security: the DDS implementations to measure, each against itself")
       ->capture_default_str()
       ->check(CLI::IsMember({"fastdds", "cyclonedds"}))
       ->delimiter(',');
-  cmd->add_option("--security-out", o->security.out_dir, "security: folder for the keystores and the runs' logs")->capture_default_str();
-  cmd->add_option("--dds-robots", o->dds.robots, "dds: follower processes in the real-time runs");
-  cmd->add_option("--dds-seconds", o->dds.seconds, "dds: length of each real-time run");
-  cmd->add_option("--dds-lockstep-procs", o->dds.lockstep_procs, "dds: robot process counts for the lockstep table");
-  cmd->add_option("--dds-hosted", o->dds.hosted, "dds: robots hosted in one process (0 skips the hosted table)");
-  cmd->add_option("--dds-hosted-seconds", o->dds.hosted_seconds, "dds: each batched hosted lockstep run, simulated")
+  cmd->add_option("--security-out", security->out_dir, "security: folder for the keystores and the runs' logs")->capture_default_str();
+}
+
+void AddBenchDdsOptions(CLI::App* cmd, BenchDdsOptions* dds) {
+  cmd->add_option("--dds-robots", dds->robots, "dds: follower processes in the real-time runs");
+  cmd->add_option("--dds-seconds", dds->seconds, "dds: length of each real-time run");
+  cmd->add_option("--dds-lockstep-procs", dds->lockstep_procs, "dds: robot process counts for the lockstep table");
+  cmd->add_option("--dds-hosted", dds->hosted, "dds: robots hosted in one process (0 skips the hosted table)");
+  cmd->add_option("--dds-hosted-seconds", dds->hosted_seconds, "dds: each batched hosted lockstep run, simulated")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 3600.0));
-  cmd->add_option("--dds-hosted-rt-seconds", o->dds.hosted_rt_seconds, "dds: each hosted real-time run (0 skips them)")
+  cmd->add_option("--dds-hosted-rt-seconds", dds->hosted_rt_seconds, "dds: each hosted real-time run (0 skips them)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 3600.0));
-  cmd->add_flag("--dds-hosted-large", o->dds.hosted_large,
+  cmd->add_flag("--dds-hosted-large", dds->hosted_large,
                "dds: also 10 x --dds-hosted robots across --dds-hosted-procs processes, lockstep (10 000 robots: about 3 GB "
                "and a minute)");
-  cmd->add_option("--dds-hosted-procs", o->dds.hosted_procs, "dds: host processes for the rows across several")
+  cmd->add_option("--dds-hosted-procs", dds->hosted_procs, "dds: host processes for the rows across several")
       ->capture_default_str()
       ->check(CLI::Range(1, 100));
-  cmd->add_option("--dds-network", o->dds.network, "dds: follower network (default: the one shoal ships, share/shoal/data/follower.txtpb)");
-  cmd->add_option("--dds-out", o->dds.out_dir, "dds: folder for the runs' logs");
-  cmd->add_option("--dds-rt-priority", o->dds.rt_priority,
+  cmd->add_option("--dds-network", dds->network, "dds: follower network (default: the one shoal ships, share/shoal/data/follower.txtpb)");
+  cmd->add_option("--dds-out", dds->out_dir, "dds: folder for the runs' logs");
+  cmd->add_option("--dds-rt-priority", dds->rt_priority,
                   "dds: also run the real-time table under SCHED_FIFO at this priority (needs root)");
-  cmd->add_option("--farm-robots", o->farm.robots, "farm: robots asking at once")->capture_default_str()->check(CLI::Range(1, 1000));
-  cmd->add_option("--farm-workers", o->farm.workers, "farm: worker counts for the throughput table")->capture_default_str();
-  cmd->add_option("--farm-learner", o->farm.learner, "farm: the throughput table's learner")->capture_default_str();
-  cmd->add_option("--farm-pairs", o->farm.pairs, "farm: pairs per uploaded memory")->capture_default_str()->check(CLI::Range(100, 200000));
-  cmd->add_option("--farm-out", o->farm.out_dir, "farm: folder for the workers' logs and spools")->capture_default_str();
+}
+
+void AddFarmOptions(CLI::App* cmd, BenchFarmOptions* farm) {
+  cmd->add_option("--farm-robots", farm->robots, "farm: robots asking at once")->capture_default_str()->check(CLI::Range(1, 1000));
+  cmd->add_option("--farm-workers", farm->workers, "farm: worker counts for the throughput table")->capture_default_str();
+  cmd->add_option("--farm-learner", farm->learner, "farm: the throughput table's learner")->capture_default_str();
+  cmd->add_option("--farm-pairs", farm->pairs, "farm: pairs per uploaded memory")->capture_default_str()->check(CLI::Range(100, 200000));
+  cmd->add_option("--farm-out", farm->out_dir, "farm: folder for the workers' logs and spools")->capture_default_str();
+}
+
+int RunBench(BenchOpts& o) {
+  if (o.peer.participants > 0) {
+    o.peer.dds = o.discovery.dds.empty() ? "fastdds" : o.discovery.dds.front();
+    o.peer.timeout_s = o.discovery.timeout_s;
+    return DiscoveryPeer(o.peer);
+  }
+  if (o.what == "discovery") BenchDiscovery(o.discovery);
+  if (o.what == "ga" || o.what == "all") BenchGa(std::max(1, o.repeats), !o.no_peer, o.population, o.generations, o.steps);
+  if (o.what == "sim" || o.what == "all") BenchSim(o.robots, o.robot_steps);
+  if (o.what == "evaluate" || o.what == "all")
+    BenchEvaluate(std::max(1, o.repeats), DataFile("data/follower.txtpb"));
+  if (o.what == "learn" || o.what == "all") BenchLearn(std::max(1, o.repeats));
+  if (o.what == "listener" || o.what == "all") BenchListener(std::max(1, o.repeats));
+  if (o.what == "observer" || o.what == "all") BenchObserver(std::max(1, o.repeats));
+  if (o.what == "dds") {
+    if (o.dds.network.empty()) o.dds.network = DataFile("data/follower.txtpb");
+    BenchDds(o.dds);
+  }
+  if (o.what == "security") {
+    o.security.network = DataFile("data/follower.txtpb");
+    BenchSecurity(o.security);
+  }
+  if (o.what == "record") {
+    o.record.network = DataFile("data/follower.txtpb");
+    BenchRecord(o.record);
+  }
+  if (o.what == "farm") {
+    o.farm.repeats = std::max(1, o.repeats);
+    BenchFarm(o.farm);
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddBench(CLI::App& app, RunFn* run) {
+  auto* cmd = app.add_subcommand("bench", "Benchmarks (print tables; no pass/fail): ga, sim, evaluate, learn, listener, observer, dds, farm, security, record, discovery");
+  auto o = std::make_shared<BenchOpts>();
+  cmd->add_option("what", o->what, "ga, sim, evaluate, learn, listener, observer, all (= all of these), dds (the distributed system; minutes) or farm "
+                  "(the learning farm's latency and throughput; minutes), security (DDS-Security's cost; minutes), "
+                  "record (a recorder's cost; a minute), discovery (participants finding each other at 20, 100 and 200; minutes)")
+      ->check(CLI::IsMember({"ga", "sim", "evaluate", "learn", "listener", "observer", "all", "dds", "farm", "security", "record", "discovery"}));
+  AddDiscoveryOptions(cmd, &o->discovery, &o->peer);
+  AddSecurityRecordOptions(cmd, &o->security, &o->record);
+  AddBenchDdsOptions(cmd, &o->dds);
+  AddFarmOptions(cmd, &o->farm);
   cmd->add_option("--repeats", o->repeats, "Repetitions per GA measurement (median reported); farm: requests per learner");
   cmd->add_option("--population", o->population, "ga: population (the dissertation's 50)")->capture_default_str();
   cmd->add_option("--generations", o->generations, "ga: generations")->capture_default_str();
@@ -491,40 +541,7 @@ void AddBench(CLI::App& app, RunFn* run) {
   cmd->add_flag("--no-peer", o->no_peer, "Skip the DEAP peer");
   cmd->add_option("--robots", o->robots, "Formation sizes for the sim benchmark");
   cmd->add_option("--robot-steps", o->robot_steps, "Robot-steps per sim measurement");
-  cmd->callback([o, run] {
-    *run = [o] {
-      if (o->peer.participants > 0) {
-        o->peer.dds = o->discovery.dds.empty() ? "fastdds" : o->discovery.dds.front();
-        o->peer.timeout_s = o->discovery.timeout_s;
-        return DiscoveryPeer(o->peer);
-      }
-      if (o->what == "discovery") BenchDiscovery(o->discovery);
-      if (o->what == "ga" || o->what == "all") BenchGa(std::max(1, o->repeats), !o->no_peer, o->population, o->generations, o->steps);
-      if (o->what == "sim" || o->what == "all") BenchSim(o->robots, o->robot_steps);
-      if (o->what == "evaluate" || o->what == "all")
-        BenchEvaluate(std::max(1, o->repeats), DataFile("data/follower.txtpb"));
-      if (o->what == "learn" || o->what == "all") BenchLearn(std::max(1, o->repeats));
-      if (o->what == "listener" || o->what == "all") BenchListener(std::max(1, o->repeats));
-      if (o->what == "observer" || o->what == "all") BenchObserver(std::max(1, o->repeats));
-      if (o->what == "dds") {
-        if (o->dds.network.empty()) o->dds.network = DataFile("data/follower.txtpb");
-        BenchDds(o->dds);
-      }
-      if (o->what == "security") {
-        o->security.network = DataFile("data/follower.txtpb");
-        BenchSecurity(o->security);
-      }
-      if (o->what == "record") {
-        o->record.network = DataFile("data/follower.txtpb");
-        BenchRecord(o->record);
-      }
-      if (o->what == "farm") {
-        o->farm.repeats = std::max(1, o->repeats);
-        BenchFarm(o->farm);
-      }
-      return 0;
-    };
-  });
+  cmd->callback([o, run] { *run = [o] { return RunBench(*o); }; });
 }
 
 }  // namespace shoal::cli

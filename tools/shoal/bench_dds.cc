@@ -23,6 +23,7 @@
 #include <thread>
 
 #include "common/record/recording.h"
+#include "services/record/topic_list.h"
 #include "tools/shoal/bench_dds.h"
 #include "tools/shoal/launch.h"
 #include "tools/shoal/report.h"
@@ -254,14 +255,74 @@ double ProcessCpu(const LaunchResult& r, const std::string& name) {
 void BenchLockstep(const BenchDdsOptions& o);
 void BenchHosted(const BenchDdsOptions& o);
 
+namespace {
+
+using Rows = std::vector<std::vector<std::string>>;
+
+// The probe's two floors beside a run (or on the idle machine).
+void AddProbeRows(Rows* floors, const FloorProbe::Result& f, const std::string& when) {
+  floors->push_back({"probe: sleep loop, " + when, "-", std::to_string(f.sleep_ticks),
+                     std::to_string(f.sleep_missed) + " (>20 ms late)", "-", "-", Fixed(f.sleep.p50, 0),
+                     Fixed(f.sleep.p99, 0), Fixed(f.sleep.max, 0), "-", "-", "-", "-", "-"});
+  floors->push_back({"probe: UDP round trip per 20 ms, 2 threads, " + when, "-",
+                     std::to_string(f.trips) + " trips, " + std::to_string(f.lost) + " lost", "-", "-", "-",
+                     Fixed(f.udp.p50, 0), Fixed(f.udp.p99, 0), Fixed(f.udp.max, 0), "-", "-", "-", "-", "-"});
+}
+
+// The floors on the idle machine first: the classic two, and the probe that
+// then runs beside each run, for 10 s, so that a ratio compares like with like.
+FloorProbe::Result IdleFloors(Rows* floors) {
+  const auto [timer, timer_missed] = TimerFloor(1500);
+  const Lat udp = UdpPingPong(20000);
+  floors->push_back({"bare 20 ms sleep loop, idle machine (wake-up lateness)", "0", "1500",
+                     std::to_string(timer_missed) + " (>20 ms late)", "-", "-", Fixed(timer.p50, 0), Fixed(timer.p99, 0),
+                     Fixed(timer.max, 0), "-", "-", "-", "-", "-"});
+  floors->push_back({"raw UDP ping-pong, 2 processes back to back, idle machine", "1", "20000 trips", "-", "-", "-",
+                     Fixed(udp.p50, 0), Fixed(udp.p99, 0), Fixed(udp.max, 0), "-", "-", "-", "-", "-"});
+  FloorProbe probe;
+  std::this_thread::sleep_for(std::chrono::seconds(10));
+  const FloorProbe::Result idle = probe.Stop();
+  AddProbeRows(floors, idle, "idle machine");
+  return idle;
+}
+
+std::vector<std::string> RealTimeRow(const std::string& name, int robots, const LaunchResult& r,
+                                     const FloorProbe::Result& f, const FloorProbe::Result& idle) {
+  const auto ratio = [](double a, double b) { return b > 0 ? Fixed(a / b, 1) + "x" : std::string("-"); };
+  const auto& w = r.world;
+  const auto [cpu, rss] = RobotCost(r);
+  const double wall = w["wall_seconds"].get<double>();
+  const double p50 = w["latency_us"]["p50"].get<double>(), p99 = w["latency_us"]["p99"].get<double>();
+  return {name, std::to_string(robots), std::to_string(w["ticks"].get<uint64_t>()),
+          std::to_string(w["late_actions"].get<uint64_t>()), std::to_string(w["late_arrivals"].get<uint64_t>()),
+          std::to_string(w["missing_actions"].get<uint64_t>()), Fixed(p50, 0), Fixed(p99, 0),
+          Fixed(w["latency_us"]["max"], 0), ratio(p50, f.udp.p50) + " (" + ratio(p50, idle.udp.p50) + " idle)",
+          ratio(p99, f.sleep.p99) + " (" + ratio(p99, idle.sleep.p99) + " idle)", Fixed(100 * cpu / wall, 1),
+          Fixed(rss, 1), Fixed(100 * ProcessCpu(r, "world") / wall, 1)};
+}
+
+// The round trip hop by hop, when the world measured it.
+std::optional<std::vector<std::string>> HopRow(const std::string& name, const nlohmann::json& w) {
+  const auto& h = w.value("hops_us", nlohmann::json());
+  if (!h.is_object()) return std::nullopt;
+  std::vector<std::string> row = {name, std::to_string(h["samples"].get<uint64_t>())};
+  double sum = 0;
+  for (const char* hop : {"world_write", "to_robot", "in_robot", "to_world"}) {
+    row.push_back(Fixed(h[hop]["p50"], 0) + " / " + Fixed(h[hop]["p99"], 0));
+    sum += h[hop]["p50"].get<double>();
+  }
+  row.push_back(Fixed(sum, 0) + " / " + Fixed(w["latency_us"]["p50"].get<double>(), 0));
+  return row;
+}
+}  // namespace
+
 void BenchDds(const BenchDdsOptions& o) {
   std::cout << "machine: " << std::thread::hardware_concurrency() << " cores; real time at 50 Hz; latency = world "
             << "publishes a reading -> the robot's action for it is back in the world\n\n";
   // (a) + (b) + (d)
-  std::vector<std::vector<std::string>> rows = {{"transport", "robot procs", "ticks", "missed ticks (late)", "late arrivals",
-                                                 "missing", "p50 [us]", "p99 [us]", "max [us]", "p50 / UDP floor",
-                                                 "p99 / sleep floor", "robot CPU [% core]", "robot RSS [MB]",
-                                                 "world CPU [% core]"}};
+  Rows rows = {{"transport", "robot procs", "ticks", "missed ticks (late)", "late arrivals", "missing", "p50 [us]",
+                "p99 [us]", "max [us]", "p50 / UDP floor", "p99 / sleep floor", "robot CPU [% core]", "robot RSS [MB]",
+                "world CPU [% core]"}};
   struct Cfg {
     std::string name, dds, transport;
     int rt = 0;
@@ -272,67 +333,23 @@ void BenchDds(const BenchDdsOptions& o) {
     cfgs.push_back({"fastdds-shm SCHED_FIFO", "fastdds", "shm", o.rt_priority});
     cfgs.push_back({"cyclonedds SCHED_FIFO", "cyclonedds", "", o.rt_priority});
   }
-  // The floors on the idle machine first (the classic two, and the probe
-  // that then runs beside each run, for 10 s, so that a ratio compares like
-  // with like), then beside each run.
-  const auto [timer, timer_missed] = TimerFloor(1500);
-  const Lat udp = UdpPingPong(20000);
-  std::vector<std::vector<std::string>> floors;
-  floors.push_back({"bare 20 ms sleep loop, idle machine (wake-up lateness)", "0", "1500",
-                    std::to_string(timer_missed) + " (>20 ms late)", "-", "-", Fixed(timer.p50, 0), Fixed(timer.p99, 0),
-                    Fixed(timer.max, 0), "-", "-", "-", "-", "-"});
-  floors.push_back({"raw UDP ping-pong, 2 processes back to back, idle machine", "1", "20000 trips", "-", "-", "-",
-                    Fixed(udp.p50, 0), Fixed(udp.p99, 0), Fixed(udp.max, 0), "-", "-", "-", "-", "-"});
-  const auto probe_rows = [&](const FloorProbe::Result& f, const std::string& when) {
-    floors.push_back({"probe: sleep loop, " + when, "-", std::to_string(f.sleep_ticks),
-                      std::to_string(f.sleep_missed) + " (>20 ms late)", "-", "-", Fixed(f.sleep.p50, 0),
-                      Fixed(f.sleep.p99, 0), Fixed(f.sleep.max, 0), "-", "-", "-", "-", "-"});
-    floors.push_back({"probe: UDP round trip per 20 ms, 2 threads, " + when, "-",
-                      std::to_string(f.trips) + " trips, " + std::to_string(f.lost) + " lost", "-", "-", "-",
-                      Fixed(f.udp.p50, 0), Fixed(f.udp.p99, 0), Fixed(f.udp.max, 0), "-", "-", "-", "-", "-"});
-  };
-  FloorProbe::Result idle;
-  {
-    FloorProbe probe;
-    std::this_thread::sleep_for(std::chrono::seconds(10));
-    idle = probe.Stop();
-    probe_rows(idle, "idle machine");
-  }
-  const auto ratio = [](double a, double b) { return b > 0 ? Fixed(a / b, 1) + "x" : std::string("-"); };
-  std::vector<std::vector<std::string>> hops = {
-      {"transport", "answers", "world comes to write the reading p50 / p99 [us]", "reading reaches the robot", "robot decides",
-       "answer reaches the world", "sum of p50s / round trip p50"}};
+  Rows floors;
+  const FloorProbe::Result idle = IdleFloors(&floors);
+  Rows hops = {{"transport", "answers", "world comes to write the reading p50 / p99 [us]", "reading reaches the robot",
+                "robot decides", "answer reaches the world", "sum of p50s / round trip p50"}};
   for (const auto& c : cfgs) {
     std::string dir = "rt-" + c.name;
     std::replace(dir.begin(), dir.end(), ' ', '-');
     FloorProbe probe;
     const LaunchResult r = RunOnce(o, dir, o.robots + 1, 1, "real-time", o.seconds, c.dds, c.transport, c.rt);
     const FloorProbe::Result f = probe.Stop();
-    probe_rows(f, "during " + c.name);
+    AddProbeRows(&floors, f, "during " + c.name);
     if (!r.world.is_object()) {
       rows.push_back({c.name, "failed: " + r.error});
       continue;
     }
-    const auto& w = r.world;
-    const auto [cpu, rss] = RobotCost(r);
-    const double wall = w["wall_seconds"].get<double>();
-    const double p50 = w["latency_us"]["p50"].get<double>(), p99 = w["latency_us"]["p99"].get<double>();
-    rows.push_back({c.name, std::to_string(o.robots), std::to_string(w["ticks"].get<uint64_t>()),
-                    std::to_string(w["late_actions"].get<uint64_t>()), std::to_string(w["late_arrivals"].get<uint64_t>()),
-                    std::to_string(w["missing_actions"].get<uint64_t>()), Fixed(p50, 0), Fixed(p99, 0),
-                    Fixed(w["latency_us"]["max"], 0), ratio(p50, f.udp.p50) + " (" + ratio(p50, idle.udp.p50) + " idle)",
-                    ratio(p99, f.sleep.p99) + " (" + ratio(p99, idle.sleep.p99) + " idle)", Fixed(100 * cpu / wall, 1),
-                    Fixed(rss, 1), Fixed(100 * ProcessCpu(r, "world") / wall, 1)});
-    if (const auto& h = w.value("hops_us", nlohmann::json()); h.is_object()) {
-      std::vector<std::string> row = {c.name, std::to_string(h["samples"].get<uint64_t>())};
-      double sum = 0;
-      for (const char* hop : {"world_write", "to_robot", "in_robot", "to_world"}) {
-        row.push_back(Fixed(h[hop]["p50"], 0) + " / " + Fixed(h[hop]["p99"], 0));
-        sum += h[hop]["p50"].get<double>();
-      }
-      row.push_back(Fixed(sum, 0) + " / " + Fixed(p50, 0));
-      hops.push_back(row);
-    }
+    rows.push_back(RealTimeRow(c.name, o.robots, r, f, idle));
+    if (auto h = HopRow(c.name, r.world)) hops.push_back(std::move(*h));
   }
   for (auto& f : floors) rows.push_back(std::move(f));
   PrintTable(rows);
@@ -414,13 +431,17 @@ void BenchHosted(const BenchDdsOptions& o) {
                "whole run, start-up included, divided by its ticks)\n";
 }
 
-void BenchSecurity(const BenchSecurityOptions& o) {
+namespace {
+
+struct SecurityMode {
+  std::string dds, name, keystore;
+  std::vector<double> p50 = {}, p99 = {}, tps = {}, late = {}, ready = {};
+};
+
+// "off" and a keystore per protection (tools/make-certs), in o.out_dir.
+std::vector<std::pair<std::string, std::string>> MakeKeystores(const BenchSecurityOptions& o) {
   namespace fs = std::filesystem;
   const std::string make_certs = DataFile("bin/make-certs");
-  struct Mode {
-    std::string dds, name, keystore;
-    std::vector<double> p50 = {}, p99 = {}, tps = {}, late = {}, ready = {};
-  };
   std::vector<std::pair<std::string, std::string>> keystores = {{"off", ""}};
   for (const char* p : {"sign", "mixed", "encrypt"}) {
     const std::string dir = (fs::path(o.out_dir) / (std::string("keys-") + p)).string();
@@ -431,30 +452,28 @@ void BenchSecurity(const BenchSecurityOptions& o) {
     if (std::system(cmd.c_str()) != 0) throw std::runtime_error("bench security: " + cmd + " failed");
     keystores.push_back({p, dir});
   }
-  std::vector<Mode> modes;
-  for (const std::string& dds : o.dds)
-    for (const auto& [name, dir] : keystores) modes.push_back({dds, name, dir});
-  BenchDdsOptions d;
-  d.network = o.network;
-  d.out_dir = o.out_dir;
-  d.domain = o.domain;
-  for (int round = 1; round <= o.rounds; ++round)
-    for (Mode& m : modes) {
-      const std::string tag = m.dds + "-" + m.name + "-" + std::to_string(round);
-      const std::string transport = m.dds == "fastdds" ? "udp" : "";
-      const LaunchResult rt = RunOnce(d, "rt-" + tag, o.robots + 1, 1, "real-time", o.seconds, m.dds, transport, 0, m.keystore);
-      if (rt.world.is_object()) {
-        m.p50.push_back(rt.world["latency_us"]["p50"].get<double>());
-        m.p99.push_back(rt.world["latency_us"]["p99"].get<double>());
-        m.late.push_back(static_cast<double>(rt.world["late_actions"].get<uint64_t>()));
-      }
-      const LaunchResult ls =
-          RunOnce(d, "lock-" + tag, o.robots + 1, 1, "lockstep", o.lockstep_seconds, m.dds, transport, 0, m.keystore);
-      if (ls.world.is_object()) {
-        m.tps.push_back(ls.world["ticks_per_second"].get<double>());
-        if (ls.world.contains("start_wait_seconds")) m.ready.push_back(ls.world["start_wait_seconds"].get<double>());
-      }
-    }
+  return keystores;
+}
+
+// One round: a real-time and a lockstep run of the mode.
+void MeasureSecurityMode(const BenchSecurityOptions& o, const BenchDdsOptions& d, int round, SecurityMode* m) {
+  const std::string tag = m->dds + "-" + m->name + "-" + std::to_string(round);
+  const std::string transport = m->dds == "fastdds" ? "udp" : "";
+  const LaunchResult rt = RunOnce(d, "rt-" + tag, o.robots + 1, 1, "real-time", o.seconds, m->dds, transport, 0, m->keystore);
+  if (rt.world.is_object()) {
+    m->p50.push_back(rt.world["latency_us"]["p50"].get<double>());
+    m->p99.push_back(rt.world["latency_us"]["p99"].get<double>());
+    m->late.push_back(static_cast<double>(rt.world["late_actions"].get<uint64_t>()));
+  }
+  const LaunchResult ls =
+      RunOnce(d, "lock-" + tag, o.robots + 1, 1, "lockstep", o.lockstep_seconds, m->dds, transport, 0, m->keystore);
+  if (ls.world.is_object()) {
+    m->tps.push_back(ls.world["ticks_per_second"].get<double>());
+    if (ls.world.contains("start_wait_seconds")) m->ready.push_back(ls.world["start_wait_seconds"].get<double>());
+  }
+}
+
+void PrintSecurity(const BenchSecurityOptions& o, const std::vector<SecurityMode>& modes) {
   std::cout << "machine: " << std::thread::hardware_concurrency() << " cores; " << o.robots
             << " follower processes (Fast DDS over UDP); medians over " << o.rounds
             << " interleaved rounds (each setting once per round)\n\n";
@@ -462,7 +481,7 @@ void BenchSecurity(const BenchSecurityOptions& o) {
                                                  "late actions", "lockstep ticks/s", "ticks/s / off", "start wait [s]"}};
   const auto med = [](std::vector<double> v) { return v.empty() ? 0.0 : Median(v); };
   double off_p50 = 0, off_tps = 0;
-  for (Mode& m : modes) {
+  for (const SecurityMode& m : modes) {
     const double p50 = med(m.p50), tps = med(m.tps);
     if (m.name == "off") off_p50 = p50, off_tps = tps;  // each DDS's rows start with its own "off"
     rows.push_back({m.dds, m.name == "off" ? "off" : m.name + " (" + m.keystore + ")",
@@ -477,57 +496,80 @@ void BenchSecurity(const BenchSecurityOptions& o) {
                "the world's last start, so a world that joined again counts from then)\n";
 }
 
-void BenchRecord(const BenchRecordOptions& o) {
-  struct Mode {
-    std::string name;
-    std::vector<std::string> topics;  // empty: no recorder
-    std::vector<double> tps = {}, p50 = {}, p99 = {}, cpu = {}, mb = {};
-    uint64_t lost = 0, runs = 0;
-  };
-  std::vector<Mode> modes = {{"none", {}},
-                             {"all 13 topics", {"all"}},
-                             {"inputs and actions", {"sensor", "action", "world_clock", "formation", "controller"}}};
+}  // namespace
+
+void BenchSecurity(const BenchSecurityOptions& o) {
+  std::vector<SecurityMode> modes;
+  const auto keystores = MakeKeystores(o);
+  for (const std::string& dds : o.dds)
+    for (const auto& [name, dir] : keystores) modes.push_back({dds, name, dir});
+  BenchDdsOptions d;
+  d.network = o.network;
+  d.out_dir = o.out_dir;
+  d.domain = o.domain;
+  // Interleaved, so that the machine's drift falls on every setting alike.
   for (int round = 1; round <= o.rounds; ++round)
-    for (Mode& m : modes) {
-      const std::string name = (m.topics.empty() ? "none" : m.topics.size() == 1 ? "all" : "inputs") + std::string("-") +
-                               std::to_string(round);
-      LaunchOptions l;
-      l.network = o.network;
-      l.out_dir = (std::filesystem::path(o.out_dir) / name).string();
-      l.clock = "lockstep";
-      l.domain = o.domain;
-      l.quiet = true;
-      char over[256];
-      std::snprintf(over, sizeof over, "formation { kind: LINE robots: %d minutes: %.6f course: \"two_lap\" seed: 1 }",
-                    o.robots + 1, o.lockstep_seconds / 60.0);
-      // The same start delay in every case: only the recorder differs.
-      l.overrides = {over, "distributed { start_delay_s: 1 }"};
-      if (!m.topics.empty()) {
-        l.record = (std::filesystem::path(l.out_dir) / "session.rec").string();
-        l.record_topics = m.topics;
-      }
-      std::cerr << "bench record: " << name << "...\n";
-      const LaunchResult r = Launch(l);
-      if (!r.world.is_object()) continue;
-      ++m.runs;
-      m.tps.push_back(r.world["ticks_per_second"].get<double>());
-      m.p50.push_back(r.world["latency_us"]["p50"].get<double>());
-      m.p99.push_back(r.world["latency_us"]["p99"].get<double>());
-      if (l.record.empty()) continue;
-      m.cpu.push_back(ProcessCpu(r, "recorder"));
-      try {
-        record::RecordingReader reader(l.record);
-        const record::Summary s = record::Summarize(reader);
-        m.mb.push_back(static_cast<double>(std::filesystem::file_size(l.record)) / 1e6);
-        const uint64_t ticks = r.world["ticks"].get<uint64_t>();
-        for (const auto& t : s.topics)
-          // (robot, tick) pairs never recorded: a repeated sample does not hide a lost one.
-          if (t.name == "shoal/sensor" || t.name == "shoal/action")
-            m.lost += static_cast<uint64_t>(o.robots) * ticks - std::min<uint64_t>(t.distinct_ticks, o.robots * ticks);
-      } catch (const std::exception& e) {
-        std::cerr << "bench record: " << e.what() << "\n";
-      }
-    }
+    for (SecurityMode& m : modes) MeasureSecurityMode(o, d, round, &m);
+  PrintSecurity(o, modes);
+}
+
+namespace {
+
+struct RecordMode {
+  std::string name;
+  std::vector<std::string> topics;  // empty: no recorder
+  std::vector<double> tps = {}, p50 = {}, p99 = {}, cpu = {}, mb = {};
+  uint64_t lost = 0, runs = 0;
+};
+
+// (robot, tick) pairs of readings and actions the recording lacks: a
+// repeated sample does not hide a lost one.
+uint64_t LostInRecording(const std::string& path, uint64_t robots, uint64_t ticks) {
+  record::RecordingReader reader(path);
+  const record::Summary s = record::Summarize(reader);
+  uint64_t lost = 0;
+  for (const auto& t : s.topics)
+    if (t.name == "shoal/sensor" || t.name == "shoal/action")
+      lost += robots * ticks - std::min<uint64_t>(t.distinct_ticks, robots * ticks);
+  return lost;
+}
+
+void MeasureRecordMode(const BenchRecordOptions& o, int round, RecordMode* m) {
+  const std::string name = (m->topics.empty() ? "none" : m->topics.size() == 1 ? "all" : "inputs") + std::string("-") +
+                           std::to_string(round);
+  LaunchOptions l;
+  l.network = o.network;
+  l.out_dir = (std::filesystem::path(o.out_dir) / name).string();
+  l.clock = "lockstep";
+  l.domain = o.domain;
+  l.quiet = true;
+  char over[256];
+  std::snprintf(over, sizeof over, "formation { kind: LINE robots: %d minutes: %.6f course: \"two_lap\" seed: 1 }",
+                o.robots + 1, o.lockstep_seconds / 60.0);
+  // The same start delay in every case: only the recorder differs.
+  l.overrides = {over, "distributed { start_delay_s: 1 }"};
+  if (!m->topics.empty()) {
+    l.record = (std::filesystem::path(l.out_dir) / "session.rec").string();
+    l.record_topics = m->topics;
+  }
+  std::cerr << "bench record: " << name << "...\n";
+  const LaunchResult r = Launch(l);
+  if (!r.world.is_object()) return;
+  ++m->runs;
+  m->tps.push_back(r.world["ticks_per_second"].get<double>());
+  m->p50.push_back(r.world["latency_us"]["p50"].get<double>());
+  m->p99.push_back(r.world["latency_us"]["p99"].get<double>());
+  if (l.record.empty()) return;
+  m->cpu.push_back(ProcessCpu(r, "recorder"));
+  try {
+    m->lost += LostInRecording(l.record, static_cast<uint64_t>(o.robots), r.world["ticks"].get<uint64_t>());
+    m->mb.push_back(static_cast<double>(std::filesystem::file_size(l.record)) / 1e6);
+  } catch (const std::exception& e) {
+    std::cerr << "bench record: " << e.what() << "\n";
+  }
+}
+
+void PrintRecordBench(const BenchRecordOptions& o, const std::vector<RecordMode>& modes) {
   std::cout << "machine: " << std::thread::hardware_concurrency() << " cores; " << o.robots
             << " follower processes in lockstep, " << o.lockstep_seconds << " s simulated; medians over " << o.rounds
             << " interleaved rounds\n\n";
@@ -535,7 +577,7 @@ void BenchRecord(const BenchRecordOptions& o) {
                                                  "p99 [us]", "recorder CPU [s]", "file [MB]", "readings+actions lost"}};
   const auto med = [](std::vector<double> v) { return v.empty() ? 0.0 : Median(v); };
   const double tps0 = med(modes[0].tps), p500 = med(modes[0].p50);
-  for (const Mode& m : modes) {
+  for (const RecordMode& m : modes) {
     const bool rec = !m.topics.empty();
     rows.push_back({m.name, std::to_string(m.runs), Fixed(med(m.tps), 0), tps0 > 0 ? Fixed(med(m.tps) / tps0, 2) : "-",
                     Fixed(med(m.p50), 0), p500 > 0 ? Fixed(med(m.p50) / p500, 2) : "-", Fixed(med(m.p99), 0),
@@ -546,6 +588,17 @@ void BenchRecord(const BenchRecordOptions& o) {
   std::cout << "(latency: the world publishes a reading -> the robot's action for it is back in the world; inputs and "
                "actions: sensor, action, world_clock, formation, controller; lost: readings and actions of the "
                "followers that the recordings lack, summed over the rounds)\n";
+}
+
+}  // namespace
+
+void BenchRecord(const BenchRecordOptions& o) {
+  std::vector<RecordMode> modes = {{"none", {}},
+                                   {"all " + std::to_string(record::AllTopics().size()) + " topics", {"all"}},
+                                   {"inputs and actions", {"sensor", "action", "world_clock", "formation", "controller"}}};
+  for (int round = 1; round <= o.rounds; ++round)
+    for (RecordMode& m : modes) MeasureRecordMode(o, round, &m);
+  PrintRecordBench(o, modes);
 }
 
 }  // namespace shoal::cli

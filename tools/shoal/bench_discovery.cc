@@ -143,6 +143,106 @@ int DiscoveryPeer(const DiscoveryPeerOptions& o) {
   return matched ? 0 : 3;
 }
 
+// The discovery server for a group, or 0 when it does not start (skipped).
+pid_t StartServer(const fs::path& dir) {
+  // With the system's 208 KiB socket buffers the server dropped 179 000
+  // datagrams in its first 50 s at 200 clients and matched no one; its
+  // profile asks for 4 MiB, as shoal's participants do.
+  const std::string profile = (dir / "server.xml").string();
+  std::ofstream(profile) << kServerProfile;
+  // Its id is the address's last byte (the transport's rule): 1 for 127.0.0.1.
+  const pid_t server = fork();
+  if (server == 0) {
+    const std::string port = std::to_string(kServerPort), log = (dir / "server.log").string();
+    if (FILE* f = std::freopen(log.c_str(), "w", stdout); f == nullptr) _exit(127);
+    execlp("fast-discovery-server", "fast-discovery-server", "-i", "1", "-l", "127.0.0.1", "-p", port.c_str(), "-x",
+           profile.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  int status = 0;
+  if (server < 0 || waitpid(server, &status, WNOHANG) != 0) return 0;
+  return server;
+}
+
+// Peer i of n: this program again, with its own log (what the middleware
+// says, an assertion, is counted per group).
+pid_t SpawnPeer(const fs::path& exe, int i, int n, const std::string& dds, int domain, const fs::path& dir,
+                double timeout_s) {
+  const std::vector<std::string> argv = {exe.string(), "bench", "discovery", "--discovery-peer-of", std::to_string(n),
+                                         "--discovery-peer-index", std::to_string(i), "--discovery-dds", dds,
+                                         "--discovery-domain", std::to_string(domain), "--discovery-report",
+                                         (dir / ("peer-" + std::to_string(i))).string(), "--discovery-timeout",
+                                         Fixed(timeout_s, 1)};
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("bench discovery: cannot fork");
+  if (pid > 0) return pid;
+  const std::string log = (dir / ("peer-" + std::to_string(i) + ".log")).string();
+  if (const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644); fd >= 0) {
+    dup2(fd, STDOUT_FILENO);
+    dup2(fd, STDERR_FILENO);
+    close(fd);
+  }
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  execv(args[0], args.data());
+  _exit(127);
+}
+
+// Waits for every report (or the timeout), stops the peers and the server;
+// the peers killed by a signal of their own (SIGABRT), not the bench's SIGTERM.
+int StopGroup(const std::vector<pid_t>& pids, pid_t server, const fs::path& dir, int n, double timeout_s) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s + 10);
+  const auto reported = [&] {
+    int k = 0;
+    for (int i = 0; i < n; ++i) k += fs::exists(dir / ("peer-" + std::to_string(i)));
+    return k;
+  };
+  while (reported() < n && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  for (pid_t pid : pids) kill(pid, SIGTERM);
+  int crashed = 0;
+  for (pid_t pid : pids) {
+    int status = 0;
+    waitpid(pid, &status, 0);
+    crashed += WIFSIGNALED(status) && WTERMSIG(status) != SIGTERM;
+  }
+  if (server > 0) {
+    kill(server, SIGTERM);
+    waitpid(server, nullptr, 0);
+  }
+  return crashed;
+}
+
+std::vector<std::string> GroupRow(const std::string& dds, int n, const std::vector<PeerReport>& peers, int crashed) {
+  int64_t first = INT64_MAX, last = 0, all = 0;
+  int unmatched = n - static_cast<int>(peers.size());
+  std::vector<double> each, rss0, rss1, cpu, known;
+  for (const PeerReport& r : peers) {
+    first = std::min(first, r.created_ns);
+    last = std::max(last, r.created_ns);
+    rss0.push_back(r.rss_created_mb);
+    rss1.push_back(r.rss_matched_mb);
+    cpu.push_back(r.cpu_s);
+    known.push_back(std::min(r.writer_matched, r.reader_matched));
+    if (r.matched_ns == 0) {
+      ++unmatched;
+      continue;
+    }
+    all = std::max(all, r.matched_ns);
+    each.push_back(static_cast<double>(r.matched_ns - r.created_ns) / 1e9);
+  }
+  const bool complete = unmatched == 0 && !peers.empty();
+  const double growth_kb = n > 1 ? (Median(rss1) - Median(rss0)) * 1024.0 / (n - 1) : 0;
+  return {dds, std::to_string(n), peers.empty() ? "-" : Fixed(static_cast<double>(last - first) / 1e9, 2),
+          complete ? Fixed(static_cast<double>(all - last) / 1e9, 2) : "not all (" + std::to_string(unmatched) + ")",
+          Fixed(Quantile(each, 0.5), 2) + " / " + Fixed(Quantile(each, 1.0), 2), std::to_string(unmatched),
+          Fixed(Quantile(known, 0.5), 0) + " / " + Fixed(Quantile(known, 0.0), 0) + " of " + std::to_string(n),
+          std::to_string(crashed), Fixed(Median(rss0), 1) + " / " + Fixed(Median(rss1), 1), Fixed(growth_kb, 0),
+          Fixed(Median(cpu), 2)};
+}
+
 void BenchDiscovery(const BenchDiscoveryOptions& o) {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
@@ -154,109 +254,26 @@ void BenchDiscovery(const BenchDiscoveryOptions& o) {
       {"dds", "participants", "start span [s]", "all matched after the last start [s]", "each: start to all matched p50 / max [s]",
        "unmatched", "matched at the end, p50 / min", "crashed", "RSS before / after matching [MB]", "RSS growth per other participant [kB]", "CPU to match, each p50 [s]"}};
   int domain = o.domain;
-  for (const std::string& dds : o.dds) {
+  for (const std::string& dds : o.dds)
     for (int n : o.participants) {
       const fs::path dir = fs::path(o.out_dir) / (dds + "-" + std::to_string(n));
       fs::remove_all(dir, ec);
       fs::create_directories(dir);
-      std::vector<pid_t> pids;
       pid_t server = 0;
-      if (dds == "fastdds-server") {
-        // With the system's 208 KiB socket buffers the server dropped 179 000
-        // datagrams in its first 50 s at 200 clients and matched no one; its
-        // profile asks for 4 MiB, as shoal's participants do.
-        const std::string profile = (dir / "server.xml").string();
-        std::ofstream(profile) << kServerProfile;
-        // Its id is the address's last byte (the transport's rule): 1 for 127.0.0.1.
-        server = fork();
-        if (server == 0) {
-          const std::string port = std::to_string(kServerPort), log = (dir / "server.log").string();
-          if (FILE* f = std::freopen(log.c_str(), "w", stdout); f == nullptr) _exit(127);
-          execlp("fast-discovery-server", "fast-discovery-server", "-i", "1", "-l", "127.0.0.1", "-p", port.c_str(), "-x",
-                 profile.c_str(), static_cast<char*>(nullptr));
-          _exit(127);
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(500));
-        int status = 0;
-        if (server < 0 || waitpid(server, &status, WNOHANG) != 0) {
-          std::cout << "  " << dds << ": fast-discovery-server did not start (fastdds-tools; tools/install-deps installs it); skipped\n";
-          continue;
-        }
+      if (dds == "fastdds-server" && (server = StartServer(dir)) == 0) {
+        std::cout << "  " << dds << ": fast-discovery-server did not start (fastdds-tools; tools/install-deps installs it); skipped\n";
+        continue;
       }
-      for (int i = 0; i < n; ++i) {
-        const std::vector<std::string> argv = {exe.string(), "bench", "discovery", "--discovery-peer-of", std::to_string(n),
-                                               "--discovery-peer-index", std::to_string(i), "--discovery-dds", dds,
-                                               "--discovery-domain", std::to_string(domain), "--discovery-report",
-                                               (dir / ("peer-" + std::to_string(i))).string(), "--discovery-timeout",
-                                               Fixed(o.timeout_s, 1)};
-        const pid_t pid = fork();
-        if (pid < 0) throw std::runtime_error("bench discovery: cannot fork");
-        if (pid == 0) {
-          // Its own log: what the middleware says (an assertion) is counted per group.
-          const std::string log = (dir / ("peer-" + std::to_string(i) + ".log")).string();
-          if (const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644); fd >= 0) {
-            dup2(fd, STDOUT_FILENO);
-            dup2(fd, STDERR_FILENO);
-            close(fd);
-          }
-          std::vector<char*> args;
-          for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-          args.push_back(nullptr);
-          execv(args[0], args.data());
-          _exit(127);
-        }
-        pids.push_back(pid);
-      }
-      const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.timeout_s + 10);
-      const auto reported = [&] {
-        int k = 0;
-        for (int i = 0; i < n; ++i) k += fs::exists(dir / ("peer-" + std::to_string(i)));
-        return k;
-      };
-      while (reported() < n && std::chrono::steady_clock::now() < deadline)
-        std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      for (pid_t pid : pids) kill(pid, SIGTERM);
-      int crashed = 0;  // killed by a signal of its own (SIGABRT), not the bench's SIGTERM
-      for (pid_t pid : pids) {
-        int status = 0;
-        waitpid(pid, &status, 0);
-        crashed += WIFSIGNALED(status) && WTERMSIG(status) != SIGTERM;
-      }
-      if (server > 0) {
-        kill(server, SIGTERM);
-        waitpid(server, nullptr, 0);
-      }
+      std::vector<pid_t> pids;
+      for (int i = 0; i < n; ++i) pids.push_back(SpawnPeer(exe, i, n, dds, domain, dir, o.timeout_s));
+      const int crashed = StopGroup(pids, server, dir, n, o.timeout_s);
       std::vector<PeerReport> peers;
       for (int i = 0; i < n; ++i)
         if (fs::path f = dir / ("peer-" + std::to_string(i)); fs::exists(f)) peers.push_back(ReadReport(f));
-      int64_t first = INT64_MAX, last = 0, all = 0;
-      int unmatched = n - static_cast<int>(peers.size());
-      std::vector<double> each, rss0, rss1, cpu, known;
-      for (const PeerReport& r : peers) {
-        first = std::min(first, r.created_ns);
-        last = std::max(last, r.created_ns);
-        rss0.push_back(r.rss_created_mb);
-        rss1.push_back(r.rss_matched_mb);
-        cpu.push_back(r.cpu_s);
-        known.push_back(std::min(r.writer_matched, r.reader_matched));
-        if (r.matched_ns == 0) {
-          ++unmatched;
-          continue;
-        }
-        all = std::max(all, r.matched_ns);
-        each.push_back(static_cast<double>(r.matched_ns - r.created_ns) / 1e9);
-      }
-      const bool complete = unmatched == 0 && !peers.empty();
-      const double growth_kb = n > 1 ? (Median(rss1) - Median(rss0)) * 1024.0 / (n - 1) : 0;
-      rows.push_back({dds, std::to_string(n), peers.empty() ? "-" : Fixed(static_cast<double>(last - first) / 1e9, 2),
-                      complete ? Fixed(static_cast<double>(all - last) / 1e9, 2) : "not all (" + std::to_string(unmatched) + ")",
-                      Fixed(Quantile(each, 0.5), 2) + " / " + Fixed(Quantile(each, 1.0), 2), std::to_string(unmatched),
-                      Fixed(Quantile(known, 0.5), 0) + " / " + Fixed(Quantile(known, 0.0), 0) + " of " + std::to_string(n),
-                      std::to_string(crashed), Fixed(Median(rss0), 1) + " / " + Fixed(Median(rss1), 1), Fixed(growth_kb, 0), Fixed(Median(cpu), 2)});
+      rows.push_back(GroupRow(dds, n, peers, crashed));
       domain += 3;  // a fresh domain, clear of the last group's ports
       std::cout << "  " << dds << ", " << n << " participants done\n" << std::flush;
     }
-  }
   PrintTable(rows);
 }
 

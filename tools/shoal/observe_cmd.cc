@@ -108,11 +108,8 @@ observer::GraphObserver Built(const std::string& where, std::span<const memory::
   }
 }
 
-int RunObserve(const ObserveOpts& o) {
-  if (o.memory.empty()) throw std::invalid_argument("give a MEMORY file (or --study detection)");
-  const memory::MemoryFile m = memory::LoadMemory(o.memory);
-  const observer::ObserverParams op = ObserverFrom(o);
-  const learn::ClusterGraphParams gp = GraphFrom(o);
+// The two-lap test's settings, from the scenario and the flags that override it.
+LoadedScenario ObserveScenario(const ObserveOpts& o) {
   LoadedScenario s = LoadScenario(o.scenario);
   std::string f;
   if (!o.course.empty())
@@ -125,6 +122,69 @@ int RunObserve(const ObserveOpts& o) {
   if (!sim.empty()) f += " sim {" + sim + " }";
   if (!f.empty()) ApplyOverrides("evaluate {" + f + " }", &s);
   ApplyOverrides(o.set, &s);
+  return s;
+}
+
+// What one observed run saw, besides the evaluation.
+struct Observed {
+  size_t clusters = 0, postulated = 0;  // as built
+  uint64_t surprised_ticks = 0, escape_ticks = 0;
+  Series series;
+};
+
+json ObserveJson(const ObserveOpts& o, const memory::MemoryFile& m, const std::string& controller,
+                 const evaluate::EvaluationParams& ep, const learn::ClusterGraphParams& gp,
+                 const observer::ObserverParams& op, const observer::GraphObserver& obs, const Observed& seen,
+                 const evaluate::EvaluationResult& r) {
+  const auto& c = obs.counts();
+  return {{"kind", "observe"},
+          {"memory", o.memory},
+          {"memory_pairs", m.pairs.size()},
+          {"controller", controller},
+          {"course", ep.course.name},
+          {"seed", ep.seed},
+          {"sensor_noise", ep.sim.sensor_noise},
+          {"left_gain", ep.sim.left_gain},
+          {"situation_length", gp.situation_length},
+          {"surprise_threshold", op.surprise_threshold},
+          {"clusters_experienced", seen.clusters},
+          {"clusters_postulated", seen.postulated},
+          {"counts", CountsJson(c)},
+          {"surprised_fraction", c.ticks ? static_cast<double>(seen.surprised_ticks) / static_cast<double>(c.ticks) : 0},
+          {"escape_ticks", seen.escape_ticks},
+          {"two_lap", {{"completed", r.completed}, {"duration_s", r.duration}, {"mean_distance_m", r.mean_distance},
+                       {"max_distance_m", r.max_distance}, {"lost_leader_events", r.lost_events},
+                       {"turn_reversals_per_min", r.turn_reversals_per_min}}},
+          {"series", seen.series.Json()},
+          {"graph", json::parse(obs.Json())},
+          {"created_utc", NowUtc()}};
+}
+
+void PrintObserve(const ObserveOpts& o, const memory::MemoryFile& m, const std::string& controller,
+                  const evaluate::EvaluationParams& ep, const learn::ClusterGraphParams& gp,
+                  const observer::ObserverParams& op, const observer::ObserverCounts& c, const Observed& seen,
+                  const evaluate::EvaluationResult& r, const std::string& path) {
+  auto pct = [](uint64_t a, uint64_t b) { return b ? Fixed(100.0 * static_cast<double>(a) / static_cast<double>(b), 1) : "0"; };
+  std::cout << "observer of " << o.memory << " (" << m.pairs.size() << " pairs): " << seen.clusters << " clusters of "
+            << gp.situation_length << " pairs, " << seen.postulated << " postulated\n"
+            << "two-lap run of " << controller << " on '" << ep.course.name << "', seed " << ep.seed << ", noise "
+            << ep.sim.sensor_noise << ", left gain " << ep.sim.left_gain << ": " << Fixed(r.duration, 1) << " s, mean distance "
+            << Fixed(r.mean_distance, 2) << " m, " << r.lost_events << " lost-leader events\n"
+            << "  located: " << pct(c.ticks - c.unknown, c.ticks) << " % of ticks; predictions checked " << c.checked
+            << ", departed " << c.departed << " (" << pct(c.departed, c.checked) << " %); surprised (rate > "
+            << op.surprise_threshold << ") " << pct(seen.surprised_ticks, c.ticks) << " % of ticks\n"
+            << "  stuck " << c.stuck << " times: escapes gained " << c.escapes_gained << ", timed out " << c.escapes_timed_out
+            << " (" << Fixed(static_cast<double>(seen.escape_ticks) * ep.sim.dt, 1) << " s driven by the observer)\n"
+            << "  postulated clusters met: confirmed " << c.confirmed << ", discarded " << c.discarded << "\n"
+            << "report: " << path << (o.no_plot ? "" : " (+ observe_timeline.png, observe_graph.png)") << "\n";
+}
+
+int RunObserve(const ObserveOpts& o) {
+  if (o.memory.empty()) throw std::invalid_argument("give a MEMORY file (or --study detection)");
+  const memory::MemoryFile m = memory::LoadMemory(o.memory);
+  const observer::ObserverParams op = ObserverFrom(o);
+  const learn::ClusterGraphParams gp = GraphFrom(o);
+  const LoadedScenario s = ObserveScenario(o);
   const config::Source src = s.source->Nested(s.msg, "evaluate");
   evaluate::EvaluationParams ep = config::ToEvaluationParams(s.msg.evaluate(), src);
   const control::ControllerSettings settings =
@@ -133,41 +193,21 @@ int RunObserve(const ObserveOpts& o) {
     throw std::invalid_argument(o.memory + ": recorded at dt " + std::to_string(m.header.dt) + " s; the scenario steps " +
                                 std::to_string(ep.sim.dt) + " s");
   observer::GraphObserver obs = Built(o.memory, m.pairs, gp, op, ep.sim.dt);
-  const size_t built_clusters = obs.experienced(), built_postulated = obs.postulated();
+  Observed seen;
+  seen.clusters = obs.experienced();
+  seen.postulated = obs.postulated();
   const auto spec = learn::ParseController(o.controller);
   const auto body = control::BodyLimits::From(ep.sim);
   observer::ObservedController robot(
       control::MakeController(spec, body, ep.sim.dt, settings, Rng::Derive(ep.seed, 0x6374726cULL, 1)), body, op.escape);
   robot.set_observer(&obs);
-  Series series;
-  uint64_t surprised_ticks = 0;
   robot.on_pair = [&](const memory::SensorActionPair& q, const observer::Observation* ob) {
-    surprised_ticks += ob->surprised;
-    if (q.tick % 5 == 0) series.Add(static_cast<double>(q.tick) * ep.sim.dt, *ob);
+    seen.surprised_ticks += ob->surprised;
+    if (q.tick % 5 == 0) seen.series.Add(static_cast<double>(q.tick) * ep.sim.dt, *ob);
   };
   const evaluate::EvaluationResult r = evaluate::Evaluate(ep, robot);
-  const auto& c = obs.counts();
-  json report = {{"kind", "observe"},
-                 {"memory", o.memory},
-                 {"memory_pairs", m.pairs.size()},
-                 {"controller", spec.label()},
-                 {"course", ep.course.name},
-                 {"seed", ep.seed},
-                 {"sensor_noise", ep.sim.sensor_noise},
-                 {"left_gain", ep.sim.left_gain},
-                 {"situation_length", gp.situation_length},
-                 {"surprise_threshold", op.surprise_threshold},
-                 {"clusters_experienced", built_clusters},
-                 {"clusters_postulated", built_postulated},
-                 {"counts", CountsJson(c)},
-                 {"surprised_fraction", c.ticks ? static_cast<double>(surprised_ticks) / static_cast<double>(c.ticks) : 0},
-                 {"escape_ticks", robot.taken_over()},
-                 {"two_lap", {{"completed", r.completed}, {"duration_s", r.duration}, {"mean_distance_m", r.mean_distance},
-                              {"max_distance_m", r.max_distance}, {"lost_leader_events", r.lost_events},
-                              {"turn_reversals_per_min", r.turn_reversals_per_min}}},
-                 {"series", series.Json()},
-                 {"graph", json::parse(obs.Json())},
-                 {"created_utc", NowUtc()}};
+  seen.escape_ticks = robot.taken_over();
+  json report = ObserveJson(o, m, spec.label(), ep, gp, op, obs, seen, r);
   const std::string path = (std::filesystem::path(o.out) / "observe.json").string();
   WriteJson(path, report);
   if (!o.no_plot) Plot("plot_observe.py", path, (std::filesystem::path(o.out) / "observe").string());
@@ -177,19 +217,7 @@ int RunObserve(const ObserveOpts& o) {
     std::cout << report.dump(1) << "\n";
     return 0;
   }
-  auto pct = [](uint64_t a, uint64_t b) { return b ? Fixed(100.0 * static_cast<double>(a) / static_cast<double>(b), 1) : "0"; };
-  std::cout << "observer of " << o.memory << " (" << m.pairs.size() << " pairs): " << built_clusters << " clusters of "
-            << gp.situation_length << " pairs, " << built_postulated << " postulated\n"
-            << "two-lap run of " << spec.label() << " on '" << ep.course.name << "', seed " << ep.seed << ", noise "
-            << ep.sim.sensor_noise << ", left gain " << ep.sim.left_gain << ": " << Fixed(r.duration, 1) << " s, mean distance "
-            << Fixed(r.mean_distance, 2) << " m, " << r.lost_events << " lost-leader events\n"
-            << "  located: " << pct(c.ticks - c.unknown, c.ticks) << " % of ticks; predictions checked " << c.checked
-            << ", departed " << c.departed << " (" << pct(c.departed, c.checked) << " %); surprised (rate > "
-            << op.surprise_threshold << ") " << pct(surprised_ticks, c.ticks) << " % of ticks\n"
-            << "  stuck " << c.stuck << " times: escapes gained " << c.escapes_gained << ", timed out " << c.escapes_timed_out
-            << " (" << Fixed(static_cast<double>(robot.taken_over()) * ep.sim.dt, 1) << " s driven by the observer)\n"
-            << "  postulated clusters met: confirmed " << c.confirmed << ", discarded " << c.discarded << "\n"
-            << "report: " << path << (o.no_plot ? "" : " (+ observe_timeline.png, observe_graph.png)") << "\n";
+  PrintObserve(o, m, spec.label(), ep, gp, op, obs.counts(), seen, r, path);
   return 0;
 }
 

@@ -243,28 +243,72 @@ study::RobustnessParams RobustParams(const StudyOpts& o) {
 
 std::string Held(int held, int of) { return std::to_string(held) + "/" + std::to_string(of); }
 
-json RenderRobustness(const study::Robustness& r, const study::RobustnessParams& p) {
-  auto course_head = [&](size_t j) { return r.courses[j] + (r.aside[j] ? " (aside)" : ""); };
+// One learner in one condition: its worst course of the set (aside apart),
+// the runs' median reversals, the aside courses summed, and every course.
+struct ConditionCells {
+  std::string worst, reversals, aside;
+  json cells = json::array();
+};
+
+ConditionCells SummarizeCondition(const study::Robustness& r, const study::RobustnessRow& row, size_t ci) {
+  ConditionCells out;
+  int worst = -1, of = 0, aside_held = 0, aside_of = 0;
+  std::string where;
+  std::vector<double> rev;
+  for (size_t j = 0; j < r.courses.size(); ++j) {
+    const auto& cell = row.cells[ci][j];
+    if (r.aside[j]) {
+      aside_held += cell.held, aside_of += cell.followers;
+    } else {
+      rev.insert(rev.end(), cell.turn_reversals_per_min.begin(), cell.turn_reversals_per_min.end());
+      if (worst < 0 || cell.held < worst) worst = cell.held, of = cell.followers, where = r.courses[j];
+    }
+    out.cells.push_back({{"course", r.courses[j]}, {"aside", static_cast<bool>(r.aside[j])}, {"held", cell.held},
+                         {"followers", cell.followers}, {"lost_events", cell.lost_events},
+                         {"turn_reversals_per_min", cell.turn_reversals_per_min},
+                         {"mean_distance_m", cell.mean_distance}});
+  }
+  out.worst = worst < 0 ? "-" : Held(worst, of) + (worst < of ? " " + where : "");
+  out.reversals = rev.empty() ? "-" : Fixed(Median(rev), 1);
+  out.aside = Held(aside_held, aside_of);
+  return out;
+}
+
+json RobustnessJson(const study::RobustnessParams& p, const study::Robustness& r, json learners) {
+  json conds = json::array();
+  for (const auto& c : p.conditions)
+    conds.push_back({{"name", c.name}, {"sensor_noise", c.sensor_noise}, {"left_gain", c.left_gain},
+                     {"sensor_offset_m", c.sensor_offset}, {"loudness", c.loudness}});
+  json out = {{"memories", p.memories}, {"eval_seeds", p.eval_seeds}, {"memory_seconds", p.memory_seconds},
+              {"seed", p.seed}, {"conditions", conds}, {"courses", r.courses}, {"aside", r.aside},
+              {"learners", std::move(learners)}};
+  if (p.class_balance) out["class_balance"] = *p.class_balance;
+  if (p.restarts) out["restarts"] = *p.restarts;
+  return out;
+}
+
+// Learner x course, in the first (baseline) condition.
+void PrintBaseline(const study::Robustness& r, const study::RobustnessParams& p) {
   std::cout << "Robustness: per learner and condition, " << p.memories << " followers (each from its own memory of "
             << Fixed(p.memory_seconds, 0) << " s recorded in that condition, or its own GA, teacher or Q-learning run), "
             << "each judged on every course in the same condition over " << p.eval_seeds
             << " evaluation seed(s); a follower holds when it completes every run without losing the leader\n";
-  // Learner x course, in the first (baseline) condition.
   std::vector<std::vector<std::string>> t = {{"held, " + r.conditions[0]}};
-  for (size_t j = 0; j < r.courses.size(); ++j) t[0].push_back(course_head(j));
+  for (size_t j = 0; j < r.courses.size(); ++j) t[0].push_back(r.courses[j] + (r.aside[j] ? " (aside)" : ""));
   for (const auto& row : r.rows) {
     t.push_back({row.learner});
     for (const auto& cell : row.cells[0]) t.back().push_back(Held(cell.held, cell.followers));
   }
   std::cout << "\nfollowers holding per learner x course (" << r.conditions[0] << ")\n";
   PrintTable(t);
-  // Learner x condition: the worst course of the set (aside apart), and the runs' median reversals.
-  std::vector<std::vector<std::string>> w = {{"worst course held"}}, v = {{"turn reversals/min"}};
-  for (const auto& c : r.conditions) w[0].push_back(c), v[0].push_back(c);
-  bool any_aside = false;
-  for (const bool a : r.aside) any_aside |= a;
-  std::vector<std::vector<std::string>> a = {{"aside courses held"}};
-  for (const auto& c : r.conditions) a[0].push_back(c);
+}
+
+json RenderRobustness(const study::Robustness& r, const study::RobustnessParams& p) {
+  PrintBaseline(r, p);
+  // Learner x condition.
+  std::vector<std::vector<std::string>> w = {{"worst course held"}}, v = {{"turn reversals/min"}},
+                                        a = {{"aside courses held"}};
+  for (const auto& c : r.conditions) w[0].push_back(c), v[0].push_back(c), a[0].push_back(c);
   json rows = json::array();
   for (const auto& row : r.rows) {
     w.push_back({row.learner});
@@ -272,27 +316,11 @@ json RenderRobustness(const study::Robustness& r, const study::RobustnessParams&
     a.push_back({row.learner});
     json conds = json::array();
     for (size_t ci = 0; ci < r.conditions.size(); ++ci) {
-      int worst = -1, of = 0, aside_held = 0, aside_of = 0;
-      std::string where;
-      std::vector<double> rev;
-      json cells = json::array();
-      for (size_t j = 0; j < r.courses.size(); ++j) {
-        const auto& cell = row.cells[ci][j];
-        if (r.aside[j]) {
-          aside_held += cell.held, aside_of += cell.followers;
-        } else {
-          rev.insert(rev.end(), cell.turn_reversals_per_min.begin(), cell.turn_reversals_per_min.end());
-          if (worst < 0 || cell.held < worst) worst = cell.held, of = cell.followers, where = r.courses[j];
-        }
-        cells.push_back({{"course", r.courses[j]}, {"aside", static_cast<bool>(r.aside[j])}, {"held", cell.held},
-                         {"followers", cell.followers}, {"lost_events", cell.lost_events},
-                         {"turn_reversals_per_min", cell.turn_reversals_per_min},
-                         {"mean_distance_m", cell.mean_distance}});
-      }
-      w.back().push_back(worst < 0 ? "-" : Held(worst, of) + (worst < of ? " " + where : ""));
-      v.back().push_back(rev.empty() ? "-" : Fixed(Median(rev), 1));
-      a.back().push_back(Held(aside_held, aside_of));
-      conds.push_back({{"condition", r.conditions[ci]}, {"courses", cells}});
+      ConditionCells c = SummarizeCondition(r, row, ci);
+      w.back().push_back(c.worst);
+      v.back().push_back(c.reversals);
+      a.back().push_back(c.aside);
+      conds.push_back({{"condition", r.conditions[ci]}, {"courses", std::move(c.cells)}});
     }
     for (const auto& f : row.failures) std::cerr << "shoal: warning: " << row.learner << ": " << f << "\n";
     rows.push_back({{"learner", row.learner}, {"conditions", conds}, {"failures", row.failures},
@@ -300,22 +328,14 @@ json RenderRobustness(const study::Robustness& r, const study::RobustnessParams&
   }
   std::cout << "\nthe worst course per learner x condition (followers holding there, and where)\n";
   PrintTable(w);
-  if (any_aside) {
+  if (std::find(r.aside.begin(), r.aside.end(), true) != r.aside.end()) {
     std::cout << "\nthe courses set aside, followers holding summed over them\n";
     PrintTable(a);
   }
   std::cout << "\nmedian turn-command reversals per minute over every run on the courses (within 5 deg of zero course "
                "difference)\n";
   PrintTable(v);
-  json conds = json::array();
-  for (const auto& c : p.conditions)
-    conds.push_back({{"name", c.name}, {"sensor_noise", c.sensor_noise}, {"left_gain", c.left_gain},
-                     {"sensor_offset_m", c.sensor_offset}, {"loudness", c.loudness}});
-  json out = {{"memories", p.memories}, {"eval_seeds", p.eval_seeds}, {"memory_seconds", p.memory_seconds},
-              {"seed", p.seed}, {"conditions", conds}, {"courses", r.courses}, {"aside", r.aside}, {"learners", rows}};
-  if (p.class_balance) out["class_balance"] = *p.class_balance;
-  if (p.restarts) out["restarts"] = *p.restarts;
-  return out;
+  return RobustnessJson(p, r, std::move(rows));
 }
 
 // A flag of one part given to another would be dropped silently: refused.
