@@ -110,6 +110,15 @@ GraphObserver::GraphObserver(const learn::ClusterGraph& g, const ObserverParams&
   fast_ring_.assign(static_cast<size_t>(std::max<long long>(1, std::llround(p_.escape_window_s / dt))), 0.0);
 }
 
+GraphObserver GraphObserver::FromMemoryOf(const std::string& where, std::span<const memory::SensorActionPair> memory,
+                                          const learn::ClusterGraphParams& gp, const ObserverParams& p, double dt) {
+  try {
+    return FromMemory(memory, gp, p, dt);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(where + ": " + e.what());
+  }
+}
+
 GraphObserver GraphObserver::FromMemory(std::span<const memory::SensorActionPair> memory,
                                         const learn::ClusterGraphParams& gp, const ObserverParams& p, double dt) {
   learn::ClusterGraph g;

@@ -150,6 +150,9 @@ class GraphObserver {
   // situations, one with no goal cluster.
   static GraphObserver FromMemory(std::span<const memory::SensorActionPair> memory, const learn::ClusterGraphParams& gp,
                                   const ObserverParams& p, double dt);
+  // The same, its error prefixed with where the memory came from ("FILE: ...").
+  static GraphObserver FromMemoryOf(const std::string& where, std::span<const memory::SensorActionPair> memory,
+                                    const learn::ClusterGraphParams& gp, const ObserverParams& p, double dt);
 
   // A pair the robot lived through: its reading and the action its
   // controller chose on it (the escape action, while escaping), in tick order.

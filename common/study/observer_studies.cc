@@ -12,16 +12,6 @@
 namespace shoal::study {
 namespace {
 
-// The observer of a memory, its errors named after where the memory came from.
-observer::GraphObserver Built(const std::string& where, std::span<const memory::SensorActionPair> m,
-                              const learn::ClusterGraphParams& gp, const observer::ObserverParams& op, double dt) {
-  try {
-    return observer::GraphObserver::FromMemory(m, gp, op, dt);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(where + ": " + e.what());
-  }
-}
-
 void Tally(DetectionStudy* s) {
   for (size_t k = 0; k < s->faulty.size(); ++k) {
     const auto& fr = s->faulty[k];
@@ -93,9 +83,8 @@ TrapStudy RunTrapStudy(const observer::TrapParams& tp, const ObserverStudyParams
     t.seed = seed;
     auto greedy = classic();
     t.greedy = observer::RunSourceBehind(tp, *greedy, seed);
-    observer::GraphObserver obs =
-        Built(sp.memory ? sp.memory_name : "the purposeful memory of seed " + std::to_string(seed), m, sp.graph,
-              sp.observer, tp.sim.dt);
+    const std::string where = sp.memory ? sp.memory_name : "the purposeful memory of seed " + std::to_string(seed);
+    observer::GraphObserver obs = observer::GraphObserver::FromMemoryOf(where, m, sp.graph, sp.observer, tp.sim.dt);
     t.clusters = obs.experienced();
     observer::ObservedController guided(classic(), body, sp.observer.escape);
     guided.set_observer(&obs);

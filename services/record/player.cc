@@ -290,9 +290,14 @@ CheckResult CompareActions(const std::map<TickKey, std::string>& recorded,
   return c;
 }
 
+void PlayerOptions::Validate() const {
+  if (!(rate == 0 || (rate >= 0.001 && rate <= 1000)))
+    throw std::invalid_argument("--rate " + TextNumber(rate) + ": expected 0 (as fast as it goes) or 0.001..1000");
+  if (readers < 1) throw std::invalid_argument("--readers " + std::to_string(readers) + ": expected >= 1");
+}
+
 ReplayResult Replay(const PlayerOptions& o, transport::Participant& dds, std::stop_token stop) {
-  if (!(o.rate == 0 || (o.rate >= 0.001 && o.rate <= 1000)))
-    throw std::invalid_argument("--rate " + TextNumber(o.rate) + ": expected 0 (as fast as it goes) or 0.001..1000");
+  o.Validate();
   std::map<TickKey, std::string> expected;
   if (o.check) expected = RecordedActions(o.file, o.robots);
   Player player(o, dds, std::move(stop));

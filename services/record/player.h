@@ -43,6 +43,8 @@ struct PlayerOptions {
   int resends = 25;
   // Progress lines: robots that never became ready or stopped answering.
   std::function<void(const std::string&)> say = [](const std::string&) {};
+  // Throws std::invalid_argument naming the flag: --rate, --readers.
+  void Validate() const;
 };
 
 // The robots' answers against the recorded actions, (robot, tick) by (robot, tick).

@@ -111,6 +111,14 @@ class StandInRobot {
   std::jthread thread_;
 };
 
+// Readings of `path` only, as `shoal replay --topics sensor` plays them.
+PlayerOptions Readings(const std::string& path) {
+  PlayerOptions o;
+  o.file = path;
+  o.topics = {"shoal/sensor"};
+  return o;
+}
+
 TEST(ChooseTopicsTest, PlaysTheRobotsRecordedInputsUnlessTopicsAreNamed) {
   const std::set<std::string> recorded{"shoal/sensor", "shoal/action", "shoal/formation", "shoal/pose"};
   EXPECT_EQ(ChooseTopics(recorded, {}, false, false, false, "f.rec"),
@@ -195,9 +203,7 @@ TEST(PlayerTest, ALockstepReplayGetsTheRecordedAnswersAndFindsTheOneThatDiffers)
   WriteSession(path, 6, 4);
   StandInRobot robot(31, {1, 2});
   auto bus = Bus(31, "replay");
-  PlayerOptions o;
-  o.file = path;
-  o.topics = {"shoal/sensor"};
+  PlayerOptions o = Readings(path);
   o.step = o.check = true;
   o.match_wait_s = 5;
   const ReplayResult r = Replay(o, *bus, {});
@@ -223,9 +229,7 @@ TEST(PlayerTest, ARobotThatNeverBecomesReadyIsPlayedToWithoutWaitingAndCounted) 
   WriteSession(path, 5, 99);
   StandInRobot robot(32, {1});  // robot 2 is hosted by no one
   auto bus = Bus(32, "replay");
-  PlayerOptions o;
-  o.file = path;
-  o.topics = {"shoal/sensor"};
+  PlayerOptions o = Readings(path);
   o.step = o.check = true;
   o.match_wait_s = 0.3;
   std::vector<std::string> said;
@@ -254,9 +258,7 @@ TEST(PlayerTest, PacesAsRecordedScaledByTheRate) {
   WriteSession(path, 11, 99);  // readings over 200 ms of recording
   StandInRobot robot(33, {1, 2});
   auto bus = Bus(33, "replay");
-  PlayerOptions o;
-  o.file = path;
-  o.topics = {"shoal/sensor"};
+  PlayerOptions o = Readings(path);
   o.match_wait_s = 1;
   o.rate = 2;
   const ReplayResult r = Replay(o, *bus, {});
@@ -278,9 +280,7 @@ TEST(PlayerTest, ASampleThatDoesNotDecodeIsSkippedCountedAndNamed) {
   auto bus = Bus(34, "replay");
   auto listener = Bus(34, "listener");
   auto sensor = listener->CreateReader(topics::kSensor);
-  PlayerOptions o;
-  o.file = path;
-  o.topics = {"shoal/sensor"};
+  PlayerOptions o = Readings(path);
   o.rate = 0;
   o.match_wait_s = 0.1;  // no robot hosts robot 1: its first reading waits that long
   const ReplayResult r = Replay(o, *bus, {});

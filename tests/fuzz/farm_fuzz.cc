@@ -6,7 +6,6 @@
 // budget; anything else must be refused with an std::invalid_argument.
 // Running the learner is not part of it (a second or more per input); the
 // memory a request names goes through the wire target's path.
-#include <google/protobuf/stubs/logging.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -19,11 +18,6 @@
 #include "tests/fuzz/fill.h"
 
 using namespace shoal;
-
-extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  google::protobuf::SetLogHandler(nullptr);
-  return 0;
-}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;

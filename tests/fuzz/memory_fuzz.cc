@@ -1,20 +1,12 @@
 // Memory files (a header, Protobuf pairs and a CRC-32), as LoadMemory reads
 // them: a refusal is a MemoryFileError; nothing may crash or allocate what
 // the header merely claims.
-#include <google/protobuf/stubs/logging.h>
 
 #include <cstddef>
 #include <cstdint>
 #include <string>
 
 #include "common/memory/memory_file.h"
-
-// Protobuf logs every refused message; at thousands of inputs a second that
-// is most of the run's time and all of its log.
-extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  google::protobuf::SetLogHandler(nullptr);
-  return 0;
-}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {

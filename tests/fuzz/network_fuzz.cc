@@ -2,7 +2,6 @@
 // text), as LoadNetwork reads them: anything may be refused with an
 // exception; nothing may crash, leak or read out of bounds. A network that
 // loads must run.
-#include <google/protobuf/stubs/logging.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -24,13 +23,6 @@ void Run(const shoal::nn::Network& net) {
 }
 
 }  // namespace
-
-// Protobuf logs every refused message; at thousands of inputs a second that
-// is most of the run's time and all of its log.
-extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  google::protobuf::SetLogHandler(nullptr);
-  return 0;
-}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;

@@ -3,7 +3,6 @@
 // refusal is a std::runtime_error from the header or a cut() line; every
 // sample that reads is decoded as its topic's type, as replay does. Nothing
 // may crash, leak, or allocate what a length merely claims.
-#include <google/protobuf/stubs/logging.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -15,11 +14,6 @@
 #include "common/record/samples.h"
 
 using namespace shoal;
-
-extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  google::protobuf::SetLogHandler(nullptr);
-  return 0;
-}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;  // fmemopen wants a buffer

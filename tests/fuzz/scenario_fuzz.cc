@@ -1,7 +1,6 @@
 // Scenario text, as a service reads it: merged over the built-in scenario
 // (ApplyOverrides, as --set does) and turned into every section's
 // parameters, each range checked. A refusal is an exception with a reason.
-#include <google/protobuf/stubs/logging.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -10,13 +9,6 @@
 #include <string>
 
 #include "common/config/config.h"
-
-// Protobuf logs every refused message; at thousands of inputs a second that
-// is most of the run's time and all of its log.
-extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  google::protobuf::SetLogHandler(nullptr);
-  return 0;
-}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace shoal::config;

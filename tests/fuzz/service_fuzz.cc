@@ -7,7 +7,6 @@
 // network with a fuzzed header (version, effective tick, robot). The robot
 // must refuse what it cannot use and keep running: no crash, no hang, no
 // allocation that a sample merely asks for.
-#include <google/protobuf/stubs/logging.h>
 
 #include <chrono>
 #include <cstddef>
@@ -25,11 +24,6 @@
 
 using namespace shoal;
 namespace topics = transport::topics;
-
-extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  google::protobuf::SetLogHandler(nullptr);
-  return 0;
-}
 
 namespace {
 

@@ -4,7 +4,6 @@
 // order of its field list (common/transport/wire.h), so sequence lengths,
 // sizes and enums disagree with each other as a hostile or broken writer's
 // would. A refusal is an exception with a reason.
-#include <google/protobuf/stubs/logging.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -22,13 +21,6 @@
 #include "tests/fuzz/fill.h"
 
 using namespace shoal;
-
-// Protobuf logs every refused message; at thousands of inputs a second that
-// is most of the run's time and all of its log.
-extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  google::protobuf::SetLogHandler(nullptr);
-  return 0;
-}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;

@@ -9,7 +9,6 @@
 // world waits on, so that it also runs ticks with hostile samples between
 // them. The world must refuse what it cannot use and go on: no crash, no
 // hang, nothing non-finite in the poses it publishes.
-#include <google/protobuf/stubs/logging.h>
 
 #include <algorithm>
 #include <atomic>
@@ -27,11 +26,6 @@
 
 using namespace shoal;
 namespace topics = transport::topics;
-
-extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  google::protobuf::SetLogHandler(nullptr);
-  return 0;
-}
 
 namespace {
 

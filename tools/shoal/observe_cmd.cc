@@ -98,16 +98,6 @@ memory::MemoryFile LoadFor(const std::string& path, double dt) {
   return m;
 }
 
-// The observer of a memory, its errors named after where the memory came from.
-observer::GraphObserver Built(const std::string& where, std::span<const memory::SensorActionPair> m,
-                              const learn::ClusterGraphParams& gp, const observer::ObserverParams& op, double dt) {
-  try {
-    return observer::GraphObserver::FromMemory(m, gp, op, dt);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(where + ": " + e.what());
-  }
-}
-
 // The two-lap test's settings, from the scenario and the flags that override it.
 LoadedScenario ObserveScenario(const ObserveOpts& o) {
   LoadedScenario s = LoadScenario(o.scenario);
@@ -192,7 +182,7 @@ int RunObserve(const ObserveOpts& o) {
   if (std::abs(m.header.dt - ep.sim.dt) > 1e-12)
     throw std::invalid_argument(o.memory + ": recorded at dt " + std::to_string(m.header.dt) + " s; the scenario steps " +
                                 std::to_string(ep.sim.dt) + " s");
-  observer::GraphObserver obs = Built(o.memory, m.pairs, gp, op, ep.sim.dt);
+  observer::GraphObserver obs = observer::GraphObserver::FromMemoryOf(o.memory, m.pairs, gp, op, ep.sim.dt);
   Observed seen;
   seen.clusters = obs.experienced();
   seen.postulated = obs.postulated();

@@ -25,11 +25,7 @@ namespace {
 struct RecordOpts {
   service::DdsOptions dds;
   std::vector<std::string> topics{"all"};
-  std::string out;
-  double seconds = 0;
-  bool until_finished = false;
-  bool force = false;
-  std::string note;
+  record::RecorderOptions rec;  // all but the topics, resolved when run
 };
 
 double CpuSeconds() {
@@ -40,22 +36,17 @@ double CpuSeconds() {
 }
 
 int Record(const RecordOpts& o) {
-  if (o.out.empty()) throw std::invalid_argument("shoal record: give -o FILE (or shoal record inspect FILE)");
-  record::RecorderOptions ro;
+  if (o.rec.out.empty()) throw std::invalid_argument("shoal record: give -o FILE (or shoal record inspect FILE)");
+  record::RecorderOptions ro = o.rec;
   ro.topics = record::ResolveTopics(o.topics);
-  ro.out = o.out;
-  ro.force = o.force;
-  ro.note = o.note;
   ro.domain = o.dds.domain;
-  ro.seconds = o.seconds;
-  ro.until_finished = o.until_finished;
   ro.say = [](const std::string& line) { std::cerr << line << "\n"; };
   service::StopOnSignal stop_signal;
   auto dds = service::MakeParticipant(o.dds, "shoal-record", "observer");
   const record::RecorderResult r = record::RecordSession(ro, *dds, stop_signal.token());
   char secs[64];
   std::snprintf(secs, sizeof secs, "%.2f s (%.2f s of CPU)", r.seconds, CpuSeconds());
-  std::cerr << "recorded " << r.samples << " samples (" << r.bytes << " bytes) in " << secs << " to " << o.out << "\n";
+  std::cerr << "recorded " << r.samples << " samples (" << r.bytes << " bytes) in " << secs << " to " << ro.out << "\n";
   return 0;
 }
 
@@ -106,26 +97,19 @@ int Inspect(const InspectOpts& o) {
 
 struct ReplayOpts {
   service::DdsOptions dds;
-  std::string file;
   std::vector<std::string> topics;  // empty: the robots' inputs that were recorded
   std::string robots;               // empty: every robot
-  double rate = 1;
-  bool step = false;
-  bool check = false;
   std::string source = "hardware";
-  double match_wait_s = 10;
-  int readers = 1;  // of shoal/sensor, before playing: a recorder beside the robots is one more
-  double answer_wait_s = 0.2;
-  int resends = 25;
+  record::PlayerOptions play;       // all but the topics and robots, chosen when run
 };
 
-void PrintReplay(const ReplayOpts& o, const record::PlayerOptions& po, const record::ReplayResult& r) {
+void PrintReplay(const record::PlayerOptions& po, const record::ReplayResult& r) {
   char secs[160];
   std::snprintf(secs, sizeof secs, "%.2f s (%.2f s of it waiting for robots to be ready; %.2f s of recording)",
                 r.seconds, r.waited_s, r.recording_s);
-  std::cout << "replayed " << r.played << " samples of " << po.topics.size() << " topic(s) from " << o.file << " in "
+  std::cout << "replayed " << r.played << " samples of " << po.topics.size() << " topic(s) from " << po.file << " in "
             << secs;
-  if (o.step) std::cout << "; " << r.readings << " readings, " << r.resent << " re-sent, " << r.unanswered << " unanswered";
+  if (po.step) std::cout << "; " << r.readings << " readings, " << r.resent << " re-sent, " << r.unanswered << " unanswered";
   if (r.ungated > 0) std::cout << "; " << r.ungated << " robot(s) never reported ready";
   std::cout << "\n";
   if (!r.check) return;
@@ -138,33 +122,26 @@ void PrintReplay(const ReplayOpts& o, const record::PlayerOptions& po, const rec
 int Replay(const ReplayOpts& o) {
   if (o.source != "hardware" && o.source != "recorded")
     throw std::invalid_argument("--source " + o.source + ": expected hardware or recorded");
-  record::PlayerOptions po;
-  po.file = o.file;
+  record::PlayerOptions po = o.play;
+  po.Validate();
   std::set<std::string> recorded;
-  const record::RecordingReader file(o.file);
+  const record::RecordingReader file(po.file);
   for (const auto& t : file.topics()) recorded.insert(t.name);
   const std::vector<std::string> requested = o.topics.empty() ? o.topics : record::ResolveTopics(o.topics);
   po.topics = record::ChooseTopics(recorded, requested, !o.dds.security.empty(),  // $SHOAL_SECURITY fills it too
-                                   o.step || o.check, o.step, o.file);
+                                   po.step || po.check, po.step, po.file);
   if (!o.robots.empty())
     for (uint32_t id : service::ParseIds(o.robots)) po.robots.insert(id);
-  po.rate = o.rate;
-  po.step = o.step;
-  po.check = o.check;
   po.hardware = o.source == "hardware";
-  po.match_wait_s = o.match_wait_s;
-  po.readers = o.readers;
-  po.answer_wait_s = o.answer_wait_s;
-  po.resends = o.resends;
   po.say = [](const std::string& line) { std::cerr << line << "\n"; };
   service::StopOnSignal stop_signal;
   auto dds = service::MakeParticipant(o.dds, "shoal-replay", "replay");
   const record::ReplayResult r = record::Replay(po, *dds, stop_signal.token());
-  PrintReplay(o, po, r);
+  PrintReplay(po, r);
   // A failed check says most (exit 1); then a cut or undecodable samples (2).
   int rc = r.check && !r.check->passed() ? 1 : 0;
   if (r.undecodable > 0) {
-    std::cerr << "shoal: " << o.file << ": " << r.undecodable << " sample(s) skipped that do not decode, the first "
+    std::cerr << "shoal: " << po.file << ": " << r.undecodable << " sample(s) skipped that do not decode, the first "
               << r.first_bad << "\n";
     if (rc == 0) rc = 2;
   }
@@ -180,16 +157,16 @@ int Replay(const ReplayOpts& o) {
 void AddRecord(CLI::App& app, RunFn* run) {
   auto* rec = app.add_subcommand("record", "Record a session's samples to a file (shoal replay plays it back)");
   auto ro = std::make_shared<RecordOpts>();
-  rec->add_option("-o,--output", ro->out, "The recording (written as FILE.part, renamed when done)");
+  rec->add_option("-o,--output", ro->rec.out, "The recording (written as FILE.part, renamed when done)");
   rec->add_option("--topics", ro->topics, "Topics to record: sensor, action, ... or all")
       ->capture_default_str()
       ->delimiter(',');
-  rec->add_option("--seconds", ro->seconds, "Stop after this long (0: when stopped)")
+  rec->add_option("--seconds", ro->rec.seconds, "Stop after this long (0: when stopped)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 7.0 * 86400));
-  rec->add_flag("--until-finished", ro->until_finished, "Stop a second after the world says it finished");
-  rec->add_flag("--force", ro->force, "Replace an existing recording");
-  rec->add_option("--note", ro->note, "Free text kept in the header");
+  rec->add_flag("--until-finished", ro->rec.until_finished, "Stop a second after the world says it finished");
+  rec->add_flag("--force", ro->rec.force, "Replace an existing recording");
+  rec->add_option("--note", ro->rec.note, "Free text kept in the header");
   service::AddDdsOptions(*rec, &ro->dds);
   auto* inspect = rec->add_subcommand("inspect", "Summarise a recording: topics, samples, rates, robots, lost ticks");
   auto io = std::make_shared<InspectOpts>();
@@ -203,26 +180,26 @@ void AddRecord(CLI::App& app, RunFn* run) {
 
   auto* rep = app.add_subcommand("replay", "Play a recording back onto the domain (readings as a hardware source)");
   auto po = std::make_shared<ReplayOpts>();
-  rep->add_option("file", po->file, "The recording (shoal record)")->required();
+  rep->add_option("file", po->play.file, "The recording (shoal record)")->required();
   rep->add_option("--topics", po->topics,
                   "Topics to play (default: the robots' inputs that were recorded: sensor, world_clock, formation, "
                   "controller; with --security sensor and world_clock)")
       ->delimiter(',');
   rep->add_option("--robots", po->robots, "Play only these robots' samples, \"1-3,5\"");
-  rep->add_option("--rate", po->rate, "Pace: 1 as recorded, 2 twice as fast, 0 as fast as it goes")->capture_default_str();
-  rep->add_flag("--step", po->step,
+  rep->add_option("--rate", po->play.rate, "Pace: 1 as recorded, 2 twice as fast, 0 as fast as it goes")->capture_default_str();
+  rep->add_flag("--step", po->play.step,
                 "Lockstep: each reading waits for its robot's action (re-sent if lost), as a lockstep world does");
-  rep->add_flag("--check", po->check, "Compare the robots' actions with the recorded ones, bit for bit (exit 1 if any differ)");
+  rep->add_flag("--check", po->play.check, "Compare the robots' actions with the recorded ones, bit for bit (exit 1 if any differ)");
   rep->add_option("--source", po->source, "Readings go out as hardware (default) or as recorded")->capture_default_str();
-  rep->add_option("--match-wait", po->match_wait_s, "Wait this long for a robot to match and be ready")
+  rep->add_option("--match-wait", po->play.match_wait_s, "Wait this long for a robot to match and be ready")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 600.0));
-  rep->add_option("--readers", po->readers,
+  rep->add_option("--readers", po->play.readers,
                   "Wait (up to --match-wait) for this many readers of shoal/sensor before playing: the robots' "
                   "processes, and a recorder beside them")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
-  rep->add_option("--answer-wait", po->answer_wait_s, "--step: re-send a reading unanswered after this many s")
+  rep->add_option("--answer-wait", po->play.answer_wait_s, "--step: re-send a reading unanswered after this many s")
       ->capture_default_str()
       ->check(CLI::Range(0.001, 60.0));
   service::AddDdsOptions(*rep, &po->dds);
