@@ -2,8 +2,7 @@
 #include <unistd.h>
 
 #include "common/config/config.h"
-#include "services/common/main_util.h"
-#include "services/common/service.h"
+#include "services/common/scenario_flags.h"
 #include "services/console/console_service.h"
 
 int main(int argc, char** argv) {
@@ -12,20 +11,15 @@ int main(int argc, char** argv) {
                "shoal-console");
   std::string scenario, network;
   bool autopilot = false, exit_when_finished = false, quiet = false;
-  service::DdsOptions dds;
+  service::CommonFlags flags;
   app.add_option("--scenario", scenario, "Scenario file (its formation { } section); default: the built-in demo");
   app.add_flag("--autopilot", autopilot, "Drive the leader along the scenario's course (or random autopilot), headless");
   app.add_option("--network", network, "Push this network (.pb, .txtpb or the dissertation's text format) to every follower as v1");
   app.add_flag("--exit-when-finished", exit_when_finished, "Exit when the world says the scenario is over");
   app.add_flag("--quiet", quiet, "Log only errors");
-  std::vector<std::string> sets;
-  service::AddSetOption(app, &sets);
-  std::string event_log;
-  service::AddEventLogOption(app, &event_log);
-  service::AddDdsOptions(app, &dds);
+  service::AddCommonFlags(app, &flags);
   return service::ServiceMain(app, argc, argv, [&] {
-    config::LoadedScenario s = config::LoadScenario(scenario);
-    for (const std::string& text : sets) config::ApplyOverrides(text, &s);
+    const config::LoadedScenario s = service::LoadServiceScenario(app, scenario, &flags).s;
     const config::Source src = s.source->Nested(s.msg, "formation");
     console::ConsoleOptions o;
     o.params = config::ToFormationParams(s.msg.formation(), src);
@@ -41,12 +35,9 @@ int main(int argc, char** argv) {
     if (!network.empty()) o.network = std::make_shared<const nn::NetworkRecord>(nn::LoadNetwork(network));
     o.exit_when_finished = exit_when_finished;
     o.quiet = quiet;
-    o.event_log = event_log;
-    const config::DistributedParams d =
-        config::ToDistributedParams(s.msg.distributed(), s.source->Nested(s.msg, "distributed"));
-    service::TakeScenarioDds(app.count("--domain") > 0, d.domain, d.security, d.security_where, &dds);
+    o.event_log = flags.event_log;
     service::StopOnSignal stop;
-    auto participant = service::MakeParticipant(dds, "shoal-console");
+    auto participant = service::MakeParticipant(flags.dds, "shoal-console");
     return console::ConsoleService(o, *participant).Run(stop.token());
   });
 }

@@ -1,7 +1,5 @@
 // shoal-farm: one learning farm worker. See farm_service.h.
-#include "common/config/config.h"
-#include "services/common/main_util.h"
-#include "services/common/service.h"
+#include "services/common/scenario_flags.h"
 #include "services/farm/farm_service.h"
 
 int main(int argc, char** argv) {
@@ -10,7 +8,7 @@ int main(int argc, char** argv) {
                "shoal-farm");
   farm::FarmOptions o;
   std::string scenario;
-  service::DdsOptions dds;
+  service::CommonFlags flags;
   app.add_option("--worker", o.worker_id, "This worker's id, unique in the farm (ownership of requests is by id)")
       ->capture_default_str()
       ->check(CLI::Range(1u, 1000000u));
@@ -35,21 +33,15 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(1u, 10000u));
   app.add_flag("--quiet", o.quiet, "Log only errors");
-  service::AddEventLogOption(app, &o.event_log);
-  std::vector<std::string> sets;
-  service::AddSetOption(app, &sets);
-  service::AddDdsOptions(app, &dds);
+  service::AddCommonFlags(app, &flags);
   return service::ServiceMain(app, argc, argv, [&] {
     if (o.spool.empty()) o.spool = "farm-spool/worker-" + std::to_string(o.worker_id);
     // The built-in demo when no scenario is given: its train { } is ga-sim's.
-    config::LoadedScenario s = config::LoadScenario(scenario);
-    for (const std::string& text : sets) config::ApplyOverrides(text, &s);
-    const config::DistributedParams d =
-        config::ToDistributedParams(s.msg.distributed(), s.source->Nested(s.msg, "distributed"));
-    service::TakeScenarioDds(app.count("--domain") > 0, d.domain, d.security, d.security_where, &dds);
+    const config::LoadedScenario s = service::LoadServiceScenario(app, scenario, &flags).s;
+    o.event_log = flags.event_log;
     o.sim_base = config::ToTrainParams(s.msg.train(), s.source->Nested(s.msg, "train"));
     service::StopOnSignal stop;
-    auto participant = service::MakeParticipant(dds, "shoal-farm-" + std::to_string(o.worker_id));
+    auto participant = service::MakeParticipant(flags.dds, "shoal-farm-" + std::to_string(o.worker_id));
     return farm::FarmService(o, *participant).Run(stop.token());
   });
 }

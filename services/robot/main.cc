@@ -2,9 +2,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "common/config/config.h"
-#include "services/common/main_util.h"
-#include "services/common/service.h"
+#include "services/common/scenario_flags.h"
 #include "services/robot/robot_service.h"
 
 namespace {
@@ -14,6 +12,41 @@ std::string Text(double v) {
   std::snprintf(buf, sizeof buf, "%g", v);
   return buf;
 }
+// What the scenario says of a robot: its body, memory, controllers' settings,
+// the anytime loop and the domain (unless --domain was given).
+void FromScenario(const CLI::App& app, const std::string& scenario, shoal::service::CommonFlags* flags,
+                  shoal::robot::RobotOptions* o, shoal::sim::SimParams* body, bool* batch) {
+  using namespace shoal;
+  const auto [s, d] = service::LoadServiceScenario(app, scenario, flags);
+  const config::Source fsrc = s.source->Nested(s.msg, "formation");
+  *body = config::ToFormationParams(s.msg.formation(), fsrc).sim;
+  o->memory_length = d.memory_length;
+  *batch = d.batch_hosted;
+  o->world_timeout_s = d.world_timeout_s;
+  o->settings = config::ToControllerSettings(s.msg.formation().controller(), fsrc.Nested(s.msg.formation(), "controller"));
+  if (s.msg.formation().has_classic())
+    o->settings.classic = config::ToClassicLogic(s.msg.formation().classic(), fsrc.Nested(s.msg.formation(), "classic"));
+  o->seed = s.msg.formation().seed();
+  o->anytime = config::ToDeliberatorParams(s.msg.anytime(), s.source->Nested(s.msg, "anytime"));
+  o->graph = config::ToRobotGraphParams(s.msg.anytime(), s.source->Nested(s.msg, "anytime"));
+  o->sim_base = config::ToTrainParams(s.msg.train(), s.source->Nested(s.msg, "train"));
+}
+
+// --id, --ids or --claim.
+void TakeIds(const CLI::App& app, int id, const std::string& ids, const std::string& claim, shoal::robot::RobotOptions* o) {
+  using namespace shoal;
+  auto given = [&](const char* flag) { return app.count(flag) > 0; };
+  if (!given("--id") && !given("--ids") && !given("--claim")) throw std::invalid_argument("give --id N, --ids LIST or --claim RANGE");
+  if (given("--claim")) {
+    o->claim = fleet::ParseClaimRange(claim);
+    o->ids = {o->claim->first};  // replaced by the id the claim takes
+  } else {
+    o->ids = given("--id") ? std::vector<uint32_t>{static_cast<uint32_t>(id)} : service::ParseIds(ids);
+  }
+  for (uint32_t i : o->ids)
+    if (i == 0) throw std::invalid_argument("ids = '" + ids + "': robot 0 is the leader, piloted by the console");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -24,7 +57,7 @@ int main(int argc, char** argv) {
   double top_speed = 0, turn_rate = 0, dt = 0, world_timeout = 0;
   int64_t memory_length = 0;
   bool quiet = false, no_batch = false;
-  service::DdsOptions dds;
+  service::CommonFlags flags;
   auto* id_opt = app.add_option("--id", id, "This robot's id (1 and up; 0 is the leader, piloted by the console)")
                      ->check(CLI::Range(1, 1 << 30));
   auto* ids_opt = app.add_option("--ids", ids, "Host several robots in this process: 1-99, 1-4,7")->excludes(id_opt);
@@ -60,44 +93,15 @@ int main(int argc, char** argv) {
   std::string memory_out;
   app.add_option("--save-memory", memory_out,
                  "On shutdown write each robot's recent memory to this file ({id} = the robot's id)");
-  std::vector<std::string> sets;
-  service::AddSetOption(app, &sets);
-  std::string event_log;
-  service::AddEventLogOption(app, &event_log);
-  service::AddDdsOptions(app, &dds);
+  service::AddCommonFlags(app, &flags);
   return service::ServiceMain(app, argc, argv, [&] {
     robot::RobotOptions o;
     auto given = [&](const char* flag) { return app.count(flag) > 0; };
-    if (!given("--id") && !given("--ids") && !given("--claim")) throw std::invalid_argument("give --id N, --ids LIST or --claim RANGE");
-    if (given("--claim")) {
-      o.claim = fleet::ParseClaimRange(claim);
-      o.ids = {o.claim->first};  // replaced by the id the claim takes
-    } else {
-      o.ids = given("--id") ? std::vector<uint32_t>{static_cast<uint32_t>(id)} : service::ParseIds(ids);
-    }
-    for (uint32_t i : o.ids)
-      if (i == 0) throw std::invalid_argument("ids = '" + ids + "': robot 0 is the leader, piloted by the console");
+    TakeIds(app, id, ids, claim, &o);
     sim::SimParams body;
     bool batch = config::DistributedParams{}.batch_hosted;
-    if (!scenario.empty() || !sets.empty()) {  // no scenario: the built-in demo
-      config::LoadedScenario s = config::LoadScenario(scenario);
-      for (const std::string& text : sets) config::ApplyOverrides(text, &s);
-      const auto f = config::ToFormationParams(s.msg.formation(), s.source->Nested(s.msg, "formation"));
-      body = f.sim;
-      const config::DistributedParams d = config::ToDistributedParams(s.msg.distributed(), s.source->Nested(s.msg, "distributed"));
-      o.memory_length = d.memory_length;
-      batch = d.batch_hosted;
-      o.world_timeout_s = d.world_timeout_s;
-      const config::Source fsrc = s.source->Nested(s.msg, "formation");
-      o.settings = config::ToControllerSettings(s.msg.formation().controller(), fsrc.Nested(s.msg.formation(), "controller"));
-      if (s.msg.formation().has_classic())
-        o.settings.classic = config::ToClassicLogic(s.msg.formation().classic(), fsrc.Nested(s.msg.formation(), "classic"));
-      o.seed = s.msg.formation().seed();
-      o.anytime = config::ToDeliberatorParams(s.msg.anytime(), s.source->Nested(s.msg, "anytime"));
-      o.graph = config::ToRobotGraphParams(s.msg.anytime(), s.source->Nested(s.msg, "anytime"));
-      o.sim_base = config::ToTrainParams(s.msg.train(), s.source->Nested(s.msg, "train"));
-      service::TakeScenarioDds(given("--domain"), d.domain, d.security, d.security_where, &dds);
-    }
+    // No scenario: the built-in demo's body, and the domain of the flags alone.
+    if (!scenario.empty() || !flags.sets.empty()) FromScenario(app, scenario, &flags, &o, &body, &batch);
     if (given("--top-speed")) body.top_speed = top_speed;
     if (given("--max-turn-rate-deg")) body.max_turn_rate = turn_rate * M_PI / 180;
     if (given("--dt")) body.dt = dt;
@@ -119,15 +123,15 @@ int main(int argc, char** argv) {
     if (!outputs.empty()) o.output_kind = outputs == "wta" ? nn::OutputKind::kWinnerTakeAll : nn::OutputKind::kContinuous;
     o.quiet = quiet;
     o.batch = batch && !no_batch && o.ids.size() > 1;
-    o.event_log = event_log;
+    o.event_log = flags.event_log;
     o.memory_out = memory_out;
     o.scenario = scenario.empty() ? "(no scenario)" : scenario;
-    if (!dds.security.empty()) o.rejoin_s = service::kSecureRejoinS;
-  o.held = std::make_shared<robot::RobotOptions::HeldClaim>();  // across the participants of the loop below
+    if (!flags.dds.security.empty()) o.rejoin_s = service::kSecureRejoinS;
+    o.held = std::make_shared<robot::RobotOptions::HeldClaim>();  // across the participants of the loop below
     service::StopOnSignal stop;
     const std::string name = o.claim ? "shoal-robot-claimant" : "shoal-robot-" + std::to_string(o.ids.front());
     while (true) {
-      auto participant = service::MakeParticipant(dds, name);
+      auto participant = service::MakeParticipant(flags.dds, name);
       const int rc = robot::RobotService(o, *participant).Run(stop.token());
       if (rc != service::kExitRejoin || stop.token().stop_requested()) return rc;
     }

@@ -178,7 +178,7 @@ void AddFormation(CLI::App& app, RunFn* run) {
                 "to run the same formation both ways");
   cmd->add_option("--controller", o->controller, "network (--network FILE), classic, behavior, random, pattern, purposeful or network:FILE; several comma-separated run side by side");
   cmd->add_option("--network", o->network, "Follower network (.pb, .txtpb or the dissertation's text format)");
-  cmd->add_option("--collisions", o->collisions, "on or off (default on)")->check(CLI::IsMember({"on", "off"}));
+  cmd->add_option("--collisions", o->collisions, "on or off (default: the scenario's sim { collisions }, on when it says nothing)")->check(CLI::IsMember({"on", "off"}));
   cmd->add_option("--seed", o->seed, "Seed of the start headings and the random autopilot");
   cmd->add_option("--start-heading-jitter", o->jitter,
                   "Followers start facing the leader's heading +/- this many degrees (default " +

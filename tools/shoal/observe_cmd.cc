@@ -522,9 +522,11 @@ void AddObserve(CLI::App& app, RunFn* run) {
   cmd->add_option("--noise", o->noise, "Relative sensor noise (s.d.)");
   cmd->add_option("--left-gain", o->left_gain, "Left microphone gain for the whole run");
   cmd->add_option("--set", o->set, "Scenario overrides in text format");
-  cmd->add_option("--situation-length", o->situation_length, "Pairs per situation of the observer's graph (default 2)");
-  cmd->add_option("--log-intensity", o->log_intensity, "Code I on a log scale of this many decades (0: linear; "
-                                                       "default 0, --study traps 3)");
+  const learn::ClusterGraphParams graph = observer::DefaultGraphParams();
+  cmd->add_option("--situation-length", o->situation_length,
+                  "Pairs per situation of the observer's graph (default " + std::to_string(graph.situation_length) + ")");
+  cmd->add_option("--log-intensity", o->log_intensity, "Code I on a log scale of this many decades (0: linear; default " +
+                                                           TextNumber(graph.log_intensity_decades) + ", --study traps 3)");
   cmd->add_option("--goal-cluster", o->goal_cluster, "The graph's goal: a cluster index (default: the memory's straight, "
                                                      "balanced situation at its mean level)");
   cmd->add_option("--threshold", o->threshold, "Surprise-rate threshold (with --study: given instead of calibrated)");
@@ -536,9 +538,11 @@ void AddObserve(CLI::App& app, RunFn* run) {
                                        "experiment; traps: classic logic with and without its observer, a leader behind; wall: the same by a wall's echo; postulates: a graph-driven follower "
                                        "from memories with parts missing, with and without postulated situations");
   cmd->add_option("--network", o->network, "With --study: the followers' network (default the chapter-3 follower)");
-  cmd->add_option("--seeds", o->seeds, "With --study: scored seeds (default 10)");
-  cmd->add_option("--calibration-seeds", o->calibration_seeds, "With --study: seeds both rules are set on (default 20)");
-  cmd->add_option("--false-alarms", o->false_alarms, "With --study: alarms each rule may raise over the calibration seeds (default 0)");
+  cmd->add_option("--seeds", o->seeds, "With --study: scored seeds")->capture_default_str();
+  cmd->add_option("--calibration-seeds", o->calibration_seeds, "With --study: seeds both rules are set on")
+      ->capture_default_str();
+  cmd->add_option("--false-alarms", o->false_alarms, "With --study: alarms each rule may raise over the calibration seeds")
+      ->capture_default_str();
   cmd->add_flag("--no-calibrate-goal", o->no_calibrate_goal, "With --study: the goal rule at its scenario's setting");
   cmd->add_option("-o,--out", o->out, "Report folder");
   cmd->add_flag("--json", o->json_out, "Print the summary as JSON");
