@@ -46,6 +46,13 @@ def need_list(obj, key, where):
     return value
 
 
+def need_nonempty_list(obj, key, where):
+    value = need_list(obj, key, where)
+    if not value:
+        raise PlotError(f"{where}.{key}: empty")
+    return value
+
+
 def number(value, where):
     """A JSON number as float; null (how the report writes NaN/inf) is NaN."""
     if value is None:

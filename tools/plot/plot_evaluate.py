@@ -13,14 +13,12 @@ Usage: plot_evaluate.py JSON_PATH OUT_PREFIX
 
 import sys
 
-from plot_common import PlotError, floats, load_json, main, need, save
+from plot_common import need_nonempty_list, PlotError, floats, load_json, main, need, save
 
 
 def run(plt, path, prefix):
     report = load_json(path, "evaluate")
-    runs = need(report, "runs", "report")
-    if not runs:
-        raise PlotError("report.runs: empty")
+    runs = need_nonempty_list(report, "runs", "report")
     band = float(report.get("oscillation_band_deg", 5))
     parsed = []
     for i, r in enumerate(runs):

@@ -11,14 +11,12 @@ Usage: plot_explore.py JSON_PATH OUT_PREFIX
 
 import sys
 
-from plot_common import TREND_COLOURS, TREND_NAMES, PlotError, floats, load_json, main, need, parts, save
+from plot_common import need_nonempty_list, TREND_COLOURS, TREND_NAMES, PlotError, floats, load_json, main, need, parts, save
 
 
 def run(plt, path, prefix):
     report = load_json(path, "explore")
-    runs = need(report, "runs", "report")
-    if not runs:
-        raise PlotError("report.runs: empty")
+    runs = need_nonempty_list(report, "runs", "report")
     radius = float(report.get("info_radius_m", 3))
     n = len(runs)
     fig, axes = plt.subplots(1, n, figsize=(4.4 * n, 4.4), squeeze=False)
