@@ -27,10 +27,15 @@ shoal_cc_library(NAME audio_service
   SRCS audio/audio_service.cc audio/alsa_pcm.cc
   DEPS shoal::service_common shoal::acoustics ALSA::ALSA)
 
+# What the mains share: their common flags and the scenario they lead to.
+shoal_cc_library(NAME service_main
+  SRCS main/scenario_flags.cc
+  DEPS shoal::service_common shoal::config)
+
 foreach(svc world robot console audio farm)
   add_executable(shoal-${svc} ${svc}/main.cc)
   target_compile_options(shoal-${svc} PRIVATE ${SHOAL_WARNINGS})
-  target_link_libraries(shoal-${svc} PRIVATE shoal::${svc}_service shoal::config)
+  target_link_libraries(shoal-${svc} PRIVATE shoal::${svc}_service shoal::service_main shoal::config)
   set_target_properties(shoal-${svc} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
   install(TARGETS shoal-${svc} RUNTIME DESTINATION bin)
 endforeach()

@@ -2,7 +2,7 @@
 #include <unistd.h>
 
 #include "common/config/config.h"
-#include "services/common/scenario_flags.h"
+#include "services/main/scenario_flags.h"
 #include "services/console/console_service.h"
 
 int main(int argc, char** argv) {

@@ -1,5 +1,5 @@
 // shoal-farm: one learning farm worker. See farm_service.h.
-#include "services/common/scenario_flags.h"
+#include "services/main/scenario_flags.h"
 #include "services/farm/farm_service.h"
 
 int main(int argc, char** argv) {

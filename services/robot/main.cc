@@ -2,7 +2,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "services/common/scenario_flags.h"
+#include "services/main/scenario_flags.h"
 #include "services/robot/robot_service.h"
 
 namespace {

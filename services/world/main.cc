@@ -1,6 +1,6 @@
 // shoal-world: the simulator service. See world_service.h.
 #include "common/config/config.h"
-#include "services/common/scenario_flags.h"
+#include "services/main/scenario_flags.h"
 #include "services/world/world_service.h"
 
 int main(int argc, char** argv) {

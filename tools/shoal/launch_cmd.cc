@@ -28,10 +28,8 @@ void PrintLaunchSummary(const LaunchResult& r) {
   if (r.exit_code != 0) std::cout << "launch failed: " << r.error << "\n";
 }
 
-void AddLaunch(CLI::App& app, RunFn* run) {
-  auto* cmd = app.add_subcommand("launch", "Run the formation as separate DDS processes: world, console and robots");
-  auto o = std::make_shared<LaunchOptions>();
-  auto json = std::make_shared<bool>(false);
+// Which processes, their DDS and their security.
+void AddProcessOptions(CLI::App* cmd, LaunchOptions* o) {
   cmd->add_option("--config,--scenario", o->scenario, "Scenario file; default: the built-in demo scenario");
   cmd->add_option("--network", o->network, "Follower network the console pushes to every robot (v1)");
   cmd->add_option("--clock", o->clock, "lockstep or real-time (default: the scenario's distributed.clock)")
@@ -50,6 +48,10 @@ void AddLaunch(CLI::App& app, RunFn* run) {
                   "(world, console, robot-N, farm-N) and may publish only what its permissions grant (default: the scenario's "
                   "distributed.security)")
       ->envname("SHOAL_SECURITY");
+}
+
+// What the robots run and what the launch keeps of the session.
+void AddSessionOptions(CLI::App* cmd, LaunchOptions* o) {
   cmd->add_option("--robot-controller", o->robot_controller,
                   "What robots run before a network arrives: none, classic, behavior, random, pattern or purposeful")
       ->check(CLI::IsMember({"none", "classic", "behavior", "random", "pattern", "purposeful"}));
@@ -72,25 +74,35 @@ void AddLaunch(CLI::App& app, RunFn* run) {
       ->delimiter(',');
   cmd->add_flag("--keyboard", o->keyboard, "Pilot the leader from this terminal instead of the autopilot");
   cmd->add_option("-o,--out", o->out_dir, "Folder for logs, the scenario used and world.json");
+}
+
+int RunLaunch(const LaunchOptions& o, bool json, const std::set<std::string>& given) {
+  // The defaults mean "the scenario's"; given, a value must be one.
+  if (given.count("--domain") && o.domain < 0)
+    throw std::invalid_argument("--domain " + std::to_string(o.domain) + ": expected a DDS domain id >= 0");
+  if (given.count("--robots-per-process") && o.robots_per_process < 1)
+    throw std::invalid_argument("--robots-per-process " + std::to_string(o.robots_per_process) + ": expected >= 1");
+  if (!o.record.empty()) record::ResolveTopics(o.record_topics, "--record-topics");  // a bad name now, not in the recorder's log
+  const LaunchResult r = Launch(o);
+  if (json) {
+    std::cout << r.world.dump(1) << "\n";
+  } else {
+    PrintLaunchSummary(r);
+    std::cout << "report: " << r.report_path << "; logs: " << o.out_dir << "/*.log\n";
+  }
+  return r.exit_code;
+}
+
+void AddLaunch(CLI::App& app, RunFn* run) {
+  auto* cmd = app.add_subcommand("launch", "Run the formation as separate DDS processes: world, console and robots");
+  auto o = std::make_shared<LaunchOptions>();
+  auto json = std::make_shared<bool>(false);
+  AddProcessOptions(cmd, o.get());
+  AddSessionOptions(cmd, o.get());
   cmd->add_flag("--json", *json, "Print the world's JSON summary");
   cmd->callback([o, json, run, cmd] {
     const std::set<std::string> given = GivenOptions(*cmd);
-    *run = [o, json, given] {
-      // The defaults mean "the scenario's"; given, a value must be one.
-      if (given.count("--domain") && o->domain < 0)
-        throw std::invalid_argument("--domain " + std::to_string(o->domain) + ": expected a DDS domain id >= 0");
-      if (given.count("--robots-per-process") && o->robots_per_process < 1)
-        throw std::invalid_argument("--robots-per-process " + std::to_string(o->robots_per_process) + ": expected >= 1");
-      if (!o->record.empty()) record::ResolveTopics(o->record_topics, "--record-topics");  // a bad name now, not in the recorder's log
-      const LaunchResult r = Launch(*o);
-      if (*json) {
-        std::cout << r.world.dump(1) << "\n";
-      } else {
-        PrintLaunchSummary(r);
-        std::cout << "report: " << r.report_path << "; logs: " << o->out_dir << "/*.log\n";
-      }
-      return r.exit_code;
-    };
+    *run = [o, json, given] { return RunLaunch(*o, *json, given); };
   });
 }
 

@@ -1,6 +1,7 @@
 // The flags every service's main takes besides its own (--set, --event-log
 // and the DDS options) and the scenario they lead to: one place, so that
-// the services read a scenario and its distributed { } section alike.
+// the services read a scenario and its distributed { } section alike. A
+// library of its own: the services' libraries do not pull in the config stack.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -20,11 +21,7 @@ struct CommonFlags {
   DdsOptions dds;
 };
 
-inline void AddCommonFlags(CLI::App& app, CommonFlags* f) {
-  AddEventLogOption(app, &f->event_log);
-  AddSetOption(app, &f->sets);
-  AddDdsOptions(app, &f->dds);
-}
+void AddCommonFlags(CLI::App& app, CommonFlags* f);
 
 struct ServiceScenario {
   config::LoadedScenario s;
@@ -35,12 +32,6 @@ struct ServiceScenario {
 // overrides merged over it, and its distributed { } section, from which the
 // domain and security are taken unless --domain was given (f->dds). Throws
 // std::invalid_argument naming the file and field of what is wrong.
-inline ServiceScenario LoadServiceScenario(const CLI::App& app, const std::string& path, CommonFlags* f) {
-  ServiceScenario out{config::LoadScenario(path), {}};
-  for (const std::string& text : f->sets) config::ApplyOverrides(text, &out.s);
-  out.d = config::ToDistributedParams(out.s.msg.distributed(), out.s.source->Nested(out.s.msg, "distributed"));
-  TakeScenarioDds(app.count("--domain") > 0, out.d.domain, out.d.security, out.d.security_where, &f->dds);
-  return out;
-}
+ServiceScenario LoadServiceScenario(const CLI::App& app, const std::string& path, CommonFlags* f);
 
 }  // namespace shoal::service
