@@ -155,18 +155,50 @@ std::string Report(const proto::FormationConfig& cfg, const std::vector<RunOutco
 
 }  // namespace
 
+namespace {
+
+struct FormationOpts {
+  std::string config, out = "reports/formation", kind, course, controller = "network", network;
+  int robots = 0;
+  double minutes = 0, jitter = -1;
+  int64_t seed = -1;
+  bool random_leader = false, json = false, no_plot = false, analytic = false;
+  std::string collisions, trace;
+  std::set<std::string> given;  // GivenOptions
+};
+
+// The flags as overrides of the scenario's formation { }, checked as the file's own fields are.
+int RunFormationCmd(const FormationOpts& o) {
+  LoadedScenario s = LoadScenario(o.config);
+  std::string f;
+  if (!o.kind.empty()) f += std::string(" kind: ") + (o.kind == "tree" ? "TREE" : "LINE");
+  if (o.given.count("--robots")) f += " robots: " + std::to_string(o.robots);
+  if (o.given.count("--minutes")) f += " minutes: " + TextNumber(o.minutes);
+  CheckSeed(o.given, o.seed);
+  if (o.given.count("--seed")) f += " seed: " + std::to_string(o.seed);
+  if (o.given.count("--start-heading-jitter")) f += " start_heading_jitter_deg: " + TextNumber(o.jitter);
+  if (!o.course.empty()) {
+    // A course file named on the command line is relative to the working folder.
+    const bool is_path = !config::IsCourseName(o.course);
+    f += " course: \"" + (is_path ? std::filesystem::absolute(o.course).string() : o.course) + "\"";
+  }
+  if (o.random_leader) f += " random_leader { }";
+  if (!o.collisions.empty()) f += std::string(" sim { collisions: ") + (o.collisions == "on" ? "true" : "false") + " }";
+  if (!f.empty()) ApplyOverrides("formation {" + f + " }", &s);
+  if (o.analytic) s.msg.mutable_formation()->clear_acoustics();
+  const config::Source src = s.source->Nested(s.msg, "formation");
+  const auto specs = ParseControllers(o.controller, o.network, nullptr);
+  if (!o.trace.empty() && specs.size() != 1) throw std::runtime_error("--trace: give one --controller");
+  const auto runs = RunFormations(s.msg.formation(), src, specs, o.trace);
+  Report(s.msg.formation(), runs, o.out, !o.no_plot, o.json, s.msg.formation().sim().dt_s());
+  return 0;
+}
+
+}  // namespace
+
 void AddFormation(CLI::App& app, RunFn* run) {
   auto* cmd = app.add_subcommand("formation", "Run a line or tree formation of N robots (figs 3.9-3.15)");
-  struct Opts {
-    std::string config, out = "reports/formation", kind, course, controller = "network", network;
-    int robots = 0;
-    double minutes = 0, jitter = -1;
-    int64_t seed = -1;
-    bool random_leader = false, json = false, no_plot = false, analytic = false;
-    std::string collisions, trace;
-    std::set<std::string> given;  // GivenOptions
-  };
-  auto o = std::make_shared<Opts>();
+  auto o = std::make_shared<FormationOpts>();
   cmd->add_option("--config", o->config, "Scenario file (its formation { } section); default: the built-in demo scenario");
   cmd->add_option("--kind", o->kind, "line or tree")->check(CLI::IsMember({"line", "tree"}));
   cmd->add_option("--robots", o->robots, "Robots including the leader");
@@ -192,31 +224,7 @@ void AddFormation(CLI::App& app, RunFn* run) {
   cmd->add_flag("--no-plot", o->no_plot, "Skip the PNG plots");
   cmd->callback([o, run, cmd] {
     o->given = GivenOptions(*cmd);
-    *run = [o] {
-      LoadedScenario s = LoadScenario(o->config);
-      std::string f;
-      if (!o->kind.empty()) f += std::string(" kind: ") + (o->kind == "tree" ? "TREE" : "LINE");
-      if (o->given.count("--robots")) f += " robots: " + std::to_string(o->robots);
-      if (o->given.count("--minutes")) f += " minutes: " + TextNumber(o->minutes);
-      CheckSeed(o->given, o->seed);
-      if (o->given.count("--seed")) f += " seed: " + std::to_string(o->seed);
-      if (o->given.count("--start-heading-jitter")) f += " start_heading_jitter_deg: " + TextNumber(o->jitter);
-      if (!o->course.empty()) {
-        // A course file named on the command line is relative to the working folder.
-        const bool is_path = !config::IsCourseName(o->course);
-        f += " course: \"" + (is_path ? std::filesystem::absolute(o->course).string() : o->course) + "\"";
-      }
-      if (o->random_leader) f += " random_leader { }";
-      if (!o->collisions.empty()) f += std::string(" sim { collisions: ") + (o->collisions == "on" ? "true" : "false") + " }";
-      if (!f.empty()) ApplyOverrides("formation {" + f + " }", &s);
-      if (o->analytic) s.msg.mutable_formation()->clear_acoustics();
-      const config::Source src = s.source->Nested(s.msg, "formation");
-      const auto specs = ParseControllers(o->controller, o->network, nullptr);
-      if (!o->trace.empty() && specs.size() != 1) throw std::runtime_error("--trace: give one --controller");
-      const auto runs = RunFormations(s.msg.formation(), src, specs, o->trace);
-      Report(s.msg.formation(), runs, o->out, !o->no_plot, o->json, s.msg.formation().sim().dt_s());
-      return 0;
-    };
+    *run = [o] { return RunFormationCmd(*o); };
   });
 }
 
