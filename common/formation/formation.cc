@@ -141,6 +141,10 @@ double YieldSpeed(std::span<const sim::SensorReading> siblings, double level, co
   return 1.0 - brake;
 }
 
+namespace {
+constexpr double kLossWindowS = 5;  // LossEvent's window before the follower left its leader's side
+}  // namespace
+
 FormationObserver::FormationObserver(const FormationParams& p, Assignment a)
     : p_(p),
       a_(std::move(a)),
@@ -159,6 +163,45 @@ FormationObserver::FormationObserver(const FormationParams& p, Assignment a)
   lost_.assign(n, 0);
   ever_lost_.assign(n, 0);
   lost_events_.assign(n, 0);
+  near_distance_ = 0.3 * p.lost_leader_distance;
+  ring_ = static_cast<size_t>(std::ceil(kLossWindowS / (static_cast<double>(sample_every_) * p.sim.dt))) + 1;
+  turned_.assign(n, 0);
+  last_heading_.resize(n);
+  turned_ring_.assign(n, std::vector<double>(ring_, 0));
+  closest_ring_.assign(n, std::vector<double>(ring_, HUGE_VAL));
+  near_.assign(n, 0);
+  last_near_.resize(n);
+}
+
+// Near: keep the base rate; leaving: note where the leader was and what the
+// window before held, for a loss that may follow.
+void FormationObserver::TraceNear(const sim::World& world, uint64_t k, int i, double d, bool settled) {
+  const size_t slot = (k / sample_every_) % ring_;
+  double& closest = closest_ring_[i][slot];
+  closest = k % sample_every_ == 0 ? d : std::min(closest, d);
+  const bool near = d <= near_distance_;
+  if (near) {
+    const int l = a_.leader_of[i];
+    const sim::Vec2 ears = 0.5 * (world.LeftEar(i) + world.RightEar(i));
+    const sim::Vec2 to = world.robot(l).pos - ears;
+    const double h = world.robot(i).heading;
+    LossEvent& e = last_near_[i];
+    e.follower = i;
+    e.leader = l;
+    e.near_at_s = static_cast<double>(k + 1) * p_.sim.dt;
+    e.bearing_deg = std::remainder(std::atan2(to.y, to.x) - h, 2 * M_PI) * 180 / M_PI;
+    e.behind = to.x * std::cos(h) + to.y * std::sin(h) < 0;
+    if (settled) {
+      ++out_.near_ticks;
+      out_.near_ticks_behind += e.behind;
+    }
+  } else if (near_[i]) {
+    LossEvent& e = last_near_[i];
+    const int l = a_.leader_of[i];
+    e.leader_turned_deg = (turned_[l] - turned_ring_[l][(slot + 1) % ring_]) * 180 / M_PI;
+    e.closest_m = *std::min_element(closest_ring_[i].begin(), closest_ring_[i].end());
+  }
+  near_[i] = near;
 }
 
 void FormationObserver::Observe(const sim::World& world, uint64_t k) {
@@ -172,8 +215,16 @@ void FormationObserver::Observe(const sim::World& world, uint64_t k) {
   }
   const bool settled = k >= settle_steps_;
   if (!settled) collisions_unsettled_ = world.collisions();
+  const size_t slot = (k / sample_every_) % ring_;
+  for (int r = 0; r < n; ++r) {
+    const double h = world.robot(r).heading;
+    if (k > 0) turned_[r] += std::abs(std::remainder(h - last_heading_[r], 2 * M_PI));
+    last_heading_[r] = h;
+    turned_ring_[r][slot] = turned_[r];
+  }
   for (int i = 1; i < n; ++i) {
     const double d = sim::Distance(world.robot(i).pos, world.robot(a_.leader_of[i]).pos);
+    TraceNear(world, k, i, d, settled);
     if (settled) {
       sum_[i] += d;
       sum2_[i] += d * d;
@@ -185,6 +236,11 @@ void FormationObserver::Observe(const sim::World& world, uint64_t k) {
     if (now_lost && !lost_[i]) {
       ++lost_events_[i];
       ever_lost_[i] = 1;
+      LossEvent e = last_near_[i];
+      e.follower = i;
+      e.leader = a_.leader_of[i];
+      e.lost_at_s = static_cast<double>(k + 1) * p_.sim.dt;
+      out_.losses.push_back(e);
     }
     lost_[i] = now_lost;
   }

@@ -97,6 +97,22 @@ struct PairStats {
   int lost_events = 0;
 };
 
+// A lost-leader event traced back to the last tick the follower was near its
+// leader (within 0.3 x lost_leader_distance: 3 m at the default): where the
+// leader was then, as the follower's ears place it, and what it had done in
+// the 5 s before. The ears are omnidirectional, so a leader and its mirror
+// image across the line through the two ears give the same pair of readings
+// exactly: one behind that line sounds as one in front does.
+struct LossEvent {
+  int follower = 0, leader = 0;
+  double lost_at_s = 0;
+  double near_at_s = -1;         // -1: never near since the start
+  double bearing_deg = 0;        // from the midpoint of the follower's ears; 0 ahead, + to the left
+  bool behind = false;           // behind the line through the follower's ears
+  double leader_turned_deg = 0;  // the leader's turning in the 5 s before (sum of |change of heading|)
+  double closest_m = 0;          // the two's closest approach in those 5 s
+};
+
 struct FormationResult {
   // Sampled series (when params.record): time [s], distance[f][k] of follower
   // f to its leader, trajectory[r][k] of robot r.
@@ -114,6 +130,11 @@ struct FormationResult {
   double sibling_min_separation = 0;     // tree: closest pair on one level after settle_time (inf if none)
   uint64_t steps = 0;
   bool leader_finished = false;          // a finite course completed before duration
+  std::vector<LossEvent> losses;         // one per lost-leader event, in the order they happened
+  // Follower-ticks after settle_time near the leader (as LossEvent has it),
+  // and of those, ticks with the leader behind the follower's ears: the
+  // base rate to read the losses' `behind` against.
+  uint64_t near_ticks = 0, near_ticks_behind = 0;
 };
 
 using ControllerFactory = std::function<std::unique_ptr<control::Controller>(int robot)>;
@@ -163,6 +184,16 @@ class FormationObserver {
   std::vector<char> lost_, ever_lost_;
   std::vector<int> lost_events_;
   double sibling_min_ = HUGE_VAL;
+  // Tracing losses back (LossEvent): each robot's turning so far, and per
+  // sample period a ring of each robot's turning and each follower's
+  // closest approach, long enough for the 5 s window.
+  void TraceNear(const sim::World& world, uint64_t k, int i, double d, bool settled);
+  double near_distance_;
+  size_t ring_;
+  std::vector<double> turned_, last_heading_;
+  std::vector<std::vector<double>> turned_ring_, closest_ring_;
+  std::vector<char> near_;
+  std::vector<LossEvent> last_near_;  // filled as a follower leaves its leader's side
 };
 
 // One line per robot per tick: "tick id x y heading speed", full precision.

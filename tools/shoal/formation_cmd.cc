@@ -95,6 +95,28 @@ std::vector<RunSpec> ParseControllers(const std::string& list, const std::string
   return specs;
 }
 
+// Where the lost followers' leaders were when the followers last had them
+// near (formation::LossEvent), against how often a near leader is behind.
+void PrintLosses(const std::string& controller, const formation::FormationResult& r) {
+  if (r.losses.empty()) return;
+  int behind = 0;
+  std::vector<double> turned, closest;
+  for (const auto& e : r.losses) {
+    if (e.near_at_s < 0) continue;
+    behind += e.behind;
+    turned.push_back(e.leader_turned_deg);
+    closest.push_back(e.closest_m);
+  }
+  const double base = r.near_ticks ? 100.0 * static_cast<double>(r.near_ticks_behind) / static_cast<double>(r.near_ticks) : 0;
+  std::cout << controller << ": of " << r.losses.size() << " lost-leader event(s), " << turned.size()
+            << " came after the follower had its leader near; then the leader was behind the follower's ears in "
+            << behind << " (near leaders are behind on " << Fixed(base, 1) << " % of ticks)";
+  if (!turned.empty())
+    std::cout << ", it had turned a median " << Fixed(Median(turned), 0) << " deg in the 5 s before, and the two had come within a median "
+              << Fixed(Median(closest), 2) << " m";
+  std::cout << "\n";
+}
+
 // Writes formation.json (+ PNGs) and prints the side-by-side table.
 std::string Report(const proto::FormationConfig& cfg, const std::vector<RunOutcome>& runs, const std::string& out_dir,
                    bool plot, bool json_out, double dt) {
@@ -149,6 +171,7 @@ std::string Report(const proto::FormationConfig& cfg, const std::vector<RunOutco
   std::cout << (tree ? "tree" : "line") << " of " << cfg.robots() << " robots, " << cfg.minutes() << " min, leader: "
             << report["leader"].get<std::string>() << ", " << report["sensors"].get<std::string>() << " sensors (statistics after the first " << cfg.settle_s() << " s)\n";
   PrintTable(rows);
+  for (const auto& r : runs) PrintLosses(r.spec.controller, r.result);
   std::cout << "report: " << path << " (+ formation_distance.png, formation_paths.png)\n";
   return path;
 }

@@ -89,6 +89,14 @@ nlohmann::json FormationToJson(const formation::FormationResult& r, bool series)
             {"steps", r.steps},
             {"leader_finished", r.leader_finished},
             {"pairs", pairs}};
+  json losses = json::array();
+  for (const auto& e : r.losses)
+    losses.push_back({{"follower", e.follower}, {"leader", e.leader}, {"lost_at_s", e.lost_at_s},
+                      {"near_at_s", e.near_at_s}, {"bearing_deg", e.bearing_deg}, {"behind", e.behind},
+                      {"leader_turned_deg", e.leader_turned_deg}, {"closest_m", e.closest_m}});
+  j["losses"] = losses;
+  j["near_ticks"] = r.near_ticks;
+  j["near_ticks_behind"] = r.near_ticks_behind;
   if (std::isfinite(r.sibling_min_separation)) {
     j["sibling_min_separation"] = r.sibling_min_separation;
     j["sibling_contacts"] = r.sibling_contacts;

@@ -186,5 +186,43 @@ TEST(FormationTest, RejectsBadParameters) {
   EXPECT_THROW(p.Validate(), std::invalid_argument);
 }
 
+// A leader that doubles back past its follower and goes on behind it: the
+// loss is traced to the last tick it was near, behind the follower's ears,
+// after half a turn; the base rate counts the ticks near and behind.
+TEST(FormationObserverTest, TracesALossBackToWhereTheLeaderWasWhenLastNear) {
+  FormationParams p;
+  p.robots = 2;
+  p.settle_time = 0;
+  p.duration = 10;
+  const double dt = p.sim.dt;
+  sim::World world(p.sim, {sim::RobotState{}, sim::RobotState{}});
+  FormationObserver observer(p, Assignment::Line(2));
+  const auto place = [&](sim::Vec2 leader, double heading) {
+    sim::RobotState l;
+    l.pos = leader;
+    l.heading = heading;
+    world.set_robot(0, l);
+    world.set_robot(1, sim::RobotState{});  // the follower at the origin, facing +x
+  };
+  uint64_t k = 0;
+  for (; k < 50; ++k) place({2, 0}, 0), observer.Observe(world, k);           // ahead, near
+  for (; k < 100; ++k) place({-2.5, 0}, M_PI), observer.Observe(world, k);    // doubled back: behind, near
+  for (; k < 110; ++k) place({-20, 0}, M_PI), observer.Observe(world, k);     // gone on behind: lost
+  const FormationResult r = observer.Finish(world, false);
+  ASSERT_EQ(r.losses.size(), 1u);
+  const LossEvent& e = r.losses[0];
+  EXPECT_EQ(e.follower, 1);
+  EXPECT_EQ(e.leader, 0);
+  EXPECT_NEAR(e.near_at_s, 100 * dt, 1e-9);
+  EXPECT_NEAR(e.lost_at_s, 101 * dt, 1e-9);
+  EXPECT_TRUE(e.behind);
+  EXPECT_NEAR(std::abs(e.bearing_deg), 180, 1e-9);
+  EXPECT_NEAR(e.leader_turned_deg, 180, 1e-9);
+  EXPECT_NEAR(e.closest_m, 2, 1e-9);
+  EXPECT_EQ(r.near_ticks, 100u);
+  EXPECT_EQ(r.near_ticks_behind, 50u);
+  EXPECT_EQ(r.lost_leader_events, 1);
+}
+
 }  // namespace
 }  // namespace shoal::formation
