@@ -20,7 +20,7 @@ shoal_cc_library(NAME farm_service
 
 # shoal record and shoal replay: participants of the CLI, not processes of their own.
 shoal_cc_library(NAME record_service
-  SRCS record/recorder.cc record/player.cc
+  SRCS record/recorder.cc record/player.cc record/topic_list.cc
   DEPS shoal::service_common shoal::record)
 
 shoal_cc_library(NAME audio_service

@@ -165,43 +165,68 @@ FormationObserver::FormationObserver(const FormationParams& p, Assignment a)
   lost_events_.assign(n, 0);
   near_distance_ = 0.3 * p.lost_leader_distance;
   ring_ = static_cast<size_t>(std::ceil(kLossWindowS / (static_cast<double>(sample_every_) * p.sim.dt))) + 1;
-  turned_.assign(n, 0);
-  last_heading_.resize(n);
-  turned_ring_.assign(n, std::vector<double>(ring_, 0));
-  closest_ring_.assign(n, std::vector<double>(ring_, HUGE_VAL));
+  heading_ring_.assign(ring_ * n, 0);
+  closest_ring_.assign(ring_ * n, HUGE_VAL);
   near_.assign(n, 0);
+  near_state_.resize(n);
   last_near_.resize(n);
 }
 
-// Near: keep the base rate; leaving: note where the leader was and what the
-// window before held, for a loss that may follow.
+// Per tick only the closest approach; the poses and the base rate once a
+// sample period, and the bearing, the ears' line and the leader's turning
+// only as the follower leaves its leader's side: a formation of 10 000
+// robots pays little for being traced.
 void FormationObserver::TraceNear(const sim::World& world, uint64_t k, int i, double d, bool settled) {
-  const size_t slot = (k / sample_every_) % ring_;
-  double& closest = closest_ring_[i][slot];
+  const size_t robots = static_cast<size_t>(p_.robots), slot = (k / sample_every_) % ring_;
+  double& closest = closest_ring_[slot * robots + i];
   closest = k % sample_every_ == 0 ? d : std::min(closest, d);
-  const bool near = d <= near_distance_;
-  if (near) {
-    const int l = a_.leader_of[i];
-    const sim::Vec2 ears = 0.5 * (world.LeftEar(i) + world.RightEar(i));
-    const sim::Vec2 to = world.robot(l).pos - ears;
-    const double h = world.robot(i).heading;
-    LossEvent& e = last_near_[i];
-    e.follower = i;
-    e.leader = l;
-    e.near_at_s = static_cast<double>(k + 1) * p_.sim.dt;
-    e.bearing_deg = std::remainder(std::atan2(to.y, to.x) - h, 2 * M_PI) * 180 / M_PI;
-    e.behind = to.x * std::cos(h) + to.y * std::sin(h) < 0;
-    if (settled) {
-      ++out_.near_ticks;
-      out_.near_ticks_behind += e.behind;
+  const int l = a_.leader_of[i];
+  if (d <= near_distance_) {
+    // The poses as it comes near and once a sample period after: where the
+    // leader was at most 0.2 s before the follower left its side.
+    if (k % sample_every_ == 0 || !near_[i]) {
+      Near& n = near_state_[i];
+      n.k = k;
+      n.follower = world.robot(i);
+      n.leader = world.robot(l).pos;
+      if (settled && k % sample_every_ == 0) {
+        ++out_.near_samples;
+        out_.near_samples_behind += Behind(n);
+      }
     }
-  } else if (near_[i]) {
-    LossEvent& e = last_near_[i];
-    const int l = a_.leader_of[i];
-    e.leader_turned_deg = (turned_[l] - turned_ring_[l][(slot + 1) % ring_]) * 180 / M_PI;
-    e.closest_m = *std::min_element(closest_ring_[i].begin(), closest_ring_[i].end());
+    near_[i] = 1;
+    return;
   }
-  near_[i] = near;
+  if (!near_[i]) return;
+  near_[i] = 0;
+  const Near& n = near_state_[i];
+  LossEvent& e = last_near_[i];
+  e.follower = i;
+  e.leader = l;
+  e.near_at_s = static_cast<double>(n.k + 1) * p_.sim.dt;
+  const sim::Vec2 ahead{std::cos(n.follower.heading), std::sin(n.follower.heading)}, to = n.leader - Ears(n.follower);
+  e.bearing_deg = std::atan2(ahead.x * to.y - ahead.y * to.x, ahead.x * to.x + ahead.y * to.y) * 180 / M_PI;
+  e.behind = Behind(n);
+  // The leader's heading once a sample period over the window, to now.
+  double turned = 0, h = heading_ring_[(slot + 1) % ring_ * robots + l];
+  for (size_t b = 2; b <= ring_ + 1; ++b) {  // the oldest sample, the newer ones, then this tick's heading
+    const double next = b == ring_ + 1 ? world.robot(l).heading : heading_ring_[(slot + b) % ring_ * robots + l];
+    turned += std::abs(std::remainder(next - h, 2 * M_PI));
+    h = next;
+  }
+  e.leader_turned_deg = turned * 180 / M_PI;
+  e.closest_m = HUGE_VAL;
+  for (size_t b = 0; b < ring_; ++b) e.closest_m = std::min(e.closest_m, closest_ring_[b * robots + i]);
+}
+
+sim::Vec2 FormationObserver::Ears(const sim::RobotState& r) const {
+  const double along = p_.sim.sensor_offset * std::cos(p_.sim.sensor_angle);
+  return r.pos + along * sim::Vec2{std::cos(r.heading), std::sin(r.heading)};
+}
+
+bool FormationObserver::Behind(const Near& n) const {
+  const sim::Vec2 to = n.leader - Ears(n.follower);
+  return to.x * std::cos(n.follower.heading) + to.y * std::sin(n.follower.heading) < 0;
 }
 
 void FormationObserver::Observe(const sim::World& world, uint64_t k) {
@@ -215,16 +240,15 @@ void FormationObserver::Observe(const sim::World& world, uint64_t k) {
   }
   const bool settled = k >= settle_steps_;
   if (!settled) collisions_unsettled_ = world.collisions();
-  const size_t slot = (k / sample_every_) % ring_;
-  for (int r = 0; r < n; ++r) {
-    const double h = world.robot(r).heading;
-    if (k > 0) turned_[r] += std::abs(std::remainder(h - last_heading_[r], 2 * M_PI));
-    last_heading_[r] = h;
-    turned_ring_[r][slot] = turned_[r];
+  if (p_.trace_losses && k % sample_every_ == 0) {
+    const size_t slot = (k / sample_every_) % ring_;
+    for (int r = 0; r < n; ++r)
+      for (size_t b = k == 0 ? 0 : slot; b < (k == 0 ? ring_ : slot + 1); ++b)  // the first fills the window
+        heading_ring_[b * static_cast<size_t>(n) + r] = world.robot(r).heading;
   }
   for (int i = 1; i < n; ++i) {
     const double d = sim::Distance(world.robot(i).pos, world.robot(a_.leader_of[i]).pos);
-    TraceNear(world, k, i, d, settled);
+    if (p_.trace_losses) TraceNear(world, k, i, d, settled);
     if (settled) {
       sum_[i] += d;
       sum2_[i] += d * d;
@@ -236,11 +260,13 @@ void FormationObserver::Observe(const sim::World& world, uint64_t k) {
     if (now_lost && !lost_[i]) {
       ++lost_events_[i];
       ever_lost_[i] = 1;
-      LossEvent e = last_near_[i];
-      e.follower = i;
-      e.leader = a_.leader_of[i];
-      e.lost_at_s = static_cast<double>(k + 1) * p_.sim.dt;
-      out_.losses.push_back(e);
+      if (p_.trace_losses) {
+        LossEvent e = last_near_[i];
+        e.follower = i;
+        e.leader = a_.leader_of[i];
+        e.lost_at_s = static_cast<double>(k + 1) * p_.sim.dt;
+        out_.losses.push_back(e);
+      }
     }
     lost_[i] = now_lost;
   }

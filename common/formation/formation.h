@@ -77,6 +77,7 @@ struct FormationParams {
   double settle_time = 30.0;              // s excluded from the "held" statistics
   double sample_period = 0.2;             // s between recorded samples
   bool record = true;                     // keep time series and trajectories
+  bool trace_losses = true;               // a LossEvent per lost-leader event (off: the simulator's cost alone)
   TreeRepulsion repel;
   uint64_t seed = 1;
   // Unset: the world's analytic ears. Set: e.g. the acoustic rendering mode
@@ -97,19 +98,21 @@ struct PairStats {
   int lost_events = 0;
 };
 
-// A lost-leader event traced back to the last tick the follower was near its
-// leader (within 0.3 x lost_leader_distance: 3 m at the default): where the
-// leader was then, as the follower's ears place it, and what it had done in
-// the 5 s before. The ears are omnidirectional, so a leader and its mirror
+// A lost-leader event traced back to when the follower last had its leader
+// near (within 0.3 x lost_leader_distance: 3 m at the default; the poses of
+// the last sample period, at most 0.2 s before it left): where the leader
+// was then, as the follower's ears place it, and what it had done in the 5 s
+// before. A follower lost again before it comes near again is traced to the
+// same time. The ears are omnidirectional, so a leader and its mirror
 // image across the line through the two ears give the same pair of readings
 // exactly: one behind that line sounds as one in front does.
 struct LossEvent {
   int follower = 0, leader = 0;
   double lost_at_s = 0;
-  double near_at_s = -1;         // -1: never near since the start
+  double near_at_s = -1;         // -1: never near since the start (the fields below then mean nothing)
   double bearing_deg = 0;        // from the midpoint of the follower's ears; 0 ahead, + to the left
   bool behind = false;           // behind the line through the follower's ears
-  double leader_turned_deg = 0;  // the leader's turning in the 5 s before (sum of |change of heading|)
+  double leader_turned_deg = 0;  // the leader's turning in the 5 s before (|change of heading| summed every 0.2 s)
   double closest_m = 0;          // the two's closest approach in those 5 s
 };
 
@@ -131,10 +134,10 @@ struct FormationResult {
   uint64_t steps = 0;
   bool leader_finished = false;          // a finite course completed before duration
   std::vector<LossEvent> losses;         // one per lost-leader event, in the order they happened
-  // Follower-ticks after settle_time near the leader (as LossEvent has it),
-  // and of those, ticks with the leader behind the follower's ears: the
-  // base rate to read the losses' `behind` against.
-  uint64_t near_ticks = 0, near_ticks_behind = 0;
+  // Followers near their leader (as LossEvent has it) after settle_time,
+  // counted once a sample period, and of those, with the leader behind the
+  // follower's ears: the base rate to read the losses' `behind` against.
+  uint64_t near_samples = 0, near_samples_behind = 0;
 };
 
 using ControllerFactory = std::function<std::unique_ptr<control::Controller>(int robot)>;
@@ -184,15 +187,22 @@ class FormationObserver {
   std::vector<char> lost_, ever_lost_;
   std::vector<int> lost_events_;
   double sibling_min_ = HUGE_VAL;
-  // Tracing losses back (LossEvent): each robot's turning so far, and per
-  // sample period a ring of each robot's turning and each follower's
-  // closest approach, long enough for the 5 s window.
+  // Tracing losses back (LossEvent): per sample period a ring of each
+  // robot's heading and each follower's closest approach, long enough for
+  // the 5 s window; the poses at each follower's last tick near.
+  struct Near {
+    uint64_t k = 0;
+    sim::RobotState follower;
+    sim::Vec2 leader;
+  };
   void TraceNear(const sim::World& world, uint64_t k, int i, double d, bool settled);
+  sim::Vec2 Ears(const sim::RobotState& r) const;  // the midpoint between a robot's ears
+  bool Behind(const Near& n) const;                // the leader behind the line through the follower's ears
   double near_distance_;
   size_t ring_;
-  std::vector<double> turned_, last_heading_;
-  std::vector<std::vector<double>> turned_ring_, closest_ring_;
+  std::vector<double> heading_ring_, closest_ring_;  // [slot * robots + robot]: a tick writes one run
   std::vector<char> near_;
+  std::vector<Near> near_state_;
   std::vector<LossEvent> last_near_;  // filled as a follower leaves its leader's side
 };
 

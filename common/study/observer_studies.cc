@@ -198,11 +198,10 @@ std::vector<PostulateRow> RunPostulateStudy(const evaluate::EvaluationParams& ep
       row.postulates = post;
       for (int k = 0; k < sp.seeds; ++k) {
         const uint64_t seed = sp.first_seed + static_cast<uint64_t>(k);
+        const Pairs m = cut(evaluate::PurposefulMemory(100, seed));
         std::optional<observer::GraphController> c;
         try {
-          c.emplace(observer::GraphObserver::FromMemory(cut(evaluate::PurposefulMemory(100, seed)), sp.graph,
-                                                        post ? with : without, ep.sim.dt),
-                    body);
+          c.emplace(observer::GraphObserver::FromMemory(m, sp.graph, post ? with : without, ep.sim.dt), body);
         } catch (const std::invalid_argument&) {
           ++row.no_graph;  // the memory gives no graph (no goal): nothing to follow with
           continue;

@@ -49,11 +49,11 @@ class Player {
         status_r_(dds.CreateReader(transport::topics::kRobotStatus)),
         action_signal_(std::make_shared<transport::Signal>()),
         action_r_(dds.CreateReader(transport::topics::kAction, action_signal_)) {
-    for (const auto& n : o.topics) WithTopic(n, [&](const auto& t) { AddPublisher(t, dds); });
+    for (const auto& n : ResolveTopics(o.topics, "topics")) WithTopic(n, [&](const auto& t) { AddPublisher(t, dds); });
   }
 
   ReplayResult Play() {
-    if (Has(o_.topics, "shoal/sensor")) WaitForReaders();
+    if (pubs_.count("shoal/sensor")) WaitForReaders();
     const int64_t t_start = service::MonotonicNs();
     base_ = t_start;
     Sample s;

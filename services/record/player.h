@@ -31,7 +31,7 @@ std::vector<std::string> ChooseTopics(const std::set<std::string>& recorded, con
 
 struct PlayerOptions {
   std::string file;
-  std::vector<std::string> topics;  // full names (ChooseTopics)
+  std::vector<std::string> topics;  // what ChooseTopics gives (short names too; an unknown one is refused)
   std::set<uint32_t> robots;        // play only these robots' samples; empty: every robot
   double rate = 1;                  // 1 as recorded, 2 twice as fast, 0 as fast as it goes
   bool step = false;                // lockstep, re-sending a reading unanswered after answer_wait_s

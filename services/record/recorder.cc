@@ -47,14 +47,23 @@ class Recorder {
  public:
   Recorder(const RecorderOptions& o, transport::Participant& dds)
       : o_(o), topics_(Topics(o.topics)), writer_(o.out, Header(o, dds, topics_), o.force) {
-    for (uint32_t i = 0; i < topics_.size(); ++i) Tap(i, dds);
+    // A reader that cannot be made (a permission refused) throws here, and a
+    // throwing constructor runs no destructor: the drains already set are
+    // cleared before the readers made so far go.
+    try {
+      for (uint32_t i = 0; i < topics_.size(); ++i) Tap(i, dds);
+    } catch (...) {
+      Unhook();
+      throw;
+    }
     // Samples that came before a tap had its drain (transient local ones).
     for (auto& tap : taps_) tap->FromMain();
   }
-  // The readers go before their taps; before them, whatever way the
-  // recorder goes, every drain is cleared under its lock, so no callback
-  // reaches a reader that is going.
+  // Every drain is cleared under its tap's lock (waiting for one under way)
+  // before the readers go, so no callback reaches a reader that is going.
   ~Recorder() { Unhook(); }
+
+  size_t topics() const { return topics_.size(); }
 
   RecorderResult Run(std::stop_token stop) {
     int64_t last_flush = start_, finished_at = 0;
@@ -83,7 +92,7 @@ class Recorder {
  private:
   static std::vector<RecordedTopic> Topics(const std::vector<std::string>& names) {
     std::vector<RecordedTopic> topics;
-    for (const auto& n : names)
+    for (const auto& n : ResolveTopics(names, "topics"))
       WithTopic(n, [&](const auto& t) {
         topics.push_back({t.name, msg::TypeOf<typename std::decay_t<decltype(t)>::Type>::id});
       });
@@ -144,49 +153,16 @@ class Recorder {
   std::mutex queue_mu_;
   std::vector<Sample> queue_, batch_;
   std::atomic<bool> finished_{false};
-  // Declared before the readers, so that they go first.
+  // Declared before the readers, so that the readers are destroyed first.
   std::vector<std::unique_ptr<struct Tap>> taps_;
   std::vector<std::shared_ptr<void>> readers_;
 };
 
 }  // namespace
 
-const std::vector<std::string>& AllTopics() {
-  static const std::vector<std::string> all = [] {
-    std::vector<std::string> names;
-    AnyTopic([&](const auto& t) {
-      names.emplace_back(t.name);
-      return false;
-    });
-    return names;
-  }();
-  return all;
-}
-
-std::vector<std::string> ResolveTopics(const std::vector<std::string>& names, const std::string& flag) {
-  std::vector<std::string> out;
-  const auto add = [&](const std::string& full) {
-    if (std::find(out.begin(), out.end(), full) == out.end()) out.push_back(full);
-  };
-  for (const auto& n : names) {
-    if (n == "all") {
-      for (const auto& t : AllTopics()) add(t);
-      continue;
-    }
-    std::string full;
-    if (!WithTopic(n, [&](const auto& t) { full = t.name; })) {
-      std::string known;
-      for (const auto& t : AllTopics()) known += t.substr(t.find('/') + 1) + ", ";
-      throw std::invalid_argument(flag + " " + n + ": expected one of " + known + "or all");
-    }
-    add(full);
-  }
-  return out;
-}
-
 RecorderResult RecordSession(const RecorderOptions& o, transport::Participant& dds, std::stop_token stop) {
   Recorder recorder(o, dds);
-  o.say("recording " + std::to_string(o.topics.size()) + " topic(s) on domain " + std::to_string(o.domain) + " to " +
+  o.say("recording " + std::to_string(recorder.topics()) + " topic(s) on domain " + std::to_string(o.domain) + " to " +
         o.out + (o.until_finished ? ", until the world finishes" : "") +
         (o.seconds > 0 ? ", for at most " + TextNumber(o.seconds) + " s" : ""));
   return recorder.Run(std::move(stop));

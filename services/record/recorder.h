@@ -15,7 +15,7 @@
 namespace shoal::record {
 
 struct RecorderOptions {
-  std::vector<std::string> topics;  // full names (ResolveTopics)
+  std::vector<std::string> topics;  // "sensor" or "shoal/sensor", or "all" (ResolveTopics)
   std::string out;                  // written as OUT.part, renamed when closed
   bool force = false;               // replace an existing recording
   std::string note;                 // free text kept in the header
@@ -34,8 +34,10 @@ struct RecorderResult {
 };
 
 // Records until `stop`, --seconds or the world's end; the file is whole and
-// renamed into place when this returns. Throws std::runtime_error if it
-// cannot be written (then nothing is left at `out`).
+// renamed into place when this returns. Throws std::invalid_argument for a
+// topic it does not know, std::runtime_error if the file cannot be written:
+// then nothing is at `out`, though OUT.part may be, readable up to its last
+// sample.
 RecorderResult RecordSession(const RecorderOptions& o, transport::Participant& dds, std::stop_token stop);
 
 }  // namespace shoal::record

@@ -206,6 +206,7 @@ TEST(PlayerTest, ALockstepReplayGetsTheRecordedAnswersAndFindsTheOneThatDiffers)
   PlayerOptions o = Readings(path);
   o.step = o.check = true;
   o.match_wait_s = 5;
+  o.answer_wait_s = 2;  // a loaded machine (or a sanitizer build) is slow, not lossy: no re-sends
   const ReplayResult r = Replay(o, *bus, {});
   EXPECT_EQ(r.played, 12u);
   EXPECT_EQ(r.readings, 12u);
@@ -260,12 +261,17 @@ TEST(PlayerTest, PacesAsRecordedScaledByTheRate) {
   auto bus = Bus(33, "replay");
   PlayerOptions o = Readings(path);
   o.match_wait_s = 1;
+  o.rate = 1;
+  const ReplayResult as_recorded = Replay(o, *bus, {});
   o.rate = 2;
   const ReplayResult r = Replay(o, *bus, {});
   EXPECT_EQ(r.played, 22u);
   EXPECT_NEAR(r.recording_s, 0.2, 1e-9);
   EXPECT_EQ(r.ungated, 0u);
-  EXPECT_GE(r.seconds - r.waited_s, 0.1);  // never early; late only by the machine's load
+  // Never early; late only by the machine's load, which slows both alike.
+  EXPECT_GE(r.seconds - r.waited_s, 0.1);
+  EXPECT_GE(as_recorded.seconds - as_recorded.waited_s, 0.2);
+  EXPECT_LT(r.seconds - r.waited_s, as_recorded.seconds - as_recorded.waited_s);
 }
 
 TEST(PlayerTest, ASampleThatDoesNotDecodeIsSkippedCountedAndNamed) {
@@ -301,10 +307,11 @@ TEST(RecorderTest, RecordsWhatArrivesUntilASecondAfterTheWorldFinishes) {
   o.topics = ResolveTopics({"sensor", "world_clock"});
   o.out = path;
   o.until_finished = true;
+  o.seconds = 20;  // if the world's end never comes, the test fails rather than hangs
   o.note = "a test";
   std::atomic<bool> matched{false};
   std::thread play([&] {
-    ASSERT_TRUE(testing::WaitUntil([&] { return readings.matched() > 0 && clock.matched() > 0; }));
+    if (!testing::WaitUntil([&] { return readings.matched() > 0 && clock.matched() > 0; })) return;
     for (uint64_t k = 0; k < 50; ++k) readings.Write(Reading(1, k));
     msg::WorldClock c;
     c.tick = 50;
@@ -314,9 +321,10 @@ TEST(RecorderTest, RecordsWhatArrivesUntilASecondAfterTheWorldFinishes) {
   });
   const RecorderResult r = RecordSession(o, *bus, {});
   play.join();
-  EXPECT_TRUE(matched);
+  EXPECT_TRUE(matched) << "the recorder's readers never matched";
   EXPECT_EQ(r.samples, 51u);
   EXPECT_GE(r.seconds, 1.0);
+  EXPECT_LT(r.seconds, 20.0) << "it did not stop a second after the world finished";
   RecordingReader back(path);
   EXPECT_EQ(back.header().note(), "a test");
   EXPECT_EQ(back.header().dds(), "memory");

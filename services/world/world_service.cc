@@ -37,6 +37,13 @@ struct Follower {
   uint64_t written_tick = UINT64_MAX;
 };
 
+// The world's report has no use for the formation's loss trace, and at
+// 10 000 robots its cost per tick is not nothing.
+formation::FormationParams Untraced(formation::FormationParams p) {
+  p.trace_losses = false;
+  return p;
+}
+
 double Percentile(std::vector<float> v, double q) {
   if (v.empty()) return 0;
   const size_t i = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5));
@@ -66,7 +73,7 @@ class WorldRunner {
         followers_(static_cast<size_t>(n_)),
         readings_(static_cast<size_t>(n_)),
         actions_(static_cast<size_t>(n_)),
-        observer_(o.params, formation::Assignment::For(o.params.kind, n_)),
+        observer_(Untraced(o.params), formation::Assignment::For(o.params.kind, n_)),
         history_(o.event_log, "world", service::InstanceId()) {
     hop_stride_ = std::max<uint64_t>(1, static_cast<uint64_t>(n_) / 64);
     steps_ = static_cast<uint64_t>(std::llround(o.params.duration / o.params.sim.dt));

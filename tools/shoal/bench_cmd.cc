@@ -188,6 +188,7 @@ int BenchSim(const std::vector<int>& sizes, double robot_steps_target) {
     formation::FormationParams fp;
     fp.robots = n;
     fp.record = false;
+    fp.trace_losses = false;  // the simulator's throughput, not the formation report's diagnostics
     fp.settle_time = 0;
     const int steps = std::max(100, static_cast<int>(robot_steps_target / n));
     fp.duration = steps * fp.sim.dt;

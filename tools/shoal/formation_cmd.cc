@@ -107,7 +107,7 @@ void PrintLosses(const std::string& controller, const formation::FormationResult
     turned.push_back(e.leader_turned_deg);
     closest.push_back(e.closest_m);
   }
-  const double base = r.near_ticks ? 100.0 * static_cast<double>(r.near_ticks_behind) / static_cast<double>(r.near_ticks) : 0;
+  const double base = r.near_samples ? 100.0 * static_cast<double>(r.near_samples_behind) / static_cast<double>(r.near_samples) : 0;
   std::cout << controller << ": of " << r.losses.size() << " lost-leader event(s), " << turned.size()
             << " came after the follower had its leader near; then the leader was behind the follower's ears in "
             << behind << " (near leaders are behind on " << Fixed(base, 1) << " % of ticks)";

@@ -229,8 +229,7 @@ observer::DetectionParams DetectionFrom(const ObserveOpts& o, const std::string&
     throw std::invalid_argument(scenario + ": formation { events { } } is empty: the experiment needs a fault");
   p.robot = p.formation.events.front().robot;
   if (s.msg.has_anytime()) p.goal = config::ToDeliberatorParams(s.msg.anytime(), s.source->Nested(s.msg, "anytime"));
-  p.Validate();
-  return p;
+  return p;  // checked by the study, once the leader plan and the controllers are read
 }
 
 json DetectionRunJson(const observer::DetectionRun& fr, const observer::DetectionRun& qr) {
@@ -333,11 +332,10 @@ int RunDetectionStudy(const ObserveOpts& o) {
 
 // The observer studies' common settings: the observer, its graph, the
 // seeds, and (where the study takes one) the MEMORY given for every seed.
-study::ObserverStudyParams StudyFrom(const ObserveOpts& o, const learn::ClusterGraphParams& gp, double dt,
-                                     bool takes_memory = true) {
-  CheckSeed(o.given, o.seed);
+study::ObserverStudyParams StudyFrom(const ObserveOpts& o, const observer::ObserverParams& op,
+                                     const learn::ClusterGraphParams& gp, double dt, bool takes_memory = true) {
   study::ObserverStudyParams sp;
-  sp.observer = ObserverFrom(o);
+  sp.observer = op;
   sp.graph = gp;
   sp.first_seed = o.given.count("--seed") ? static_cast<uint64_t>(o.seed) : 1;
   sp.seeds = o.seeds;
@@ -393,13 +391,15 @@ void PrintTraps(const observer::TrapParams& tp, const study::ObserverStudyParams
 // observer, over seeds; each seed's observer is built from a purposeful memory
 // of its own (or from MEMORY for every seed).
 int RunTrapStudy(const ObserveOpts& o) {
+  CheckSeed(o.given, o.seed);
+  const observer::ObserverParams op = ObserverFrom(o);
   learn::ClusterGraphParams gp = GraphFrom(o);
   // Far from the leader every quiet situation is alike in I over the loudest:
   // the trap needs the log scale (linear: no seed is ever found stuck).
   if (!o.given.count("--log-intensity")) gp.log_intensity_decades = 3;
   observer::TrapParams tp;
   if (o.given.count("--noise")) tp.sim.sensor_noise = o.noise;
-  const study::ObserverStudyParams sp = StudyFrom(o, gp, tp.sim.dt);
+  const study::ObserverStudyParams sp = StudyFrom(o, op, gp, tp.sim.dt);
   const study::TrapStudy t = study::RunTrapStudy(tp, sp);
   const json report = TrapJson(tp, sp, t);
   const std::string path = (std::filesystem::path(o.out) / "traps.json").string();
@@ -430,7 +430,9 @@ std::vector<std::string> WallRow(const study::WallSeed& w) {
 // ear louder and draws it toward the wall. The observer is built from the
 // same follower's own memory of the same drive in the open.
 int RunWallStudy(const ObserveOpts& o) {
-  const study::ObserverStudyParams sp = StudyFrom(o, GraphFrom(o), 0.02);
+  CheckSeed(o.given, o.seed);
+  const observer::ObserverParams op = ObserverFrom(o);
+  const study::ObserverStudyParams sp = StudyFrom(o, op, GraphFrom(o), 0.02);
   const study::WallStudy w = study::RunWallStudy(sp);
   std::vector<std::vector<std::string>> rows = {{"seed", "open: closest to wall [m]", "greedy: reached the wall",
                                                  "greedy: max y [m]", "observer: reached the wall", "observer: max y [m]",
@@ -471,13 +473,15 @@ json PostulateJson(const study::PostulateRow& r, int seeds) {
 // purposeful memories whole, without their right turns, and without their
 // louder half (never near the source), each with and without postulates.
 int RunPostulateStudy(const ObserveOpts& o) {
+  CheckSeed(o.given, o.seed);
   LoadedScenario s = LoadScenario(o.scenario);
   ApplyOverrides(o.set, &s);
   const config::Source src = s.source->Nested(s.msg, "evaluate");
   evaluate::EvaluationParams ep = config::ToEvaluationParams(s.msg.evaluate(), src);
   ep.record = false;
   // Each seed's own purposeful memory, cut.
-  const study::ObserverStudyParams sp = StudyFrom(o, GraphFrom(o), ep.sim.dt, false);
+  const learn::ClusterGraphParams gp = GraphFrom(o);
+  const study::ObserverStudyParams sp = StudyFrom(o, ObserverFrom(o), gp, ep.sim.dt, false);
   const std::vector<study::PostulateRow> result = study::RunPostulateStudy(ep, sp);
   std::vector<std::vector<std::string>> rows = {{"memory", "postulates", "held", "of", "mean dist [m] (median)",
                                                  "turn reversals/min (median)", "ticks on postulated (median)",
@@ -552,6 +556,8 @@ void AddObserve(CLI::App& app, RunFn* run) {
     *run = [o] {
       for (const auto& [flag, v] : {std::pair<const char*, int>{"--seeds", o->seeds}, {"--calibration-seeds", o->calibration_seeds}})
         if (o->given.count(flag) && v < 1) throw std::invalid_argument(std::string(flag) + " " + std::to_string(v) + ": expected >= 1");
+      if (o->false_alarms < 0)
+        throw std::invalid_argument("--false-alarms " + std::to_string(o->false_alarms) + ": expected >= 0");
       if (o->study.empty()) return RunObserve(*o);
       if (o->study == "traps") return RunTrapStudy(*o);
       if (o->study == "postulates") return RunPostulateStudy(*o);

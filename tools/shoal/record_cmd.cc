@@ -120,10 +120,10 @@ void PrintReplay(const record::PlayerOptions& po, const record::ReplayResult& r)
 }
 
 int Replay(const ReplayOpts& o) {
-  if (o.source != "hardware" && o.source != "recorded")
-    throw std::invalid_argument("--source " + o.source + ": expected hardware or recorded");
   record::PlayerOptions po = o.play;
   po.Validate();
+  if (o.source != "hardware" && o.source != "recorded")
+    throw std::invalid_argument("--source " + o.source + ": expected hardware or recorded");
   std::set<std::string> recorded;
   const record::RecordingReader file(po.file);
   for (const auto& t : file.topics()) recorded.insert(t.name);
@@ -132,6 +132,9 @@ int Replay(const ReplayOpts& o) {
                                    po.step || po.check, po.step, po.file);
   if (!o.robots.empty())
     for (uint32_t id : service::ParseIds(o.robots)) po.robots.insert(id);
+  // Before a participant is made, as the check's own reading of the file would say.
+  if (po.check && !recorded.count("shoal/action"))
+    throw std::invalid_argument("--check: " + po.file + " has no shoal/action samples to compare with");
   po.hardware = o.source == "hardware";
   po.say = [](const std::string& line) { std::cerr << line << "\n"; };
   service::StopOnSignal stop_signal;

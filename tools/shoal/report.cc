@@ -90,13 +90,18 @@ nlohmann::json FormationToJson(const formation::FormationResult& r, bool series)
             {"leader_finished", r.leader_finished},
             {"pairs", pairs}};
   json losses = json::array();
-  for (const auto& e : r.losses)
+  for (const auto& e : r.losses) {
+    // Never near since the start: nothing to trace it to.
+    const bool traced = e.near_at_s >= 0;
+    const auto or_null = [traced](const json& v) { return traced ? v : json(nullptr); };
     losses.push_back({{"follower", e.follower}, {"leader", e.leader}, {"lost_at_s", e.lost_at_s},
-                      {"near_at_s", e.near_at_s}, {"bearing_deg", e.bearing_deg}, {"behind", e.behind},
-                      {"leader_turned_deg", e.leader_turned_deg}, {"closest_m", e.closest_m}});
+                      {"near_at_s", or_null(e.near_at_s)}, {"bearing_deg", or_null(e.bearing_deg)},
+                      {"behind", or_null(e.behind)}, {"leader_turned_deg", or_null(e.leader_turned_deg)},
+                      {"closest_m", or_null(e.closest_m)}});
+  }
   j["losses"] = losses;
-  j["near_ticks"] = r.near_ticks;
-  j["near_ticks_behind"] = r.near_ticks_behind;
+  j["near_samples"] = r.near_samples;
+  j["near_samples_behind"] = r.near_samples_behind;
   if (std::isfinite(r.sibling_min_separation)) {
     j["sibling_min_separation"] = r.sibling_min_separation;
     j["sibling_contacts"] = r.sibling_contacts;

@@ -213,15 +213,49 @@ TEST(FormationObserverTest, TracesALossBackToWhereTheLeaderWasWhenLastNear) {
   const LossEvent& e = r.losses[0];
   EXPECT_EQ(e.follower, 1);
   EXPECT_EQ(e.leader, 0);
-  EXPECT_NEAR(e.near_at_s, 100 * dt, 1e-9);
+  EXPECT_NEAR(e.near_at_s, 91 * dt, 1e-9);  // the last sample period near: tick 90
   EXPECT_NEAR(e.lost_at_s, 101 * dt, 1e-9);
   EXPECT_TRUE(e.behind);
   EXPECT_NEAR(std::abs(e.bearing_deg), 180, 1e-9);
   EXPECT_NEAR(e.leader_turned_deg, 180, 1e-9);
   EXPECT_NEAR(e.closest_m, 2, 1e-9);
-  EXPECT_EQ(r.near_ticks, 100u);
-  EXPECT_EQ(r.near_ticks_behind, 50u);
+  EXPECT_EQ(r.near_samples, 10u);  // once a sample period (0.2 s)
+  EXPECT_EQ(r.near_samples_behind, 5u);
   EXPECT_EQ(r.lost_leader_events, 1);
+}
+
+// The leader's turning counts only in the 5 s before the follower leaves;
+// a follower never near is lost with nothing to trace it to.
+TEST(FormationObserverTest, CountsTheLeadersTurningInTheWindowAndMarksALossNeverNear) {
+  FormationParams p;
+  p.robots = 3;  // a line: robot 2 follows robot 1, which follows the leader
+  p.settle_time = 0;
+  p.duration = 20;
+  sim::World world(p.sim, {sim::RobotState{}, sim::RobotState{}, sim::RobotState{}});
+  FormationObserver observer(p, Assignment::Line(3));
+  const auto place = [&](sim::Vec2 leader, double heading) {
+    sim::RobotState l, far;
+    l.pos = leader;
+    l.heading = heading;
+    far.pos = {50, 50};  // robot 2, never within 10 m of robot 1
+    world.set_robot(0, l);
+    world.set_robot(1, sim::RobotState{});
+    world.set_robot(2, far);
+  };
+  uint64_t k = 0;
+  for (; k < 100; ++k) place({2, 0}, 0), observer.Observe(world, k);
+  for (; k < 600; ++k) place({2, 0}, M_PI), observer.Observe(world, k);  // half a turn, 10 s before it goes
+  for (; k < 700; ++k) place({2, 0}, 0), observer.Observe(world, k);     // and back, within the 5 s
+  place({20, 0}, 0), observer.Observe(world, k);                         // from near to lost in a tick
+  const FormationResult r = observer.Finish(world, false);
+  ASSERT_EQ(r.losses.size(), 2u);
+  EXPECT_EQ(r.losses[0].follower, 2);  // at the first tick
+  EXPECT_LT(r.losses[0].near_at_s, 0);
+  EXPECT_EQ(r.losses[1].follower, 1);
+  EXPECT_NEAR(r.losses[1].near_at_s, 691 * p.sim.dt, 1e-9);
+  EXPECT_FALSE(r.losses[1].behind);
+  EXPECT_NEAR(r.losses[1].bearing_deg, 0, 1e-9);
+  EXPECT_NEAR(r.losses[1].leader_turned_deg, 180, 1e-9);
 }
 
 }  // namespace

@@ -8,8 +8,8 @@
 namespace shoal::observer {
 namespace {
 
-using testing::Classic;
-using testing::SmallLine;
+using fixtures::Classic;
+using fixtures::SmallLine;
 
 TEST(CrossingsTest, ARateThatStaysAboveCountsOnce) {
   const std::vector<float> s = {0, 0.2f, 0.3f, 0.1f, 0.25f, 0.25f, 0};

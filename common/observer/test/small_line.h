@@ -9,7 +9,7 @@
 #include "common/control/classic_logic.h"
 #include "common/observer/observe.h"
 
-namespace shoal::observer::testing {
+namespace shoal::observer::fixtures {
 
 inline DetectionParams SmallLine() {
   DetectionParams p;
@@ -32,4 +32,4 @@ inline formation::ControllerFactory Classic(const sim::SimParams& sim) {
   };
 }
 
-}  // namespace shoal::observer::testing
+}  // namespace shoal::observer::fixtures

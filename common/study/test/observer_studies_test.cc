@@ -11,8 +11,8 @@
 namespace shoal::study {
 namespace {
 
-using observer::testing::Classic;
-using observer::testing::SmallLine;
+using observer::fixtures::Classic;
+using observer::fixtures::SmallLine;
 
 TEST(DetectionStudyTest, BothRulesAreSetWithinTheAlarmBudgetOnSeedsOfTheirOwnAndTheTalliesAddUp) {
   const observer::DetectionParams p = SmallLine();
