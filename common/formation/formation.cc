@@ -165,6 +165,7 @@ FormationObserver::FormationObserver(const FormationParams& p, Assignment a)
   lost_events_.assign(n, 0);
   near_distance_ = 0.3 * p.lost_leader_distance;
   ring_ = static_cast<size_t>(std::ceil(kLossWindowS / (static_cast<double>(sample_every_) * p.sim.dt))) + 1;
+  if (!p.trace_losses) return;  // 10 000 robots' rings are megabytes
   heading_ring_.assign(ring_ * n, 0);
   closest_ring_.assign(ring_ * n, HUGE_VAL);
   near_.assign(n, 0);
@@ -191,7 +192,8 @@ void FormationObserver::TraceNear(const sim::World& world, uint64_t k, int i, do
       n.leader = world.robot(l).pos;
       if (settled && k % sample_every_ == 0) {
         ++out_.near_samples;
-        out_.near_samples_behind += Behind(n);
+        const Seen seen = SeenFrom(n);
+      out_.near_samples_behind += Dot(seen.ahead, seen.to) < 0;
       }
     }
     near_[i] = 1;
@@ -204,9 +206,9 @@ void FormationObserver::TraceNear(const sim::World& world, uint64_t k, int i, do
   e.follower = i;
   e.leader = l;
   e.near_at_s = static_cast<double>(n.k + 1) * p_.sim.dt;
-  const sim::Vec2 ahead{std::cos(n.follower.heading), std::sin(n.follower.heading)}, to = n.leader - Ears(n.follower);
-  e.bearing_deg = std::atan2(ahead.x * to.y - ahead.y * to.x, ahead.x * to.x + ahead.y * to.y) * 180 / M_PI;
-  e.behind = Behind(n);
+  const Seen seen = SeenFrom(n);
+  e.bearing_deg = std::atan2(seen.ahead.x * seen.to.y - seen.ahead.y * seen.to.x, Dot(seen.ahead, seen.to)) * 180 / M_PI;
+  e.behind = Dot(seen.ahead, seen.to) < 0;
   // The leader's heading once a sample period over the window, to now.
   double turned = 0, h = heading_ring_[(slot + 1) % ring_ * robots + l];
   for (size_t b = 2; b <= ring_ + 1; ++b) {  // the oldest sample, the newer ones, then this tick's heading
@@ -219,14 +221,10 @@ void FormationObserver::TraceNear(const sim::World& world, uint64_t k, int i, do
   for (size_t b = 0; b < ring_; ++b) e.closest_m = std::min(e.closest_m, closest_ring_[b * robots + i]);
 }
 
-sim::Vec2 FormationObserver::Ears(const sim::RobotState& r) const {
-  const double along = p_.sim.sensor_offset * std::cos(p_.sim.sensor_angle);
-  return r.pos + along * sim::Vec2{std::cos(r.heading), std::sin(r.heading)};
-}
-
-bool FormationObserver::Behind(const Near& n) const {
-  const sim::Vec2 to = n.leader - Ears(n.follower);
-  return to.x * std::cos(n.follower.heading) + to.y * std::sin(n.follower.heading) < 0;
+FormationObserver::Seen FormationObserver::SeenFrom(const Near& n) const {
+  const sim::Vec2 ahead{std::cos(n.follower.heading), std::sin(n.follower.heading)};
+  const sim::Vec2 ears = n.follower.pos + p_.sim.sensor_offset * std::cos(p_.sim.sensor_angle) * ahead;
+  return {ahead, n.leader - ears};
 }
 
 void FormationObserver::Observe(const sim::World& world, uint64_t k) {

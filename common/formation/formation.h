@@ -196,8 +196,12 @@ class FormationObserver {
     sim::Vec2 leader;
   };
   void TraceNear(const sim::World& world, uint64_t k, int i, double d, bool settled);
-  sim::Vec2 Ears(const sim::RobotState& r) const;  // the midpoint between a robot's ears
-  bool Behind(const Near& n) const;                // the leader behind the line through the follower's ears
+  // The follower's heading as a unit vector, and the leader from the
+  // midpoint of its ears: behind their line when the two point apart.
+  struct Seen {
+    sim::Vec2 ahead, to;
+  };
+  Seen SeenFrom(const Near& n) const;
   double near_distance_;
   size_t ring_;
   std::vector<double> heading_ring_, closest_ring_;  // [slot * robots + robot]: a tick writes one run
