@@ -110,7 +110,7 @@ void PrintLosses(const std::string& controller, const formation::FormationResult
   const double base = r.near_samples ? 100.0 * static_cast<double>(r.near_samples_behind) / static_cast<double>(r.near_samples) : 0;
   std::cout << controller << ": of " << r.losses.size() << " lost-leader event(s), " << turned.size()
             << " came after the follower had its leader near; then the leader was behind the follower's ears in "
-            << behind << " (near leaders are behind on " << Fixed(base, 1) << " % of ticks)";
+            << behind << " (near leaders are behind on " << Fixed(base, 1) << " % of the 0.2 s samples)";
   if (!turned.empty())
     std::cout << ", it had turned a median " << Fixed(Median(turned), 0) << " deg in the 5 s before, and the two had come within a median "
               << Fixed(Median(closest), 2) << " m";
