@@ -192,6 +192,7 @@ train::TrainParams ToTrainParams(const proto::TrainConfig& c, const Source& src)
   t.min_steps = c.min_steps();
   t.max_steps = c.max_steps();
   t.start_distance = c.start_distance_m();
+  t.start_distance_max = c.start_distance_max_m();
   t.start_heading_jitter = c.start_heading_jitter_deg() * M_PI / 180.0;
   t.tests = c.tests_per_evaluation();
   t.seek_min_distance = c.seek_min_distance_m();

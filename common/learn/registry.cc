@@ -179,6 +179,9 @@ SimLearned GrowInSim(const SimInput& in, const Settings& st, ThreadPool& pool, c
   tp.ga = st.grow.ga;
   tp.ga.minimize = true;  // a mean distance
   tp.shape.hidden = st.grow.hidden;
+  const double far = st.params.sim_model.start_distance_max;
+  if (far > 0 && tp.task.task == train::Task::kFollow && !tp.task.sibling_pair)
+    tp.task.start_distance_max = std::max(far, tp.task.start_distance);
   std::optional<nn::Network> start;
   if (in.start != nullptr && in.start->shape() == tp.shape) start = *in.start;
   train::TrainResult r = train::GrowController(tp, pool, start, progress);
@@ -186,7 +189,9 @@ SimLearned GrowInSim(const SimInput& in, const Settings& st, ThreadPool& pool, c
   std::ostringstream params;
   params << "model: " << in.model.Text() << "; population=" << tp.ga.population << " generations=" << tp.ga.generations
          << " stall=" << tp.ga.stall_generations << " hidden=" << tp.shape.hidden
-         << (start ? "; started from the robot's network" : "");
+         << " start_distance=" << tp.task.start_distance;
+  if (tp.task.start_distance_max > tp.task.start_distance) params << ".." << tp.task.start_distance_max;
+  if (start) params << "; started from the robot's network";
   out.provenance = {"ga-sim", params.str(), tp.ga.seed, out.ga.best_score, train::CostKind(tp.task), 0, NowUtc()};
   return out;
 }
@@ -216,7 +221,7 @@ std::vector<Learner> MakeLearners() {
   Learner sim{"ga-sim", "§3.4-3.5",
               "the chapter-3 GA, following a random leader in a simulated model of the robot fitted to its memory",
               "evolutionary (simulation)", LearnerInput::kSimModel, Grow(30, 50, Fitness::kFraction),
-              [](const LearnerParams&) {}, nullptr, GrowInSim};
+              [](const LearnerParams& p) { p.sim_model.Validate(); }, nullptr, GrowInSim};
   sim.grow.ga.generations = 100;
   l.push_back(std::move(sim));
   return l;
@@ -335,6 +340,11 @@ std::vector<LearnerOption> MakeOptions() {
                                [](const LearnerParams& p, const std::string&) { return p.principle_parts.dropping_any_action ? 1.0 : 0.0; });
   dropping.negation = "--one-action-dropping";
   o.push_back(dropping);
+  o.push_back(Opt("--start-distance-max", Kind::kDouble, {"ga-sim"},
+                  "farthest behind its leader (m) a test starts, from the scenario's start distance up (0: the "
+                  "scenario's train { } as it is)",
+                  [](LearnerParams& p, double v) { p.sim_model.start_distance_max = v; },
+                  [](const LearnerParams& p, const std::string&) { return p.sim_model.start_distance_max; }));
   o.push_back(Opt("--no-mirror", Kind::kFlag, {}, "Do not add mirrored examples (§5.4)",
                   [](LearnerParams& p, double v) { p.mirror = v == 0; },
                   [](const LearnerParams& p, const std::string&) { return p.mirror ? 0.0 : 1.0; }));
@@ -342,6 +352,15 @@ std::vector<LearnerOption> MakeOptions() {
 }
 
 }  // namespace
+
+void SimModelParams::Validate() const {
+  if (!std::isfinite(start_distance_max) || start_distance_max < 0 || start_distance_max > 100) {
+    char buf[120];
+    std::snprintf(buf, sizeof buf, "'start-distance-max' = %g: expected 0..100 (m; 0: the scenario's start distance)",
+                  start_distance_max);
+    throw std::invalid_argument(buf);
+  }
+}
 
 const std::vector<Learner>& Learners() {
   static const std::vector<Learner> learners = MakeLearners();

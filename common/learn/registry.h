@@ -36,6 +36,18 @@ enum class LearnerInput {
   kSimModel,        // a simulated model of the robot, tried in the simulator (the farm's ga-sim)
 };
 
+// ga-sim's own settings.
+struct SimModelParams {
+  // Its tests start from the scenario's train { } start distance up to this
+  // far behind the leader (m; train::TaskParams::start_distance_max): a robot
+  // asks the farm when it has lost its leader, and a follower grown from 1 m
+  // only, as chapter 3's, never learns to find one 5 m away (measured in
+  // services/README.md). 0: the scenario's train { } as it is.
+  double start_distance_max = 20;
+  void Validate() const;
+  bool operator==(const SimModelParams&) const = default;
+};
+
 // Every learner's own settings side by side; each learner reads its part and
 // the shared switches. Default-constructed: every learner's defaults.
 struct LearnerParams {
@@ -44,6 +56,7 @@ struct LearnerParams {
   SensorPredictionParams sensor_prediction;
   ClusterGraphParams cluster_graph;
   OnboardParams onboard;
+  SimModelParams sim_model;
   bool mirror = true;  // mirrored examples for every learner (§5.4); overrides each part's own
   bool operator==(const LearnerParams&) const = default;
 };

@@ -30,6 +30,11 @@ void TaskParams::Validate() const {
                      "min_steps/max_steps: expected 1 <= min_steps <= max_steps (got " + std::to_string(min_steps) + ", " +
                          std::to_string(max_steps) + ")");
   SHOAL_THROW_UNLESS(start_distance > 0, "start_distance_m: expected > 0");
+  SHOAL_THROW_UNLESS(std::isfinite(start_distance_max) && (start_distance_max == 0 || start_distance_max >= start_distance),
+                     "start_distance_max_m = " + std::to_string(start_distance_max) +
+                         ": expected 0 (off) or >= start_distance_m (" + std::to_string(start_distance) + ")");
+  SHOAL_THROW_UNLESS(start_distance_max == 0 || (task == Task::kFollow && !sibling_pair),
+                     "start_distance_max_m: only for the follow task of one follower");
   SHOAL_THROW_UNLESS(start_heading_jitter >= 0 && start_heading_jitter <= M_PI,
                      "start_heading_jitter_deg: expected 0..180");
   SHOAL_THROW_UNLESS(tests >= 1, "tests_per_evaluation: expected >= 1");
@@ -72,8 +77,12 @@ TestStart DrawStart(const TaskParams& p, Rng& rng) {
   const double heading = rng.Uniform(-M_PI, M_PI);
   t.leader = {{0, 0}, heading, 0};
   if (p.task == Task::kFollow) {
-    t.follower.pos = {-p.start_distance * std::cos(heading), -p.start_distance * std::sin(heading)};
-    t.follower.heading = heading + rng.Uniform(-p.start_heading_jitter, p.start_heading_jitter);
+    const double jitter = rng.Uniform(-p.start_heading_jitter, p.start_heading_jitter);
+    // Drawn only when asked for, so that every fixed-distance run keeps its draws.
+    const double d = p.start_distance_max > p.start_distance ? rng.Uniform(p.start_distance, p.start_distance_max)
+                                                              : p.start_distance;
+    t.follower.pos = {-d * std::cos(heading), -d * std::sin(heading)};
+    t.follower.heading = heading + jitter;
   } else {
     const double bearing = rng.Uniform(-M_PI, M_PI);
     const double d = rng.Uniform(p.seek_min_distance, p.seek_max_distance);

@@ -48,6 +48,12 @@ struct TaskParams {
   int min_steps = 180;
   int max_steps = 360;
   double start_distance = 1.0;               // m
+  // Follow, one follower: above start_distance, each test starts at a
+  // distance drawn uniformly from [start_distance, start_distance_max], so
+  // that the GA grows a follower that also finds a leader it has fallen
+  // behind (the anytime loop asks for one when a robot has lost its leader).
+  // 0: every test at start_distance, as the dissertation.
+  double start_distance_max = 0;             // m
   double start_heading_jitter = M_PI / 4;    // rad, follower heading vs the bearing to the leader
   int tests = 1;                             // random tests averaged per evaluation
   double seek_min_distance = 5.0, seek_max_distance = 15.0;  // m

@@ -104,6 +104,16 @@ TEST(RunJob, GaSimRunsTheChapter3GaOnTheModelFittedToTheMemory) {
   EXPECT_NEAR(std::stod(r.message.substr(at + 8)), 0.5, 0.05) << r.message;
   EXPECT_NE(r.message.find(" right 1 "), std::string::npos) << r.message;
   EXPECT_EQ(r.generations, 5);
+  // Its tests start up to 20 m behind the leader by default, so that the
+  // follower also finds a leader it has fallen behind; at 0, 1 m as the
+  // scenario's train { } says. The far starts cost mean distance while the
+  // follower closes in.
+  EXPECT_NE(r.provenance.parameters.find("start_distance=1..20"), std::string::npos) << r.provenance.parameters;
+  const JobResult near = RunJob(Request("ga-sim", "population=10 generations=5 start-distance-max=0"), s, pool);
+  ASSERT_TRUE(near.ok()) << near.message;
+  EXPECT_NE(near.provenance.parameters.find("start_distance=1"), std::string::npos) << near.provenance.parameters;
+  EXPECT_EQ(near.provenance.parameters.find("start_distance=1.."), std::string::npos) << near.provenance.parameters;
+  EXPECT_GT(r.score, near.score + 1.0) << r.score << " vs " << near.score;
 }
 
 TEST(RunJob, ARollbackReissuesTheStoredNetwork) {

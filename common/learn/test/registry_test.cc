@@ -231,6 +231,17 @@ TEST(ParseSettings, NamesTheKeyThatIsWrong) {
   // The chapter-3 GA of ga-sim has no classes and no restarts: refused, not ignored.
   EXPECT_THROW(ParseSettings(FindLearner("ga-sim"), "restarts=2", 1), std::invalid_argument);
   EXPECT_THROW(ParseSettings(FindLearner("ga-sim"), "balance=0.5", 1), std::invalid_argument);
+  for (const char* text : {"start-distance-max=-1", "start-distance-max=101", "start-distance-max=nan"}) {
+    try {
+      ParseSettings(FindLearner("ga-sim"), text, 1);
+      ADD_FAILURE() << text;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("'start-distance-max'"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(ParseSettings(FindLearner("ga-sim"), "start-distance-max=5", 1).params.sim_model.start_distance_max, 5);
+  // Only ga-sim has it.
+  EXPECT_THROW(ParseSettings(FindLearner("reactive"), "start-distance-max=5", 1), std::invalid_argument);
 }
 
 }  // namespace

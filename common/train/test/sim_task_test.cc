@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "common/control/classic_logic.h"
 #include "common/control/network_controller.h"
+#include "common/train/vector_lanes.h"
 
 namespace shoal::train {
 namespace {
@@ -74,6 +77,7 @@ void ExpectBatchedNetworksMatchTheWorld(bool libm_turns, double tolerance, int* 
       for (int inputs : {2, 3}) {
         TaskParams p;
         if (task == Task::kFollow && inputs == 3) p.keep_distance = 1.3;  // a distance band
+        if (task == Task::kFollow && inputs == 2 && noise > 0) p.start_distance_max = 12;  // far starts
         p.stepping = libm_turns ? LaneStepping::kLibmTurns : LaneStepping::kInlineTurns;
         p.task = task;
         p.sim.sensor_noise = noise;
@@ -245,6 +249,40 @@ TEST(SimTaskTest, ADistanceBandChargesOnlyTheStepsTooClose) {
   far.keep_distance = 1.3;
   far.task = Task::kSeek;
   EXPECT_THROW(far.Validate(), std::invalid_argument);
+}
+
+TEST(SimTaskTest, AStartDistanceRangeDrawsEachTestsDistanceAndLeavesFixedStartsAlone) {
+  TaskParams fixed;
+  TaskParams far = fixed;
+  far.start_distance_max = 20;
+  far.Validate();
+  double lo = 1e9, hi = 0;
+  Rng a(3), b(3);
+  for (int i = 0; i < 2000; ++i) {
+    const TestStart t = DrawStart(far, a);
+    const double d = std::hypot(t.follower.pos.x - t.leader.pos.x, t.follower.pos.y - t.leader.pos.y);
+    ASSERT_GE(d, 1.0 - 1e-9);
+    ASSERT_LE(d, 20.0 + 1e-9);
+    lo = std::min(lo, d);
+    hi = std::max(hi, d);
+  }
+  EXPECT_LT(lo, 1.2);
+  EXPECT_GT(hi, 19.8);
+  // Off, the draws are the dissertation's: 1 m, and the generator where the
+  // fixed start always left it (the range's draw is made only when asked).
+  Rng c(3), d(3);
+  const TestStart t = DrawStart(fixed, c);
+  EXPECT_NEAR(std::hypot(t.follower.pos.x, t.follower.pos.y), 1.0, 1e-12);
+  d.Uniform(-M_PI, M_PI);
+  d.Uniform(-fixed.start_heading_jitter, fixed.start_heading_jitter);
+  d.UniformInt(static_cast<uint32_t>(fixed.max_steps - fixed.min_steps + 1));
+  EXPECT_EQ(c.NextU64(), d.NextU64());
+  TaskParams bad = fixed;
+  bad.start_distance_max = 0.5;  // below start_distance
+  EXPECT_THROW(bad.Validate(), std::invalid_argument);
+  bad.start_distance_max = 5;
+  bad.sibling_pair = true;
+  EXPECT_THROW(bad.Validate(), std::invalid_argument);
 }
 
 TEST(SimTaskTest, RejectsBadSteps) {
