@@ -166,11 +166,17 @@ Step Deliberator::OnReading(uint64_t tick, double left, double right) {
       probation_sum_ += level;
       ++probation_n_;
       probation_mean_ = probation_sum_ / static_cast<double>(probation_n_);
-      const bool lost =
-          lost_since_ != UINT64_MAX && tick - lost_since_ >= Ticks(p_.lost_s) && level_at_switch_ >= p_.lost_level;
+      // The early verdicts are for a controller that lost what the robot
+      // still had at the switch. One that takes over a robot already failing
+      // (its leader slipping away while it recorded) needs seconds to turn it
+      // round, and the level goes on falling meanwhile: it is judged at the
+      // probation's end (measured: services/README.md, the
+      // changing-environment experiment).
+      const bool held = level_at_switch_ >= std::max(p_.low_level, p_.low_fraction * baseline_);
+      const bool lost = held && lost_since_ != UINT64_MAX && tick - lost_since_ >= Ticks(p_.lost_s);
       // Far below what the robot had before the switch: as much a failure as
       // one noticed while watching, and not worth the rest of the probation.
-      worse_since_ = level < p_.low_fraction * baseline_ ? std::min(worse_since_, tick) : UINT64_MAX;
+      worse_since_ = held && level < p_.low_fraction * baseline_ ? std::min(worse_since_, tick) : UINT64_MAX;
       const bool worse = worse_since_ != UINT64_MAX && tick - worse_since_ >= Ticks(p_.low_s);
       const bool over = tick - since_ >= Ticks(p_.probation_s);
       if (!lost && !worse && !over) return Step::kNone;

@@ -72,7 +72,10 @@ struct DeliberatorParams {
   // Kept when the probation's mean level is at least (1 - tolerance) x the
   // mean of the `probation_s` before the switch; rolled back at once if the
   // leader is lost (the lost rule above) or the level stays below
-  // low_fraction x that mean for low_s.
+  // low_fraction x that mean for low_s, both only when the robot was not
+  // failing at the switch (its level at least low_level and low_fraction x
+  // that mean): a controller that takes over a failing robot is judged on
+  // its whole probation.
   double probation_tolerance = 0.05;
   double settle_s = 10.0;  // after keeping or rolling back, watch this long before noticing again
   // ga-sim fits the controller a robot runs by default (the chapter-3
@@ -120,8 +123,8 @@ class Deliberator {
   // replacing none (nothing to roll back to: straight to watching). Its
   // baseline is the level since the failure was noticed when it answers the
   // deliberator's own request (what the old controller achieved there), else
-  // the last probation_s. The lost-leader rule rolls back at once only a
-  // controller that lost a leader the robot still had at the switch.
+  // the last probation_s. The early rules roll back at once only a
+  // controller that lost what the robot still had at the switch.
   void Applied(uint64_t tick, bool had_previous);
   // The request failed or onboard learning gave nothing: back to watching.
   // Only while asking or learning onboard; otherwise (a probation under way

@@ -238,6 +238,35 @@ TEST(Deliberator, RollsBackAtOnceWhenTheLevelFallsFarBelowItsBaseline) {
   EXPECT_LE(at - applied, 69u + 100u + 2u);  // below 0.3 after 1.39 s, then low_s = 2 s
 }
 
+TEST(Deliberator, AControllerTakingOverAFailingRobotIsJudgedAtTheEnd) {
+  // At the switch the level is below low_level: at 0.03 still above the
+  // lost line (the lost rule would roll back at once), at 0.015 below the
+  // baseline's low_fraction (the other early rule would).
+  for (const double at_switch : {0.03, 0.015}) {
+    DeliberatorParams p = Enabled();
+    p.probation_s = 10;
+    Deliberator d(p, kDt);
+    Feed f{d};
+    f.Run(0.3, 20);
+    auto [noticed, t0] = f.Run(0.05, 10);  // the leader slipping away, not yet lost
+    ASSERT_EQ(noticed, Step::kNoticed);
+    auto [ask, t1] = f.Run(0.05, 10);
+    ASSERT_EQ(ask, Step::kAsk);
+    d.Asked(t1);
+    f.Run(at_switch, 3);  // falling on while the answer comes
+    const uint64_t applied = f.tick;
+    d.Applied(applied, true);
+    ASSERT_GT(d.baseline(), 0.03);
+    ASSERT_LT(d.baseline(), 0.06);
+    // Further down, the leader lost for 6 s while the new controller turns
+    // the robot round; then it finds the leader: kept on its probation's mean.
+    EXPECT_EQ(f.Run(0.01, 6).first, Step::kNone) << at_switch << ": " << d.last_reason();
+    auto [step, at] = f.Run(0.3, 20);
+    EXPECT_EQ(step, Step::kKeep) << at_switch << ": " << d.last_reason();
+    EXPECT_EQ(at - applied, 500u);  // probation_s = 10: the end, not an early verdict
+  }
+}
+
 TEST(Deliberator, ToleratesASmallDropOnProbation) {
   Deliberator d(Enabled(), kDt);
   Feed f{d};
