@@ -38,6 +38,33 @@ def distances(trace, robot, leader):
     return out
 
 
+def line_mean(trace, fault_tick):
+    """Mean distance of every follower to the robot ahead of it in the line
+    (robot i follows i - 1), over the ticks from the fault on: what a
+    recovery costs the others, beside what it gains the robot."""
+    pos, total, n, tick = {}, 0.0, 0, None
+
+    def close():
+        nonlocal total, n
+        if tick is not None and tick >= fault_tick and len(pos) > 1:
+            ids = sorted(pos)
+            for i in ids[1:]:
+                if i - 1 in pos:
+                    (ax, ay), (bx, by) = pos[i], pos[i - 1]
+                    total += math.hypot(ax - bx, ay - by)
+                    n += 1
+
+    with open(trace, encoding="utf-8") as f:
+        for line in f:
+            t, i, x, y = line.split()[:4]
+            if int(t) != tick:
+                close()
+                tick, pos = int(t), {}
+            pos[int(i)] = (float(x), float(y))
+    close()
+    return total / n if n else None
+
+
 def stats(series, lo, hi):
     d = [v for t, v in series if lo <= t < hi]
     lost, was = 0, False
@@ -104,6 +131,7 @@ def main(argv):
         before, after = stats(series, SETTLE_S, fault_s), stats(series, fault_s, end)
         rows.append({"arm": arm, "noticed_after_s": noticed, "new_controller_after_s": running,
                      "before": before, "after": after, "worst_pair": {"follower": wf, "mean_m": wm},
+                     "line_mean_after_m": line_mean(os.path.join(d, "world.trace"), fault_tick),
                      "controllers_run": sum(1 for k, *_ in ev if k == "active") - 1,
                      "rollbacks": sum(1 for k, *_ in ev if k == "rolled back")})
         mem = os.path.join(d, f"memory-robot{robot}.csv")
@@ -111,13 +139,13 @@ def main(argv):
     with open(os.path.join(out, "anytime.json"), "w", encoding="utf-8") as f:
         json.dump({"kind": "anytime", "robot": robot, "fault_s": fault_s, "arms": rows}, f, indent=1)
     fmt = lambda v, p="%.2f": "-" if v is None else p % v  # noqa: E731
-    print("| arm | noticed after [s] | new controller after [s] | robot %d mean d before / after [m] | lost-leader before / after | controllers run | rollbacks | worst pair (follower: mean m) |" % robot)
-    print("|---|---|---|---|---|---|---|---|")
+    print("| arm | noticed after [s] | new controller after [s] | robot %d mean d before / after [m] | lost-leader before / after | controllers run | rollbacks | worst pair (follower: mean m) | every follower after [m] |" % robot)
+    print("|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         print(f"| {r['arm']} | {fmt(r['noticed_after_s'], '%.1f')} | {fmt(r['new_controller_after_s'], '%.1f')} | "
               f"{fmt(r['before']['mean_m'])} / {fmt(r['after']['mean_m'])} | {r['before']['lost_events']} / "
               f"{r['after']['lost_events']} | {r['controllers_run']} | {r['rollbacks']} | "
-              f"{r['worst_pair']['follower']}: {r['worst_pair']['mean_m']:.2f} |")
+              f"{r['worst_pair']['follower']}: {r['worst_pair']['mean_m']:.2f} | {fmt(r['line_mean_after_m'])} |")
     try:
         import matplotlib
         matplotlib.use("Agg")
