@@ -123,8 +123,7 @@ class Deliberator {
   // replacing none (nothing to roll back to: straight to watching). Its
   // baseline is the level since the failure was noticed when it answers the
   // deliberator's own request (what the old controller achieved there), else
-  // the last probation_s. The early rules roll back at once only a
-  // controller that lost what the robot still had at the switch.
+  // the last probation_s (the early rules: DeliberatorParams::probation_tolerance).
   void Applied(uint64_t tick, bool had_previous);
   // The request failed or onboard learning gave nothing: back to watching.
   // Only while asking or learning onboard; otherwise (a probation under way

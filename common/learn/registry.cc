@@ -341,8 +341,8 @@ std::vector<LearnerOption> MakeOptions() {
   dropping.negation = "--one-action-dropping";
   o.push_back(dropping);
   o.push_back(Opt("--start-distance-max", Kind::kDouble, {"ga-sim"},
-                  "farthest behind its leader (m) a test starts, from the scenario's start distance up (0: the "
-                  "scenario's train { } as it is)",
+                  "farthest behind its leader (m) a test starts, from the scenario's start distance up; replaces "
+                  "the scenario's own range (0: the scenario's train { } as it is)",
                   [](LearnerParams& p, double v) { p.sim_model.start_distance_max = v; },
                   [](const LearnerParams& p, const std::string&) { return p.sim_model.start_distance_max; }));
   o.push_back(Opt("--no-mirror", Kind::kFlag, {}, "Do not add mirrored examples (§5.4)",
@@ -356,7 +356,7 @@ std::vector<LearnerOption> MakeOptions() {
 void SimModelParams::Validate() const {
   if (!std::isfinite(start_distance_max) || start_distance_max < 0 || start_distance_max > 100) {
     char buf[120];
-    std::snprintf(buf, sizeof buf, "'start-distance-max' = %g: expected 0..100 (m; 0: the scenario's start distance)",
+    std::snprintf(buf, sizeof buf, "'start-distance-max' = %g: expected 0..100 (m; 0: the scenario's train { } as it is)",
                   start_distance_max);
     throw std::invalid_argument(buf);
   }

@@ -40,9 +40,10 @@ enum class LearnerInput {
 struct SimModelParams {
   // Its tests start from the scenario's train { } start distance up to this
   // far behind the leader (m; train::TaskParams::start_distance_max): a robot
-  // asks the farm when it has lost its leader, and a follower grown from 1 m
-  // only, as chapter 3's, never learns to find one 8 m away (measured in
-  // services/README.md). 0: the scenario's train { } as it is.
+  // asks the farm when it has lost its leader, and of followers grown from
+  // 1 m only, as chapter 3's, 3 in 5 lose one 8 m away (measured in
+  // services/README.md). Above 0 it replaces the range of the scenario's
+  // train { }; 0: the scenario's train { } as it is.
   double start_distance_max = 20;
   void Validate() const;
   bool operator==(const SimModelParams&) const = default;

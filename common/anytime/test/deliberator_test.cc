@@ -267,6 +267,26 @@ TEST(Deliberator, AControllerTakingOverAFailingRobotIsJudgedAtTheEnd) {
   }
 }
 
+TEST(Deliberator, AControllerTakingOverALevelFarBelowItsBaselineIsJudgedAtTheEnd) {
+  // A push by hand while the level is falling: above low_level at the
+  // switch but below low_fraction x the baseline, the other half of what
+  // "not failing" asks.
+  DeliberatorParams p = Enabled();
+  p.probation_s = 10;
+  Deliberator d(p, kDt);
+  Feed f{d};
+  f.Run(0.6, 20);
+  f.Run(0.1, 3);
+  const uint64_t applied = f.tick;
+  d.Applied(applied, true);
+  ASSERT_GE(d.goal().level(), p.low_level);
+  ASSERT_LT(d.goal().level(), p.low_fraction * d.baseline());
+  EXPECT_EQ(f.Run(0.1, 4).first, Step::kNone) << d.last_reason();  // twice low_s below the line
+  auto [step, at] = f.Run(1.0, 20);  // then better than before the switch
+  EXPECT_EQ(step, Step::kKeep) << d.last_reason();
+  EXPECT_EQ(at - applied, 500u);
+}
+
 TEST(Deliberator, ToleratesASmallDropOnProbation) {
   Deliberator d(Enabled(), kDt);
   Feed f{d};
@@ -279,6 +299,7 @@ TEST(Deliberator, RollsBackAtOnceWhenTheLeaderIsLostOnProbation) {
   DeliberatorParams p = Enabled();
   p.probation_s = 20;
   p.goal.smoothing_s = 2;
+  p.low_fraction = 0.01;  // the other early rule later than this one
   Deliberator d(p, kDt);
   Feed f{d};
   f.Run(0.3, 10);
@@ -286,6 +307,7 @@ TEST(Deliberator, RollsBackAtOnceWhenTheLeaderIsLostOnProbation) {
   d.Applied(applied, true);
   auto [step, at] = f.Run(0.0, 30);
   EXPECT_EQ(step, Step::kRollBack);
+  EXPECT_NE(d.last_reason().find("leader lost on probation"), std::string::npos) << d.last_reason();
   // The smoothed level is below 0.02 after 2 ln(15) = 5.4 s, then 1 s (lost_s): well inside 20 s.
   EXPECT_LE(at - applied, 325u);
 }

@@ -257,7 +257,7 @@ TEST(SimTaskTest, AStartDistanceRangeDrawsEachTestsDistanceAndLeavesFixedStartsA
   far.start_distance_max = 20;
   far.Validate();
   double lo = 1e9, hi = 0;
-  Rng a(3), b(3);
+  Rng a(3);
   for (int i = 0; i < 2000; ++i) {
     const TestStart t = DrawStart(far, a);
     const double d = std::hypot(t.follower.pos.x - t.leader.pos.x, t.follower.pos.y - t.leader.pos.y);
@@ -268,6 +268,14 @@ TEST(SimTaskTest, AStartDistanceRangeDrawsEachTestsDistanceAndLeavesFixedStartsA
   }
   EXPECT_LT(lo, 1.2);
   EXPECT_GT(hi, 19.8);
+  // Its order: heading, heading jitter, distance, steps.
+  Rng e(5), f(5);
+  const TestStart s = DrawStart(far, e);
+  const double heading = f.Uniform(-M_PI, M_PI);
+  f.Uniform(-far.start_heading_jitter, far.start_heading_jitter);
+  const double distance = f.Uniform(1.0, 20.0);
+  EXPECT_DOUBLE_EQ(s.follower.pos.x, -distance * std::cos(heading));
+  EXPECT_EQ(s.steps, far.min_steps + static_cast<int>(f.UniformInt(static_cast<uint32_t>(far.max_steps - far.min_steps + 1))));
   // Off, the draws are the dissertation's: 1 m, and the generator where the
   // fixed start always left it (the range's draw is made only when asked).
   Rng c(3), d(3);
